@@ -1,0 +1,1 @@
+extern "C" int wss_placeholder_dec(void) { return 0; }

@@ -1,0 +1,1 @@
+extern "C" int wss_placeholder_io(void) { return 0; }

@@ -1,0 +1,2 @@
+/* placeholder */
+typedef int wss_placeholder_t;

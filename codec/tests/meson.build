@@ -1,0 +1,19 @@
+# Unit tests of the codec library (suite 'unit').
+test_env = environment()
+test_env.set('WSS_SOURCE_ROOT', meson.project_source_root())
+if mesh_dir != ''
+  test_env.set('WSS_MESH_DIR', mesh_dir)
+endif
+
+codec_unit_tests = {
+  'mesh': files('test_mesh.c'),
+  'shapes': files('test_shapes.c'),
+  'loop': files('test_loop.c'),
+  'decimate': files('test_decimate.c'),
+  'metric': files('test_metric.c'),
+}
+foreach name, src : codec_unit_tests
+  exe = executable('test_' + name, src,
+    dependencies : [codec_dep])
+  test(name, exe, suite : 'unit', env : test_env, timeout : 300)
+endforeach

@@ -1,0 +1,261 @@
+/*
+ * WSS codec: triangle meshes, semi-regular meshes and bit-exact Loop synthesis.
+ *
+ * This is the one header users of the codec library include. Conventions:
+ * - every function that can fail returns int: 0 on success or a negative
+ *   WSS_ERR_* code; wss_strerror() names the code. Where a function takes
+ *   `char *err, size_t errlen`, it also writes one line saying what was wrong
+ *   (which file, which element) into that caller-owned buffer; err may be NULL.
+ * - buffers a function returns are owned by the caller and freed with the
+ *   matching wss_*_free() function.
+ */
+#ifndef WSS_CODEC_H
+#define WSS_CODEC_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---------------------------------------------------------------- errors */
+
+enum {
+    WSS_OK = 0,
+    WSS_ERR_INVAL = -1,           /* bad argument */
+    WSS_ERR_NOMEM = -2,           /* allocation failed */
+    WSS_ERR_IO = -3,              /* file missing, unreadable or unwritable */
+    WSS_ERR_PARSE = -4,           /* the file is not a mesh in a known format */
+    WSS_ERR_EMPTY = -5,           /* no vertices or no faces */
+    WSS_ERR_NONFINITE = -6,       /* a coordinate is NaN or infinite */
+    WSS_ERR_INDEX = -7,           /* a face refers to a vertex that does not exist */
+    WSS_ERR_DEGENERATE = -8,      /* a face repeats a vertex or has zero area */
+    WSS_ERR_NONMANIFOLD_EDGE = -9,   /* an edge has more than two faces, or two
+                                        faces that run it the same way */
+    WSS_ERR_NONMANIFOLD_VERTEX = -10, /* a vertex's faces form more than one fan */
+    WSS_ERR_VALENCE = -11,        /* a vertex has more neighbours than the weight tables cover */
+    WSS_ERR_LIMIT = -12,          /* a size or level beyond what is supported */
+    WSS_ERR_UNSUPPORTED = -13,    /* a format or feature this build lacks */
+};
+
+/* A short, static English description of an error code. Never NULL. */
+const char *wss_strerror(int code);
+
+/* --------------------------------------------------------- triangle mesh */
+
+/* A plain indexed triangle mesh. Faces are counter-clockwise seen from
+ * outside. pos and tri are owned by the mesh (free with wss_mesh_free). */
+typedef struct WssMesh {
+    int32_t nv;      /* number of vertices */
+    int32_t nf;      /* number of triangles */
+    double *pos;     /* nv * 3 coordinates, x y z per vertex */
+    int32_t *tri;    /* nf * 3 vertex indices */
+} WssMesh;
+
+/* Allocates room for nv vertices and nf triangles (contents undefined).
+ * On failure *m is left empty. */
+int wss_mesh_alloc(WssMesh *m, int32_t nv, int32_t nf);
+
+/* Frees the arrays and zeroes *m. m may be NULL or already empty. */
+void wss_mesh_free(WssMesh *m);
+
+/* Checks that the mesh is one the codec accepts: at least one face, finite
+ * coordinates, indices in range, no face repeating a vertex or with zero area,
+ * every edge used by at most two faces in opposite directions, and every
+ * vertex's faces forming a single fan. `what` names the mesh in the message
+ * (e.g. its file name); it may be NULL. */
+int wss_mesh_validate(const WssMesh *m, const char *what, char *err, size_t errlen);
+
+/* Reads an OFF, OBJ, PLY or STL file (chosen by its extension) through
+ * OpenMesh's readers. Polygons are split into triangle fans. The raw indices
+ * are validated with wss_mesh_validate before anything else is done with
+ * them. On failure *m is left empty and err names the file and the problem. */
+int wss_mesh_read(const char *path, WssMesh *m, char *err, size_t errlen);
+
+/* Writes a mesh as OFF, OBJ, PLY or STL, chosen by the extension of path.
+ * The file is written to a temporary name beside it and renamed, so a failed
+ * write leaves no half-written file. */
+int wss_mesh_write(const char *path, const WssMesh *m, char *err, size_t errlen);
+
+/* Axis-aligned bounding box of the vertices: lo[3], hi[3]. */
+void wss_mesh_bounds(const WssMesh *m, double lo[3], double hi[3]);
+
+/* Removes vertices no face refers to, renumbering the faces. */
+int wss_mesh_compact(WssMesh *m);
+
+/* Deep copy; *dst is overwritten (not freed first). */
+int wss_mesh_copy(WssMesh *dst, const WssMesh *src);
+
+/* ------------------------------------------------------------ decimation */
+
+/* Quadric-error decimation (Garland and Heckbert 1997) with OpenMesh's
+ * decimater to about target_faces triangles. The topology is kept (genus,
+ * boundary loops), boundary vertices stay on the boundary, collapses that
+ * flip a normal or make slivers are refused. The result may have more faces
+ * than asked when no further collapse is legal. in is not modified; *out is
+ * overwritten. */
+int wss_decimate(const WssMesh *in, int32_t target_faces, WssMesh *out,
+                 char *err, size_t errlen);
+
+/* ---------------------------------------------------------------- metric */
+
+/* Distances between two surfaces (Metro's symmetric L2, Cignoni et al. 1998):
+ * dense area-uniform samples on each surface, closest points on the other
+ * through Embree point queries. All distances are in the units of the meshes. */
+typedef struct WssDistance {
+    double rms_ab, rms_ba;   /* one-sided RMS: samples of a to b, of b to a */
+    double rms;              /* symmetric RMS: the larger of the two */
+    double hausdorff;        /* largest sampled distance, either way */
+    double mean;             /* mean of the two one-sided mean distances */
+    double diag;             /* bounding-box diagonal of a (the reference) */
+    double psnr;             /* 20 log10(diag / rms); +inf when rms is 0 */
+    int64_t samples_a, samples_b;
+} WssDistance;
+
+/* samples_per_mesh: samples on each surface (0: a default of 1,000,000 or
+ * 10 per face, whichever is more). Deterministic for the same inputs. */
+int wss_distance(const WssMesh *a, const WssMesh *b, int64_t samples_per_mesh,
+                 WssDistance *d, char *err, size_t errlen);
+
+/* ------------------------------------------------------ procedural shapes */
+
+typedef enum WssShape {
+    WSS_SHAPE_SPHERE = 0,   /* icosphere, closed, genus 0 */
+    WSS_SHAPE_TORUS,        /* closed, genus 1 */
+    WSS_SHAPE_BOX,          /* cube with sharp corners and edges */
+    WSS_SHAPE_DISK,         /* open disk: one boundary loop */
+    WSS_SHAPE_GENUS3,       /* closed, genus 3: a slab with three holes */
+    WSS_SHAPE_COUNT
+} WssShape;
+
+/* Builds a procedural shape with roughly `faces` triangles (at least a
+ * shape-specific minimum). Deterministic: same arguments, same mesh. */
+int wss_shape_make(WssShape shape, int faces, WssMesh *m);
+
+/* The shape's name ("sphere", "torus", "box", "disk", "genus3"), or NULL. */
+const char *wss_shape_name(WssShape shape);
+
+/* The shape with that name, or -1. */
+int wss_shape_from_name(const char *name);
+
+/* ------------------------------------------------------ quantisation lattice */
+
+/* Guard bits carried below the lattice unit by every synthesised coordinate,
+ * so that rounding does not build up across levels. */
+#define WSS_GUARD_BITS 8
+
+/* The integer lattice coordinates live on. A lattice coordinate q (int32,
+ * with WSS_GUARD_BITS fractional bits) stands for the point
+ *     origin + step * q / 2^WSS_GUARD_BITS.
+ * bits is the number of bits spanning the longest side of the box. */
+typedef struct WssLattice {
+    double origin[3];   /* lower corner of the bounding box */
+    double step;        /* size of one lattice unit */
+    int bits;           /* lattice bits over the longest side (8..22) */
+} WssLattice;
+
+/* Fits a lattice of `bits` bits to the bounding box of m. */
+int wss_lattice_fit(const WssMesh *m, int bits, WssLattice *lat);
+
+/* World point to lattice coordinate, rounded to a whole lattice unit (the low
+ * WSS_GUARD_BITS bits are zero), and back. */
+void wss_lattice_quantise(const WssLattice *lat, const double p[3], int32_t q[3]);
+void wss_lattice_point(const WssLattice *lat, const int32_t q[3], double p[3]);
+
+/* --------------------------------------------------------- semi-regular mesh */
+
+#define WSS_MAX_LEVELS 8      /* finest subdivision level supported */
+#define WSS_MAX_VALENCE 128   /* largest base vertex valence the weight tables cover */
+
+/*
+ * A semi-regular mesh: a base triangle mesh (level 0) and its uniform
+ * subdivisions. Vertex numbering is nested: level j+1 has the vertices of
+ * level j (same numbers) followed by one new vertex per edge of level j, in
+ * the order documented in conformance/SPEC.md (new vertices on base edges by
+ * base edge, then new vertices inside base triangles by triangle). Every
+ * vertex of level j is also addressed by (base triangle t, u, v), its
+ * barycentric lattice position: with n = 2^j, 0 <= u, v and u + v <= n, the
+ * point corner0 + u/n (corner1 - corner0) + v/n (corner2 - corner0).
+ * Triangles of level j are listed base triangle by base triangle, each as the
+ * n^2 lattice triangles of its grid, so a region of base triangles is a
+ * contiguous range.
+ *
+ * Positions are kept per level (even vertices move from level to level, Loop
+ * being approximating). The struct is read-only to users; build and free it
+ * with the functions below.
+ */
+typedef struct WssSemiRegular WssSemiRegular;
+
+struct WssSemiRegular {
+    int32_t nbv, nbf, nbe;      /* base vertices, triangles, edges */
+    int32_t *base_tri;          /* 3 * nbf corners */
+    int32_t *base_edge;         /* 2 * nbe endpoints, lower id first */
+    int32_t *edge_face;         /* 2 * nbe: the faces beside an edge, -1 on a boundary */
+    int32_t *face_edge;         /* 3 * nbf: edge k of face f joins its corners k and k+1 (mod 3) */
+    int levels;                 /* finest level whose topology is built */
+    int32_t nv[WSS_MAX_LEVELS + 1];   /* vertices of each level */
+    int64_t nf[WSS_MAX_LEVELS + 1];   /* triangles of each level */
+    int32_t *pos[WSS_MAX_LEVELS + 1]; /* 3 * nv[j] lattice coordinates of level j, or NULL */
+    struct WssSrTopology *topo;       /* stencils and lattice maps (private) */
+};
+
+/* Builds the topology of a semi-regular mesh over the base triangles tri
+ * (nbf faces over nbv vertices) up to `levels`. The base must pass
+ * wss_mesh_validate's topology checks, every vertex must be used, and no
+ * vertex may have more than WSS_MAX_VALENCE neighbours. tri is copied. */
+int wss_sr_create(const int32_t *tri, int32_t nbf, int32_t nbv, int levels,
+                  WssSemiRegular **out, char *err, size_t errlen);
+
+void wss_sr_free(WssSemiRegular *sr);
+
+/* Sets level 0's positions (3 * nbv lattice coordinates, copied). */
+int wss_sr_set_base(WssSemiRegular *sr, const int32_t *q);
+
+/* Loop prediction: computes pos[j + 1] from pos[j] with the fixed-point Loop
+ * masks of the spec (even and odd rules, boundary creases). pos[j + 1] is
+ * allocated on first use. Details, where a decoder has them, are added to
+ * pos[j + 1] afterwards. */
+int wss_loop_predict(WssSemiRegular *sr, int j);
+
+/* The same through the plain reference kernel (generic adjacency, no
+ * precomputed stencils); bit-identical to wss_loop_predict. */
+int wss_loop_predict_ref(WssSemiRegular *sr, int j);
+
+/* Loop limit positions of level j's vertices (3 * nv[j] lattice coordinates,
+ * caller-owned) and, if normals is not NULL, unit limit normals (3 * nv[j]). */
+int wss_loop_limit(const WssSemiRegular *sr, int j, int32_t *limit, float *normals);
+
+/* Triangles of level j (3 * nf[j] vertex ids, caller-owned buffer). */
+int wss_sr_triangles(const WssSemiRegular *sr, int j, int32_t *tri);
+
+/* Vertex id of lattice point (t, u, v) of level j, or -1 when out of range. */
+int32_t wss_sr_vertex(const WssSemiRegular *sr, int j, int32_t t, int32_t u, int32_t v);
+
+/* The two level-j vertices whose edge vertex id (nv[j] <= id < nv[j + 1]) of
+ * level j + 1 is the midpoint. */
+int wss_sr_parent_edge(const WssSemiRegular *sr, int j, int32_t id, int32_t ab[2]);
+
+/* Level j as a plain mesh in world coordinates (limit positions if limit). */
+int wss_sr_to_mesh(const WssSemiRegular *sr, const WssLattice *lat, int j, int limit,
+                   WssMesh *out);
+
+/* One call for tools: quantise `in` to a lattice of `bits` bits (0: 16),
+ * Loop-subdivide it `levels` times and return the finest level (its limit
+ * positions if limit) in world coordinates. */
+int wss_subdivide_mesh(const WssMesh *in, int levels, int bits, int limit, WssMesh *out,
+                       char *err, size_t errlen);
+
+/* --------------------------------------------------------- serialisation */
+
+/* md5 of level j of sr over the spec's binary serialisation: the magic
+ * "WSSM", nv and nf (uint32 little-endian), then the lattice coordinates
+ * (int32 little-endian, x y z per vertex) and the triangles' vertex ids
+ * (uint32 little-endian). digest is 16 bytes; hex, if not NULL, gets 33 chars. */
+int wss_sr_md5(const WssSemiRegular *sr, int j, uint8_t digest[16], char hex[33]);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* WSS_CODEC_H */

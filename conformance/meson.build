@@ -1,0 +1,1 @@
+# conformance: synthesis held against OpenSubdiv, bit-exactness checksums.

@@ -1,0 +1,1 @@
+# control: the rendering-time model, calibration and the controller.

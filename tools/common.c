@@ -1,0 +1,1 @@
+typedef int wss_placeholder_t;

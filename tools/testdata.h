@@ -1,0 +1,41 @@
+/* Where the real test meshes are: the folder named by WSS_MESH_DIR, else the
+ * user cache that tools/fetch-meshes.sh fills ($XDG_CACHE_HOME/wss/meshes, or
+ * ~/.cache/wss/meshes). Header-only so that tests of every module can use it. */
+#ifndef WSS_TESTDATA_H
+#define WSS_TESTDATA_H
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+/* Exit status by which a meson test reports that it was skipped. */
+#define WSS_TEST_SKIP 77
+
+/* Writes the folder into buf; returns 0 when it exists, -1 otherwise. */
+static inline int wss_testdata_dir(char *buf, size_t len)
+{
+    const char *env = getenv("WSS_MESH_DIR");
+    if (env && *env) {
+        snprintf(buf, len, "%s", env);
+    } else {
+        const char *xdg = getenv("XDG_CACHE_HOME");
+        const char *home = getenv("HOME");
+        if (xdg && *xdg)
+            snprintf(buf, len, "%s/wss/meshes", xdg);
+        else
+            snprintf(buf, len, "%s/.cache/wss/meshes", home ? home : ".");
+    }
+    return access(buf, R_OK | X_OK) == 0 ? 0 : -1;
+}
+
+/* Full path of mesh `name` (e.g. "bunny00.off"); 0 when the file exists. */
+static inline int wss_testdata_mesh(const char *name, char *buf, size_t len)
+{
+    char dir[4096];
+    wss_testdata_dir(dir, sizeof dir);
+    snprintf(buf, len, "%s/%s", dir, name);
+    return access(buf, R_OK) == 0 ? 0 : -1;
+}
+
+#endif /* WSS_TESTDATA_H */

@@ -13,3 +13,6 @@ if render_dep.found()
   executable('wss-render', files('wss-render.c'),
     dependencies : [tools_dep, render_dep], install : true)
 endif
+
+executable('wss-metric', files('wss-metric.c'),
+  dependencies : [tools_dep], install : true)

@@ -16,16 +16,19 @@
 static inline int wss_testdata_dir(char *buf, size_t len)
 {
     const char *env = getenv("WSS_MESH_DIR");
+    int n;
     if (env && *env) {
-        snprintf(buf, len, "%s", env);
+        n = snprintf(buf, len, "%s", env);
     } else {
         const char *xdg = getenv("XDG_CACHE_HOME");
         const char *home = getenv("HOME");
         if (xdg && *xdg)
-            snprintf(buf, len, "%s/wss/meshes", xdg);
+            n = snprintf(buf, len, "%s/wss/meshes", xdg);
         else
-            snprintf(buf, len, "%s/.cache/wss/meshes", home ? home : ".");
+            n = snprintf(buf, len, "%s/.cache/wss/meshes", home ? home : ".");
     }
+    if (n < 0 || (size_t)n >= len)
+        return -1;
     return access(buf, R_OK | X_OK) == 0 ? 0 : -1;
 }
 
@@ -34,7 +37,9 @@ static inline int wss_testdata_mesh(const char *name, char *buf, size_t len)
 {
     char dir[4096];
     wss_testdata_dir(dir, sizeof dir);
-    snprintf(buf, len, "%s/%s", dir, name);
+    const int n = snprintf(buf, len, "%s/%s", dir, name);
+    if (n < 0 || (size_t)n >= len)
+        return -1;
     return access(buf, R_OK) == 0 ? 0 : -1;
 }
 

@@ -1,0 +1,85 @@
+/* Private parts of the semi-regular mesh: topology tables shared by the
+ * synthesis kernels, lattice indexing and the spec's rounding rule. */
+#ifndef WSS_SR_INTERNAL_H
+#define WSS_SR_INTERNAL_H
+
+#include <stdint.h>
+
+#include "wss_codec.h"
+
+#define WSS_LOOP_MAX_TRIG (2 * WSS_MAX_VALENCE + 2)
+
+extern const int32_t wss_loop_beta_q30[WSS_MAX_VALENCE + 1];
+extern const int32_t wss_loop_chi_q30[WSS_MAX_VALENCE + 1];
+extern const int32_t wss_loop_cos_q30[WSS_LOOP_MAX_TRIG + 1];
+extern const int32_t wss_loop_sin_q30[WSS_LOOP_MAX_TRIG + 1];
+
+/* Q30 weights of the boundary (crease) rules; exact dyadic values except 1/6. */
+#define WSS_Q30_ONE (INT64_C(1) << 30)
+#define WSS_Q30_SIXTH INT64_C(178956971) /* round(2^30 / 6) */
+
+/* The spec's rounding: x / 2^s rounded to nearest, halves towards +infinity,
+ * i.e. floor((x + 2^(s-1)) / 2^s). Both gcc and clang define >> on negative
+ * values as an arithmetic shift, which is that floor. */
+_Static_assert((-3 >> 1) == -2, "arithmetic right shift required");
+static inline int64_t wss_round_shift(int64_t x, int s)
+{
+    return (x + (INT64_C(1) << (s - 1))) >> s;
+}
+
+struct WssSrTopology {
+    int finest;          /* level of `grid` */
+    int32_t *grid;       /* nbf * grid_size(finest): vertex id of each lattice point */
+    int64_t grid_size;   /* points per base triangle at the finest level */
+    /* Base vertex fans: the faces around vertex v in counter-clockwise order,
+     * fan_face[fan_off[v] .. fan_off[v+1]), with the corner v has in each. A
+     * boundary vertex's fan starts at the face whose edge leaving v is on the
+     * boundary. */
+    int32_t *fan_off, *fan_face;
+    uint8_t *fan_corner, *boundary_vertex;
+    /* Per level j < finest: the stencils that predict level j + 1.
+     * odd[j]: 4 ids per new vertex (a, b ends of its edge; c, d the opposite
+     *   vertices, both -1 on a boundary edge).
+     * ring[j]: for level-j vertices id >= nbv (all of valence 6 inside, or on
+     *   a boundary base edge), 6 neighbour ids in counter-clockwise order; a
+     *   boundary vertex has 4 (from one boundary neighbour to the other) and
+     *   -1 in the last two. */
+    int32_t *odd[WSS_MAX_LEVELS];
+    int32_t *ring[WSS_MAX_LEVELS + 1];
+};
+
+/* Points of a level's triangular grid per base triangle, and the index of
+ * (u, v) in it (rows of constant v, u increasing). */
+static inline int64_t wss_grid_points(int64_t n)
+{
+    return (n + 1) * (n + 2) / 2;
+}
+static inline int64_t wss_grid_index(int64_t n, int64_t u, int64_t v)
+{
+    return v * (n + 1) - v * (v - 1) / 2 + u;
+}
+
+/* Edge frame: a point at s along edge k of a triangle (from corner k towards
+ * corner k + 1) and r rows inwards, as (u, v) lattice coordinates, n = 2^j.
+ * Each frame is an orientation-preserving lattice map of edge 0's. */
+static inline void wss_edge_frame(int k, int64_t n, int64_t s, int64_t r, int64_t *u, int64_t *v)
+{
+    if (k == 0) {
+        *u = s, *v = r;
+    } else if (k == 1) {
+        *u = n - s - r, *v = s;
+    } else {
+        *u = r, *v = n - s - r;
+    }
+}
+
+/* Vertex id of (t, u, v) at level j, read from the finest grid. */
+static inline int32_t wss_sr_id(const WssSemiRegular *sr, int j, int64_t t, int64_t u, int64_t v)
+{
+    const struct WssSrTopology *tp = sr->topo;
+    const int sh = tp->finest - j;
+    const int64_t nf = (int64_t)1 << tp->finest;
+    return tp->grid[t * tp->grid_size + wss_grid_index(nf, u << sh, v << sh)];
+}
+
+#endif /* WSS_SR_INTERNAL_H */

@@ -1,1 +1,69 @@
-typedef int wss_placeholder_t;
+/* Shared helpers of the command-line tools (common.h). */
+#include "common.h"
+
+#include <errno.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+void wss_tool_fail(const char *tool, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fprintf(stderr, "%s: ", tool);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+    exit(WSS_EXIT_INPUT);
+}
+
+void wss_tool_usage_error(const char *tool, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fprintf(stderr, "%s: ", tool);
+    vfprintf(stderr, fmt, ap);
+    fprintf(stderr, "\nTry '%s --help'.\n", tool);
+    va_end(ap);
+    exit(WSS_EXIT_USAGE);
+}
+
+int wss_tool_parse_long(const char *s, long lo, long hi, long *out)
+{
+    if (!s || !*s)
+        return -1;
+    char *end = NULL;
+    errno = 0;
+    const long v = strtol(s, &end, 10);
+    if (errno || *end || v < lo || v > hi)
+        return -1;
+    *out = v;
+    return 0;
+}
+
+int wss_tool_load_mesh(const char *in, WssMesh *m, char *err, size_t errlen)
+{
+    if (strncmp(in, "shape:", 6) != 0)
+        return wss_mesh_read(in, m, err, errlen);
+    char name[64];
+    long faces = 2000;
+    snprintf(name, sizeof name, "%s", in + 6);
+    char *colon = strchr(name, ':');
+    if (colon) {
+        *colon = '\0';
+        if (wss_tool_parse_long(colon + 1, 1, 10000000, &faces) != 0) {
+            snprintf(err, errlen, "%s: the face count must be a whole number from 1 to 10000000", in);
+            return WSS_ERR_INVAL;
+        }
+    }
+    const int shape = wss_shape_from_name(name);
+    if (shape < 0) {
+        snprintf(err, errlen, "%s: unknown shape (sphere, torus, box, disk, genus3)", in);
+        return WSS_ERR_INVAL;
+    }
+    const int rc = wss_shape_make((WssShape)shape, (int)faces, m);
+    if (rc)
+        snprintf(err, errlen, "%s: %s", in, wss_strerror(rc));
+    return rc;
+}

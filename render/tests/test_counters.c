@@ -1,0 +1,168 @@
+/* Exact counters on scenes small enough to count by hand: a full-screen quad,
+ * a triangle with one vertex outside (clipped into a quadrilateral), one
+ * wholly outside (with and without object rejection), culling of both faces,
+ * lights evaluated per lit vertex, texels per written pixel, occlusion. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "internal.h"
+
+static int failures;
+#define EQ(a, b)                                                                      \
+    do {                                                                              \
+        long long a_ = (long long)(a), b_ = (long long)(b);                          \
+        if (a_ != b_) {                                                               \
+            fprintf(stderr, "%s:%d: %s = %lld, expected %lld\n", __FILE__, __LINE__, #a, \
+                    a_, b_);                                                          \
+            failures++;                                                               \
+        }                                                                             \
+    } while (0)
+
+/* Object x, y are pixel coordinates of a w x h image (y down), z = 0 on screen. */
+static void pixel_camera(WssCamera *c, int w, int h)
+{
+    memset(c, 0, sizeof *c);
+    c->view[0] = c->view[5] = c->view[10] = c->view[15] = 1;
+    c->proj[0] = 2.0f / w;
+    c->proj[12] = -1.0f;
+    c->proj[5] = -2.0f / h;
+    c->proj[13] = 1.0f;
+    c->proj[10] = -1.0f;
+    c->proj[15] = 1.0f;
+}
+
+static WssRenderCounters draw(WssRenderSettings *s, const float *pos, int32_t nv,
+                              const int32_t *tri, int32_t nf, const float *uv)
+{
+    WssRender *r = NULL;
+    WssRenderCounters k;
+    memset(&k, 0, sizeof k);
+    if (wss_render_open(&r, s)) {
+        failures++;
+        return k;
+    }
+    if (s->shading == WSS_SHADE_TEXTURE) {
+        WssTexture t;
+        wss_texture_checker(&t, 64, 8, 0xffffffffu, 0xff000000u);
+        wss_render_set_texture(r, &t);
+        wss_texture_free(&t);
+    }
+    WssCamera cam;
+    pixel_camera(&cam, s->width, s->height);
+    float *nrm = malloc((size_t)nv * 3 * sizeof *nrm);
+    for (int32_t i = 0; i < nv; i++)
+        nrm[3 * i] = 0, nrm[3 * i + 1] = 0, nrm[3 * i + 2] = 1;
+    WssRenderMesh m = { .nv = nv, .nf = nf, .pos = pos, .normal = nrm, .uv = uv, .tri = tri };
+    wss_render_begin_frame(r);
+    wss_render_draw(r, &m, NULL, &cam, NULL);
+    wss_render_end_frame(r, &k);
+    free(nrm);
+    wss_render_close(r);
+    if (!k.rejected)
+        EQ(k.F + k.Fc, k.outside + k.culled + k.setup);
+    return k;
+}
+
+static void base(WssRenderSettings *s)
+{
+    wss_render_default_settings(s);
+    s->width = 32;
+    s->height = 16;
+    s->cull = WSS_CULL_NONE;
+}
+
+int main(void)
+{
+    WssRenderSettings s;
+    /* full-screen quad: every row visited by both triangles, every pixel once */
+    const float quad[] = { 0, 0, 0, 32, 0, 0, 32, 16, 0, 0, 16, 0 };
+    const int32_t qt[] = { 0, 1, 3, 1, 2, 3 };
+    const float quv[] = { 0, 0, 1, 0, 1, 1, 0, 1 };
+    base(&s);
+    WssRenderCounters k = draw(&s, quad, 4, qt, 2, NULL);
+    EQ(k.V, 4); EQ(k.F, 2); EQ(k.clipped, 0); EQ(k.lit, 4); EQ(k.lit_clip, 0);
+    EQ(k.Vc, 0); EQ(k.Fc, 0); EQ(k.culled, 0); EQ(k.setup, 2);
+    EQ(k.S, 2 * 16); EQ(k.P, 32 * 16); EQ(k.written, 32 * 16); EQ(k.texels, 0);
+    EQ(k.light_evals, 4);
+
+    /* back and front culling: in this y-down view the quad's triangles are
+     * clockwise as OpenGL sees them, i.e. back faces */
+    base(&s);
+    s.cull = WSS_CULL_BACK;
+    k = draw(&s, quad, 4, qt, 2, NULL);
+    EQ(k.culled, 2); EQ(k.P, 0); EQ(k.lit, 4);
+    s.cull = WSS_CULL_FRONT;
+    k = draw(&s, quad, 4, qt, 2, NULL);
+    EQ(k.culled, 0); EQ(k.P, 32 * 16);
+    s.cull = WSS_CULL_BOTH;
+    k = draw(&s, quad, 4, qt, 2, NULL);
+    EQ(k.culled, 2); EQ(k.setup, 0); EQ(k.S, 0); EQ(k.P, 0); EQ(k.lit, 4);
+    EQ(k.light_evals, 4);
+
+    /* lighting on with zero lights, and with three */
+    base(&s);
+    s.lights[0].enabled = 0;
+    k = draw(&s, quad, 4, qt, 2, NULL);
+    EQ(k.lit, 4); EQ(k.light_evals, 0); EQ(k.light_hits, 0);
+    s.lights[0].enabled = s.lights[3].enabled = s.lights[5].enabled = 1;
+    s.lights[3].type = WSS_LIGHT_POINT;
+    s.lights[3].position[2] = -5.0f; /* behind the quad: no diffuse contribution */
+    k = draw(&s, quad, 4, qt, 2, NULL);
+    EQ(k.light_evals, 12); EQ(k.light_hits, 8);
+
+    /* one vertex beyond the left plane: a quadrilateral, two new vertices,
+     * the outside vertex lit for interpolation only */
+    const float tri1[] = { -8, 0, 0, 16, 8, 0, 8, 16, 0 };
+    const int32_t t1[] = { 0, 1, 2 };
+    base(&s);
+    k = draw(&s, tri1, 3, t1, 1, NULL);
+    EQ(k.clipped, 1); EQ(k.lit, 2); EQ(k.lit_clip, 1); EQ(k.Vc, 2); EQ(k.Fc, 1);
+    EQ(k.setup, 2); EQ(k.outside, 0);
+
+    /* two vertices beyond the left plane: still a triangle */
+    const float tri2[] = { -8, 0, 0, 16, 8, 0, -8, 16, 0 };
+    k = draw(&s, tri2, 3, t1, 1, NULL);
+    EQ(k.clipped, 2); EQ(k.lit, 1); EQ(k.lit_clip, 2); EQ(k.Vc, 2); EQ(k.Fc, 0);
+    EQ(k.setup, 1);
+
+    /* a corner cut by the left and the top planes: a pentagon */
+    const float tri3[] = { -8, 6, 0, 16, -8, 0, 16, 12, 0 };
+    k = draw(&s, tri3, 3, t1, 1, NULL);
+    EQ(k.clipped, 2); EQ(k.Vc, 4); EQ(k.Fc, 2); EQ(k.setup, 3);
+
+    /* wholly outside: rejected as an object, or per triangle without rejection */
+    const float out[] = { -30, 0, 0, -20, 0, 0, -25, 10, 0 };
+    base(&s);
+    k = draw(&s, out, 3, t1, 1, NULL);
+    EQ(k.rejected, 1); EQ(k.V, 3); EQ(k.F, 1); EQ(k.clipped, 0); EQ(k.lit, 0);
+    s.object_rejection = 0;
+    k = draw(&s, out, 3, t1, 1, NULL);
+    EQ(k.rejected, 0); EQ(k.clipped, 3); EQ(k.lit, 0); EQ(k.outside, 1); EQ(k.Vc, 0);
+
+    /* textured quad: one texel per written pixel (nearest), four (bilinear) */
+    base(&s);
+    s.shading = WSS_SHADE_TEXTURE;
+    k = draw(&s, quad, 4, qt, 2, quv);
+    EQ(k.P, 512); EQ(k.texels, 512);
+    s.tex_bilinear = 1;
+    k = draw(&s, quad, 4, qt, 2, quv);
+    EQ(k.texels, 4 * 512);
+
+    /* occlusion: a second quad behind the first reaches the depth test and
+     * loses; drawn the other way round both write */
+    const float two[] = { 0, 0, 0.5f, 32, 0, 0.5f, 32, 16, 0.5f, 0, 16, 0.5f,
+                          0, 0, -0.5f, 32, 0, -0.5f, 32, 16, -0.5f, 0, 16, -0.5f };
+    const int32_t tt[] = { 0, 1, 3, 1, 2, 3, 4, 5, 7, 5, 6, 7 };
+    base(&s);
+    k = draw(&s, two, 8, tt, 4, NULL);
+    /* proj[10] = -1: object z 0.5 is nearer (depth 0.25) than z -0.5 (0.75) */
+    EQ(k.P, 2 * 512); EQ(k.written, 512);
+    const int32_t tt2[] = { 4, 5, 7, 5, 6, 7, 0, 1, 3, 1, 2, 3 };
+    k = draw(&s, two, 8, tt2, 4, NULL);
+    EQ(k.P, 2 * 512); EQ(k.written, 2 * 512);
+
+    if (failures)
+        fprintf(stderr, "%d failures\n", failures);
+    return failures ? 1 : 0;
+}

@@ -7,3 +7,14 @@ foreach t : ['raster', 'counters', 'pixel']
       dependencies : render_test_dep, include_directories : testdata_inc),
     suite : ['unit', 'render'], timeout : 120)
 endforeach
+
+# The OSMesa reference renderer (an adapter that reports failure without OSMesa).
+mesa_cargs = osmesa_dep.found() ? ['-DWSS_HAVE_OSMESA=1'] : []
+mesa_ref_lib = static_library('wssmesaref', 'mesa_ref.c',
+  dependencies : [render_dep, osmesa_dep], c_args : mesa_cargs)
+mesa_ref_dep = declare_dependency(link_with : mesa_ref_lib,
+  include_directories : include_directories('.'), dependencies : [osmesa_dep])
+
+test('mesa', executable('test_render_mesa', 'test_mesa.c',
+    dependencies : render_test_dep + [mesa_ref_dep], include_directories : testdata_inc),
+  suite : ['slow', 'render'], timeout : 300)

@@ -312,7 +312,7 @@ Scan scan_off(const std::string &buf, const char *path, char *err, size_t errlen
         s.binary = true;
         return s;
     }
-    int64_t nv, nf, ne;
+    int64_t nv = 0, nf = 0, ne = 0;
     if (!to_int(next.empty() ? t.token() : next, &nv) || !to_int(t.token(), &nf) ||
         !to_int(t.token(), &ne))
         SCAN_FAIL(WSS_ERR_PARSE, "line %ld: expected the vertex, face and edge counts",

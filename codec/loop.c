@@ -3,7 +3,8 @@
  * of conformance/SPEC.md ("Loop prediction"), plus limit positions and limit
  * normals (masks of Hoppe et al. 1994 as in OpenSubdiv's Sdc Loop scheme).
  * Every vertex but the base ones is regular (valence 6, or 4 on a boundary),
- * so their masks are dyadic and need no multiplication table. */
+ * so their masks are dyadic; the kernel walks the lattice rows of each base
+ * triangle instead of reading stencil tables. */
 #include <math.h>
 #include <stdlib.h>
 
@@ -53,53 +54,142 @@ static void even_base(const WssSemiRegular *sr, int j, const int32_t *p, int32_t
     }
 }
 
+static int32_t primary_face(const WssSemiRegular *sr, int32_t e)
+{
+    return sr->edge_face[2 * e] >= 0 ? sr->edge_face[2 * e] : sr->edge_face[2 * e + 1];
+}
+
+static int local_edge(const WssSemiRegular *sr, int32_t f, int32_t e)
+{
+    return sr->face_edge[3 * f] == e ? 0 : sr->face_edge[3 * f + 1] == e ? 1 : 2;
+}
+
+static inline int32_t frame_id(const WssSemiRegular *sr, int j, int32_t t, int k, int64_t s,
+                               int64_t r)
+{
+    int64_t u, v;
+    wss_edge_frame(k, (int64_t)1 << j, s, r, &u, &v);
+    return wss_sr_id(sr, j, t, u, v);
+}
+
+/* Ring of the level-j vertex at s along base edge e (s from the corner of
+ * its first face's edge), counter-clockwise: 6 ids, or 4 on a boundary. */
+static int edge_ring(const WssSemiRegular *sr, int j, int32_t f, int k, int32_t g, int kg,
+                     int64_t s, int32_t *r)
+{
+    const int64_t n = (int64_t)1 << j;
+    r[0] = frame_id(sr, j, f, k, s + 1, 0);
+    r[1] = frame_id(sr, j, f, k, s, 1);
+    r[2] = frame_id(sr, j, f, k, s - 1, 1);
+    r[3] = frame_id(sr, j, f, k, s - 1, 0);
+    if (g < 0)
+        return 4;
+    r[4] = frame_id(sr, j, g, kg, n - s, 1);
+    r[5] = frame_id(sr, j, g, kg, n - s - 1, 1);
+    return 6;
+}
+
+/* Regular even rule: beta(6) = 1/16 exactly, so (sum - 6 v) / 16. */
+static inline void even6(const int32_t *restrict p, int32_t *restrict q, int64_t v, int64_t a,
+                         int64_t b, int64_t c, int64_t d, int64_t e, int64_t f)
+{
+    for (int k = 0; k < 3; k++) {
+        const int64_t pv = p[3 * v + k];
+        const int64_t x = (int64_t)p[3 * a + k] + p[3 * b + k] + p[3 * c + k] + p[3 * d + k] +
+                          p[3 * e + k] + p[3 * f + k] - 6 * pv;
+        q[3 * v + k] = (int32_t)(pv + wss_round_shift(x, 4));
+    }
+}
+
+/* Odd rule: 3/8 (a + b) + 1/8 (c + d). */
+static inline void odd4(const int32_t *restrict p, int32_t *restrict q, int64_t id, int64_t a,
+                        int64_t b, int64_t c, int64_t d)
+{
+    for (int k = 0; k < 3; k++)
+        q[3 * id + k] = (int32_t)wss_round_shift(
+            3 * ((int64_t)p[3 * a + k] + p[3 * b + k]) + p[3 * c + k] + p[3 * d + k], 3);
+}
+
+/* Vertices on base edges: the even ones of level j and the new ones. */
+static void predict_edges(const WssSemiRegular *sr, int j, const int32_t *p, int32_t *q)
+{
+    const int64_t n = (int64_t)1 << j;
+    int32_t r[6];
+    for (int32_t e = 0; e < sr->nbe; e++) {
+        const int32_t f = primary_face(sr, e);
+        const int32_t g = sr->edge_face[2 * e] == f ? sr->edge_face[2 * e + 1] : sr->edge_face[2 * e];
+        const int k = local_edge(sr, f, e), kg = g >= 0 ? local_edge(sr, g, e) : 0;
+        for (int64_t s = 1; s < n; s++) {
+            const int32_t id = frame_id(sr, j, f, k, s, 0);
+            if (edge_ring(sr, j, f, k, g, kg, s, r) == 6) {
+                even6(p, q, id, r[0], r[1], r[2], r[3], r[4], r[5]);
+            } else {
+                for (int c = 0; c < 3; c++) {
+                    const int64_t pv = p[3 * (int64_t)id + c];
+                    const int64_t x = (int64_t)p[3 * (int64_t)r[0] + c] + p[3 * (int64_t)r[3] + c] - 2 * pv;
+                    q[3 * (int64_t)id + c] = (int32_t)(pv + wss_round_shift(x, 3));
+                }
+            }
+        }
+        for (int64_t s = 0; s < n; s++) {
+            const int32_t a = frame_id(sr, j, f, k, s, 0), b = frame_id(sr, j, f, k, s + 1, 0);
+            int64_t u, v;
+            wss_edge_frame(k, 2 * n, 2 * s + 1, 0, &u, &v);
+            const int32_t id = wss_sr_id(sr, j + 1, f, u, v);
+            if (g >= 0) {
+                odd4(p, q, id, a, b, frame_id(sr, j, f, k, s, 1), frame_id(sr, j, g, kg, n - 1 - s, 1));
+            } else {
+                for (int c = 0; c < 3; c++)
+                    q[3 * (int64_t)id + c] = (int32_t)wss_round_shift(
+                        (int64_t)p[3 * (int64_t)a + c] + p[3 * (int64_t)b + c], 1);
+            }
+        }
+    }
+}
+
+/* Vertices strictly inside base triangles, row by row over the lattice. A
+ * row of level j is a stride-2^(J-j) walk through the finest map. */
+static void predict_faces(const WssSemiRegular *sr, int j, const int32_t *restrict p,
+                          int32_t *restrict q)
+{
+    const struct WssSrTopology *tp = sr->topo;
+    const int sh = tp->finest - j, h = sh - 1; /* strides of level j and j + 1 */
+    const int64_t n = (int64_t)1 << j, nJ = (int64_t)1 << tp->finest;
+    for (int64_t t = 0; t < sr->nbf; t++) {
+        const int32_t *g = tp->grid + t * tp->grid_size;
+        for (int64_t v = 0; v < n; v++) {
+            const int32_t *rm = v > 0 ? g + wss_grid_index(nJ, 0, (v - 1) << sh) : NULL;
+            const int32_t *r0 = g + wss_grid_index(nJ, 0, v << sh);
+            const int32_t *rp = g + wss_grid_index(nJ, 0, (v + 1) << sh);
+            const int32_t *o1 = g + wss_grid_index(nJ, 0, (2 * v + 1) << h);
+            for (int64_t u = 0; u < n - v; u++) {
+                const int64_t a = r0[u << sh], b = r0[(u + 1) << sh], c = rp[u << sh];
+                /* Even vertex (u, v) inside the triangle. */
+                if (v > 0 && u > 0)
+                    even6(p, q, a, b, c, rp[(u - 1) << sh], r0[(u - 1) << sh], rm[u << sh],
+                          rm[(u + 1) << sh]);
+                /* Midpoints of the up triangle's edges that are not on a base edge. */
+                if (v > 0)
+                    odd4(p, q, r0[(2 * u + 1) << h], a, b, c, rm[(u + 1) << sh]);
+                if (u > 0)
+                    odd4(p, q, o1[(2 * u) << h], a, c, b, rp[(u - 1) << sh]);
+                if (u + v + 1 < n)
+                    odd4(p, q, o1[(2 * u + 1) << h], b, c, a, rp[(u + 1) << sh]);
+            }
+        }
+    }
+}
+
 int wss_loop_predict(WssSemiRegular *sr, int j)
 {
     if (!sr || j < 0 || j >= sr->levels || !sr->pos[j])
         return WSS_ERR_INVAL;
-    if (!sr->pos[j + 1] && !(sr->pos[j + 1] = malloc(3 * (size_t)sr->nv[j + 1] * sizeof(int32_t))))
-        return WSS_ERR_NOMEM;
-    const int32_t *restrict p = sr->pos[j];
-    int32_t *restrict q = sr->pos[j + 1];
+    sr->pos[j + 1] = sr->topo->pos_arena + sr->topo->pos_offset[j + 1];
+    const int32_t *p = sr->pos[j];
+    int32_t *q = sr->pos[j + 1];
     even_base(sr, j, p, q);
-
-    /* Even rule at regular vertices: beta(6) = 1/16, crease 1/8. */
-    const int32_t *r = sr->topo->ring[j];
-    for (int64_t v = sr->nbv; v < sr->nv[j]; v++, r += 6) {
-        const int32_t *pv = p + 3 * v;
-        int32_t *qv = q + 3 * v;
-        if (r[4] >= 0) {
-            const int32_t *a = p + 3 * (int64_t)r[0], *b = p + 3 * (int64_t)r[1],
-                          *c = p + 3 * (int64_t)r[2], *d = p + 3 * (int64_t)r[3],
-                          *e = p + 3 * (int64_t)r[4], *f = p + 3 * (int64_t)r[5];
-            for (int k = 0; k < 3; k++) {
-                const int64_t x = (int64_t)a[k] + b[k] + c[k] + d[k] + e[k] + f[k] - 6 * (int64_t)pv[k];
-                qv[k] = (int32_t)(pv[k] + wss_round_shift(x, 4));
-            }
-        } else {
-            const int32_t *a = p + 3 * (int64_t)r[0], *d = p + 3 * (int64_t)r[3];
-            for (int k = 0; k < 3; k++) {
-                const int64_t x = (int64_t)a[k] + d[k] - 2 * (int64_t)pv[k];
-                qv[k] = (int32_t)(pv[k] + wss_round_shift(x, 3));
-            }
-        }
-    }
-
-    /* Odd rule: 3/8 (a + b) + 1/8 (c + d) inside, 1/2 (a + b) on a boundary. */
-    const int32_t *o = sr->topo->odd[j];
-    int32_t *qo = q + 3 * (int64_t)sr->nv[j];
-    const int64_t count = sr->nv[j + 1] - sr->nv[j];
-    for (int64_t i = 0; i < count; i++, o += 4, qo += 3) {
-        const int32_t *a = p + 3 * (int64_t)o[0], *b = p + 3 * (int64_t)o[1];
-        if (o[2] >= 0) {
-            const int32_t *c = p + 3 * (int64_t)o[2], *d = p + 3 * (int64_t)o[3];
-            for (int k = 0; k < 3; k++)
-                qo[k] = (int32_t)wss_round_shift(3 * ((int64_t)a[k] + b[k]) + c[k] + d[k], 3);
-        } else {
-            for (int k = 0; k < 3; k++)
-                qo[k] = (int32_t)wss_round_shift((int64_t)a[k] + b[k], 1);
-        }
-    }
+    predict_edges(sr, j, p, q);
+    predict_faces(sr, j, p, q);
     return 0;
 }
 
@@ -177,6 +267,29 @@ static void limit_normal(const int32_t *p, int32_t v, const int32_t *ring, int n
     out[0] = (float)(nx * inv), out[1] = (float)(ny * inv), out[2] = (float)(nz * inv);
 }
 
+/* Limit position (and normal) of a regular vertex from its ring of 6, or 4
+ * on a boundary: chi(6) = 1/12 inside, the crease mask 2/3, 1/6, 1/6 on it. */
+static void limit_regular(const int32_t *p, int32_t v, const int32_t *r, int n, int32_t *limit,
+                          float *normals)
+{
+    const int32_t *pv = p + 3 * (int64_t)v;
+    for (int c = 0; c < 3; c++) {
+        int64_t x;
+        if (n == 4) {
+            x = ((int64_t)p[3 * (int64_t)r[0] + c] + p[3 * (int64_t)r[3] + c] - 2 * (int64_t)pv[c]) *
+                WSS_Q30_SIXTH;
+        } else {
+            x = -6 * (int64_t)pv[c];
+            for (int i = 0; i < 6; i++)
+                x += p[3 * (int64_t)r[i] + c];
+            x *= wss_loop_chi_q30[6];
+        }
+        limit[3 * (int64_t)v + c] = (int32_t)(pv[c] + wss_round_shift(x, 30));
+    }
+    if (normals)
+        limit_normal(p, v, r, n, n == 4, normals + 3 * (int64_t)v);
+}
+
 int wss_loop_limit(const WssSemiRegular *sr, int j, int32_t *limit, float *normals)
 {
     if (!sr || !limit || j < 0 || j > sr->levels || !sr->pos[j])
@@ -203,26 +316,28 @@ int wss_loop_limit(const WssSemiRegular *sr, int j, int32_t *limit, float *norma
         if (normals)
             limit_normal(p, v, ring, n, boundary, normals + 3 * (int64_t)v);
     }
-    const int32_t *r = sr->topo->ring[j];
-    const int64_t chi6 = wss_loop_chi_q30[6];
-    for (int64_t v = sr->nbv; v < sr->nv[j]; v++, r += 6) {
-        const int32_t *pv = p + 3 * v;
-        const int boundary = r[4] < 0;
-        for (int c = 0; c < 3; c++) {
-            int64_t x;
-            if (boundary) {
-                x = ((int64_t)p[3 * (int64_t)r[0] + c] + p[3 * (int64_t)r[3] + c] - 2 * (int64_t)pv[c]) *
-                    WSS_Q30_SIXTH;
-            } else {
-                x = -6 * (int64_t)pv[c];
-                for (int i = 0; i < 6; i++)
-                    x += p[3 * (int64_t)r[i] + c];
-                x *= chi6;
-            }
-            limit[3 * v + c] = (int32_t)(pv[c] + wss_round_shift(x, 30));
+    /* Regular vertices: on base edges, then inside base triangles. */
+    const int64_t n = (int64_t)1 << j;
+    int32_t r[6];
+    for (int32_t e = 0; e < sr->nbe; e++) {
+        const int32_t f = primary_face(sr, e);
+        const int32_t g = sr->edge_face[2 * e] == f ? sr->edge_face[2 * e + 1] : sr->edge_face[2 * e];
+        const int k = local_edge(sr, f, e), kg = g >= 0 ? local_edge(sr, g, e) : 0;
+        for (int64_t s = 1; s < n; s++) {
+            const int32_t id = frame_id(sr, j, f, k, s, 0);
+            limit_regular(p, id, r, edge_ring(sr, j, f, k, g, kg, s, r), limit, normals);
         }
-        if (normals)
-            limit_normal(p, (int32_t)v, r, boundary ? 4 : 6, boundary, normals + 3 * v);
     }
+    for (int32_t t = 0; t < sr->nbf; t++)
+        for (int64_t v = 1; v < n; v++)
+            for (int64_t u = 1; u < n - v; u++) {
+                r[0] = wss_sr_id(sr, j, t, u + 1, v);
+                r[1] = wss_sr_id(sr, j, t, u, v + 1);
+                r[2] = wss_sr_id(sr, j, t, u - 1, v + 1);
+                r[3] = wss_sr_id(sr, j, t, u - 1, v);
+                r[4] = wss_sr_id(sr, j, t, u, v - 1);
+                r[5] = wss_sr_id(sr, j, t, u + 1, v - 1);
+                limit_regular(p, wss_sr_id(sr, j, t, u, v), r, 6, limit, normals);
+            }
     return 0;
 }

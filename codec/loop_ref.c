@@ -62,8 +62,7 @@ int wss_loop_predict_ref(WssSemiRegular *sr, int j)
 {
     if (!sr || j < 0 || j >= sr->levels || !sr->pos[j])
         return WSS_ERR_INVAL;
-    if (!sr->pos[j + 1] && !(sr->pos[j + 1] = malloc(3 * (size_t)sr->nv[j + 1] * sizeof(int32_t))))
-        return WSS_ERR_NOMEM;
+    sr->pos[j + 1] = sr->topo->pos_arena + sr->topo->pos_offset[j + 1];
     const int64_t nf = sr->nf[j], nv = sr->nv[j], nh = 3 * nf;
     const int32_t *p = sr->pos[j];
     int32_t *q = sr->pos[j + 1];

@@ -4,6 +4,7 @@ codec_inc = include_directories('.')
 
 codec_sources = files(
   'errors.c',
+  'alloc.c',         # large per-level arrays
   'mesh.c',          # the triangle mesh type and its validation
   'mesh_io.cpp',     # OpenMesh adapter: OFF/OBJ/PLY/STL reading and writing
   'shapes.c',        # procedural test shapes

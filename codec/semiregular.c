@@ -173,72 +173,23 @@ done:
     return rc;
 }
 
-/* Id of the new vertex at odd position s (level j + 1 units, from corner k)
- * on edge k of face t. */
-static int32_t edge_point_id(const WssSemiRegular *sr, int j, int32_t t, int k, int64_t s)
+/* Orders of the vertices born inside a base triangle, one table per level. */
+static int build_rank_tables(WssSemiRegular *sr)
 {
-    const int64_t n = (int64_t)1 << j, n2 = 2 * n;
-    const int32_t e = sr->face_edge[3 * t + k];
-    const int64_t pos = sr->base_tri[3 * t + k] == sr->base_edge[2 * e] ? s : n2 - s;
-    return (int32_t)(sr->nv[j] + (int64_t)e * n + (pos - 1) / 2);
-}
-
-/* Lattice maps, level by level up to the finest: a point born at an earlier
- * level keeps its id; new points on base edges and inside base triangles get
- * the next ids in the spec's order. */
-static int build_grids(WssSemiRegular *sr)
-{
-    struct WssSrTopology *tp = sr->topo;
-    const int64_t nbf = sr->nbf;
-    int32_t *grid = malloc(3 * (size_t)nbf * sizeof(int32_t));
-    if (!grid)
-        return WSS_ERR_NOMEM;
-    memcpy(grid, sr->base_tri, 3 * (size_t)nbf * sizeof(int32_t));
-    for (int j = 0; j < sr->levels; j++) {
-        const int64_t n = (int64_t)1 << j, n2 = 2 * n;
-        const int64_t g1 = wss_grid_points(n), g2 = wss_grid_points(n2);
-        const int64_t fresh = (n - 1) * 3 * n / 2;
-        int32_t *next = malloc((size_t)(nbf * g2) * sizeof(int32_t));
-        if (!next) {
-            free(grid);
+    for (int b = 1; b <= sr->levels; b++) {
+        const int64_t nb = (int64_t)1 << b;
+        uint16_t *r = malloc((size_t)(2 * wss_fresh_per_face(b) + 1) * sizeof(uint16_t));
+        if (!r)
             return WSS_ERR_NOMEM;
-        }
-        for (int64_t t = 0; t < nbf; t++) {
-            int64_t id = sr->nv[j] + (int64_t)sr->nbe * n + t * fresh;
-            int32_t *out = next + t * g2;
-            const int32_t *prev = grid + t * g1;
-            for (int64_t v = 0; v <= n2; v++) {
-                for (int64_t u = 0; u <= n2 - v; u++) {
-                    int32_t vid;
-                    if (!(u & 1) && !(v & 1))
-                        vid = prev[wss_grid_index(n, u / 2, v / 2)];
-                    else if (v == 0)
-                        vid = edge_point_id(sr, j, (int32_t)t, 0, u);
-                    else if (u == 0)
-                        vid = edge_point_id(sr, j, (int32_t)t, 2, n2 - v);
-                    else if (u + v == n2)
-                        vid = edge_point_id(sr, j, (int32_t)t, 1, v);
-                    else
-                        vid = (int32_t)id++;
-                    *out++ = vid;
+        sr->topo->rank_uv[b] = r;
+        for (int64_t v = 1; v < nb; v++)
+            for (int64_t u = 1; u < nb - v; u++)
+                if ((u | v) & 1) {
+                    *r++ = (uint16_t)u;
+                    *r++ = (uint16_t)v;
                 }
-            }
-        }
-        free(grid);
-        grid = next;
     }
-    tp->grid = grid;
-    tp->finest = sr->levels;
-    tp->grid_size = wss_grid_points((int64_t)1 << sr->levels);
     return 0;
-}
-
-static inline int32_t frame_id(const WssSemiRegular *sr, int j, int32_t t, int k, int64_t s,
-                               int64_t r)
-{
-    int64_t u, v;
-    wss_edge_frame(k, (int64_t)1 << j, s, r, &u, &v);
-    return wss_sr_id(sr, j, t, u, v);
 }
 
 static int local_edge(const WssSemiRegular *sr, int32_t f, int32_t e)
@@ -246,97 +197,68 @@ static int local_edge(const WssSemiRegular *sr, int32_t f, int32_t e)
     return sr->face_edge[3 * f] == e ? 0 : sr->face_edge[3 * f + 1] == e ? 1 : 2;
 }
 
-/* Odd stencils of level j -> j + 1: ends and opposite vertices of the level-j
- * edge each new vertex splits. */
-static int build_odd(WssSemiRegular *sr, int j)
+static int ctz64(int64_t x)
 {
-    const int64_t n = (int64_t)1 << j, n2 = 2 * n;
-    const int64_t count = sr->nv[j + 1] - sr->nv[j];
-    int32_t *odd = malloc((size_t)(4 * count) * sizeof(int32_t));
-    if (!odd)
-        return WSS_ERR_NOMEM;
-    int32_t *o = odd;
-    for (int32_t e = 0; e < sr->nbe; e++) {
-        const int32_t f = sr->edge_face[2 * e] >= 0 ? sr->edge_face[2 * e] : sr->edge_face[2 * e + 1];
-        const int32_t g = other_face(sr, e, f);
-        const int k = local_edge(sr, f, e);
-        const int forward = sr->base_tri[3 * f + k] == sr->base_edge[2 * e];
-        const int kg = g >= 0 ? local_edge(sr, g, e) : 0;
-        for (int64_t i = 0; i < n; i++, o += 4) {
-            const int64_t s = forward ? i : n - 1 - i;
-            o[0] = frame_id(sr, j, f, k, s, 0);
-            o[1] = frame_id(sr, j, f, k, s + 1, 0);
-            /* A boundary edge takes the two-point rule: no opposite vertices. */
-            o[2] = g >= 0 ? frame_id(sr, j, f, k, s, 1) : -1;
-            o[3] = g >= 0 ? frame_id(sr, j, g, kg, n - 1 - s, 1) : -1;
-        }
-    }
-    for (int32_t t = 0; t < sr->nbf; t++) {
-        for (int64_t v = 1; v < n2; v++) {
-            for (int64_t u = 1; u < n2 - v; u++) {
-                if (!(u & 1) && !(v & 1))
-                    continue; /* an even vertex: born at an earlier level */
-                if (v % 2 == 0) { /* splits an edge along u */
-                    const int64_t a = (u - 1) / 2, b = v / 2;
-                    o[0] = wss_sr_id(sr, j, t, a, b), o[1] = wss_sr_id(sr, j, t, a + 1, b);
-                    o[2] = wss_sr_id(sr, j, t, a, b + 1), o[3] = wss_sr_id(sr, j, t, a + 1, b - 1);
-                } else if (u % 2 == 0) { /* splits an edge along v */
-                    const int64_t a = u / 2, b = (v - 1) / 2;
-                    o[0] = wss_sr_id(sr, j, t, a, b), o[1] = wss_sr_id(sr, j, t, a, b + 1);
-                    o[2] = wss_sr_id(sr, j, t, a + 1, b), o[3] = wss_sr_id(sr, j, t, a - 1, b + 1);
-                } else { /* splits a diagonal edge */
-                    const int64_t a = (u - 1) / 2, b = (v - 1) / 2;
-                    o[0] = wss_sr_id(sr, j, t, a + 1, b), o[1] = wss_sr_id(sr, j, t, a, b + 1);
-                    o[2] = wss_sr_id(sr, j, t, a, b), o[3] = wss_sr_id(sr, j, t, a + 1, b + 1);
-                }
-                o += 4;
-            }
-        }
-    }
-    sr->topo->odd[j] = odd;
-    return 0;
+    int z = 0;
+    while (!(x & 1))
+        x >>= 1, z++;
+    return z;
 }
 
-/* Rings of level j's vertices other than base vertices: six neighbours in
- * counter-clockwise order (four on a boundary base edge). */
-static int build_ring(WssSemiRegular *sr, int j)
+/* The finest lattice map, filled directly: a point inside a triangle born at
+ * level b with rank r there has id nv[b-1] + nbe 2^(b-1) + t fresh(b) + r, so
+ * one template per grid position serves every triangle; points on base edges
+ * are numbered along their edge from its lower endpoint. */
+static int build_grid(WssSemiRegular *sr)
 {
-    const int64_t n = (int64_t)1 << j;
-    const int64_t count = sr->nv[j] - sr->nbv;
-    int32_t *ring = malloc((size_t)(6 * count + 1) * sizeof(int32_t));
-    if (!ring)
+    struct WssSrTopology *tp = sr->topo;
+    const int J = sr->levels;
+    const int64_t nJ = (int64_t)1 << J, G = wss_grid_points(nJ);
+    int64_t *tbase = malloc((size_t)G * sizeof *tbase);
+    int64_t *tmul = malloc((size_t)G * sizeof *tmul);
+    tp->grid = wss_alloc_large((size_t)(sr->nbf * G) * sizeof(int32_t));
+    if (!tbase || !tmul || !tp->grid) {
+        free(tbase);
+        free(tmul);
         return WSS_ERR_NOMEM;
-    for (int32_t e = 0; e < sr->nbe; e++) {
-        const int32_t f = sr->edge_face[2 * e] >= 0 ? sr->edge_face[2 * e] : sr->edge_face[2 * e + 1];
-        const int32_t g = other_face(sr, e, f);
-        const int k = local_edge(sr, f, e);
-        const int kg = g >= 0 ? local_edge(sr, g, e) : 0;
-        for (int64_t s = 1; s < n; s++) {
-            const int32_t id = frame_id(sr, j, f, k, s, 0);
-            int32_t *r = ring + 6 * (int64_t)(id - sr->nbv);
-            r[0] = frame_id(sr, j, f, k, s + 1, 0);
-            r[1] = frame_id(sr, j, f, k, s, 1);
-            r[2] = frame_id(sr, j, f, k, s - 1, 1);
-            r[3] = frame_id(sr, j, f, k, s - 1, 0);
-            r[4] = g >= 0 ? frame_id(sr, j, g, kg, n - s, 1) : -1;
-            r[5] = g >= 0 ? frame_id(sr, j, g, kg, n - s - 1, 1) : -1;
+    }
+    tp->finest = J;
+    tp->grid_size = G;
+    for (int b = 1; b <= J; b++) {
+        const uint16_t *r = tp->rank_uv[b];
+        const int64_t count = wss_fresh_per_face(b);
+        const int64_t first = sr->nv[b - 1] + (int64_t)sr->nbe * ((int64_t)1 << (b - 1));
+        for (int64_t i = 0; i < count; i++) {
+            const int64_t L = wss_grid_index(nJ, (int64_t)r[2 * i] << (J - b), (int64_t)r[2 * i + 1] << (J - b));
+            tbase[L] = first + i;
+            tmul[L] = count;
         }
     }
-    for (int32_t t = 0; t < sr->nbf; t++) {
-        for (int64_t v = 1; v < n; v++) {
-            for (int64_t u = 1; u < n - v; u++) {
-                const int32_t id = wss_sr_id(sr, j, t, u, v);
-                int32_t *r = ring + 6 * (int64_t)(id - sr->nbv);
-                r[0] = wss_sr_id(sr, j, t, u + 1, v);
-                r[1] = wss_sr_id(sr, j, t, u, v + 1);
-                r[2] = wss_sr_id(sr, j, t, u - 1, v + 1);
-                r[3] = wss_sr_id(sr, j, t, u - 1, v);
-                r[4] = wss_sr_id(sr, j, t, u, v - 1);
-                r[5] = wss_sr_id(sr, j, t, u + 1, v - 1);
+    for (int64_t t = 0; t < sr->nbf; t++) {
+        int32_t *g = tp->grid + t * G;
+        for (int64_t v = 1; v < nJ; v++) {
+            const int64_t L0 = wss_grid_index(nJ, 0, v);
+            for (int64_t u = 1; u < nJ - v; u++)
+                g[L0 + u] = (int32_t)(tbase[L0 + u] + t * tmul[L0 + u]);
+        }
+        g[wss_grid_index(nJ, 0, 0)] = sr->base_tri[3 * t];
+        g[wss_grid_index(nJ, nJ, 0)] = sr->base_tri[3 * t + 1];
+        g[wss_grid_index(nJ, 0, nJ)] = sr->base_tri[3 * t + 2];
+        for (int k = 0; k < 3; k++) {
+            const int32_t e = sr->face_edge[3 * t + k];
+            const int forward = sr->base_tri[3 * t + k] == sr->base_edge[2 * e];
+            for (int64_t s = 1; s < nJ; s++) {
+                const int z = ctz64(s), b = J - z;
+                const int64_t pos = (forward ? s : nJ - s) >> z;
+                int64_t u, v;
+                wss_edge_frame(k, nJ, s, 0, &u, &v);
+                g[wss_grid_index(nJ, u, v)] =
+                    (int32_t)(sr->nv[b - 1] + (int64_t)e * ((int64_t)1 << (b - 1)) + (pos - 1) / 2);
             }
         }
     }
-    sr->topo->ring[j] = ring;
+    free(tbase);
+    free(tmul);
     return 0;
 }
 
@@ -392,12 +314,9 @@ int wss_sr_create(const int32_t *tri, int32_t nbf, int32_t nbv, int levels, WssS
         }
     }
     if (!rc)
-        rc = build_grids(sr);
-    for (int j = 0; j <= levels && !rc; j++) {
-        rc = build_ring(sr, j);
-        if (!rc && j < levels)
-            rc = build_odd(sr, j);
-    }
+        rc = build_rank_tables(sr);
+    if (!rc)
+        rc = build_grid(sr);
     if (rc) {
         if (rc == WSS_ERR_NOMEM && err && errlen)
             snprintf(err, errlen, "out of memory building the semi-regular mesh");
@@ -419,15 +338,11 @@ void wss_sr_free(WssSemiRegular *sr)
         free(tp->fan_face);
         free(tp->fan_corner);
         free(tp->boundary_vertex);
-        for (int j = 0; j <= WSS_MAX_LEVELS; j++) {
-            free(tp->ring[j]);
-            if (j < WSS_MAX_LEVELS)
-                free(tp->odd[j]);
-        }
+        for (int j = 0; j <= WSS_MAX_LEVELS; j++)
+            free(tp->rank_uv[j]);
+        free(tp->pos_arena);
         free(tp);
     }
-    for (int j = 0; j <= WSS_MAX_LEVELS; j++)
-        free(sr->pos[j]);
     free(sr->base_tri);
     free(sr->base_edge);
     free(sr->edge_face);
@@ -439,8 +354,17 @@ int wss_sr_set_base(WssSemiRegular *sr, const int32_t *q)
 {
     if (!sr || !q)
         return WSS_ERR_INVAL;
-    if (!sr->pos[0] && !(sr->pos[0] = malloc(3 * (size_t)sr->nbv * sizeof(int32_t))))
-        return WSS_ERR_NOMEM;
+    struct WssSrTopology *tp = sr->topo;
+    if (!tp->pos_arena) {
+        int64_t total = 0;
+        for (int j = 0; j <= sr->levels; j++) {
+            tp->pos_offset[j] = total;
+            total += 3 * (int64_t)sr->nv[j];
+        }
+        if (!(tp->pos_arena = wss_alloc_large((size_t)total * sizeof(int32_t))))
+            return WSS_ERR_NOMEM;
+    }
+    sr->pos[0] = tp->pos_arena;
     memcpy(sr->pos[0], q, 3 * (size_t)sr->nbv * sizeof(int32_t));
     return 0;
 }
@@ -480,13 +404,61 @@ int32_t wss_sr_vertex(const WssSemiRegular *sr, int j, int32_t t, int32_t u, int
     return wss_sr_id(sr, j, t, u, v);
 }
 
+int wss_sr_locate(const WssSemiRegular *sr, int32_t id, int *level, int32_t *t, int32_t *u,
+                  int32_t *v)
+{
+    if (!sr || id < 0 || id >= sr->nv[sr->levels])
+        return WSS_ERR_INVAL;
+    const struct WssSrTopology *tp = sr->topo;
+    if (id < sr->nbv) {
+        const int k = tp->fan_corner[tp->fan_off[id]];
+        *level = 0;
+        *t = tp->fan_face[tp->fan_off[id]];
+        *u = k == 1, *v = k == 2;
+        return 0;
+    }
+    int b = 1;
+    while (id >= sr->nv[b])
+        b++;
+    const int64_t h = (int64_t)1 << (b - 1), nb = 2 * h;
+    int64_t off = id - sr->nv[b - 1];
+    *level = b;
+    if (off < (int64_t)sr->nbe * h) {
+        const int32_t e = (int32_t)(off / h);
+        const int64_t pos = 2 * (off % h) + 1;
+        const int32_t f = sr->edge_face[2 * e] >= 0 ? sr->edge_face[2 * e] : sr->edge_face[2 * e + 1];
+        const int k = local_edge(sr, f, e);
+        const int forward = sr->base_tri[3 * f + k] == sr->base_edge[2 * e];
+        int64_t uu, vv;
+        wss_edge_frame(k, nb, forward ? pos : nb - pos, 0, &uu, &vv);
+        *t = f, *u = (int32_t)uu, *v = (int32_t)vv;
+        return 0;
+    }
+    off -= (int64_t)sr->nbe * h;
+    const int64_t fresh = wss_fresh_per_face(b), r = off % fresh;
+    *t = (int32_t)(off / fresh);
+    *u = tp->rank_uv[b][2 * r];
+    *v = tp->rank_uv[b][2 * r + 1];
+    return 0;
+}
+
 int wss_sr_parent_edge(const WssSemiRegular *sr, int j, int32_t id, int32_t ab[2])
 {
     if (!sr || !ab || j < 0 || j >= sr->levels || id < sr->nv[j] || id >= sr->nv[j + 1])
         return WSS_ERR_INVAL;
-    const int32_t *o = sr->topo->odd[j] + 4 * (int64_t)(id - sr->nv[j]);
-    ab[0] = o[0];
-    ab[1] = o[1];
+    int level;
+    int32_t t, u, v;
+    wss_sr_locate(sr, id, &level, &t, &u, &v);
+    /* The midpoint of a lattice edge of level j: horizontal, vertical or diagonal. */
+    int64_t ua = u / 2, va = v / 2, ub = ua, vb = va;
+    if (!(v & 1))
+        ub = ua + 1;
+    else if (!(u & 1))
+        vb = va + 1;
+    else
+        ua = ua + 1, vb = va + 1;
+    ab[0] = wss_sr_id(sr, j, t, ua, va);
+    ab[1] = wss_sr_id(sr, j, t, ub, vb);
     return 0;
 }
 

@@ -37,15 +37,13 @@ struct WssSrTopology {
      * boundary. */
     int32_t *fan_off, *fan_face;
     uint8_t *fan_corner, *boundary_vertex;
-    /* Per level j < finest: the stencils that predict level j + 1.
-     * odd[j]: 4 ids per new vertex (a, b ends of its edge; c, d the opposite
-     *   vertices, both -1 on a boundary edge).
-     * ring[j]: for level-j vertices id >= nbv (all of valence 6 inside, or on
-     *   a boundary base edge), 6 neighbour ids in counter-clockwise order; a
-     *   boundary vertex has 4 (from one boundary neighbour to the other) and
-     *   -1 in the last two. */
-    int32_t *odd[WSS_MAX_LEVELS];
-    int32_t *ring[WSS_MAX_LEVELS + 1];
+    /* rank_uv[b], b = 1..finest: (u, v) at level b of the vertices born at
+     * level b inside a base triangle, in id order (2 values per vertex). */
+    uint16_t *rank_uv[WSS_MAX_LEVELS + 1];
+    /* One allocation for every level's positions (pos[j] point into it once
+     * level j is computed), so a new level costs no fresh page faults. */
+    int32_t *pos_arena;
+    int64_t pos_offset[WSS_MAX_LEVELS + 1];
 };
 
 /* Points of a level's triangular grid per base triangle, and the index of
@@ -72,6 +70,17 @@ static inline void wss_edge_frame(int k, int64_t n, int64_t s, int64_t r, int64_
         *u = r, *v = n - s - r;
     }
 }
+
+/* New vertices inside one base triangle at level b >= 1. */
+static inline int64_t wss_fresh_per_face(int b)
+{
+    const int64_t h = (int64_t)1 << (b - 1);
+    return (h - 1) * 3 * h / 2;
+}
+
+/* Large arrays (huge pages where the system has them: first touch of 4 KiB
+ * pages is a large part of the cost of a fresh level). Free with free(). */
+void *wss_alloc_large(size_t bytes);
 
 /* Vertex id of (t, u, v) at level j, read from the finest grid. */
 static inline int32_t wss_sr_id(const WssSemiRegular *sr, int j, int64_t t, int64_t u, int64_t v)

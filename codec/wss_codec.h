@@ -226,11 +226,21 @@ int wss_loop_predict_ref(WssSemiRegular *sr, int j);
  * caller-owned) and, if normals is not NULL, unit limit normals (3 * nv[j]). */
 int wss_loop_limit(const WssSemiRegular *sr, int j, int32_t *limit, float *normals);
 
+/* Allocates a buffer for a large mesh array (huge pages where the system has
+ * them, which makes first use of a fresh level much cheaper). Free with free(). */
+void *wss_buffer_alloc(size_t bytes);
+
 /* Triangles of level j (3 * nf[j] vertex ids, caller-owned buffer). */
 int wss_sr_triangles(const WssSemiRegular *sr, int j, int32_t *tri);
 
 /* Vertex id of lattice point (t, u, v) of level j, or -1 when out of range. */
 int32_t wss_sr_vertex(const WssSemiRegular *sr, int j, int32_t t, int32_t u, int32_t v);
+
+/* Where vertex id was born: the level b at which it first appears and its
+ * lattice position (t, u, v) at that level (for a vertex shared by several
+ * base triangles, its position in one of them). */
+int wss_sr_locate(const WssSemiRegular *sr, int32_t id, int *level, int32_t *t, int32_t *u,
+                  int32_t *v);
 
 /* The two level-j vertices whose edge vertex id (nv[j] <= id < nv[j + 1]) of
  * level j + 1 is the midpoint. */

@@ -1,6 +1,7 @@
 #define _POSIX_C_SOURCE 200809L
-/* Benchmark: level-5 Loop synthesis of a ~600-face base of bunny00, ours
- * against OpenSubdiv (TopologyRefiner uniform refinement + PrimvarRefiner
+/* Benchmark: level-5 Loop synthesis of a 600-face base of bunny00 (the
+ * conformance vector bunny600.base: bunny00 decimated by wss_decimate and
+ * quantised to 16 bits), ours against OpenSubdiv (TopologyRefiner uniform refinement + PrimvarRefiner
  * interpolation) in the same run. Reports medians of interleaved repeats
  * and their spread (the machine's noise). */
 #include <stdio.h>
@@ -9,7 +10,7 @@
 #include <time.h>
 
 #include "osd_ref.h"
-#include "testdata.h"
+#include "vectors.h"
 #include "wss_codec.h"
 
 #define LEVELS 5
@@ -37,31 +38,28 @@ static double median(double *v, int n, double *spread)
 
 int main(int argc, char **argv)
 {
-    int repeats = argc > 1 ? atoi(argv[1]) : 15;
+    if (argc < 2) {
+        fprintf(stderr, "usage: bench_synthesis VECTOR_DIR [REPEATS]\n");
+        return 2;
+    }
+    int repeats = argc > 2 ? atoi(argv[2]) : 15;
     if (repeats < 3)
         repeats = 3;
     char path[4096], err[512] = "";
-    WssMesh in = {0}, base = {0};
-    if (wss_testdata_mesh("bunny00.off", path, sizeof path) != 0) {
-        printf("bench_synthesis: bunny00.off not found (run tools/fetch-meshes.sh): skipped\n");
-        return WSS_TEST_SKIP;
-    }
-    if (wss_mesh_read(path, &in, err, sizeof err) || wss_decimate(&in, 600, &base, err, sizeof err)) {
-        fprintf(stderr, "bench_synthesis: %s\n", err);
+    snprintf(path, sizeof path, "%s/bunny600.base", argv[1]);
+    WssBase base;
+    if (wss_base_read(path, &base)) {
+        fprintf(stderr, "bench_synthesis: cannot read %s\n", path);
         return 1;
     }
-    WssLattice lat;
-    wss_lattice_fit(&base, 16, &lat);
-    int32_t *q = malloc(3 * (size_t)base.nv * sizeof *q);
+    const int32_t *q = base.q;
     double *bp = malloc(3 * (size_t)base.nv * sizeof *bp);
-    for (int32_t v = 0; v < base.nv; v++) {
-        wss_lattice_quantise(&lat, base.pos + 3 * v, q + 3 * v);
-        wss_lattice_point(&lat, q + 3 * v, bp + 3 * v);
-    }
+    for (int64_t i = 0; i < 3 * (int64_t)base.nv; i++)
+        bp[i] = (double)q[i] / (1 << WSS_GUARD_BITS); /* lattice units */
     double *full = calloc((size_t)repeats, sizeof(double)), *posn = calloc((size_t)repeats, sizeof(double));
+    double *ctopo = calloc((size_t)repeats, sizeof(double)), *ctri = calloc((size_t)repeats, sizeof(double));
     double *otopo = calloc((size_t)repeats, sizeof(double)), *ointerp = calloc((size_t)repeats, sizeof(double));
     int64_t faces = 0, ofaces = 0;
-    int32_t *tri = NULL;
     for (int r = 0; r < repeats; r++) {
         /* Ours: topology (stencils, lattice maps), positions, triangle list. */
         double t0 = now_ms();
@@ -75,13 +73,20 @@ int main(int argc, char **argv)
         for (int j = 0; j < LEVELS; j++)
             wss_loop_predict(sr, j);
         const double t2 = now_ms();
-        if (!tri)
-            tri = malloc(3 * (size_t)sr->nf[LEVELS] * sizeof *tri);
+        int32_t *tri = wss_buffer_alloc(3 * (size_t)sr->nf[LEVELS] * sizeof *tri);
         wss_sr_triangles(sr, LEVELS, tri);
         const double t3 = now_ms();
+        /* Positions alone, as PrimvarRefiner::Interpolate is timed: into
+         * buffers that exist already. */
+        for (int j = 0; j < LEVELS; j++)
+            wss_loop_predict(sr, j);
+        const double t4 = now_ms();
+        free(tri);
         faces = sr->nf[LEVELS];
         full[r] = t3 - t0;
-        posn[r] = t2 - t1;
+        posn[r] = t4 - t3;
+        ctopo[r] = t1 - t0;
+        ctri[r] = t3 - t2;
         wss_sr_free(sr);
         /* OpenSubdiv, one run per repeat, interleaved with ours. */
         if (wss_osd_time(base.tri, base.nf, base.nv, bp, LEVELS, 1, &otopo[r], &ointerp[r], &ofaces)) {
@@ -89,22 +94,24 @@ int main(int argc, char **argv)
             return 1;
         }
     }
-    double s_full, s_pos, s_ot, s_oi;
+    double s_full, s_pos, s_ot, s_oi, s_ct, s_cr;
+    const double m_ct = median(ctopo, repeats, &s_ct), m_cr = median(ctri, repeats, &s_cr);
     const double m_full = median(full, repeats, &s_full), m_pos = median(posn, repeats, &s_pos);
     const double m_ot = median(otopo, repeats, &s_ot), m_oi = median(ointerp, repeats, &s_oi);
-    printf("base: bunny00 decimated to %d faces; level %d: %lld faces (OpenSubdiv %lld)\n", base.nf,
+    printf("base: bunny600.base (bunny00 decimated) %d faces; level %d: %lld faces (OpenSubdiv %lld)\n", base.nf,
            LEVELS, (long long)faces, (long long)ofaces);
     printf("repeats: %d (medians; spread = interquartile range / median)\n", repeats);
     printf("ours  full synthesis (topology + positions + triangles): %8.2f ms  spread %.0f%%\n", m_full, 100 * s_full);
-    printf("ours  positions only (5 x wss_loop_predict):             %8.2f ms  spread %.0f%%\n", m_pos, 100 * s_pos);
+    printf("ours    of which topology (wss_sr_create):              %8.2f ms  spread %.0f%%\n", m_ct, 100 * s_ct);
+    printf("ours    of which triangle list (wss_sr_triangles):      %8.2f ms  spread %.0f%%\n", m_cr, 100 * s_cr);
+    printf("ours  positions only (5 x wss_loop_predict, warm):             %8.2f ms  spread %.0f%%\n", m_pos, 100 * s_pos);
     printf("osd   topology (factory + RefineUniform):                %8.2f ms  spread %.0f%%\n", m_ot, 100 * s_ot);
     printf("osd   interpolation (PrimvarRefiner::Interpolate):       %8.2f ms  spread %.0f%%\n", m_oi, 100 * s_oi);
     printf("ratio full: osd (topology + interpolation) / ours full = %.1fx (target >= 10x)\n",
            (m_ot + m_oi) / m_full);
     printf("ratio positions: osd interpolation / ours positions   = %.1fx (target >= 1.5x)\n",
            m_oi / m_pos);
-    free(q), free(bp), free(full), free(posn), free(otopo), free(ointerp), free(tri);
-    wss_mesh_free(&in);
-    wss_mesh_free(&base);
+    free(bp), free(ctopo), free(ctri), free(full), free(posn), free(otopo), free(ointerp);
+    wss_base_free(&base);
     return 0;
 }

@@ -30,6 +30,7 @@ test('synthesis-md5',
 if opensubdiv_dep.found()
   benchmark('synthesis-vs-opensubdiv',
     executable('bench_synthesis', files('bench_synthesis.c'),
-      dependencies : [codec_dep, osd_ref_dep, tools_dep]),
-    env : conf_env, timeout : 600)
+      dependencies : [vectors_dep, osd_ref_dep]),
+    args : [meson.current_source_dir() / 'vectors', '21'],
+    timeout : 600)
 endif

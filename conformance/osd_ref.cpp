@@ -63,6 +63,7 @@ extern "C" WssOsdRef *wss_osd_refine(const int32_t *tri, int32_t nf, int32_t nv,
         if (!r->refiner)
             return nullptr;
         Far::TopologyRefiner::UniformOptions uo(levels);
+        uo.fullTopologyInLastLevel = true; // Limit() needs the last level's full topology
         r->refiner->RefineUniform(uo);
         r->pos.resize(static_cast<size_t>(levels) + 1);
         r->pos[0].resize(static_cast<size_t>(nv));

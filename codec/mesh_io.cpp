@@ -1,6 +1,7 @@
-// Mesh files: OFF, OBJ, PLY and STL through OpenMesh's readers (the one C++
-// adapter to OpenMesh for I/O), with a strict scan of text files beside them,
-// because OpenMesh 9.0's readers are lenient and single precision (see below).
+// Mesh files: OFF, OBJ, PLY and STL (the one C++ adapter to OpenMesh for I/O).
+// Text files are read by a strict double-precision scan here, binary ones by
+// OpenMesh's readers, because OpenMesh 9.0's text readers are lenient and
+// single precision (measured, see below).
 //
 // What OpenMesh 9.0's readers do with faulty input (probed with a recording
 // importer; they all hand coordinates over as float, even for PLY "double"):

@@ -1,0 +1,135 @@
+#!/usr/bin/env bash
+# The project's own set-up, build and test driver (the README's Quick start).
+#   bash tools/dev.sh demo    install what is missing, build, run the demo
+#   bash tools/dev.sh test    install what is missing, fetch the test meshes,
+#                             build and run the whole suite in every configuration
+#   bash tools/dev.sh deps    only install the Debian packages
+# Idempotent: packages already present are not touched, build folders are
+# reused, so a second run costs little more than the tests themselves.
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+
+# Debian 12 packages the build, the tests and the demo need.
+packages=(
+    meson ninja-build pkg-config gcc g++ clang
+    libosd-dev libopenmesh-dev libdraco-dev draco libembree-dev
+    libsdl2-dev libpng-dev libosmesa6-dev libmd-dev
+    python3 gnuplot-nox
+)
+
+say() { printf '%s\n' "== $*" >&2; }
+die() { printf 'dev.sh: %s\n' "$*" >&2; exit 1; }
+
+as_root() {
+    if [ "$(id -u)" = 0 ]; then
+        "$@"
+    elif command -v sudo >/dev/null 2>&1; then
+        sudo "$@"
+    else
+        die "need root (or sudo) to run: $*"
+    fi
+}
+
+deps() {
+    local missing=() p
+    for p in "${packages[@]}"; do
+        dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+    done
+    [ ${#missing[@]} -eq 0 ] && return 0
+    say "installing ${missing[*]}"
+    as_root apt-get update -q >/dev/null
+    as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
+        "${missing[@]}" >/dev/null || die "apt-get install failed for: ${missing[*]}"
+}
+
+meshes() {
+    if dir="$(bash tools/fetch-meshes.sh)"; then
+        say "test meshes in $dir"
+    else
+        say "test meshes unavailable: the tests that need them will skip"
+    fi
+}
+
+# configure NAME [meson options...]: a build folder under build/, configured once.
+configure() {
+    local name="$1"
+    shift
+    local dir="build/$name"
+    if [ ! -f "$dir/build.ninja" ]; then
+        say "configuring $dir ($*)"
+        meson setup "$dir" "$@" >"build/$name.setup.log" 2>&1 ||
+            { cat "build/$name.setup.log" >&2; die "meson setup failed for $dir"; }
+    fi
+    say "building $dir"
+    ninja -C "$dir" >"build/$name.build.log" 2>&1 ||
+        { tail -n 60 "build/$name.build.log" >&2; die "build failed in $dir"; }
+}
+
+passed=0
+failed=0
+# run_suite NAME: the default suites (unit, conformance) of one build folder.
+run_suite() {
+    local dir="build/$1" log="build/$1.test.log" rc=0
+    say "testing $dir"
+    meson test -C "$dir" --no-rebuild --print-errorlogs --num-processes 2 \
+        --suite unit --suite conformance >"$log" 2>&1 || rc=$?
+    grep -E "^ *[0-9]+/[0-9]+ " "$log" | sed "s|^|  [$1] |" >&2 || true
+    local ok fail
+    ok=$(sed -n 's/^Ok: *\([0-9]*\).*/\1/p' "$log" | tail -n 1)
+    fail=$(sed -n 's/^Fail: *\([0-9]*\).*/\1/p' "$log" | tail -n 1)
+    passed=$((passed + ${ok:-0}))
+    failed=$((failed + ${fail:-0}))
+    if [ "$rc" != 0 ]; then
+        failed=$((failed + (${fail:-0} == 0 ? 1 : 0)))
+        tail -n 80 "$log" >&2
+    fi
+}
+
+demo() {
+    deps
+    configure release --buildtype=release -Doptimization=3
+    meshes
+    mkdir -p out/demo
+    local in="shape:torus:2000"
+    if mesh="$(bash tools/fetch-meshes.sh 2>/dev/null)/bunny00.off" && [ -s "$mesh" ]; then
+        in="$mesh"
+    fi
+    say "demo: Loop-subdividing $in to level 2 with the integer synthesis"
+    build/release/tools/wss-subdivide "$in" -o out/demo/subdivided.ply --levels 2 --md5
+    if [ -x build/release/tools/wss-render ]; then
+        say "demo: rendering it with the built-in software renderer"
+        build/release/tools/wss-render out/demo/subdivided.ply -o out/demo/subdivided.png --repeat 5
+    fi
+    say "demo: wrote out/demo/subdivided.ply$([ -x build/release/tools/wss-render ] && echo ' and out/demo/subdivided.png')"
+}
+
+test_all() {
+    deps
+    meshes
+    mkdir -p build
+    configure gcc-debug --buildtype=debug
+    run_suite gcc-debug
+    configure gcc-release --buildtype=release -Doptimization=3
+    run_suite gcc-release
+    CC=clang CXX=clang++ configure clang-debug --buildtype=debug
+    run_suite clang-debug
+    CC=clang CXX=clang++ configure clang-release --buildtype=release -Doptimization=3
+    run_suite clang-release
+    configure sanitize --buildtype=debug -Db_sanitize=address,undefined -Db_lundef=false
+    ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+        run_suite sanitize
+    echo "tests: $passed passed, $failed failed"
+    [ "$failed" = 0 ]
+}
+
+case "${1:-}" in
+demo) demo ;;
+test) test_all ;;
+deps) deps ;;
+*)
+    echo "usage: bash tools/dev.sh demo|test|deps" >&2
+    exit 2
+    ;;
+esac

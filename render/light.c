@@ -6,6 +6,19 @@
 #include "internal.h"
 
 #include <math.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+/* Round to nearest (even), like lrintf, without its library call. */
+static inline int32_t round_i32(float x)
+{
+#if defined(__SSE2__)
+    return _mm_cvtss_si32(_mm_set_ss(x));
+#else
+    return (int32_t)lrintf(x);
+#endif
+}
 
 /* Window position of a clip-space point: x right, y down, depth in [0, 1],
  * the position snapped to sub-pixels. */
@@ -14,8 +27,8 @@ void wss_rd_viewport(const WssRender *r, const float clip[4], RVert *o)
     float iw = 1.0f / clip[3];
     float sx = (clip[0] * iw + 1.0f) * (0.5f * (float)r->w);
     float sy = (1.0f - clip[1] * iw) * (0.5f * (float)r->h);
-    o->X = (int32_t)lrintf(sx * (float)WSS_SUBPIX);
-    o->Y = (int32_t)lrintf(sy * (float)WSS_SUBPIX);
+    o->X = round_i32(sx * (float)WSS_SUBPIX);
+    o->Y = round_i32(sy * (float)WSS_SUBPIX);
     o->z = (clip[2] * iw + 1.0f) * 0.5f;
     o->iw = iw;
 }

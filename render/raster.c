@@ -15,10 +15,28 @@ typedef struct Edge {
     int kind;        /* 1 left bound, -1 right bound, 0 horizontal */
 } Edge;
 
+/* floor(a / d) for d > 0, exactly: a double division (much cheaper than a
+ * 64-bit integer one) corrected by one step, |a| < 2^52. */
+static inline int64_t fdiv(int64_t a, int64_t d, int64_t *rem)
+{
+    int64_t q = (int64_t)((double)a / (double)d);
+    int64_t r = a - q * d;
+    while (r < 0) {
+        q--;
+        r += d;
+    }
+    while (r >= d) {
+        q++;
+        r -= d;
+    }
+    *rem = r;
+    return q;
+}
+
 /* Edge p -> q of a triangle with positive area (clockwise on the y-down
  * screen). Inside is E > 0, plus E == 0 on top and left edges. E at pixel
  * (x, y) is A x + B(y) with A = -16 dY and B(y) stepping by 16 dX. */
-static void edge_setup(Edge *e, const RVert *p, const RVert *q, int64_t y0)
+static void edge_setup(Edge *e, const RVert *p, const RVert *q, int64_t y0, int rows)
 {
     int64_t dX = (int64_t)q->X - p->X, dY = (int64_t)q->Y - p->Y;
     int top_left = dY < 0 || (dY == 0 && dX > 0);
@@ -35,10 +53,12 @@ static void edge_setup(Edge *e, const RVert *p, const RVert *q, int64_t y0)
     }
     e->kind = A > 0 ? 1 : -1;
     e->d = A > 0 ? A : -A;
-    e->q = wss_floordiv(B, e->d);
-    e->rem = B - e->q * e->d;
-    e->dq = wss_floordiv(dB, e->d);
-    e->drem = dB - e->dq * e->d;
+    e->q = fdiv(B, e->d, &e->rem);
+    if (rows > 1) {
+        e->dq = fdiv(dB, e->d, &e->drem);
+    } else {
+        e->dq = 0, e->drem = 0;
+    }
 }
 
 static inline void edge_step(Edge *e)
@@ -75,6 +95,45 @@ static inline uint32_t pack(const float c[3])
     return v;
 }
 
+static void setup_planes(const WssRender *r, const RVert *a, const RVert *b, const RVert *c,
+                         const float flat[3], Planes *pl, WssRenderShading *mode_out,
+                         uint32_t *flat_rgba, float *xa_out, float *ya_out)
+{
+    const float s = 1.0f / WSS_SUBPIX;
+    float xa = a->X * s, ya = a->Y * s;
+    *xa_out = xa, *ya_out = ya;
+    float ev[4] = { (b->X - a->X) * s, (b->Y - a->Y) * s, (c->X - a->X) * s, (c->Y - a->Y) * s };
+    float inv = 1.0f / (ev[0] * ev[3] - ev[2] * ev[1]);
+        gradient(a->z, b->z, c->z, ev, inv, &pl->zx, &pl->zy);
+    WssRenderShading mode = r->s.shading;
+    if (flat) {
+        *flat_rgba = pack(flat);
+        mode = WSS_SHADE_FLAT;
+    } else {
+        gradient(a->r, b->r, c->r, ev, inv, &pl->cx[0], &pl->cy[0]);
+        gradient(a->g, b->g, c->g, ev, inv, &pl->cx[1], &pl->cy[1]);
+        gradient(a->b, b->b, c->b, ev, inv, &pl->cx[2], &pl->cy[2]);
+    }
+    if (mode == WSS_SHADE_TEXTURE) {
+        if (r->s.tex_perspective) {
+            gradient(a->u * a->iw, b->u * b->iw, c->u * c->iw, ev, inv, &pl->ux, &pl->uy);
+            gradient(a->v * a->iw, b->v * b->iw, c->v * c->iw, ev, inv, &pl->vx, &pl->vy);
+            gradient(a->iw, b->iw, c->iw, ev, inv, &pl->wx, &pl->wy);
+            pl->u0 = a->u * a->iw, pl->v0 = a->v * a->iw, pl->w0 = a->iw;
+        } else {
+            gradient(a->u, b->u, c->u, ev, inv, &pl->ux, &pl->uy);
+            gradient(a->v, b->v, c->v, ev, inv, &pl->vx, &pl->vy);
+            pl->u0 = a->u, pl->v0 = a->v;
+            pl->w0 = 1.0f, pl->wx = pl->wy = 0.0f;
+        }
+    }
+    /* planes are kept relative to vertex a: a0 is the value at (xa, ya) */
+    pl->z0 = a->z;
+    pl->c0[0] = a->r, pl->c0[1] = a->g, pl->c0[2] = a->b;
+
+    *mode_out = mode;
+}
+
 void wss_rd_raster(WssRender *r, const RVert *a, const RVert *b, const RVert *c,
                    const float flat[3], WssRenderCounters *k)
 {
@@ -93,47 +152,31 @@ void wss_rd_raster(WssRender *r, const RVert *a, const RVert *b, const RVert *c,
         return;
     k->S += y1 - y0 + 1;
 
+    /* no pixel centre between the leftmost and the rightmost corner: done */
+    int32_t xmin = a->X < b->X ? a->X : b->X, xmax = a->X > b->X ? a->X : b->X;
+    xmin = c->X < xmin ? c->X : xmin;
+    xmax = c->X > xmax ? c->X : xmax;
+    int64_t bx0 = wss_floordiv((int64_t)xmin - half + WSS_SUBPIX - 1, WSS_SUBPIX);
+    int64_t bx1 = wss_floordiv((int64_t)xmax - half, WSS_SUBPIX);
+    bx0 = bx0 < 0 ? 0 : bx0;
+    bx1 = bx1 > W - 1 ? W - 1 : bx1;
+    if (bx0 > bx1)
+        return;
+
     Edge e[3];
-    edge_setup(&e[0], a, b, y0);
-    edge_setup(&e[1], b, c, y0);
-    edge_setup(&e[2], c, a, y0);
+    int rows = (int)(y1 - y0 + 1);
+    edge_setup(&e[0], a, b, y0, rows);
+    edge_setup(&e[1], b, c, y0, rows);
+    edge_setup(&e[2], c, a, y0, rows);
 
-    const float s = 1.0f / WSS_SUBPIX;
-    float xa = a->X * s, ya = a->Y * s;
-    float ev[4] = { (b->X - a->X) * s, (b->Y - a->Y) * s, (c->X - a->X) * s, (c->Y - a->Y) * s };
-    float inv = 1.0f / (ev[0] * ev[3] - ev[2] * ev[1]);
     Planes pl;
-    gradient(a->z, b->z, c->z, ev, inv, &pl.zx, &pl.zy);
-    WssRenderShading mode = r->s.shading;
+    WssRenderShading mode;
     uint32_t flat_rgba = 0;
-    if (flat) {
-        flat_rgba = pack(flat);
-        mode = WSS_SHADE_FLAT;
-    } else {
-        gradient(a->r, b->r, c->r, ev, inv, &pl.cx[0], &pl.cy[0]);
-        gradient(a->g, b->g, c->g, ev, inv, &pl.cx[1], &pl.cy[1]);
-        gradient(a->b, b->b, c->b, ev, inv, &pl.cx[2], &pl.cy[2]);
-    }
-    if (mode == WSS_SHADE_TEXTURE) {
-        if (r->s.tex_perspective) {
-            gradient(a->u * a->iw, b->u * b->iw, c->u * c->iw, ev, inv, &pl.ux, &pl.uy);
-            gradient(a->v * a->iw, b->v * b->iw, c->v * c->iw, ev, inv, &pl.vx, &pl.vy);
-            gradient(a->iw, b->iw, c->iw, ev, inv, &pl.wx, &pl.wy);
-            pl.u0 = a->u * a->iw, pl.v0 = a->v * a->iw, pl.w0 = a->iw;
-        } else {
-            gradient(a->u, b->u, c->u, ev, inv, &pl.ux, &pl.uy);
-            gradient(a->v, b->v, c->v, ev, inv, &pl.vx, &pl.vy);
-            pl.u0 = a->u, pl.v0 = a->v;
-            pl.w0 = 1.0f, pl.wx = pl.wy = 0.0f;
-        }
-    }
-    /* planes are kept relative to vertex a: a0 is the value at (xa, ya) */
-    pl.z0 = a->z;
-    pl.c0[0] = a->r, pl.c0[1] = a->g, pl.c0[2] = a->b;
-
+    float xa = 0, ya = 0;
+    int ready = 0;
     int64_t P = 0, written = 0, texels = 0;
     for (int64_t y = y0; y <= y1; y++) {
-        int64_t xl = 0, xr = W - 1;
+        int64_t xl = bx0, xr = bx1;
         int empty = 0;
         for (int i = 0; i < 3; i++) {
             if (e[i].kind > 0) {
@@ -149,6 +192,12 @@ void wss_rd_raster(WssRender *r, const RVert *a, const RVert *b, const RVert *c,
         }
         if (empty || xl > xr)
             continue;
+        if (!ready) {
+            /* attribute planes are set up at the first span: most small
+             * triangles of a fine mesh cover no pixel centre at all */
+            setup_planes(r, a, b, c, flat, &pl, &mode, &flat_rgba, &xa, &ya);
+            ready = 1;
+        }
         int n = (int)(xr - xl + 1);
         P += n;
         float px = (float)xl + 0.5f - xa, py = (float)y + 0.5f - ya;

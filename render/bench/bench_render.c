@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "mesa_ref.h"
 #include "testdata.h"
@@ -130,6 +131,48 @@ int main(int argc, char **argv)
     if (fill_scene(&sc[nscene]) == 0)
         nscene++;
 
+    /* Mesa picks its gallium driver once per process: softpipe runs in a child
+     * that draws when told to, so that its frames interleave with the others. */
+    int cmd[2], res[2];
+    pid_t child = -1;
+    if (pipe(cmd) == 0 && pipe(res) == 0) {
+        child = fork();
+        if (child == 0) {
+            close(cmd[1]), close(res[0]);
+            WssMesaRef *sp = wss_mesa_open("softpipe", W, H);
+            int si;
+            while (read(cmd[0], &si, sizeof si) == (ssize_t)sizeof si) {
+                double ms = -1;
+                if (sp && si >= 0 && si < nscene) {
+                    Scene *s = &sc[si];
+                    double lo[3], hi[3];
+                    wss_mesh_bounds(&s->mesh, lo, hi);
+                    WssCamera cam;
+                    wss_camera_view(lo, hi, s->view[0], s->view[1], s->view[2], W, H, &cam);
+                    WssRenderMesh rm = { .nv = s->mesh.nv, .nf = s->mesh.nf, .pos = s->pos,
+                                         .normal = s->nrm, .tri = s->mesh.tri };
+                    ms = wss_mesa_draw(sp, &rm, &cam, NULL);
+                } else if (si == -2) {
+                    const char *name = sp ? wss_mesa_renderer(sp) : "absent";
+                    size_t len = strlen(name);
+                    if (len > 200)
+                        len = 200;
+                    char buf[208];
+                    memset(buf, 0, sizeof buf);
+                    memcpy(buf, name, len);
+                    if (write(res[1], buf, sizeof buf) != (ssize_t)sizeof buf)
+                        break;
+                    continue;
+                }
+                if (write(res[1], &ms, sizeof ms) != (ssize_t)sizeof ms)
+                    break;
+            }
+            wss_mesa_close(sp);
+            _exit(0);
+        }
+        close(cmd[0]), close(res[1]);
+    }
+
     WssRender *ours[2] = { NULL, NULL };
     for (int p = 0; p < 2; p++) {
         WssRenderSettings s;
@@ -139,9 +182,19 @@ int main(int argc, char **argv)
         if (wss_render_open(&ours[p], &s))
             return 1;
     }
-    WssMesaRef *mesa[2] = { wss_mesa_open("llvmpipe", W, H), wss_mesa_open("softpipe", W, H) };
-    for (int i = 0; i < 2; i++)
-        printf("# %s: %s\n", rname[LLVMPIPE + i], mesa[i] ? wss_mesa_renderer(mesa[i]) : "absent");
+    WssMesaRef *llvm = wss_mesa_open("llvmpipe", W, H);
+    printf("# %s: %s\n", rname[LLVMPIPE], llvm ? wss_mesa_renderer(llvm) : "absent");
+    int have_soft = 0;
+    if (child > 0) {
+        int q = -2;
+        char buf[208];
+        if (write(cmd[1], &q, sizeof q) == (ssize_t)sizeof q &&
+            read(res[0], buf, sizeof buf) == (ssize_t)sizeof buf) {
+            buf[200] = '\0';
+            printf("# %s: %s\n", rname[SOFTPIPE], buf);
+            have_soft = strcmp(buf, "absent") != 0;
+        }
+    }
 
     double *t = malloc(sizeof *t * (size_t)repeat * NREND);
     for (int si = 0; si < nscene; si++) {
@@ -154,13 +207,12 @@ int main(int argc, char **argv)
                              .normal = s->nrm, .tri = s->mesh.tri };
         WssRenderMesh rmx = rm;
         rmx.xpos = s->xpos;
-        int have[NREND] = { 1, 1, mesa[0] != NULL, mesa[1] != NULL };
+        int have[NREND] = { 1, 1, llvm != NULL, have_soft };
         WssRenderCounters k[2];
         for (int rep = 0; rep < repeat + 1; rep++) {
             for (int ri = 0; ri < NREND; ri++) {
                 if (!have[ri])
                     continue;
-                /* softpipe is slow on the fill scene: a third of the repeats is plenty */
                 double ms;
                 if (ri <= OURS_MOBILE) {
                     WssRender *r = ours[ri];
@@ -174,8 +226,17 @@ int main(int argc, char **argv)
                         fprintf(stderr, "%s: %s\n", rname[ri], wss_render_strerror(rc));
                         continue;
                     }
+                } else if (ri == LLVMPIPE) {
+                    ms = wss_mesa_draw(llvm, &rm, &cam, NULL);
                 } else {
-                    ms = wss_mesa_draw(mesa[ri - LLVMPIPE], &rm, &cam, NULL);
+                    ms = -1;
+                    if (write(cmd[1], &si, sizeof si) != (ssize_t)sizeof si ||
+                        read(res[0], &ms, sizeof ms) != (ssize_t)sizeof ms)
+                        ms = -1;
+                }
+                if (ms < 0) {
+                    have[ri] = 0;
+                    continue;
                 }
                 if (rep > 0) /* the first round warms caches and JIT */
                     t[ri * repeat + rep - 1] = ms;
@@ -208,9 +269,12 @@ int main(int argc, char **argv)
                    100.0 * med[OURS_MOBILE] / med[OURS_DESKTOP]);
     }
     free(t);
-    for (int i = 0; i < 2; i++) {
-        wss_mesa_close(mesa[i]);
+    wss_mesa_close(llvm);
+    for (int i = 0; i < 2; i++)
         wss_render_close(ours[i]);
+    if (child > 0) {
+        close(cmd[1]);
+        close(res[0]);
     }
     for (int si = 0; si < nscene; si++) {
         wss_mesh_free(&sc[si].mesh);

@@ -18,6 +18,7 @@ const char *wss_strerror(int code)
     case WSS_ERR_VALENCE: return "a vertex valence exceeds the supported maximum";
     case WSS_ERR_LIMIT: return "a size or level exceeds the supported maximum";
     case WSS_ERR_UNSUPPORTED: return "not supported by this build";
+    case WSS_ERR_CORRUPT: return "the stream is damaged or not a WSS stream";
     }
     return "unknown error";
 }

@@ -37,6 +37,7 @@ enum {
     WSS_ERR_VALENCE = -11,        /* a vertex has more neighbours than the weight tables cover */
     WSS_ERR_LIMIT = -12,          /* a size or level beyond what is supported */
     WSS_ERR_UNSUPPORTED = -13,    /* a format or feature this build lacks */
+    WSS_ERR_CORRUPT = -14,        /* a stream is damaged or not a WSS stream */
 };
 
 /* A short, static English description of an error code. Never NULL. */
@@ -255,6 +256,93 @@ int wss_sr_to_mesh(const WssSemiRegular *sr, const WssLattice *lat, int j, int l
  * positions if limit) in world coordinates. */
 int wss_subdivide_mesh(const WssMesh *in, int levels, int bits, int limit, WssMesh *out,
                        char *err, size_t errlen);
+
+/* ------------------------------------------------------------- coded mesh */
+
+/* Everything a WSS stream carries, decoded: the lattice, the base mesh (in
+ * the order the base coder returns it, which the whole encoder works in),
+ * and quantised wavelet coefficients per level. The stream formats (v0 now,
+ * the embedded v1 later) write and read this; the encoder fills it, the
+ * decoder's synthesis (wss_reconstruct) consumes it. */
+typedef struct WssCoded {
+    WssLattice lattice;
+    int32_t nbv, nbf;        /* base vertices and triangles */
+    int32_t *base_q;         /* 3 * nbv lattice coordinates (whole lattice units: low
+                                WSS_GUARD_BITS bits zero) */
+    int32_t *base_tri;       /* 3 * nbf vertex ids */
+    int levels;              /* finest level with coefficients (0: base only) */
+    int32_t quant_step;      /* detail quantisation step, in 1/2^WSS_GUARD_BITS lattice units */
+    /* coeff[j] (j = 1..levels): 3 integers per vertex of level j (nv[j] of the
+     * semi-regular mesh over the base): the detail's components along the
+     * local normal, first and second tangent, in units of quant_step.
+     * coeff[0] is unused (NULL). */
+    int32_t *coeff[WSS_MAX_LEVELS + 1];
+} WssCoded;
+
+/* Frees the arrays and zeroes *c. */
+void wss_coded_free(WssCoded *c);
+
+/* ---------------------------------------------------------------- encoder */
+
+typedef struct WssEncodeSettings {
+    int32_t base_faces;  /* target base triangles; default 0: chosen from the mesh */
+    int levels;          /* finest level, 1..WSS_MAX_LEVELS; default 4 */
+    int bits;            /* lattice bits over the longest side, 8..22; default 16 */
+    double quant;        /* detail quantisation step in lattice units; default 1.0 */
+    int verbose;         /* progress lines on stderr; default 0 */
+} WssEncodeSettings;
+
+void wss_encode_default_settings(WssEncodeSettings *s);
+
+/* What the encoder measured, per level j (index j = 1..levels). */
+typedef struct WssEncodeStats {
+    int32_t base_faces;                      /* faces of the base actually used */
+    int64_t samples[WSS_MAX_LEVELS + 1];     /* new surface samples (odd vertices) */
+    int64_t fallbacks[WSS_MAX_LEVELS + 1];   /* samples the normal ray missed: closest point used */
+    int64_t repaired[WSS_MAX_LEVELS + 1];    /* samples moved to undo a fold-over or wrong sheet */
+    double remesh_rms[WSS_MAX_LEVELS + 1];   /* RMS distance, reconstruction to remesh targets,
+                                                in lattice units */
+    double even_rms[WSS_MAX_LEVELS + 1];     /* the same over even vertices only */
+    double normal_energy[WSS_MAX_LEVELS + 1];/* share of detail energy in the normal component */
+    double seconds;                          /* wall time of the whole encode */
+} WssEncodeStats;
+
+/* Encodes `in` (validated, manifold) into *out. stats may be NULL. */
+int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, WssEncodeStats *stats,
+               char *err, size_t errlen);
+
+/* ---------------------------------------------------------------- decoder */
+
+/* Synthesis of a coded mesh up to `level` (<= c->levels): Loop prediction
+ * of each level plus the level's details (unless details is 0: pure Loop
+ * prediction from the base). The result is bit-exact (conformance/SPEC.md). */
+int wss_reconstruct(const WssCoded *c, int level, int details, WssSemiRegular **out, char *err,
+                    size_t errlen);
+
+/* ---------------------------------------------------------- base coding */
+
+/* Lossless coding of a base mesh's lattice integers with Draco (edgebreaker,
+ * integer attribute, no quantisation). Draco may reorder vertices and faces:
+ * the encoder continues from wss_base_decode's output, never from its input.
+ * *bytes is malloc'ed (caller frees). */
+int wss_base_encode(const int32_t *q, int32_t nv, const int32_t *tri, int32_t nf, uint8_t **bytes,
+                    size_t *len, char *err, size_t errlen);
+int wss_base_decode(const uint8_t *bytes, size_t len, int32_t **q, int32_t *nv, int32_t **tri,
+                    int32_t *nf, char *err, size_t errlen);
+
+/* ---------------------------------------------------------- stream (v0) */
+
+/* Serialises a coded mesh as a version-0 stream (conformance/SPEC.md):
+ * header, Draco-coded base, then the coefficients level by level with a
+ * simple adaptive entropy code. *bytes is malloc'ed (caller frees). */
+int wss_stream_write(const WssCoded *c, uint8_t **bytes, size_t *len, char *err, size_t errlen);
+
+/* Parses a stream; counts and sizes are checked against its length before
+ * anything is allocated. A stream cut short decodes the complete levels it
+ * holds (c->levels says how many) and returns WSS_OK with *truncated = 1.
+ * Damaged streams fail with WSS_ERR_CORRUPT. */
+int wss_stream_read(const uint8_t *bytes, size_t len, WssCoded *c, int *truncated, char *err,
+                    size_t errlen);
 
 /* --------------------------------------------------------- serialisation */
 

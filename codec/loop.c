@@ -267,77 +267,69 @@ static void limit_normal(const int32_t *p, int32_t v, const int32_t *ring, int n
     out[0] = (float)(nx * inv), out[1] = (float)(ny * inv), out[2] = (float)(nz * inv);
 }
 
-/* Limit position (and normal) of a regular vertex from its ring of 6, or 4
- * on a boundary: chi(6) = 1/12 inside, the crease mask 2/3, 1/6, 1/6 on it. */
-static void limit_regular(const int32_t *p, int32_t v, const int32_t *r, int n, int32_t *limit,
-                          float *normals)
+void wss_sr_for_each_ring(const WssSemiRegular *sr, int j, WssRingFn fn, void *ctx)
 {
-    const int32_t *pv = p + 3 * (int64_t)v;
-    for (int c = 0; c < 3; c++) {
-        int64_t x;
-        if (n == 4) {
-            x = ((int64_t)p[3 * (int64_t)r[0] + c] + p[3 * (int64_t)r[3] + c] - 2 * (int64_t)pv[c]) *
-                WSS_Q30_SIXTH;
-        } else {
-            x = -6 * (int64_t)pv[c];
-            for (int i = 0; i < 6; i++)
-                x += p[3 * (int64_t)r[i] + c];
-            x *= wss_loop_chi_q30[6];
+    int32_t ring[WSS_MAX_VALENCE + 1];
+    for (int32_t v = 0; v < sr->nbv; v++)
+        fn(ctx, v, ring, base_ring(sr, j, v, ring), sr->topo->boundary_vertex[v]);
+    /* Regular vertices: on base edges, then inside base triangles. */
+    const int64_t n = (int64_t)1 << j;
+    for (int32_t e = 0; e < sr->nbe; e++) {
+        const int32_t f = primary_face(sr, e);
+        const int32_t g = sr->edge_face[2 * e] == f ? sr->edge_face[2 * e + 1] : sr->edge_face[2 * e];
+        const int k = local_edge(sr, f, e), kg = g >= 0 ? local_edge(sr, g, e) : 0;
+        for (int64_t s = 1; s < n; s++) {
+            const int m = edge_ring(sr, j, f, k, g, kg, s, ring);
+            fn(ctx, frame_id(sr, j, f, k, s, 0), ring, m, m == 4);
         }
-        limit[3 * (int64_t)v + c] = (int32_t)(pv[c] + wss_round_shift(x, 30));
     }
-    if (normals)
-        limit_normal(p, v, r, n, n == 4, normals + 3 * (int64_t)v);
+    for (int32_t t = 0; t < sr->nbf; t++)
+        for (int64_t v = 1; v < n; v++)
+            for (int64_t u = 1; u < n - v; u++) {
+                ring[0] = wss_sr_id(sr, j, t, u + 1, v);
+                ring[1] = wss_sr_id(sr, j, t, u, v + 1);
+                ring[2] = wss_sr_id(sr, j, t, u - 1, v + 1);
+                ring[3] = wss_sr_id(sr, j, t, u - 1, v);
+                ring[4] = wss_sr_id(sr, j, t, u, v - 1);
+                ring[5] = wss_sr_id(sr, j, t, u + 1, v - 1);
+                fn(ctx, wss_sr_id(sr, j, t, u, v), ring, 6, 0);
+            }
+}
+
+typedef struct LimitCtx {
+    const int32_t *p;
+    int32_t *limit;
+    float *normals;
+} LimitCtx;
+
+/* Limit position and normal of one vertex: chi(m) inside, the crease mask
+ * 2/3, 1/6, 1/6 on a boundary. */
+static void limit_vertex(void *ctx, int32_t v, const int32_t *ring, int m, int boundary)
+{
+    const LimitCtx *c = ctx;
+    const int32_t *p = c->p, *pv = p + 3 * (int64_t)v;
+    for (int k = 0; k < 3; k++) {
+        int64_t x;
+        if (boundary) {
+            x = ((int64_t)p[3 * (int64_t)ring[0] + k] + p[3 * (int64_t)ring[m - 1] + k] -
+                 2 * (int64_t)pv[k]) * WSS_Q30_SIXTH;
+        } else {
+            x = -(int64_t)m * pv[k];
+            for (int i = 0; i < m; i++)
+                x += p[3 * (int64_t)ring[i] + k];
+            x *= wss_loop_chi_q30[m];
+        }
+        c->limit[3 * (int64_t)v + k] = (int32_t)(pv[k] + wss_round_shift(x, 30));
+    }
+    if (c->normals)
+        limit_normal(p, v, ring, m, boundary, c->normals + 3 * (int64_t)v);
 }
 
 int wss_loop_limit(const WssSemiRegular *sr, int j, int32_t *limit, float *normals)
 {
     if (!sr || !limit || j < 0 || j > sr->levels || !sr->pos[j])
         return WSS_ERR_INVAL;
-    const int32_t *p = sr->pos[j];
-    int32_t ring[WSS_MAX_VALENCE + 1];
-    for (int32_t v = 0; v < sr->nbv; v++) {
-        const int n = base_ring(sr, j, v, ring);
-        const int boundary = sr->topo->boundary_vertex[v];
-        const int32_t *pv = p + 3 * (int64_t)v;
-        for (int c = 0; c < 3; c++) {
-            int64_t x;
-            if (boundary) {
-                x = (int64_t)p[3 * (int64_t)ring[0] + c] + p[3 * (int64_t)ring[n - 1] + c] - 2 * (int64_t)pv[c];
-                x *= WSS_Q30_SIXTH;
-            } else {
-                x = -(int64_t)n * pv[c];
-                for (int i = 0; i < n; i++)
-                    x += p[3 * (int64_t)ring[i] + c];
-                x *= wss_loop_chi_q30[n];
-            }
-            limit[3 * (int64_t)v + c] = (int32_t)(pv[c] + wss_round_shift(x, 30));
-        }
-        if (normals)
-            limit_normal(p, v, ring, n, boundary, normals + 3 * (int64_t)v);
-    }
-    /* Regular vertices: on base edges, then inside base triangles. */
-    const int64_t n = (int64_t)1 << j;
-    int32_t r[6];
-    for (int32_t e = 0; e < sr->nbe; e++) {
-        const int32_t f = primary_face(sr, e);
-        const int32_t g = sr->edge_face[2 * e] == f ? sr->edge_face[2 * e + 1] : sr->edge_face[2 * e];
-        const int k = local_edge(sr, f, e), kg = g >= 0 ? local_edge(sr, g, e) : 0;
-        for (int64_t s = 1; s < n; s++) {
-            const int32_t id = frame_id(sr, j, f, k, s, 0);
-            limit_regular(p, id, r, edge_ring(sr, j, f, k, g, kg, s, r), limit, normals);
-        }
-    }
-    for (int32_t t = 0; t < sr->nbf; t++)
-        for (int64_t v = 1; v < n; v++)
-            for (int64_t u = 1; u < n - v; u++) {
-                r[0] = wss_sr_id(sr, j, t, u + 1, v);
-                r[1] = wss_sr_id(sr, j, t, u, v + 1);
-                r[2] = wss_sr_id(sr, j, t, u - 1, v + 1);
-                r[3] = wss_sr_id(sr, j, t, u - 1, v);
-                r[4] = wss_sr_id(sr, j, t, u, v - 1);
-                r[5] = wss_sr_id(sr, j, t, u + 1, v - 1);
-                limit_regular(p, wss_sr_id(sr, j, t, u, v), r, 6, limit, normals);
-            }
+    LimitCtx c = {sr->pos[j], limit, normals};
+    wss_sr_for_each_ring(sr, j, limit_vertex, &c);
     return 0;
 }

@@ -14,6 +14,9 @@ codec_sources = files(
   'loop.c',          # fast Loop synthesis kernel
   'loop_ref.c',      # plain reference Loop synthesis kernel
   'serialize.c',     # the binary serialisation that checksums are taken over
+  'frame.c',         # integer local frames of the wavelet details
+  'reconstruct.c',   # the decoder's synthesis: prediction plus details
+  'encoder.c',       # the encoder pipeline
   'decimate.cpp',    # OpenMesh adapter: quadric-error decimation
   'metric.c',        # symmetric RMS / Hausdorff distance through Embree
 )

@@ -82,6 +82,12 @@ static inline int64_t wss_fresh_per_face(int b)
  * pages is a large part of the cost of a fresh level). Free with free(). */
 void *wss_alloc_large(size_t bytes);
 
+/* Calls fn for every vertex of level j with its neighbours in counter-
+ * clockwise order; a boundary vertex's ring runs from one boundary neighbour
+ * to the other. */
+typedef void (*WssRingFn)(void *ctx, int32_t v, const int32_t *ring, int m, int boundary);
+void wss_sr_for_each_ring(const WssSemiRegular *sr, int j, WssRingFn fn, void *ctx);
+
 /* Vertex id of (t, u, v) at level j, read from the finest grid. */
 static inline int32_t wss_sr_id(const WssSemiRegular *sr, int j, int64_t t, int64_t u, int64_t v)
 {

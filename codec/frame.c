@@ -1,0 +1,141 @@
+/* Local frames for wavelet details (conformance/SPEC.md "Local frame"): the
+ * normal of the predicted 1-ring (the sum of its fan's cross products), and
+ * two tangents, all in integers so the decoder rebuilds the encoder's frame
+ * exactly. Normal-aligned details put most of the energy in one component,
+ * as in normal meshes (Guskov et al. 2000). */
+#include "frame.h"
+
+#include <stdlib.h>
+
+#include "sr_internal.h"
+
+#define ONE (INT64_C(1) << WSS_FRAME_BITS)
+
+uint64_t wss_isqrt64(uint64_t x)
+{
+    /* Bit-by-bit square root: exact floor for every 64-bit x. */
+    uint64_t r = 0, bit = UINT64_C(1) << 62;
+    while (bit > x)
+        bit >>= 2;
+    while (bit) {
+        if (x >= r + bit) {
+            x -= r + bit;
+            r = (r >> 1) + bit;
+        } else {
+            r >>= 1;
+        }
+        bit >>= 2;
+    }
+    return r;
+}
+
+/* a / b rounded to nearest, halves away from zero; b > 0. */
+static int64_t div_round(int64_t a, int64_t b)
+{
+    return a >= 0 ? (a + b / 2) / b : -((-a + b / 2) / b);
+}
+
+static int64_t abs64(int64_t x)
+{
+    return x < 0 ? -x : x;
+}
+
+/* Scales v down by a power of two until every component is below 2^limit_bits. */
+static void fit_bits(int64_t v[3], int limit_bits)
+{
+    int64_t m = abs64(v[0]);
+    m = abs64(v[1]) > m ? abs64(v[1]) : m;
+    m = abs64(v[2]) > m ? abs64(v[2]) : m;
+    int s = 0;
+    while ((m >> s) >= (INT64_C(1) << limit_bits))
+        s++;
+    for (int k = 0; k < 3; k++)
+        v[k] = v[k] >= 0 ? v[k] >> s : -((-v[k]) >> s);
+}
+
+/* v / |v| in Q14; returns 0 for the zero vector. */
+static int normalise(int64_t v[3], int32_t out[3])
+{
+    fit_bits(v, 30);
+    const uint64_t len = wss_isqrt64((uint64_t)(v[0] * v[0]) + (uint64_t)(v[1] * v[1]) +
+                                     (uint64_t)(v[2] * v[2]));
+    if (len == 0)
+        return 0;
+    for (int k = 0; k < 3; k++)
+        out[k] = (int32_t)div_round(v[k] * ONE, (int64_t)len);
+    return 1;
+}
+
+typedef struct FrameCtx {
+    const int32_t *p;
+    int32_t *frames;
+} FrameCtx;
+
+static void frame_vertex(void *ctx, int32_t v, const int32_t *ring, int m, int boundary)
+{
+    const FrameCtx *c = ctx;
+    const int32_t *pv = c->p + 3 * (int64_t)v;
+    int32_t *f = c->frames + 9 * (int64_t)v;
+    /* Ring differences, scaled to 24 bits so the cross products fit. */
+    int64_t d[WSS_MAX_VALENCE + 1][3];
+    int64_t big = 0;
+    for (int i = 0; i < m; i++)
+        for (int k = 0; k < 3; k++) {
+            d[i][k] = (int64_t)c->p[3 * (int64_t)ring[i] + k] - pv[k];
+            big = abs64(d[i][k]) > big ? abs64(d[i][k]) : big;
+        }
+    int s = 0;
+    while ((big >> s) >= (INT64_C(1) << 24))
+        s++;
+    int64_t nrm[3] = {0, 0, 0};
+    for (int i = 0; i + 1 < m + !boundary; i++) {
+        const int64_t *a = d[i], *b = d[(i + 1) % m];
+        const int64_t ax = a[0] >> s, ay = a[1] >> s, az = a[2] >> s;
+        const int64_t bx = b[0] >> s, by = b[1] >> s, bz = b[2] >> s;
+        nrm[0] += ay * bz - az * by;
+        nrm[1] += az * bx - ax * bz;
+        nrm[2] += ax * by - ay * bx;
+    }
+    if (!normalise(nrm, f)) {
+        f[0] = f[1] = 0; /* degenerate ring: the spec's fallback normal +z */
+        f[2] = (int32_t)ONE;
+    }
+    /* First tangent: the coordinate axis least aligned with n, crossed with n. */
+    int k = 0;
+    for (int i = 1; i < 3; i++)
+        if (abs64(f[i]) < abs64(f[k]))
+            k = i;
+    const int64_t ax[3] = {k == 0, k == 1, k == 2};
+    int64_t t1[3] = {ax[1] * f[2] - ax[2] * f[1], ax[2] * f[0] - ax[0] * f[2],
+                     ax[0] * f[1] - ax[1] * f[0]};
+    normalise(t1, f + 3);
+    /* Second tangent: n x t1, back to Q14. */
+    const int64_t n0 = f[0], n1 = f[1], n2 = f[2], u0 = f[3], u1 = f[4], u2 = f[5];
+    f[6] = (int32_t)wss_round_shift(n1 * u2 - n2 * u1, WSS_FRAME_BITS);
+    f[7] = (int32_t)wss_round_shift(n2 * u0 - n0 * u2, WSS_FRAME_BITS);
+    f[8] = (int32_t)wss_round_shift(n0 * u1 - n1 * u0, WSS_FRAME_BITS);
+}
+
+int wss_frames(const WssSemiRegular *sr, int j, int32_t *frames)
+{
+    if (!sr || !frames || j < 0 || j > sr->levels || !sr->pos[j])
+        return WSS_ERR_INVAL;
+    FrameCtx c = {sr->pos[j], frames};
+    wss_sr_for_each_ring(sr, j, frame_vertex, &c);
+    return 0;
+}
+
+void wss_apply_details(WssSemiRegular *sr, int j, const int32_t *frames, const int32_t *coeff,
+                       int32_t step)
+{
+    int32_t *p = sr->pos[j];
+    for (int64_t v = 0; v < sr->nv[j]; v++) {
+        const int32_t *f = frames + 9 * v, *c = coeff + 3 * v;
+        if (!(c[0] | c[1] | c[2]))
+            continue;
+        for (int k = 0; k < 3; k++) {
+            const int64_t x = (int64_t)c[0] * f[k] + (int64_t)c[1] * f[3 + k] + (int64_t)c[2] * f[6 + k];
+            p[3 * v + k] = (int32_t)(p[3 * v + k] + wss_round_shift(x * step, WSS_FRAME_BITS));
+        }
+    }
+}

@@ -1,0 +1,29 @@
+/* The local frame wavelet details are expressed in (conformance/SPEC.md,
+ * "Local frame"): a unit normal and two unit tangents in Q14 integers,
+ * computed from the predicted positions alone, so encoder and decoder derive
+ * the same frame bit for bit. */
+#ifndef WSS_FRAME_H
+#define WSS_FRAME_H
+
+#include <stdint.h>
+
+#include "wss_codec.h"
+
+#define WSS_FRAME_BITS 14 /* unit length = 2^14 */
+
+typedef struct WssFrame {
+    int32_t n[3], t1[3], t2[3]; /* Q14 unit vectors; n outward */
+} WssFrame;
+
+/* Frames of every vertex of level j from sr->pos[j]: 9 integers per vertex,
+ * n, t1, t2 (caller-owned, 9 * nv[j]). */
+int wss_frames(const WssSemiRegular *sr, int j, int32_t *frames);
+
+/* Adds the dequantised details of level j: p += round(step (a n + b t1 + c t2) / 2^14). */
+void wss_apply_details(WssSemiRegular *sr, int j, const int32_t *frames, const int32_t *coeff,
+                       int32_t step);
+
+/* Integer square root: floor(sqrt(x)) for x >= 0. */
+uint64_t wss_isqrt64(uint64_t x);
+
+#endif

@@ -1,0 +1,58 @@
+/* The decoder's synthesis: base mesh, then per level Loop prediction plus
+ * the level's details in the local frame of the prediction
+ * (conformance/SPEC.md, "Decoding process"). */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "frame.h"
+#include "sr_internal.h"
+
+void wss_coded_free(WssCoded *c)
+{
+    if (!c)
+        return;
+    free(c->base_q);
+    free(c->base_tri);
+    for (int j = 0; j <= WSS_MAX_LEVELS; j++)
+        free(c->coeff[j]);
+    memset(c, 0, sizeof *c);
+}
+
+int wss_reconstruct(const WssCoded *c, int level, int details, WssSemiRegular **out, char *err,
+                    size_t errlen)
+{
+    if (!c || !out || level < 0 || level > c->levels)
+        return WSS_ERR_INVAL;
+    *out = NULL;
+    WssSemiRegular *sr = NULL;
+    int rc = wss_sr_create(c->base_tri, c->nbf, c->nbv, level, &sr, err, errlen);
+    if (rc)
+        return rc;
+    if ((rc = wss_sr_set_base(sr, c->base_q)) != 0)
+        goto fail;
+    int32_t *frames = NULL;
+    if (details && level > 0 &&
+        !(frames = wss_alloc_large(9 * (size_t)sr->nv[level] * sizeof(int32_t)))) {
+        rc = WSS_ERR_NOMEM;
+        goto fail;
+    }
+    for (int j = 0; j < level && !rc; j++) {
+        rc = wss_loop_predict(sr, j);
+        if (!rc && details && c->coeff[j + 1]) {
+            rc = wss_frames(sr, j + 1, frames);
+            if (!rc)
+                wss_apply_details(sr, j + 1, frames, c->coeff[j + 1], c->quant_step);
+        }
+    }
+    free(frames);
+    if (rc)
+        goto fail;
+    *out = sr;
+    return 0;
+fail:
+    if (err && errlen && !err[0])
+        snprintf(err, errlen, "%s", wss_strerror(rc));
+    wss_sr_free(sr);
+    return rc;
+}

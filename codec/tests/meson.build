@@ -17,3 +17,10 @@ foreach name, src : codec_unit_tests
     dependencies : [codec_dep])
   test(name, exe, suite : 'unit', env : test_env, timeout : 300)
 endforeach
+
+# The public header compiles alone as strict C99 and C17.
+foreach std : ['c99', 'c17']
+  test('header-' + std, executable('test_header_' + std, files('test_header.c'),
+      dependencies : [codec_dep], override_options : ['c_std=' + std], c_args : ['-pedantic']),
+    suite : 'unit')
+endforeach

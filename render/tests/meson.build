@@ -17,6 +17,6 @@ mesa_ref_dep = declare_dependency(link_with : mesa_ref_lib,
 
 test('mesa', executable('test_render_mesa', 'test_mesa.c',
     dependencies : render_test_dep + [mesa_ref_dep], include_directories : testdata_inc),
-  suite : ['slow', 'render'], timeout : 300,
+  suite : ['conformance', 'render'], timeout : 300,
   env : ['LSAN_OPTIONS=print_suppressions=0:suppressions=' +
          meson.current_source_dir() / 'lsan.supp'])

@@ -96,8 +96,8 @@ demo() {
     if mesh="$(bash tools/fetch-meshes.sh 2>/dev/null)/bunny00.off" && [ -s "$mesh" ]; then
         in="$mesh"
     fi
-    say "demo: Loop-subdividing $in to level 2 with the integer synthesis"
-    build/release/tools/wss-subdivide "$in" -o out/demo/subdivided.ply --levels 2 --md5
+    say "demo: decimating $in to 600 faces and Loop-subdividing it to level 4 (integer synthesis)"
+    build/release/tools/wss-subdivide "$in" --base-faces 600 --levels 4 -o out/demo/subdivided.ply --md5
     if [ -x build/release/tools/wss-render ]; then
         say "demo: rendering it with the built-in software renderer"
         build/release/tools/wss-render out/demo/subdivided.ply -o out/demo/subdivided.png --repeat 5

@@ -11,7 +11,7 @@ static const char *const tool = "wss-subdivide";
 
 static void usage(void)
 {
-    printf("Usage: %s IN -o OUT [--levels L] [--limit] [--bits B]\n"
+    printf("Usage: %s IN -o OUT [--levels L] [--limit] [--bits B] [--base-faces N] [--md5]\n"
            "Loop-subdivides a triangle mesh with the codec's integer synthesis.\n\n"
            "  IN            OFF, OBJ, PLY or STL mesh, or shape:NAME[:FACES] for a\n"
            "                procedural shape (sphere, torus, box, disk, genus3)\n"
@@ -19,6 +19,7 @@ static void usage(void)
            "  --levels L    subdivision levels, 0 to %d (default 3)\n"
            "  --limit       write Loop limit positions instead of the level's control points\n"
            "  --bits B      lattice bits over the longest side of the box, 8 to 22 (default 16)\n"
+           "  --base-faces N  first decimate IN to about N faces (quadric error metric)\n"
            "  --md5         print the md5 of the level's binary serialisation (see SPEC.md)\n"
            "  -h, --help    this text\n",
            tool, WSS_MAX_LEVELS);
@@ -27,14 +28,15 @@ static void usage(void)
 int main(int argc, char **argv)
 {
     const char *in = NULL, *out = NULL;
-    long levels = 3, bits = 16;
+    long levels = 3, bits = 16, base_faces = 0;
     int limit = 0, md5 = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
             usage();
             return 0;
-        } else if (!strcmp(a, "-o") || !strcmp(a, "--levels") || !strcmp(a, "--bits")) {
+        } else if (!strcmp(a, "-o") || !strcmp(a, "--levels") || !strcmp(a, "--bits") ||
+                   !strcmp(a, "--base-faces")) {
             if (i + 1 >= argc)
                 wss_tool_usage_error(tool, "%s needs a value", a);
             const char *v = argv[++i];
@@ -44,6 +46,8 @@ int main(int argc, char **argv)
                 wss_tool_usage_error(tool, "--levels must be a whole number from 0 to %d", WSS_MAX_LEVELS);
             else if (!strcmp(a, "--bits") && wss_tool_parse_long(v, 8, 22, &bits))
                 wss_tool_usage_error(tool, "--bits must be a whole number from 8 to 22");
+            else if (!strcmp(a, "--base-faces") && wss_tool_parse_long(v, 4, 100000000, &base_faces))
+                wss_tool_usage_error(tool, "--base-faces must be a whole number from 4 up");
         } else if (!strcmp(a, "--limit")) {
             limit = 1;
         } else if (!strcmp(a, "--md5")) {
@@ -70,6 +74,14 @@ int main(int argc, char **argv)
         rc = wss_mesh_compact(&m);
     if (rc)
         wss_tool_fail(tool, "%s", err[0] ? err : wss_strerror(rc));
+    if (base_faces > 0 && base_faces < m.nf) {
+        WssMesh d = {0};
+        if ((rc = wss_decimate(&m, (int32_t)base_faces, &d, err, sizeof err)) != 0)
+            wss_tool_fail(tool, "%s: %s", in, err[0] ? err : wss_strerror(rc));
+        fprintf(stderr, "%s: %s: decimated %d -> %d faces\n", tool, in, m.nf, d.nf);
+        wss_mesh_free(&m);
+        m = d;
+    }
 
     WssLattice lat;
     WssSemiRegular *sr = NULL;

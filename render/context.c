@@ -125,6 +125,7 @@ void wss_render_close(WssRender *r)
         return;
     free_vertex_buffers(r);
     free(r->color), free(r->depth), free(r->mdepth);
+    free(r->mob);
     wss_texture_free(&r->tex);
     free(r);
 }
@@ -187,7 +188,7 @@ void wss_render_begin_frame(WssRender *r)
         r->color[i] = cc;
     if (r->s.profile == WSS_PROFILE_MOBILE) {
         for (size_t i = 0; i < n; i++)
-            r->mdepth[i] = INT32_MAX;
+            r->mdepth[i] = 1 << 30; /* 1.0 in 2.30: the far plane, in screen space */
     } else {
         for (size_t i = 0; i < n; i++)
             r->depth[i] = 1.0f;
@@ -349,10 +350,10 @@ const uint32_t *wss_render_color(const WssRender *r) { return r->color; }
 const float *wss_render_depth(WssRender *r)
 {
     if (r->s.profile == WSS_PROFILE_MOBILE) {
-        /* the mobile pipeline keeps 16.16 depth: expose it as float on request */
+        /* the mobile pipeline keeps 2.30 depth: expose it as float on request */
         size_t n = (size_t)r->w * r->h;
         for (size_t i = 0; i < n; i++)
-            r->depth[i] = (float)((double)r->mdepth[i] / 65536.0);
+            r->depth[i] = (float)((double)r->mdepth[i] / 1073741824.0);
     }
     return r->depth;
 }

@@ -32,22 +32,24 @@ typedef struct Planes {
     float w0, wx, wy;               /* 1/w (perspective texturing) */
 } Planes;
 
-/* Mobile pipeline vertex (all integer): 28.4 screen position, 16.16 depth,
- * 16.16 1/w, 8.8 intensity, 16.16 texture coordinates. */
+/* Mobile pipeline vertex (all integer): 28.4 screen position, 2.30 window
+ * depth, 16.16 intensity and texture coordinates, 2^62 / w_clip. */
 typedef struct MVert {
     int32_t X, Y;
-    int32_t z, iw;
+    int32_t z;
     int32_t i;
     int32_t u, v;
-    int32_t pad;
+    int64_t iw;
 } MVert;
+
+struct WssMobileState;           /* mobile_internal.h */
 
 struct WssRender {
     WssRenderSettings s;
     int w, h;
     uint32_t *color;
     float *depth;
-    int32_t *mdepth;             /* mobile: 16.16 fixed-point depth */
+    int32_t *mdepth;             /* mobile: 2.30 fixed-point depth */
 
     /* per-vertex buffers, grown to the biggest mesh drawn */
     int32_t cap;
@@ -55,9 +57,10 @@ struct WssRender {
     uint8_t *code;               /* cap clip codes; bit 7: lit */
     RVert *sv;                   /* cap screen vertices */
     MVert *mv;                   /* cap mobile screen vertices */
-    int32_t *mclip;              /* 4 * cap mobile clip coordinates (16.16) */
+    int32_t *mclip;              /* 4 * cap mobile clip coordinates (per-object scale) */
     float *normals;              /* 3 * cap normals computed when the mesh has none */
-    int32_t *xnormals;           /* 3 * cap mobile normals (2.14) */
+    int32_t *xnormals;           /* 3 * cap mobile normals (unused) */
+    struct WssMobileState *mob;  /* mobile per-object state, made at its first draw */
 
     /* per-object state */
     float mvm[16];               /* modelview */

@@ -212,7 +212,7 @@ void wss_render_end_frame(WssRender *r, WssRenderCounters *frame);
 
 /* The framebuffer: width * height RGBA8 pixels and depths in [0, 1], top row
  * first. Valid until the next draw, configure or close (the mobile profile
- * keeps 16.16 depths and converts them on this call). */
+ * keeps 2.30 fixed-point depths and converts them on this call). */
 const uint32_t *wss_render_color(const WssRender *r);
 const float *wss_render_depth(WssRender *r);
 

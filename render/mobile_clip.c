@@ -1,0 +1,187 @@
+/* Mobile triangle stage ((1 - pculled) (F + Fc) TRF of Equation 1, Tack et
+ * al. 2004, for the paper's PocketGL profile): trivial rejection by clip
+ * codes, integer Sutherland-Hodgman clipping against the near plane (and
+ * against the guard band, which only triangles reaching 256 half-viewports
+ * off-centre meet), face culling by the sign of the 28.4 area; the screen
+ * sides are left to the rasteriser's scissor, so they change S and P only.
+ * Integer only: compiled with -mgeneral-regs-only on x86-64. */
+#include "mobile_internal.h"
+
+typedef struct CV {
+    int32_t p[4];       /* clip coordinates */
+    int32_t i, u, v;    /* intensity, texture coordinates (16.16) */
+    int32_t orig;       /* mesh vertex, or -1 for a vertex the clipper made */
+} CV;
+
+#define NPLANES 7
+
+/* Signed distance to plane k (inside >= 0): the near plane, then the guard
+ * band's sides, its far bound and w >= 1. */
+static int64_t plane_dist(const int32_t p[4], int k)
+{
+    int64_t x = p[0], y = p[1], z = p[2], w = p[3], g = w << WSS_RM_GUARD_BITS;
+    switch (k) {
+    case 0: return z + w;
+    case 1: return g + x;
+    case 2: return g - x;
+    case 3: return g + y;
+    case 4: return g - y;
+    case 5: return WSS_RM_ZGUARD * w - z;
+    default: return w - 1;
+    }
+}
+
+/* Edge (a inside, b outside) meets the plane at t = da / (da - db), taken
+ * from the inside end so that neighbours make the very same vertex. */
+static void intersect(const CV *a, int64_t da, const CV *b, int64_t db, CV *o)
+{
+    int64_t t = (int64_t)(((wss_i128)da << 30) / (da - db)); /* 2.30, in [0, 1] */
+    for (int c = 0; c < 4; c++)
+        o->p[c] = (int32_t)(a->p[c] + (((int64_t)b->p[c] - a->p[c]) * t >> 30));
+    o->i = (int32_t)(a->i + (((int64_t)b->i - a->i) * t >> 30));
+    o->u = (int32_t)(a->u + (((int64_t)b->u - a->u) * t >> 30));
+    o->v = (int32_t)(a->v + (((int64_t)b->v - a->v) * t >> 30));
+    o->orig = -1;
+}
+
+static int clip_triangle(WssRender *r, const int32_t *xpos, const int32_t idx[3], MVert *out,
+                         WssRenderCounters *k)
+{
+    CV buf[2][NPLANES + 4];
+    CV *in = buf[0], *tmp = buf[1];
+    int n = 3;
+    for (int j = 0; j < 3; j++) {
+        int32_t i = idx[j];
+        if (!(r->code[i] & CODE_LIT))
+            wss_rm_light_one(r, xpos, i, k);
+        const MVert *s = &r->mv[i];
+        for (int c = 0; c < 4; c++)
+            in[j].p[c] = r->mclip[4 * i + c];
+        in[j].i = s->i, in[j].u = s->u, in[j].v = s->v;
+        in[j].orig = i;
+    }
+    for (int plane = 0; plane < NPLANES && n >= 3; plane++) {
+        int m = 0, out_any = 0;
+        for (int j = 0; j < n && !out_any; j++)
+            out_any = plane_dist(in[j].p, plane) < 0;
+        if (!out_any)
+            continue;
+        const CV *prev = &in[n - 1];
+        int64_t dprev = plane_dist(prev->p, plane);
+        for (int j = 0; j < n; j++) {
+            const CV *cur = &in[j];
+            int64_t d = plane_dist(cur->p, plane);
+            if (d >= 0) {
+                if (dprev < 0)
+                    intersect(cur, d, prev, dprev, &tmp[m++]);
+                tmp[m++] = *cur;
+            } else if (dprev >= 0) {
+                intersect(prev, dprev, cur, d, &tmp[m++]);
+            }
+            prev = cur;
+            dprev = d;
+        }
+        CV *sw = in;
+        in = tmp;
+        tmp = sw;
+        n = m;
+    }
+    if (n < 3)
+        return 0;
+    for (int j = 0; j < n; j++) {
+        if (in[j].orig >= 0) {
+            out[j] = r->mv[in[j].orig]; /* inside every clipping plane: projected already */
+        } else {
+            k->Vc++;
+            wss_rm_project(r->mob, in[j].p, &out[j]);
+            out[j].i = in[j].i, out[j].u = in[j].u, out[j].v = in[j].v;
+        }
+    }
+    return n;
+}
+
+/* Twice the signed area in sub-pixel units (negative: front-facing). */
+static inline int64_t area2(const MVert *a, const MVert *b, const MVert *c)
+{
+    return (int64_t)(b->X - a->X) * (c->Y - a->Y) - (int64_t)(c->X - a->X) * (b->Y - a->Y);
+}
+
+static inline int keep(WssRenderCull cull, int64_t a)
+{
+    if (a == 0)
+        return 0;
+    switch (cull) {
+    case WSS_CULL_BACK: return a < 0;
+    case WSS_CULL_FRONT: return a > 0;
+    case WSS_CULL_NONE: return 1;
+    default: return 0;
+    }
+}
+
+static inline void draw(WssRender *r, const MVert *a, const MVert *b, const MVert *c,
+                        int64_t ar, int flat_i, WssRenderCounters *k)
+{
+    k->setup++;
+    if (ar < 0)
+        wss_rm_raster(r, a, c, b, flat_i, k);
+    else
+        wss_rm_raster(r, a, b, c, flat_i, k);
+}
+
+void wss_rm_triangles(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
+{
+    const WssRenderMesh *m = r->mesh;
+    const int32_t *tri = m->tri;
+    const uint8_t *code = r->code;
+    const MVert *mv = r->mv;
+    WssRenderCull cull = r->s.cull;
+    int flat_mode = r->s.shading == WSS_SHADE_FLAT;
+    int32_t nv = m->nv;
+    MVert poly[NPLANES + 4];
+    for (int32_t f = 0; f < m->nf; f++) {
+        const int32_t *t = tri + 3 * f;
+        if ((uint32_t)t[0] >= (uint32_t)nv || (uint32_t)t[1] >= (uint32_t)nv ||
+            (uint32_t)t[2] >= (uint32_t)nv) {
+            k->outside++; /* a bad index draws nothing */
+            continue;
+        }
+        unsigned c0 = code[t[0]], c1 = code[t[1]], c2 = code[t[2]];
+        if (c0 & c1 & c2 & (CODE_SIDES | CLIP_NEAR)) {
+            k->outside++; /* wholly beyond one plane of the view volume */
+            continue;
+        }
+        if (!((c0 | c1 | c2) & (CLIP_NEAR | CODE_GUARD))) {
+            const MVert *a = &mv[t[0]], *b = &mv[t[1]], *c = &mv[t[2]];
+            int64_t ar = area2(a, b, c);
+            if (!keep(cull, ar)) {
+                k->culled++;
+                continue;
+            }
+            draw(r, a, b, c, ar, flat_mode ? c->i : -1, k);
+            continue;
+        }
+        int n = clip_triangle(r, xpos, t, poly, k);
+        if (n < 3) {
+            k->outside++;
+            continue;
+        }
+        k->Fc += n - 3;
+        int64_t total = 0;
+        for (int j = 1; j + 1 < n; j++)
+            total += area2(&poly[0], &poly[j], &poly[j + 1]);
+        if (!keep(cull, total)) {
+            k->culled += n - 2;
+            continue;
+        }
+        int fi = flat_mode ? mv[t[2]].i : -1;
+        for (int j = 1; j + 1 < n; j++) {
+            int64_t ar = area2(&poly[0], &poly[j], &poly[j + 1]);
+            /* a sliver that snapping turned over or flattened is not drawn */
+            if (ar == 0 || (ar < 0) != (total < 0)) {
+                k->culled++;
+                continue;
+            }
+            draw(r, &poly[0], &poly[j], &poly[j + 1], ar, fi, k);
+        }
+    }
+}

@@ -1,0 +1,100 @@
+/* Private state of the mobile (fixed-point) pipeline, shared by render/mobile_*.c.
+ * Everything here is integer: the per-object float work of mobile_setup.c
+ * ends in these fields, and the per-vertex, per-triangle and per-pixel files
+ * (compiled with -mgeneral-regs-only on x86-64) read only them. */
+#ifndef WSS_RENDER_MOBILE_INTERNAL_H
+#define WSS_RENDER_MOBILE_INTERNAL_H
+
+#include "internal.h"
+
+__extension__ typedef __int128 wss_i128;
+
+/* Guard band: vertices with |x| or |y| beyond 2^GUARD_BITS w (256 times the
+ * half-viewport around its centre) or z beyond 2 w are clipped like the near
+ * plane's; everything inside reaches screen space, where positions stay
+ * below 2^25 sub-pixels and every edge function fits in 64 bits. */
+#define WSS_RM_GUARD_BITS 8
+#define WSS_RM_ZGUARD 2
+#define CODE_GUARD 0x40          /* beyond the guard band (never with CODE_LIT) */
+#define CODE_SIDES (CLIP_LEFT | CLIP_RIGHT | CLIP_BOTTOM | CLIP_TOP | CLIP_FAR)
+
+/* Depth: window depth in [0, 1] as 2.30 fixed point; the clear value 1.0
+ * rejects everything beyond the far plane in the depth test. */
+#define WSS_RM_DEPTH_ONE (1 << 30)
+
+/* Intensity to colour: 8 fraction bits, intensities 0 to 4. */
+#define WSS_RM_LUT_BITS 10
+#define WSS_RM_LUT_SIZE (1 << WSS_RM_LUT_BITS)
+
+enum { MLIGHT_DIRECTIONAL = 0, MLIGHT_POINT, MLIGHT_SPOT };
+
+typedef struct MLight {
+    int type;
+    int32_t dir[3];        /* directional: unit direction towards it, object space, 2.30 */
+    int64_t pos[3];        /* point, spot: object-space position, 16.16 */
+    int32_t diffuse;       /* intensity, 16.16 */
+    int32_t ambient;       /* ambient intensity it adds (before attenuation), 16.16 */
+    int attenuated;        /* 0: attenuation is 1 */
+    int64_t k0, k1, k2;    /* 1 / att = (k0 + k1 d + (k2 d^2 >> 16)) / 2^16, d in 16.16 */
+    int32_t spot_dir[3];   /* unit spot direction, object space, 2.30 */
+    int32_t spot_cos;      /* cosine of the cut-off, 2.30; below -2^30: no cone */
+    int spot_exp;          /* exponent, rounded to an integer */
+} MLight;
+
+typedef struct WssMobileState {
+    /* clip = (M p + t) >> tshift, p in 16.16, M in Q(ms), clip in Q(cs) */
+    int32_t m[4][3];
+    int64_t t[4];
+    int tshift;
+    /* normals: eye-space lighting equals object-space lighting when the
+     * modelview is a similarity; otherwise normals go through nrm (2.30) and
+     * are renormalised per vertex */
+    int similarity;
+    int32_t nrm[9];
+    int64_t dist_scale;    /* eye distance per object distance, 16.16 */
+    int nlights;
+    MLight light[WSS_RENDER_MAX_LIGHTS];
+    int32_t base_intensity; /* emission + global ambient, 16.16 */
+    int lighting;          /* 0: every vertex gets intensity 1 */
+    /* viewport: X = cx + (x/w in 4.28 ... ) see mobile_vertex.c */
+    int64_t sx, sy;        /* W * 8, H * 8 (sub-pixels per unit of x/w, y/w) */
+    uint32_t lut[WSS_RM_LUT_SIZE]; /* colour of intensity i / 256 */
+    float lut_key[4];      /* the base colour the table was made for (cache key) */
+    int lut_ready;
+} WssMobileState;
+
+/* ---- per vertex (mobile_vertex.c) */
+void wss_rm_transform(WssRender *r, const int32_t *xpos, WssRenderCounters *k);
+void wss_rm_light(WssRender *r, const int32_t *xpos, WssRenderCounters *k);
+void wss_rm_light_one(WssRender *r, const int32_t *xpos, int32_t i, WssRenderCounters *k);
+void wss_rm_project(const WssMobileState *ms, const int32_t clip[4], MVert *o);
+/* the bounding box of xpos (16.16), for objects given without float positions */
+void wss_rm_xbounds(int32_t nv, const int32_t *xpos, int32_t lo[3], int32_t hi[3]);
+
+/* ---- per triangle (mobile_clip.c) */
+void wss_rm_triangles(WssRender *r, const int32_t *xpos, WssRenderCounters *k);
+
+/* ---- set-up, spans and pixels (mobile_raster.c) */
+void wss_rm_raster(WssRender *r, const MVert *a, const MVert *b, const MVert *c,
+                   int flat_i, WssRenderCounters *k);
+
+/* float bits decoded to fixed point with integer operations: the value times
+ * 2^frac, rounded towards zero, saturated to +-2^31 */
+static inline int32_t wss_rm_float_bits_to_fixed(uint32_t bits, int frac)
+{
+    int e = (int)(bits >> 23 & 0xff);
+    if (e == 0)
+        return 0; /* zero and denormals */
+    int64_t mant = (int64_t)((bits & 0x7fffff) | 0x800000);
+    int sh = e - 127 - 23 + frac;
+    int64_t v;
+    if (sh >= 0)
+        v = sh > 30 ? INT32_MAX : mant << sh;
+    else
+        v = sh < -40 ? 0 : mant >> -sh;
+    if (v > INT32_MAX)
+        v = INT32_MAX;
+    return (int32_t)((bits >> 31) ? -v : v);
+}
+
+#endif

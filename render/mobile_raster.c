@@ -1,0 +1,334 @@
+/* Mobile triangle set-up, spans and pixels (S * TRS and P * TRP of Equation
+ * 1, Tack et al. 2004, for the paper's PocketGL profile): the desktop's
+ * integer edge functions and top-left fill rule (Pineda 1988) with integer
+ * quotient-and-remainder stepping, scissored to the screen (the only side
+ * clipping this profile does); attribute planes in 16 fraction bits from one
+ * integer reciprocal of the area per triangle; depth test on 2.30 depths,
+ * intensity to colour through a table, nearest texel sampling with
+ * perspective-correct (one integer division per pixel) or affine mapping.
+ * Integer only: compiled with -mgeneral-regs-only on x86-64. */
+#include "mobile_internal.h"
+
+typedef struct Edge {
+    int64_t q, rem;   /* floor(B / d) on the current row and the remainder */
+    int64_t dq, drem; /* the per-row step, divided the same way */
+    int64_t d;        /* |A| (0 for a horizontal edge) */
+    int64_t b, db;    /* horizontal edges: the edge function itself */
+    int kind;         /* 1 left bound, -1 right bound, 0 horizontal */
+} Edge;
+
+static inline int64_t floordiv_rem(int64_t a, int64_t d, int64_t *rem)
+{
+    int64_t q = a / d, r = a % d;
+    if (r < 0) {
+        q--;
+        r += d;
+    }
+    *rem = r;
+    return q;
+}
+
+/* As in raster.c: inside is E > 0, plus E == 0 on top and left edges. */
+static void edge_setup(Edge *e, const MVert *p, const MVert *q, int64_t y0, int rows)
+{
+    int64_t dX = (int64_t)q->X - p->X, dY = (int64_t)q->Y - p->Y;
+    int top_left = dY < 0 || (dY == 0 && dX > 0);
+    int64_t A = -(int64_t)WSS_SUBPIX * dY;
+    int64_t half = WSS_SUBPIX / 2;
+    int64_t B = dX * (WSS_SUBPIX * y0 + half - p->Y) - dY * (half - p->X) - (top_left ? 0 : 1);
+    int64_t dB = WSS_SUBPIX * dX;
+    if (A == 0) {
+        e->kind = 0;
+        e->b = B;
+        e->db = dB;
+        e->d = 0;
+        return;
+    }
+    e->kind = A > 0 ? 1 : -1;
+    e->d = A > 0 ? A : -A;
+    e->q = floordiv_rem(B, e->d, &e->rem);
+    if (rows > 1) {
+        e->dq = floordiv_rem(dB, e->d, &e->drem);
+    } else {
+        e->dq = 0, e->drem = 0;
+    }
+}
+
+static inline void edge_step(Edge *e)
+{
+    if (e->kind == 0) {
+        e->b += e->db;
+        return;
+    }
+    e->q += e->dq;
+    e->rem += e->drem;
+    if (e->rem >= e->d) {
+        e->rem -= e->d;
+        e->q++;
+    }
+}
+
+/* An attribute plane: value q(x, y) = q0 + gx (x - xa) + gy (y - ya), with
+ * gx, gy per pixel in 16 fraction bits of the attribute's unit. */
+typedef struct MPlane {
+    int64_t q0, gx, gy;
+} MPlane;
+
+typedef struct Setup {
+    int64_t e[4];       /* b - a and c - a in sub-pixels: dX1, dY1, dX2, dY2 */
+    int64_t D;          /* twice the area, > 0 */
+    int64_t inv;        /* 2^62 / D when D <= 2^31, else 0 */
+} Setup;
+
+static inline int64_t clamp62(wss_i128 v)
+{
+    const wss_i128 lim = (wss_i128)1 << 62;
+    return (int64_t)(v > lim ? lim : v < -lim ? -lim : v);
+}
+
+/* num / D per sub-pixel, as per pixel (x 16) in 16 fraction bits: x 2^20. */
+static inline int64_t grad(const Setup *s, wss_i128 num)
+{
+    const wss_i128 small = (wss_i128)1 << 62;
+    if (s->inv && num < small && num > -small)
+        return clamp62((num * s->inv) >> 42);
+    return clamp62((num * ((wss_i128)1 << 20)) / s->D);
+}
+
+static void plane(const Setup *s, int64_t qa, int64_t qb, int64_t qc, MPlane *p)
+{
+    int64_t d1 = qb - qa, d2 = qc - qa;
+    p->q0 = qa;
+    p->gx = grad(s, (wss_i128)d1 * s->e[3] - (wss_i128)d2 * s->e[1]);
+    p->gy = grad(s, (wss_i128)d2 * s->e[0] - (wss_i128)d1 * s->e[2]);
+}
+
+/* The plane's value (16 fraction bits) at a pixel centre px, py given in
+ * sub-pixels relative to vertex a. */
+static inline int64_t plane_at(const MPlane *p, int64_t px, int64_t py)
+{
+    wss_i128 v = ((wss_i128)p->q0 << 16) +
+                 (((wss_i128)p->gx * px + (wss_i128)p->gy * py) >> WSS_SUBPIX_BITS);
+    return clamp62(v);
+}
+
+static inline uint32_t lut_at(const uint32_t *lut, int64_t acc)
+{
+    int64_t i = (acc + ((int64_t)1 << 23)) >> 24; /* 16.16 intensity x 2^16 to 8 bits */
+    i = i < 0 ? 0 : i > WSS_RM_LUT_SIZE - 1 ? WSS_RM_LUT_SIZE - 1 : i;
+    return lut[i];
+}
+
+/* round(t c / 255) per channel, exactly, as GL_MODULATE. */
+static inline uint32_t modulate(uint32_t t, uint32_t c)
+{
+    uint32_t v = t & 0xff000000u;
+    for (int s = 0; s < 24; s += 8) {
+        uint32_t x = (t >> s & 0xff) * (c >> s & 0xff) + 128;
+        v |= ((x + (x >> 8)) >> 8) << s;
+    }
+    return v;
+}
+
+static int span_flat(int32_t *zrow, uint32_t *crow, int n, int64_t z, int64_t dz, uint32_t col)
+{
+    int written = 0;
+    for (int x = 0; x < n; x++) {
+        int32_t zz = (int32_t)(z >> 16);
+        if (zz < zrow[x]) {
+            zrow[x] = zz;
+            crow[x] = col;
+            written++;
+        }
+        z += dz;
+    }
+    return written;
+}
+
+static int span_smooth(int32_t *zrow, uint32_t *crow, int n, int64_t z, int64_t dz, int64_t i,
+                       int64_t di, const uint32_t *lut)
+{
+    int written = 0;
+    for (int x = 0; x < n; x++) {
+        int32_t zz = (int32_t)(z >> 16);
+        if (zz < zrow[x]) {
+            zrow[x] = zz;
+            crow[x] = lut_at(lut, i);
+            written++;
+        }
+        z += dz;
+        i += di;
+    }
+    return written;
+}
+
+typedef struct TexSpan {
+    const uint32_t *texels;
+    int tw, th, pow2;
+    int perspective;
+    int64_t u, du, v, dv, w, dw; /* u, v (perspective: u/w, v/w) and 1/w, x 2^16 */
+} TexSpan;
+
+static inline int wrap(int64_t i, int n, int pow2)
+{
+    if (pow2)
+        return (int)(i & (n - 1));
+    int64_t m = i % n;
+    return (int)(m < 0 ? m + n : m);
+}
+
+static int span_texture(int32_t *zrow, uint32_t *crow, int n, int64_t z, int64_t dz, int64_t i,
+                        int64_t di, const uint32_t *lut, TexSpan *t, int64_t *texels)
+{
+    int written = 0;
+    for (int x = 0; x < n; x++) {
+        int32_t zz = (int32_t)(z >> 16);
+        if (zz < zrow[x]) {
+            zrow[x] = zz;
+            written++;
+            uint32_t col = lut_at(lut, i);
+            if (!t->texels) {
+                crow[x] = col;
+            } else {
+                int64_t u, v; /* 16.16 */
+                if (t->perspective) {
+                    int64_t w = t->w > 0 ? t->w : 1;
+                    u = t->u / w, v = t->v / w;
+                } else {
+                    u = t->u >> 16, v = t->v >> 16;
+                }
+                int tx = wrap((u * t->tw) >> 16, t->tw, t->pow2);
+                int ty = wrap((v * t->th) >> 16, t->th, t->pow2);
+                crow[x] = modulate(t->texels[(size_t)ty * t->tw + tx], col);
+                (*texels)++;
+            }
+        }
+        z += dz;
+        i += di;
+        t->u += t->du, t->v += t->dv, t->w += t->dw;
+    }
+    return written;
+}
+
+static inline int bits64(uint64_t v) { return v ? 64 - __builtin_clzll(v) : 0; }
+
+void wss_rm_raster(WssRender *r, const MVert *a, const MVert *b, const MVert *c, int flat_i,
+                   WssRenderCounters *k)
+{
+    const int W = r->w, H = r->h;
+    int32_t ymin = a->Y < b->Y ? a->Y : b->Y, ymax = a->Y > b->Y ? a->Y : b->Y;
+    ymin = c->Y < ymin ? c->Y : ymin;
+    ymax = c->Y > ymax ? c->Y : ymax;
+    const int half = WSS_SUBPIX / 2;
+    int64_t y0 = wss_floordiv((int64_t)ymin - half + WSS_SUBPIX - 1, WSS_SUBPIX);
+    int64_t y1 = wss_floordiv((int64_t)ymax - half, WSS_SUBPIX);
+    /* the scissor: the screen's sides are clipped here, in whole rows and pixels */
+    if (y0 < 0)
+        y0 = 0;
+    if (y1 > H - 1)
+        y1 = H - 1;
+    if (y0 > y1)
+        return;
+    k->S += y1 - y0 + 1;
+
+    int32_t xmin = a->X < b->X ? a->X : b->X, xmax = a->X > b->X ? a->X : b->X;
+    xmin = c->X < xmin ? c->X : xmin;
+    xmax = c->X > xmax ? c->X : xmax;
+    int64_t bx0 = wss_floordiv((int64_t)xmin - half + WSS_SUBPIX - 1, WSS_SUBPIX);
+    int64_t bx1 = wss_floordiv((int64_t)xmax - half, WSS_SUBPIX);
+    bx0 = bx0 < 0 ? 0 : bx0;
+    bx1 = bx1 > W - 1 ? W - 1 : bx1;
+    if (bx0 > bx1)
+        return;
+
+    Edge e[3];
+    int rows = (int)(y1 - y0 + 1);
+    edge_setup(&e[0], a, b, y0, rows);
+    edge_setup(&e[1], b, c, y0, rows);
+    edge_setup(&e[2], c, a, y0, rows);
+
+    const WssMobileState *ms = r->mob;
+    WssRenderShading mode = flat_i >= 0 ? WSS_SHADE_FLAT : r->s.shading;
+    uint32_t flat_col = flat_i >= 0 ? lut_at(ms->lut, (int64_t)flat_i << 16) : 0;
+    MPlane pz = { 0, 0, 0 }, pi = pz, pu = pz, pv = pz, pw = pz;
+    TexSpan ts = { 0 };
+    int ready = 0;
+    int64_t P = 0, written = 0, texels = 0;
+    for (int64_t y = y0; y <= y1; y++) {
+        int64_t xl = bx0, xr = bx1;
+        int empty = 0;
+        for (int j = 0; j < 3; j++) {
+            if (e[j].kind > 0) {
+                if (-e[j].q > xl)
+                    xl = -e[j].q;
+            } else if (e[j].kind < 0) {
+                if (e[j].q < xr)
+                    xr = e[j].q;
+            } else if (e[j].b < 0) {
+                empty = 1;
+            }
+            edge_step(&e[j]);
+        }
+        if (empty || xl > xr)
+            continue;
+        if (!ready) {
+            /* planes at the first span: small triangles often cover no pixel */
+            Setup s;
+            s.e[0] = (int64_t)b->X - a->X, s.e[1] = (int64_t)b->Y - a->Y;
+            s.e[2] = (int64_t)c->X - a->X, s.e[3] = (int64_t)c->Y - a->Y;
+            s.D = s.e[0] * s.e[3] - s.e[2] * s.e[1];
+            s.inv = s.D <= ((int64_t)1 << 31) ? (int64_t)(((uint64_t)1 << 62) / (uint64_t)s.D) : 0;
+            plane(&s, a->z, b->z, c->z, &pz);
+            if (mode != WSS_SHADE_FLAT)
+                plane(&s, a->i, b->i, c->i, &pi);
+            if (mode == WSS_SHADE_TEXTURE) {
+                const WssTexture *t = &r->tex;
+                ts.texels = t->texels;
+                ts.tw = t->width, ts.th = t->height;
+                ts.pow2 = !(t->width & (t->width - 1)) && !(t->height & (t->height - 1));
+                ts.perspective = r->s.tex_perspective;
+                if (ts.perspective) {
+                    /* 1/w of the three corners scaled to 20 bits together */
+                    int64_t m = a->iw > b->iw ? a->iw : b->iw;
+                    m = c->iw > m ? c->iw : m;
+                    int sh = bits64((uint64_t)m) - 20;
+                    sh = sh < 0 ? 0 : sh;
+                    int64_t wa = a->iw >> sh, wb = b->iw >> sh, wc = c->iw >> sh;
+                    plane(&s, (int64_t)a->u * wa, (int64_t)b->u * wb, (int64_t)c->u * wc, &pu);
+                    plane(&s, (int64_t)a->v * wa, (int64_t)b->v * wb, (int64_t)c->v * wc, &pv);
+                    plane(&s, wa, wb, wc, &pw);
+                } else {
+                    plane(&s, a->u, b->u, c->u, &pu);
+                    plane(&s, a->v, b->v, c->v, &pv);
+                }
+            }
+            ready = 1;
+        }
+        int n = (int)(xr - xl + 1);
+        P += n;
+        int64_t px = WSS_SUBPIX * xl + half - a->X, py = WSS_SUBPIX * y + half - a->Y;
+        int64_t z = plane_at(&pz, px, py);
+        int32_t *zrow = r->mdepth + (size_t)y * W + xl;
+        uint32_t *crow = r->color + (size_t)y * W + xl;
+        if (r->hits)
+            for (int x = 0; x < n; x++)
+                r->hits[(size_t)y * W + xl + x]++;
+        if (mode == WSS_SHADE_FLAT) {
+            written += span_flat(zrow, crow, n, z, pz.gx, flat_col);
+        } else if (mode == WSS_SHADE_SMOOTH) {
+            written += span_smooth(zrow, crow, n, z, pz.gx, plane_at(&pi, px, py), pi.gx, ms->lut);
+        } else {
+            ts.u = plane_at(&pu, px, py), ts.du = pu.gx;
+            ts.v = plane_at(&pv, px, py), ts.dv = pv.gx;
+            if (ts.perspective)
+                ts.w = plane_at(&pw, px, py), ts.dw = pw.gx;
+            else
+                ts.w = 1 << 16, ts.dw = 0;
+            written += span_texture(zrow, crow, n, z, pz.gx, plane_at(&pi, px, py), pi.gx, ms->lut,
+                                    &ts, &texels);
+        }
+    }
+    k->P += P;
+    k->written += written;
+    k->texels += texels;
+}

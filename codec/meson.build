@@ -19,16 +19,22 @@ codec_sources = files(
   'encoder.c',       # the encoder pipeline
   'decimate.cpp',    # OpenMesh adapter: quadric-error decimation
   'metric.c',        # symmetric RMS / Hausdorff distance through Embree
+  'entropy.c',       # adaptive binary range coder and integer binarisation
+  'stream_v0.c',     # the version-0 stream: header, base, coefficient chunks
+  'base_draco.cpp',  # Draco adapter: lossless base mesh coding
 )
 
 codec_cargs = []
 if embree_dep.found()
   codec_cargs += ['-DWSS_HAVE_EMBREE=1']
 endif
+if draco_dep.found()
+  codec_cargs += ['-DWSS_HAVE_DRACO=1']
+endif
 
 codec_lib = static_library('wsscodec', codec_sources,
   include_directories : codec_inc,
-  dependencies : [openmesh_dep, embree_dep, m_dep, md_dep],
+  dependencies : [openmesh_dep, embree_dep, draco_dep, m_dep, md_dep],
   c_args : codec_cargs,
   cpp_args : ['-D_USE_MATH_DEFINES'] + codec_cargs)
 

@@ -344,6 +344,34 @@ int wss_stream_write(const WssCoded *c, uint8_t **bytes, size_t *len, char *err,
 int wss_stream_read(const uint8_t *bytes, size_t len, WssCoded *c, int *truncated, char *err,
                     size_t errlen);
 
+/* The layout of a stream without decoding its coefficients: header fields,
+ * the size and checksum state of every part, and the vertex and triangle
+ * counts of every level (from the base mesh, which is decoded when its
+ * checksum holds). For wss-info and diagnostics. */
+typedef struct WssStreamInfo {
+    int version;
+    int flags;
+    WssLattice lattice;
+    int32_t quant_step;
+    int32_t nbv, nbf;                         /* base counts the header announces */
+    int levels;                               /* levels the header announces */
+    int complete_levels;                      /* levels whose chunks are wholly present */
+    size_t total_bytes;                       /* bytes given */
+    size_t header_bytes;                      /* fixed header, magic included */
+    size_t part_bytes[WSS_MAX_LEVELS + 1];    /* [0]: base chunk, [j]: level j chunk
+                                                 (chunk headers included; 0 if absent) */
+    int part_crc_ok[WSS_MAX_LEVELS + 1];      /* 1 checksum holds, 0 mismatch, -1 absent */
+    int base_decoded;                         /* the base mesh decoded and its topology holds */
+    int32_t nv[WSS_MAX_LEVELS + 1];           /* vertices per level, when base_decoded */
+    int64_t nf[WSS_MAX_LEVELS + 1];           /* triangles per level, when base_decoded */
+    size_t trailing_bytes;                    /* bytes after the last announced level */
+} WssStreamInfo;
+
+/* Fills *info; fails (WSS_ERR_CORRUPT) only when the header itself is
+ * unreadable (bad magic, version, header checksum, or cut short). */
+int wss_stream_info(const uint8_t *bytes, size_t len, WssStreamInfo *info, char *err,
+                    size_t errlen);
+
 /* --------------------------------------------------------- serialisation */
 
 /* md5 of level j of sr over the spec's binary serialisation: the magic

@@ -11,6 +11,9 @@ codec_unit_tests = {
   'loop': files('test_loop.c'),
   'decimate': files('test_decimate.c'),
   'metric': files('test_metric.c'),
+  'entropy': files('test_entropy.c'),
+  'stream': files('test_stream.c'),
+  'base_draco': files('test_base_draco.c'),
 }
 foreach name, src : codec_unit_tests
   exe = executable('test_' + name, src,

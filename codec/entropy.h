@@ -1,0 +1,193 @@
+/*
+ * Adaptive binary range coder (internal): the carry-less-in-the-decoder
+ * range coder of LZMA (Pavlov; 32-bit range, byte output with a cache byte
+ * for carries, Subbotin-style normalisation below 2^24) on binary decisions,
+ * with probabilities adapted by exponential decay as in H.264's CABAC and
+ * VP8's bool coder, at a rate that slows as a context sees more decisions
+ * (as AV1's symbol adaptation does). Used by the v0 stream's coefficients and
+ * meant for the embedded v1 stream's bit planes and significance contexts.
+ *
+ * Two decoders give the same decisions bit for bit: a plain reference that
+ * keeps the 32-bit code value and reads one byte per normalisation, and a fast
+ * one that keeps the code in a 64-bit window with up to 4 bytes of look-ahead
+ * and refills several bytes at once. Both read zeros past the end of their
+ * buffer, never past it, and report whether the decoding used bytes that were
+ * not there.
+ */
+#ifndef WSS_ENTROPY_H
+#define WSS_ENTROPY_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+
+/* Probabilities are Q16 (1/65536 units) and stay within [1, 65535]. */
+#define WSS_EC_PROB_BITS 16
+#define WSS_EC_HALF (1u << (WSS_EC_PROB_BITS - 1))
+#define WSS_EC_TOP (1u << 24) /* normalise when the range falls below this */
+
+/* One adaptive context: the probability that the next decision is 0, and how
+ * many decisions it has seen (up to a cap; it sets the adaptation rate). */
+typedef struct WssEcCtx {
+    uint16_t p;
+    uint16_t n;
+} WssEcCtx;
+
+static inline void wss_ec_ctx_init(WssEcCtx *c, int count)
+{
+    for (int i = 0; i < count; i++)
+        c[i].p = WSS_EC_HALF, c[i].n = 0;
+}
+
+/* Fast adaptation while a context is young, slow once it has statistics:
+ * shift 4 for its first 8 decisions, then 5, 6 and, from 56 on, 7. */
+static inline void wss_ec_adapt(WssEcCtx *c, int bit)
+{
+    const int shift = 4 + (c->n >= 8) + (c->n >= 24) + (c->n >= 56);
+    if (bit)
+        c->p = (uint16_t)(c->p - (c->p >> shift));
+    else
+        c->p = (uint16_t)(c->p + (((1u << WSS_EC_PROB_BITS) - c->p) >> shift));
+    if (c->n < 56)
+        c->n++;
+}
+
+/* ------------------------------------------------------------- encoder */
+
+typedef struct WssEcEnc {
+    uint8_t *buf;       /* output, owned by the encoder until wss_ec_enc_finish */
+    size_t len, cap;
+    uint64_t low;       /* lower end of the interval; bit 32 is a pending carry */
+    uint32_t range;
+    uint8_t cache;      /* last byte not yet written (a carry may still change it) */
+    uint64_t held;      /* bytes held back: the cache byte and the 0xFF bytes after it */
+    int started;        /* the first held byte is the always-zero one the stream omits */
+    int error;          /* out of memory, or a value the binarisation cannot code */
+} WssEcEnc;
+
+void wss_ec_enc_init(WssEcEnc *e);
+void wss_ec_encode(WssEcEnc *e, WssEcCtx *c, int bit);
+/* A decision with a fixed probability of one half (no context). */
+void wss_ec_encode_bypass(WssEcEnc *e, int bit);
+/* Flushes and hands the bytes over (*bytes is malloc'ed; the caller frees it,
+ * even when the stream is empty). Returns 0 or WSS_ERR_NOMEM / WSS_ERR_INVAL
+ * (an earlier error); the encoder is reset either way. */
+int wss_ec_enc_finish(WssEcEnc *e, uint8_t **bytes, size_t *len);
+void wss_ec_enc_free(WssEcEnc *e);
+
+/* ------------------------------------------------ reference decoder */
+
+typedef struct WssEcDecRef {
+    const uint8_t *buf; /* not owned */
+    size_t len;
+    size_t pos;         /* bytes consumed, counting the zeros read past the end */
+    uint32_t range, code;
+    int error;          /* the stream started with an impossible code value */
+} WssEcDecRef;
+
+void wss_ec_dec_ref_init(WssEcDecRef *d, const uint8_t *buf, size_t len);
+int wss_ec_decode_ref(WssEcDecRef *d, WssEcCtx *c);
+int wss_ec_decode_bypass_ref(WssEcDecRef *d);
+static inline size_t wss_ec_dec_ref_consumed(const WssEcDecRef *d) { return d->pos; }
+
+/* ----------------------------------------------------- fast decoder */
+
+typedef struct WssEcDec {
+    const uint8_t *p, *end; /* next byte to pull into the window; end of the buffer */
+    size_t len;
+    size_t pulled;      /* bytes pulled into the window, zeros past the end included */
+    uint64_t win;       /* code value << k, followed by k bits of look-ahead */
+    uint32_t range;
+    int k;              /* look-ahead bits in the window: a multiple of 8, 0..32 */
+    int error;
+} WssEcDec;
+
+void wss_ec_dec_init(WssEcDec *d, const uint8_t *buf, size_t len);
+void wss_ec_dec_refill_slow(WssEcDec *d);
+
+static inline void wss_ec_dec_refill(WssEcDec *d)
+{
+    if (d->end - d->p >= 8) {
+        uint64_t x = 0;
+        for (int i = 0; i < 8; i++) /* folded into one big-endian load by compilers */
+            x = x << 8 | d->p[i];
+        const int n = (32 - d->k) >> 3;
+        d->win = (d->win << (8 * n)) | (x >> (64 - 8 * n));
+        d->p += n;
+        d->pulled += (size_t)n;
+        d->k += 8 * n;
+    } else {
+        wss_ec_dec_refill_slow(d);
+    }
+}
+
+static inline int wss_ec_decide(WssEcDec *d, uint32_t bound)
+{
+    const uint64_t b = (uint64_t)bound << d->k;
+    int bit;
+    if (d->win < b) {
+        d->range = bound;
+        bit = 0;
+    } else {
+        d->win -= b;
+        d->range -= bound;
+        bit = 1;
+    }
+    /* After a decision range >= 2^8, so at most two byte shifts; the window
+     * keeps at least 16 look-ahead bits for them. */
+    while (d->range < WSS_EC_TOP) {
+        d->range <<= 8;
+        d->k -= 8;
+    }
+    if (d->k < 16)
+        wss_ec_dec_refill(d);
+    return bit;
+}
+
+static inline int wss_ec_decode(WssEcDec *d, WssEcCtx *c)
+{
+    const int bit = wss_ec_decide(d, (d->range >> WSS_EC_PROB_BITS) * c->p);
+    wss_ec_adapt(c, bit);
+    return bit;
+}
+
+static inline int wss_ec_decode_bypass(WssEcDec *d)
+{
+    return wss_ec_decide(d, (d->range >> WSS_EC_PROB_BITS) * WSS_EC_HALF);
+}
+
+/* Bytes of the buffer the decisions so far depend on (may exceed len). */
+static inline size_t wss_ec_dec_consumed(const WssEcDec *d)
+{
+    return d->pulled - (size_t)(d->k >> 3);
+}
+
+/* ------------------------------------------ signed integer binarisation */
+
+/*
+ * A signed integer v (|v| <= INT32_MAX) as: a zero flag (context chosen by
+ * the caller from its neighbourhood, 0..WSS_EC_ZERO_CTX-1); for v != 0 a sign
+ * (one context) and m = |v| in Exp-Golomb form: e = floor(log2 m) as a unary
+ * prefix of e ones and a closing zero (omitted when e = 31), bin i with
+ * context prefix[min(i, WSS_EC_PREFIX_CTX-1)]; then the e bits of m - 2^e,
+ * most significant first, the first of them with context msb[e] and the rest
+ * as bypass decisions.
+ */
+#define WSS_EC_ZERO_CTX 8
+#define WSS_EC_PREFIX_CTX 16
+
+typedef struct WssEcIntModel {
+    WssEcCtx zero[WSS_EC_ZERO_CTX];
+    WssEcCtx sign;
+    WssEcCtx prefix[WSS_EC_PREFIX_CTX];
+    WssEcCtx msb[32];
+} WssEcIntModel;
+
+void wss_ec_int_model_init(WssEcIntModel *m);
+/* Sets e->error for v = INT32_MIN, which the binarisation does not cover. */
+void wss_ec_encode_int(WssEcEnc *e, WssEcIntModel *m, int zctx, int32_t v);
+/* Set d->error and return 0 when the decisions spell a value beyond INT32_MAX. */
+int32_t wss_ec_decode_int(WssEcDec *d, WssEcIntModel *m, int zctx);
+int32_t wss_ec_decode_int_ref(WssEcDecRef *d, WssEcIntModel *m, int zctx);
+
+#endif /* WSS_ENTROPY_H */

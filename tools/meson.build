@@ -5,7 +5,7 @@ tools_common = static_library('wsstools', files('common.c'),
 tools_dep = declare_dependency(link_with : tools_common,
   include_directories : include_directories('.'), dependencies : [codec_dep])
 
-executable('wss-subdivide', files('wss-subdivide.c'),
+wss_subdivide_exe = executable('wss-subdivide', files('wss-subdivide.c'),
   dependencies : [tools_dep], install : true)
 
 # ---- renderer tools (render/ owns these sources' behaviour)
@@ -16,3 +16,16 @@ endif
 
 executable('wss-metric', files('wss-metric.c'),
   dependencies : [tools_dep], install : true)
+
+# ---- stream tools
+wss_encode_exe = executable('wss-encode', files('wss-encode.c'),
+  dependencies : [tools_dep], install : true)
+wss_decode_exe = executable('wss-decode', files('wss-decode.c'),
+  dependencies : [tools_dep], install : true)
+wss_info_exe = executable('wss-info', files('wss-info.c'),
+  dependencies : [tools_dep], install : true)
+stream_helper_exe = executable('stream_helper', files('tests/stream_helper.c'),
+  dependencies : [tools_dep])
+test('tools', find_program('tests/test_tools.sh'),
+  args : [wss_encode_exe, wss_decode_exe, wss_info_exe, wss_subdivide_exe, stream_helper_exe],
+  suite : 'unit', timeout : 120)

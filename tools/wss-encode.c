@@ -1,0 +1,213 @@
+/* wss-encode: a triangle mesh to a WSS stream (version 0): base mesh, then
+ * wavelet coefficients level by level. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "common.h"
+
+static const char *const tool = "wss-encode";
+
+static void usage(void)
+{
+    printf("Usage: %s IN -o OUT.wss [--base-faces N] [--levels L] [--bits B] [--quant Q]\n"
+           "                  [--json] [-v]\n"
+           "Encodes a triangle mesh as a WSS stream.\n\n"
+           "  IN              OFF, OBJ, PLY or STL mesh, or shape:NAME[:FACES]\n"
+           "  -o OUT.wss      the stream, written to a temporary file and renamed\n"
+           "  --base-faces N  target base mesh triangles (default: chosen from the mesh)\n"
+           "  --levels L      finest level, 1 to %d (default 4)\n"
+           "  --bits B        lattice bits over the longest side of the box, 8 to 22 (default 16)\n"
+           "  --quant Q       detail quantisation step in lattice units (default 1)\n"
+           "  --json          print a JSON summary on stdout\n"
+           "  -v              progress lines on stderr\n"
+           "  -h, --help      this text\n",
+           tool, WSS_MAX_LEVELS);
+}
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Writes bytes to path through a temporary file beside it and a rename, so a
+ * failed write leaves no partial stream. */
+static int write_atomic(const char *path, const uint8_t *bytes, size_t len, char *err, size_t errlen)
+{
+    const size_t n = strlen(path) + 16;
+    char *tmp = malloc(n);
+    if (!tmp)
+        return snprintf(err, errlen, "%s: out of memory", path), -1;
+    snprintf(tmp, n, "%s.XXXXXX", path);
+    const int fd = mkstemp(tmp);
+    if (fd < 0) {
+        snprintf(err, errlen, "%s: cannot create a temporary file: %s", path, strerror(errno));
+        free(tmp);
+        return -1;
+    }
+    /* mkstemp makes the file private; give it the usual permissions. */
+    const mode_t mask = umask(0);
+    umask(mask);
+    (void)fchmod(fd, 0666 & ~mask);
+    FILE *f = fdopen(fd, "wb");
+    int ok = f && fwrite(bytes, 1, len, f) == len;
+    const int e = errno;
+    ok = f ? (fclose(f) == 0) && ok : (close(fd), 0);
+    if (!ok || rename(tmp, path) != 0) {
+        snprintf(err, errlen, "%s: cannot write: %s", path, strerror(ok ? errno : e));
+        unlink(tmp);
+        free(tmp);
+        return -1;
+    }
+    free(tmp);
+    return 0;
+}
+
+static void json_string(const char *s)
+{
+    putchar('"');
+    for (; *s; s++) {
+        if (*s == '"' || *s == '\\')
+            printf("\\%c", *s);
+        else if ((unsigned char)*s < 0x20)
+            printf("\\u%04x", *s);
+        else
+            putchar(*s);
+    }
+    putchar('"');
+}
+
+int main(int argc, char **argv)
+{
+    const char *in = NULL, *out = NULL;
+    long base_faces = 0, levels = -1, bits = -1;
+    double quant = -1.0;
+    int json = 0, verbose = 0;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+            usage();
+            return 0;
+        } else if (!strcmp(a, "-o") || !strcmp(a, "--base-faces") || !strcmp(a, "--levels") ||
+                   !strcmp(a, "--bits") || !strcmp(a, "--quant")) {
+            if (i + 1 >= argc)
+                wss_tool_usage_error(tool, "%s needs a value", a);
+            const char *v = argv[++i];
+            if (!strcmp(a, "-o")) {
+                out = v;
+            } else if (!strcmp(a, "--base-faces")) {
+                if (wss_tool_parse_long(v, 1, 100000000, &base_faces))
+                    wss_tool_usage_error(tool, "--base-faces must be a whole number from 1");
+            } else if (!strcmp(a, "--levels")) {
+                if (wss_tool_parse_long(v, 1, WSS_MAX_LEVELS, &levels))
+                    wss_tool_usage_error(tool, "--levels must be a whole number from 1 to %d",
+                                         WSS_MAX_LEVELS);
+            } else if (!strcmp(a, "--bits")) {
+                if (wss_tool_parse_long(v, 8, 22, &bits))
+                    wss_tool_usage_error(tool, "--bits must be a whole number from 8 to 22");
+            } else {
+                char *end = NULL;
+                quant = strtod(v, &end);
+                if (!*v || *end || !(quant > 0.0) || quant > 1e6)
+                    wss_tool_usage_error(tool, "--quant must be a positive number");
+            }
+        } else if (!strcmp(a, "--json")) {
+            json = 1;
+        } else if (!strcmp(a, "-v") || !strcmp(a, "--verbose")) {
+            verbose = 1;
+        } else if (a[0] == '-' && a[1]) {
+            wss_tool_usage_error(tool, "unknown option %s", a);
+        } else if (!in) {
+            in = a;
+        } else {
+            wss_tool_usage_error(tool, "more than one input (%s and %s)", in, a);
+        }
+    }
+    if (!in)
+        wss_tool_usage_error(tool, "no input mesh");
+    if (!out)
+        wss_tool_usage_error(tool, "no output (-o OUT.wss)");
+
+    char err[1024] = "";
+    WssMesh m = {0};
+    if (wss_tool_load_mesh(in, &m, err, sizeof err))
+        wss_tool_fail(tool, "%s", err);
+    int rc = wss_mesh_validate(&m, in, err, sizeof err);
+    if (!rc)
+        rc = wss_mesh_compact(&m);
+    if (rc)
+        wss_tool_fail(tool, "%s", err[0] ? err : wss_strerror(rc));
+
+    WssEncodeSettings s;
+    wss_encode_default_settings(&s);
+    if (base_faces > 0)
+        s.base_faces = (int32_t)base_faces;
+    if (levels > 0)
+        s.levels = (int)levels;
+    if (bits > 0)
+        s.bits = (int)bits;
+    if (quant > 0)
+        s.quant = quant;
+    s.verbose = verbose;
+
+    WssCoded c = {0};
+    WssEncodeStats st;
+    memset(&st, 0, sizeof st);
+    const double t0 = now();
+    err[0] = '\0';
+    if ((rc = wss_encode(&m, &s, &c, &st, err, sizeof err)) != 0)
+        wss_tool_fail(tool, "%s: %s", in, err[0] ? err : wss_strerror(rc));
+    uint8_t *bytes = NULL;
+    size_t len = 0;
+    if ((rc = wss_stream_write(&c, &bytes, &len, err, sizeof err)) != 0)
+        wss_tool_fail(tool, "%s: %s", in, err[0] ? err : wss_strerror(rc));
+    const double seconds = now() - t0;
+    if (write_atomic(out, bytes, len, err, sizeof err))
+        wss_tool_fail(tool, "%s", err);
+    WssStreamInfo info;
+    if ((rc = wss_stream_info(bytes, len, &info, err, sizeof err)) != 0)
+        wss_tool_fail(tool, "%s: %s", out, err);
+
+    if (json) {
+        printf("{\"input\": ");
+        json_string(in);
+        printf(", \"output\": ");
+        json_string(out);
+        printf(", \"input_vertices\": %d, \"input_faces\": %d, \"base_vertices\": %d, "
+               "\"base_faces\": %d, \"levels\": %d, \"bits\": %d, \"quant_step\": %d, "
+               "\"bytes\": %zu, \"header_bytes\": %zu, \"base_bytes\": %zu, \"seconds\": %.6f, "
+               "\"level\": [",
+               m.nv, m.nf, c.nbv, c.nbf, c.levels, c.lattice.bits, c.quant_step, len,
+               info.header_bytes, info.part_bytes[0], seconds);
+        for (int j = 1; j <= c.levels; j++)
+            printf("%s{\"level\": %d, \"vertices\": %d, \"faces\": %lld, \"bytes\": %zu, "
+                   "\"samples\": %lld, \"fallbacks\": %lld, \"repaired\": %lld, "
+                   "\"remesh_rms\": %.6g, \"even_rms\": %.6g, \"normal_energy\": %.6g}",
+                   j > 1 ? ", " : "", j, info.nv[j], (long long)info.nf[j], info.part_bytes[j],
+                   (long long)st.samples[j], (long long)st.fallbacks[j], (long long)st.repaired[j],
+                   st.remesh_rms[j], st.even_rms[j], st.normal_energy[j]);
+        printf("]}\n");
+    } else {
+        fprintf(stderr, "%s: %s (%d faces) -> %s: base %d faces, %d levels, %zu bytes in %.2f s\n",
+                tool, in, m.nf, out, c.nbf, c.levels, len, seconds);
+        fprintf(stderr, "  header %zu bytes, base %zu bytes (%.2f bytes/vertex)\n", info.header_bytes,
+                info.part_bytes[0], (double)info.part_bytes[0] / c.nbv);
+        for (int j = 1; j <= c.levels; j++)
+            fprintf(stderr,
+                    "  level %d: %9d vertices %9zu bytes  fallbacks %lld, repaired %lld, "
+                    "remesh RMS %.3g lattice units\n",
+                    j, info.nv[j], info.part_bytes[j], (long long)st.fallbacks[j],
+                    (long long)st.repaired[j], st.remesh_rms[j]);
+    }
+    free(bytes);
+    wss_coded_free(&c);
+    wss_mesh_free(&m);
+    return 0;
+}

@@ -1,0 +1,133 @@
+/* wss-info: what a WSS stream holds: header fields, the parts and their
+ * sizes and checksums, vertices and faces per level, and whether the whole
+ * stream decodes. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common.h"
+#include "readfile.h"
+
+static const char *const tool = "wss-info";
+
+static void usage(void)
+{
+    printf("Usage: %s IN.wss [--json]\n"
+           "Prints the header, levels, part sizes and checksum state of a WSS stream.\n\n"
+           "  --json       one JSON object on stdout\n"
+           "  -h, --help   this text\n",
+           tool);
+}
+
+static const char *crc_word(int state)
+{
+    return state > 0 ? "ok" : state == 0 ? "MISMATCH" : "absent";
+}
+
+static void json_string(const char *s)
+{
+    putchar('"');
+    for (; *s; s++) {
+        if (*s == '"' || *s == '\\')
+            printf("\\%c", *s);
+        else if ((unsigned char)*s < 0x20)
+            printf("\\u%04x", *s);
+        else
+            putchar(*s);
+    }
+    putchar('"');
+}
+
+int main(int argc, char **argv)
+{
+    const char *in = NULL;
+    int json = 0;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+            usage();
+            return 0;
+        } else if (!strcmp(a, "--json")) {
+            json = 1;
+        } else if (a[0] == '-' && a[1]) {
+            wss_tool_usage_error(tool, "unknown option %s", a);
+        } else if (!in) {
+            in = a;
+        } else {
+            wss_tool_usage_error(tool, "more than one input (%s and %s)", in, a);
+        }
+    }
+    if (!in)
+        wss_tool_usage_error(tool, "no input stream");
+
+    char err[1024] = "";
+    uint8_t *bytes;
+    size_t len;
+    if (wss_tool_read_file(in, SIZE_MAX, &bytes, &len, err, sizeof err))
+        wss_tool_fail(tool, "%s", err);
+    WssStreamInfo info;
+    int rc = wss_stream_info(bytes, len, &info, err, sizeof err);
+    if (rc) {
+        free(bytes);
+        wss_tool_fail(tool, "%s: %s", in, err[0] ? err : wss_strerror(rc));
+    }
+    /* The full check: every chunk decoded as a decoder would. */
+    WssCoded c;
+    int truncated = 0;
+    char why[1024] = "";
+    const int drc = wss_stream_read(bytes, len, &c, &truncated, why, sizeof why);
+    wss_coded_free(&c);
+    free(bytes);
+    const char *status = drc ? "damaged" : truncated ? "truncated" : "complete";
+
+    const WssLattice *l = &info.lattice;
+    if (json) {
+        printf("{\"file\": ");
+        json_string(in);
+        printf(", \"bytes\": %zu, \"version\": %d, \"flags\": %d, \"bits\": %d, "
+               "\"origin\": [%.17g, %.17g, %.17g], \"step\": %.17g, \"quant_step\": %d, "
+               "\"base_vertices\": %d, \"base_faces\": %d, \"levels\": %d, \"complete_levels\": %d, "
+               "\"header_bytes\": %zu, \"trailing_bytes\": %zu, \"status\": \"%s\", \"message\": ",
+               len, info.version, info.flags, l->bits, l->origin[0], l->origin[1], l->origin[2],
+               l->step, info.quant_step, info.nbv, info.nbf, info.levels, info.complete_levels,
+               info.header_bytes, info.trailing_bytes, status);
+        json_string(drc ? why : "");
+        printf(", \"parts\": [");
+        for (int j = 0; j <= info.levels; j++) {
+            printf("%s{\"level\": %d, \"bytes\": %zu, \"checksum\": \"%s\"", j ? ", " : "", j,
+                   info.part_bytes[j], crc_word(info.part_crc_ok[j]));
+            if (info.base_decoded)
+                printf(", \"vertices\": %d, \"faces\": %lld", info.nv[j], (long long)info.nf[j]);
+            printf("}");
+        }
+        printf("]}\n");
+    } else {
+        printf("%s: WSS stream version %d, %zu bytes, %s\n", in, info.version, len, status);
+        if (drc)
+            printf("  problem: %s\n", why);
+        printf("  lattice: %d bits, origin (%.9g, %.9g, %.9g), step %.9g\n", l->bits, l->origin[0],
+               l->origin[1], l->origin[2], l->step);
+        printf("  quantisation step: %d (1/%d lattice units)\n", info.quant_step,
+               1 << WSS_GUARD_BITS);
+        printf("  base mesh: %d vertices, %d faces; levels: %d (%d complete)\n", info.nbv, info.nbf,
+               info.levels, info.complete_levels);
+        printf("  %-8s %12s %14s %12s  %s\n", "part", "vertices", "faces", "bytes", "checksum");
+        printf("  %-8s %12s %14s %12zu  %s\n", "header", "", "", info.header_bytes, "ok");
+        for (int j = 0; j <= info.levels; j++) {
+            char name[16], nv[16] = "?", nf[24] = "?";
+            snprintf(name, sizeof name, j ? "level %d" : "base", j);
+            if (info.base_decoded) {
+                snprintf(nv, sizeof nv, "%d", info.nv[j]);
+                snprintf(nf, sizeof nf, "%lld", (long long)info.nf[j]);
+            }
+            printf("  %-8s %12s %14s %12zu  %s\n", name, nv, nf, info.part_bytes[j],
+                   crc_word(info.part_crc_ok[j]));
+        }
+        if (info.trailing_bytes)
+            printf("  %zu bytes follow the last level\n", info.trailing_bytes);
+    }
+    fflush(stdout);
+    if (drc)
+        wss_tool_fail(tool, "%s: %s", in, why[0] ? why : wss_strerror(drc));
+    return 0;
+}

@@ -167,6 +167,7 @@ typedef struct TexSpan {
     int tw, th, pow2;
     int perspective;
     int64_t u, du, v, dv, w, dw; /* u, v (perspective: u/w, v/w) and 1/w, x 2^16 */
+    int64_t ubase, vbase;        /* perspective: u, v of vertex a (16.16) */
 } TexSpan;
 
 static inline int wrap(int64_t i, int n, int pow2)
@@ -193,7 +194,7 @@ static int span_texture(int32_t *zrow, uint32_t *crow, int n, int64_t z, int64_t
                 int64_t u, v; /* 16.16 */
                 if (t->perspective) {
                     int64_t w = t->w > 0 ? t->w : 1;
-                    u = t->u / w, v = t->v / w;
+                    u = t->ubase + t->u / w, v = t->vbase + t->v / w;
                 } else {
                     u = t->u >> 16, v = t->v >> 16;
                 }
@@ -294,8 +295,11 @@ void wss_rm_raster(WssRender *r, const MVert *a, const MVert *b, const MVert *c,
                     int sh = bits64((uint64_t)m) - 20;
                     sh = sh < 0 ? 0 : sh;
                     int64_t wa = a->iw >> sh, wb = b->iw >> sh, wc = c->iw >> sh;
-                    plane(&s, (int64_t)a->u * wa, (int64_t)b->u * wb, (int64_t)c->u * wc, &pu);
-                    plane(&s, (int64_t)a->v * wa, (int64_t)b->v * wb, (int64_t)c->v * wc, &pv);
+                    /* relative to vertex a: a coordinate that is the same at
+                     * the three corners comes out exactly, as on a texel edge */
+                    ts.ubase = a->u, ts.vbase = a->v;
+                    plane(&s, 0, ((int64_t)b->u - a->u) * wb, ((int64_t)c->u - a->u) * wc, &pu);
+                    plane(&s, 0, ((int64_t)b->v - a->v) * wb, ((int64_t)c->v - a->v) * wc, &pv);
                     plane(&s, wa, wb, wc, &pw);
                 } else {
                     plane(&s, a->u, b->u, c->u, &pu);

@@ -15,6 +15,11 @@ mesa_ref_lib = static_library('wssmesaref', 'mesa_ref.c',
 mesa_ref_dep = declare_dependency(link_with : mesa_ref_lib,
   include_directories : include_directories('.'), dependencies : [osmesa_dep])
 
+# Mobile against desktop on real meshes (skips without the mesh cache).
+test('mobile', executable('test_render_mobile', 'test_mobile.c',
+    dependencies : render_test_dep, include_directories : testdata_inc),
+  suite : ['unit', 'render'], timeout : 300)
+
 test('mesa', executable('test_render_mesa', 'test_mesa.c',
     dependencies : render_test_dep + [mesa_ref_dep], include_directories : testdata_inc),
   suite : ['conformance', 'render'], timeout : 300,

@@ -2,7 +2,9 @@
  * evaluation of the fill rule at every pixel centre, meshes that tile the
  * screen covered exactly once (no gaps, no double hits on shared edges, with
  * and without clipping), closed meshes from many views, and clipping that
- * keeps coverage. */
+ * keeps coverage. Each test runs for both profiles: the mobile one clips the
+ * screen's sides in screen space, so its tiling and clipping views make no
+ * clipper vertices except at the near plane. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,6 +22,8 @@ static int failures;
             failures++;                                                  \
         }                                                                \
     } while (0)
+
+static WssRenderProfile profile; /* the profile under test */
 
 static uint64_t rng = 0x9e3779b97f4a7c15ull;
 static uint32_t next(void)
@@ -51,6 +55,7 @@ static WssRender *open_ctx(int w, int h, WssRenderCull cull, WssRenderShading sh
     s.cull = cull;
     s.shading = sh;
     s.lighting = 0;
+    s.profile = profile;
     WssRender *r = NULL;
     if (wss_render_open(&r, &s)) {
         fprintf(stderr, "cannot open a context\n");
@@ -195,9 +200,55 @@ static void test_tiling(void)
         CHECK(zero == 0 && many == 0, "view %d: %lld gaps, %lld double hits", v,
               (long long)zero, (long long)many);
         CHECK(k.P == (int64_t)W * H, "view %d: P %lld", v, (long long)k.P);
-        CHECK(k.Vc > 0 && k.Fc > 0, "view %d: the grid was clipped", v);
+        if (profile == WSS_PROFILE_DESKTOP)
+            CHECK(k.Vc > 0 && k.Fc > 0, "view %d: the grid was clipped", v);
+        else /* only vertices behind the near plane (or the guard band) make Vc */
+            CHECK(k.Vc == 0 || k.clipped > 0, "view %d: Vc %lld, clipped %lld", v,
+                  (long long)k.Vc, (long long)k.clipped);
         CHECK(k.F + k.Fc == k.outside + k.culled + k.setup, "view %d: triangle balance", v);
     }
+    free(pos), free(tri), free(hits);
+    wss_render_close(r);
+}
+
+/* The near plane cuts a tilted plane: z_eye = y_eye - 1.2 in a frustum with
+ * near 1, so the ray through a pixel centre with slope b = y / -z meets it
+ * at distance s = 1.2 / (1 + b), in front of the near plane for b < 0.2.
+ * Rows clearly below that are covered exactly once, rows clearly above not
+ * at all, whatever the pipeline clips. */
+static void test_near_tiling(void)
+{
+    const int W = 160, H = 120;
+    WssRender *r = open_ctx(W, H, WSS_CULL_NONE, WSS_SHADE_SMOOTH);
+    uint16_t *hits = calloc((size_t)W * H, sizeof *hits);
+    wss_render_debug_hits(r, hits);
+    float *pos;
+    int32_t *tri, nv, nf;
+    grid(40, -10.0f, 10.0f, 1, &pos, &tri, &nv, &nf);
+    WssRenderMesh m = { .nv = nv, .nf = nf, .pos = pos, .tri = tri };
+    WssCamera cam;
+    memset(&cam, 0, sizeof cam);
+    cam.view[0] = cam.view[5] = cam.view[10] = cam.view[15] = 1;
+    wss_frustum(-1, 1, -0.75, 0.75, 1, 100, cam.proj);
+    const float c = 0.70710678f;
+    float model[16] = { 1, 0, 0, 0, 0, c, c, 0, 0, -c, c, 0, 0, 0, -1.2f, 1 };
+    WssRenderCounters k;
+    wss_render_begin_frame(r);
+    wss_render_draw(r, &m, model, &cam, &k);
+    int bad = 0, rows = 0;
+    for (int y = 0; y < H; y++) {
+        double b = 0.75 * (1.0 - 2.0 * (y + 0.5) / H);
+        if (b > 0.19 && b < 0.21)
+            continue; /* the rows where the near plane cuts */
+        rows++;
+        int want = b < 0.2;
+        for (int x = 0; x < W; x++)
+            bad += hits[y * W + x] != want;
+    }
+    CHECK(bad == 0 && rows > 100, "%d pixels hit wrongly in %d rows", bad, rows);
+    CHECK(k.Vc > 0 && k.Fc > 0 && k.clipped > 0, "the near plane clipped (Vc %lld)",
+          (long long)k.Vc);
+    CHECK(k.F + k.Fc == k.outside + k.culled + k.setup, "triangle balance");
     free(pos), free(tri), free(hits);
     wss_render_close(r);
 }
@@ -234,8 +285,13 @@ static void test_clip_coverage(void)
             cov += hh[y * 64 + x] == 1;
         }
     CHECK(diff == 0, "%d pixels differ between the clipped and the whole mesh", diff);
-    CHECK(cov > 0 && kh.Vc > 0 && kh.clipped > 0, "the half view did clip (Vc %lld)",
-          (long long)kh.Vc);
+    if (profile == WSS_PROFILE_DESKTOP)
+        CHECK(cov > 0 && kh.Vc > 0 && kh.clipped > 0, "the half view did clip (Vc %lld)",
+              (long long)kh.Vc);
+    else /* the sides are the rasteriser's: no clipper vertices, fewer rows and pixels */
+        CHECK(cov > 0 && kh.Vc == 0 && kh.Fc == 0 && kh.clipped == 0 && kh.P < kb.P,
+              "the half view was scissored (Vc %lld, P %lld of %lld)", (long long)kh.Vc,
+              (long long)kh.P, (long long)kb.P);
     free(pos), free(tri), free(hb), free(hh);
     wss_render_close(big);
     wss_render_close(half);
@@ -302,10 +358,16 @@ static void test_closed_mesh(void)
 
 int main(void)
 {
-    test_single_triangles();
-    test_tiling();
-    test_clip_coverage();
-    test_closed_mesh();
+    for (int p = 0; p < 2; p++) {
+        profile = p ? WSS_PROFILE_MOBILE : WSS_PROFILE_DESKTOP;
+        int before = failures;
+        test_single_triangles();
+        test_tiling();
+        test_near_tiling();
+        test_clip_coverage();
+        test_closed_mesh();
+        fprintf(stderr, "%s profile: %d failures\n", p ? "mobile" : "desktop", failures - before);
+    }
     if (failures)
         fprintf(stderr, "%d failures\n", failures);
     return failures ? 1 : 0;

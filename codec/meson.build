@@ -19,6 +19,8 @@ codec_sources = files(
   'encoder.c',       # the encoder pipeline
   'decimate.cpp',    # OpenMesh adapter: quadric-error decimation
   'metric.c',        # symmetric RMS / Hausdorff distance through Embree
+  'surface.c',       # closest-point and line queries on the original surface (Embree)
+  'remesh.c',        # the encoder's semi-regular remesh: normal-line samples, fold repair
   'entropy.c',       # adaptive binary range coder and integer binarisation
   'stream_v0.c',     # the version-0 stream: header, base, coefficient chunks
   'base_draco.cpp',  # Draco adapter: lossless base mesh coding

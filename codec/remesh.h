@@ -1,0 +1,55 @@
+/* The encoder's semi-regular remesher: per level, a target point on the
+ * original surface for every vertex of the level, normal-mesh style (new
+ * vertices where the predicted normal line meets the surface), with checks
+ * that keep the targets on the right sheet and the target triangles unfolded.
+ * Internal to the codec. Without Embree every function returns
+ * WSS_ERR_UNSUPPORTED. */
+#ifndef WSS_REMESH_H
+#define WSS_REMESH_H
+
+#include <stdint.h>
+
+#include "surface.h"
+#include "wss_codec.h"
+
+/* What one level's remesh did (counts of odd vertices unless stated). */
+typedef struct WssRemeshLevelStats {
+    int64_t samples;      /* odd vertices given a new target */
+    int64_t ray_hits;     /* placed where the normal line met the surface */
+    int64_t fallbacks;    /* the line found nothing acceptable: closest point used */
+    int64_t boundary;     /* on a boundary edge: closest point of the original boundary */
+    int64_t wrong_sheet;  /* first sample on a face facing away from the predicted normal */
+    int64_t folds;        /* level j+1 target triangles folded before any repair */
+    int64_t repaired;     /* odd vertices moved to undo a fold or a wrong sheet */
+    int64_t folds_left;   /* folded target triangles left after the last repair pass */
+    int passes;           /* repair passes run */
+    double max_dist;      /* largest |target - prediction| over odd vertices (world units) */
+    double rms_dist;      /* RMS of the same */
+} WssRemeshLevelStats;
+
+/* Targets of the base vertices: the closest surface point to each of the nbv
+ * positions pos (3 * nbv world doubles) and its face. For vertices the
+ * decimation kept, that is the original vertex. target (3 * nbv) and face
+ * (nbv) are caller-owned. */
+int wss_remesh_base(const WssSurface *s, int32_t nbv, const double *pos, double *target,
+                    int32_t *face);
+
+/* Targets of level j + 1 of sr (j + 1 <= sr->levels; only sr's topology is
+ * read). pred and normal: 3 * nv[j + 1] world doubles, the prediction of
+ * level j + 1 and a unit normal per vertex of it; prev_target and prev_face:
+ * the targets of level j (3 * nv[j]) and their faces (nv[j]). Even vertices
+ * (ids below nv[j]) keep their level-j target; odd ones get a new surface
+ * point near their prediction. target (3 * nv[j + 1]) and face (nv[j + 1])
+ * are caller-owned outputs; st may be NULL. Deterministic. */
+int wss_remesh_level(const WssSurface *s, const WssSemiRegular *sr, int j, const double *pred,
+                     const double *normal, const double *prev_target, const int32_t *prev_face,
+                     double *target, int32_t *face, WssRemeshLevelStats *st);
+
+/* Number of target triangles that are folded: zero area, or a normal that
+ * faces away from the original surface at one of their corners (at the
+ * corner's face, or any face holding the corner's target). This is the test
+ * wss_remesh_level repairs against. tri: 3 * ntri ids into target and face. */
+int64_t wss_remesh_count_folds(const WssSurface *s, const int32_t *tri, int64_t ntri,
+                               const double *target, const int32_t *face);
+
+#endif /* WSS_REMESH_H */

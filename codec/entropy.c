@@ -177,7 +177,7 @@ void wss_ec_dec_init(WssEcDec *d, const uint8_t *buf, size_t len)
     d->end = buf + len;
     d->len = len;
     d->range = 0xFFFFFFFFu;
-    d->win = first_code(buf, len, &d->error);
+    d->win = (uint64_t)first_code(buf, len, &d->error) << 32;
     d->pulled = 4;
     d->k = 0;
     wss_ec_dec_refill(d);
@@ -188,7 +188,7 @@ void wss_ec_dec_refill_slow(WssEcDec *d)
 {
     while (d->k < 32) {
         const uint64_t b = d->p < d->end ? *d->p++ : 0u;
-        d->win = d->win << 8 | b;
+        d->win |= b << (24 - d->k);
         d->pulled++;
         d->k += 8;
     }

@@ -9,8 +9,9 @@
  *
  * Two decoders give the same decisions bit for bit: a plain reference that
  * keeps the 32-bit code value and reads one byte per normalisation, and a fast
- * one that keeps the code in a 64-bit window with up to 4 bytes of look-ahead
- * and refills several bytes at once. Both read zeros past the end of their
+ * one that keeps the code at the top of a 64-bit window followed by up to 4
+ * bytes of look-ahead (as dav1d's msac keeps its window), so normalising is a
+ * shift and bytes are fetched several at a time. Both read zeros past the end of their
  * buffer, never past it, and report whether the decoding used bytes that were
  * not there.
  */
@@ -96,23 +97,24 @@ typedef struct WssEcDec {
     const uint8_t *p, *end; /* next byte to pull into the window; end of the buffer */
     size_t len;
     size_t pulled;      /* bytes pulled into the window, zeros past the end included */
-    uint64_t win;       /* code value << k, followed by k bits of look-ahead */
+    uint64_t win;       /* the code value in the high 32 bits, then k bits of look-ahead
+                           and zeros below them */
     uint32_t range;
-    int k;              /* look-ahead bits in the window: a multiple of 8, 0..32 */
+    int k;              /* look-ahead bits: a multiple of 8, 0..32 */
     int error;
 } WssEcDec;
 
 void wss_ec_dec_init(WssEcDec *d, const uint8_t *buf, size_t len);
 void wss_ec_dec_refill_slow(WssEcDec *d);
 
+/* Tops the look-ahead up to 32 bits, 4 bytes at a time away from the end. */
 static inline void wss_ec_dec_refill(WssEcDec *d)
 {
-    if (d->end - d->p >= 8) {
-        uint64_t x = 0;
-        for (int i = 0; i < 8; i++) /* folded into one big-endian load by compilers */
-            x = x << 8 | d->p[i];
+    if (d->end - d->p >= 4) {
+        const uint32_t x = (uint32_t)d->p[0] << 24 | (uint32_t)d->p[1] << 16 |
+                           (uint32_t)d->p[2] << 8 | d->p[3];
         const int n = (32 - d->k) >> 3;
-        d->win = (d->win << (8 * n)) | (x >> (64 - 8 * n));
+        d->win |= (uint64_t)(x >> (32 - 8 * n)) << (32 - d->k - 8 * n);
         d->p += n;
         d->pulled += (size_t)n;
         d->k += 8 * n;
@@ -123,7 +125,9 @@ static inline void wss_ec_dec_refill(WssEcDec *d)
 
 static inline int wss_ec_decide(WssEcDec *d, uint32_t bound)
 {
-    const uint64_t b = (uint64_t)bound << d->k;
+    /* The comparison on the whole window equals the one on the code value:
+     * the look-ahead below it is less than 2^32. */
+    const uint64_t b = (uint64_t)bound << 32;
     int bit;
     if (d->win < b) {
         d->range = bound;
@@ -133,12 +137,12 @@ static inline int wss_ec_decide(WssEcDec *d, uint32_t bound)
         d->range -= bound;
         bit = 1;
     }
-    /* After a decision range >= 2^8, so at most two byte shifts; the window
-     * keeps at least 16 look-ahead bits for them. */
-    while (d->range < WSS_EC_TOP) {
-        d->range <<= 8;
-        d->k -= 8;
-    }
+    /* After a decision range >= 2^8: at most two byte shifts, counted at once;
+     * shifting the window moves look-ahead bytes into the code value. */
+    const int shift = (__builtin_clz(d->range) >> 3) << 3;
+    d->range <<= shift;
+    d->win <<= shift;
+    d->k -= shift;
     if (d->k < 16)
         wss_ec_dec_refill(d);
     return bit;

@@ -28,3 +28,8 @@ foreach std : ['c99', 'c17']
       dependencies : [codec_dep], override_options : ['c_std=' + std], c_args : ['-pedantic']),
     suite : 'unit')
 endforeach
+
+# Range decoder throughput, fast against reference (meson test --benchmark entropy).
+benchmark('entropy', executable('bench_entropy', files('bench_entropy.c'),
+    dependencies : [codec_dep]),
+  timeout : 300)

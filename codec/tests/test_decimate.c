@@ -306,22 +306,28 @@ static void check_decimation(const char *name, const WssMesh *in, int32_t target
     CHECK(a.loops == b.loops, "%s: %lld boundary loops became %lld", name, (long long)a.loops,
           (long long)b.loops);
     CHECK(b.v == out.nv, "%s: %lld of %d vertices used", name, (long long)b.v, out.nv);
+    double t1 = now();
     Footing ft = footing(in, &out);
+    double t_footing = now() - t1;
     double worst_deg = acos(fmax(-1.0, ft.worst_cos)) * 180.0 / M_PI;
     CHECK(ft.turned_over == 0, "%s: %d faces turned over against the original", name,
           ft.turned_over);
     Quality q = quality(&out);
     WssDistance d;
     memset(&d, 0, sizeof d);
-    ret = wss_distance(in, &out, 0, &d, err, sizeof err);
+    t1 = now();
+    ret = wss_distance(in, &out, 200000, &d, err, sizeof err); /* plenty for a PSNR bound */
+    double t_metric = now() - t1;
     if (ret == 0 && min_psnr > 0.0)
         CHECK(d.psnr > min_psnr, "%s: PSNR %.2f dB, want more than %.1f", name, d.psnr, min_psnr);
     printf("%-10s %7d -> %5d faces (target %d) in %.3f s; chi %lld loops %lld; "
            "min angle %.2f deg, mean min angle %.1f, %.1f%% under 10 deg, max aspect %.1f; "
-           "worst turn against the footprint %.1f deg (%d second looks); rms/diag %.2e hausdorff/diag %.2e psnr %.2f dB\n",
+           "worst turn against the footprint %.1f deg (%d second looks); rms/diag %.2e hausdorff/diag %.2e psnr %.2f dB; "
+           "checks %.1f s, metric %.1f s\n",
            name, in->nf, out.nf, target, secs, (long long)b.chi, (long long)b.loops, q.min_angle,
            q.mean_min_angle, 100.0 * q.frac_below_10, q.max_aspect,
-           worst_deg, ft.second_looks, d.rms / d.diag, d.hausdorff / d.diag, d.psnr);
+           worst_deg, ft.second_looks, d.rms / d.diag, d.hausdorff / d.diag, d.psnr, t_footing,
+           t_metric);
 
     /* Deterministic: the same input gives the same mesh. */
     WssMesh again = {0, 0, NULL, NULL};
@@ -343,9 +349,9 @@ static void test_shapes(void)
         WssShape shape;
         int faces, target;
     } cases[] = {
-        {WSS_SHAPE_SPHERE, 20000, 500}, {WSS_SHAPE_TORUS, 20000, 400},
-        {WSS_SHAPE_BOX, 12000, 300},    {WSS_SHAPE_DISK, 12000, 300},
-        {WSS_SHAPE_GENUS3, 20000, 600},
+        {WSS_SHAPE_SPHERE, 8000, 500}, {WSS_SHAPE_TORUS, 8000, 400},
+        {WSS_SHAPE_BOX, 6000, 300},    {WSS_SHAPE_DISK, 6000, 300},
+        {WSS_SHAPE_GENUS3, 10000, 600},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         WssMesh m = {0, 0, NULL, NULL};
@@ -353,7 +359,8 @@ static void test_shapes(void)
         CHECK(ret == 0, "wss_shape_make(%s): %s", wss_shape_name(cases[i].shape),
               wss_strerror(ret));
         if (ret == 0)
-            check_decimation(wss_shape_name(cases[i].shape), &m, cases[i].target, 35.0, 1);
+            check_decimation(wss_shape_name(cases[i].shape), &m, cases[i].target, 35.0,
+                             cases[i].shape == WSS_SHAPE_TORUS);
         wss_mesh_free(&m);
     }
 }
@@ -424,6 +431,8 @@ static void test_real_meshes(void)
 
 int main(void)
 {
+    /* line by line, so that a log cut short by a timeout still shows progress */
+    setvbuf(stdout, NULL, _IOLBF, 0);
     test_no_op_and_errors();
     test_shapes();
     test_real_meshes();

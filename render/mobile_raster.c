@@ -107,6 +107,10 @@ static void plane(const Setup *s, int64_t qa, int64_t qb, int64_t qc, MPlane *p)
  * sub-pixels relative to vertex a. */
 static inline int64_t plane_at(const MPlane *p, int64_t px, int64_t py)
 {
+    const int64_t g = (int64_t)1 << 48, d = (int64_t)1 << 12;
+    if (p->gx < g && p->gx > -g && p->gy < g && p->gy > -g && px < d && px > -d && py < d &&
+        py > -d) /* the common small case: no product can leave 62 bits */
+        return (p->q0 << 16) + ((p->gx * px + p->gy * py) >> WSS_SUBPIX_BITS);
     wss_i128 v = ((wss_i128)p->q0 << 16) +
                  (((wss_i128)p->gx * px + (wss_i128)p->gy * py) >> WSS_SUBPIX_BITS);
     return clamp62(v);
@@ -130,33 +134,43 @@ static inline uint32_t modulate(uint32_t t, uint32_t c)
     return v;
 }
 
-static int span_flat(int32_t *zrow, uint32_t *crow, int n, int64_t z, int64_t dz, uint32_t col)
+static inline int32_t clamp_i32(int64_t v)
+{
+    return (int32_t)(v > INT32_MAX ? INT32_MAX : v < INT32_MIN ? INT32_MIN : v);
+}
+
+/* Depths are 2.30 with a 2.30 step per pixel: the step's rounding moves a
+ * span's far end by at most its length in units of 2^-30. The add is done
+ * unsigned: past the span's last pixel it may leave the int32 range. */
+static int span_flat(int32_t *zrow, uint32_t *crow, int n, int32_t z, int32_t dz, uint32_t col)
 {
     int written = 0;
+    uint32_t zu = (uint32_t)z;
     for (int x = 0; x < n; x++) {
-        int32_t zz = (int32_t)(z >> 16);
+        int32_t zz = (int32_t)zu;
         if (zz < zrow[x]) {
             zrow[x] = zz;
             crow[x] = col;
             written++;
         }
-        z += dz;
+        zu += (uint32_t)dz;
     }
     return written;
 }
 
-static int span_smooth(int32_t *zrow, uint32_t *crow, int n, int64_t z, int64_t dz, int64_t i,
+static int span_smooth(int32_t *zrow, uint32_t *crow, int n, int32_t z, int32_t dz, int64_t i,
                        int64_t di, const uint32_t *lut)
 {
     int written = 0;
+    uint32_t zu = (uint32_t)z;
     for (int x = 0; x < n; x++) {
-        int32_t zz = (int32_t)(z >> 16);
+        int32_t zz = (int32_t)zu;
         if (zz < zrow[x]) {
             zrow[x] = zz;
             crow[x] = lut_at(lut, i);
             written++;
         }
-        z += dz;
+        zu += (uint32_t)dz;
         i += di;
     }
     return written;
@@ -178,12 +192,13 @@ static inline int wrap(int64_t i, int n, int pow2)
     return (int)(m < 0 ? m + n : m);
 }
 
-static int span_texture(int32_t *zrow, uint32_t *crow, int n, int64_t z, int64_t dz, int64_t i,
+static int span_texture(int32_t *zrow, uint32_t *crow, int n, int32_t z, int32_t dz, int64_t i,
                         int64_t di, const uint32_t *lut, TexSpan *t, int64_t *texels)
 {
     int written = 0;
+    uint32_t zu = (uint32_t)z;
     for (int x = 0; x < n; x++) {
-        int32_t zz = (int32_t)(z >> 16);
+        int32_t zz = (int32_t)zu;
         if (zz < zrow[x]) {
             zrow[x] = zz;
             written++;
@@ -204,7 +219,7 @@ static int span_texture(int32_t *zrow, uint32_t *crow, int n, int64_t z, int64_t
                 (*texels)++;
             }
         }
-        z += dz;
+        zu += (uint32_t)dz;
         i += di;
         t->u += t->du, t->v += t->dv, t->w += t->dw;
     }
@@ -212,6 +227,159 @@ static int span_texture(int32_t *zrow, uint32_t *crow, int n, int64_t z, int64_t
 }
 
 static inline int bits64(uint64_t v) { return v ? 64 - __builtin_clzll(v) : 0; }
+
+/* One triangle's shading state, its planes set up at its first span. */
+typedef struct Tri {
+    WssRender *r;
+    const MVert *a, *b, *c;
+    WssRenderShading mode;
+    uint32_t flat_col;
+    int ready;
+    MPlane pz, pi, pu, pv, pw;
+    TexSpan ts;
+    int64_t P, written, texels;
+} Tri;
+
+static void setup_planes(Tri *t)
+{
+    const MVert *a = t->a, *b = t->b, *c = t->c;
+    Setup s;
+    s.e[0] = (int64_t)b->X - a->X, s.e[1] = (int64_t)b->Y - a->Y;
+    s.e[2] = (int64_t)c->X - a->X, s.e[3] = (int64_t)c->Y - a->Y;
+    s.D = s.e[0] * s.e[3] - s.e[2] * s.e[1];
+    s.inv = s.D <= ((int64_t)1 << 31) ? (int64_t)(((uint64_t)1 << 62) / (uint64_t)s.D) : 0;
+    plane(&s, a->z, b->z, c->z, &t->pz);
+    if (t->mode != WSS_SHADE_FLAT)
+        plane(&s, a->i, b->i, c->i, &t->pi);
+    if (t->mode == WSS_SHADE_TEXTURE) {
+        const WssTexture *tx = &t->r->tex;
+        TexSpan *ts = &t->ts;
+        ts->texels = tx->texels;
+        ts->tw = tx->width, ts->th = tx->height;
+        ts->pow2 = !(tx->width & (tx->width - 1)) && !(tx->height & (tx->height - 1));
+        ts->perspective = t->r->s.tex_perspective;
+        if (ts->perspective) {
+            /* 1/w of the three corners scaled to 20 bits together */
+            int64_t m = a->iw > b->iw ? a->iw : b->iw;
+            m = c->iw > m ? c->iw : m;
+            int sh = bits64((uint64_t)m) - 20;
+            sh = sh < 0 ? 0 : sh;
+            int64_t wa = a->iw >> sh, wb = b->iw >> sh, wc = c->iw >> sh;
+            /* relative to vertex a: a coordinate that is the same at the
+             * three corners comes out exactly, as on a texel edge */
+            ts->ubase = a->u, ts->vbase = a->v;
+            plane(&s, 0, ((int64_t)b->u - a->u) * wb, ((int64_t)c->u - a->u) * wc, &t->pu);
+            plane(&s, 0, ((int64_t)b->v - a->v) * wb, ((int64_t)c->v - a->v) * wc, &t->pv);
+            plane(&s, wa, wb, wc, &t->pw);
+        } else {
+            plane(&s, a->u, b->u, c->u, &t->pu);
+            plane(&s, a->v, b->v, c->v, &t->pv);
+        }
+    }
+    t->ready = 1;
+}
+
+
+/* Pixels xl..xr of row y. */
+static inline __attribute__((always_inline)) void span(Tri *t, int64_t y, int64_t xl, int64_t xr)
+{
+    WssRender *r = t->r;
+    if (!t->ready)
+        setup_planes(t);
+    const int half = WSS_SUBPIX / 2;
+    int n = (int)(xr - xl + 1);
+    t->P += n;
+    int64_t px = WSS_SUBPIX * xl + half - t->a->X, py = WSS_SUBPIX * y + half - t->a->Y;
+    const int64_t rnd = 1 << 15;
+    int32_t z = clamp_i32((plane_at(&t->pz, px, py) + rnd) >> 16);
+    int32_t dz = clamp_i32((t->pz.gx + rnd) >> 16);
+    size_t o = (size_t)y * r->w + (size_t)xl;
+    int32_t *zrow = r->mdepth + o;
+    uint32_t *crow = r->color + o;
+    if (r->hits)
+        for (int x = 0; x < n; x++)
+            r->hits[o + x]++;
+    const uint32_t *lut = r->mob->lut;
+    if (t->mode == WSS_SHADE_FLAT) {
+        t->written += span_flat(zrow, crow, n, z, dz, t->flat_col);
+    } else if (t->mode == WSS_SHADE_SMOOTH) {
+        int64_t i = plane_at(&t->pi, px, py);
+        if (t->pi.gx == 0) /* the same colour along the row */
+            t->written += span_flat(zrow, crow, n, z, dz, lut_at(lut, i));
+        else
+            t->written += span_smooth(zrow, crow, n, z, dz, i, t->pi.gx, lut);
+    } else {
+        TexSpan *ts = &t->ts;
+        ts->u = plane_at(&t->pu, px, py), ts->du = t->pu.gx;
+        ts->v = plane_at(&t->pv, px, py), ts->dv = t->pv.gx;
+        if (ts->perspective)
+            ts->w = plane_at(&t->pw, px, py), ts->dw = t->pw.gx;
+        else
+            ts->w = 1 << 16, ts->dw = 0;
+        t->written += span_texture(zrow, crow, n, z, dz, plane_at(&t->pi, px, py),
+                                   t->pi.gx, lut, ts, &t->texels);
+    }
+}
+
+/* Small triangles: the edge functions evaluated at every pixel centre of the
+ * bounding box, by additions (no divisions at all). */
+static void rows_small(Tri *t, int64_t y0, int64_t y1, int64_t bx0, int64_t bx1)
+{
+    const MVert *v[3] = { t->a, t->b, t->c };
+    int64_t A[3], B[3], dB[3];
+    const int64_t half = WSS_SUBPIX / 2;
+    for (int j = 0; j < 3; j++) {
+        const MVert *p = v[j], *q = v[(j + 1) % 3];
+        int64_t dX = (int64_t)q->X - p->X, dY = (int64_t)q->Y - p->Y;
+        int top_left = dY < 0 || (dY == 0 && dX > 0);
+        A[j] = -(int64_t)WSS_SUBPIX * dY;
+        B[j] = dX * (WSS_SUBPIX * y0 + half - p->Y) - dY * (half - p->X) - (top_left ? 0 : 1) +
+               A[j] * bx0;
+        dB[j] = WSS_SUBPIX * dX;
+    }
+    for (int64_t y = y0; y <= y1; y++) {
+        int64_t e0 = B[0], e1 = B[1], e2 = B[2];
+        int64_t x = bx0;
+        while (x <= bx1 && (e0 | e1 | e2) < 0)
+            x++, e0 += A[0], e1 += A[1], e2 += A[2];
+        if (x <= bx1) {
+            int64_t xl = x;
+            while (x <= bx1 && (e0 | e1 | e2) >= 0)
+                x++, e0 += A[0], e1 += A[1], e2 += A[2];
+            span(t, y, xl, x - 1);
+        }
+        B[0] += dB[0], B[1] += dB[1], B[2] += dB[2];
+    }
+}
+
+/* Larger triangles: each edge's bound per row by an exact quotient and
+ * remainder, stepped by additions. */
+static void rows_edges(Tri *t, int64_t y0, int64_t y1, int64_t bx0, int64_t bx1)
+{
+    Edge e[3];
+    int rows = (int)(y1 - y0 + 1);
+    edge_setup(&e[0], t->a, t->b, y0, rows);
+    edge_setup(&e[1], t->b, t->c, y0, rows);
+    edge_setup(&e[2], t->c, t->a, y0, rows);
+    for (int64_t y = y0; y <= y1; y++) {
+        int64_t xl = bx0, xr = bx1;
+        int empty = 0;
+        for (int j = 0; j < 3; j++) {
+            if (e[j].kind > 0) {
+                if (-e[j].q > xl)
+                    xl = -e[j].q;
+            } else if (e[j].kind < 0) {
+                if (e[j].q < xr)
+                    xr = e[j].q;
+            } else if (e[j].b < 0) {
+                empty = 1;
+            }
+            edge_step(&e[j]);
+        }
+        if (!empty && xl <= xr)
+            span(t, y, xl, xr);
+    }
+}
 
 void wss_rm_raster(WssRender *r, const MVert *a, const MVert *b, const MVert *c, int flat_i,
                    WssRenderCounters *k)
@@ -242,97 +410,19 @@ void wss_rm_raster(WssRender *r, const MVert *a, const MVert *b, const MVert *c,
     if (bx0 > bx1)
         return;
 
-    Edge e[3];
-    int rows = (int)(y1 - y0 + 1);
-    edge_setup(&e[0], a, b, y0, rows);
-    edge_setup(&e[1], b, c, y0, rows);
-    edge_setup(&e[2], c, a, y0, rows);
-
-    const WssMobileState *ms = r->mob;
-    WssRenderShading mode = flat_i >= 0 ? WSS_SHADE_FLAT : r->s.shading;
-    uint32_t flat_col = flat_i >= 0 ? lut_at(ms->lut, (int64_t)flat_i << 16) : 0;
-    MPlane pz = { 0, 0, 0 }, pi = pz, pu = pz, pv = pz, pw = pz;
-    TexSpan ts = { 0 };
-    int ready = 0;
-    int64_t P = 0, written = 0, texels = 0;
-    for (int64_t y = y0; y <= y1; y++) {
-        int64_t xl = bx0, xr = bx1;
-        int empty = 0;
-        for (int j = 0; j < 3; j++) {
-            if (e[j].kind > 0) {
-                if (-e[j].q > xl)
-                    xl = -e[j].q;
-            } else if (e[j].kind < 0) {
-                if (e[j].q < xr)
-                    xr = e[j].q;
-            } else if (e[j].b < 0) {
-                empty = 1;
-            }
-            edge_step(&e[j]);
-        }
-        if (empty || xl > xr)
-            continue;
-        if (!ready) {
-            /* planes at the first span: small triangles often cover no pixel */
-            Setup s;
-            s.e[0] = (int64_t)b->X - a->X, s.e[1] = (int64_t)b->Y - a->Y;
-            s.e[2] = (int64_t)c->X - a->X, s.e[3] = (int64_t)c->Y - a->Y;
-            s.D = s.e[0] * s.e[3] - s.e[2] * s.e[1];
-            s.inv = s.D <= ((int64_t)1 << 31) ? (int64_t)(((uint64_t)1 << 62) / (uint64_t)s.D) : 0;
-            plane(&s, a->z, b->z, c->z, &pz);
-            if (mode != WSS_SHADE_FLAT)
-                plane(&s, a->i, b->i, c->i, &pi);
-            if (mode == WSS_SHADE_TEXTURE) {
-                const WssTexture *t = &r->tex;
-                ts.texels = t->texels;
-                ts.tw = t->width, ts.th = t->height;
-                ts.pow2 = !(t->width & (t->width - 1)) && !(t->height & (t->height - 1));
-                ts.perspective = r->s.tex_perspective;
-                if (ts.perspective) {
-                    /* 1/w of the three corners scaled to 20 bits together */
-                    int64_t m = a->iw > b->iw ? a->iw : b->iw;
-                    m = c->iw > m ? c->iw : m;
-                    int sh = bits64((uint64_t)m) - 20;
-                    sh = sh < 0 ? 0 : sh;
-                    int64_t wa = a->iw >> sh, wb = b->iw >> sh, wc = c->iw >> sh;
-                    /* relative to vertex a: a coordinate that is the same at
-                     * the three corners comes out exactly, as on a texel edge */
-                    ts.ubase = a->u, ts.vbase = a->v;
-                    plane(&s, 0, ((int64_t)b->u - a->u) * wb, ((int64_t)c->u - a->u) * wc, &pu);
-                    plane(&s, 0, ((int64_t)b->v - a->v) * wb, ((int64_t)c->v - a->v) * wc, &pv);
-                    plane(&s, wa, wb, wc, &pw);
-                } else {
-                    plane(&s, a->u, b->u, c->u, &pu);
-                    plane(&s, a->v, b->v, c->v, &pv);
-                }
-            }
-            ready = 1;
-        }
-        int n = (int)(xr - xl + 1);
-        P += n;
-        int64_t px = WSS_SUBPIX * xl + half - a->X, py = WSS_SUBPIX * y + half - a->Y;
-        int64_t z = plane_at(&pz, px, py);
-        int32_t *zrow = r->mdepth + (size_t)y * W + xl;
-        uint32_t *crow = r->color + (size_t)y * W + xl;
-        if (r->hits)
-            for (int x = 0; x < n; x++)
-                r->hits[(size_t)y * W + xl + x]++;
-        if (mode == WSS_SHADE_FLAT) {
-            written += span_flat(zrow, crow, n, z, pz.gx, flat_col);
-        } else if (mode == WSS_SHADE_SMOOTH) {
-            written += span_smooth(zrow, crow, n, z, pz.gx, plane_at(&pi, px, py), pi.gx, ms->lut);
-        } else {
-            ts.u = plane_at(&pu, px, py), ts.du = pu.gx;
-            ts.v = plane_at(&pv, px, py), ts.dv = pv.gx;
-            if (ts.perspective)
-                ts.w = plane_at(&pw, px, py), ts.dw = pw.gx;
-            else
-                ts.w = 1 << 16, ts.dw = 0;
-            written += span_texture(zrow, crow, n, z, pz.gx, plane_at(&pi, px, py), pi.gx, ms->lut,
-                                    &ts, &texels);
-        }
-    }
-    k->P += P;
-    k->written += written;
-    k->texels += texels;
+    Tri t;
+    t.r = r, t.a = a, t.b = b, t.c = c;
+    t.mode = flat_i >= 0 ? WSS_SHADE_FLAT : r->s.shading;
+    t.flat_col = flat_i >= 0 ? lut_at(r->mob->lut, (int64_t)flat_i << 16) : 0;
+    t.ready = 0;
+    t.P = t.written = t.texels = 0;
+    /* the bounding-box walk costs its area in additions, the edge walk six
+     * 64-bit divisions: the first wins below about 8 x 8 pixels */
+    if (bx1 - bx0 < 8 && y1 - y0 < 8)
+        rows_small(&t, y0, y1, bx0, bx1);
+    else
+        rows_edges(&t, y0, y1, bx0, bx1);
+    k->P += t.P;
+    k->written += t.written;
+    k->texels += t.texels;
 }

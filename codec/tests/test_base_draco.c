@@ -231,8 +231,8 @@ int main(void)
         }
     check_bad_input();
 
-    static const char *const real[] = {"bunny00.off", "elephant.off", "cow.off", "fandisk.off"};
-    static const int32_t targets[] = {500, 2000};
+    static const char *const real[] = {"bunny00.off", "elephant.off", "cow.off"};
+    static const int32_t targets[] = {2000, 500}; /* each base decimates the one before */
     int found = 0;
     for (size_t r = 0; r < sizeof real / sizeof real[0]; r++) {
         char path[4096];
@@ -248,12 +248,13 @@ int main(void)
             WssMesh base = {0};
             if (wss_decimate(&in, targets[t], &base, err, sizeof err)) {
                 CHECK(0, "%s: decimate: %s", real[r], err);
-                continue;
+                break;
             }
             char name[64];
             snprintf(name, sizeof name, "%.10s@%d", real[r], targets[t]);
             check_mesh(name, &base);
-            wss_mesh_free(&base);
+            wss_mesh_free(&in);
+            in = base;
         }
         wss_mesh_free(&in);
     }

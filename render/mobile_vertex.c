@@ -77,17 +77,24 @@ static uint64_t isqrt64(uint64_t v)
 
 /* Window position, depth and 1/w of a clip-space point inside the guard
  * band (w >= 1): one 64-bit division for the reciprocal of w, normalised to
- * 31 bits, then multiplications only. */
+ * 31 bits, then 64-bit multiplications with its top 23 bits (the guard band
+ * keeps |x|, |y| below 2^(e + 9) and z below 2^(e + 2), so no product
+ * leaves 62 bits). */
 void wss_rm_project(const WssMobileState *ms, const int32_t c[4], MVert *o)
 {
     int64_t w = c[3] < 1 ? 1 : c[3];
     int e = 63 - __builtin_clzll((uint64_t)w); /* 2^e <= w < 2^(e+1) */
     int64_t rw = (int64_t)(((uint64_t)1 << (e + 31)) / (uint64_t)w); /* (2^30, 2^31] */
-    int sh = e + 31 - 28;
-    /* x / w, y / w, z / w in 4.28 (the guard band keeps them below 2^9) */
-    int64_t qx = (int64_t)(((wss_i128)c[0] * rw) >> sh);
-    int64_t qy = (int64_t)(((wss_i128)c[1] * rw) >> sh);
-    int64_t qz = (int64_t)(((wss_i128)c[2] * rw) >> sh);
+    int64_t r23 = rw >> 8;
+    int64_t qx, qy, qz; /* x / w, y / w, z / w in 4.28 */
+    if (e >= 5) {
+        int sh = e - 5;
+        qx = (c[0] * r23) >> sh, qy = (c[1] * r23) >> sh, qz = (c[2] * r23) >> sh;
+    } else {
+        int sh = 5 - e;
+        qx = (c[0] * r23) * ((int64_t)1 << sh), qy = (c[1] * r23) * ((int64_t)1 << sh);
+        qz = (c[2] * r23) * ((int64_t)1 << sh);
+    }
     const int64_t half = (int64_t)1 << 27;
     o->X = (int32_t)(((ms->sx << 28) + qx * ms->sx + half) >> 28);
     o->Y = (int32_t)(((ms->sy << 28) - qy * ms->sy + half) >> 28);
@@ -205,6 +212,61 @@ void wss_rm_light_one(WssRender *r, const int32_t *xpos, int32_t i, WssRenderCou
     k->lit_clip++;
 }
 
+/* A unit normal's component (|v| <= 1) from its float bits to 2.30,
+ * without branches: the mantissa shifted by the exponent. */
+static inline int32_t unit_to_q30(uint32_t bits)
+{
+    int e = (int)(bits >> 23 & 0xff);
+    e = e > 127 ? 127 : e;
+    int sh = 127 - e;
+    sh = sh > 62 ? 62 : sh;
+    int64_t v = (int64_t)((bits & 0x7fffff) | 0x800000) << 7 >> sh;
+    int64_t neg = -(int64_t)(bits >> 31);
+    return (int32_t)((v ^ neg) - neg);
+}
+
+/* The convention's case (one directional light, a similarity modelview, no
+ * texture coordinates) as a tight loop: I = I0 + max(0, n . L) d. */
+static int simple_case(const WssRender *r)
+{
+    const WssMobileState *ms = r->mob;
+    return ms->lighting && ms->similarity && ms->nlights == 1 &&
+           ms->light[0].type == MLIGHT_DIRECTIONAL && !r->mesh->uv && r->obj_normals;
+}
+
+static int64_t light_simple(WssRender *r, WssRenderCounters *k)
+{
+    const WssMobileState *ms = r->mob;
+    const MLight *l = &ms->light[0];
+    const int64_t L0 = l->dir[0], L1 = l->dir[1], L2 = l->dir[2], dif = l->diffuse;
+    const int64_t I0 = (int64_t)ms->base_intensity + l->ambient;
+    const int64_t top = (int64_t)(WSS_RM_LUT_SIZE - 1) << 8;
+    const float *nf = r->obj_normals;
+    const int32_t *clip = r->mclip;
+    uint8_t *code = r->code;
+    MVert *mv = r->mv;
+    int32_t n = r->mesh->nv;
+    int64_t lit = 0, hits = 0;
+    for (int32_t i = 0; i < n; i++) {
+        if (code[i] & (CLIP_NEAR | CODE_GUARD))
+            continue;
+        MVert *o = &mv[i];
+        int64_t ndl = (unit_to_q30(load_bits(nf + 3 * i)) * L0 +
+                       unit_to_q30(load_bits(nf + 3 * i + 1)) * L1 +
+                       unit_to_q30(load_bits(nf + 3 * i + 2)) * L2) >> 30;
+        hits += ndl > 0;
+        int64_t I = I0 + (ndl > 0 ? (ndl * dif) >> 30 : 0);
+        o->i = (int32_t)(I < 0 ? 0 : I > top ? top : I);
+        o->u = o->v = 0;
+        wss_rm_project(ms, clip + 4 * i, o);
+        code[i] |= CODE_LIT;
+        lit++;
+    }
+    k->light_evals += lit;
+    k->light_hits += hits;
+    return lit;
+}
+
 void wss_rm_light(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
 {
     const WssMobileState *ms = r->mob;
@@ -213,6 +275,10 @@ void wss_rm_light(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
     const int32_t *clip = r->mclip;
     MVert *mv = r->mv;
     int64_t lit = 0;
+    if (simple_case(r)) {
+        k->lit += light_simple(r, k);
+        return;
+    }
     for (int32_t i = 0; i < n; i++) {
         if (code[i] & (CLIP_NEAR | CODE_GUARD))
             continue;

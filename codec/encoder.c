@@ -1,9 +1,29 @@
-/* The encoder pipeline: base mesh by decimation, lossless base coding,
- * semi-regular remeshing level by level and closed-loop wavelet analysis
- * against the decoder's own reconstruction. */
+/* The encoder pipeline (conformance/SPEC.md "Encoding", informative): base
+ * mesh by quadric decimation, lossless base coding, then level by level a
+ * semi-regular remesh of the original surface (normal-mesh sampling,
+ * codec/remesh.c) and closed-loop wavelet analysis: each level's details are
+ * taken against the decoder's own reconstruction of the level, on every vertex
+ * of the level (odd and even: Loop is approximating, so even vertices need
+ * details to stay on the surface), in the local frame of the prediction. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
-#include "wss_codec.h"
+#include "frame.h"
+#include "remesh.h"
+#include "sr_internal.h"
+#include "surface.h"
+
+#define FAIL(code, ...)                                                                            \
+    do {                                                                                           \
+        if (err && errlen)                                                                         \
+            snprintf(err, errlen, __VA_ARGS__);                                                    \
+        rc = (code);                                                                               \
+        goto done;                                                                                 \
+    } while (0)
 
 void wss_encode_default_settings(WssEncodeSettings *s)
 {
@@ -14,9 +34,196 @@ void wss_encode_default_settings(WssEncodeSettings *s)
     s->quant = 1.0;
 }
 
-int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, WssEncodeStats *stats,
+/* Default base size: about 1/100 of the faces, within 200..1000, so small
+ * meshes keep a small base (it is a large share of their bytes) and dense
+ * ones get enough base to follow their shape. */
+static int32_t default_base_faces(const WssMesh *m)
+{
+    int64_t f = m->nf / 100;
+    return (int32_t)(f < 200 ? 200 : f > 1000 ? 1000 : f);
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* World point of a lattice coordinate and back, in fine (guard-bit) units. */
+static void to_world(const WssLattice *lat, const int32_t *q, double *p, int64_t n)
+{
+    for (int64_t i = 0; i < n; i++)
+        wss_lattice_point(lat, q + 3 * i, p + 3 * i);
+}
+
+int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, WssEncodeStats *st,
                char *err, size_t errlen)
 {
-    (void)in, (void)s, (void)out, (void)stats, (void)err, (void)errlen;
-    return WSS_ERR_UNSUPPORTED;
+    if (!in || !s || !out)
+        return WSS_ERR_INVAL;
+    memset(out, 0, sizeof *out);
+    WssEncodeStats local;
+    if (!st)
+        st = &local;
+    memset(st, 0, sizeof *st);
+    const double t_start = now_s();
+    int rc = 0;
+    WssMesh base = {0};
+    WssSemiRegular *sr = NULL;
+    WssSurface *surf = NULL;
+    uint8_t *draco = NULL;
+    int32_t *q = NULL, *frames = NULL, *face = NULL, *prev_face = NULL;
+    double *pred = NULL, *normal = NULL, *target = NULL, *prev_target = NULL;
+    const int L = s->levels;
+    if (L < 1 || L > WSS_MAX_LEVELS)
+        FAIL(WSS_ERR_LIMIT, "levels must be 1 to %d", WSS_MAX_LEVELS);
+    if (!(s->quant > 0.0) || s->quant > 65536.0)
+        FAIL(WSS_ERR_INVAL, "the quantisation step must be above 0 and at most 65536");
+    const int32_t want = s->base_faces > 0 ? s->base_faces : default_base_faces(in);
+
+    /* 1. Base mesh. */
+    if (in->nf > want) {
+        if ((rc = wss_decimate(in, want, &base, err, errlen)) != 0)
+            goto done;
+    } else if ((rc = wss_mesh_copy(&base, in)) != 0 || (rc = wss_mesh_compact(&base)) != 0) {
+        FAIL(rc, "%s", wss_strerror(rc));
+    }
+    if (s->verbose)
+        fprintf(stderr, "encode: base mesh %d faces (%.2f s)\n", base.nf, now_s() - t_start);
+
+    /* 2. Lattice over the original's box; base snapped to whole units. */
+    if ((rc = wss_lattice_fit(in, s->bits, &out->lattice)) != 0)
+        FAIL(rc, "cannot fit a %d-bit lattice to the mesh", s->bits);
+    const WssLattice *lat = &out->lattice;
+    if (!(q = malloc(3 * (size_t)base.nv * sizeof *q)))
+        FAIL(WSS_ERR_NOMEM, "out of memory");
+    for (int32_t v = 0; v < base.nv; v++)
+        wss_lattice_quantise(lat, base.pos + 3 * (int64_t)v, q + 3 * (int64_t)v);
+
+    /* 3. Lossless base coding; everything after continues from its decode. */
+    size_t dlen = 0;
+    rc = wss_base_encode(q, base.nv, base.tri, base.nf, &draco, &dlen, err, errlen);
+    if (rc == 0) {
+        int32_t *q2 = NULL, *tri2 = NULL, nv2 = 0, nf2 = 0;
+        if ((rc = wss_base_decode(draco, dlen, &q2, &nv2, &tri2, &nf2, err, errlen)) != 0)
+            goto done;
+        out->base_q = q2, out->base_tri = tri2, out->nbv = nv2, out->nbf = nf2;
+    } else if (rc == WSS_ERR_UNSUPPORTED) {
+        rc = 0;
+        out->nbv = base.nv, out->nbf = base.nf;
+        out->base_q = q, q = NULL;
+        if (!(out->base_tri = malloc(3 * (size_t)base.nf * sizeof(int32_t))))
+            FAIL(WSS_ERR_NOMEM, "out of memory");
+        memcpy(out->base_tri, base.tri, 3 * (size_t)base.nf * sizeof(int32_t));
+    } else {
+        goto done;
+    }
+    st->base_faces = out->nbf;
+
+    /* 4. Semi-regular topology over the coded base, and the original's BVH. */
+    if ((rc = wss_sr_create(out->base_tri, out->nbf, out->nbv, L, &sr, err, errlen)) != 0)
+        goto done;
+    if ((rc = wss_sr_set_base(sr, out->base_q)) != 0)
+        FAIL(rc, "%s", wss_strerror(rc));
+    if ((rc = wss_surface_create(in, &surf)) != 0)
+        FAIL(rc, "cannot prepare the surface for queries: %s", wss_strerror(rc));
+    const int64_t nmax = sr->nv[L];
+    pred = malloc(3 * (size_t)nmax * sizeof *pred);
+    normal = malloc(3 * (size_t)nmax * sizeof *normal);
+    target = malloc(3 * (size_t)nmax * sizeof *target);
+    prev_target = malloc(3 * (size_t)nmax * sizeof *prev_target);
+    face = malloc((size_t)nmax * sizeof *face);
+    prev_face = malloc((size_t)nmax * sizeof *prev_face);
+    frames = malloc(9 * (size_t)nmax * sizeof *frames);
+    if (!pred || !normal || !target || !prev_target || !face || !prev_face || !frames)
+        FAIL(WSS_ERR_NOMEM, "out of memory");
+
+    /* Level 0 targets: the base vertices' closest points on the original. */
+    to_world(lat, sr->pos[0], pred, sr->nbv);
+    if ((rc = wss_remesh_base(surf, sr->nbv, pred, prev_target, prev_face)) != 0)
+        FAIL(rc, "cannot place the base vertices on the surface: %s", wss_strerror(rc));
+
+    out->levels = L;
+    out->quant_step = (int32_t)lrint(s->quant * (1 << WSS_GUARD_BITS));
+    if (out->quant_step < 1)
+        out->quant_step = 1;
+    const double unit = lat->step / (1 << WSS_GUARD_BITS); /* world size of one fine unit */
+    const double qs = (double)out->quant_step;
+    for (int j = 0; j < L; j++) {
+        const int64_t nv = sr->nv[j + 1];
+        /* 5. Loop prediction from the reconstruction of level j. */
+        if ((rc = wss_loop_predict(sr, j)) != 0 || (rc = wss_frames(sr, j + 1, frames)) != 0)
+            FAIL(rc, "%s", wss_strerror(rc));
+        to_world(lat, sr->pos[j + 1], pred, nv);
+        for (int64_t i = 0; i < 3 * nv; i++)
+            normal[i] = frames[9 * (i / 3) + i % 3] / (double)(1 << WSS_FRAME_BITS);
+        /* 6. Remesh: surface targets for every vertex of level j + 1. */
+        WssRemeshLevelStats rs;
+        memset(&rs, 0, sizeof rs);
+        if ((rc = wss_remesh_level(surf, sr, j, pred, normal, prev_target, prev_face, target, face,
+                                   &rs)) != 0)
+            FAIL(rc, "remeshing level %d failed: %s", j + 1, wss_strerror(rc));
+        st->samples[j + 1] = rs.samples;
+        st->fallbacks[j + 1] = rs.fallbacks;
+        st->repaired[j + 1] = rs.repaired;
+        /* 7. Details in the prediction's local frame, quantised. */
+        int32_t *c = calloc(3 * (size_t)nv, sizeof *c);
+        if (!c)
+            FAIL(WSS_ERR_NOMEM, "out of memory");
+        out->coeff[j + 1] = c;
+        double en = 0.0, et = 0.0;
+        for (int64_t v = 0; v < nv; v++) {
+            const int32_t *f = frames + 9 * v;
+            double d[3];
+            for (int k = 0; k < 3; k++)
+                d[k] = (target[3 * v + k] - pred[3 * v + k]) / unit;
+            for (int a = 0; a < 3; a++) {
+                const double x = (d[0] * f[3 * a] + d[1] * f[3 * a + 1] + d[2] * f[3 * a + 2]) /
+                                 (double)(1 << WSS_FRAME_BITS);
+                c[3 * v + a] = (int32_t)lrint(x / qs);
+                if (a == 0)
+                    en += x * x;
+                else
+                    et += x * x;
+            }
+        }
+        st->normal_energy[j + 1] = en + et > 0 ? en / (en + et) : 1.0;
+        /* 8. The decoder's reconstruction of level j + 1. */
+        wss_apply_details(sr, j + 1, frames, c, out->quant_step);
+        to_world(lat, sr->pos[j + 1], pred, nv);
+        double e_all = 0.0, e_even = 0.0;
+        for (int64_t v = 0; v < nv; v++) {
+            double d2 = 0.0;
+            for (int k = 0; k < 3; k++) {
+                const double d = (pred[3 * v + k] - target[3 * v + k]) / lat->step;
+                d2 += d * d;
+            }
+            e_all += d2;
+            if (v < sr->nv[j])
+                e_even += d2;
+        }
+        st->remesh_rms[j + 1] = sqrt(e_all / (double)nv);
+        st->even_rms[j + 1] = sqrt(e_even / (double)sr->nv[j]);
+        if (s->verbose)
+            fprintf(stderr,
+                    "encode: level %d: %lld vertices, %lld samples, %lld fallbacks, %lld repaired, "
+                    "rms to remesh %.3f units, normal energy %.1f%% (%.2f s)\n",
+                    j + 1, (long long)nv, (long long)rs.samples, (long long)rs.fallbacks,
+                    (long long)rs.repaired, st->remesh_rms[j + 1], 100 * st->normal_energy[j + 1],
+                    now_s() - t_start);
+        memcpy(prev_target, target, 3 * (size_t)nv * sizeof *target);
+        memcpy(prev_face, face, (size_t)nv * sizeof *face);
+    }
+done:
+    st->seconds = now_s() - t_start;
+    wss_mesh_free(&base);
+    wss_sr_free(sr);
+    wss_surface_free(surf);
+    free(draco);
+    free(q), free(frames), free(face), free(prev_face);
+    free(pred), free(normal), free(target), free(prev_target);
+    if (rc)
+        wss_coded_free(out);
+    return rc;
 }

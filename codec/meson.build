@@ -6,7 +6,6 @@ codec_sources = files(
   'errors.c',
   'alloc.c',         # large per-level arrays
   'mesh.c',          # the triangle mesh type and its validation
-  'mesh_io.cpp',     # OpenMesh adapter: OFF/OBJ/PLY/STL reading and writing
   'shapes.c',        # procedural test shapes
   'lattice.c',       # quantisation lattice
   'semiregular.c',   # semi-regular topology: lattice addressing, stencils
@@ -17,13 +16,11 @@ codec_sources = files(
   'frame.c',         # integer local frames of the wavelet details
   'reconstruct.c',   # the decoder's synthesis: prediction plus details
   'encoder.c',       # the encoder pipeline
-  'decimate.cpp',    # OpenMesh adapter: quadric-error decimation
   'metric.c',        # symmetric RMS / Hausdorff distance through Embree
   'surface.c',       # closest-point and line queries on the original surface (Embree)
   'remesh.c',        # the encoder's semi-regular remesh: normal-line samples, fold repair
   'entropy.c',       # adaptive binary range coder and integer binarisation
   'stream_v0.c',     # the version-0 stream: header, base, coefficient chunks
-  'base_draco.cpp',  # Draco adapter: lossless base mesh coding
 )
 
 codec_cargs = []
@@ -34,7 +31,21 @@ if draco_dep.found()
   codec_cargs += ['-DWSS_HAVE_DRACO=1']
 endif
 
+# The C++ adapters instantiate OpenMesh's and Draco's templates, which do the
+# heavy work (decimation above all): they are optimised in every build type,
+# so debug and sanitizer test runs are not dominated by unoptimised templates.
+codec_adapters = static_library('wsscodec_adapters', files(
+    'mesh_io.cpp',     # mesh files: strict text parsing, OpenMesh for binary files
+    'decimate.cpp',    # OpenMesh adapter: quadric-error decimation
+    'base_draco.cpp',  # Draco adapter: lossless base mesh coding
+  ),
+  include_directories : codec_inc,
+  dependencies : [openmesh_dep, draco_dep],
+  cpp_args : ['-D_USE_MATH_DEFINES'] + codec_cargs,
+  override_options : ['optimization=2'])
+
 codec_lib = static_library('wsscodec', codec_sources,
+  link_whole : codec_adapters,
   include_directories : codec_inc,
   dependencies : [openmesh_dep, embree_dep, draco_dep, m_dep, md_dep],
   c_args : codec_cargs,

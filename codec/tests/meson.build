@@ -19,7 +19,7 @@ codec_unit_tests = {
 foreach name, src : codec_unit_tests
   exe = executable('test_' + name, src,
     dependencies : [codec_dep])
-  test(name, exe, suite : 'unit', env : test_env, timeout : 300)
+  test(name, exe, suite : 'unit', env : test_env, timeout : 900)
 endforeach
 
 # The public header compiles alone as strict C99 and C17.

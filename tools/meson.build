@@ -10,8 +10,11 @@ wss_subdivide_exe = executable('wss-subdivide', files('wss-subdivide.c'),
 
 # ---- renderer tools (render/ owns these sources' behaviour)
 if render_dep.found()
-  executable('wss-render', files('wss-render.c'),
+  wss_render_exe = executable('wss-render', files('wss-render.c'),
     dependencies : [tools_dep, render_dep], install : true)
+  test('wss-render-profiles', find_program('sh'),
+    args : [files('../render/tests/tool_mobile.sh'), wss_render_exe],
+    suite : ['unit', 'render'], timeout : 120)
 endif
 
 executable('wss-metric', files('wss-metric.c'),

@@ -26,9 +26,10 @@
 /* Radius of the search region around the parents' midpoint, and of the
  * normal line, in parent-edge lengths. */
 #define REACH 1.0
-/* Repair passes: the first re-samples at the parents' midpoint, later ones
- * relax towards the ring's centroid. */
-#define MAX_PASSES 10
+/* Repair passes over the folded triangles: the first moves their own new
+ * corners, later ones also the new vertices around them. Folds that survive
+ * a few passes rarely yield to more, and each pass costs. */
+#define MAX_PASSES 5
 
 static inline double dot3(const double a[3], const double b[3])
 {
@@ -655,7 +656,7 @@ static int repair(Ctx *c, const Level *lv, const uint8_t *wrong, WssRemeshLevelS
             const int32_t *t = r.tri + 3 * (int64_t)folds[i];
             if (!folded(c->s, c->fn, lv->target, lv->face, t))
                 continue;
-            rc = repair_region(&r, t, pass >= 2);
+            rc = repair_region(&r, t, pass >= 1);
             for (int k = 0; k < 3; k++)
                 touched[nt++] = t[k];
         }

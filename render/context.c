@@ -73,6 +73,9 @@ int wss_render_configure(WssRender *r, const WssRenderSettings *s)
     int err = check_settings(s);
     if (err)
         return err;
+    if (s->profile == WSS_PROFILE_MOBILE && (r->tex.width > WSS_RENDER_MAX_TEXTURE_MOBILE ||
+                                             r->tex.height > WSS_RENDER_MAX_TEXTURE_MOBILE))
+        return WSS_ERR_LIMIT; /* the texture set for the desktop is too big for mobile */
     if (!r->color || s->width != r->w || s->height != r->h) {
         size_t n = (size_t)s->width * s->height;
         uint32_t *c = malloc(n * sizeof *c);

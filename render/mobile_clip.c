@@ -19,7 +19,7 @@ typedef struct CV {
  * band's sides, its far bound and w >= 1. */
 static int64_t plane_dist(const int32_t p[4], int k)
 {
-    int64_t x = p[0], y = p[1], z = p[2], w = p[3], g = w << WSS_RM_GUARD_BITS;
+    int64_t x = p[0], y = p[1], z = p[2], w = p[3], g = w * (1 << WSS_RM_GUARD_BITS);
     switch (k) {
     case 0: return z + w;
     case 1: return g + x;

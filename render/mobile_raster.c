@@ -110,8 +110,8 @@ static inline int64_t plane_at(const MPlane *p, int64_t px, int64_t py)
     const int64_t g = (int64_t)1 << 48, d = (int64_t)1 << 12;
     if (p->gx < g && p->gx > -g && p->gy < g && p->gy > -g && px < d && px > -d && py < d &&
         py > -d) /* the common small case: no product can leave 62 bits */
-        return (p->q0 << 16) + ((p->gx * px + p->gy * py) >> WSS_SUBPIX_BITS);
-    wss_i128 v = ((wss_i128)p->q0 << 16) +
+        return p->q0 * 65536 + ((p->gx * px + p->gy * py) >> WSS_SUBPIX_BITS);
+    wss_i128 v = (wss_i128)p->q0 * 65536 +
                  (((wss_i128)p->gx * px + (wss_i128)p->gy * py) >> WSS_SUBPIX_BITS);
     return clamp62(v);
 }

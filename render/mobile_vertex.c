@@ -49,7 +49,7 @@ void wss_rm_transform(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
         if (c & ~(unsigned)CLIP_NEAR) {
             /* beyond a side: within the guard band it is still drawn in
              * screen space, beyond it, it is clipped like the near plane's */
-            int64_t g = cw << WSS_RM_GUARD_BITS;
+            int64_t g = cw * (1 << WSS_RM_GUARD_BITS);
             if (cw < 1 || cx > g || cx < -g || cy > g || cy < -g || cz > WSS_RM_ZGUARD * cw)
                 c |= CODE_GUARD;
         }
@@ -98,7 +98,7 @@ void wss_rm_project(const WssMobileState *ms, const int32_t c[4], MVert *o)
     const int64_t half = (int64_t)1 << 27;
     o->X = (int32_t)(((ms->sx << 28) + qx * ms->sx + half) >> 28);
     o->Y = (int32_t)(((ms->sy << 28) - qy * ms->sy + half) >> 28);
-    o->z = (int32_t)((qz + ((int64_t)1 << 28)) << 1); /* (z/w + 1) / 2 in 2.30 */
+    o->z = (int32_t)((qz + ((int64_t)1 << 28)) * 2);  /* (z/w + 1) / 2 in 2.30 */
     o->iw = rw << (31 - e);                           /* 2^62 / w */
 }
 
@@ -158,7 +158,7 @@ static void shade(const WssRender *r, const int32_t *xpos, int32_t i, MVert *o,
         uint64_t l2 = (uint64_t)(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
         int64_t len = (int64_t)isqrt64(l2);
         for (int c = 0; c < 3; c++)
-            ne[c] = len > 0 ? (int32_t)((e[c] << 30) / len) : 0;
+            ne[c] = len > 0 ? (int32_t)(e[c] * ((int64_t)1 << 30) / len) : 0;
     }
     int64_t I = ms->base_intensity;
     for (int li = 0; li < ms->nlights; li++) {

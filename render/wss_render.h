@@ -44,7 +44,9 @@ const char *wss_render_strerror(int code);
 
 typedef enum WssRenderProfile {
     WSS_PROFILE_DESKTOP = 0, /* float, 6-plane homogeneous clipping, RGB lighting */
-    WSS_PROFILE_MOBILE,      /* 16.16 fixed point, near-plane clipping, intensity lighting */
+    WSS_PROFILE_MOBILE,      /* integer only (16.16 positions), near-plane clipping (the
+                                screen's sides in screen space: they change S and P only),
+                                intensity lighting, nearest texels up to 128 x 128 */
 } WssRenderProfile;
 
 typedef enum WssRenderShading {
@@ -185,7 +187,9 @@ void wss_render_default_settings(WssRenderSettings *s);
  * s is copied. */
 int wss_render_open(WssRender **out, const WssRenderSettings *s);
 
-/* Replaces the settings (the framebuffer is reallocated if the size changes). */
+/* Replaces the settings (the framebuffer is reallocated if the size changes).
+ * WSS_ERR_LIMIT, with nothing changed, when switching to the mobile profile
+ * with a texture beyond its limit set. */
 int wss_render_configure(WssRender *r, const WssRenderSettings *s);
 
 /* The context's current settings (read-only). */

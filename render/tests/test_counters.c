@@ -182,6 +182,13 @@ static void texture_limits(void)
     wss_texture_free(&t);
     wss_texture_checker(&t, 256, 8, 0xffffffffu, 0xff000000u);
     EQ(wss_render_set_texture(r, &t), WSS_ERR_LIMIT);
+    /* set on the desktop, then the switch to mobile is refused */
+    s.profile = WSS_PROFILE_DESKTOP;
+    EQ(wss_render_configure(r, &s), 0);
+    EQ(wss_render_set_texture(r, &t), 0);
+    s.profile = WSS_PROFILE_MOBILE;
+    EQ(wss_render_configure(r, &s), WSS_ERR_LIMIT);
+    EQ(wss_render_settings(r)->profile, WSS_PROFILE_DESKTOP);
     wss_texture_free(&t);
     wss_render_close(r);
 }

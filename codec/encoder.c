@@ -68,6 +68,7 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
         st = &local;
     memset(st, 0, sizeof *st);
     const double t_start = now_s();
+    const clock_t c_start = clock();
     int rc = 0;
     WssMesh base = {0};
     WssSemiRegular *sr = NULL;
@@ -126,6 +127,10 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
         goto done;
     if ((rc = wss_sr_set_base(sr, out->base_q)) != 0)
         FAIL(rc, "%s", wss_strerror(rc));
+    {
+        uint8_t digest[16];
+        wss_sr_md5(sr, 0, digest, st->md5[0]);
+    }
     if ((rc = wss_surface_create(in, &surf)) != 0)
         FAIL(rc, "cannot prepare the surface for queries: %s", wss_strerror(rc));
     const int64_t nmax = sr->nv[L];
@@ -212,11 +217,14 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
                     j + 1, (long long)nv, (long long)rs.samples, (long long)rs.fallbacks,
                     (long long)rs.repaired, st->remesh_rms[j + 1], 100 * st->normal_energy[j + 1],
                     now_s() - t_start);
+        uint8_t digest[16];
+        wss_sr_md5(sr, j + 1, digest, st->md5[j + 1]);
         memcpy(prev_target, target, 3 * (size_t)nv * sizeof *target);
         memcpy(prev_face, face, (size_t)nv * sizeof *face);
     }
 done:
     st->seconds = now_s() - t_start;
+    st->cpu_seconds = (double)(clock() - c_start) / CLOCKS_PER_SEC;
     wss_mesh_free(&base);
     wss_sr_free(sr);
     wss_surface_free(surf);

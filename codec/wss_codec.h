@@ -304,7 +304,11 @@ typedef struct WssEncodeStats {
                                                 in lattice units */
     double even_rms[WSS_MAX_LEVELS + 1];     /* the same over even vertices only */
     double normal_energy[WSS_MAX_LEVELS + 1];/* share of detail energy in the normal component */
+    char md5[WSS_MAX_LEVELS + 1][33];        /* md5 (wss_sr_md5) of the encoder's own
+                                                reconstruction of each level: a decoder
+                                                must reproduce it */
     double seconds;                          /* wall time of the whole encode */
+    double cpu_seconds;                      /* processor time of the whole encode */
 } WssEncodeStats;
 
 /* Encodes `in` (validated, manifold) into *out. stats may be NULL. */

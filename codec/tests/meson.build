@@ -11,6 +11,7 @@ codec_unit_tests = {
   'loop': files('test_loop.c'),
   'decimate': files('test_decimate.c'),
   'metric': files('test_metric.c'),
+  'encoder': files('test_encoder.c'),
   'remesh': files('test_remesh.c'),
   'entropy': files('test_entropy.c'),
   'stream': files('test_stream.c'),

@@ -56,3 +56,4 @@ codec_dep = declare_dependency(link_with : codec_lib,
   dependencies : [m_dep, md_dep, embree_dep])
 
 subdir('tests')
+subdir('bench')

@@ -126,17 +126,12 @@ static inline void wss_ec_dec_refill(WssEcDec *d)
 static inline int wss_ec_decide(WssEcDec *d, uint32_t bound)
 {
     /* The comparison on the whole window equals the one on the code value:
-     * the look-ahead below it is less than 2^32. */
+     * the look-ahead below it is less than 2^32. Selects instead of branches:
+     * a decision near probability 1/2 is a branch the processor cannot guess. */
     const uint64_t b = (uint64_t)bound << 32;
-    int bit;
-    if (d->win < b) {
-        d->range = bound;
-        bit = 0;
-    } else {
-        d->win -= b;
-        d->range -= bound;
-        bit = 1;
-    }
+    const int bit = d->win >= b;
+    d->win -= b & (0 - (uint64_t)bit);
+    d->range = bit ? d->range - bound : bound;
     /* After a decision range >= 2^8: at most two byte shifts, counted at once;
      * shifting the window moves look-ahead bytes into the code value. */
     const int shift = (__builtin_clz(d->range) >> 3) << 3;
@@ -148,10 +143,20 @@ static inline int wss_ec_decide(WssEcDec *d, uint32_t bound)
     return bit;
 }
 
+/* wss_ec_adapt without branches, for the fast decoder (the same update). */
+static inline void wss_ec_adapt_select(WssEcCtx *c, int bit)
+{
+    const int shift = 4 + (c->n >= 8) + (c->n >= 24) + (c->n >= 56);
+    const uint32_t p = c->p;
+    const uint32_t up = p + (((1u << WSS_EC_PROB_BITS) - p) >> shift), down = p - (p >> shift);
+    c->p = (uint16_t)(bit ? down : up);
+    c->n = (uint16_t)(c->n + (c->n < 56));
+}
+
 static inline int wss_ec_decode(WssEcDec *d, WssEcCtx *c)
 {
     const int bit = wss_ec_decide(d, (d->range >> WSS_EC_PROB_BITS) * c->p);
-    wss_ec_adapt(c, bit);
+    wss_ec_adapt_select(c, bit);
     return bit;
 }
 

@@ -14,7 +14,7 @@
 static double now(void)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts); /* CPU time: the machine may be shared */
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
@@ -27,7 +27,7 @@ static double uniform(void)
 
 #define N_INT 3000000
 #define N_BIT 20000000
-#define REPEAT 5
+#define REPEAT 9
 
 static volatile int64_t sink;
 

@@ -32,6 +32,7 @@ void wss_encode_default_settings(WssEncodeSettings *s)
     s->levels = 4;
     s->bits = 16;
     s->quant = 1.0;
+    s->even_details = 1;
 }
 
 /* Default base size: about 1/100 of the faces, within 200..1000, so small
@@ -178,7 +179,7 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
             FAIL(WSS_ERR_NOMEM, "out of memory");
         out->coeff[j + 1] = c;
         double en = 0.0, et = 0.0;
-        for (int64_t v = 0; v < nv; v++) {
+        for (int64_t v = s->even_details ? 0 : sr->nv[j]; v < nv; v++) {
             const int32_t *f = frames + 9 * v;
             double d[3];
             for (int k = 0; k < 3; k++)

@@ -289,6 +289,8 @@ typedef struct WssEncodeSettings {
     int levels;          /* finest level, 1..WSS_MAX_LEVELS; default 4 */
     int bits;            /* lattice bits over the longest side, 8..22; default 16 */
     double quant;        /* detail quantisation step in lattice units; default 1.0 */
+    int even_details;    /* 1: details on every vertex of a level; 0: on new (odd)
+                            vertices only, even ones left where Loop puts them; default 1 */
     int verbose;         /* progress lines on stderr; default 0 */
 } WssEncodeSettings;
 

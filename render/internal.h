@@ -59,7 +59,8 @@ struct WssRender {
     MVert *mv;                   /* cap mobile screen vertices */
     int32_t *mclip;              /* 4 * cap mobile clip coordinates (per-object scale) */
     float *normals;              /* 3 * cap normals computed when the mesh has none */
-    int32_t *xnormals;           /* 3 * cap mobile normals (unused) */
+    int32_t *mxy;                /* 2 * cap mobile screen positions (28.4), apart from mv
+                                    so that culling touches 8 bytes a vertex */
     struct WssMobileState *mob;  /* mobile per-object state, made at its first draw */
 
     /* per-object state */

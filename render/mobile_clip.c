@@ -134,6 +134,7 @@ void wss_rm_triangles(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
     const int32_t *tri = m->tri;
     const uint8_t *code = r->code;
     const MVert *mv = r->mv;
+    const int32_t *xy = r->mxy;
     WssRenderCull cull = r->s.cull;
     int flat_mode = r->s.shading == WSS_SHADE_FLAT;
     int32_t nv = m->nv;
@@ -151,12 +152,14 @@ void wss_rm_triangles(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
             continue;
         }
         if (!((c0 | c1 | c2) & (CLIP_NEAR | CODE_GUARD))) {
-            const MVert *a = &mv[t[0]], *b = &mv[t[1]], *c = &mv[t[2]];
-            int64_t ar = area2(a, b, c);
+            const int32_t *pa = xy + 2 * t[0], *pb = xy + 2 * t[1], *pc = xy + 2 * t[2];
+            int64_t ar = (int64_t)(pb[0] - pa[0]) * (pc[1] - pa[1]) -
+                         (int64_t)(pc[0] - pa[0]) * (pb[1] - pa[1]);
             if (!keep(cull, ar)) {
                 k->culled++;
                 continue;
             }
+            const MVert *a = &mv[t[0]], *b = &mv[t[1]], *c = &mv[t[2]];
             draw(r, a, b, c, ar, flat_mode ? c->i : -1, k);
             continue;
         }

@@ -245,6 +245,7 @@ static int64_t light_simple(WssRender *r, WssRenderCounters *k)
     const int32_t *clip = r->mclip;
     uint8_t *code = r->code;
     MVert *mv = r->mv;
+    int32_t *xy = r->mxy;
     int32_t n = r->mesh->nv;
     int64_t lit = 0, hits = 0;
     for (int32_t i = 0; i < n; i++) {
@@ -259,6 +260,7 @@ static int64_t light_simple(WssRender *r, WssRenderCounters *k)
         o->i = (int32_t)(I < 0 ? 0 : I > top ? top : I);
         o->u = o->v = 0;
         wss_rm_project(ms, clip + 4 * i, o);
+        xy[2 * i] = o->X, xy[2 * i + 1] = o->Y;
         code[i] |= CODE_LIT;
         lit++;
     }
@@ -284,6 +286,7 @@ void wss_rm_light(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
             continue;
         shade(r, xpos, i, &mv[i], k);
         wss_rm_project(ms, clip + 4 * i, &mv[i]);
+        r->mxy[2 * i] = mv[i].X, r->mxy[2 * i + 1] = mv[i].Y;
         code[i] |= CODE_LIT;
         lit++;
     }

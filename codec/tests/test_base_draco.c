@@ -211,9 +211,24 @@ static void check_bad_input(void)
     wss_mesh_free(&m);
 }
 
+/* Without Draco the base coder reports WSS_ERR_UNSUPPORTED: nothing to test. */
+static int draco_missing(void)
+{
+    const int32_t q[9] = {0, 0, 0, 256, 0, 0, 0, 256, 0}, tri[3] = {0, 1, 2};
+    uint8_t *b = NULL;
+    size_t len = 0;
+    const int rc = wss_base_encode(q, 3, tri, 1, &b, &len, NULL, 0);
+    free(b);
+    return rc == WSS_ERR_UNSUPPORTED;
+}
+
 int main(void)
 {
     char err[256];
+    if (draco_missing()) {
+        printf("this build has no Draco: skipped\n");
+        return 77;
+    }
     static const int faces[] = {20, 200, 2000};
     for (int s = 0; s < WSS_SHAPE_COUNT; s++)
         for (int i = 0; i < 3; i++) {

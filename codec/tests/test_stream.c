@@ -382,6 +382,14 @@ static void test_bad_write(void)
 
 int main(void)
 {
+    const int32_t q[9] = {0, 0, 0, 256, 0, 0, 0, 256, 0}, tri[3] = {0, 1, 2};
+    uint8_t *b = NULL;
+    size_t len = 0;
+    if (wss_base_encode(q, 3, tri, 1, &b, &len, NULL, 0) == WSS_ERR_UNSUPPORTED) {
+        printf("this build has no Draco, so no stream can be written: skipped\n");
+        return 77;
+    }
+    free(b);
     test_round_trip(WSS_SHAPE_SPHERE, 80, 3, 256);
     test_round_trip(WSS_SHAPE_TORUS, 200, 2, 1);
     test_round_trip(WSS_SHAPE_DISK, 100, 3, 37);

@@ -33,6 +33,8 @@ static int make(const char *shape, int faces, int levels, const char *out)
     WssSemiRegular *sr = NULL;
     if (!rc)
         rc = wss_sr_create(c.base_tri, c.nbf, c.nbv, levels, &sr, err, sizeof err);
+    if (rc == WSS_ERR_UNSUPPORTED)
+        return fprintf(stderr, "%s\n", err), 77;
     if (rc)
         return fprintf(stderr, "%s\n", err), 1;
     c.levels = levels;

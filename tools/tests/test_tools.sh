@@ -66,7 +66,16 @@ expect 0 "$SUB" shape:sphere -o "$T/sub.off" --levels 2
 [ -s "$T/sub.off" ] || fail "wss-subdivide wrote nothing"
 
 # Decoding a stream made by the library directly (independent of the encoder).
-expect 0 "$HELPER" make sphere 80 3 "$T/lib.wss"
+"$HELPER" make sphere 80 3 "$T/lib.wss" 2>"$T/err"
+case $? in
+0) ;;
+77)
+    [ $fails -eq 0 ] || exit 1
+    echo "no base coder in this build (Draco): the stream checks are skipped"
+    exit 77
+    ;;
+*) fail "stream_helper make: $(cat "$T/err")" ;;
+esac
 expect 0 "$INFO" "$T/lib.wss"
 grep -q "complete" "$T/out" || fail "wss-info does not call the stream complete"
 expect 0 "$INFO" "$T/lib.wss" --json

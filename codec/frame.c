@@ -135,7 +135,11 @@ void wss_apply_details(WssSemiRegular *sr, int j, const int32_t *frames, const i
             continue;
         for (int k = 0; k < 3; k++) {
             const int64_t x = (int64_t)c[0] * f[k] + (int64_t)c[1] * f[3 + k] + (int64_t)c[2] * f[6 + k];
-            p[3 * v + k] = (int32_t)(p[3 * v + k] + wss_round_shift(x * step, WSS_FRAME_BITS));
+            /* Clamped to +-2^30, so no stream can make a coordinate wrap. */
+            int64_t y = p[3 * v + k] + wss_round_shift(x * step, WSS_FRAME_BITS);
+            y = y < -(INT64_C(1) << 30) ? -(INT64_C(1) << 30) : y;
+            y = y > (INT64_C(1) << 30) ? (INT64_C(1) << 30) : y;
+            p[3 * v + k] = (int32_t)y;
         }
     }
 }

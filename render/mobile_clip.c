@@ -118,14 +118,15 @@ static inline int keep(WssRenderCull cull, int64_t a)
     }
 }
 
-static inline void draw(WssRender *r, const MVert *a, const MVert *b, const MVert *c,
-                        int64_t ar, int flat_i, WssRenderCounters *k)
+static inline void draw(WssRender *r, const int32_t *pa, const int32_t *pb, const int32_t *pc,
+                        const MVert *a, const MVert *b, const MVert *c, int64_t ar, int flat_i,
+                        WssRenderCounters *k)
 {
     k->setup++;
     if (ar < 0)
-        wss_rm_raster(r, a, c, b, flat_i, k);
+        wss_rm_raster(r, pa, pc, pb, a, c, b, flat_i, k);
     else
-        wss_rm_raster(r, a, b, c, flat_i, k);
+        wss_rm_raster(r, pa, pb, pc, a, b, c, flat_i, k);
 }
 
 void wss_rm_triangles(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
@@ -139,8 +140,15 @@ void wss_rm_triangles(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
     int flat_mode = r->s.shading == WSS_SHADE_FLAT;
     int32_t nv = m->nv;
     MVert poly[NPLANES + 4];
+    const int32_t ahead = 16; /* triangles: the vertices' cache misses are the cost */
     for (int32_t f = 0; f < m->nf; f++) {
         const int32_t *t = tri + 3 * f;
+        if (f + ahead < m->nf) {
+            const int32_t *tp = t + 3 * ahead;
+            for (int j = 0; j < 3; j++)
+                if ((uint32_t)tp[j] < (uint32_t)nv)
+                    __builtin_prefetch(xy + 2 * tp[j]);
+        }
         if ((uint32_t)t[0] >= (uint32_t)nv || (uint32_t)t[1] >= (uint32_t)nv ||
             (uint32_t)t[2] >= (uint32_t)nv) {
             k->outside++; /* a bad index draws nothing */
@@ -160,7 +168,7 @@ void wss_rm_triangles(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
                 continue;
             }
             const MVert *a = &mv[t[0]], *b = &mv[t[1]], *c = &mv[t[2]];
-            draw(r, a, b, c, ar, flat_mode ? c->i : -1, k);
+            draw(r, pa, pb, pc, a, b, c, ar, flat_mode ? c->i : -1, k);
             continue;
         }
         int n = clip_triangle(r, xpos, t, poly, k);
@@ -177,6 +185,9 @@ void wss_rm_triangles(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
             continue;
         }
         int fi = flat_mode ? mv[t[2]].i : -1;
+        int32_t pxy[2 * (NPLANES + 4)];
+        for (int j = 0; j < n; j++)
+            pxy[2 * j] = poly[j].X, pxy[2 * j + 1] = poly[j].Y;
         for (int j = 1; j + 1 < n; j++) {
             int64_t ar = area2(&poly[0], &poly[j], &poly[j + 1]);
             /* a sliver that snapping turned over or flattened is not drawn */
@@ -184,7 +195,8 @@ void wss_rm_triangles(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
                 k->culled++;
                 continue;
             }
-            draw(r, &poly[0], &poly[j], &poly[j + 1], ar, fi, k);
+            draw(r, pxy, pxy + 2 * j, pxy + 2 * j + 2, &poly[0], &poly[j], &poly[j + 1], ar, fi,
+                 k);
         }
     }
 }

@@ -75,8 +75,11 @@ void wss_rm_xbounds(int32_t nv, const int32_t *xpos, int32_t lo[3], int32_t hi[3
 void wss_rm_triangles(WssRender *r, const int32_t *xpos, WssRenderCounters *k);
 
 /* ---- set-up, spans and pixels (mobile_raster.c) */
-void wss_rm_raster(WssRender *r, const MVert *a, const MVert *b, const MVert *c,
-                   int flat_i, WssRenderCounters *k);
+/* pa, pb, pc: the corners' X, Y (28.4); a, b, c: their attributes, read
+ * only when the triangle covers a pixel centre. */
+void wss_rm_raster(WssRender *r, const int32_t *pa, const int32_t *pb, const int32_t *pc,
+                   const MVert *a, const MVert *b, const MVert *c, int flat_i,
+                   WssRenderCounters *k);
 
 /* float bits decoded to fixed point with integer operations: the value times
  * 2^frac, rounded towards zero, saturated to +-2^31 */

@@ -29,13 +29,13 @@ static inline int64_t floordiv_rem(int64_t a, int64_t d, int64_t *rem)
 }
 
 /* As in raster.c: inside is E > 0, plus E == 0 on top and left edges. */
-static void edge_setup(Edge *e, const MVert *p, const MVert *q, int64_t y0, int rows)
+static void edge_setup(Edge *e, const int32_t *p, const int32_t *q, int64_t y0, int rows)
 {
-    int64_t dX = (int64_t)q->X - p->X, dY = (int64_t)q->Y - p->Y;
+    int64_t dX = (int64_t)q[0] - p[0], dY = (int64_t)q[1] - p[1];
     int top_left = dY < 0 || (dY == 0 && dX > 0);
     int64_t A = -(int64_t)WSS_SUBPIX * dY;
     int64_t half = WSS_SUBPIX / 2;
-    int64_t B = dX * (WSS_SUBPIX * y0 + half - p->Y) - dY * (half - p->X) - (top_left ? 0 : 1);
+    int64_t B = dX * (WSS_SUBPIX * y0 + half - p[1]) - dY * (half - p[0]) - (top_left ? 0 : 1);
     int64_t dB = WSS_SUBPIX * dX;
     if (A == 0) {
         e->kind = 0;
@@ -231,7 +231,8 @@ static inline int bits64(uint64_t v) { return v ? 64 - __builtin_clzll(v) : 0; }
 /* One triangle's shading state, its planes set up at its first span. */
 typedef struct Tri {
     WssRender *r;
-    const MVert *a, *b, *c;
+    const int32_t *pa, *pb, *pc; /* X, Y */
+    const MVert *a, *b, *c;      /* read at the first span only */
     WssRenderShading mode;
     uint32_t flat_col;
     int ready;
@@ -244,8 +245,8 @@ static void setup_planes(Tri *t)
 {
     const MVert *a = t->a, *b = t->b, *c = t->c;
     Setup s;
-    s.e[0] = (int64_t)b->X - a->X, s.e[1] = (int64_t)b->Y - a->Y;
-    s.e[2] = (int64_t)c->X - a->X, s.e[3] = (int64_t)c->Y - a->Y;
+    s.e[0] = (int64_t)t->pb[0] - t->pa[0], s.e[1] = (int64_t)t->pb[1] - t->pa[1];
+    s.e[2] = (int64_t)t->pc[0] - t->pa[0], s.e[3] = (int64_t)t->pc[1] - t->pa[1];
     s.D = s.e[0] * s.e[3] - s.e[2] * s.e[1];
     s.inv = s.D <= ((int64_t)1 << 31) ? (int64_t)(((uint64_t)1 << 62) / (uint64_t)s.D) : 0;
     plane(&s, a->z, b->z, c->z, &t->pz);
@@ -289,7 +290,7 @@ static inline __attribute__((always_inline)) void span(Tri *t, int64_t y, int64_
     const int half = WSS_SUBPIX / 2;
     int n = (int)(xr - xl + 1);
     t->P += n;
-    int64_t px = WSS_SUBPIX * xl + half - t->a->X, py = WSS_SUBPIX * y + half - t->a->Y;
+    int64_t px = WSS_SUBPIX * xl + half - t->pa[0], py = WSS_SUBPIX * y + half - t->pa[1];
     const int64_t rnd = 1 << 15;
     int32_t z = clamp_i32((plane_at(&t->pz, px, py) + rnd) >> 16);
     int32_t dz = clamp_i32((t->pz.gx + rnd) >> 16);
@@ -325,15 +326,15 @@ static inline __attribute__((always_inline)) void span(Tri *t, int64_t y, int64_
  * bounding box, by additions (no divisions at all). */
 static void rows_small(Tri *t, int64_t y0, int64_t y1, int64_t bx0, int64_t bx1)
 {
-    const MVert *v[3] = { t->a, t->b, t->c };
+    const int32_t *v[3] = { t->pa, t->pb, t->pc };
     int64_t A[3], B[3], dB[3];
     const int64_t half = WSS_SUBPIX / 2;
     for (int j = 0; j < 3; j++) {
-        const MVert *p = v[j], *q = v[(j + 1) % 3];
-        int64_t dX = (int64_t)q->X - p->X, dY = (int64_t)q->Y - p->Y;
+        const int32_t *p = v[j], *q = v[(j + 1) % 3];
+        int64_t dX = (int64_t)q[0] - p[0], dY = (int64_t)q[1] - p[1];
         int top_left = dY < 0 || (dY == 0 && dX > 0);
         A[j] = -(int64_t)WSS_SUBPIX * dY;
-        B[j] = dX * (WSS_SUBPIX * y0 + half - p->Y) - dY * (half - p->X) - (top_left ? 0 : 1) +
+        B[j] = dX * (WSS_SUBPIX * y0 + half - p[1]) - dY * (half - p[0]) - (top_left ? 0 : 1) +
                A[j] * bx0;
         dB[j] = WSS_SUBPIX * dX;
     }
@@ -358,9 +359,9 @@ static void rows_edges(Tri *t, int64_t y0, int64_t y1, int64_t bx0, int64_t bx1)
 {
     Edge e[3];
     int rows = (int)(y1 - y0 + 1);
-    edge_setup(&e[0], t->a, t->b, y0, rows);
-    edge_setup(&e[1], t->b, t->c, y0, rows);
-    edge_setup(&e[2], t->c, t->a, y0, rows);
+    edge_setup(&e[0], t->pa, t->pb, y0, rows);
+    edge_setup(&e[1], t->pb, t->pc, y0, rows);
+    edge_setup(&e[2], t->pc, t->pa, y0, rows);
     for (int64_t y = y0; y <= y1; y++) {
         int64_t xl = bx0, xr = bx1;
         int empty = 0;
@@ -381,13 +382,14 @@ static void rows_edges(Tri *t, int64_t y0, int64_t y1, int64_t bx0, int64_t bx1)
     }
 }
 
-void wss_rm_raster(WssRender *r, const MVert *a, const MVert *b, const MVert *c, int flat_i,
+void wss_rm_raster(WssRender *r, const int32_t *pa, const int32_t *pb, const int32_t *pc,
+                   const MVert *a, const MVert *b, const MVert *c, int flat_i,
                    WssRenderCounters *k)
 {
     const int W = r->w, H = r->h;
-    int32_t ymin = a->Y < b->Y ? a->Y : b->Y, ymax = a->Y > b->Y ? a->Y : b->Y;
-    ymin = c->Y < ymin ? c->Y : ymin;
-    ymax = c->Y > ymax ? c->Y : ymax;
+    int32_t ymin = pa[1] < pb[1] ? pa[1] : pb[1], ymax = pa[1] > pb[1] ? pa[1] : pb[1];
+    ymin = pc[1] < ymin ? pc[1] : ymin;
+    ymax = pc[1] > ymax ? pc[1] : ymax;
     const int half = WSS_SUBPIX / 2;
     int64_t y0 = wss_floordiv((int64_t)ymin - half + WSS_SUBPIX - 1, WSS_SUBPIX);
     int64_t y1 = wss_floordiv((int64_t)ymax - half, WSS_SUBPIX);
@@ -400,9 +402,9 @@ void wss_rm_raster(WssRender *r, const MVert *a, const MVert *b, const MVert *c,
         return;
     k->S += y1 - y0 + 1;
 
-    int32_t xmin = a->X < b->X ? a->X : b->X, xmax = a->X > b->X ? a->X : b->X;
-    xmin = c->X < xmin ? c->X : xmin;
-    xmax = c->X > xmax ? c->X : xmax;
+    int32_t xmin = pa[0] < pb[0] ? pa[0] : pb[0], xmax = pa[0] > pb[0] ? pa[0] : pb[0];
+    xmin = pc[0] < xmin ? pc[0] : xmin;
+    xmax = pc[0] > xmax ? pc[0] : xmax;
     int64_t bx0 = wss_floordiv((int64_t)xmin - half + WSS_SUBPIX - 1, WSS_SUBPIX);
     int64_t bx1 = wss_floordiv((int64_t)xmax - half, WSS_SUBPIX);
     bx0 = bx0 < 0 ? 0 : bx0;
@@ -411,7 +413,7 @@ void wss_rm_raster(WssRender *r, const MVert *a, const MVert *b, const MVert *c,
         return;
 
     Tri t;
-    t.r = r, t.a = a, t.b = b, t.c = c;
+    t.r = r, t.pa = pa, t.pb = pb, t.pc = pc, t.a = a, t.b = b, t.c = c;
     t.mode = flat_i >= 0 ? WSS_SHADE_FLAT : r->s.shading;
     t.flat_col = flat_i >= 0 ? lut_at(r->mob->lut, (int64_t)flat_i << 16) : 0;
     t.ready = 0;

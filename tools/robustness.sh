@@ -23,7 +23,7 @@ ok=0 refused=0 crashed=0 timedout=0
         rc=$?
         ms=$((($(date +%s%N) - start) / 1000000))
         secs="$((ms / 1000)).$(((ms % 1000) / 100))"
-        said="$(tail -n 1 "$work/err" | sed "s|$dir/||g; s/|/\\\\|/g")"
+        said="$(grep -m 1 '^wss-encode:' "$work/err" | sed "s|$dir/||g; s|$work/||g; s/|/\\\\|/g")"
         bytes=""
         if [ $rc = 0 ]; then
             bytes=$(stat -c %s "$work/x.wss")

@@ -35,6 +35,25 @@ void wss_encode_default_settings(WssEncodeSettings *s)
     s->even_details = 1;
 }
 
+/* Rounds of the reconstruction check per level; round r relaxes r rings
+ * around each flipped triangle. */
+#define UNFLIP_ROUNDS 8
+
+/* The quantised details of one vertex: target - prediction in the
+ * prediction's local frame f, in steps of qs fine units. */
+static void analyse(const int32_t *f, const double *target, const double *pred, double unit, double qs,
+                    int32_t *c)
+{
+    double d[3];
+    for (int k = 0; k < 3; k++)
+        d[k] = (target[k] - pred[k]) / unit;
+    for (int a = 0; a < 3; a++) {
+        const double x =
+            (d[0] * f[3 * a] + d[1] * f[3 * a + 1] + d[2] * f[3 * a + 2]) / (double)(1 << WSS_FRAME_BITS);
+        c[a] = (int32_t)lrint(x / qs);
+    }
+}
+
 /* Default base size: about 1/100 of the faces, within 200..1000, so small
  * meshes keep a small base (it is a large share of their bytes) and dense
  * ones get enough base to follow their shape. */
@@ -99,8 +118,9 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
     WssSemiRegular *sr = NULL;
     WssSurface *surf = NULL;
     uint8_t *draco = NULL;
-    int32_t *q = NULL, *frames = NULL, *face = NULL, *prev_face = NULL;
-    double *pred = NULL, *normal = NULL, *target = NULL, *prev_target = NULL;
+    int32_t *q = NULL, *frames = NULL, *face = NULL, *prev_face = NULL, *predq = NULL;
+    uint8_t *moved = NULL;
+    double *rec = NULL, *pred = NULL, *normal = NULL, *target = NULL, *prev_target = NULL;
     const int L = s->levels;
     if (L < 1 || L > WSS_MAX_LEVELS)
         FAIL(WSS_ERR_LIMIT, "levels must be 1 to %d", WSS_MAX_LEVELS);
@@ -174,7 +194,11 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
     face = malloc((size_t)nmax * sizeof *face);
     prev_face = malloc((size_t)nmax * sizeof *prev_face);
     frames = malloc(9 * (size_t)nmax * sizeof *frames);
-    if (!pred || !normal || !target || !prev_target || !face || !prev_face || !frames)
+    predq = malloc(3 * (size_t)nmax * sizeof *predq);
+    rec = malloc(3 * (size_t)nmax * sizeof *rec);
+    moved = malloc((size_t)nmax);
+    if (!pred || !normal || !target || !prev_target || !face || !prev_face || !frames || !predq || !rec ||
+        !moved)
         FAIL(WSS_ERR_NOMEM, "out of memory");
 
     /* Level 0 targets: the base vertices' closest points on the original. */
@@ -210,8 +234,11 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
         if (!c)
             FAIL(WSS_ERR_NOMEM, "out of memory");
         out->coeff[j + 1] = c;
+        const int64_t first = s->even_details ? 0 : sr->nv[j];
+        for (int64_t v = first; v < nv; v++)
+            analyse(frames + 9 * v, target + 3 * v, pred + 3 * v, unit, qs, c + 3 * v);
         double en = 0.0, et = 0.0;
-        for (int64_t v = s->even_details ? 0 : sr->nv[j]; v < nv; v++) {
+        for (int64_t v = first; v < nv; v++) {
             const int32_t *f = frames + 9 * v;
             double d[3];
             for (int k = 0; k < 3; k++)
@@ -219,7 +246,6 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
             for (int a = 0; a < 3; a++) {
                 const double x = (d[0] * f[3 * a] + d[1] * f[3 * a + 1] + d[2] * f[3 * a + 2]) /
                                  (double)(1 << WSS_FRAME_BITS);
-                c[3 * v + a] = (int32_t)lrint(x / qs);
                 if (a == 0)
                     en += x * x;
                 else
@@ -227,9 +253,33 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
             }
         }
         st->normal_energy[j + 1] = en + et > 0 ? en / (en + et) : 1.0;
-        /* 8. The decoder's reconstruction of level j + 1. */
+        /* 8. The decoder's reconstruction of level j + 1, then its check
+         * against the original (remesh_unflip.c): flipped triangles of the
+         * reconstruction get new targets, whose details are taken again,
+         * until none is left or a round moves nothing. */
+        memcpy(predq, sr->pos[j + 1], 3 * (size_t)nv * sizeof *predq);
         wss_apply_details(sr, j + 1, frames, c, out->quant_step);
-        to_world(lat, sr->pos[j + 1], pred, nv);
+        to_world(lat, sr->pos[j + 1], rec, nv);
+        int64_t flips = 0;
+        for (int round = 0; round < UNFLIP_ROUNDS; round++) {
+            memset(moved, 0, (size_t)nv);
+            const int64_t n = wss_remesh_unflip(surf, sr, j + 1, round, (int32_t)first, rec, pred,
+                                                target, face, moved, &flips);
+            if (n < 0)
+                FAIL((int)n, "checking level %d failed: %s", j + 1, wss_strerror((int)n));
+            if (n == 0)
+                break;
+            for (int64_t v = first; v < nv; v++)
+                if (moved[v])
+                    analyse(frames + 9 * v, target + 3 * v, pred + 3 * v, unit, qs, c + 3 * v);
+            memcpy(sr->pos[j + 1], predq, 3 * (size_t)nv * sizeof *predq);
+            wss_apply_details(sr, j + 1, frames, c, out->quant_step);
+            to_world(lat, sr->pos[j + 1], rec, nv);
+            if (s->verbose)
+                fprintf(stderr, "encode: level %d: check round %d: %lld flipped, %lld moved\n", j + 1,
+                        round, (long long)flips, (long long)n);
+        }
+        memcpy(pred, rec, 3 * (size_t)nv * sizeof *rec);
         double e_all = 0.0, e_even = 0.0;
         for (int64_t v = 0; v < nv; v++) {
             double d2 = 0.0;
@@ -264,6 +314,7 @@ done:
     free(draco);
     free(q), free(frames), free(face), free(prev_face);
     free(pred), free(normal), free(target), free(prev_target);
+    free(predq), free(rec), free(moved);
     if (rc)
         wss_coded_free(out);
     return rc;

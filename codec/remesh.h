@@ -52,4 +52,29 @@ int wss_remesh_level(const WssSurface *s, const WssSemiRegular *sr, int j, const
 int64_t wss_remesh_count_folds(const WssSurface *s, const int32_t *tri, int64_t ntri,
                                const double *target, const int32_t *face);
 
+/* Number of triangles of a mesh pos (world doubles, indexed by tri: 3 * ntri)
+ * that are flipped against the original: zero area, or a normal that faces
+ * away from the original face holding the closest point of the triangle's
+ * centroid (the measure of a decoded output). flag (ntri, may be NULL)
+ * receives 1 for each flipped triangle. */
+int64_t wss_remesh_count_flips(const WssSurface *s, const int32_t *tri, int64_t ntri, const double *pos,
+                               uint8_t *flag);
+
+/* The check of level `level` of sr as reconstructed (pos: 3 * nv[level]
+ * world doubles): the flipped triangles (wss_remesh_count_flips; *flips gets
+ * their number when flips is not NULL) are repaired by relaxing their
+ * vertices, and those within `rings` rings of them, on the original surface;
+ * a region the relaxation cannot unfold is moved towards its prediction pred
+ * (3 * nv[level] world doubles, may be NULL), with details halved, quartered
+ * or dropped; a region's move is kept only when it leaves fewer flipped
+ * triangles (or, as many, facing away less).
+ * Vertices on the mesh boundary and those with ids below fixed_below stay
+ * (0: every vertex may move; nv[level - 1]: only the odd ones). The new points go into target and
+ * face (3 * nv[level], nv[level]), and moved[v] is set to 1 for each vertex
+ * moved (nv[level] bytes, caller-owned, not cleared). Returns the number of
+ * vertices newly marked, or a negative WSS_ERR_*. Deterministic. */
+int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int level, int rings,
+                          int32_t fixed_below, const double *pos, const double *pred, double *target,
+                          int32_t *face, uint8_t *moved, int64_t *flips);
+
 #endif /* WSS_REMESH_H */

@@ -598,7 +598,7 @@ static void test_shapes(void)
 
 /* ------------------------------------------------- real meshes */
 
-static int measure(const char *path, int32_t base_faces, int levels, int strict)
+static int measure(const char *path, int32_t base_faces, int levels, int strict, const char *dump)
 {
     WssMesh orig = {0}, base = {0};
     char err[512];
@@ -627,8 +627,14 @@ static int measure(const char *path, int32_t base_faces, int levels, int strict)
            base.nf, tdec, total, levels);
     if (!rc) {
         print_levels(name, &r);
-        for (int j = 3; j <= levels; j++) {
+        for (int j = 1; j <= levels; j++) {
             WssDistance d;
+            if (dump) {
+                char out[4200];
+                snprintf(out, sizeof out, "%s%d.off", dump, j);
+                if (wss_mesh_write(out, &r.final[j], err, sizeof err))
+                    fprintf(stderr, "%s\n", err);
+            }
             if (wss_distance(&orig, &r.final[j], 0, &d, err, sizeof err) == 0)
                 printf("%s L%d: PSNR %.2f dB (rms %.3g, Hausdorff %.3g, diag %.4g)\n", name, j, d.psnr, d.rms,
                        d.hausdorff, d.diag);
@@ -650,12 +656,105 @@ static int measure(const char *path, int32_t base_faces, int levels, int strict)
     return 0;
 }
 
+/* ------------------------------------------------- decoded outputs */
+
+/* Triangles of `dec` that face away from `orig`: the normal of each triangle
+ * against the normal of the original face holding its centroid's closest
+ * point (zero area counts as flipped). Independent of the remesher's test. */
+static int64_t count_flips(const WssSurface *orig, const WssMesh *dec)
+{
+    const double *fn = wss_surface_normals(orig);
+    int64_t flips = 0;
+    for (int32_t t = 0; t < dec->nf; t++) {
+        const double *a = dec->pos + 3 * (int64_t)dec->tri[3 * t];
+        const double *b = dec->pos + 3 * (int64_t)dec->tri[3 * t + 1];
+        const double *c = dec->pos + 3 * (int64_t)dec->tri[3 * t + 2];
+        double u[3], w[3], n[3], g[3];
+        for (int k = 0; k < 3; k++)
+            u[k] = b[k] - a[k], w[k] = c[k] - a[k], g[k] = (a[k] + b[k] + c[k]) / 3.0;
+        n[0] = u[1] * w[2] - u[2] * w[1];
+        n[1] = u[2] * w[0] - u[0] * w[2];
+        n[2] = u[0] * w[1] - u[1] * w[0];
+        WssSurfaceHit h;
+        if (wss_surface_closest(orig, g, INFINITY, NULL, &h) != 1 || !(dot3(n, fn + 3 * (int64_t)h.face) > 0.0)) {
+            flips++;
+            if (getenv("WSS_FLIP_LIST"))
+                printf("flip %d at %.4f %.4f %.4f: centroid %.2g off, edge %.2g, cos %.3f\n", t, g[0], g[1],
+                       g[2], h.dist, sqrt(fmax(dot3(u, u), dot3(w, w))),
+                       dot3(n, fn + 3 * (int64_t)h.face) / sqrt(dot3(n, n)));
+        }
+    }
+    return flips;
+}
+
+/* `test_remesh --compare ORIGINAL DECODED [FAR.off [FRACTION]]`: flipped
+ * triangles of DECODED, and the original faces whose farthest corner or
+ * centroid is more than FRACTION (default 0.005) of the diagonal from
+ * DECODED, written as a mesh to look at. */
+static int compare(int argc, char **argv)
+{
+    WssMesh a = {0}, b = {0};
+    char err[512];
+    if (wss_mesh_read(argv[0], &a, err, sizeof err) || wss_mesh_read(argv[1], &b, err, sizeof err)) {
+        fprintf(stderr, "%s\n", err);
+        return 1;
+    }
+    WssSurface *sa = NULL, *sb = NULL;
+    if (wss_surface_create(&a, &sa) || wss_surface_create(&b, &sb)) {
+        fprintf(stderr, "cannot build the surfaces\n");
+        return 1;
+    }
+    const int64_t flips = count_flips(sa, &b);
+    const double diag = wss_surface_diag(sa);
+    const double frac = argc > 3 ? atof(argv[3]) : 0.005;
+    WssMesh far = {0};
+    int32_t nfar = 0;
+    uint8_t *is_far = calloc((size_t)a.nf, 1);
+    for (int32_t f = 0; f < a.nf; f++) {
+        double g[3] = {0, 0, 0}, worst = 0.0;
+        for (int k = 0; k < 3; k++) {
+            const double *p = a.pos + 3 * (int64_t)a.tri[3 * f + k];
+            WssSurfaceHit h;
+            wss_surface_closest(sb, p, INFINITY, NULL, &h);
+            worst = fmax(worst, h.dist);
+            for (int d = 0; d < 3; d++)
+                g[d] += p[d] / 3.0;
+        }
+        WssSurfaceHit h;
+        wss_surface_closest(sb, g, INFINITY, NULL, &h);
+        worst = fmax(worst, h.dist);
+        if (worst > frac * diag)
+            is_far[f] = 1, nfar++;
+    }
+    printf("%s: %lld of %d triangles flipped; %d of %d original faces farther than %.4g of the diagonal\n",
+           argv[1], (long long)flips, b.nf, nfar, a.nf, frac);
+    if (argc > 2 && nfar > 0 && wss_mesh_alloc(&far, a.nv, nfar) == 0) {
+        memcpy(far.pos, a.pos, 3 * (size_t)a.nv * sizeof(double));
+        int32_t n = 0;
+        for (int32_t f = 0; f < a.nf; f++)
+            if (is_far[f])
+                memcpy(far.tri + 3 * (int64_t)n++, a.tri + 3 * (int64_t)f, 3 * sizeof(int32_t));
+        wss_mesh_compact(&far);
+        if (wss_mesh_write(argv[2], &far, err, sizeof err))
+            fprintf(stderr, "%s\n", err);
+        wss_mesh_free(&far);
+    }
+    free(is_far);
+    wss_surface_free(sa);
+    wss_surface_free(sb);
+    wss_mesh_free(&a);
+    wss_mesh_free(&b);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc > 2 && !strcmp(argv[1], "--compare"))
+        return compare(argc - 2, argv + 2);
     if (argc > 1) {
         const int32_t base = argc > 2 ? atoi(argv[2]) : 500;
         const int levels = argc > 3 ? atoi(argv[3]) : 4;
-        measure(argv[1], base, levels, 0);
+        measure(argv[1], base, levels, 0, argc > 4 ? argv[4] : NULL);
         return failures ? 1 : 0;
     }
     WssMesh probe;
@@ -674,7 +773,7 @@ int main(int argc, char **argv)
     test_shapes();
     char path[4096];
     if (wss_testdata_mesh("bunny00.off", path, sizeof path) == 0)
-        measure(path, 500, 4, 1);
+        measure(path, 500, 4, 1, NULL);
     else
         printf("bunny00.off not found (run tools/fetch-meshes.sh): real-mesh part skipped\n");
     if (failures)

@@ -1,0 +1,465 @@
+/* The check of a reconstructed level against the original: a triangle is
+ * flipped when it faces away from the original face holding its centroid's
+ * closest point (the measure of the decoded output). Flipped regions are
+ * repaired by umbrella-operator relaxation (Taubin, SIGGRAPH 1995, section 4)
+ * of their vertices with re-projection onto the original, as in the
+ * tangential smoothing step of isotropic remeshing (Botsch and Kobbelt, SGP
+ * 2004, section 3). */
+#include "remesh.h"
+
+#include <math.h>
+#include <stdbool.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifdef WSS_HAVE_EMBREE
+
+/* Relaxation sweeps per region, and the largest region (vertices). */
+#define SWEEPS 8
+#define MAX_REGION 512
+/* Vertex-by-vertex passes over what the regions left. */
+#define GREEDY_PASSES 4
+/* A re-projected vertex must land on a face turned towards its ring's
+ * surface normal by this much, so that thin parts do not swap sheets. */
+#define PROJECT_MIN_DOT 0.3
+/* How far a repair may move a vertex, in its shortest edges: the check
+ * must not trade a flip for a lost tip of a thin part (relaxation pulls tips
+ * inwards); at the finer levels, where the output is measured, this is
+ * still room enough to unfold. */
+#define REACH 0.5
+
+static inline double dot3(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static inline double dist2(const double a[3], const double b[3])
+{
+    const double x = a[0] - b[0], y = a[1] - b[1], z = a[2] - b[2];
+    return x * x + y * y + z * z;
+}
+
+/* The cosine between the triangle's normal and the original's normal at its
+ * centroid's closest point; -2 for zero area (no orientation). Flipped when
+ * not positive. */
+static double facing(const WssSurface *s, const double *fn, const double *pos, const int32_t *t)
+{
+    const double *a = pos + 3 * (int64_t)t[0], *b = pos + 3 * (int64_t)t[1], *c = pos + 3 * (int64_t)t[2];
+    double u[3], w[3], n[3], g[3];
+    for (int k = 0; k < 3; k++)
+        u[k] = b[k] - a[k], w[k] = c[k] - a[k], g[k] = (a[k] + b[k] + c[k]) / 3.0;
+    n[0] = u[1] * w[2] - u[2] * w[1];
+    n[1] = u[2] * w[0] - u[0] * w[2];
+    n[2] = u[0] * w[1] - u[1] * w[0];
+    const double nn = dot3(n, n);
+    WssSurfaceHit h;
+    if (!(nn > 0.0) || wss_surface_closest(s, g, INFINITY, NULL, &h) != 1)
+        return -2.0;
+    return dot3(n, fn + 3 * (int64_t)h.face) / sqrt(nn);
+}
+
+static bool flipped(const WssSurface *s, const double *fn, const double *pos, const int32_t *t)
+{
+    return !(facing(s, fn, pos, t) > 0.0);
+}
+
+int64_t wss_remesh_count_flips(const WssSurface *s, const int32_t *tri, int64_t ntri, const double *pos,
+                               uint8_t *flag)
+{
+    const double *fn = wss_surface_normals(s);
+    int64_t count = 0;
+    for (int64_t i = 0; i < ntri; i++) {
+        const bool f = flipped(s, fn, pos, tri + 3 * i);
+        count += f;
+        if (flag)
+            flag[i] = f;
+    }
+    return count;
+}
+
+typedef struct Work {
+    const WssSurface *s;
+    const double *fn;
+    const int32_t *tri;
+    int32_t *off, *vt;      /* triangles around each vertex (CSR) */
+    double *p;              /* working positions */
+    int32_t *pf;            /* working faces */
+    uint8_t *vmark, *tmark;
+} Work;
+
+/* A vertex is on the mesh boundary when it has more neighbours than
+ * triangles (a closed fan has as many of each). */
+static bool on_border(const Work *w, int32_t v)
+{
+    int32_t nb[2 * WSS_MAX_VALENCE + 8];
+    int n = 0, ntri = 0;
+    for (int32_t i = w->off[v]; i < w->off[v + 1]; i++, ntri++) {
+        const int32_t *t = w->tri + 3 * (int64_t)w->vt[i];
+        for (int k = 0; k < 3; k++) {
+            bool dup = t[k] == v;
+            for (int q = 0; q < n && !dup; q++)
+                dup = nb[q] == t[k];
+            if (!dup && n < (int)(sizeof nb / sizeof nb[0]))
+                nb[n++] = t[k];
+        }
+    }
+    return n != ntri;
+}
+
+static double shortest_edge2(const Work *w, int32_t v)
+{
+    double e2 = INFINITY;
+    for (int32_t q = w->off[v]; q < w->off[v + 1]; q++) {
+        const int32_t *t = w->tri + 3 * (int64_t)w->vt[q];
+        for (int k = 0; k < 3; k++)
+            if (t[k] != v)
+                e2 = fmin(e2, dist2(w->p + 3 * (int64_t)v, w->p + 3 * (int64_t)t[k]));
+    }
+    return isinf(e2) ? 0.0 : e2;
+}
+
+/* Flipped triangles around the region's vertices, each once, and how far
+ * they face away (sum of their cosines). */
+typedef struct Score {
+    int flips;
+    double deficit;
+} Score;
+
+static bool better(Score a, Score b)
+{
+    return a.flips < b.flips || (a.flips == b.flips && a.deficit > b.deficit + 1e-6);
+}
+
+static Score local_flips(Work *w, const int32_t *vs, int n)
+{
+    Score sc = {0, 0.0};
+    int32_t seen[8 * MAX_REGION];
+    int ns = 0;
+    for (int i = 0; i < n; i++)
+        for (int32_t q = w->off[vs[i]]; q < w->off[vs[i] + 1]; q++) {
+            const int32_t t = w->vt[q];
+            if (w->tmark[t])
+                continue;
+            w->tmark[t] = 1;
+            if (ns < (int)(sizeof seen / sizeof seen[0]))
+                seen[ns++] = t;
+            const double f = facing(w->s, w->fn, w->p, w->tri + 3 * (int64_t)t);
+            if (!(f > 0.0))
+                sc.flips++, sc.deficit += f;
+        }
+    for (int i = 0; i < ns; i++)
+        w->tmark[seen[i]] = 0;
+    return sc;
+}
+
+/* One Jacobi sweep: every movable vertex to the surface point nearest its
+ * ring's centroid, on faces facing the ring's surface normal. */
+static void relax(Work *w, const int32_t *vs, const uint8_t *movable, const double (*home)[3],
+                  const double *reach2, int n)
+{
+    double np[MAX_REGION][3];
+    int32_t nf[MAX_REGION];
+    for (int i = 0; i < n; i++) {
+        const int32_t v = vs[i];
+        memcpy(np[i], w->p + 3 * (int64_t)v, sizeof np[i]);
+        nf[i] = w->pf[v];
+        if (!movable[i])
+            continue;
+        double c[3] = {0, 0, 0}, sn[3] = {0, 0, 0};
+        int cnt = 0;
+        for (int32_t q = w->off[v]; q < w->off[v + 1]; q++) {
+            const int32_t *t = w->tri + 3 * (int64_t)w->vt[q];
+            for (int k = 0; k < 3; k++) {
+                if (t[k] == v)
+                    continue;
+                for (int d = 0; d < 3; d++) {
+                    c[d] += w->p[3 * (int64_t)t[k] + d];
+                    sn[d] += w->fn[3 * (int64_t)w->pf[t[k]] + d];
+                }
+                cnt++;
+            }
+        }
+        if (!cnt)
+            continue;
+        double r2 = 0.0;
+        for (int d = 0; d < 3; d++)
+            c[d] /= cnt;
+        for (int32_t q = w->off[v]; q < w->off[v + 1]; q++) {
+            const int32_t *t = w->tri + 3 * (int64_t)w->vt[q];
+            for (int k = 0; k < 3; k++)
+                r2 = fmax(r2, dist2(c, w->p + 3 * (int64_t)t[k]));
+        }
+        const double r = sqrt(r2);
+        /* Tangential move only (the centroid's offset less its component
+         * along the surface normal at v): a plain umbrella step would pull
+         * the rims of thin parts inwards and shrink them. */
+        const double *pv = w->p + 3 * (int64_t)v, *nv = w->fn + 3 * (int64_t)w->pf[v];
+        double off[3] = {c[0] - pv[0], c[1] - pv[1], c[2] - pv[2]};
+        const double along = dot3(off, nv);
+        for (int d = 0; d < 3; d++)
+            c[d] = pv[d] + off[d] - along * nv[d];
+        WssSurfaceFilter flt = {sn, PROJECT_MIN_DOT * sqrt(dot3(sn, sn)), NULL, 0, NULL, 0};
+        WssSurfaceHit h;
+        if (dot3(sn, sn) > 0.0 && wss_surface_closest(w->s, c, r, &flt, &h) == 1 &&
+            dist2(h.p, home[i]) <= reach2[i]) {
+            memcpy(np[i], h.p, sizeof h.p);
+            nf[i] = h.face;
+        }
+    }
+    for (int i = 0; i < n; i++) {
+        memcpy(w->p + 3 * (int64_t)vs[i], np[i], sizeof np[i]);
+        w->pf[vs[i]] = nf[i];
+    }
+}
+
+/* The vertices of triangle t and `rings` rings around them. */
+static int region(Work *w, const int32_t *t, int rings, int32_t *vs)
+{
+    int n = 0;
+    for (int k = 0; k < 3; k++)
+        if (!w->vmark[t[k]])
+            w->vmark[t[k]] = 1, vs[n++] = t[k];
+    int lo = 0;
+    for (int r = 0; r < rings; r++) {
+        const int hi = n;
+        for (int i = lo; i < hi; i++)
+            for (int32_t q = w->off[vs[i]]; q < w->off[vs[i] + 1]; q++) {
+                const int32_t *tt = w->tri + 3 * (int64_t)w->vt[q];
+                for (int k = 0; k < 3; k++)
+                    if (!w->vmark[tt[k]] && n < MAX_REGION)
+                        w->vmark[tt[k]] = 1, vs[n++] = tt[k];
+            }
+        lo = hi;
+    }
+    for (int i = 0; i < n; i++)
+        w->vmark[vs[i]] = 0;
+    return n;
+}
+
+/* One vertex's best place among a few candidates, by the flips around it:
+ * halfway to each neighbour, the ring's centroid and the prediction, each
+ * as is (a detail need not end on the surface) and projected onto the
+ * original; moves within REACH shortest edges only. 1 when it moved. */
+static int greedy_vertex(Work *w, int32_t v, const double *pred)
+{
+    enum { MAXC = 2 * (2 * WSS_MAX_VALENCE + 8) + 4 };
+    double cand[MAXC][3], ring[3] = {0, 0, 0};
+    int nc = 0, cnt = 0;
+    double *pv = w->p + 3 * (int64_t)v;
+    for (int32_t q = w->off[v]; q < w->off[v + 1]; q++) {
+        const int32_t *t = w->tri + 3 * (int64_t)w->vt[q];
+        for (int k = 0; k < 3; k++) {
+            if (t[k] == v || nc >= MAXC - 6)
+                continue;
+            const double *u = w->p + 3 * (int64_t)t[k];
+            for (int d = 0; d < 3; d++)
+                cand[nc][d] = 0.5 * (pv[d] + u[d]), ring[d] += u[d];
+            nc++, cnt++;
+        }
+    }
+    if (!cnt)
+        return 0;
+    for (int d = 0; d < 3; d++)
+        cand[nc][d] = ring[d] / cnt;
+    nc++;
+    int npred = 0;
+    if (pred) {
+        npred = 2;
+        memcpy(cand[nc++], pred + 3 * (int64_t)v, 3 * sizeof(double));
+        for (int d = 0; d < 3; d++)
+            cand[nc][d] = 0.5 * (pv[d] + pred[3 * (int64_t)v + d]);
+        nc++;
+    }
+    const double reach2 = REACH * REACH * shortest_edge2(w, v);
+    const double home[3] = {pv[0], pv[1], pv[2]};
+    const int32_t home_face = w->pf[v];
+    Score best = local_flips(w, &v, 1);
+    double keep[3] = {home[0], home[1], home[2]};
+    int32_t keep_face = home_face;
+    for (int i = 0; i < nc && best.flips > 0; i++) {
+        WssSurfaceHit h;
+        const int have = wss_surface_closest(w->s, cand[i], INFINITY, NULL, &h) == 1;
+        for (int proj = 0; proj < 2; proj++) {
+            const double *q = proj ? h.p : cand[i];
+            if ((proj && !have) || (i < nc - npred && dist2(q, home) > reach2))
+                continue;
+            memcpy(pv, q, 3 * sizeof(double));
+            w->pf[v] = have ? h.face : home_face;
+            const Score sc = local_flips(w, &v, 1);
+            if (better(sc, best))
+                best = sc, memcpy(keep, pv, sizeof keep), keep_face = w->pf[v];
+        }
+    }
+    memcpy(pv, keep, sizeof keep);
+    w->pf[v] = keep_face;
+    return keep_face != home_face || dist2(keep, home) > 0.0;
+}
+
+int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int level, int rings,
+                          int32_t fixed_below, const double *pos, const double *pred, double *target,
+                          int32_t *face, uint8_t *moved, int64_t *flips)
+{
+    if (!s || !sr || level < 1 || level > sr->levels || rings < 0 || !pos || !target || !face || !moved)
+        return WSS_ERR_INVAL;
+    const int32_t nv = sr->nv[level];
+    const int64_t ntri = sr->nf[level];
+    Work w = {s, wss_surface_normals(s), NULL, NULL, NULL, NULL, NULL, NULL, NULL};
+    int32_t *tri = malloc(3 * (size_t)ntri * sizeof(int32_t));
+    uint8_t *flag = malloc((size_t)ntri);
+    int64_t rc = WSS_ERR_NOMEM;
+    if (!tri || !flag)
+        goto done;
+    wss_sr_triangles(sr, level, tri);
+    w.tri = tri;
+    const int64_t nflip = wss_remesh_count_flips(s, tri, ntri, pos, flag);
+    if (flips)
+        *flips = nflip;
+    rc = 0;
+    if (nflip == 0)
+        goto done;
+    rc = WSS_ERR_NOMEM;
+    if (!(w.off = calloc((size_t)nv + 1, sizeof(int32_t))) ||
+        !(w.vt = malloc(3 * (size_t)ntri * sizeof(int32_t))) ||
+        !(w.p = malloc(3 * (size_t)nv * sizeof(double))) || !(w.pf = malloc((size_t)nv * sizeof(int32_t))) ||
+        !(w.vmark = calloc((size_t)nv, 1)) || !(w.tmark = calloc((size_t)ntri, 1)))
+        goto done;
+    for (int64_t i = 0; i < 3 * ntri; i++)
+        w.off[tri[i] + 1]++;
+    for (int32_t v = 0; v < nv; v++)
+        w.off[v + 1] += w.off[v];
+    {
+        int32_t *fill = malloc((size_t)nv * sizeof(int32_t));
+        if (!fill)
+            goto done;
+        memcpy(fill, w.off, (size_t)nv * sizeof(int32_t));
+        for (int64_t i = 0; i < 3 * ntri; i++)
+            w.vt[fill[tri[i]]++] = (int32_t)(i / 3);
+        free(fill);
+    }
+    memcpy(w.p, pos, 3 * (size_t)nv * sizeof(double));
+    memcpy(w.pf, face, (size_t)nv * sizeof(int32_t));
+    rc = 0;
+    int32_t vs[MAX_REGION];
+    uint8_t movable[MAX_REGION];
+    double save[MAX_REGION][3], reach2[MAX_REGION];
+    int32_t save_face[MAX_REGION];
+    for (int64_t t = 0; t < ntri; t++) {
+        if (!flag[t] || !flipped(s, w.fn, w.p, tri + 3 * t))
+            continue;
+        const int n = region(&w, tri + 3 * t, rings, vs);
+        int nmov = 0;
+        for (int i = 0; i < n; i++) {
+            movable[i] = vs[i] >= fixed_below && !on_border(&w, vs[i]);
+            nmov += movable[i];
+            memcpy(save[i], w.p + 3 * (int64_t)vs[i], sizeof save[i]);
+            reach2[i] = REACH * REACH * shortest_edge2(&w, vs[i]);
+            save_face[i] = w.pf[vs[i]];
+        }
+        if (!nmov)
+            continue;
+        Score best = local_flips(&w, vs, n);
+        int best_sweep = 0;
+        double keep[MAX_REGION][3];
+        int32_t keep_face[MAX_REGION];
+        for (int sweep = 1; sweep <= SWEEPS && best.flips > 0; sweep++) {
+            relax(&w, vs, movable, save, reach2, n);
+            const Score now = local_flips(&w, vs, n);
+            if (better(now, best)) {
+                best = now, best_sweep = sweep;
+                for (int i = 0; i < n; i++) {
+                    memcpy(keep[i], w.p + 3 * (int64_t)vs[i], sizeof keep[i]);
+                    keep_face[i] = w.pf[vs[i]];
+                }
+            }
+        }
+        /* Regions the relaxation cannot unfold (thin parts, pleats over a
+         * part the base lacks) fall back towards the prediction, which
+         * comes from an unfolded level: the details shrink there instead of
+         * folding the surface. */
+        static const double blend[3] = {0.5, 0.25, 0.0};
+        for (int b = 0; b < 3 && pred && best.flips > 0; b++) {
+            for (int i = 0; i < n; i++) {
+                const int32_t v = vs[i];
+                double *pv = w.p + 3 * (int64_t)v;
+                if (!movable[i])
+                    continue;
+                for (int d = 0; d < 3; d++)
+                    pv[d] = pred[3 * (int64_t)v + d] + blend[b] * (save[i][d] - pred[3 * (int64_t)v + d]);
+                if (dist2(pv, save[i]) > reach2[i]) {
+                    memcpy(pv, save[i], sizeof save[i]);
+                    w.pf[v] = save_face[i];
+                    continue;
+                }
+                WssSurfaceHit h;
+                if (wss_surface_closest(s, pv, INFINITY, NULL, &h) == 1)
+                    w.pf[v] = h.face;
+            }
+            const Score now = local_flips(&w, vs, n);
+            if (better(now, best)) {
+                best = now, best_sweep = SWEEPS + 1 + b;
+                for (int i = 0; i < n; i++) {
+                    memcpy(keep[i], w.p + 3 * (int64_t)vs[i], sizeof keep[i]);
+                    keep_face[i] = w.pf[vs[i]];
+                }
+            }
+        }
+        for (int i = 0; i < n; i++) {
+            const int32_t v = vs[i];
+            const double *src = best_sweep ? keep[i] : save[i];
+            memcpy(w.p + 3 * (int64_t)v, src, 3 * sizeof(double));
+            w.pf[v] = best_sweep ? keep_face[i] : save_face[i];
+            if (best_sweep && movable[i] && (dist2(src, save[i]) > 0.0 || w.pf[v] != save_face[i])) {
+                memcpy(target + 3 * (int64_t)v, src, 3 * sizeof(double));
+                face[v] = w.pf[v];
+                rc += !moved[v];
+                moved[v] = 1;
+            }
+        }
+    }
+    /* What the regions left, vertex by vertex. */
+    for (int pass = 0; pass < GREEDY_PASSES; pass++)
+        for (int64_t t = 0; t < ntri; t++) {
+            if (!flag[t] || !flipped(s, w.fn, w.p, tri + 3 * t))
+                continue;
+            for (int k = 0; k < 3; k++) {
+                const int32_t v = tri[3 * t + k];
+                if (v < fixed_below || on_border(&w, v) || !greedy_vertex(&w, v, pred))
+                    continue;
+                memcpy(target + 3 * (int64_t)v, w.p + 3 * (int64_t)v, 3 * sizeof(double));
+                face[v] = w.pf[v];
+                rc += !moved[v];
+                moved[v] = 1;
+            }
+        }
+done:
+    free(tri);
+    free(flag);
+    free(w.off);
+    free(w.vt);
+    free(w.p);
+    free(w.pf);
+    free(w.vmark);
+    free(w.tmark);
+    return rc;
+}
+
+#else /* !WSS_HAVE_EMBREE */
+
+int64_t wss_remesh_count_flips(const WssSurface *s, const int32_t *tri, int64_t ntri, const double *pos,
+                               uint8_t *flag)
+{
+    (void)s, (void)tri, (void)ntri, (void)pos, (void)flag;
+    return 0;
+}
+
+int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int level, int rings,
+                          int32_t fixed_below, const double *pos, const double *pred, double *target,
+                          int32_t *face, uint8_t *moved, int64_t *flips)
+{
+    (void)s, (void)sr, (void)level, (void)rings, (void)fixed_below, (void)pos, (void)pred, (void)target, (void)face, (void)moved;
+    if (flips)
+        *flips = 0;
+    return WSS_ERR_UNSUPPORTED;
+}
+
+#endif

@@ -116,9 +116,9 @@ const WssRenderSettings *wss_render_settings(const WssRender *r) { return &r->s;
 static void free_vertex_buffers(WssRender *r)
 {
     free(r->clip), free(r->code), free(r->sv), free(r->mv), free(r->mclip);
-    free(r->normals), free(r->mxy);
+    free(r->normals), free(r->mtex);
     r->clip = NULL, r->code = NULL, r->sv = NULL, r->mv = NULL, r->mclip = NULL;
-    r->normals = NULL, r->mxy = NULL;
+    r->normals = NULL, r->mtex = NULL;
     r->cap = 0;
 }
 
@@ -145,8 +145,8 @@ static int grow(WssRender *r, int32_t nv)
     r->mv = malloc(n * sizeof *r->mv);
     r->mclip = malloc(n * 4 * sizeof *r->mclip);
     r->normals = malloc(n * 3 * sizeof *r->normals);
-    r->mxy = malloc(n * 2 * sizeof *r->mxy);
-    if (!r->clip || !r->code || !r->sv || !r->mv || !r->mclip || !r->normals || !r->mxy) {
+    r->mtex = malloc(n * sizeof *r->mtex);
+    if (!r->clip || !r->code || !r->sv || !r->mv || !r->mclip || !r->normals || !r->mtex) {
         free_vertex_buffers(r);
         return WSS_ERR_NOMEM;
     }

@@ -32,15 +32,21 @@ typedef struct Planes {
     float w0, wx, wy;               /* 1/w (perspective texturing) */
 } Planes;
 
-/* Mobile pipeline vertex (all integer): 28.4 screen position, 2.30 window
- * depth, 16.16 intensity and texture coordinates, 2^62 / w_clip. */
+/* Mobile pipeline vertex (all integer): 28.4 screen position (y down), 2.30
+ * window depth, 16.16 intensity: 16 bytes, so that culling and set-up read
+ * one quarter of a cache line a corner. */
 typedef struct MVert {
-    int32_t X, Y;
+    int32_t p[2];
     int32_t z;
     int32_t i;
+} MVert;
+
+/* Its texture coordinates (16.16) and 2^62 / w_clip, apart: only textured
+ * shading reads them. */
+typedef struct MTex {
     int32_t u, v;
     int64_t iw;
-} MVert;
+} MTex;
 
 struct WssMobileState;           /* mobile_internal.h */
 
@@ -59,8 +65,7 @@ struct WssRender {
     MVert *mv;                   /* cap mobile screen vertices */
     int32_t *mclip;              /* 4 * cap mobile clip coordinates (per-object scale) */
     float *normals;              /* 3 * cap normals computed when the mesh has none */
-    int32_t *mxy;                /* 2 * cap mobile screen positions (28.4), apart from mv
-                                    so that culling touches 8 bytes a vertex */
+    MTex *mtex;                  /* cap mobile texture coordinates */
     struct WssMobileState *mob;  /* mobile per-object state, made at its first draw */
 
     /* per-object state */

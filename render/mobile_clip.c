@@ -45,7 +45,7 @@ static void intersect(const CV *a, int64_t da, const CV *b, int64_t db, CV *o)
 }
 
 static int clip_triangle(WssRender *r, const int32_t *xpos, const int32_t idx[3], MVert *out,
-                         WssRenderCounters *k)
+                         MTex *tout, WssRenderCounters *k)
 {
     CV buf[2][NPLANES + 4];
     CV *in = buf[0], *tmp = buf[1];
@@ -54,10 +54,10 @@ static int clip_triangle(WssRender *r, const int32_t *xpos, const int32_t idx[3]
         int32_t i = idx[j];
         if (!(r->code[i] & CODE_LIT))
             wss_rm_light_one(r, xpos, i, k);
-        const MVert *s = &r->mv[i];
         for (int c = 0; c < 4; c++)
             in[j].p[c] = r->mclip[4 * i + c];
-        in[j].i = s->i, in[j].u = s->u, in[j].v = s->v;
+        in[j].i = r->mv[i].i;
+        in[j].u = tout ? r->mtex[i].u : 0, in[j].v = tout ? r->mtex[i].v : 0;
         in[j].orig = i;
     }
     for (int plane = 0; plane < NPLANES && n >= 3; plane++) {
@@ -89,12 +89,17 @@ static int clip_triangle(WssRender *r, const int32_t *xpos, const int32_t idx[3]
     if (n < 3)
         return 0;
     for (int j = 0; j < n; j++) {
+        MTex *tx = tout ? &tout[j] : NULL;
         if (in[j].orig >= 0) {
             out[j] = r->mv[in[j].orig]; /* inside every clipping plane: projected already */
+            if (tx)
+                *tx = r->mtex[in[j].orig];
         } else {
             k->Vc++;
-            wss_rm_project(r->mob, in[j].p, &out[j]);
-            out[j].i = in[j].i, out[j].u = in[j].u, out[j].v = in[j].v;
+            wss_rm_project(r->mob, in[j].p, &out[j], tx);
+            out[j].i = in[j].i;
+            if (tx)
+                tx->u = in[j].u, tx->v = in[j].v;
         }
     }
     return n;
@@ -103,7 +108,8 @@ static int clip_triangle(WssRender *r, const int32_t *xpos, const int32_t idx[3]
 /* Twice the signed area in sub-pixel units (negative: front-facing). */
 static inline int64_t area2(const MVert *a, const MVert *b, const MVert *c)
 {
-    return (int64_t)(b->X - a->X) * (c->Y - a->Y) - (int64_t)(c->X - a->X) * (b->Y - a->Y);
+    return (int64_t)(b->p[0] - a->p[0]) * (c->p[1] - a->p[1]) -
+           (int64_t)(c->p[0] - a->p[0]) * (b->p[1] - a->p[1]);
 }
 
 static inline int keep(WssRenderCull cull, int64_t a)
@@ -118,15 +124,22 @@ static inline int keep(WssRenderCull cull, int64_t a)
     }
 }
 
-static inline void draw(WssRender *r, const int32_t *pa, const int32_t *pb, const int32_t *pc,
-                        const MVert *a, const MVert *b, const MVert *c, int64_t ar, int flat_i,
+static inline void draw(WssRender *r, const MVert *a, const MVert *b, const MVert *c,
+                        const MTex *ta, const MTex *tb, const MTex *tc, int64_t ar, int flat_i,
                         WssRenderCounters *k)
 {
     k->setup++;
+    int32_t box[4];
+    int have = wss_rm_box(r, a->p, b->p, c->p, box);
+    if (!have)
+        return;
+    k->S += box[3] - box[1] + 1;
+    if (have < 2)
+        return;
     if (ar < 0)
-        wss_rm_raster(r, pa, pc, pb, a, c, b, flat_i, k);
+        wss_rm_raster(r, a, c, b, ta, tc, tb, flat_i, box, k);
     else
-        wss_rm_raster(r, pa, pb, pc, a, b, c, flat_i, k);
+        wss_rm_raster(r, a, b, c, ta, tb, tc, flat_i, box, k);
 }
 
 void wss_rm_triangles(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
@@ -135,11 +148,12 @@ void wss_rm_triangles(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
     const int32_t *tri = m->tri;
     const uint8_t *code = r->code;
     const MVert *mv = r->mv;
-    const int32_t *xy = r->mxy;
+    const MTex *mt = r->s.shading == WSS_SHADE_TEXTURE ? r->mtex : NULL;
     WssRenderCull cull = r->s.cull;
     int flat_mode = r->s.shading == WSS_SHADE_FLAT;
     int32_t nv = m->nv;
     MVert poly[NPLANES + 4];
+    MTex ptex[NPLANES + 4];
     const int32_t ahead = 16; /* triangles: the vertices' cache misses are the cost */
     for (int32_t f = 0; f < m->nf; f++) {
         const int32_t *t = tri + 3 * f;
@@ -147,7 +161,7 @@ void wss_rm_triangles(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
             const int32_t *tp = t + 3 * ahead;
             for (int j = 0; j < 3; j++)
                 if ((uint32_t)tp[j] < (uint32_t)nv)
-                    __builtin_prefetch(xy + 2 * tp[j]);
+                    __builtin_prefetch(mv + tp[j]);
         }
         if ((uint32_t)t[0] >= (uint32_t)nv || (uint32_t)t[1] >= (uint32_t)nv ||
             (uint32_t)t[2] >= (uint32_t)nv) {
@@ -160,18 +174,19 @@ void wss_rm_triangles(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
             continue;
         }
         if (!((c0 | c1 | c2) & (CLIP_NEAR | CODE_GUARD))) {
-            const int32_t *pa = xy + 2 * t[0], *pb = xy + 2 * t[1], *pc = xy + 2 * t[2];
-            int64_t ar = (int64_t)(pb[0] - pa[0]) * (pc[1] - pa[1]) -
-                         (int64_t)(pc[0] - pa[0]) * (pb[1] - pa[1]);
+            const MVert *a = &mv[t[0]], *b = &mv[t[1]], *c = &mv[t[2]];
+            int64_t ar = area2(a, b, c);
             if (!keep(cull, ar)) {
                 k->culled++;
                 continue;
             }
-            const MVert *a = &mv[t[0]], *b = &mv[t[1]], *c = &mv[t[2]];
-            draw(r, pa, pb, pc, a, b, c, ar, flat_mode ? c->i : -1, k);
+            if (mt)
+                draw(r, a, b, c, mt + t[0], mt + t[1], mt + t[2], ar, flat_mode ? c->i : -1, k);
+            else
+                draw(r, a, b, c, NULL, NULL, NULL, ar, flat_mode ? c->i : -1, k);
             continue;
         }
-        int n = clip_triangle(r, xpos, t, poly, k);
+        int n = clip_triangle(r, xpos, t, poly, mt ? ptex : NULL, k);
         if (n < 3) {
             k->outside++;
             continue;
@@ -185,9 +200,6 @@ void wss_rm_triangles(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
             continue;
         }
         int fi = flat_mode ? mv[t[2]].i : -1;
-        int32_t pxy[2 * (NPLANES + 4)];
-        for (int j = 0; j < n; j++)
-            pxy[2 * j] = poly[j].X, pxy[2 * j + 1] = poly[j].Y;
         for (int j = 1; j + 1 < n; j++) {
             int64_t ar = area2(&poly[0], &poly[j], &poly[j + 1]);
             /* a sliver that snapping turned over or flattened is not drawn */
@@ -195,8 +207,11 @@ void wss_rm_triangles(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
                 k->culled++;
                 continue;
             }
-            draw(r, pxy, pxy + 2 * j, pxy + 2 * j + 2, &poly[0], &poly[j], &poly[j + 1], ar, fi,
-                 k);
+            if (mt)
+                draw(r, &poly[0], &poly[j], &poly[j + 1], &ptex[0], &ptex[j], &ptex[j + 1], ar, fi,
+                     k);
+            else
+                draw(r, &poly[0], &poly[j], &poly[j + 1], NULL, NULL, NULL, ar, fi, k);
         }
     }
 }

@@ -67,7 +67,8 @@ typedef struct WssMobileState {
 void wss_rm_transform(WssRender *r, const int32_t *xpos, WssRenderCounters *k);
 void wss_rm_light(WssRender *r, const int32_t *xpos, WssRenderCounters *k);
 void wss_rm_light_one(WssRender *r, const int32_t *xpos, int32_t i, WssRenderCounters *k);
-void wss_rm_project(const WssMobileState *ms, const int32_t clip[4], MVert *o);
+/* tx, when not NULL, receives 1/w */
+void wss_rm_project(const WssMobileState *ms, const int32_t clip[4], MVert *o, MTex *tx);
 /* the bounding box of xpos (16.16), for objects given without float positions */
 void wss_rm_xbounds(int32_t nv, const int32_t *xpos, int32_t lo[3], int32_t hi[3]);
 
@@ -75,10 +76,38 @@ void wss_rm_xbounds(int32_t nv, const int32_t *xpos, int32_t lo[3], int32_t hi[3
 void wss_rm_triangles(WssRender *r, const int32_t *xpos, WssRenderCounters *k);
 
 /* ---- set-up, spans and pixels (mobile_raster.c) */
-/* pa, pb, pc: the corners' X, Y (28.4); a, b, c: their attributes, read
- * only when the triangle covers a pixel centre. */
-void wss_rm_raster(WssRender *r, const int32_t *pa, const int32_t *pb, const int32_t *pc,
-                   const MVert *a, const MVert *b, const MVert *c, int flat_i,
+/* The pixel-centre box of a triangle, scissored to the screen: rows
+ * box[1]..box[3] and columns box[0]..box[2]. Returns 0 when no row is left,
+ * 1 when rows but no column are (the rows still count as spans, S), 2 when
+ * the triangle can cover pixels. */
+static inline int wss_rm_box(const WssRender *r, const int32_t *pa, const int32_t *pb,
+                             const int32_t *pc, int32_t box[4])
+{
+    const int32_t half = WSS_SUBPIX / 2, up = WSS_SUBPIX - 1 - half;
+    int32_t ymin = pa[1] < pb[1] ? pa[1] : pb[1], ymax = pa[1] > pb[1] ? pa[1] : pb[1];
+    ymin = pc[1] < ymin ? pc[1] : ymin;
+    ymax = pc[1] > ymax ? pc[1] : ymax;
+    /* arithmetic shifts: floor division by the sub-pixel count */
+    int32_t y0 = (ymin + up) >> WSS_SUBPIX_BITS, y1 = (ymax - half) >> WSS_SUBPIX_BITS;
+    y0 = y0 < 0 ? 0 : y0;
+    y1 = y1 > r->h - 1 ? r->h - 1 : y1;
+    if (y0 > y1)
+        return 0;
+    int32_t xmin = pa[0] < pb[0] ? pa[0] : pb[0], xmax = pa[0] > pb[0] ? pa[0] : pb[0];
+    xmin = pc[0] < xmin ? pc[0] : xmin;
+    xmax = pc[0] > xmax ? pc[0] : xmax;
+    int32_t x0 = (xmin + up) >> WSS_SUBPIX_BITS, x1 = (xmax - half) >> WSS_SUBPIX_BITS;
+    x0 = x0 < 0 ? 0 : x0;
+    x1 = x1 > r->w - 1 ? r->w - 1 : x1;
+    box[0] = x0, box[1] = y0, box[2] = x1, box[3] = y1;
+    return x0 > x1 ? 1 : 2;
+}
+
+/* Rasterises a triangle whose box wss_rm_box gave 2 (its rows already
+ * counted in S). ta, tb, tc: the corners' texture coordinates, NULL unless
+ * textured. */
+void wss_rm_raster(WssRender *r, const MVert *a, const MVert *b, const MVert *c,
+                   const MTex *ta, const MTex *tb, const MTex *tc, int flat_i, const int32_t box[4],
                    WssRenderCounters *k);
 
 /* float bits decoded to fixed point with integer operations: the value times

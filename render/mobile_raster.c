@@ -232,7 +232,8 @@ static inline int bits64(uint64_t v) { return v ? 64 - __builtin_clzll(v) : 0; }
 typedef struct Tri {
     WssRender *r;
     const int32_t *pa, *pb, *pc; /* X, Y */
-    const MVert *a, *b, *c;      /* read at the first span only */
+    const MVert *a, *b, *c;
+    const MTex *ta, *tb, *tc;    /* textured shading only */
     WssRenderShading mode;
     uint32_t flat_col;
     int ready;
@@ -261,20 +262,21 @@ static void setup_planes(Tri *t)
         ts->perspective = t->r->s.tex_perspective;
         if (ts->perspective) {
             /* 1/w of the three corners scaled to 20 bits together */
-            int64_t m = a->iw > b->iw ? a->iw : b->iw;
-            m = c->iw > m ? c->iw : m;
+            const MTex *A = t->ta, *B = t->tb, *C = t->tc;
+            int64_t m = A->iw > B->iw ? A->iw : B->iw;
+            m = C->iw > m ? C->iw : m;
             int sh = bits64((uint64_t)m) - 20;
             sh = sh < 0 ? 0 : sh;
-            int64_t wa = a->iw >> sh, wb = b->iw >> sh, wc = c->iw >> sh;
+            int64_t wa = A->iw >> sh, wb = B->iw >> sh, wc = C->iw >> sh;
             /* relative to vertex a: a coordinate that is the same at the
              * three corners comes out exactly, as on a texel edge */
-            ts->ubase = a->u, ts->vbase = a->v;
-            plane(&s, 0, ((int64_t)b->u - a->u) * wb, ((int64_t)c->u - a->u) * wc, &t->pu);
-            plane(&s, 0, ((int64_t)b->v - a->v) * wb, ((int64_t)c->v - a->v) * wc, &t->pv);
+            ts->ubase = A->u, ts->vbase = A->v;
+            plane(&s, 0, ((int64_t)B->u - A->u) * wb, ((int64_t)C->u - A->u) * wc, &t->pu);
+            plane(&s, 0, ((int64_t)B->v - A->v) * wb, ((int64_t)C->v - A->v) * wc, &t->pv);
             plane(&s, wa, wb, wc, &t->pw);
         } else {
-            plane(&s, a->u, b->u, c->u, &t->pu);
-            plane(&s, a->v, b->v, c->v, &t->pv);
+            plane(&s, t->ta->u, t->tb->u, t->tc->u, &t->pu);
+            plane(&s, t->ta->v, t->tb->v, t->tc->v, &t->pv);
         }
     }
     t->ready = 1;
@@ -382,38 +384,15 @@ static void rows_edges(Tri *t, int64_t y0, int64_t y1, int64_t bx0, int64_t bx1)
     }
 }
 
-void wss_rm_raster(WssRender *r, const int32_t *pa, const int32_t *pb, const int32_t *pc,
-                   const MVert *a, const MVert *b, const MVert *c, int flat_i,
+void wss_rm_raster(WssRender *r, const MVert *a, const MVert *b, const MVert *c,
+                   const MTex *ta, const MTex *tb, const MTex *tc, int flat_i, const int32_t box[4],
                    WssRenderCounters *k)
 {
-    const int W = r->w, H = r->h;
-    int32_t ymin = pa[1] < pb[1] ? pa[1] : pb[1], ymax = pa[1] > pb[1] ? pa[1] : pb[1];
-    ymin = pc[1] < ymin ? pc[1] : ymin;
-    ymax = pc[1] > ymax ? pc[1] : ymax;
-    const int half = WSS_SUBPIX / 2;
-    int64_t y0 = wss_floordiv((int64_t)ymin - half + WSS_SUBPIX - 1, WSS_SUBPIX);
-    int64_t y1 = wss_floordiv((int64_t)ymax - half, WSS_SUBPIX);
-    /* the scissor: the screen's sides are clipped here, in whole rows and pixels */
-    if (y0 < 0)
-        y0 = 0;
-    if (y1 > H - 1)
-        y1 = H - 1;
-    if (y0 > y1)
-        return;
-    k->S += y1 - y0 + 1;
-
-    int32_t xmin = pa[0] < pb[0] ? pa[0] : pb[0], xmax = pa[0] > pb[0] ? pa[0] : pb[0];
-    xmin = pc[0] < xmin ? pc[0] : xmin;
-    xmax = pc[0] > xmax ? pc[0] : xmax;
-    int64_t bx0 = wss_floordiv((int64_t)xmin - half + WSS_SUBPIX - 1, WSS_SUBPIX);
-    int64_t bx1 = wss_floordiv((int64_t)xmax - half, WSS_SUBPIX);
-    bx0 = bx0 < 0 ? 0 : bx0;
-    bx1 = bx1 > W - 1 ? W - 1 : bx1;
-    if (bx0 > bx1)
-        return;
-
+    const int32_t *pa = a->p, *pb = b->p, *pc = c->p;
+    int64_t y0 = box[1], y1 = box[3], bx0 = box[0], bx1 = box[2];
     Tri t;
     t.r = r, t.pa = pa, t.pb = pb, t.pc = pc, t.a = a, t.b = b, t.c = c;
+    t.ta = ta, t.tb = tb, t.tc = tc;
     t.mode = flat_i >= 0 ? WSS_SHADE_FLAT : r->s.shading;
     t.flat_col = flat_i >= 0 ? lut_at(r->mob->lut, (int64_t)flat_i << 16) : 0;
     t.ready = 0;

@@ -80,7 +80,7 @@ static uint64_t isqrt64(uint64_t v)
  * 31 bits, then 64-bit multiplications with its top 23 bits (the guard band
  * keeps |x|, |y| below 2^(e + 9) and z below 2^(e + 2), so no product
  * leaves 62 bits). */
-void wss_rm_project(const WssMobileState *ms, const int32_t c[4], MVert *o)
+void wss_rm_project(const WssMobileState *ms, const int32_t c[4], MVert *o, MTex *tx)
 {
     int64_t w = c[3] < 1 ? 1 : c[3];
     int e = 63 - __builtin_clzll((uint64_t)w); /* 2^e <= w < 2^(e+1) */
@@ -96,10 +96,11 @@ void wss_rm_project(const WssMobileState *ms, const int32_t c[4], MVert *o)
         qz = (c[2] * r23) * ((int64_t)1 << sh);
     }
     const int64_t half = (int64_t)1 << 27;
-    o->X = (int32_t)(((ms->sx << 28) + qx * ms->sx + half) >> 28);
-    o->Y = (int32_t)(((ms->sy << 28) - qy * ms->sy + half) >> 28);
+    o->p[0] = (int32_t)(((ms->sx << 28) + qx * ms->sx + half) >> 28);
+    o->p[1] = (int32_t)(((ms->sy << 28) - qy * ms->sy + half) >> 28);
     o->z = (int32_t)((qz + ((int64_t)1 << 28)) * 2);  /* (z/w + 1) / 2 in 2.30 */
-    o->iw = rw << (31 - e);                           /* 2^62 / w */
+    if (tx)
+        tx->iw = rw << (31 - e); /* 2^62 / w */
 }
 
 static inline uint32_t load_bits(const float *p)
@@ -128,16 +129,16 @@ static int64_t pow_q30(int64_t b, int e)
 }
 
 /* Intensity (16.16) of vertex i, and its texture coordinates. */
-static void shade(const WssRender *r, const int32_t *xpos, int32_t i, MVert *o,
+static void shade(const WssRender *r, const int32_t *xpos, int32_t i, MVert *o, MTex *tx,
                   WssRenderCounters *k)
 {
     const WssMobileState *ms = r->mob;
     const WssRenderMesh *m = r->mesh;
-    if (m->uv) {
-        o->u = wss_rm_float_bits_to_fixed(load_bits(m->uv + 2 * i), 16);
-        o->v = wss_rm_float_bits_to_fixed(load_bits(m->uv + 2 * i + 1), 16);
-    } else {
-        o->u = o->v = 0;
+    if (tx && m->uv) {
+        tx->u = wss_rm_float_bits_to_fixed(load_bits(m->uv + 2 * i), 16);
+        tx->v = wss_rm_float_bits_to_fixed(load_bits(m->uv + 2 * i + 1), 16);
+    } else if (tx) {
+        tx->u = tx->v = 0;
     }
     if (!ms->lighting) {
         o->i = 1 << 16;
@@ -207,7 +208,7 @@ static void shade(const WssRender *r, const int32_t *xpos, int32_t i, MVert *o,
 
 void wss_rm_light_one(WssRender *r, const int32_t *xpos, int32_t i, WssRenderCounters *k)
 {
-    shade(r, xpos, i, &r->mv[i], k);
+    shade(r, xpos, i, &r->mv[i], r->s.shading == WSS_SHADE_TEXTURE ? &r->mtex[i] : NULL, k);
     r->code[i] |= CODE_LIT;
     k->lit_clip++;
 }
@@ -231,7 +232,8 @@ static int simple_case(const WssRender *r)
 {
     const WssMobileState *ms = r->mob;
     return ms->lighting && ms->similarity && ms->nlights == 1 &&
-           ms->light[0].type == MLIGHT_DIRECTIONAL && !r->mesh->uv && r->obj_normals;
+           ms->light[0].type == MLIGHT_DIRECTIONAL && r->s.shading != WSS_SHADE_TEXTURE &&
+           r->obj_normals;
 }
 
 static int64_t light_simple(WssRender *r, WssRenderCounters *k)
@@ -245,7 +247,6 @@ static int64_t light_simple(WssRender *r, WssRenderCounters *k)
     const int32_t *clip = r->mclip;
     uint8_t *code = r->code;
     MVert *mv = r->mv;
-    int32_t *xy = r->mxy;
     int32_t n = r->mesh->nv;
     int64_t lit = 0, hits = 0;
     for (int32_t i = 0; i < n; i++) {
@@ -258,9 +259,7 @@ static int64_t light_simple(WssRender *r, WssRenderCounters *k)
         hits += ndl > 0;
         int64_t I = I0 + (ndl > 0 ? (ndl * dif) >> 30 : 0);
         o->i = (int32_t)(I < 0 ? 0 : I > top ? top : I);
-        o->u = o->v = 0;
-        wss_rm_project(ms, clip + 4 * i, o);
-        xy[2 * i] = o->X, xy[2 * i + 1] = o->Y;
+        wss_rm_project(ms, clip + 4 * i, o, NULL);
         code[i] |= CODE_LIT;
         lit++;
     }
@@ -281,12 +280,13 @@ void wss_rm_light(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
         k->lit += light_simple(r, k);
         return;
     }
+    int textured = r->s.shading == WSS_SHADE_TEXTURE;
     for (int32_t i = 0; i < n; i++) {
         if (code[i] & (CLIP_NEAR | CODE_GUARD))
             continue;
-        shade(r, xpos, i, &mv[i], k);
-        wss_rm_project(ms, clip + 4 * i, &mv[i]);
-        r->mxy[2 * i] = mv[i].X, r->mxy[2 * i + 1] = mv[i].Y;
+        MTex *tx = textured ? &r->mtex[i] : NULL;
+        shade(r, xpos, i, &mv[i], tx, k);
+        wss_rm_project(ms, clip + 4 * i, &mv[i], tx);
         code[i] |= CODE_LIT;
         lit++;
     }

@@ -43,6 +43,13 @@ void wss_rm_transform(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
         clip[4 * i + 1] = (int32_t)cy;
         clip[4 * i + 2] = (int32_t)cz;
         clip[4 * i + 3] = (int32_t)cw;
+        /* inside, the common case: -w <= x, y, z <= w in three unsigned tests */
+        uint64_t w2 = (uint64_t)cw * 2;
+        if (cw >= 0 && (uint64_t)(cx + cw) <= w2 && (uint64_t)(cy + cw) <= w2 &&
+            (uint64_t)(cz + cw) <= w2) {
+            code[i] = 0;
+            continue;
+        }
         unsigned c = (unsigned)(cx < -cw) | (unsigned)(cx > cw) << 1 |
                      (unsigned)(cy < -cw) << 2 | (unsigned)(cy > cw) << 3 |
                      (unsigned)(cz < -cw) << 4 | (unsigned)(cz > cw) << 5;
@@ -73,34 +80,6 @@ static uint64_t isqrt64(uint64_t v)
             return x;
         x = y;
     }
-}
-
-/* Window position, depth and 1/w of a clip-space point inside the guard
- * band (w >= 1): one 64-bit division for the reciprocal of w, normalised to
- * 31 bits, then 64-bit multiplications with its top 23 bits (the guard band
- * keeps |x|, |y| below 2^(e + 9) and z below 2^(e + 2), so no product
- * leaves 62 bits). */
-void wss_rm_project(const WssMobileState *ms, const int32_t c[4], MVert *o, MTex *tx)
-{
-    int64_t w = c[3] < 1 ? 1 : c[3];
-    int e = 63 - __builtin_clzll((uint64_t)w); /* 2^e <= w < 2^(e+1) */
-    int64_t rw = (int64_t)(((uint64_t)1 << (e + 31)) / (uint64_t)w); /* (2^30, 2^31] */
-    int64_t r23 = rw >> 8;
-    int64_t qx, qy, qz; /* x / w, y / w, z / w in 4.28 */
-    if (e >= 5) {
-        int sh = e - 5;
-        qx = (c[0] * r23) >> sh, qy = (c[1] * r23) >> sh, qz = (c[2] * r23) >> sh;
-    } else {
-        int sh = 5 - e;
-        qx = (c[0] * r23) * ((int64_t)1 << sh), qy = (c[1] * r23) * ((int64_t)1 << sh);
-        qz = (c[2] * r23) * ((int64_t)1 << sh);
-    }
-    const int64_t half = (int64_t)1 << 27;
-    o->p[0] = (int32_t)(((ms->sx << 28) + qx * ms->sx + half) >> 28);
-    o->p[1] = (int32_t)(((ms->sy << 28) - qy * ms->sy + half) >> 28);
-    o->z = (int32_t)((qz + ((int64_t)1 << 28)) * 2);  /* (z/w + 1) / 2 in 2.30 */
-    if (tx)
-        tx->iw = rw << (31 - e); /* 2^62 / w */
 }
 
 static inline uint32_t load_bits(const float *p)

@@ -1,5 +1,6 @@
-/* Frame time (clear to last pixel) of the built-in renderer against Mesa's
- * OSMesa in the same run, on the same scenes, 640x480, single-threaded:
+/* Frame time (clear to last pixel) of the built-in renderer's desktop and
+ * mobile (fixed-point) profiles against Mesa's OSMesa in the same run, on
+ * the same scenes, 640x480, single-threaded:
  * a small-triangle scene (bunny00 decimated to 600 faces, Loop-subdivided to
  * level 4, --view 30,20,1.5) and a fill-heavy one (20 screen-filling quads
  * drawn back to front, --view 0,0,0.3). Frames of all renderers are
@@ -245,11 +246,13 @@ int main(int argc, char **argv)
         printf("\nscene: %s, %d vertices, %d triangles, %dx%d, --view %g,%g,%g, %d repeats\n",
                s->name, s->mesh.nv, s->mesh.nf, W, H, s->view[0], s->view[1], s->view[2],
                repeat);
-        printf("  counters (desktop): S %lld  P %lld  written %lld  culled %lld  setup %lld  "
-               "Vc %lld  Fc %lld\n",
-               (long long)k[0].S, (long long)k[0].P, (long long)k[0].written,
-               (long long)k[0].culled, (long long)k[0].setup, (long long)k[0].Vc,
-               (long long)k[0].Fc);
+        for (int p = 0; p < 2; p++)
+            if (have[p])
+                printf("  counters (%s): S %lld  P %lld  written %lld  culled %lld  setup %lld  "
+                       "Vc %lld  Fc %lld\n",
+                       p ? "mobile" : "desktop", (long long)k[p].S, (long long)k[p].P,
+                       (long long)k[p].written, (long long)k[p].culled, (long long)k[p].setup,
+                       (long long)k[p].Vc, (long long)k[p].Fc);
         double med[NREND] = { 0 };
         for (int ri = 0; ri < NREND; ri++) {
             if (!have[ri])
@@ -265,8 +268,10 @@ int main(int argc, char **argv)
                 printf("  speed-up of ours desktop over %s: %.2fx\n", rname[ri],
                        med[ri] / med[OURS_DESKTOP]);
         if (have[OURS_MOBILE] && have[OURS_DESKTOP])
-            printf("  mobile vs desktop: mobile takes %.1f%% of desktop's time\n",
-                   100.0 * med[OURS_MOBILE] / med[OURS_DESKTOP]);
+            printf("  mobile vs desktop: mobile takes %.1f%% of desktop's time (medians), "
+                   "%.1f%% (minima)\n",
+                   100.0 * med[OURS_MOBILE] / med[OURS_DESKTOP],
+                   100.0 * t[OURS_MOBILE * repeat] / t[OURS_DESKTOP * repeat]);
     }
     free(t);
     wss_mesa_close(llvm);

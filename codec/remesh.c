@@ -30,6 +30,10 @@
  * corners, later ones also the new vertices around them. Folds that survive
  * a few passes rarely yield to more, and each pass costs. */
 #define MAX_PASSES 5
+/* Crease snapping gives up when the nearest feature point is farther from
+ * the parents' midpoint than this share of the parent edge: a 90-degree
+ * corner between two creases puts it at 0.35. */
+#define SNAP_OFF 0.25
 
 static inline double dot3(const double a[3], const double b[3])
 {
@@ -335,6 +339,64 @@ static int place_global(const WssSurface *s, const Level *lv, int32_t v, const d
     return 0;
 }
 
+/* Whether p, a point of face f, lies on a feature edge of the original
+ * (of f, or of a face around f's corners, when p is on a corner). Only points
+ * placed exactly on an edge count: original vertices and snapped points. */
+static bool on_feature(const Ctx *c, const double p[3], int32_t f)
+{
+    const double eps = 1e-9 * wss_surface_diag(c->s);
+    const int32_t *t = c->m->tri + 3 * (int64_t)f;
+    for (int k = 0; k < 3; k++) {
+        int32_t cnt;
+        const int32_t *around = wss_surface_vertex_faces(c->s, t[k], &cnt);
+        for (int32_t i = 0; i < cnt; i++) {
+            const unsigned mask = wss_surface_feature_edges(c->s, around[i]);
+            for (int e = 0; e < 3; e++) {
+                double q[3];
+                if ((mask & (1u << e)) && wss_surface_edge_closest(c->s, around[i], e, p, q) <= eps * eps)
+                    return true;
+            }
+        }
+    }
+    return false;
+}
+
+/* Crease snapping: when both parents' targets are on feature edges, the new
+ * vertex goes to the point of the feature edges (near the parents, on their
+ * sheet) closest to the parents' midpoint, so that the remesh follows the
+ * crease instead of cutting across it with slivers. Not when that point is
+ * far from the midpoint: the parents are then on two different creases, or
+ * on two sides of a strip. 1 when placed. */
+static int snap_feature(Ctx *c, const Level *lv, int32_t v, const int32_t ab[2], const double mid[3],
+                        double r)
+{
+    const double *pa = lv->target + 3 * (int64_t)ab[0], *pb = lv->target + 3 * (int64_t)ab[1];
+    if (!on_feature(c, pa, lv->face[ab[0]]) || !on_feature(c, pb, lv->face[ab[1]]))
+        return 0;
+    const int32_t start[2] = {lv->face[ab[0]], lv->face[ab[1]]};
+    int rc = sheet(c, mid, r, lv->normal + 3 * (int64_t)v, start, 2, -1);
+    if (rc < 0)
+        return rc;
+    double best = INFINITY, p[3], tmp[3];
+    int32_t bf = -1;
+    for (int64_t i = 0; i < c->n; i++) {
+        const int32_t f = c->comp[i];
+        const unsigned mask = wss_surface_feature_edges(c->s, f);
+        for (int k = 0; k < 3; k++) {
+            if (!(mask & (1u << k)))
+                continue;
+            const double d2 = wss_surface_edge_closest(c->s, f, k, mid, tmp);
+            if (d2 < best)
+                best = d2, bf = f, memcpy(p, tmp, sizeof tmp);
+        }
+    }
+    if (bf < 0 || best > SNAP_OFF * SNAP_OFF * dist2(pa, pb))
+        return 0;
+    memcpy(lv->target + 3 * (int64_t)v, p, sizeof p);
+    lv->face[v] = bf;
+    return 1;
+}
+
 static int sample(Ctx *c, const Level *lv, int32_t v, WssRemeshLevelStats *st)
 {
     int32_t ab[2];
@@ -346,6 +408,12 @@ static int sample(Ctx *c, const Level *lv, int32_t v, WssRemeshLevelStats *st)
     const bool boundary = on_boundary(lv->sr, lv->j, v);
     WssSurfaceHit h;
     int rc;
+    if (!boundary && (rc = snap_feature(c, lv, v, ab, mid, r)) != 0) {
+        if (rc < 0)
+            return rc;
+        st->creases++;
+        return 0;
+    }
     if (!boundary) {
         /* Fast path: the nearest acceptable hit in the ball, then a search
          * from the parents' faces that stops once it reaches the hit's face,

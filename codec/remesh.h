@@ -18,6 +18,7 @@ typedef struct WssRemeshLevelStats {
     int64_t ray_hits;     /* placed where the normal line met the surface */
     int64_t fallbacks;    /* the line found nothing acceptable: closest point used */
     int64_t boundary;     /* on a boundary edge: closest point of the original boundary */
+    int64_t creases;      /* both parents on sharp edges: snapped onto the original's sharp edges */
     int64_t wrong_sheet;  /* first sample on a face facing away from the predicted normal */
     int64_t folds;        /* level j+1 target triangles folded before any repair */
     int64_t repaired;     /* odd vertices moved to undo a fold or a wrong sheet */

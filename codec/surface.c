@@ -17,6 +17,7 @@ struct WssSurface {
     double *fn;              /* 3 * nf unit normals */
     int32_t *vf_off, *vf;    /* faces around each vertex (CSR) */
     uint8_t *bmask;          /* boundary edges per face */
+    uint8_t *fmask;          /* feature (sharp) edges per face */
     double diag;
     double margin;           /* covers Embree's float copy of the mesh and the query */
     RTCDevice dev;
@@ -151,6 +152,11 @@ unsigned wss_surface_boundary_edges(const WssSurface *s, int32_t f)
     return s->bmask[f];
 }
 
+unsigned wss_surface_feature_edges(const WssSurface *s, int32_t f)
+{
+    return s->fmask[f];
+}
+
 double wss_surface_diag(const WssSurface *s)
 {
     return s->diag;
@@ -183,8 +189,9 @@ static int build_adjacency(WssSurface *s)
     const WssMesh *m = s->m;
     if (!(s->vf_off = calloc((size_t)m->nv + 1, sizeof(int32_t))) ||
         !(s->vf = malloc(3 * (size_t)m->nf * sizeof(int32_t))) ||
-        !(s->bmask = calloc((size_t)m->nf, 1)))
+        !(s->bmask = calloc((size_t)m->nf, 1)) || !(s->fmask = calloc((size_t)m->nf, 1)))
         return WSS_ERR_NOMEM;
+    const double feature_cos = cos(WSS_SURFACE_FEATURE_DEG * 3.14159265358979323846 / 180.0);
     for (int64_t i = 0; i < 3 * (int64_t)m->nf; i++)
         s->vf_off[m->tri[i] + 1]++;
     for (int32_t v = 0; v < m->nv; v++)
@@ -202,14 +209,17 @@ static int build_adjacency(WssSurface *s)
     for (int32_t f = 0; f < m->nf; f++) {
         for (int k = 0; k < 3; k++) {
             const int32_t a = m->tri[3 * (int64_t)f + k], b = m->tri[3 * (int64_t)f + (k + 1) % 3];
-            bool shared = false;
+            bool shared = false, sharp = false;
             for (int32_t i = s->vf_off[a]; i < s->vf_off[a + 1] && !shared; i++) {
                 const int32_t g = s->vf[i];
                 const int32_t *t = m->tri + 3 * (int64_t)g;
                 shared = g != f && (t[0] == b || t[1] == b || t[2] == b);
+                sharp = shared && dot3(s->fn + 3 * (int64_t)f, s->fn + 3 * (int64_t)g) < feature_cos;
             }
             if (!shared)
                 s->bmask[f] |= (uint8_t)(1u << k);
+            if (sharp)
+                s->fmask[f] |= (uint8_t)(1u << k);
         }
     }
     return 0;
@@ -304,6 +314,7 @@ void wss_surface_free(WssSurface *s)
     free(s->vf_off);
     free(s->vf);
     free(s->bmask);
+    free(s->fmask);
     free(s);
 }
 
@@ -512,6 +523,12 @@ const int32_t *wss_surface_vertex_faces(const WssSurface *s, int32_t v, int32_t 
 }
 
 unsigned wss_surface_boundary_edges(const WssSurface *s, int32_t f)
+{
+    (void)s, (void)f;
+    return 0;
+}
+
+unsigned wss_surface_feature_edges(const WssSurface *s, int32_t f)
 {
     (void)s, (void)f;
     return 0;

@@ -43,6 +43,10 @@ const double *wss_surface_normals(const WssSurface *s);
 const int32_t *wss_surface_vertex_faces(const WssSurface *s, int32_t v, int32_t *count);
 /* Bit k set: edge k of face f (corners k and k + 1 mod 3) has no other face. */
 unsigned wss_surface_boundary_edges(const WssSurface *s, int32_t f);
+/* Bit k set: edge k of face f is a feature (sharp) edge, where the normals
+ * of f and its neighbour differ by more than WSS_SURFACE_FEATURE_DEG. */
+#define WSS_SURFACE_FEATURE_DEG 45.0
+unsigned wss_surface_feature_edges(const WssSurface *s, int32_t f);
 /* Bounding-box diagonal of the mesh. */
 double wss_surface_diag(const WssSurface *s);
 

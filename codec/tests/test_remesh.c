@@ -354,6 +354,10 @@ typedef struct LoopResult {
     double off_surface[WSS_MAX_LEVELS + 1]; /* largest target distance to the surface */
     int64_t outward_flips[WSS_MAX_LEVELS + 1]; /* convex shapes: triangles facing inwards */
     int64_t closest_flips[WSS_MAX_LEVELS + 1]; /* against the normal at the centroid's closest point */
+    int64_t flips_before[WSS_MAX_LEVELS + 1];  /* the same, before the check (its own count) */
+    int64_t checked[WSS_MAX_LEVELS + 1];       /* vertices the check has moved (this or an earlier level) */
+    int64_t crease_pairs[WSS_MAX_LEVELS + 1];  /* box: odd vertices whose parents are on one box edge */
+    int64_t crease_misses[WSS_MAX_LEVELS + 1]; /* ... and that are not on it themselves */
     double max_edge[WSS_MAX_LEVELS + 1];
     WssMesh final[WSS_MAX_LEVELS + 1];      /* target meshes of each level (level >= 1) */
 } LoopResult;
@@ -374,8 +378,29 @@ static void to_lattice(const WssLattice *lat, const double p[3], int32_t q[3])
 
 /* Runs base -> level `levels`. convex_center: for convex shapes, an inside
  * point the target triangles must face away from (NULL otherwise). */
+/* Bit a * 2 + side set: p lies on the face of the box [lo, hi] with
+ * coordinate a at lo (side 0) or hi (side 1). */
+static unsigned box_sides(const double p[3], const double lo[3], const double hi[3])
+{
+    unsigned m = 0;
+    for (int a = 0; a < 3; a++) {
+        const double eps = 1e-9 * (hi[a] - lo[a]);
+        m |= (fabs(p[a] - lo[a]) <= eps ? 1u : 0u) << (2 * a);
+        m |= (fabs(p[a] - hi[a]) <= eps ? 1u : 0u) << (2 * a + 1);
+    }
+    return m;
+}
+
+static int popcount6(unsigned m)
+{
+    int n = 0;
+    for (; m; m &= m - 1)
+        n++;
+    return n;
+}
+
 static int closed_loop(const WssMesh *orig, const WssMesh *base, int levels, const double *convex_center,
-                       int keep_meshes, LoopResult *res)
+                       int box, int keep_meshes, LoopResult *res)
 {
     memset(res, 0, sizeof *res);
     res->levels = levels;
@@ -404,6 +429,9 @@ static int closed_loop(const WssMesh *orig, const WssMesh *base, int levels, con
     int32_t *face = xmalloc((size_t)nvmax * sizeof(int32_t));
     int32_t *frames = xmalloc(9 * (size_t)nvmax * sizeof(int32_t));
     int32_t *tri = xmalloc(3 * (size_t)nfmax * sizeof(int32_t));
+    double *pos = xmalloc(3 * (size_t)nvmax * sizeof(double));
+    uint8_t *moved = xmalloc((size_t)nvmax);
+    uint8_t *checked = calloc((size_t)nvmax, 1); /* ever moved by the check */
     const double *fn = wss_surface_normals(s);
 
     for (int32_t v = 0; v < base->nv; v++)
@@ -428,6 +456,23 @@ static int closed_loop(const WssMesh *orig, const WssMesh *base, int levels, con
         }
         const double t0 = now();
         rc = wss_remesh_level(s, sr, j, pred, normal, prev, pface, target, face, &res->st[j + 1]);
+        /* The encoder's check of the level, here on the targets themselves
+         * (no quantisation): rounds until nothing moves. */
+        res->flips_before[j + 1] = -1;
+        for (int round = 0; round < 8 && !rc; round++) {
+            memcpy(pos, target, 3 * (size_t)nv1 * sizeof(double));
+            memset(moved, 0, (size_t)nv1);
+            int64_t flips = 0;
+            const int64_t n = wss_remesh_unflip(s, sr, j + 1, round, 0, pos, pred, target, face, moved, &flips);
+            if (res->flips_before[j + 1] < 0)
+                res->flips_before[j + 1] = flips;
+            if (n < 0)
+                rc = (int)n;
+            if (n <= 0)
+                break;
+            for (int32_t v = 0; v < nv1; v++)
+                checked[v] |= moved[v];
+        }
         res->seconds[j + 1] = now() - t0;
         if (rc)
             break;
@@ -441,7 +486,12 @@ static int closed_loop(const WssMesh *orig, const WssMesh *base, int levels, con
         for (int32_t v = 0; v < nv1; v++) {
             WssSurfaceHit h;
             wss_surface_closest(s, target + 3 * (int64_t)v, INFINITY, NULL, &h);
-            off = fmax(off, h.dist);
+            /* The check may leave a vertex off the surface (towards its
+             * prediction); the remesher's own targets are on it. */
+            if (checked[v])
+                res->checked[j + 1]++;
+            else
+                off = fmax(off, h.dist);
         }
         int64_t out_flips = 0, cl_flips = 0;
         for (int64_t t = 0; t < nf1; t++) {
@@ -464,6 +514,23 @@ static int closed_loop(const WssMesh *orig, const WssMesh *base, int levels, con
             wss_surface_closest(s, g, INFINITY, NULL, &h);
             cl_flips += !(dot3(n, fn + 3 * (int64_t)h.face) > 0.0);
         }
+        if (box) {
+            /* Parents on one edge of the box (two faces in common): the new
+             * vertex must be on that edge too, not on one face beside it. */
+            double lo[3], hi[3];
+            wss_mesh_bounds(orig, lo, hi);
+            for (int32_t v = sr->nv[j]; v < nv1; v++) {
+                int32_t ab[2];
+                wss_sr_parent_edge(sr, j, v, ab);
+                const unsigned both = box_sides(target + 3 * (int64_t)ab[0], lo, hi) &
+                                      box_sides(target + 3 * (int64_t)ab[1], lo, hi);
+                if (popcount6(both) < 2 || checked[v])
+                    continue;
+                res->crease_pairs[j + 1]++;
+                const int miss = (box_sides(target + 3 * (int64_t)v, lo, hi) & both) != both;
+                res->crease_misses[j + 1] += miss;
+            }
+        }
         res->off_surface[j + 1] = off;
         res->outward_flips[j + 1] = out_flips;
         res->closest_flips[j + 1] = cl_flips;
@@ -479,7 +546,7 @@ static int closed_loop(const WssMesh *orig, const WssMesh *base, int levels, con
         memcpy(pface, face, (size_t)nv1 * sizeof(int32_t));
     }
     free(q), free(pred), free(normal), free(prev), free(target);
-    free(pface), free(face), free(frames), free(tri);
+    free(pface), free(face), free(frames), free(tri), free(pos), free(moved), free(checked);
     wss_sr_free(sr);
     wss_surface_free(s);
     return rc;
@@ -489,13 +556,13 @@ static void print_levels(const char *name, const LoopResult *r)
 {
     for (int j = 1; j <= r->levels; j++) {
         const WssRemeshLevelStats *st = &r->st[j];
-        printf("%s L%d: samples %lld hits %lld fallbacks %lld boundary %lld wrong-sheet %lld "
-               "folds %lld repaired %lld (passes %d) left %lld | flips: closest %lld outward %lld | "
+        printf("%s L%d: samples %lld hits %lld fallbacks %lld boundary %lld creases %lld wrong-sheet %lld "
+               "folds %lld repaired %lld (passes %d) left %lld | flips: before check %lld, closest %lld outward %lld | "
                "off-surface %.1e | max/rms %.3g/%.3g | %.3f s\n",
                name, j, (long long)st->samples, (long long)st->ray_hits, (long long)st->fallbacks,
-               (long long)st->boundary, (long long)st->wrong_sheet, (long long)st->folds,
+               (long long)st->boundary, (long long)st->creases, (long long)st->wrong_sheet, (long long)st->folds,
                (long long)st->repaired, st->passes, (long long)st->folds_left,
-               (long long)r->closest_flips[j], (long long)r->outward_flips[j], r->off_surface[j],
+               (long long)r->flips_before[j], (long long)r->closest_flips[j], (long long)r->outward_flips[j], r->off_surface[j],
                st->max_dist, st->rms_dist, r->seconds[j]);
     }
 }
@@ -509,19 +576,21 @@ static void check_loop(const char *name, const WssMesh *orig, const LoopResult *
                              (hi[2] - lo[2]) * (hi[2] - lo[2]));
     for (int j = 1; j <= r->levels; j++) {
         const WssRemeshLevelStats *st = &r->st[j];
-        CHECK(st->ray_hits + st->fallbacks + st->boundary == st->samples,
-              "%s L%d: hits %lld + fallbacks %lld + boundary %lld != samples %lld", name, j,
+        CHECK(st->ray_hits + st->fallbacks + st->boundary + st->creases == st->samples,
+              "%s L%d: hits %lld + fallbacks %lld + boundary %lld + creases %lld != samples %lld", name, j,
               (long long)st->ray_hits, (long long)st->fallbacks, (long long)st->boundary,
-              (long long)st->samples);
+              (long long)st->creases, (long long)st->samples);
         CHECK(r->off_surface[j] <= 1e-12 * diag, "%s L%d: a target is %g off the surface", name, j,
               r->off_surface[j]);
         /* On smooth shapes nothing may fold. Across sharp creases, slivers
          * standing almost square to both faces remain (see the report). */
+        /* After the check nothing faces away from the surface, creases and
+         * thin parts included. */
+        CHECK(r->closest_flips[j] == 0, "%s L%d: %lld triangles face away from the surface", name, j,
+              (long long)r->closest_flips[j]);
         if (smooth) {
             CHECK(st->folds_left == 0, "%s L%d: %lld folded triangles left", name, j,
                   (long long)st->folds_left);
-            CHECK(r->closest_flips[j] == 0, "%s L%d: %lld triangles face away from the surface", name, j,
-                  (long long)r->closest_flips[j]);
             if (convex)
                 CHECK(r->outward_flips[j] == 0, "%s L%d: %lld triangles face inwards", name, j,
                       (long long)r->outward_flips[j]);
@@ -543,7 +612,7 @@ static void check_loop(const char *name, const WssMesh *orig, const LoopResult *
 }
 
 static void run_shape(const char *name, WssMesh *orig, int32_t base_faces, int levels, int convex,
-                      int smooth)
+                      int smooth, int box)
 {
     WssMesh base = {0};
     char err[256];
@@ -556,12 +625,24 @@ static void run_shape(const char *name, WssMesh *orig, int32_t base_faces, int l
     for (int k = 0; k < 3; k++)
         center[k] = 0.5 * (lo[k] + hi[k]);
     LoopResult r;
-    rc = closed_loop(orig, &base, levels, convex ? center : NULL, 1, &r);
+    rc = closed_loop(orig, &base, levels, convex ? center : NULL, box, 1, &r);
     CHECK(rc == 0, "%s closed loop: %s", name, wss_strerror(rc));
     printf("%s: %d faces, base %d\n", name, orig->nf, base.nf);
     if (!rc) {
         print_levels(name, &r);
         check_loop(name, orig, &r, convex, smooth);
+        for (int j = 1; box && j <= levels; j++) {
+            printf("%s L%d: %lld new vertices between parents on one edge, %lld off it\n", name, j,
+                   (long long)r.crease_pairs[j], (long long)r.crease_misses[j]);
+            /* Snapping puts them all on it; only the fold repair, which
+             * runs after, may move one off. */
+            CHECK(r.crease_misses[j] <= r.st[j].repaired, "%s L%d: %lld new vertices left the edge of their parents",
+                  name, j, (long long)r.crease_misses[j]);
+        }
+        int64_t pairs = 0;
+        for (int j = 1; j <= levels; j++)
+            pairs += r.crease_pairs[j];
+        CHECK(!box || pairs > 0, "%s: no parents on box edges", name);
     }
     loop_result_free(&r);
     wss_mesh_free(&base);
@@ -571,7 +652,7 @@ static void test_shapes(void)
 {
     WssMesh m;
     if (wss_shape_make(WSS_SHAPE_SPHERE, 5120, &m) == 0) {
-        run_shape("sphere", &m, 100, 4, 1, 1);
+        run_shape("sphere", &m, 100, 4, 1, 1, 0);
         wss_mesh_free(&m);
     }
     /* A thin slab: 2 x 2 x 0.08, thinner than the base edges, so every
@@ -579,19 +660,19 @@ static void test_shapes(void)
     if (wss_shape_make(WSS_SHAPE_BOX, 2400, &m) == 0) {
         for (int32_t v = 0; v < m.nv; v++)
             m.pos[3 * v + 2] *= 0.04;
-        run_shape("slab", &m, 100, 4, 1, 0);
+        run_shape("slab", &m, 100, 4, 1, 0, 1);
         wss_mesh_free(&m);
     }
     if (wss_shape_make(WSS_SHAPE_BOX, 2400, &m) == 0) {
-        run_shape("box", &m, 100, 4, 1, 0);
+        run_shape("box", &m, 100, 4, 1, 0, 1);
         wss_mesh_free(&m);
     }
     if (wss_shape_make(WSS_SHAPE_TORUS, 4000, &m) == 0) {
-        run_shape("torus", &m, 200, 3, 0, 1);
+        run_shape("torus", &m, 200, 3, 0, 1, 0);
         wss_mesh_free(&m);
     }
     if (wss_shape_make(WSS_SHAPE_DISK, 2000, &m) == 0) {
-        run_shape("disk", &m, 100, 3, 0, 1);
+        run_shape("disk", &m, 100, 3, 0, 1, 0);
         wss_mesh_free(&m);
     }
 }
@@ -618,7 +699,7 @@ static int measure(const char *path, int32_t base_faces, int levels, int strict,
     }
     LoopResult r;
     t0 = now();
-    rc = closed_loop(&orig, &base, levels, NULL, 1, &r);
+    rc = closed_loop(&orig, &base, levels, NULL, 0, 1, &r);
     CHECK(rc == 0, "%s closed loop: %s", name, wss_strerror(rc));
     double total = 0.0;
     for (int j = 1; j <= levels; j++)

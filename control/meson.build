@@ -1,1 +1,32 @@
-# control: the rendering-time model, calibration and the controller.
+# control: the rendering-time model, calibration and the estimators.
+
+control_inc = include_directories('.')
+
+# Profiles record the build they were measured with; the cache is keyed by it.
+control_build_id = '@0@-@1@/@2@/O@3@/sanitize=@4@/wss-@5@'.format(cc.get_id(),
+  cc.version(), get_option('buildtype'), get_option('optimization'),
+  get_option('b_sanitize'), meson.project_version())
+
+# The estimators are a library of their own, so that a test can show from its
+# object file that they call nothing of the renderer (no draw, no counters).
+control_estimate_lib = static_library('wssestimate', files('estimate.c'),
+  include_directories : [control_inc, render_inc, codec_inc],
+  dependencies : [m_dep])
+
+control_lib = static_library('wsscontrol', files(
+    'model.c',      # Equation 1: one object, a frame of several
+    'fit.c',        # robust weighted least squares, medians
+    'profile.c',    # device profile file, the per-host, per-build cache
+    'calibrate.c',  # section 4.3's runs on the built-in renderer, the drift check
+  ),
+  include_directories : [control_inc],
+  link_whole : control_estimate_lib,
+  c_args : ['-DWSS_BUILD_ID="' + control_build_id + '"'],
+  dependencies : [render_dep, codec_dep, m_dep])
+
+control_dep = declare_dependency(link_with : control_lib,
+  include_directories : control_inc,
+  dependencies : [render_dep, codec_dep, m_dep])
+
+subdir('tests')
+subdir('bench')

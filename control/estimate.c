@@ -1,0 +1,616 @@
+/* Workload estimators for Equation 1 (Tack et al. 2004): the base-mesh
+ * estimator of section 4.2 with the level extrapolation of section 5.1 (F x 4,
+ * V = F / 2, S x 2, P and the culled fraction kept), in which the clipper's
+ * work is counted per level from where the view planes cross each base
+ * triangle; an exact estimator over the mesh drawn (transform, clip, cull,
+ * spans, areas; no rasterisation); and a bounding-volume estimator. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "wss_control.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+#define SUBPIX 16 /* the renderer's 1/16-pixel positions */
+enum { P_LEFT = 1, P_RIGHT = 2, P_BOTTOM = 4, P_TOP = 8, P_NEAR = 16, P_FAR = 32 };
+#define SIDES (P_LEFT | P_RIGHT | P_BOTTOM | P_TOP | P_FAR)
+#define MAXPOLY 16
+
+struct WssEstimator {
+    int32_t cap;
+    float *clip;      /* 4 per vertex */
+    uint8_t *code;
+    int32_t *xy;      /* 2 per vertex: sub-pixel screen position (vertices inside) */
+};
+
+/* What a frame's triangles add up to. */
+typedef struct Acc {
+    double clipped, Vc, Fc, setup, S, P;
+} Acc;
+
+/* The view of one object: matrices and the frame. */
+typedef struct View {
+    float mvp[16];
+    int W, H;
+    int mobile;
+    WssRenderCull cull;
+} View;
+
+typedef struct PV {
+    float p[4];
+    double b[3];      /* barycentric position in the base triangle (BASE) */
+    int orig;         /* corner 0..2, or -1 when the clipper made it */
+} PV;
+
+static const char *const est_names[WSS_EST_COUNT] = { "bounds", "base", "exact" };
+
+const char *wss_estimator_name(WssEstimatorKind e)
+{
+    return (unsigned)e < WSS_EST_COUNT ? est_names[e] : NULL;
+}
+
+int wss_estimator_open(WssEstimator **out)
+{
+    *out = calloc(1, sizeof **out);
+    return *out ? 0 : WSS_ERR_NOMEM;
+}
+
+void wss_estimator_close(WssEstimator *e)
+{
+    if (!e)
+        return;
+    free(e->clip), free(e->code), free(e->xy);
+    free(e);
+}
+
+static int grow(WssEstimator *e, int32_t nv)
+{
+    if (nv <= e->cap)
+        return 0;
+    free(e->clip), free(e->code), free(e->xy);
+    e->clip = malloc((size_t)nv * 4 * sizeof *e->clip);
+    e->code = malloc((size_t)nv);
+    e->xy = malloc((size_t)nv * 2 * sizeof *e->xy);
+    if (!e->clip || !e->code || !e->xy) {
+        free(e->clip), free(e->code), free(e->xy);
+        e->clip = NULL, e->code = NULL, e->xy = NULL, e->cap = 0;
+        return WSS_ERR_NOMEM;
+    }
+    e->cap = nv;
+    return 0;
+}
+
+/* Column-major product in float, summed in the renderer's order so that
+ * clip codes and snapped positions come out the same as its own. */
+static void mat_mul(float out[16], const float a[16], const float b[16])
+{
+    float t[16];
+    for (int c = 0; c < 4; c++)
+        for (int r = 0; r < 4; r++) {
+            float s = 0.0f;
+            for (int k = 0; k < 4; k++)
+                s += a[k * 4 + r] * b[c * 4 + k];
+            t[c * 4 + r] = s;
+        }
+    memcpy(out, t, sizeof t);
+}
+
+static void make_view(const WssCamera *cam, const float *model, const WssRenderSettings *s,
+                      View *v)
+{
+    static const float ident[16] = { 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1 };
+    float mv[16];
+    mat_mul(mv, cam->view, model ? model : ident);
+    mat_mul(v->mvp, cam->proj, mv);
+    v->W = s->width, v->H = s->height;
+    v->mobile = s->profile == WSS_PROFILE_MOBILE;
+    v->cull = s->cull;
+}
+
+static inline unsigned clip_code(const float q[4])
+{
+    return (unsigned)(q[0] < -q[3]) | (unsigned)(q[0] > q[3]) << 1 |
+           (unsigned)(q[1] < -q[3]) << 2 | (unsigned)(q[1] > q[3]) << 3 |
+           (unsigned)(q[2] < -q[3]) << 4 | (unsigned)(q[2] > q[3]) << 5;
+}
+
+/* Sub-pixel screen position, as the renderer's viewport mapping rounds it. */
+static inline void to_screen(const View *v, const float q[4], int32_t xy[2])
+{
+    float iw = 1.0f / q[3];
+    float sx = (q[0] * iw + 1.0f) * (0.5f * (float)v->W);
+    float sy = (1.0f - q[1] * iw) * (0.5f * (float)v->H);
+    xy[0] = (int32_t)lrintf(sx * (float)SUBPIX);
+    xy[1] = (int32_t)lrintf(sy * (float)SUBPIX);
+}
+
+static void transform(WssEstimator *e, const View *v, int32_t nv, const float *pos,
+                      Acc *acc)
+{
+    const float *M = v->mvp;
+    double clipped = 0;
+    for (int32_t i = 0; i < nv; i++) {
+        float x = pos[3 * i], y = pos[3 * i + 1], z = pos[3 * i + 2];
+        float *q = e->clip + 4 * i;
+        q[0] = M[0] * x + M[4] * y + M[8] * z + M[12];
+        q[1] = M[1] * x + M[5] * y + M[9] * z + M[13];
+        q[2] = M[2] * x + M[6] * y + M[10] * z + M[14];
+        q[3] = M[3] * x + M[7] * y + M[11] * z + M[15];
+        unsigned c = clip_code(q);
+        e->code[i] = (uint8_t)c;
+        /* the mobile profile clips only the near plane: sides go to the scissor */
+        int is_clipped = v->mobile ? (c & P_NEAR) || q[3] <= 0.0f : c != 0;
+        clipped += is_clipped;
+        if (!is_clipped)
+            to_screen(v, q, e->xy + 2 * i);
+    }
+    acc->clipped += clipped;
+}
+
+static inline int keep(WssRenderCull cull, int64_t a)
+{
+    if (a == 0)
+        return 0;
+    return cull == WSS_CULL_BACK ? a < 0 : cull == WSS_CULL_FRONT ? a > 0 : cull == WSS_CULL_NONE;
+}
+
+static inline int64_t area2(const int32_t *a, const int32_t *b, const int32_t *c)
+{
+    return (int64_t)(b[0] - a[0]) * (c[1] - a[1]) - (int64_t)(c[0] - a[0]) * (b[1] - a[1]);
+}
+
+static inline int64_t floordiv(int64_t a, int64_t b)
+{
+    int64_t q = a / b;
+    return (a % b != 0 && a < 0) ? q - 1 : q;
+}
+
+/* Rows with a pixel centre between the lowest and highest corner, on screen:
+ * the renderer's S for one set-up triangle. */
+static inline int64_t rows(const View *v, const int32_t *a, const int32_t *b, const int32_t *c)
+{
+    int32_t lo = a[1] < b[1] ? a[1] : b[1], hi = a[1] > b[1] ? a[1] : b[1];
+    lo = c[1] < lo ? c[1] : lo;
+    hi = c[1] > hi ? c[1] : hi;
+    int64_t y0 = floordiv((int64_t)lo - SUBPIX / 2 + SUBPIX - 1, SUBPIX);
+    int64_t y1 = floordiv((int64_t)hi - SUBPIX / 2, SUBPIX);
+    y0 = y0 < 0 ? 0 : y0;
+    y1 = y1 > v->H - 1 ? v->H - 1 : y1;
+    return y0 <= y1 ? y1 - y0 + 1 : 0;
+}
+
+/* Area in pixels of a screen polygon (pixel units) clipped to the image. */
+static double screen_area(const View *v, const double (*pt)[2], int n)
+{
+    double buf[2][MAXPOLY + 8][2];
+    int inside = 1;
+    for (int i = 0; i < n; i++)
+        inside &= pt[i][0] >= 0 && pt[i][0] <= v->W && pt[i][1] >= 0 && pt[i][1] <= v->H;
+    const double (*cur)[2] = pt;
+    int m = n;
+    if (!inside) {
+        int which = 0;
+        for (int edge = 0; edge < 4 && m >= 3; edge++) {
+            double (*out)[2] = buf[which];
+            int k = 0;
+            for (int i = 0; i < m; i++) {
+                const double *p = cur[(i + m - 1) % m], *q = cur[i];
+                double dp, dq;
+                switch (edge) {
+                case 0: dp = p[0], dq = q[0]; break;
+                case 1: dp = v->W - p[0], dq = v->W - q[0]; break;
+                case 2: dp = p[1], dq = q[1]; break;
+                default: dp = v->H - p[1], dq = v->H - q[1]; break;
+                }
+                if ((dp >= 0) != (dq >= 0) && k < MAXPOLY + 7) {
+                    double t = dp / (dp - dq);
+                    out[k][0] = p[0] + t * (q[0] - p[0]);
+                    out[k][1] = p[1] + t * (q[1] - p[1]);
+                    k++;
+                }
+                if (dq >= 0 && k < MAXPOLY + 7) {
+                    out[k][0] = q[0], out[k][1] = q[1];
+                    k++;
+                }
+            }
+            cur = (const double (*)[2])out;
+            m = k;
+            which ^= 1;
+        }
+    }
+    double a = 0;
+    for (int i = 0; i + 2 < m + 0 && m >= 3; i++) {
+        const double *p0 = cur[0], *p1 = cur[i + 1], *p2 = cur[i + 2];
+        a += (p1[0] - p0[0]) * (p2[1] - p0[1]) - (p2[0] - p0[0]) * (p1[1] - p0[1]);
+    }
+    return fabs(a) * 0.5;
+}
+
+static double tri_pixels(const View *v, const int32_t *a, const int32_t *b, const int32_t *c)
+{
+    const double s = 1.0 / SUBPIX;
+    double pt[3][2] = { { a[0] * s, a[1] * s }, { b[0] * s, b[1] * s }, { c[0] * s, c[1] * s } };
+    return screen_area(v, (const double (*)[2])pt, 3);
+}
+
+static inline double plane_dist(const float p[4], int k)
+{
+    switch (k) {
+    case 0: return p[3] + p[0];
+    case 1: return p[3] - p[0];
+    case 2: return p[3] + p[1];
+    case 3: return p[3] - p[1];
+    case 4: return p[3] + p[2];
+    default: return p[3] - p[2];
+    }
+}
+
+/* Sutherland-Hodgman against the planes in mask (in the renderer's order,
+ * intersections taken from the inside end). cross[k] receives the
+ * barycentric length sum |db| of the cut along plane k. Returns the size. */
+static int clip_poly(PV *poly, int n, unsigned mask, double cross[6])
+{
+    PV tmp[MAXPOLY];
+    for (int plane = 0; plane < 6 && n >= 3; plane++) {
+        if (!(mask & (1u << plane)))
+            continue;
+        int m = 0, made[2], nm = 0;
+        const PV *prev = &poly[n - 1];
+        float dprev = (float)plane_dist(prev->p, plane);
+        for (int j = 0; j < n && m < MAXPOLY - 1; j++) {
+            const PV *cur = &poly[j];
+            float d = (float)plane_dist(cur->p, plane);
+            const PV *in = NULL, *out = NULL;
+            float din = 0, dout = 0;
+            if (d >= 0 && dprev < 0)
+                in = cur, din = d, out = prev, dout = dprev;
+            else if (d < 0 && dprev >= 0)
+                in = prev, din = dprev, out = cur, dout = d;
+            if (in) {
+                float t = din / (din - dout);
+                PV *o = &tmp[m];
+                for (int i = 0; i < 4; i++)
+                    o->p[i] = in->p[i] + t * (out->p[i] - in->p[i]);
+                for (int i = 0; i < 3; i++)
+                    o->b[i] = in->b[i] + t * (out->b[i] - in->b[i]);
+                o->orig = -1;
+                if (nm < 2)
+                    made[nm++] = m;
+                m++;
+            }
+            if (d >= 0)
+                tmp[m++] = *cur;
+            prev = cur;
+            dprev = d;
+        }
+        if (cross && nm == 2) {
+            const double *p = tmp[made[0]].b, *q = tmp[made[1]].b;
+            cross[plane] += fabs(p[0] - q[0]) + fabs(p[1] - q[1]) + fabs(p[2] - q[2]);
+        }
+        memcpy(poly, tmp, (size_t)m * sizeof *tmp);
+        n = m;
+    }
+    return n;
+}
+
+/* Barycentric area of a polygon over the base triangle's, in [0, 1]. */
+static double bary_fraction(const PV *poly, int n)
+{
+    double a = 0;
+    for (int i = 1; i + 1 < n; i++)
+        a += (poly[i].b[1] - poly[0].b[1]) * (poly[i + 1].b[2] - poly[0].b[2]) -
+             (poly[i + 1].b[1] - poly[0].b[1]) * (poly[i].b[2] - poly[0].b[2]);
+    a = fabs(a);
+    return a > 1.0 ? 1.0 : a;
+}
+
+/* Which planes make the clipper work (desktop: all six; mobile: near only,
+ * the guard band being met only 256 half-viewports off-centre). */
+static inline unsigned geo_planes(const View *v) { return v->mobile ? P_NEAR : 0x3f; }
+
+/* Exactly what the renderer does with triangle t (up to P, which is the
+ * clipped area instead of the covered pixel centres). */
+static void tri_exact(const WssEstimator *e, const View *v, const int32_t *t, Acc *acc)
+{
+    unsigned c0 = e->code[t[0]], c1 = e->code[t[1]], c2 = e->code[t[2]];
+    unsigned geo = geo_planes(v), drop = v->mobile ? (SIDES | P_NEAR) : 0x3f;
+    if (!((c0 | c1 | c2) & geo)) {
+        const int32_t *a = e->xy + 2 * t[0], *b = e->xy + 2 * t[1], *c = e->xy + 2 * t[2];
+        if (c0 & c1 & c2 & drop)
+            return; /* mobile: wholly beyond a side */
+        int64_t ar = area2(a, b, c);
+        if (!keep(v->cull, ar))
+            return;
+        acc->setup++;
+        acc->S += (double)rows(v, a, b, c);
+        acc->P += tri_pixels(v, a, b, c);
+        return;
+    }
+    if (c0 & c1 & c2 & drop)
+        return;
+    PV poly[MAXPOLY];
+    for (int j = 0; j < 3; j++) {
+        memcpy(poly[j].p, e->clip + 4 * t[j], sizeof poly[j].p);
+        poly[j].b[0] = j == 0, poly[j].b[1] = j == 1, poly[j].b[2] = j == 2;
+        poly[j].orig = j;
+    }
+    int n = clip_poly(poly, 3, (c0 | c1 | c2) & geo, NULL);
+    if (n < 3)
+        return;
+    int32_t xy[MAXPOLY][2];
+    for (int j = 0; j < n; j++) {
+        if (poly[j].orig < 0)
+            acc->Vc++;
+        to_screen(v, poly[j].p, xy[j]);
+    }
+    acc->Fc += n - 3;
+    int64_t total = 0;
+    for (int j = 1; j + 1 < n; j++)
+        total += area2(xy[0], xy[j], xy[j + 1]);
+    if (!keep(v->cull, total))
+        return;
+    for (int j = 1; j + 1 < n; j++) {
+        int64_t ar = area2(xy[0], xy[j], xy[j + 1]);
+        if (ar == 0 || (ar < 0) != (total < 0))
+            continue;
+        acc->setup++;
+        acc->S += (double)rows(v, xy[0], xy[j], xy[j + 1]);
+        acc->P += tri_pixels(v, xy[0], xy[j], xy[j + 1]);
+    }
+}
+
+/* Base triangle t seen at level L (n = 2^L > 1): its 4^L children share its
+ * culling, P and the fraction inside; the clipper meets about n * sum|db|
+ * children along each plane that cuts it (the lattice lines b_i = k / n
+ * crossed by the cut), each making two vertices and, half of the time (two
+ * corners inside), one more triangle. */
+static void tri_level(const WssEstimator *e, const View *v, const int32_t *t, double n,
+                      Acc *acc, double *clipped_frac)
+{
+    unsigned c0 = e->code[t[0]], c1 = e->code[t[1]], c2 = e->code[t[2]];
+    unsigned any = c0 | c1 | c2, geo = geo_planes(v);
+    double kids = n * n;
+    if (c0 & c1 & c2) {
+        *clipped_frac += (c0 & c1 & c2 & geo) || (!v->mobile) ? 1.0 : 0.0;
+        return;
+    }
+    PV poly[MAXPOLY];
+    for (int j = 0; j < 3; j++) {
+        memcpy(poly[j].p, e->clip + 4 * t[j], sizeof poly[j].p);
+        poly[j].b[0] = j == 0, poly[j].b[1] = j == 1, poly[j].b[2] = j == 2;
+        poly[j].orig = j;
+    }
+    double cross[6] = { 0 };
+    int np = clip_poly(poly, 3, any & geo, cross);
+    double frac_geo = np >= 3 ? bary_fraction(poly, np) : 0.0;
+    *clipped_frac += 1.0 - frac_geo;
+    if (np < 3)
+        return;
+    double straddle = 0, fc = 0, vc = 0;
+    for (int k = 0; k < 6; k++)
+        if (cross[k] > 0) {
+            double m = n * cross[k];
+            m = m < 1 ? 1 : m;
+            straddle += m, vc += 2 * m, fc += 0.5 * m;
+        }
+    double frac_vis = frac_geo;
+    if (v->mobile && (any & SIDES)) {
+        /* the sides cut in screen space: their children are set up, scissored */
+        double side_cross[6] = { 0 };
+        PV vis[MAXPOLY];
+        memcpy(vis, poly, (size_t)np * sizeof *poly);
+        int nv2 = clip_poly(vis, np, any & SIDES, side_cross);
+        frac_vis = nv2 >= 3 ? bary_fraction(vis, nv2) : 0.0;
+        for (int k = 0; k < 6; k++)
+            if (side_cross[k] > 0)
+                straddle += n * side_cross[k] < 1 ? 1 : n * side_cross[k];
+    }
+    acc->Vc += vc;
+    acc->Fc += fc;
+    /* screen polygon of the part inside the clipping planes */
+    double pt[MAXPOLY][2];
+    int32_t xy[MAXPOLY][2];
+    int64_t total = 0;
+    for (int j = 0; j < np; j++) {
+        to_screen(v, poly[j].p, xy[j]);
+        pt[j][0] = xy[j][0] / (double)SUBPIX, pt[j][1] = xy[j][1] / (double)SUBPIX;
+    }
+    for (int j = 1; j + 1 < np; j++)
+        total += area2(xy[0], xy[j], xy[j + 1]);
+    if (!keep(v->cull, total))
+        return;
+    double set = kids * frac_vis + 0.5 * straddle;
+    acc->setup += (set < kids ? set : kids) + fc;
+    double A_vis = screen_area(v, (const double (*)[2])pt, np);
+    double A_poly = fabs((double)total) / (2.0 * SUBPIX * SUBPIX);
+    /* rows per unit area of the whole triangle when it is in front of the
+     * eye, else of the part in front: children scale both by 1/n */
+    double ylo, yhi, A_ref;
+    if (e->clip[4 * t[0] + 3] > 0 && e->clip[4 * t[1] + 3] > 0 && e->clip[4 * t[2] + 3] > 0) {
+        int32_t s[3][2];
+        for (int j = 0; j < 3; j++)
+            to_screen(v, e->clip + 4 * t[j], s[j]);
+        A_ref = fabs((double)area2(s[0], s[1], s[2])) / (2.0 * SUBPIX * SUBPIX);
+        ylo = yhi = s[0][1];
+        for (int j = 1; j < 3; j++)
+            ylo = s[j][1] < ylo ? s[j][1] : ylo, yhi = s[j][1] > yhi ? s[j][1] : yhi;
+    } else {
+        A_ref = A_poly;
+        ylo = yhi = xy[0][1];
+        for (int j = 1; j < np; j++)
+            ylo = xy[j][1] < ylo ? xy[j][1] : ylo, yhi = xy[j][1] > yhi ? xy[j][1] : yhi;
+    }
+    double h = (yhi - ylo) / SUBPIX;
+    if (A_ref > 0)
+        acc->S += n * h * A_vis / A_ref;
+    acc->P += A_vis;
+}
+
+static void bounds_of(const WssEstimateObject *o, float b[6])
+{
+    if (o->bounds) {
+        memcpy(b, o->bounds, 6 * sizeof *b);
+        return;
+    }
+    for (int k = 0; k < 3; k++)
+        b[k] = b[k + 3] = o->nv > 0 ? o->pos[k] : 0.0f;
+    for (int32_t i = 1; i < o->nv; i++)
+        for (int k = 0; k < 3; k++) {
+            float x = o->pos[3 * i + k];
+            b[k] = x < b[k] ? x : b[k];
+            b[k + 3] = x > b[k + 3] ? x : b[k + 3];
+        }
+}
+
+/* The renderer's whole-object rejection: every box corner beyond one plane. */
+static int box_rejected(const View *v, const float b[6])
+{
+    unsigned all = 0x3f;
+    for (int k = 0; k < 8; k++) {
+        float p[3] = { k & 1 ? b[3] : b[0], k & 2 ? b[4] : b[1], k & 4 ? b[5] : b[2] };
+        float q[4];
+        for (int i = 0; i < 4; i++)
+            q[i] = v->mvp[i] * p[0] + v->mvp[4 + i] * p[1] + v->mvp[8 + i] * p[2] +
+                   v->mvp[12 + i];
+        all &= clip_code(q);
+    }
+    return all != 0;
+}
+
+/* The object as the ellipsoid inscribed in its box, projected about its
+ * centre: its ellipse's area (clipped by the overlap of the ellipse's box
+ * with the image) is P; half the triangles face the viewer; they are
+ * equilateral and share P, so each spans sqrt(sqrt(3) P / F_front) rows. */
+static void estimate_bounds(const View *v, const float b[6], double F, double V,
+                            WssWorkload *w)
+{
+    const float *M = v->mvp;
+    double c[3], q[4], axis[3][4];
+    for (int k = 0; k < 3; k++)
+        c[k] = 0.5 * ((double)b[k] + b[k + 3]);
+    for (int i = 0; i < 4; i++) {
+        q[i] = M[i] * c[0] + M[4 + i] * c[1] + M[8 + i] * c[2] + M[12 + i];
+        for (int k = 0; k < 3; k++)
+            axis[k][i] = M[4 * k + i] * 0.5 * ((double)b[k + 3] - b[k]);
+    }
+    double W = v->W, H = v->H, frac = 1.0, area, ex, ey, cx, cy;
+    if (q[3] > 1e-9) {
+        double J[2][3];
+        for (int k = 0; k < 3; k++) {
+            J[0][k] = 0.5 * W * (axis[k][0] * q[3] - q[0] * axis[k][3]) / (q[3] * q[3]);
+            J[1][k] = -0.5 * H * (axis[k][1] * q[3] - q[1] * axis[k][3]) / (q[3] * q[3]);
+        }
+        double a = 0, bb = 0, cc = 0;
+        for (int k = 0; k < 3; k++)
+            a += J[0][k] * J[0][k], bb += J[0][k] * J[1][k], cc += J[1][k] * J[1][k];
+        double det = a * cc - bb * bb;
+        area = M_PI * sqrt(det > 0 ? det : 0);
+        ex = sqrt(a), ey = sqrt(cc);
+        cx = (q[0] / q[3] + 1) * 0.5 * W, cy = (1 - q[1] / q[3]) * 0.5 * H;
+    } else {
+        /* the centre is behind the eye: the object wraps the viewer */
+        area = W * H, ex = W, ey = H, cx = W / 2, cy = H / 2;
+    }
+    double x0 = cx - ex, x1 = cx + ex, y0 = cy - ey, y1 = cy + ey;
+    double ox = fmin(x1, W) - fmax(x0, 0), oy = fmin(y1, H) - fmax(y0, 0);
+    if (ox <= 0 || oy <= 0)
+        frac = 0;
+    else
+        frac = (ox * oy) / ((x1 - x0) * (y1 - y0));
+    double P = area * frac;
+    P = P < W * H ? P : W * H;
+    double front = 0.5 * F * frac;
+    w->V = V, w->F = F;
+    w->pclipped = 1.0 - frac;
+    w->P = P;
+    w->S = front > 0 ? sqrt(sqrt(3.0) * P * front) : 0;
+    /* the image border inside the ellipse's box cuts triangles of both faces */
+    if (frac > 0 && frac < 1 && !v->mobile && front > 0) {
+        double border = 0;
+        border += x0 < 0 ? oy : 0;
+        border += x1 > W ? oy : 0;
+        border += y0 < 0 ? ox : 0;
+        border += y1 > H ? ox : 0;
+        double edge = sqrt(4.0 * (P / front) / sqrt(3.0));
+        double cut = edge > 0 ? 2.0 * border / edge : 0;
+        w->Vc = 2 * cut, w->Fc = 0.5 * cut;
+    }
+    double tris = w->F + w->Fc;
+    w->pculled = tris > 0 ? 1.0 - (front + w->Fc) / tris : 0;
+}
+
+int wss_estimate(WssEstimator *e, WssEstimatorKind kind, const WssEstimateObject *o,
+                 const WssCamera *cam, const WssRenderSettings *s, WssWorkload *out)
+{
+    memset(out, 0, sizeof *out);
+    if (!e || !o || !cam || !s || o->nv < 0 || o->nf < 0 || o->levels < 0 ||
+        o->levels > WSS_MAX_LEVELS || (unsigned)kind >= WSS_EST_COUNT)
+        return WSS_ERR_INVAL;
+    if (kind != WSS_EST_BOUNDS && (!o->pos || (o->nf > 0 && !o->tri)))
+        return WSS_ERR_INVAL;
+    if (kind == WSS_EST_BOUNDS && !o->bounds && !o->pos)
+        return WSS_ERR_INVAL;
+    View v;
+    make_view(cam, o->model, s, &v);
+    out->mode = o->mode;
+    int lights = 0;
+    for (int i = 0; i < WSS_RENDER_MAX_LIGHTS; i++)
+        lights += s->lighting && s->lights[i].enabled;
+    out->L = lights;
+    out->pshaded = 0.5; /* as the paper fixes it */
+    int levels = kind == WSS_EST_EXACT ? 0 : o->levels;
+    double n = (double)(1 << levels);
+    double F = o->draw_nf > 0 ? (double)o->draw_nf : o->nf * n * n;
+    double V = o->draw_nv > 0 ? (double)o->draw_nv : levels ? F / 2 : o->nv;
+    out->V = V, out->F = F;
+
+    float b[6];
+    if (s->object_rejection || kind == WSS_EST_BOUNDS) {
+        bounds_of(o, b);
+        if (s->object_rejection && box_rejected(&v, b)) {
+            out->rejected = 1;
+            return 0;
+        }
+    }
+    if (kind == WSS_EST_BOUNDS) {
+        estimate_bounds(&v, b, F, V, out);
+        return 0;
+    }
+    int rc = grow(e, o->nv);
+    if (rc)
+        return rc;
+    Acc acc = { 0 };
+    transform(e, &v, o->nv, o->pos, &acc);
+    if (levels == 0) {
+        for (int32_t f = 0; f < o->nf; f++) {
+            const int32_t *t = o->tri + 3 * f;
+            if ((uint32_t)t[0] >= (uint32_t)o->nv || (uint32_t)t[1] >= (uint32_t)o->nv ||
+                (uint32_t)t[2] >= (uint32_t)o->nv)
+                continue;
+            tri_exact(e, &v, t, &acc);
+        }
+        out->pclipped = o->nv > 0 ? acc.clipped / o->nv : 0;
+    } else {
+        double clipped_frac = 0;
+        for (int32_t f = 0; f < o->nf; f++) {
+            const int32_t *t = o->tri + 3 * f;
+            if ((uint32_t)t[0] >= (uint32_t)o->nv || (uint32_t)t[1] >= (uint32_t)o->nv ||
+                (uint32_t)t[2] >= (uint32_t)o->nv)
+                continue;
+            tri_level(e, &v, t, n, &acc, &clipped_frac);
+        }
+        out->pclipped = o->nf > 0 ? clipped_frac / o->nf : 0;
+        /* the extrapolated counts are per base triangle: scale to the mesh drawn
+         * when its exact size is known */
+        double kf = o->nf > 0 ? F / (o->nf * n * n) : 1.0;
+        acc.setup *= kf;
+    }
+    out->Vc = acc.Vc, out->Fc = acc.Fc;
+    out->S = acc.S, out->P = acc.P;
+    double tris = F + acc.Fc;
+    out->pculled = tris > 0 ? 1.0 - acc.setup / tris : 0;
+    return 0;
+}

@@ -1,0 +1,254 @@
+/*
+ * WSS control: the rendering-time model of Tack et al. 2004 (Equation 1),
+ * device profiles and their automatic calibration (section 4.3), and the
+ * workload estimators that predict a frame before it is drawn (sections 4.2
+ * and 5.1).
+ *
+ * Conventions:
+ * - functions that can fail return 0 or a negative WSS_ERR_* code
+ *   (codec/wss_codec.h); where they take `char *err, size_t errlen` they also
+ *   write one line saying what was wrong into that caller-owned buffer (err
+ *   may be NULL).
+ * - times are in milliseconds; counts are doubles because estimates are not
+ *   whole numbers.
+ * - pointers passed in stay owned by the caller and are only read during the
+ *   call, unless a function says otherwise.
+ * - the estimators take no renderer: they cannot read the counters of the
+ *   frame they predict (control/tests checks their object file for it).
+ */
+#ifndef WSS_CONTROL_H
+#define WSS_CONTROL_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+#include "wss_codec.h"
+#include "wss_render.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ------------------------------------------------------------ the model */
+
+/* The rendering modes a profile is calibrated for: one per shading and
+ * texture setting, since each has its own per-triangle, span and pixel cost.
+ * The mobile profile has no bilinear modes. */
+typedef enum WssModelMode {
+    WSS_MODE_FLAT = 0,
+    WSS_MODE_SMOOTH,
+    WSS_MODE_TEX_PERSP,           /* texture, perspective-correct, nearest */
+    WSS_MODE_TEX_AFFINE,          /* texture, affine, nearest */
+    WSS_MODE_TEX_PERSP_BILINEAR,  /* desktop only */
+    WSS_MODE_TEX_AFFINE_BILINEAR, /* desktop only */
+    WSS_MODE_COUNT
+} WssModelMode;
+
+/* The mode that settings s draw in. */
+WssModelMode wss_model_mode(const WssRenderSettings *s);
+
+/* "flat", "smooth", "tex-persp", ... ; NULL for an unknown mode. */
+const char *wss_model_mode_name(WssModelMode m);
+
+/* 1 when profile p draws mode m. */
+int wss_model_mode_supported(WssRenderProfile p, WssModelMode m);
+
+/* Applies mode m to settings s (shading, tex_perspective, tex_bilinear). */
+void wss_model_mode_apply(WssModelMode m, WssRenderSettings *s);
+
+/*
+ * The parameters of Equation 1 for one object (a workload). Measured ones
+ * come from the renderer's counters (wss_workload_from_counters), predicted
+ * ones from an estimator.
+ */
+typedef struct WssWorkload {
+    int rejected;      /* 1: rejected whole (a = 0), only Tfixed is paid */
+    WssModelMode mode; /* how the object is drawn */
+    double V, F;       /* vertices and triangles sent */
+    double Vc, Fc;     /* vertices and triangles the clipper makes */
+    double pclipped;   /* fraction of V outside the view volume (not lit, not mapped) */
+    double pculled;    /* fraction of F + Fc not set up: culled, zero area or outside;
+                          (1 - pculled)(F + Fc) is the set-up triangle count */
+    double S;          /* spans (rows visited by set-up triangles) */
+    double P;          /* pixels reaching the depth test */
+    double L;          /* enabled lights */
+    double pshaded;    /* fraction of light evaluations that contribute; the paper fixes 0.5 */
+} WssWorkload;
+
+/* The workload the renderer counted for one object drawn with settings s
+ * (its mode and lights). pshaded is the counted light_hits / light_evals. */
+void wss_workload_from_counters(const WssRenderCounters *k, const WssRenderSettings *s,
+                                WssWorkload *w);
+
+/* ------------------------------------------------------ device profiles */
+
+#define WSS_DEVICE_PROFILE_VERSION 1
+
+/* A fitted constant with its fit statistics. A constant is significant when
+ * |value| >= 3 standard errors. */
+typedef struct WssConstant {
+    double value;      /* ms per unit (Tfixed: ms) */
+    double se;         /* standard error of the value */
+    double r2;         /* R^2 of the fit it came from */
+    double resid_rms;  /* relative residuals of that fit: root mean square */
+    double resid_max;  /* and largest magnitude */
+    int n, used;       /* configurations fitted; kept after outlier rejection */
+} WssConstant;
+
+/* Equation 1's constants for one renderer profile at one frame size. */
+typedef struct WssDeviceProfile {
+    int version;                 /* WSS_DEVICE_PROFILE_VERSION */
+    WssRenderProfile profile;
+    int width, height;           /* frame size calibrated at (Tfixed depends on it) */
+    char host[64];               /* host name */
+    char build[128];             /* compiler, build type and project version */
+    char date[32];               /* UTC, ISO 8601 */
+    int runs;                    /* calibration runs (stages) */
+    int64_t frames;              /* frames drawn by the calibration */
+    double seconds;              /* its wall time */
+    double pshaded;              /* pshaded measured while TL was fitted */
+    WssConstant tfixed, tmp, tvl, tl;
+    int have_mode[WSS_MODE_COUNT];
+    WssConstant trf[WSS_MODE_COUNT], trs[WSS_MODE_COUNT], trp[WSS_MODE_COUNT];
+    double scale;                /* speed factor applied to every prediction (drift
+                                    check); 1 after calibration */
+} WssDeviceProfile;
+
+/* 1 when c is significant (|value| >= 3 se). */
+int wss_constant_significant(const WssConstant *c);
+
+/* Equation 1's bracket for one object: the time it adds to a frame. A
+ * rejected object costs 0. The profile must have w->mode. */
+double wss_model_object_ms(const WssDeviceProfile *p, const WssWorkload *w);
+
+/* A frame of n objects: Tfixed once plus each object's bracket, times
+ * p->scale. w may be NULL when n is 0. */
+double wss_model_frame_ms(const WssDeviceProfile *p, const WssWorkload *w, int n);
+
+/* Writes the profile as versioned plain text (written to a temporary name
+ * and renamed). */
+int wss_profile_write(const char *path, const WssDeviceProfile *p, char *err, size_t errlen);
+
+/* Reads a profile; WSS_ERR_PARSE for a file that is not one, WSS_ERR_UNSUPPORTED
+ * for another version. */
+int wss_profile_read(const char *path, WssDeviceProfile *p, char *err, size_t errlen);
+
+/* This host's name and this build's identifier, as profiles record them. */
+void wss_profile_host(char *buf, size_t len);
+const char *wss_profile_build_id(void);
+
+/* The cached profile's path for this host and build:
+ * $XDG_CACHE_HOME/wss/ (or ~/.cache/wss/) device-HOST-BUILDHASH-PROFILE-WxH.profile.
+ * Returns 0, or WSS_ERR_LIMIT when it does not fit in len. */
+int wss_profile_cache_path(WssRenderProfile profile, int width, int height, char *buf,
+                           size_t len);
+
+/* ---------------------------------------------------------- calibration */
+
+typedef struct WssCalibrateSettings {
+    WssRenderProfile profile;   /* default desktop */
+    int width, height;          /* default 640 x 480 */
+    int repeats;                /* frames per configuration, the median is fitted; default 7 */
+    int64_t max_triangles;      /* largest triangle count run; default 1000000 */
+    unsigned modes;             /* bit m: calibrate mode m; default all the profile has */
+    int wall_clock;             /* 1: frames timed by the monotonic wall clock; 0 (default):
+                                   by the thread's CPU time, which other processes sharing
+                                   the core do not inflate */
+    FILE *log;                  /* progress lines, or NULL (default) */
+} WssCalibrateSettings;
+
+void wss_calibrate_default_settings(WssCalibrateSettings *s);
+
+/*
+ * Runs section 4.3's procedure on the built-in renderer: a completely clipped
+ * mesh with rejection off (Tfixed, TMP); a mesh inside the view with both
+ * faces culled and lighting on without lights (TVL); the same with the
+ * default light (TL); then per mode rectangles of triangles of several
+ * triangle counts, sizes and shapes (TRF, TRS, TRP, fitted together). Each
+ * stage is one run: 3 + one per mode. Fits are weighted by 1 / time^2 (they
+ * minimise relative error), with outliers beyond 4 robust sigmas rejected.
+ */
+int wss_calibrate(const WssCalibrateSettings *s, WssDeviceProfile *out, char *err,
+                  size_t errlen);
+
+/* Loads `device` when it is not NULL; else the cached profile for this host
+ * and build (profile, size), calibrating and caching one when there is none
+ * (with a line on log, which may be NULL). */
+int wss_profile_obtain(const char *device, WssRenderProfile profile, int width, int height,
+                       FILE *log, WssDeviceProfile *out, char *err, size_t errlen);
+
+/* The drift check: draws a short reference sequence (about max_ms of work,
+ * 0: 500) and sets p->scale to measured / predicted, so that a device whose
+ * speed changed since calibration (load, clocks) is rescaled. *ratio (if not
+ * NULL) receives the new scale. */
+int wss_profile_drift_check(WssDeviceProfile *p, double max_ms, double *ratio);
+
+/* ----------------------------------------------------------- fitting */
+
+#define WSS_FIT_MAX 5
+
+typedef struct WssFit {
+    int k, n, used;               /* coefficients, samples, samples kept */
+    double coef[WSS_FIT_MAX];
+    double se[WSS_FIT_MAX];       /* standard errors */
+    double r2;                    /* weighted R^2 of the kept samples */
+    double resid_rms, resid_max;  /* relative residuals (r / y) of the kept samples */
+} WssFit;
+
+/* Least squares y ~ X b over n samples of k regressors (X row-major n x k;
+ * include a column of ones for an intercept). relative: weights 1 / y^2.
+ * reject: samples whose weighted residual exceeds reject times the robust
+ * sigma (1.4826 median absolute residual) are dropped and the fit redone,
+ * at most 3 times (0: no rejection). WSS_ERR_INVAL when n <= k or the
+ * regressors are collinear. */
+int wss_fit_linear(int n, int k, const double *X, const double *y, int relative, double reject,
+                   WssFit *out);
+
+/* Median of v[0..n-1] (v is reordered). n > 0. */
+double wss_median(double *v, int n);
+
+/* ----------------------------------------------------------- estimation */
+
+typedef enum WssEstimatorKind {
+    WSS_EST_BOUNDS = 0, /* the bounding box only: the object as the ellipsoid inscribed in it */
+    WSS_EST_BASE,       /* section 4.2 on the base mesh, extrapolated to the level (5.1),
+                           with the clipping terms counted per level */
+    WSS_EST_EXACT,      /* every triangle of the mesh drawn: transform, clip, cull, rows
+                           and areas, without rasterising */
+    WSS_EST_COUNT
+} WssEstimatorKind;
+
+const char *wss_estimator_name(WssEstimatorKind e);
+
+/* One object as an estimator sees it. */
+typedef struct WssEstimateObject {
+    int32_t nv, nf;
+    const float *pos;      /* 3 * nv object coordinates: the base mesh (WSS_EST_BASE),
+                              the mesh drawn (EXACT), unused by BOUNDS when bounds is set */
+    const int32_t *tri;    /* 3 * nf, counter-clockwise front faces */
+    const float *bounds;   /* 6 floats lo xyz, hi xyz of the drawn mesh, or NULL */
+    const float *model;    /* model matrix (column-major), NULL: identity */
+    int levels;            /* Loop levels between pos/tri and the mesh drawn (BASE, BOUNDS) */
+    /* vertices and triangles of the mesh drawn when known (a semi-regular
+     * mesh's nv[L], nf[L]); 0: F x 4^L and V = F / 2 */
+    int64_t draw_nv, draw_nf;
+    WssModelMode mode;
+} WssEstimateObject;
+
+typedef struct WssEstimator WssEstimator;
+
+/* A context holding the per-vertex scratch buffers (grown on demand). */
+int wss_estimator_open(WssEstimator **out);
+void wss_estimator_close(WssEstimator *e);
+
+/* Predicts the workload of drawing o with camera cam and settings s (frame
+ * size, profile, culling, lights, object rejection). Uses nothing but its
+ * arguments. */
+int wss_estimate(WssEstimator *e, WssEstimatorKind kind, const WssEstimateObject *o,
+                 const WssCamera *cam, const WssRenderSettings *s, WssWorkload *out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* WSS_CONTROL_H */

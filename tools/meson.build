@@ -32,3 +32,9 @@ stream_helper_exe = executable('stream_helper', files('tests/stream_helper.c'),
 test('tools', find_program('tests/test_tools.sh'),
   args : [wss_encode_exe, wss_decode_exe, wss_info_exe, wss_subdivide_exe, stream_helper_exe],
   suite : 'unit', timeout : 120)
+
+# ---- rendering-time model tools (control/ owns these sources' behaviour)
+if render_dep.found() and is_variable('control_dep')
+  wss_calibrate_exe = executable('wss-calibrate', files('wss-calibrate.c'),
+    dependencies : [tools_dep, control_dep], install : true)
+endif

@@ -1,7 +1,7 @@
 /* Private state of the mobile (fixed-point) pipeline, shared by render/mobile_*.c.
- * Everything here is integer: the per-object float work of mobile_setup.c
- * ends in these fields, and the per-vertex, per-triangle and per-pixel files
- * (compiled with -mgeneral-regs-only on x86-64) read only them. */
+ * The per-object float work of mobile_setup.c ends in the integer fields
+ * here, and the per-vertex, per-triangle and per-pixel files (compiled with
+ * -mgeneral-regs-only on x86-64) read only those. */
 #ifndef WSS_RENDER_MOBILE_INTERNAL_H
 #define WSS_RENDER_MOBILE_INTERNAL_H
 
@@ -51,15 +51,14 @@ typedef struct WssMobileState {
      * are renormalised per vertex */
     int similarity;
     int32_t nrm[9];
-    int64_t dist_scale;    /* eye distance per object distance, 16.16 */
     int nlights;
     MLight light[WSS_RENDER_MAX_LIGHTS];
     int32_t base_intensity; /* emission + global ambient, 16.16 */
     int lighting;          /* 0: every vertex gets intensity 1 */
-    /* viewport: X = cx + (x/w in 4.28 ... ) see mobile_vertex.c */
-    int64_t sx, sy;        /* W * 8, H * 8 (sub-pixels per unit of x/w, y/w) */
+    int64_t sx, sy;        /* W * 8, H * 8: sub-pixels per unit of x/w, y/w (and the
+                              screen centre) */
     uint32_t lut[WSS_RM_LUT_SIZE]; /* colour of intensity i / 256 */
-    float lut_key[4];      /* the base colour the table was made for (cache key) */
+    float lut_key[4];      /* the base colour the table was made for (mobile_setup.c only) */
     int lut_ready;
 } WssMobileState;
 
@@ -67,11 +66,11 @@ typedef struct WssMobileState {
 void wss_rm_transform(WssRender *r, const int32_t *xpos, WssRenderCounters *k);
 void wss_rm_light(WssRender *r, const int32_t *xpos, WssRenderCounters *k);
 void wss_rm_light_one(WssRender *r, const int32_t *xpos, int32_t i, WssRenderCounters *k);
-/* (tx, when not NULL, receives 1/w.) Window position, depth and 1/w of a clip-space point inside the guard
- * band (w >= 1): one 64-bit division for the reciprocal of w, normalised to
- * 31 bits, then 64-bit multiplications with its top 23 bits (the guard band
- * keeps |x|, |y| below 2^(e + 9) and z below 2^(e + 2), so no product
- * leaves 62 bits). */
+/* Window position and depth of a clip-space point inside the guard band
+ * (w >= 1), and 1/w into tx when it is not NULL: one 64-bit division for the
+ * reciprocal of w, normalised to 31 bits, then 64-bit multiplications with
+ * its top 23 bits (the guard band keeps |x|, |y| below 2^(e + 9) and z
+ * below 2^(e + 2), so no product leaves 62 bits). */
 static inline void wss_rm_project(const WssMobileState *ms, const int32_t c[4], MVert *o,
                                   MTex *tx)
 {

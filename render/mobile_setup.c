@@ -122,7 +122,6 @@ static void setup_lights(WssRender *r, WssMobileState *ms)
         nmax = fmax(nmax, fabs(r->nrm[i]));
     for (int i = 0; i < 9; i++)
         ms->nrm[i] = to_fix(nmax > 0 ? r->nrm[i] / nmax : 0, 30);
-    ms->dist_scale = to_fix(scale > 0 ? scale : 1, 16);
 
     double md = mean3(mat->diffuse);
     double norm = md > 0 ? md : 1.0;

@@ -111,12 +111,14 @@ static const char *rname[NREND] = { "ours desktop", "ours mobile", "mesa llvmpip
 
 int main(int argc, char **argv)
 {
-    int repeat = 15, W = 640, H = 480;
+    int repeat = 15, W = 640, H = 480, no_mesa = 0;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--repeat") && i + 1 < argc)
             repeat = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--no-mesa")) /* our two profiles only */
+            no_mesa = 1;
         else {
-            fprintf(stderr, "usage: %s [--repeat K]\n", argv[0]);
+            fprintf(stderr, "usage: %s [--repeat K] [--no-mesa]\n", argv[0]);
             return 2;
         }
     }
@@ -136,7 +138,7 @@ int main(int argc, char **argv)
      * that draws when told to, so that its frames interleave with the others. */
     int cmd[2], res[2];
     pid_t child = -1;
-    if (pipe(cmd) == 0 && pipe(res) == 0) {
+    if (!no_mesa && pipe(cmd) == 0 && pipe(res) == 0) {
         child = fork();
         if (child == 0) {
             close(cmd[1]), close(res[0]);
@@ -183,7 +185,7 @@ int main(int argc, char **argv)
         if (wss_render_open(&ours[p], &s))
             return 1;
     }
-    WssMesaRef *llvm = wss_mesa_open("llvmpipe", W, H);
+    WssMesaRef *llvm = no_mesa ? NULL : wss_mesa_open("llvmpipe", W, H);
     printf("# %s: %s\n", rname[LLVMPIPE], llvm ? wss_mesa_renderer(llvm) : "absent");
     int have_soft = 0;
     if (child > 0) {

@@ -116,9 +116,9 @@ const WssRenderSettings *wss_render_settings(const WssRender *r) { return &r->s;
 static void free_vertex_buffers(WssRender *r)
 {
     free(r->clip), free(r->code), free(r->sv), free(r->mv), free(r->mclip);
-    free(r->normals), free(r->mtex);
+    free(r->normals), free(r->mtex), free(r->mnormals);
     r->clip = NULL, r->code = NULL, r->sv = NULL, r->mv = NULL, r->mclip = NULL;
-    r->normals = NULL, r->mtex = NULL;
+    r->normals = NULL, r->mtex = NULL, r->mnormals = NULL;
     r->cap = 0;
 }
 
@@ -146,7 +146,9 @@ static int grow(WssRender *r, int32_t nv)
     r->mclip = malloc(n * 4 * sizeof *r->mclip);
     r->normals = malloc(n * 3 * sizeof *r->normals);
     r->mtex = malloc(n * sizeof *r->mtex);
-    if (!r->clip || !r->code || !r->sv || !r->mv || !r->mclip || !r->normals || !r->mtex) {
+    r->mnormals = malloc(n * 3 * sizeof *r->mnormals);
+    if (!r->clip || !r->code || !r->sv || !r->mv || !r->mclip || !r->normals || !r->mtex ||
+        !r->mnormals) {
         free_vertex_buffers(r);
         return WSS_ERR_NOMEM;
     }
@@ -287,7 +289,7 @@ int wss_render_draw(WssRender *r, const WssRenderMesh *m, const float *model,
     double t0 = timing ? now_ms() : 0, t1;
     r->obj_normals = m->normal;
     int need_normals = r->s.lighting && !m->normal;
-    if (need_normals && m->pos) {
+    if (need_normals && m->pos && !mobile) { /* mobile: integer normals of its own */
         wss_render_vertex_normals(m->nv, m->pos, m->nf, m->tri, r->normals);
         r->obj_normals = r->normals;
     }
@@ -305,10 +307,6 @@ int wss_render_draw(WssRender *r, const WssRenderMesh *m, const float *model,
                 return err;
             }
             xpos = tmp;
-        }
-        if (need_normals && !m->pos) {
-            free(tmp);
-            return WSS_ERR_INVAL;
         }
         err = wss_rm_prepare(r);
         if (!err)

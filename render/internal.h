@@ -66,6 +66,7 @@ struct WssRender {
     int32_t *mclip;              /* 4 * cap mobile clip coordinates (per-object scale) */
     float *normals;              /* 3 * cap normals computed when the mesh has none */
     MTex *mtex;                  /* cap mobile texture coordinates */
+    int64_t *mnormals;           /* 3 * cap mobile normals computed per draw (2.30) */
     struct WssMobileState *mob;  /* mobile per-object state, made at its first draw */
 
     /* per-object state */

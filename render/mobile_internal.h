@@ -51,6 +51,7 @@ typedef struct WssMobileState {
      * are renormalised per vertex */
     int similarity;
     int32_t nrm[9];
+    int nshift;            /* position differences >> nshift stay below 2^27 */
     int nlights;
     MLight light[WSS_RENDER_MAX_LIGHTS];
     int32_t base_intensity; /* emission + global ambient, 16.16 */
@@ -95,6 +96,9 @@ static inline void wss_rm_project(const WssMobileState *ms, const int32_t c[4], 
         tx->iw = rw << (31 - e); /* 2^62 / w */
 }
 
+/* Area-weighted vertex normals (2.30) of the mesh into r->mnormals, from
+ * the 16.16 positions, for meshes drawn lit without normals. */
+void wss_rm_normals(WssRender *r, const int32_t *xpos);
 /* the bounding box of xpos (16.16), for objects given without float positions */
 void wss_rm_xbounds(int32_t nv, const int32_t *xpos, int32_t lo[3], int32_t hi[3]);
 

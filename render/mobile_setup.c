@@ -85,6 +85,10 @@ static void setup_transform(WssRender *r, WssMobileState *ms, const int32_t *xpo
         t = fmax(fmin(t, 4.0e18), -4.0e18);
         ms->t[i] = (int64_t)llround(t) + (ms->tshift > 0 ? (int64_t)1 << (ms->tshift - 1) : 0);
     }
+    double ext = fmax(fmax(hi[0] - lo[0], hi[1] - lo[1]), hi[2] - lo[2]) * 65536.0;
+    int eext = 0;
+    frexp(ext > 1 ? ext : 1, &eext);
+    ms->nshift = eext > 26 ? eext - 26 : 0;
     ms->sx = (int64_t)r->w * (WSS_SUBPIX / 2);
     ms->sy = (int64_t)r->h * (WSS_SUBPIX / 2);
 }
@@ -248,6 +252,8 @@ int wss_rm_draw(WssRender *r, const int32_t *xpos, WssRenderCounters *k, double 
 {
     double t0 = ms ? now_ms() : 0, t1;
     setup_transform(r, r->mob, xpos);
+    if (r->s.lighting && !r->mesh->normal)
+        wss_rm_normals(r, xpos);
     wss_rm_transform(r, xpos, k);
     if (ms) {
         t1 = now_ms();

@@ -68,6 +68,50 @@ void wss_rm_transform(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
 
 static inline int bits64(uint64_t v) { return v ? 64 - __builtin_clzll(v) : 0; }
 
+static uint64_t isqrt64(uint64_t v);
+
+void wss_rm_normals(WssRender *r, const int32_t *xpos)
+{
+    const WssRenderMesh *m = r->mesh;
+    int64_t *acc = r->mnormals;
+    const int sh = r->mob->nshift;
+    int32_t nv = m->nv;
+    memset(acc, 0, (size_t)nv * 3 * sizeof *acc);
+    for (int32_t f = 0; f < m->nf; f++) {
+        const int32_t *t = m->tri + 3 * f;
+        if ((uint32_t)t[0] >= (uint32_t)nv || (uint32_t)t[1] >= (uint32_t)nv ||
+            (uint32_t)t[2] >= (uint32_t)nv)
+            continue;
+        const int32_t *a = xpos + 3 * t[0], *b = xpos + 3 * t[1], *c = xpos + 3 * t[2];
+        int64_t e1[3], e2[3];
+        for (int j = 0; j < 3; j++)
+            e1[j] = ((int64_t)b[j] - a[j]) >> sh, e2[j] = ((int64_t)c[j] - a[j]) >> sh;
+        /* below 2^55 each: 256 faces a vertex cannot overflow the sums */
+        int64_t n[3] = { e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                         e1[0] * e2[1] - e1[1] * e2[0] };
+        for (int k = 0; k < 3; k++)
+            for (int j = 0; j < 3; j++)
+                acc[3 * t[k] + j] += n[j];
+    }
+    for (int32_t i = 0; i < nv; i++) {
+        int64_t *v = acc + 3 * i;
+        uint64_t mx = 0;
+        for (int j = 0; j < 3; j++)
+            mx |= (uint64_t)(v[j] < 0 ? -v[j] : v[j]);
+        if (!mx) {
+            v[0] = 0, v[1] = 0, v[2] = (int64_t)1 << 30; /* unused vertex: (0, 0, 1) */
+            continue;
+        }
+        int s = bits64(mx) - 30;
+        int64_t q[3];
+        for (int j = 0; j < 3; j++)
+            q[j] = s > 0 ? v[j] >> s : v[j] * ((int64_t)1 << -s);
+        int64_t len = (int64_t)isqrt64((uint64_t)(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]));
+        for (int j = 0; j < 3; j++)
+            v[j] = len > 0 ? q[j] * ((int64_t)1 << 30) / len : 0;
+    }
+}
+
 /* Integer square root (floor) of v. */
 static uint64_t isqrt64(uint64_t v)
 {
@@ -123,10 +167,15 @@ static void shade(const WssRender *r, const int32_t *xpos, int32_t i, MVert *o, 
         o->i = 1 << 16;
         return;
     }
-    const float *nf = r->obj_normals + 3 * i;
     int32_t n[3];
-    for (int c = 0; c < 3; c++)
-        n[c] = wss_rm_float_bits_to_fixed(load_bits(nf + c), 30);
+    if (r->obj_normals) {
+        const float *nf = r->obj_normals + 3 * i;
+        for (int c = 0; c < 3; c++)
+            n[c] = wss_rm_float_bits_to_fixed(load_bits(nf + c), 30);
+    } else {
+        for (int c = 0; c < 3; c++)
+            n[c] = (int32_t)r->mnormals[3 * i + c];
+    }
     int32_t ne[3];
     if (!ms->similarity) {
         /* eye-space normal through the normal matrix, renormalised */
@@ -211,8 +260,7 @@ static int simple_case(const WssRender *r)
 {
     const WssMobileState *ms = r->mob;
     return ms->lighting && ms->similarity && ms->nlights == 1 &&
-           ms->light[0].type == MLIGHT_DIRECTIONAL && r->s.shading != WSS_SHADE_TEXTURE &&
-           r->obj_normals;
+           ms->light[0].type == MLIGHT_DIRECTIONAL && r->s.shading != WSS_SHADE_TEXTURE;
 }
 
 static int64_t light_simple(WssRender *r, WssRenderCounters *k)
@@ -223,6 +271,7 @@ static int64_t light_simple(WssRender *r, WssRenderCounters *k)
     const int64_t I0 = (int64_t)ms->base_intensity + l->ambient;
     const int64_t top = (int64_t)(WSS_RM_LUT_SIZE - 1) << 8;
     const float *nf = r->obj_normals;
+    const int64_t *ni = r->mnormals;
     const int32_t *clip = r->mclip;
     uint8_t *code = r->code;
     MVert *mv = r->mv;
@@ -232,9 +281,13 @@ static int64_t light_simple(WssRender *r, WssRenderCounters *k)
         if (code[i] & (CLIP_NEAR | CODE_GUARD))
             continue;
         MVert *o = &mv[i];
-        int64_t ndl = (unit_to_q30(load_bits(nf + 3 * i)) * L0 +
-                       unit_to_q30(load_bits(nf + 3 * i + 1)) * L1 +
-                       unit_to_q30(load_bits(nf + 3 * i + 2)) * L2) >> 30;
+        int64_t ndl;
+        if (nf)
+            ndl = (unit_to_q30(load_bits(nf + 3 * i)) * L0 +
+                   unit_to_q30(load_bits(nf + 3 * i + 1)) * L1 +
+                   unit_to_q30(load_bits(nf + 3 * i + 2)) * L2) >> 30;
+        else
+            ndl = (ni[3 * i] * L0 + ni[3 * i + 1] * L1 + ni[3 * i + 2] * L2) >> 30;
         hits += ndl > 0;
         int64_t I = I0 + (ndl > 0 ? (ndl * dif) >> 30 : 0);
         o->i = (int32_t)(I < 0 ? 0 : I > top ? top : I);

@@ -4,7 +4,9 @@
  * white light and the default material is the desktop's full-colour
  * lighting (PSNR over the covered pixels >= 40 dB); flat shading (one
  * rounding of the colour less on desktop) and textured shading (the same
- * 128 x 128 texture, nearest) are held to 35 dB. Skips without the meshes. */
+ * 128 x 128 texture, nearest) are held to 35 dB; meshes given without
+ * normals and float positions (the mobile profile's normals are then its
+ * own, in integers) to 40 dB. Skips without the meshes. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -124,6 +126,33 @@ int main(void)
                 worst_iou = g.iou < worst_iou ? g.iou : worst_iou;
                 done++;
             }
+        }
+        /* without normals: the desktop computes them in float, the mobile
+         * profile in integers from the 16.16 positions */
+        {
+            WssRenderSettings s;
+            for (int p = 0; p < 2; p++) {
+                wss_render_default_settings(&s);
+                s.width = W, s.height = H;
+                s.profile = p ? WSS_PROFILE_MOBILE : WSS_PROFILE_DESKTOP;
+                if (wss_render_configure(r[p], &s))
+                    return 1;
+            }
+            WssCamera cam;
+            wss_camera_view(lo, hi, 30, 20, 1.5, W, H, &cam);
+            WssRenderMesh rm = { .nv = m.nv, .nf = m.nf, .pos = pos, .tri = m.tri };
+            wss_render_begin_frame(r[0]);
+            int rc0 = wss_render_draw(r[0], &rm, NULL, &cam, NULL);
+            memcpy(img, wss_render_color(r[0]), (size_t)W * H * 4);
+            rm.xpos = xpos;
+            rm.pos = NULL; /* nothing float left */
+            wss_render_begin_frame(r[1]);
+            int rc1 = wss_render_draw(r[1], &rm, NULL, &cam, NULL);
+            Agreement g = compare(img, wss_render_color(r[1]), (size_t)W * H);
+            int ok = !rc0 && !rc1 && g.iou >= 0.99 && g.psnr >= 40;
+            printf("%-13s smooth, no normals, 16.16 positions only: IoU %.5f  PSNR %6.2f dB  %s\n",
+                   names[i], g.iou, g.psnr, ok ? "ok" : "FAIL");
+            failures += !ok;
         }
         free(pos), free(nrm), free(uv), free(xpos);
         wss_mesh_free(&m);

@@ -114,17 +114,34 @@ static int make_torus(CalMesh *c, int nu, int nv)
     return mesh_finish(c);
 }
 
-/* An n x n grid of quads over [x0, x1] x [y0, y1] at z = 0, facing +z. */
+/* A deterministic uniform variate in [-0.5, 0.5) (xorshift64*). */
+static double jitter(uint64_t *state)
+{
+    uint64_t x = *state;
+    x ^= x >> 12, x ^= x << 25, x ^= x >> 27;
+    *state = x;
+    return (double)((x * 0x2545F4914F6CDD1Dull) >> 11) / 9007199254740992.0 - 0.5;
+}
+
+/* An n x n grid of quads over [x0, x1] x [y0, y1] at z = 0, facing +z. The
+ * inner vertices are moved at random by up to 0.35 of a cell each way: with
+ * triangles of one shape, span lengths repeat and the rasteriser's branches
+ * are all predicted, which real meshes never allow (the span cost fitted on
+ * a regular grid came out at a third of a real mesh's). */
 static int make_rect(CalMesh *c, int n, double x0, double x1, double y0, double y1)
 {
     int rc = mesh_alloc(c, (n + 1) * (n + 1), 2 * n * n);
     if (rc)
         return rc;
+    uint64_t st = 0x9E3779B97F4A7C15ull ^ (uint64_t)n;
     for (int i = 0; i <= n; i++)
         for (int j = 0; j <= n; j++) {
             float *p = c->pos + 3 * (i * (n + 1) + j);
-            p[0] = (float)(x0 + (x1 - x0) * j / n);
-            p[1] = (float)(y0 + (y1 - y0) * i / n);
+            double u = j, v = i;
+            if (i > 0 && i < n && j > 0 && j < n)
+                u += 0.7 * jitter(&st), v += 0.7 * jitter(&st);
+            p[0] = (float)(x0 + (x1 - x0) * u / n);
+            p[1] = (float)(y0 + (y1 - y0) * v / n);
             p[2] = 0.0f;
         }
     for (int i = 0; i < n; i++)
@@ -237,7 +254,7 @@ static int vertex_stage(WssRender *r, const WssCalibrateSettings *cs, const WssC
     }
     if (pshaded)
         *pshaded = evals > 0 ? hits / evals : 0.5;
-    return wss_fit_linear(nsizes, 2, X, y, 1, 4.0, fit);
+    return wss_fit_linear(nsizes, 2, X, y, y, 4.0, fit);
 }
 
 /* One mode's rectangles: T - Tfixed - V x3 = setup TRF + S TRS + P TRP. */
@@ -252,7 +269,7 @@ static int mode_stage(WssRender *r, const WssCalibrateSettings *cs, const WssCam
         { 0.1, 0.92, -0.35, 0.0 }, { 0.25, 0.25, -0.3, 0.3 },
     };
     const int nrect = (int)(sizeof rect / sizeof rect[0]);
-    double X[3 * MAX_CONFIGS], y[MAX_CONFIGS];
+    double X[3 * MAX_CONFIGS], y[MAX_CONFIGS], T[MAX_CONFIGS];
     int n = 0;
     for (size_t g = 0; g < sizeof grid / sizeof grid[0]; g++) {
         int q = grid[g];
@@ -271,6 +288,7 @@ static int mode_stage(WssRender *r, const WssCalibrateSettings *cs, const WssCam
                 c.m.uv = c.uv;
             WssRenderCounters kc;
             double t = time_frames(r, &c, NULL, cam, cs->repeats, cs->wall_clock, &kc, frames);
+            T[n] = t;
             y[n] = t - tfixed - (double)kc.V * x3;
             X[3 * n] = (double)kc.setup;
             X[3 * n + 1] = (double)kc.S;
@@ -283,7 +301,7 @@ static int mode_stage(WssRender *r, const WssCalibrateSettings *cs, const WssCam
             mesh_free(&c);
         }
     }
-    return wss_fit_linear(n, 3, X, y, 1, 4.0, fit);
+    return wss_fit_linear(n, 3, X, y, T, 4.0, fit);
 }
 
 int wss_calibrate(const WssCalibrateSettings *cs, WssDeviceProfile *out, char *err,

@@ -65,8 +65,8 @@ static int cholesky_solve(int k, double A[WSS_FIT_MAX][WSS_FIT_MAX], double b[WS
 }
 
 /* One weighted fit over the samples with keep[i] set. */
-static int fit_once(int n, int k, const double *X, const double *y, const double *w,
-                    const unsigned char *keep, WssFit *f)
+static int fit_once(int n, int k, const double *X, const double *y, const double *ref,
+                    const double *w, const unsigned char *keep, WssFit *f)
 {
     double scale[WSS_FIT_MAX];
     for (int j = 0; j < k; j++) {
@@ -111,7 +111,8 @@ static int fit_once(int n, int k, const double *X, const double *y, const double
         double r = y[i] - pred;
         ss_res += w[i] * r * r;
         ss_tot += w[i] * (y[i] - ybar) * (y[i] - ybar);
-        double rel = y[i] != 0 ? r / y[i] : r;
+        double d = ref ? ref[i] : y[i];
+        double rel = d != 0 ? r / d : r;
         rr += rel * rel;
         rmax = fabs(rel) > rmax ? fabs(rel) : rmax;
     }
@@ -127,8 +128,8 @@ static int fit_once(int n, int k, const double *X, const double *y, const double
     return 0;
 }
 
-int wss_fit_linear(int n, int k, const double *X, const double *y, int relative, double reject,
-                   WssFit *out)
+int wss_fit_linear(int n, int k, const double *X, const double *y, const double *ref,
+                   double reject, WssFit *out)
 {
     memset(out, 0, sizeof *out);
     if (n <= k || k < 1 || k > WSS_FIT_MAX)
@@ -140,10 +141,10 @@ int wss_fit_linear(int n, int k, const double *X, const double *y, int relative,
         return WSS_ERR_NOMEM;
     }
     for (int i = 0; i < n; i++) {
-        w[i] = relative ? (y[i] != 0 ? 1.0 / (y[i] * y[i]) : 0.0) : 1.0;
+        w[i] = ref ? (ref[i] != 0 ? 1.0 / (ref[i] * ref[i]) : 0.0) : 1.0;
         keep[i] = w[i] > 0;
     }
-    int err = fit_once(n, k, X, y, w, keep, out);
+    int err = fit_once(n, k, X, y, ref, w, keep, out);
     for (int round = 0; !err && reject > 0 && round < 3; round++) {
         int m = 0;
         for (int i = 0; i < n; i++) {
@@ -180,7 +181,7 @@ int wss_fit_linear(int n, int k, const double *X, const double *y, int relative,
             break;
         }
         WssFit f;
-        if (fit_once(n, k, X, y, w, keep, &f))
+        if (fit_once(n, k, X, y, ref, w, keep, &f))
             break;
         *out = f;
     }

@@ -196,13 +196,15 @@ typedef struct WssFit {
 } WssFit;
 
 /* Least squares y ~ X b over n samples of k regressors (X row-major n x k;
- * include a column of ones for an intercept). relative: weights 1 / y^2.
+ * include a column of ones for an intercept). ref: NULL for equal weights,
+ * else residuals are taken relative to ref[i] (weights 1 / ref[i]^2; e.g. the
+ * whole frame time when y is a part of it).
  * reject: samples whose weighted residual exceeds reject times the robust
  * sigma (1.4826 median absolute residual) are dropped and the fit redone,
  * at most 3 times (0: no rejection). WSS_ERR_INVAL when n <= k or the
  * regressors are collinear. */
-int wss_fit_linear(int n, int k, const double *X, const double *y, int relative, double reject,
-                   WssFit *out);
+int wss_fit_linear(int n, int k, const double *X, const double *y, const double *ref,
+                   double reject, WssFit *out);
 
 /* Median of v[0..n-1] (v is reordered). n > 0. */
 double wss_median(double *v, int n);

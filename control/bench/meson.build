@@ -1,1 +1,8 @@
-# control benchmarks
+# control benchmarks: the model against measured frame times, the estimators'
+# accuracy and overhead (release build, pinned to one core: see RESULTS.md).
+bench_model = executable('bench_model', 'bench_model.c',
+  dependencies : [control_dep], include_directories : control_test_inc)
+benchmark('model-vs-measured', bench_model, args : ['--repeat', '9'],
+  suite : ['control'], timeout : 1800)
+benchmark('estimators', test_control_estimate, args : ['--bench', '--repeat', '7'],
+  suite : ['control'], timeout : 1800)

@@ -1,1 +1,15 @@
-# control tests
+# control tests: fits, the model and profiles, the estimators against the counters.
+control_test_inc = include_directories('../../tools')
+
+test_control_estimate = executable('test_control_estimate', 'test_estimate.c',
+  dependencies : [control_dep], include_directories : control_test_inc)
+test('estimate', test_control_estimate,
+  suite : ['unit', 'control'], timeout : 600)
+
+test('model', executable('test_control_model', 'test_model.c',
+    dependencies : [control_dep]),
+  suite : ['unit', 'control'], timeout : 60)
+
+test('estimator-isolation', find_program('sh'),
+  args : [files('estimator_isolation.sh'), control_estimate_lib],
+  suite : ['unit', 'control'], timeout : 60)

@@ -1,0 +1,204 @@
+/* Equation 1 against measured frame times: for real meshes (and a torus),
+ * levels 0-4, five views of which three clip, smooth and textured, desktop
+ * and mobile, the model's time from the renderer's counters and from the
+ * base-mesh and exact estimators, against the median of K frames (thread CPU
+ * time and wall time), with the spread of the repeats. The profile is
+ * calibrated at the start of the run (or read with --device FILE, one
+ * profile; then only its renderer profile runs). */
+#define _POSIX_C_SOURCE 200809L
+#include <time.h>
+
+#include "../tests/scenes.h"
+
+static double clock_ms(clockid_t id)
+{
+    struct timespec ts;
+    clock_gettime(id, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+typedef struct Err {
+    double sum, max, sq;
+    int n;
+    double err[4096];
+} Err;
+
+static void add(Err *e, double x)
+{
+    x = fabs(x);
+    e->sum += x, e->n++;
+    e->max = x > e->max ? x : e->max;
+    if (e->n <= 4096)
+        e->err[e->n - 1] = x;
+}
+
+static double p95(Err *e)
+{
+    int n = e->n < 4096 ? e->n : 4096;
+    if (!n)
+        return 0;
+    double *tmp = malloc((size_t)n * sizeof *tmp);
+    memcpy(tmp, e->err, (size_t)n * sizeof *tmp);
+    wss_median(tmp, n); /* sorts */
+    double v = tmp[(int)(0.95 * (n - 1))];
+    free(tmp);
+    return v;
+}
+
+/* [profile][source: counters, base, exact][clock: cpu, wall][all, clipped] */
+static Err errs[2][3][2][2];
+static Err spread[2];
+static const char *const src_name[3] = { "counters", "base estimate", "exact estimate" };
+
+static void run(const ScObject *o, const WssDeviceProfile *dp, int repeats, int verbose)
+{
+    WssRenderSettings s;
+    wss_render_default_settings(&s);
+    s.profile = dp->profile;
+    s.width = dp->width, s.height = dp->height;
+    WssRender *r = NULL;
+    WssEstimator *est = NULL;
+    if (wss_render_open(&r, &s) || wss_estimator_open(&est))
+        exit(1);
+    WssTexture tex;
+    int tsize = s.profile == WSS_PROFILE_MOBILE ? 128 : 256;
+    wss_texture_checker(&tex, tsize, 8, 0xffffffffu, 0xff2040c0u);
+    wss_render_set_texture(r, &tex);
+    wss_texture_free(&tex);
+    int pi = dp->profile == WSS_PROFILE_MOBILE;
+    for (int mode = WSS_MODE_SMOOTH; mode <= WSS_MODE_TEX_PERSP; mode++) {
+        if (!dp->have_mode[mode])
+            continue;
+        wss_model_mode_apply(mode, &s);
+        wss_render_configure(r, &s);
+        for (int vi = 0; vi < SC_NVIEWS; vi++) {
+            WssCamera cam;
+            float model[16];
+            sc_camera(o, &sc_views[vi], s.width, s.height, &cam, model);
+            for (int l = 0; l <= o->levels; l++) {
+                ScMesh *d = (ScMesh *)&o->lv[l];
+                d->m.uv = mode == WSS_MODE_SMOOTH ? NULL : d->uv;
+                double tc[64], tw[64];
+                WssRenderCounters k;
+                for (int i = -1; i < repeats; i++) {
+                    double c0 = clock_ms(CLOCK_THREAD_CPUTIME_ID), w0 = clock_ms(CLOCK_MONOTONIC);
+                    wss_render_begin_frame(r);
+                    wss_render_draw(r, &d->m, model, &cam, NULL);
+                    wss_render_end_frame(r, &k);
+                    double c1 = clock_ms(CLOCK_THREAD_CPUTIME_ID), w1 = clock_ms(CLOCK_MONOTONIC);
+                    if (i >= 0)
+                        tc[i] = c1 - c0, tw[i] = w1 - w0;
+                }
+                double mc = wss_median(tc, repeats), mw = wss_median(tw, repeats);
+                /* spread: half the distance between the quartiles, relative */
+                double sp = (tc[(3 * repeats) / 4] - tc[repeats / 4]) / 2 / mc;
+                add(&spread[pi], sp);
+                int clipped = k.clipped > 0 && k.clipped < k.V && !k.rejected;
+                WssWorkload w[3];
+                wss_workload_from_counters(&k, &s, &w[0]);
+                WssEstimateObject eo;
+                sc_estimate_object(o, 0, l, model, mode, &eo);
+                wss_estimate(est, WSS_EST_BASE, &eo, &cam, &s, &w[1]);
+                sc_estimate_object(o, l, l, model, mode, &eo);
+                wss_estimate(est, WSS_EST_EXACT, &eo, &cam, &s, &w[2]);
+                for (int src = 0; src < 3; src++) {
+                    double pred = wss_model_frame_ms(dp, &w[src], 1);
+                    for (int c = 0; c < 2; c++) {
+                        double meas = c ? mw : mc;
+                        add(&errs[pi][src][c][0], (pred - meas) / meas);
+                        if (clipped)
+                            add(&errs[pi][src][c][1], (pred - meas) / meas);
+                    }
+                    if (verbose && src == 0)
+                        printf("  %-12s %-10s L%d %-30s pred %8.3f  cpu %8.3f  wall %8.3f  "
+                               "err %+6.1f%%  spread %4.1f%%  V %lld setup %lld S %lld P %lld\n",
+                               o->name, wss_model_mode_name(mode), l, sc_views[vi].name, pred,
+                               mc, mw, 100 * (pred - mc) / mc, 100 * sp, (long long)k.V,
+                               (long long)k.setup, (long long)k.S, (long long)k.P);
+                }
+            }
+        }
+    }
+    for (int l = 0; l <= o->levels; l++)
+        ((ScObject *)o)->lv[l].m.uv = NULL;
+    wss_estimator_close(est);
+    wss_render_close(r);
+}
+
+int main(int argc, char **argv)
+{
+    int repeats = 9, verbose = 0;
+    const char *device = NULL;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--repeat") && i + 1 < argc)
+            repeats = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--device") && i + 1 < argc)
+            device = argv[++i];
+        else if (!strcmp(argv[i], "--verbose"))
+            verbose = 1;
+        else {
+            fprintf(stderr, "usage: %s [--repeat K] [--device FILE] [--verbose]\n", argv[0]);
+            return 2;
+        }
+    }
+    repeats = repeats < 3 ? 3 : repeats > 64 ? 64 : repeats;
+    WssDeviceProfile dp[2];
+    int nprof = 0;
+    char err[1024];
+    if (device) {
+        if (wss_profile_read(device, &dp[0], err, sizeof err)) {
+            fprintf(stderr, "%s\n", err);
+            return 1;
+        }
+        nprof = 1;
+    } else {
+        for (int p = 0; p < 2; p++) {
+            WssCalibrateSettings cs;
+            wss_calibrate_default_settings(&cs);
+            cs.profile = p ? WSS_PROFILE_MOBILE : WSS_PROFILE_DESKTOP;
+            cs.modes = 1u << WSS_MODE_SMOOTH | 1u << WSS_MODE_TEX_PERSP;
+            if (wss_calibrate(&cs, &dp[nprof], err, sizeof err)) {
+                fprintf(stderr, "%s\n", err);
+                return 1;
+            }
+            printf("calibrated %s: %d runs, %.1f s\n", p ? "mobile" : "desktop", dp[nprof].runs,
+                   dp[nprof].seconds);
+            nprof++;
+        }
+    }
+    static const char *const real[] = { "bunny00.off", "elephant.off", "cow.off" };
+    ScObject objs[4];
+    int nobj = 0;
+    if (sc_object_shape(WSS_SHAPE_TORUS, 400, 4, &objs[nobj]) == 0)
+        nobj++;
+    for (int i = 0; i < 3; i++)
+        if (sc_object_real(real[i], 600, 4, &objs[nobj]) == 0)
+            nobj++;
+        else
+            fprintf(stderr, "%s is not in the mesh cache: skipped\n", real[i]);
+    for (int p = 0; p < nprof; p++)
+        for (int i = 0; i < nobj; i++)
+            run(&objs[i], &dp[p], repeats, verbose);
+    printf("Equation 1 against measured frame times (%d objects, levels 0-4, %d views, smooth "
+           "and tex-persp, median of %d frames)\n", nobj, SC_NVIEWS, repeats);
+    for (int p = 0; p < nprof; p++) {
+        int pi = dp[p].profile == WSS_PROFILE_MOBILE;
+        printf("%s profile: noise (half inter-quartile range of the repeats): mean %.2f%%, "
+               "max %.2f%%\n", pi ? "mobile" : "desktop",
+               100 * spread[pi].sum / (spread[pi].n ? spread[pi].n : 1), 100 * spread[pi].max);
+        for (int src = 0; src < 3; src++)
+            for (int c = 0; c < 2; c++)
+                for (int sub = 0; sub < 2; sub++) {
+                    Err *e = &errs[pi][src][c][sub];
+                    if (!e->n)
+                        continue;
+                    printf("  %-15s vs %-4s %-17s |error| mean %5.2f%%  p95 %5.2f%%  max %6.2f%%"
+                           "  (%d frames)\n", src_name[src], c ? "wall" : "cpu",
+                           sub ? "partially clipped" : "all", 100 * e->sum / e->n, 100 * p95(e),
+                           100 * e->max, e->n);
+                }
+    }
+    for (int i = 0; i < nobj; i++)
+        sc_object_free(&objs[i]);
+    return 0;
+}

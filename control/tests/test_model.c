@@ -1,0 +1,142 @@
+/* Fits recover known coefficients (and drop a planted outlier), Equation 1
+ * gives its analytic value for hand-made workloads, a frame adds Tfixed once,
+ * and a device profile survives a write and a read. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "wss_control.h"
+
+static int failures;
+#define CHECK(c)                                                                 \
+    do {                                                                         \
+        if (!(c)) {                                                              \
+            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #c); \
+            failures++;                                                          \
+        }                                                                        \
+    } while (0)
+
+static void test_fit(void)
+{
+    /* y = 0.5 + 2 x1 + 3 x2 with a deterministic +-1% ripple, one sample 50% off */
+    enum { N = 40 };
+    double X[3 * N], y[N];
+    for (int i = 0; i < N; i++) {
+        double x1 = 1 + i, x2 = (i * 7) % 11;
+        X[3 * i] = 1, X[3 * i + 1] = x1, X[3 * i + 2] = x2;
+        y[i] = (0.5 + 2 * x1 + 3 * x2) * (1 + 0.01 * ((i % 3) - 1));
+    }
+    y[17] *= 1.5;
+    WssFit f;
+    CHECK(wss_fit_linear(N, 3, X, y, y, 4.0, &f) == 0);
+    CHECK(f.used == N - 1);
+    CHECK(fabs(f.coef[1] - 2) < 0.05 && fabs(f.coef[2] - 3) < 0.1);
+    CHECK(f.r2 > 0.99 && f.resid_max < 0.03);
+    CHECK(f.se[1] > 0 && fabs(f.coef[1]) > 3 * f.se[1]);
+    /* without rejection the outlier stays and the residuals show it */
+    WssFit g;
+    CHECK(wss_fit_linear(N, 3, X, y, y, 0, &g) == 0);
+    CHECK(g.used == N && g.resid_max > 0.2);
+    /* collinear regressors are refused */
+    for (int i = 0; i < N; i++)
+        X[3 * i + 2] = 2 * X[3 * i + 1];
+    CHECK(wss_fit_linear(N, 3, X, y, NULL, 0, &g) == WSS_ERR_INVAL);
+    double v[5] = { 5, 1, 4, 2, 3 };
+    CHECK(wss_median(v, 5) == 3);
+    double u[4] = { 4, 1, 3, 2 };
+    CHECK(wss_median(u, 4) == 2.5);
+}
+
+static void make_profile(WssDeviceProfile *p)
+{
+    memset(p, 0, sizeof *p);
+    p->version = WSS_DEVICE_PROFILE_VERSION;
+    p->profile = WSS_PROFILE_DESKTOP;
+    p->width = 640, p->height = 480;
+    snprintf(p->host, sizeof p->host, "testhost");
+    snprintf(p->build, sizeof p->build, "%s", wss_profile_build_id());
+    snprintf(p->date, sizeof p->date, "2024-01-01T00:00:00Z");
+    p->runs = 4, p->frames = 100, p->seconds = 1.5, p->pshaded = 0.5, p->scale = 1.0;
+    p->tfixed.value = 0.05, p->tmp.value = 5e-6, p->tvl.value = 15e-6, p->tl.value = 2e-6;
+    p->have_mode[WSS_MODE_SMOOTH] = 1;
+    p->trf[WSS_MODE_SMOOTH].value = 5e-6;
+    p->trs[WSS_MODE_SMOOTH].value = 20e-6;
+    p->trp[WSS_MODE_SMOOTH].value = 1e-6;
+    p->tmp.se = 1e-7, p->tmp.r2 = 0.999, p->tmp.n = 8, p->tmp.used = 7;
+}
+
+static void test_model(void)
+{
+    WssDeviceProfile p;
+    make_profile(&p);
+    WssWorkload w = { 0 };
+    w.mode = WSS_MODE_SMOOTH;
+    w.V = 1000, w.F = 2000, w.Vc = 10, w.Fc = 4, w.pclipped = 0.1, w.pculled = 0.5;
+    w.S = 3000, w.P = 20000, w.L = 1, w.pshaded = 0.5;
+    double want = 1010 * 5e-6 + 0.9 * 1000 * (0.5 * 2e-6 + 15e-6) + 0.5 * 2004 * 5e-6 +
+                  3000 * 20e-6 + 20000 * 1e-6;
+    CHECK(fabs(wss_model_object_ms(&p, &w) - want) < 1e-12);
+    WssWorkload two[2] = { w, w };
+    two[1].rejected = 1;
+    CHECK(fabs(wss_model_frame_ms(&p, two, 2) - (0.05 + want)) < 1e-12);
+    p.scale = 2;
+    CHECK(fabs(wss_model_frame_ms(&p, two, 1) - 2 * (0.05 + want)) < 1e-12);
+    CHECK(fabs(wss_model_frame_ms(&p, NULL, 0) - 0.1) < 1e-12);
+
+    /* the counters' workload: pculled counts all that is not set up */
+    WssRenderCounters k = { 0 };
+    k.objects = 1, k.V = 100, k.F = 200, k.clipped = 25, k.Fc = 2, k.setup = 101;
+    k.light_evals = 75, k.light_hits = 30;
+    WssRenderSettings s;
+    wss_render_default_settings(&s);
+    wss_workload_from_counters(&k, &s, &w);
+    CHECK(w.pclipped == 0.25 && fabs(w.pculled - 0.5) < 1e-12 && w.L == 1);
+    CHECK(fabs(w.pshaded - 0.4) < 1e-12 && w.mode == WSS_MODE_SMOOTH && !w.rejected);
+    for (int m = 0; m < WSS_MODE_COUNT; m++) {
+        wss_model_mode_apply(m, &s);
+        CHECK(wss_model_mode(&s) == (WssModelMode)m);
+    }
+    CHECK(!wss_model_mode_supported(WSS_PROFILE_MOBILE, WSS_MODE_TEX_PERSP_BILINEAR));
+}
+
+static void test_profile_file(void)
+{
+    WssDeviceProfile p, q;
+    make_profile(&p);
+    char path[256], err[512];
+    snprintf(path, sizeof path, "/tmp/wss-test-profile-%ld.profile", (long)getpid());
+    CHECK(wss_profile_write(path, &p, err, sizeof err) == 0);
+    CHECK(wss_profile_read(path, &q, err, sizeof err) == 0);
+    CHECK(q.width == 640 && q.height == 480 && q.profile == WSS_PROFILE_DESKTOP);
+    CHECK(!strcmp(q.host, "testhost") && !strcmp(q.build, p.build));
+    CHECK(fabs(q.tmp.value - p.tmp.value) < 1e-14 && q.tmp.n == 8 && q.tmp.used == 7);
+    CHECK(q.have_mode[WSS_MODE_SMOOTH] && !q.have_mode[WSS_MODE_FLAT]);
+    CHECK(fabs(q.trs[WSS_MODE_SMOOTH].value - 20e-6) < 1e-14);
+    /* a future version and a damaged file are refused with a message */
+    FILE *f = fopen(path, "w");
+    fprintf(f, "wss-device-profile 99\n");
+    fclose(f);
+    err[0] = 0;
+    CHECK(wss_profile_read(path, &q, err, sizeof err) == WSS_ERR_UNSUPPORTED && err[0]);
+    f = fopen(path, "w");
+    fprintf(f, "wss-device-profile 1\nsize 640 480\ntmp 1 2 3\n");
+    fclose(f);
+    CHECK(wss_profile_read(path, &q, err, sizeof err) == WSS_ERR_PARSE);
+    remove(path);
+    CHECK(wss_profile_read(path, &q, err, sizeof err) == WSS_ERR_IO);
+    char cache[4200];
+    CHECK(wss_profile_cache_path(WSS_PROFILE_MOBILE, 320, 240, cache, sizeof cache) == 0);
+    CHECK(strstr(cache, "mobile-320x240.profile") != NULL);
+}
+
+int main(void)
+{
+    test_fit();
+    test_model();
+    test_profile_file();
+    if (failures)
+        fprintf(stderr, "%d failures\n", failures);
+    return failures ? 1 : 0;
+}

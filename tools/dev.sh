@@ -96,13 +96,20 @@ demo() {
     if mesh="$(bash tools/fetch-meshes.sh 2>/dev/null)/bunny00.off" && [ -s "$mesh" ]; then
         in="$mesh"
     fi
-    say "demo: decimating $in to 600 faces and Loop-subdividing it to level 4 (integer synthesis)"
-    build/release/tools/wss-subdivide "$in" --base-faces 600 --levels 4 -o out/demo/subdivided.ply --md5
-    if [ -x build/release/tools/wss-render ]; then
-        say "demo: rendering it with the built-in software renderer"
-        build/release/tools/wss-render out/demo/subdivided.ply -o out/demo/subdivided.png --repeat 5
+    local bin=build/release/tools
+    say "demo: encoding $in (base mesh + 4 levels of Loop wavelet details)"
+    "$bin/wss-encode" "$in" -o out/demo/demo.wss --levels 4
+    say "demo: decoding levels 2 and 4 (bit-exact; md5 of level 4 follows)"
+    "$bin/wss-decode" out/demo/demo.wss -o out/demo/level2.ply --level 2
+    "$bin/wss-decode" out/demo/demo.wss -o out/demo/level4.ply --level 4 --md5
+    if [ "${in#shape:}" = "$in" ]; then
+        say "demo: distance of the decoded level 4 to the original"
+        "$bin/wss-metric" "$in" out/demo/level4.ply | grep -E "^(rms|hausdorff|psnr) "
     fi
-    say "demo: wrote out/demo/subdivided.ply$([ -x build/release/tools/wss-render ] && echo ' and out/demo/subdivided.png')"
+    say "demo: rendering both with the built-in software renderer"
+    "$bin/wss-render" out/demo/level2.ply -o out/demo/level2.png --repeat 5
+    "$bin/wss-render" out/demo/level4.ply -o out/demo/level4.png --repeat 5
+    say "demo: wrote out/demo/demo.wss, level2/level4 .ply and .png"
 }
 
 test_all() {

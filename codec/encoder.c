@@ -35,9 +35,9 @@ void wss_encode_default_settings(WssEncodeSettings *s)
     s->even_details = 1;
 }
 
-/* Rounds of the reconstruction check per level; round r relaxes r rings
- * around each flipped triangle. */
-#define UNFLIP_ROUNDS 8
+/* Rounds of the reconstruction check per level (each on the reconstruction
+ * of the details taken again); round r starts its regions r rings wide. */
+#define UNFLIP_ROUNDS 3
 
 /* The quantised details of one vertex: target - prediction in the
  * prediction's local frame f, in steps of qs fine units. */
@@ -52,6 +52,29 @@ static void analyse(const int32_t *f, const double *target, const double *pred, 
             (d[0] * f[3 * a] + d[1] * f[3 * a + 1] + d[2] * f[3 * a + 2]) / (double)(1 << WSS_FRAME_BITS);
         c[a] = (int32_t)lrint(x / qs);
     }
+}
+
+/* The decoder's reconstruction of one vertex for a target, as the check
+ * of a level scores its moves (WssRemeshQuantise). */
+typedef struct QuantCtx {
+    const WssLattice *lat;
+    const int32_t *frames, *predq;
+    const double *pred;
+    double unit, qs;
+    int32_t step;
+} QuantCtx;
+
+static void quantise_vertex(void *ctx, int32_t v, const double target[3], double out[3])
+{
+    const QuantCtx *q = ctx;
+    const int32_t *f = q->frames + 9 * (int64_t)v;
+    int32_t c[3], p[3];
+    analyse(f, target, q->pred + 3 * (int64_t)v, q->unit, q->qs, c);
+    for (int k = 0; k < 3; k++) {
+        const int64_t x = (int64_t)c[0] * f[k] + (int64_t)c[1] * f[3 + k] + (int64_t)c[2] * f[6 + k];
+        p[k] = (int32_t)(q->predq[3 * (int64_t)v + k] + wss_round_shift(x * q->step, WSS_FRAME_BITS));
+    }
+    wss_lattice_point(q->lat, p, out);
 }
 
 /* Default base size: about 1/100 of the faces, within 200..1000, so small
@@ -261,10 +284,11 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
         wss_apply_details(sr, j + 1, frames, c, out->quant_step);
         to_world(lat, sr->pos[j + 1], rec, nv);
         int64_t flips = 0;
+        QuantCtx qc = {lat, frames, predq, pred, unit, qs, out->quant_step};
         for (int round = 0; round < UNFLIP_ROUNDS; round++) {
             memset(moved, 0, (size_t)nv);
             const int64_t n = wss_remesh_unflip(surf, sr, j + 1, round, (int32_t)first, rec, pred,
-                                                target, face, moved, &flips);
+                                                quantise_vertex, &qc, target, face, moved, &flips);
             if (n < 0)
                 FAIL((int)n, "checking level %d failed: %s", j + 1, wss_strerror((int)n));
             if (n == 0)

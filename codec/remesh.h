@@ -61,21 +61,29 @@ int64_t wss_remesh_count_folds(const WssSurface *s, const int32_t *tri, int64_t 
 int64_t wss_remesh_count_flips(const WssSurface *s, const int32_t *tri, int64_t ntri, const double *pos,
                                uint8_t *flag);
 
+/* What the decoder reconstructs for vertex v of the level being checked when
+ * its target is `target`: out gets the point (the quantisation of its
+ * details). ctx is the caller's. */
+typedef void (*WssRemeshQuantise)(void *ctx, int32_t v, const double target[3], double out[3]);
+
 /* The check of level `level` of sr as reconstructed (pos: 3 * nv[level]
  * world doubles): the flipped triangles (wss_remesh_count_flips; *flips gets
  * their number when flips is not NULL) are repaired by relaxing their
- * vertices, and those within `rings` rings of them, on the original surface;
- * a region the relaxation cannot unfold is moved towards its prediction pred
- * (3 * nv[level] world doubles, may be NULL), with details halved, quartered
- * or dropped; a region's move is kept only when it leaves fewer flipped
- * triangles (or, as many, facing away less).
- * Vertices on the mesh boundary and those with ids below fixed_below stay
- * (0: every vertex may move; nv[level - 1]: only the odd ones). The new points go into target and
- * face (3 * nv[level], nv[level]), and moved[v] is set to 1 for each vertex
- * moved (nv[level] bytes, caller-owned, not cleared). Returns the number of
+ * vertices, and those within `rings` rings of them (more in later
+ * iterations), on the original surface; a region the relaxation cannot
+ * unfold is moved towards its prediction pred (3 * nv[level] world doubles,
+ * may be NULL), with details halved, quartered or dropped; what is left is
+ * tried vertex by vertex. Every move is scored on what the decoder will
+ * draw (quant, or the targets themselves when quant is NULL) and kept only
+ * when fewer triangles are flipped around it (or as many, facing away
+ * less). Vertices on the mesh boundary and those with ids below fixed_below
+ * stay (0: every vertex may move; nv[level - 1]: only the odd ones). The
+ * new points go into target and face (3 * nv[level], nv[level]: the current
+ * targets on entry), and moved[v] is set to 1 for each vertex moved
+ * (nv[level] bytes, caller-owned, not cleared). Returns the number of
  * vertices newly marked, or a negative WSS_ERR_*. Deterministic. */
 int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int level, int rings,
-                          int32_t fixed_below, const double *pos, const double *pred, double *target,
-                          int32_t *face, uint8_t *moved, int64_t *flips);
+                          int32_t fixed_below, const double *pos, const double *pred, WssRemeshQuantise quant,
+                          void *qctx, double *target, int32_t *face, uint8_t *moved, int64_t *flips);
 
 #endif /* WSS_REMESH_H */

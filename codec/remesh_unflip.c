@@ -17,6 +17,9 @@
 /* Relaxation sweeps per region, and the largest region (vertices). */
 #define SWEEPS 8
 #define MAX_REGION 512
+/* Iterations of region relaxation and vertex passes per call; each one
+ * widens the regions by a ring. */
+#define ITERATIONS 6
 /* Vertex-by-vertex passes over what the regions left. */
 #define GREEDY_PASSES 4
 /* A re-projected vertex must land on a face turned towards its ring's
@@ -82,10 +85,44 @@ typedef struct Work {
     const double *fn;
     const int32_t *tri;
     int32_t *off, *vt;      /* triangles around each vertex (CSR) */
-    double *p;              /* working positions */
+    double *t;              /* working targets */
+    double *p;              /* what the decoder makes of them */
     int32_t *pf;            /* working faces */
     uint8_t *vmark, *tmark;
+    WssRemeshQuantise quant;
+    void *qctx;
 } Work;
+
+/* Sets the working target of v, and its reconstruction. */
+static void put(Work *w, int32_t v, const double q[3], int32_t f)
+{
+    memcpy(w->t + 3 * (int64_t)v, q, 3 * sizeof(double));
+    if (w->quant)
+        w->quant(w->qctx, v, q, w->p + 3 * (int64_t)v);
+    else
+        memcpy(w->p + 3 * (int64_t)v, q, 3 * sizeof(double));
+    w->pf[v] = f;
+}
+
+/* A vertex's working state, to try a move and take it back. */
+typedef struct Saved {
+    double t[3], p[3];
+    int32_t f;
+} Saved;
+
+static void save_vertex(const Work *w, int32_t v, Saved *sv)
+{
+    memcpy(sv->t, w->t + 3 * (int64_t)v, sizeof sv->t);
+    memcpy(sv->p, w->p + 3 * (int64_t)v, sizeof sv->p);
+    sv->f = w->pf[v];
+}
+
+static void restore_vertex(Work *w, int32_t v, const Saved *sv)
+{
+    memcpy(w->t + 3 * (int64_t)v, sv->t, sizeof sv->t);
+    memcpy(w->p + 3 * (int64_t)v, sv->p, sizeof sv->p);
+    w->pf[v] = sv->f;
+}
 
 /* A vertex is on the mesh boundary when it has more neighbours than
  * triangles (a closed fan has as many of each). */
@@ -153,16 +190,17 @@ static Score local_flips(Work *w, const int32_t *vs, int n)
 }
 
 /* One Jacobi sweep: every movable vertex to the surface point nearest its
- * ring's centroid, on faces facing the ring's surface normal. */
-static void relax(Work *w, const int32_t *vs, const uint8_t *movable, const double (*home)[3],
+ * ring's centroid, on faces facing the ring's surface normal, within reach
+ * of where it started. */
+static void relax(Work *w, const int32_t *vs, const uint8_t *movable, const Saved *home,
                   const double *reach2, int n)
 {
     double np[MAX_REGION][3];
     int32_t nf[MAX_REGION];
+    uint8_t go[MAX_REGION];
     for (int i = 0; i < n; i++) {
         const int32_t v = vs[i];
-        memcpy(np[i], w->p + 3 * (int64_t)v, sizeof np[i]);
-        nf[i] = w->pf[v];
+        go[i] = 0;
         if (!movable[i])
             continue;
         double c[3] = {0, 0, 0}, sn[3] = {0, 0, 0};
@@ -189,27 +227,26 @@ static void relax(Work *w, const int32_t *vs, const uint8_t *movable, const doub
             for (int k = 0; k < 3; k++)
                 r2 = fmax(r2, dist2(c, w->p + 3 * (int64_t)t[k]));
         }
-        const double r = sqrt(r2);
         /* Tangential move only (the centroid's offset less its component
          * along the surface normal at v): a plain umbrella step would pull
          * the rims of thin parts inwards and shrink them. */
-        const double *pv = w->p + 3 * (int64_t)v, *nv = w->fn + 3 * (int64_t)w->pf[v];
+        const double *pv = w->t + 3 * (int64_t)v, *nv = w->fn + 3 * (int64_t)w->pf[v];
         double off[3] = {c[0] - pv[0], c[1] - pv[1], c[2] - pv[2]};
         const double along = dot3(off, nv);
         for (int d = 0; d < 3; d++)
             c[d] = pv[d] + off[d] - along * nv[d];
         WssSurfaceFilter flt = {sn, PROJECT_MIN_DOT * sqrt(dot3(sn, sn)), NULL, 0, NULL, 0};
         WssSurfaceHit h;
-        if (dot3(sn, sn) > 0.0 && wss_surface_closest(w->s, c, r, &flt, &h) == 1 &&
-            dist2(h.p, home[i]) <= reach2[i]) {
+        if (dot3(sn, sn) > 0.0 && wss_surface_closest(w->s, c, sqrt(r2), &flt, &h) == 1 &&
+            dist2(h.p, home[i].t) <= reach2[i]) {
             memcpy(np[i], h.p, sizeof h.p);
             nf[i] = h.face;
+            go[i] = 1;
         }
     }
-    for (int i = 0; i < n; i++) {
-        memcpy(w->p + 3 * (int64_t)vs[i], np[i], sizeof np[i]);
-        w->pf[vs[i]] = nf[i];
-    }
+    for (int i = 0; i < n; i++)
+        if (go[i])
+            put(w, vs[i], np[i], nf[i]);
 }
 
 /* The vertices of triangle t and `rings` rings around them. */
@@ -237,23 +274,23 @@ static int region(Work *w, const int32_t *t, int rings, int32_t *vs)
 }
 
 /* One vertex's best place among a few candidates, by the flips around it:
- * halfway to each neighbour, the ring's centroid and the prediction, each
- * as is (a detail need not end on the surface) and projected onto the
- * original; moves within REACH shortest edges only. 1 when it moved. */
+ * halfway to each neighbour and the ring's centroid (within REACH shortest
+ * edges), the prediction and halfway to it, each as is (a detail need not
+ * end on the surface) and projected onto the original. 1 when it moved. */
 static int greedy_vertex(Work *w, int32_t v, const double *pred)
 {
-    enum { MAXC = 2 * (2 * WSS_MAX_VALENCE + 8) + 4 };
+    enum { MAXC = 2 * WSS_MAX_VALENCE + 16 };
     double cand[MAXC][3], ring[3] = {0, 0, 0};
     int nc = 0, cnt = 0;
-    double *pv = w->p + 3 * (int64_t)v;
+    const double *tv = w->t + 3 * (int64_t)v;
     for (int32_t q = w->off[v]; q < w->off[v + 1]; q++) {
         const int32_t *t = w->tri + 3 * (int64_t)w->vt[q];
         for (int k = 0; k < 3; k++) {
-            if (t[k] == v || nc >= MAXC - 6)
+            if (t[k] == v || nc >= MAXC - 4)
                 continue;
             const double *u = w->p + 3 * (int64_t)t[k];
             for (int d = 0; d < 3; d++)
-                cand[nc][d] = 0.5 * (pv[d] + u[d]), ring[d] += u[d];
+                cand[nc][d] = 0.5 * (tv[d] + u[d]), ring[d] += u[d];
             nc++, cnt++;
         }
     }
@@ -262,50 +299,105 @@ static int greedy_vertex(Work *w, int32_t v, const double *pred)
     for (int d = 0; d < 3; d++)
         cand[nc][d] = ring[d] / cnt;
     nc++;
-    int npred = 0;
+    const int nnear = nc;
     if (pred) {
-        npred = 2;
         memcpy(cand[nc++], pred + 3 * (int64_t)v, 3 * sizeof(double));
         for (int d = 0; d < 3; d++)
-            cand[nc][d] = 0.5 * (pv[d] + pred[3 * (int64_t)v + d]);
+            cand[nc][d] = 0.5 * (tv[d] + pred[3 * (int64_t)v + d]);
         nc++;
     }
     const double reach2 = REACH * REACH * shortest_edge2(w, v);
-    const double home[3] = {pv[0], pv[1], pv[2]};
-    const int32_t home_face = w->pf[v];
+    Saved home, keep;
+    save_vertex(w, v, &home);
+    keep = home;
     Score best = local_flips(w, &v, 1);
-    double keep[3] = {home[0], home[1], home[2]};
-    int32_t keep_face = home_face;
+    bool moved = false;
     for (int i = 0; i < nc && best.flips > 0; i++) {
         WssSurfaceHit h;
         const int have = wss_surface_closest(w->s, cand[i], INFINITY, NULL, &h) == 1;
         for (int proj = 0; proj < 2; proj++) {
             const double *q = proj ? h.p : cand[i];
-            if ((proj && !have) || (i < nc - npred && dist2(q, home) > reach2))
+            if ((proj && !have) || (i < nnear && dist2(q, home.t) > reach2))
                 continue;
-            memcpy(pv, q, 3 * sizeof(double));
-            w->pf[v] = have ? h.face : home_face;
+            put(w, v, q, have ? h.face : home.f);
             const Score sc = local_flips(w, &v, 1);
             if (better(sc, best))
-                best = sc, memcpy(keep, pv, sizeof keep), keep_face = w->pf[v];
+                best = sc, save_vertex(w, v, &keep), moved = true;
         }
     }
-    memcpy(pv, keep, sizeof keep);
-    w->pf[v] = keep_face;
-    return keep_face != home_face || dist2(keep, home) > 0.0;
+    restore_vertex(w, v, &keep);
+    return moved;
+}
+
+/* Repairs the region around flipped triangle t: relaxation sweeps, then
+ * pulls towards the prediction; keeps the best state. 1 when it moved. */
+static int repair_region(Work *w, const int32_t *t, int rings, int32_t fixed_below, const double *pred)
+{
+    int32_t vs[MAX_REGION];
+    uint8_t movable[MAX_REGION];
+    double reach2[MAX_REGION];
+    Saved save[MAX_REGION], keep[MAX_REGION];
+    const int n = region(w, t, rings, vs);
+    int nmov = 0;
+    for (int i = 0; i < n; i++) {
+        movable[i] = vs[i] >= fixed_below && !on_border(w, vs[i]);
+        nmov += movable[i];
+        save_vertex(w, vs[i], &save[i]);
+        reach2[i] = REACH * REACH * shortest_edge2(w, vs[i]);
+    }
+    if (!nmov)
+        return 0;
+    Score best = local_flips(w, vs, n);
+    bool improved = false;
+    for (int sweep = 1; sweep <= SWEEPS + 3 && best.flips > 0; sweep++) {
+        if (sweep <= SWEEPS) {
+            relax(w, vs, movable, save, reach2, n);
+        } else {
+            /* Regions the relaxation cannot unfold (thin parts, pleats over
+             * a part the base lacks) fall back towards the prediction, which
+             * comes from a checked level: the details shrink there instead of
+             * folding the surface. */
+            static const double blend[3] = {0.5, 0.25, 0.0};
+            if (!pred)
+                break;
+            const double b = blend[sweep - SWEEPS - 1];
+            for (int i = 0; i < n; i++) {
+                const int32_t v = vs[i];
+                if (!movable[i])
+                    continue;
+                double q[3];
+                for (int d = 0; d < 3; d++)
+                    q[d] = pred[3 * (int64_t)v + d] + b * (save[i].t[d] - pred[3 * (int64_t)v + d]);
+                WssSurfaceHit h;
+                if (dist2(q, save[i].t) > reach2[i])
+                    restore_vertex(w, v, &save[i]);
+                else
+                    put(w, v, q, wss_surface_closest(w->s, q, INFINITY, NULL, &h) == 1 ? h.face : save[i].f);
+            }
+        }
+        const Score now = local_flips(w, vs, n);
+        if (better(now, best)) {
+            best = now, improved = true;
+            for (int i = 0; i < n; i++)
+                save_vertex(w, vs[i], &keep[i]);
+        }
+    }
+    for (int i = 0; i < n; i++)
+        restore_vertex(w, vs[i], improved ? &keep[i] : &save[i]);
+    return improved;
 }
 
 int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int level, int rings,
-                          int32_t fixed_below, const double *pos, const double *pred, double *target,
-                          int32_t *face, uint8_t *moved, int64_t *flips)
+                          int32_t fixed_below, const double *pos, const double *pred, WssRemeshQuantise quant,
+                          void *qctx, double *target, int32_t *face, uint8_t *moved, int64_t *flips)
 {
     if (!s || !sr || level < 1 || level > sr->levels || rings < 0 || !pos || !target || !face || !moved)
         return WSS_ERR_INVAL;
     const int32_t nv = sr->nv[level];
     const int64_t ntri = sr->nf[level];
-    Work w = {s, wss_surface_normals(s), NULL, NULL, NULL, NULL, NULL, NULL, NULL};
+    Work w = {s, wss_surface_normals(s), NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, quant, qctx};
     int32_t *tri = malloc(3 * (size_t)ntri * sizeof(int32_t));
-    uint8_t *flag = malloc((size_t)ntri);
+    uint8_t *flag = malloc((size_t)ntri), *touch = NULL;
     int64_t rc = WSS_ERR_NOMEM;
     if (!tri || !flag)
         goto done;
@@ -320,8 +412,9 @@ int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int lev
     rc = WSS_ERR_NOMEM;
     if (!(w.off = calloc((size_t)nv + 1, sizeof(int32_t))) ||
         !(w.vt = malloc(3 * (size_t)ntri * sizeof(int32_t))) ||
-        !(w.p = malloc(3 * (size_t)nv * sizeof(double))) || !(w.pf = malloc((size_t)nv * sizeof(int32_t))) ||
-        !(w.vmark = calloc((size_t)nv, 1)) || !(w.tmark = calloc((size_t)ntri, 1)))
+        !(w.t = malloc(3 * (size_t)nv * sizeof(double))) || !(w.p = malloc(3 * (size_t)nv * sizeof(double))) ||
+        !(w.pf = malloc((size_t)nv * sizeof(int32_t))) || !(w.vmark = calloc((size_t)nv, 1)) ||
+        !(w.tmark = calloc((size_t)ntri, 1)) || !(touch = calloc((size_t)nv, 1)))
         goto done;
     for (int64_t i = 0; i < 3 * ntri; i++)
         w.off[tri[i] + 1]++;
@@ -336,106 +429,62 @@ int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int lev
             w.vt[fill[tri[i]]++] = (int32_t)(i / 3);
         free(fill);
     }
+    memcpy(w.t, target, 3 * (size_t)nv * sizeof(double));
     memcpy(w.p, pos, 3 * (size_t)nv * sizeof(double));
     memcpy(w.pf, face, (size_t)nv * sizeof(int32_t));
     rc = 0;
-    int32_t vs[MAX_REGION];
-    uint8_t movable[MAX_REGION];
-    double save[MAX_REGION][3], reach2[MAX_REGION];
-    int32_t save_face[MAX_REGION];
-    for (int64_t t = 0; t < ntri; t++) {
-        if (!flag[t] || !flipped(s, w.fn, w.p, tri + 3 * t))
-            continue;
-        const int n = region(&w, tri + 3 * t, rings, vs);
-        int nmov = 0;
-        for (int i = 0; i < n; i++) {
-            movable[i] = vs[i] >= fixed_below && !on_border(&w, vs[i]);
-            nmov += movable[i];
-            memcpy(save[i], w.p + 3 * (int64_t)vs[i], sizeof save[i]);
-            reach2[i] = REACH * REACH * shortest_edge2(&w, vs[i]);
-            save_face[i] = w.pf[vs[i]];
-        }
-        if (!nmov)
-            continue;
-        Score best = local_flips(&w, vs, n);
-        int best_sweep = 0;
-        double keep[MAX_REGION][3];
-        int32_t keep_face[MAX_REGION];
-        for (int sweep = 1; sweep <= SWEEPS && best.flips > 0; sweep++) {
-            relax(&w, vs, movable, save, reach2, n);
-            const Score now = local_flips(&w, vs, n);
-            if (better(now, best)) {
-                best = now, best_sweep = sweep;
-                for (int i = 0; i < n; i++) {
-                    memcpy(keep[i], w.p + 3 * (int64_t)vs[i], sizeof keep[i]);
-                    keep_face[i] = w.pf[vs[i]];
-                }
-            }
-        }
-        /* Regions the relaxation cannot unfold (thin parts, pleats over a
-         * part the base lacks) fall back towards the prediction, which
-         * comes from an unfolded level: the details shrink there instead of
-         * folding the surface. */
-        static const double blend[3] = {0.5, 0.25, 0.0};
-        for (int b = 0; b < 3 && pred && best.flips > 0; b++) {
-            for (int i = 0; i < n; i++) {
-                const int32_t v = vs[i];
-                double *pv = w.p + 3 * (int64_t)v;
-                if (!movable[i])
-                    continue;
-                for (int d = 0; d < 3; d++)
-                    pv[d] = pred[3 * (int64_t)v + d] + blend[b] * (save[i][d] - pred[3 * (int64_t)v + d]);
-                if (dist2(pv, save[i]) > reach2[i]) {
-                    memcpy(pv, save[i], sizeof save[i]);
-                    w.pf[v] = save_face[i];
-                    continue;
-                }
-                WssSurfaceHit h;
-                if (wss_surface_closest(s, pv, INFINITY, NULL, &h) == 1)
-                    w.pf[v] = h.face;
-            }
-            const Score now = local_flips(&w, vs, n);
-            if (better(now, best)) {
-                best = now, best_sweep = SWEEPS + 1 + b;
-                for (int i = 0; i < n; i++) {
-                    memcpy(keep[i], w.p + 3 * (int64_t)vs[i], sizeof keep[i]);
-                    keep_face[i] = w.pf[vs[i]];
-                }
-            }
-        }
-        for (int i = 0; i < n; i++) {
-            const int32_t v = vs[i];
-            const double *src = best_sweep ? keep[i] : save[i];
-            memcpy(w.p + 3 * (int64_t)v, src, 3 * sizeof(double));
-            w.pf[v] = best_sweep ? keep_face[i] : save_face[i];
-            if (best_sweep && movable[i] && (dist2(src, save[i]) > 0.0 || w.pf[v] != save_face[i])) {
-                memcpy(target + 3 * (int64_t)v, src, 3 * sizeof(double));
-                face[v] = w.pf[v];
-                rc += !moved[v];
-                moved[v] = 1;
-            }
-        }
-    }
-    /* What the regions left, vertex by vertex. */
-    for (int pass = 0; pass < GREEDY_PASSES; pass++)
+    /* Iterations with growing regions; after each, only the triangles
+     * around the vertices it moved are looked at again. */
+    int64_t nleft = nflip;
+    for (int it = 0; it < ITERATIONS && nleft > 0; it++) {
         for (int64_t t = 0; t < ntri; t++) {
             if (!flag[t] || !flipped(s, w.fn, w.p, tri + 3 * t))
                 continue;
-            for (int k = 0; k < 3; k++) {
-                const int32_t v = tri[3 * t + k];
-                if (v < fixed_below || on_border(&w, v) || !greedy_vertex(&w, v, pred))
-                    continue;
-                memcpy(target + 3 * (int64_t)v, w.p + 3 * (int64_t)v, 3 * sizeof(double));
-                face[v] = w.pf[v];
-                rc += !moved[v];
-                moved[v] = 1;
-            }
+            int32_t vs[MAX_REGION];
+            if (!repair_region(&w, tri + 3 * t, rings + it, fixed_below, pred))
+                continue;
+            const int n = region(&w, tri + 3 * t, rings + it, vs);
+            for (int i = 0; i < n; i++)
+                touch[vs[i]] = 1;
         }
+        /* What the regions left, vertex by vertex. */
+        for (int pass = 0; pass < GREEDY_PASSES; pass++)
+            for (int64_t t = 0; t < ntri; t++) {
+                if (!flag[t] || !flipped(s, w.fn, w.p, tri + 3 * t))
+                    continue;
+                for (int k = 0; k < 3; k++) {
+                    const int32_t v = tri[3 * t + k];
+                    if (v >= fixed_below && !on_border(&w, v) && greedy_vertex(&w, v, pred))
+                        touch[v] = 1;
+                }
+            }
+        nleft = 0;
+        for (int32_t v = 0; v < nv; v++) {
+            if (!touch[v])
+                continue;
+            touch[v] = 0;
+            for (int32_t q = w.off[v]; q < w.off[v + 1]; q++)
+                flag[w.vt[q]] = flipped(s, w.fn, w.p, tri + 3 * (int64_t)w.vt[q]);
+        }
+        for (int64_t t = 0; t < ntri; t++)
+            nleft += flag[t];
+    }
+    for (int32_t v = fixed_below; v < nv; v++) {
+        const double *tv = w.t + 3 * (int64_t)v;
+        if (dist2(tv, target + 3 * (int64_t)v) > 0.0 || w.pf[v] != face[v]) {
+            memcpy(target + 3 * (int64_t)v, tv, 3 * sizeof(double));
+            face[v] = w.pf[v];
+            rc += !moved[v];
+            moved[v] = 1;
+        }
+    }
 done:
     free(tri);
     free(flag);
+    free(touch);
     free(w.off);
     free(w.vt);
+    free(w.t);
     free(w.p);
     free(w.pf);
     free(w.vmark);
@@ -453,10 +502,11 @@ int64_t wss_remesh_count_flips(const WssSurface *s, const int32_t *tri, int64_t 
 }
 
 int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int level, int rings,
-                          int32_t fixed_below, const double *pos, const double *pred, double *target,
-                          int32_t *face, uint8_t *moved, int64_t *flips)
+                          int32_t fixed_below, const double *pos, const double *pred, WssRemeshQuantise quant,
+                          void *qctx, double *target, int32_t *face, uint8_t *moved, int64_t *flips)
 {
-    (void)s, (void)sr, (void)level, (void)rings, (void)fixed_below, (void)pos, (void)pred, (void)target, (void)face, (void)moved;
+    (void)s, (void)sr, (void)level, (void)rings, (void)fixed_below, (void)pos, (void)pred, (void)quant;
+    (void)qctx, (void)target, (void)face, (void)moved;
     if (flips)
         *flips = 0;
     return WSS_ERR_UNSUPPORTED;

@@ -4,7 +4,11 @@
  * surfaces (Lee, Moreton, Hoppe, SIGGRAPH 2000, section 4.2: shooting along
  * the domain normal). Their parameter-domain checks are replaced by a local
  * search region: a sample must lie on the sheet of the original surface that
- * is connected to its parents' targets within one parent-edge length. */
+ * is connected to its parents' targets within one parent-edge length. New
+ * vertices between two targets on the original's sharp edges are snapped
+ * onto those edges, as feature vertices are kept on feature curves in
+ * feature-sensitive remeshing (Vorsatz, Roessl, Kobbelt, Seidel, Computer
+ * Graphics Forum 20(3), 2001). */
 #include "remesh.h"
 
 #include <math.h>

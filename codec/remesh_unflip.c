@@ -16,10 +16,10 @@
 
 /* Relaxation sweeps per region, and the largest region (vertices). */
 #define SWEEPS 8
-#define MAX_REGION 512
+#define MAX_REGION 192
 /* Iterations of region relaxation and vertex passes per call; each one
  * widens the regions by a ring. */
-#define ITERATIONS 6
+#define ITERATIONS 4
 /* Vertex-by-vertex passes over what the regions left. */
 #define GREEDY_PASSES 4
 /* A re-projected vertex must land on a face turned towards its ring's

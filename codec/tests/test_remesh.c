@@ -7,8 +7,17 @@
  * remesher's own test), the counts adding up, and a Hausdorff distance below
  * the longest target edge.
  *
- * With arguments, `test_remesh MESH [BASE_FACES [LEVELS]]` measures the
- * closed loop on a mesh file and prints the figures per level. */
+ * The closed loop runs the encoder's check of each level too
+ * (wss_remesh_unflip), after which no triangle may face away from the
+ * original at its centroid's closest point, on any shape; on the box and the
+ * slab, new vertices between two targets on one box edge stay on that edge.
+ *
+ * With arguments, `test_remesh MESH [BASE_FACES [LEVELS [PREFIX]]]` measures
+ * the closed loop on a mesh file and prints the figures per level (PREFIX:
+ * write each level's targets to PREFIX<level>.off), and `test_remesh
+ * --compare ORIGINAL DECODED [FAR.off [FRACTION]]` counts the flipped
+ * triangles of a decoded mesh (WSS_FLIP_LIST=1 lists them) and writes the
+ * original faces farther than FRACTION of the diagonal from it. */
 #define _POSIX_C_SOURCE 200809L /* clock_gettime */
 #include "wss_codec.h"
 #include "../frame.h"

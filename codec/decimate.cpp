@@ -93,6 +93,30 @@ class ModBoundaryQuadricT : public OpenMesh::Decimater::ModQuadricT<MeshT> {
             m.property(bq_, m.from_vertex_handle(h)) += plane;
             m.property(bq_, m.to_vertex_handle(h)) += plane;
         }
+        // Interior edges where the surface folds back (the rims of thin parts
+        // such as ears and fingers) get the same perpendicular planes. Plain
+        // quadrics are blind to a thin sheet: its front and back planes both
+        // contain the sheet, so pulling the rim inwards costs nothing and the
+        // part shrinks out of the base, where no remesh can find it again.
+        for (auto h : m.halfedges()) {
+            if (m.is_boundary(h) || m.is_boundary(m.opposite_halfedge_handle(h)))
+                continue;
+            const auto f = m.face_handle(h), g = m.face_handle(m.opposite_halfedge_handle(h));
+            const OpenMesh::Vec3d nf = m.calc_face_normal(f), ng = m.calc_face_normal(g);
+            if ((nf | ng) > -0.1)
+                continue; /* the surface turns by less than ~96 degrees: no thin rim */
+            const OpenMesh::Vec3d p = m.point(m.from_vertex_handle(h));
+            const OpenMesh::Vec3d e = m.point(m.to_vertex_handle(h)) - p;
+            OpenMesh::Vec3d c = e % nf;
+            const double len = c.norm();
+            if (!(len > 0.0))
+                continue;
+            c /= len;
+            Quadric plane(c[0], c[1], c[2], -(c | p));
+            plane *= kBoundaryWeight * e.sqrnorm();
+            m.property(bq_, m.from_vertex_handle(h)) += plane;
+            m.property(bq_, m.to_vertex_handle(h)) += plane;
+        }
     }
 
     float collapse_priority(const CollapseInfo &ci) override

@@ -67,3 +67,17 @@ int wss_tool_load_mesh(const char *in, WssMesh *m, char *err, size_t errlen)
         snprintf(err, errlen, "%s: %s", in, wss_strerror(rc));
     return rc;
 }
+
+void wss_tool_json_string(const char *s)
+{
+    putchar('"');
+    for (; *s; s++) {
+        if (*s == '"' || *s == '\\')
+            printf("\\%c", *s);
+        else if ((unsigned char)*s < 0x20)
+            printf("\\u%04x", *s);
+        else
+            putchar(*s);
+    }
+    putchar('"');
+}

@@ -24,4 +24,7 @@ int wss_tool_parse_long(const char *s, long lo, long hi, long *out);
  * "shape:NAME:FACES". On failure err holds one line naming IN. */
 int wss_tool_load_mesh(const char *in, WssMesh *m, char *err, size_t errlen);
 
+/* Prints s on stdout as a JSON string literal (quotes and escapes included). */
+void wss_tool_json_string(const char *s);
+
 #endif

@@ -70,20 +70,6 @@ static int write_atomic(const char *path, const uint8_t *bytes, size_t len, char
     return 0;
 }
 
-static void json_string(const char *s)
-{
-    putchar('"');
-    for (; *s; s++) {
-        if (*s == '"' || *s == '\\')
-            printf("\\%c", *s);
-        else if ((unsigned char)*s < 0x20)
-            printf("\\u%04x", *s);
-        else
-            putchar(*s);
-    }
-    putchar('"');
-}
-
 int main(int argc, char **argv)
 {
     const char *in = NULL, *out = NULL;
@@ -177,9 +163,9 @@ int main(int argc, char **argv)
 
     if (json) {
         printf("{\"input\": ");
-        json_string(in);
+        wss_tool_json_string(in);
         printf(", \"output\": ");
-        json_string(out);
+        wss_tool_json_string(out);
         printf(", \"input_vertices\": %d, \"input_faces\": %d, \"base_vertices\": %d, "
                "\"base_faces\": %d, \"levels\": %d, \"bits\": %d, \"quant_step\": %d, "
                "\"bytes\": %zu, \"header_bytes\": %zu, \"base_bytes\": %zu, \"seconds\": %.6f, "

@@ -24,20 +24,6 @@ static const char *crc_word(int state)
     return state > 0 ? "ok" : state == 0 ? "MISMATCH" : "absent";
 }
 
-static void json_string(const char *s)
-{
-    putchar('"');
-    for (; *s; s++) {
-        if (*s == '"' || *s == '\\')
-            printf("\\%c", *s);
-        else if ((unsigned char)*s < 0x20)
-            printf("\\u%04x", *s);
-        else
-            putchar(*s);
-    }
-    putchar('"');
-}
-
 int main(int argc, char **argv)
 {
     const char *in = NULL;
@@ -83,7 +69,7 @@ int main(int argc, char **argv)
     const WssLattice *l = &info.lattice;
     if (json) {
         printf("{\"file\": ");
-        json_string(in);
+        wss_tool_json_string(in);
         printf(", \"bytes\": %zu, \"version\": %d, \"flags\": %d, \"bits\": %d, "
                "\"origin\": [%.17g, %.17g, %.17g], \"step\": %.17g, \"quant_step\": %d, "
                "\"base_vertices\": %d, \"base_faces\": %d, \"levels\": %d, \"complete_levels\": %d, "
@@ -91,7 +77,7 @@ int main(int argc, char **argv)
                len, info.version, info.flags, l->bits, l->origin[0], l->origin[1], l->origin[2],
                l->step, info.quant_step, info.nbv, info.nbf, info.levels, info.complete_levels,
                info.header_bytes, info.trailing_bytes, status);
-        json_string(drc ? why : "");
+        wss_tool_json_string(drc ? why : "");
         printf(", \"parts\": [");
         for (int j = 0; j <= info.levels; j++) {
             printf("%s{\"level\": %d, \"bytes\": %zu, \"checksum\": \"%s\"", j ? ", " : "", j,

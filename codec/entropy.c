@@ -101,6 +101,26 @@ int wss_ec_enc_finish(WssEcEnc *e, uint8_t **bytes, size_t *len)
     return rc;
 }
 
+int wss_ec_enc_finish_short(WssEcEnc *e, uint8_t **bytes, size_t *len)
+{
+    /* Any value in [low, low + range) decodes the same decisions; the one
+     * with the most trailing zeros leaves the most zero bytes to drop. */
+    const uint64_t hi = e->low + e->range; /* exclusive */
+    for (int k = 32; k >= 0; k--) {
+        const uint64_t mask = (UINT64_C(1) << k) - 1;
+        const uint64_t v = (e->low + mask) & ~mask;
+        if (v < hi) {
+            e->low = v;
+            break;
+        }
+    }
+    int rc = wss_ec_enc_finish(e, bytes, len);
+    if (!rc)
+        while (*len > 0 && (*bytes)[*len - 1] == 0)
+            (*len)--;
+    return rc;
+}
+
 void wss_ec_enc_free(WssEcEnc *e)
 {
     free(e->buf);

@@ -74,6 +74,12 @@ void wss_ec_encode_bypass(WssEcEnc *e, int bit);
  * even when the stream is empty). Returns 0 or WSS_ERR_NOMEM / WSS_ERR_INVAL
  * (an earlier error); the encoder is reset either way. */
 int wss_ec_enc_finish(WssEcEnc *e, uint8_t **bytes, size_t *len);
+/* The same with the shortest ending: low is moved to the value inside the
+ * final interval with the most trailing zero bits, and trailing zero bytes are
+ * dropped (both decoders read zeros past the end of their buffer, so they
+ * decode the same decisions). A stream of decisions that are all 0 comes out
+ * empty. The v1 stream's packets end this way. */
+int wss_ec_enc_finish_short(WssEcEnc *e, uint8_t **bytes, size_t *len);
 void wss_ec_enc_free(WssEcEnc *e);
 
 /* ------------------------------------------------ reference decoder */

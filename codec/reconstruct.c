@@ -16,6 +16,8 @@ void wss_coded_free(WssCoded *c)
     free(c->base_tri);
     for (int j = 0; j <= WSS_MAX_LEVELS; j++)
         free(c->coeff[j]);
+    free(c->face_region);
+    free(c->region_decoded);
     memset(c, 0, sizeof *c);
 }
 

@@ -9,6 +9,7 @@
 
 #include "entropy.h"
 #include "sr_internal.h"
+#include "stream_internal.h"
 
 #define MAGIC "WSSC"
 #define VERSION 0
@@ -69,21 +70,26 @@ static double get_f64(const uint8_t *p)
 }
 
 /* CRC-32 of ISO 3309 / ITU-T V.42 (the one of zlib and PNG: reflected
- * polynomial 0xEDB88320, initial and final value 0xFFFFFFFF). */
-static uint32_t crc32_update(uint32_t crc, const uint8_t *p, size_t n)
+ * polynomial 0xEDB88320, initial and final value 0xFFFFFFFF), table driven. */
+uint32_t wss_crc32(uint32_t crc, const uint8_t *p, size_t n)
 {
-    uint32_t table[256];
-    for (uint32_t i = 0; i < 256; i++) {
-        uint32_t c = i;
-        for (int k = 0; k < 8; k++)
-            c = c & 1 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-        table[i] = c;
+    static uint32_t table[256];
+    static int ready;
+    if (!ready) {
+        for (uint32_t i = 0; i < 256; i++) {
+            uint32_t c = i;
+            for (int k = 0; k < 8; k++)
+                c = c & 1 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+            table[i] = c;
+        }
+        ready = 1;
     }
     crc = ~crc;
     for (size_t i = 0; i < n; i++)
         crc = table[(crc ^ p[i]) & 0xFF] ^ (crc >> 8);
     return ~crc;
 }
+#define crc32_update wss_crc32
 
 /* A chunk's checksum covers its length field and its payload. */
 static uint32_t chunk_crc(const uint8_t *len_field, const uint8_t *payload, size_t n)
@@ -242,7 +248,36 @@ static int check_base_order(const WssCoded *c, const uint8_t *payload, size_t n,
     return rc;
 }
 
-int wss_stream_write(const WssCoded *c, uint8_t **bytes, size_t *len, char *err, size_t errlen)
+int wss_stream_prepare(const WssCoded *c, uint8_t **base, size_t *base_len, char *err,
+                       size_t errlen)
+{
+    *base = NULL;
+    *base_len = 0;
+    int rc = check_coded(c, err, errlen);
+    if (rc)
+        return rc;
+    int32_t nv[WSS_MAX_LEVELS + 1];
+    int64_t nf[WSS_MAX_LEVELS + 1];
+    if ((rc = level_sizes(c->base_tri, c->nbf, c->nbv, c->levels, nv, nf, err, errlen)) != 0)
+        return rc;
+    const int64_t limit = INT32_MAX / c->quant_step;
+    for (int j = 1; j <= c->levels; j++)
+        for (int64_t i = 0; i < 3 * (int64_t)nv[j]; i++)
+            if (c->coeff[j][i] > limit || c->coeff[j][i] < -limit)
+                return fail(err, errlen, WSS_ERR_LIMIT,
+                            "level %d: coefficient %lld times the step exceeds 2^31", j,
+                            (long long)i);
+    rc = wss_base_encode(c->base_q, c->nbv, c->base_tri, c->nbf, base, base_len, err, errlen);
+    if (!rc)
+        rc = check_base_order(c, *base, *base_len, err, errlen);
+    if (rc) {
+        free(*base);
+        *base = NULL;
+    }
+    return rc;
+}
+
+int wss_stream_write_v0(const WssCoded *c, uint8_t **bytes, size_t *len, char *err, size_t errlen)
 {
     if (!c || !bytes || !len)
         return WSS_ERR_INVAL;
@@ -382,8 +417,8 @@ static int next_chunk(const uint8_t *b, size_t len, size_t *off, const uint8_t *
     return 1;
 }
 
-static int read_base(const uint8_t *b, size_t len, size_t *off, const WssStreamInfo *in, WssCoded *c,
-                     int32_t *nv, int64_t *nf, char *err, size_t errlen)
+int wss_stream_read_base(const uint8_t *b, size_t len, size_t *off, const WssStreamInfo *in,
+                         WssCoded *c, int32_t *nv, int64_t *nf, char *err, size_t errlen)
 {
     const uint8_t *payload;
     size_t n;
@@ -410,15 +445,10 @@ static int read_base(const uint8_t *b, size_t len, size_t *off, const WssStreamI
     return 0;
 }
 
-int wss_stream_read(const uint8_t *bytes, size_t len, WssCoded *c, int *truncated, char *err,
-                    size_t errlen)
+int wss_stream_read_v0(const uint8_t *bytes, size_t len, int max_level, WssCoded *c,
+                       WssReadStatus *st, char *err, size_t errlen)
 {
-    if (!c || !truncated || (!bytes && len))
-        return WSS_ERR_INVAL;
-    memset(c, 0, sizeof *c);
-    *truncated = 0;
-    if (err && errlen)
-        err[0] = '\0';
+    int truncated_flag = 0, *truncated = &truncated_flag;
     WssStreamInfo in;
     int rc = parse_header(bytes, len, &in, err, errlen);
     if (rc)
@@ -428,8 +458,9 @@ int wss_stream_read(const uint8_t *bytes, size_t len, WssCoded *c, int *truncate
     int32_t nv[WSS_MAX_LEVELS + 1];
     int64_t nf[WSS_MAX_LEVELS + 1];
     size_t off = HEADER_BYTES;
-    if ((rc = read_base(bytes, len, &off, &in, c, nv, nf, err, errlen)) != 0)
+    if ((rc = wss_stream_read_base(bytes, len, &off, &in, c, nv, nf, err, errlen)) != 0)
         goto fail;
+    st->bytes_used = off;
     for (int j = 1; j <= in.levels; j++) {
         const uint8_t *payload;
         size_t n;
@@ -458,19 +489,27 @@ int wss_stream_read(const uint8_t *bytes, size_t len, WssCoded *c, int *truncate
             goto fail;
         }
         c->levels = j;
+        st->bytes_used = off;
+        st->packets_decoded++;
     }
     if (!*truncated && off != len) {
         rc = fail(err, errlen, WSS_ERR_CORRUPT, "%zu bytes follow the last level", len - off);
         goto fail;
     }
+    /* Levels above the one asked were checked; they are dropped here. */
+    for (int j = max_level + 1; max_level >= 0 && j <= c->levels; j++) {
+        free(c->coeff[j]);
+        c->coeff[j] = NULL;
+    }
+    if (max_level >= 0 && max_level < c->levels)
+        c->levels = max_level;
+    st->truncated = *truncated;
     return 0;
 fail:
-    wss_coded_free(c);
-    *truncated = 0;
     return rc;
 }
 
-int wss_stream_info(const uint8_t *bytes, size_t len, WssStreamInfo *info, char *err, size_t errlen)
+int wss_stream_info_v0(const uint8_t *bytes, size_t len, WssStreamInfo *info, char *err, size_t errlen)
 {
     if (!info || (!bytes && len))
         return WSS_ERR_INVAL;
@@ -493,7 +532,7 @@ int wss_stream_info(const uint8_t *bytes, size_t len, WssStreamInfo *info, char 
         int64_t nf[WSS_MAX_LEVELS + 1];
         size_t o = HEADER_BYTES;
         char why[256];
-        if (!read_base(bytes, len, &o, info, &c, nv, nf, why, sizeof why)) {
+        if (!wss_stream_read_base(bytes, len, &o, info, &c, nv, nf, why, sizeof why)) {
             info->base_decoded = 1;
             for (int j = 0; j <= info->levels; j++)
                 info->nv[j] = nv[j], info->nf[j] = nf[j];

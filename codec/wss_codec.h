@@ -277,6 +277,11 @@ typedef struct WssCoded {
      * local normal, first and second tangent, in units of quant_step.
      * coeff[0] is unused (NULL). */
     int32_t *coeff[WSS_MAX_LEVELS + 1];
+    /* Filled by the version-1 reader (NULL / 0 otherwise): the region of
+     * each base face and, per region, whether its packets were decoded. */
+    int32_t nregions;
+    int32_t *face_region;     /* nbf region numbers */
+    uint8_t *region_decoded;  /* nregions flags */
 } WssCoded;
 
 /* Frees the arrays and zeroes *c. */
@@ -336,17 +341,22 @@ int wss_base_encode(const int32_t *q, int32_t nv, const int32_t *tri, int32_t nf
 int wss_base_decode(const uint8_t *bytes, size_t len, int32_t **q, int32_t *nv, int32_t **tri,
                     int32_t *nf, char *err, size_t errlen);
 
-/* ---------------------------------------------------------- stream (v0) */
+/* ---------------------------------------------------------------- stream */
 
-/* Serialises a coded mesh as a version-0 stream (conformance/SPEC.md):
- * header, Draco-coded base, then the coefficients level by level with a
- * simple adaptive entropy code. *bytes is malloc'ed (caller frees). */
+#define WSS_MAX_LAYERS 64   /* quality layers a version-1 stream may have */
+
+/* Serialises a coded mesh as a stream (conformance/SPEC.md) with the default
+ * write options: version 1, the embedded stream (section 10). *bytes is
+ * malloc'ed (caller frees). */
 int wss_stream_write(const WssCoded *c, uint8_t **bytes, size_t *len, char *err, size_t errlen);
 
-/* Parses a stream; counts and sizes are checked against its length before
- * anything is allocated. A stream cut short decodes the complete levels it
- * holds (c->levels says how many) and returns WSS_OK with *truncated = 1.
- * Damaged streams fail with WSS_ERR_CORRUPT. */
+/* Parses a stream of either version (by its header); `len` is the prefix
+ * available. Counts and sizes are checked against the length before anything
+ * is allocated. A stream cut short decodes what its complete parts hold
+ * (version 0: whole levels; version 1: complete packets, with the bit planes
+ * not received reconstructed at the middle of their interval) and returns
+ * WSS_OK with *truncated = 1; c->levels says which levels it holds. Damaged
+ * streams fail with WSS_ERR_CORRUPT. */
 int wss_stream_read(const uint8_t *bytes, size_t len, WssCoded *c, int *truncated, char *err,
                     size_t errlen);
 
@@ -371,12 +381,107 @@ typedef struct WssStreamInfo {
     int32_t nv[WSS_MAX_LEVELS + 1];           /* vertices per level, when base_decoded */
     int64_t nf[WSS_MAX_LEVELS + 1];           /* triangles per level, when base_decoded */
     size_t trailing_bytes;                    /* bytes after the last announced level */
+    /* Version 1 only (SPEC section 10). */
+    int order;                                /* WSS_ORDER_QUALITY or WSS_ORDER_LEVEL */
+    int top_plane, level_shift, tangent_shift;
+    int nlayers;                              /* quality layers */
+    int32_t nregions, region_size;            /* regions and the faces asked per region */
+    size_t index_bytes;                       /* section tables, heads and checks included */
+    size_t layer_bytes[WSS_MAX_LAYERS];       /* packet bytes per layer (complete packets) */
+    int32_t packets, packets_nonempty;        /* complete packets listed */
 } WssStreamInfo;
 
 /* Fills *info; fails (WSS_ERR_CORRUPT) only when the header itself is
  * unreadable (bad magic, version, header checksum, or cut short). */
 int wss_stream_info(const uint8_t *bytes, size_t len, WssStreamInfo *info, char *err,
                     size_t errlen);
+
+/* ------------------------------------------- embedded stream (version 1) */
+
+/* The embedded stream (conformance/SPEC.md, section 10) is scalable by level,
+ * by quality layer (bit planes) and by region (groups of base triangles):
+ * packets (level, layer, region), each with its length and checksum in a
+ * section table in front of it. These options choose how it is cut, and how
+ * a decoder reads a part of it. */
+
+/* Vertex rings of base faces around the faces a region decode must get
+ * exactly right whose regions it must also decode (SPEC 10.7). */
+#define WSS_REGION_MARGIN 4
+
+enum { WSS_ORDER_QUALITY = 0, WSS_ORDER_LEVEL = 1 };
+
+typedef struct WssWriteOptions {
+    int version;        /* 1 (default): embedded; 0: the level-by-level version 0 */
+    int order;          /* WSS_ORDER_QUALITY (default: layer by layer, so a byte prefix
+                           gives the best quality for its size) or WSS_ORDER_LEVEL */
+    int regions;        /* regions asked for, >= 1 (default 16); the partition makes
+                           about this many (SPEC 10.3) */
+    int level_shift;    /* layers by which each finer level's bit planes come later
+                           than the coarser level's, 0..3 (default 1) */
+    int tangent_shift;  /* layers by which tangent components come later than normal
+                           ones, 0..8 (default 1) */
+} WssWriteOptions;
+
+void wss_write_default_options(WssWriteOptions *o);
+
+/* wss_stream_write with options (o NULL: the defaults). */
+int wss_stream_write_ex(const WssCoded *c, const WssWriteOptions *o, uint8_t **bytes, size_t *len,
+                        char *err, size_t errlen);
+
+typedef struct WssReadOptions {
+    int max_level;              /* finest level to decode; -1 (default): all */
+    int max_layer;              /* last quality layer to decode; -1 (default): all */
+    const uint8_t *region_mask; /* NULL (default): all regions; else region_count flags,
+                                   nonzero: decode that region (not owned) */
+    int32_t region_count;
+    int margin;                 /* 1 (default): also decode the regions within
+                                   WSS_REGION_MARGIN rings of the asked ones, so that the
+                                   asked faces come out exactly as in a full decode */
+    int midpoint;               /* 1 (default): planes not received put a significant
+                                   coefficient at the middle of its interval; 0: at the
+                                   lower end (truncation) */
+    int reference;              /* 1: the plain reference range decoder (same output,
+                                   slower); default 0: the fast one */
+} WssReadOptions;
+
+void wss_read_default_options(WssReadOptions *o);
+
+typedef struct WssReadStatus {
+    int version;
+    int truncated;           /* the stream ended before its last packet */
+    size_t bytes_used;       /* up to the end of the last complete packet or table read */
+    int32_t packets_decoded; /* packets decoded (empty ones included) */
+    int32_t packets_skipped; /* complete packets not asked for (level, layer or region) */
+    int layers_complete;     /* layers wholly read (of the levels and regions asked) */
+} WssReadStatus;
+
+/* wss_stream_read with options (opt NULL: the defaults) and a status (st may
+ * be NULL). Regions not decoded have zero coefficients. Version-0 streams
+ * honour max_level only. */
+int wss_stream_read_ex(const uint8_t *bytes, size_t len, const WssReadOptions *opt, WssCoded *c,
+                       WssReadStatus *st, char *err, size_t errlen);
+
+/* The base faces that a decode of c (from wss_stream_read_ex, version 1)
+ * reproduces bit for bit at every level: exact[f] = 1 when every face within
+ * WSS_REGION_MARGIN vertex rings of f lies in a region with decoded[r] != 0
+ * (decoded: c->region_decoded, or any set of c->nregions flags). exact has
+ * c->nbf entries (caller-owned). */
+int wss_region_exact_faces(const WssCoded *c, const uint8_t *decoded, uint8_t *exact);
+
+/* One packet of a version-1 stream, for wss-info. */
+typedef struct WssPacketInfo {
+    int level, layer;
+    int32_t region;
+    size_t offset, length;
+    int check_ok;            /* its 16-bit check holds */
+} WssPacketInfo;
+
+/* Lists up to max packets of a version-1 stream (the complete ones, in
+ * stream order) into packets (caller-owned) and fills *info; *count gets how
+ * many complete packets there are. */
+int wss_stream_packets(const uint8_t *bytes, size_t len, WssStreamInfo *info,
+                       WssPacketInfo *packets, int32_t max, int32_t *count, char *err,
+                       size_t errlen);
 
 /* --------------------------------------------------------- serialisation */
 

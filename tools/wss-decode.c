@@ -1,18 +1,44 @@
 /* wss-decode: a WSS stream (or its first bytes) to a mesh at one level, with
  * the checksum of the decoded level (conformance/SPEC.md, section 6). */
+#define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "common.h"
 #include "readfile.h"
 
 static const char *const tool = "wss-decode";
 
+static double now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return 1e3 * (double)ts.tv_sec + 1e-6 * (double)ts.tv_nsec;
+}
+
+/* "3,5,7" into mask flags (mask has room for n); 0 on success. */
+static int parse_regions(const char *s, uint8_t *mask, long n, long *maxr)
+{
+    *maxr = -1;
+    while (*s) {
+        char *end = NULL;
+        const long r = strtol(s, &end, 10);
+        if (end == s || r < 0 || r >= n || (*end && *end != ','))
+            return -1;
+        mask[r] = 1;
+        *maxr = r > *maxr ? r : *maxr;
+        s = *end ? end + 1 : end;
+    }
+    return *maxr < 0 ? -1 : 0;
+}
+
 static void usage(void)
 {
     printf("Usage: %s IN.wss -o OUT.{off,obj,ply,stl} [--level L] [--bytes B] [--no-details]\n"
-           "                  [--md5] [--limit]\n"
+           "                  [--md5] [--limit] [--layer N] [--regions R,R,...] [--no-margin]\n"
+           "                  [--no-midpoint] [--json]\n"
            "Decodes a WSS stream to a mesh.\n\n"
            "  -o OUT         output mesh; the format follows the extension\n"
            "  --level L      the level to decode (default: the finest in the stream)\n"
@@ -21,6 +47,14 @@ static void usage(void)
            "  --no-details   the pure Loop prediction from the base mesh\n"
            "  --md5          print the md5 of the decoded level's binary serialisation\n"
            "  --limit        write Loop limit positions instead of control points\n"
+           "  --layer N      decode quality layers 0 to N only (version 1)\n"
+           "  --regions LIST decode only these regions (comma-separated numbers, version 1),\n"
+           "                 with the margin that makes their faces exact\n"
+           "  --no-margin    with --regions: decode the regions listed and nothing else\n"
+           "  --no-midpoint  bit planes not received count as zero, not as the middle of\n"
+           "                 their interval\n"
+           "  --json         one JSON object on stdout: level, bytes_used, truncated,\n"
+           "                 decode_ms (parse, entropy decoding and synthesis), md5, ...\n"
            "  -h, --help     this text\n",
            tool);
 }
@@ -28,14 +62,20 @@ static void usage(void)
 int main(int argc, char **argv)
 {
     const char *in = NULL, *out = NULL;
-    long level = -1, bytes_limit = -1;
-    int details = 1, md5 = 0, limit = 0;
+    long level = -1, bytes_limit = -1, layer = -1;
+    int details = 1, md5 = 0, limit = 0, json = 0;
+    WssReadOptions ro;
+    wss_read_default_options(&ro);
+    enum { MAX_REGIONS = 1 << 16 };
+    static uint8_t mask[MAX_REGIONS];
+    const char *regions = NULL;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
             usage();
             return 0;
-        } else if (!strcmp(a, "-o") || !strcmp(a, "--level") || !strcmp(a, "--bytes")) {
+        } else if (!strcmp(a, "-o") || !strcmp(a, "--level") || !strcmp(a, "--bytes") ||
+                   !strcmp(a, "--layer") || !strcmp(a, "--regions")) {
             if (i + 1 >= argc)
                 wss_tool_usage_error(tool, "%s needs a value", a);
             const char *v = argv[++i];
@@ -46,12 +86,23 @@ int main(int argc, char **argv)
                                      WSS_MAX_LEVELS);
             else if (!strcmp(a, "--bytes") && wss_tool_parse_long(v, 0, 0x7FFFFFFFFFFFFFFFL, &bytes_limit))
                 wss_tool_usage_error(tool, "--bytes must be a whole number of bytes");
+            else if (!strcmp(a, "--layer") && wss_tool_parse_long(v, 0, WSS_MAX_LAYERS - 1, &layer))
+                wss_tool_usage_error(tool, "--layer must be a whole number from 0 to %d",
+                                     WSS_MAX_LAYERS - 1);
+            else if (!strcmp(a, "--regions"))
+                regions = v;
         } else if (!strcmp(a, "--no-details")) {
             details = 0;
         } else if (!strcmp(a, "--md5")) {
             md5 = 1;
         } else if (!strcmp(a, "--limit")) {
             limit = 1;
+        } else if (!strcmp(a, "--json")) {
+            json = 1;
+        } else if (!strcmp(a, "--no-margin")) {
+            ro.margin = 0;
+        } else if (!strcmp(a, "--no-midpoint")) {
+            ro.midpoint = 0;
         } else if (a[0] == '-' && a[1]) {
             wss_tool_usage_error(tool, "unknown option %s", a);
         } else if (!in) {
@@ -62,8 +113,17 @@ int main(int argc, char **argv)
     }
     if (!in)
         wss_tool_usage_error(tool, "no input stream");
-    if (!out && !md5)
-        wss_tool_usage_error(tool, "no output (-o OUT, or --md5)");
+    if (!out && !md5 && !json)
+        wss_tool_usage_error(tool, "no output (-o OUT, --md5 or --json)");
+    long maxr = -1;
+    if (regions && parse_regions(regions, mask, MAX_REGIONS, &maxr))
+        wss_tool_usage_error(tool, "--regions must be a comma-separated list of region numbers");
+    if (regions) {
+        ro.region_mask = mask;
+        ro.region_count = (int32_t)maxr + 1;
+    }
+    ro.max_layer = (int)layer;
+    ro.max_level = (int)level;
 
     char err[1024] = "";
     uint8_t *bytes;
@@ -72,14 +132,19 @@ int main(int argc, char **argv)
                            sizeof err))
         wss_tool_fail(tool, "%s", err);
     WssCoded c;
-    int truncated = 0;
-    int rc = wss_stream_read(bytes, len, &c, &truncated, err, sizeof err);
+    WssReadStatus st;
+    const double t0 = now_ms();
+    int rc = wss_stream_read_ex(bytes, len, &ro, &c, &st, err, sizeof err);
+    const double t1 = now_ms();
     free(bytes);
     if (rc)
         wss_tool_fail(tool, "%s: %s", in, err[0] ? err : wss_strerror(rc));
+    const int truncated = st.truncated;
     if (truncated)
-        fprintf(stderr, "%s: %s: the stream is truncated after %zu bytes; it holds levels 0 to %d\n",
-                tool, in, len, c.levels);
+        fprintf(stderr,
+                "%s: %s: the stream is truncated after %zu bytes (complete packets up to byte "
+                "%zu); it holds levels 0 to %d\n",
+                tool, in, len, st.bytes_used, c.levels);
     if (level < 0) {
         level = c.levels;
     } else if (level > c.levels) {
@@ -91,12 +156,36 @@ int main(int argc, char **argv)
     }
 
     WssSemiRegular *sr = NULL;
+    const double t2 = now_ms();
     if ((rc = wss_reconstruct(&c, (int)level, details, &sr, err, sizeof err)) != 0)
         wss_tool_fail(tool, "%s: %s", in, err[0] ? err : wss_strerror(rc));
-    if (md5) {
-        uint8_t digest[16];
-        char hex[33];
-        wss_sr_md5(sr, (int)level, digest, hex);
+    const double t3 = now_ms();
+    uint8_t digest[16];
+    char hex[33];
+    wss_sr_md5(sr, (int)level, digest, hex);
+    if (json) {
+        int32_t nexact = -1;
+        if (c.face_region && c.region_decoded) {
+            uint8_t *ex = malloc((size_t)c.nbf);
+            if (ex && !wss_region_exact_faces(&c, c.region_decoded, ex)) {
+                nexact = 0;
+                for (int32_t f = 0; f < c.nbf; f++)
+                    nexact += ex[f];
+            }
+            free(ex);
+        }
+        int32_t ndec = 0;
+        for (int32_t r = 0; r < c.nregions; r++)
+            ndec += c.region_decoded[r] != 0;
+        printf("{\"level\": %ld, \"bytes_used\": %zu, \"bytes_given\": %zu, \"truncated\": %s, "
+               "\"decode_ms\": %.3f, \"parse_ms\": %.3f, \"synthesis_ms\": %.3f, "
+               "\"version\": %d, \"vertices\": %d, \"faces\": %lld, \"packets_decoded\": %d, "
+               "\"layers_complete\": %d, \"regions\": %d, \"regions_decoded\": %d, "
+               "\"exact_base_faces\": %d, \"md5\": \"%s\"}\n",
+               level, st.bytes_used, len, truncated ? "true" : "false", (t1 - t0) + (t3 - t2),
+               t1 - t0, t3 - t2, st.version, sr->nv[level], (long long)sr->nf[level],
+               st.packets_decoded, st.layers_complete, c.nregions, ndec, nexact, hex);
+    } else if (md5) {
         printf("%s\n", hex);
     }
     if (out) {

@@ -1,5 +1,5 @@
-/* wss-encode: a triangle mesh to a WSS stream (version 0): base mesh, then
- * wavelet coefficients level by level. */
+/* wss-encode: a triangle mesh to a WSS stream: base mesh, then wavelet
+ * coefficients (version 1, embedded, by default; version 0 on request). */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <stdio.h>
@@ -16,7 +16,8 @@ static const char *const tool = "wss-encode";
 static void usage(void)
 {
     printf("Usage: %s IN -o OUT.wss [--base-faces N] [--levels L] [--bits B] [--quant Q]\n"
-           "                  [--json] [-v]\n"
+           "                  [--order quality|level] [--regions N] [--level-shift S]\n"
+           "                  [--tangent-shift S] [--stream-version 0|1] [--json] [-v]\n"
            "Encodes a triangle mesh as a WSS stream.\n\n"
            "  IN              OFF, OBJ, PLY or STL mesh, or shape:NAME[:FACES]\n"
            "  -o OUT.wss      the stream, written to a temporary file and renamed\n"
@@ -24,6 +25,13 @@ static void usage(void)
            "  --levels L      finest level, 1 to %d (default 4)\n"
            "  --bits B        lattice bits over the longest side of the box, 8 to 22 (default 16)\n"
            "  --quant Q       detail quantisation step in lattice units (default 1)\n"
+           "  --order O       packet order of the embedded stream: quality (default: layer by\n"
+           "                  layer, so any byte prefix is the best stream of its size) or level\n"
+           "  --regions N     regions of base triangles, decodable apart (default 16)\n"
+           "  --level-shift S layers by which each finer level comes later, 0 to 3 (default 1)\n"
+           "  --tangent-shift S  layers by which tangent components come later, 0 to 8\n"
+           "                  (default 1)\n"
+           "  --stream-version V  1 (default): embedded stream; 0: level by level\n"
            "  --json          print a JSON summary on stdout\n"
            "  -v              progress lines on stderr\n"
            "  -h, --help      this text\n",
@@ -76,18 +84,46 @@ int main(int argc, char **argv)
     long base_faces = 0, levels = -1, bits = -1;
     double quant = -1.0;
     int json = 0, verbose = 0;
+    WssWriteOptions wo;
+    wss_write_default_options(&wo);
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
             usage();
             return 0;
         } else if (!strcmp(a, "-o") || !strcmp(a, "--base-faces") || !strcmp(a, "--levels") ||
-                   !strcmp(a, "--bits") || !strcmp(a, "--quant")) {
+                   !strcmp(a, "--bits") || !strcmp(a, "--quant") || !strcmp(a, "--order") ||
+                   !strcmp(a, "--regions") || !strcmp(a, "--level-shift") ||
+                   !strcmp(a, "--tangent-shift") || !strcmp(a, "--stream-version")) {
             if (i + 1 >= argc)
                 wss_tool_usage_error(tool, "%s needs a value", a);
             const char *v = argv[++i];
+            long x = 0;
             if (!strcmp(a, "-o")) {
                 out = v;
+            } else if (!strcmp(a, "--order")) {
+                if (!strcmp(v, "quality"))
+                    wo.order = WSS_ORDER_QUALITY;
+                else if (!strcmp(v, "level"))
+                    wo.order = WSS_ORDER_LEVEL;
+                else
+                    wss_tool_usage_error(tool, "--order must be quality or level");
+            } else if (!strcmp(a, "--regions")) {
+                if (wss_tool_parse_long(v, 1, 1000000, &x))
+                    wss_tool_usage_error(tool, "--regions must be a whole number from 1");
+                wo.regions = (int)x;
+            } else if (!strcmp(a, "--level-shift")) {
+                if (wss_tool_parse_long(v, 0, 3, &x))
+                    wss_tool_usage_error(tool, "--level-shift must be 0 to 3");
+                wo.level_shift = (int)x;
+            } else if (!strcmp(a, "--tangent-shift")) {
+                if (wss_tool_parse_long(v, 0, 8, &x))
+                    wss_tool_usage_error(tool, "--tangent-shift must be 0 to 8");
+                wo.tangent_shift = (int)x;
+            } else if (!strcmp(a, "--stream-version")) {
+                if (wss_tool_parse_long(v, 0, 1, &x))
+                    wss_tool_usage_error(tool, "--stream-version must be 0 or 1");
+                wo.version = (int)x;
             } else if (!strcmp(a, "--base-faces")) {
                 if (wss_tool_parse_long(v, 1, 100000000, &base_faces))
                     wss_tool_usage_error(tool, "--base-faces must be a whole number from 1");
@@ -152,7 +188,7 @@ int main(int argc, char **argv)
         wss_tool_fail(tool, "%s: %s", in, err[0] ? err : wss_strerror(rc));
     uint8_t *bytes = NULL;
     size_t len = 0;
-    if ((rc = wss_stream_write(&c, &bytes, &len, err, sizeof err)) != 0)
+    if ((rc = wss_stream_write_ex(&c, &wo, &bytes, &len, err, sizeof err)) != 0)
         wss_tool_fail(tool, "%s: %s", in, err[0] ? err : wss_strerror(rc));
     const double seconds = now() - t0;
     if (write_atomic(out, bytes, len, err, sizeof err))
@@ -169,9 +205,11 @@ int main(int argc, char **argv)
         printf(", \"input_vertices\": %d, \"input_faces\": %d, \"base_vertices\": %d, "
                "\"base_faces\": %d, \"levels\": %d, \"bits\": %d, \"quant_step\": %d, "
                "\"bytes\": %zu, \"header_bytes\": %zu, \"base_bytes\": %zu, \"seconds\": %.6f, "
-               "\"level\": [",
+               "\"stream_version\": %d, \"regions\": %d, \"layers\": %d, \"index_bytes\": %zu, "
+               "\"md5\": \"%s\", \"level\": [",
                m.nv, m.nf, c.nbv, c.nbf, c.levels, c.lattice.bits, c.quant_step, len,
-               info.header_bytes, info.part_bytes[0], seconds);
+               info.header_bytes, info.part_bytes[0], seconds, info.version, info.nregions,
+               info.nlayers, info.index_bytes, st.md5[c.levels]);
         for (int j = 1; j <= c.levels; j++)
             printf("%s{\"level\": %d, \"vertices\": %d, \"faces\": %lld, \"bytes\": %zu, "
                    "\"samples\": %lld, \"fallbacks\": %lld, \"repaired\": %lld, "

@@ -51,6 +51,15 @@ static uint32_t chunk_crc_of(const uint8_t *chunk, size_t payload_len)
     return c;
 }
 
+/* This file tests version 0, which wss_stream_write no longer writes by default. */
+static int write_v0(const WssCoded *c, uint8_t **bytes, size_t *len, char *err, size_t errlen)
+{
+    WssWriteOptions o;
+    wss_write_default_options(&o);
+    o.version = 0;
+    return wss_stream_write_ex(c, &o, bytes, len, err, errlen);
+}
+
 static uint32_t get32(const uint8_t *p)
 {
     return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
@@ -146,7 +155,7 @@ static void test_round_trip(WssShape shape, int faces, int levels, int32_t qs)
     uint8_t *bytes = NULL;
     size_t len = 0;
     char err[256] = "";
-    int rc = wss_stream_write(&c, &bytes, &len, err, sizeof err);
+    int rc = write_v0(&c, &bytes, &len, err, sizeof err);
     CHECK(rc == 0, "%s: write: %s", name, err);
     if (rc) {
         wss_coded_free(&c);
@@ -192,7 +201,7 @@ static void test_round_trip(WssShape shape, int faces, int levels, int32_t qs)
     memcpy(c.base_tri + 3 * (size_t)(c.nbf - 1), t, sizeof t);
     uint8_t *b2 = NULL;
     size_t l2 = 0;
-    CHECK(wss_stream_write(&c, &b2, &l2, err, sizeof err) == WSS_ERR_INVAL && !b2,
+    CHECK(write_v0(&c, &b2, &l2, err, sizeof err) == WSS_ERR_INVAL && !b2,
           "%s: a base out of the coder's order is written", name);
     free(bytes);
     wss_coded_free(&c);
@@ -210,7 +219,7 @@ static void test_truncation(void)
     uint8_t *bytes;
     size_t len;
     char err[256];
-    if (wss_stream_write(&c, &bytes, &len, err, sizeof err)) {
+    if (write_v0(&c, &bytes, &len, err, sizeof err)) {
         CHECK(0, "write: %s", err);
         return;
     }
@@ -276,7 +285,7 @@ static void test_damage(void)
     uint8_t *bytes;
     size_t len;
     char err[256];
-    if (wss_stream_write(&c, &bytes, &len, err, sizeof err)) {
+    if (write_v0(&c, &bytes, &len, err, sizeof err)) {
         CHECK(0, "write: %s", err);
         return;
     }
@@ -360,16 +369,16 @@ static void test_bad_write(void)
     size_t len = 0;
     char err[256];
     c.coeff[1][5] = INT32_MAX / 1000 + 1;
-    CHECK(wss_stream_write(&c, &b, &len, err, sizeof err) == WSS_ERR_LIMIT && !b,
+    CHECK(write_v0(&c, &b, &len, err, sizeof err) == WSS_ERR_LIMIT && !b,
           "a coefficient beyond 2^31 / step is written");
     c.coeff[1][5] = 0;
     c.quant_step = 0;
-    CHECK(wss_stream_write(&c, &b, &len, err, sizeof err) == WSS_ERR_INVAL, "step 0 is written");
+    CHECK(write_v0(&c, &b, &len, err, sizeof err) == WSS_ERR_INVAL, "step 0 is written");
     c.quant_step = 1000;
     c.levels = 2; /* no coefficients for level 2 */
-    CHECK(wss_stream_write(&c, &b, &len, err, sizeof err) == WSS_ERR_INVAL, "missing level");
+    CHECK(write_v0(&c, &b, &len, err, sizeof err) == WSS_ERR_INVAL, "missing level");
     c.levels = 0;
-    CHECK(wss_stream_write(&c, &b, &len, err, sizeof err) == 0, "base only: %s", err);
+    CHECK(write_v0(&c, &b, &len, err, sizeof err) == 0, "base only: %s", err);
     WssCoded d;
     int truncated;
     CHECK(wss_stream_read(b, len, &d, &truncated, err, sizeof err) == 0 && d.levels == 0 &&

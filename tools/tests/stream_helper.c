@@ -50,7 +50,10 @@ static int make(const char *shape, int faces, int levels, const char *out)
         }
     }
     wss_sr_free(sr);
-    rc = wss_stream_write(&c, &b, &len, err, sizeof err);
+    WssWriteOptions wo;
+    wss_write_default_options(&wo);
+    wo.version = 0;
+    rc = wss_stream_write_ex(&c, &wo, &b, &len, err, sizeof err);
     wss_coded_free(&c);
     wss_mesh_free(&m);
     if (rc)

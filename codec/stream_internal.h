@@ -1,0 +1,41 @@
+/* Private parts shared by the stream formats: the checksum, the base mesh
+ * chunk (the same in every version) and each version's entry points, which
+ * codec/stream.c dispatches to by the header's version. */
+#ifndef WSS_STREAM_INTERNAL_H
+#define WSS_STREAM_INTERNAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "wss_codec.h"
+
+/* CRC-32 of ISO 3309 / ITU-T V.42 (zlib's and PNG's), continuing from crc
+ * (0 to start). */
+uint32_t wss_crc32(uint32_t crc, const uint8_t *p, size_t n);
+
+/* Reads and checks the base mesh chunk at *off (SPEC 8.2) into c, and the
+ * vertex and triangle counts of levels 0..in->levels. */
+int wss_stream_read_base(const uint8_t *b, size_t len, size_t *off, const WssStreamInfo *in,
+                         WssCoded *c, int32_t *nv, int64_t *nf, char *err, size_t errlen);
+
+/* Version 0 (stream_v0.c). */
+int wss_stream_write_v0(const WssCoded *c, uint8_t **bytes, size_t *len, char *err, size_t errlen);
+int wss_stream_read_v0(const uint8_t *bytes, size_t len, int max_level, WssCoded *c,
+                       WssReadStatus *st, char *err, size_t errlen);
+int wss_stream_info_v0(const uint8_t *bytes, size_t len, WssStreamInfo *info, char *err,
+                       size_t errlen);
+/* Checks a coded mesh and codes its base (in the base coder's order). */
+int wss_stream_prepare(const WssCoded *c, uint8_t **base, size_t *base_len, char *err,
+                       size_t errlen);
+
+/* Version 1 (stream_v1.c). */
+int wss_stream_write_v1(const WssCoded *c, const WssWriteOptions *o, const uint8_t *base,
+                        size_t base_len, uint8_t **bytes, size_t *len, char *err, size_t errlen);
+int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *opt, WssCoded *c,
+                       WssReadStatus *st, char *err, size_t errlen);
+int wss_v1_parse_header(const uint8_t *b, size_t len, WssStreamInfo *in, char *err, size_t errlen);
+int wss_stream_info_v1(const uint8_t *bytes, size_t len, WssStreamInfo *info, WssPacketInfo *packets,
+                       int32_t max_packets, char *err, size_t errlen);
+int32_t wss_v1_regions(const WssSemiRegular *sr, int32_t size, int32_t *face_region);
+
+#endif

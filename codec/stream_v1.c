@@ -1,0 +1,1141 @@
+/* The embedded version-1 stream (conformance/SPEC.md, section 10): the base
+ * mesh as in version 0, then the quantised details coded by bit planes
+ * (significance, sign and refinement decisions, as in Said and Pearlman's
+ * SPIHT and Shapiro's embedded zerotree coder) under adaptive binary contexts
+ * that look at the coefficient's parent in its edge tree (Khodakovsky,
+ * Schroeder and Sweldens, "Progressive geometry compression", SIGGRAPH 2000).
+ * Packets are cut by (level, quality layer, region of base triangles), as
+ * JPEG 2000's are by (resolution, layer, precinct), and every packet's length
+ * and checksum sits in a table in front of the packets it lists. */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "entropy.h"
+#include "sr_internal.h"
+#include "stream_internal.h"
+
+#define MAGIC "WSSC"
+#define HEADER_BYTES 68
+#define CHUNK_HEADER 8
+#define MAX_BASE_COUNT (INT32_C(1) << 26)
+#define MAX_QUANT_STEP (INT32_C(1) << 24)
+#define MAX_TOP_PLANE 29
+#define MAX_LEVEL_SHIFT 3
+#define MAX_TANGENT_SHIFT 8
+
+static int fail(char *err, size_t errlen, int rc, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+static int fail(char *err, size_t errlen, int rc, const char *fmt, ...)
+{
+    if (err && errlen) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(err, errlen, fmt, ap);
+        va_end(ap);
+    }
+    return rc;
+}
+
+/* ------------------------------------------------------------ bytes */
+
+static void put32(uint8_t *p, uint32_t v)
+{
+    for (int i = 0; i < 4; i++)
+        p[i] = (uint8_t)(v >> (8 * i));
+}
+static uint32_t get32(const uint8_t *p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+static void put_f64(uint8_t *p, double d)
+{
+    uint64_t v;
+    memcpy(&v, &d, sizeof v);
+    for (int i = 0; i < 8; i++)
+        p[i] = (uint8_t)(v >> (8 * i));
+}
+static double get_f64(const uint8_t *p)
+{
+    uint64_t v = 0;
+    for (int i = 7; i >= 0; i--)
+        v = v << 8 | p[i];
+    double d;
+    memcpy(&d, &v, sizeof d);
+    return d;
+}
+
+/* A growing output buffer. */
+typedef struct Buf {
+    uint8_t *p;
+    size_t len, cap;
+    int error;
+} Buf;
+
+static void buf_put(Buf *b, const void *src, size_t n)
+{
+    if (b->error)
+        return;
+    if (b->len + n > b->cap) {
+        size_t cap = b->cap ? b->cap : 4096;
+        while (cap < b->len + n)
+            cap *= 2;
+        uint8_t *np = realloc(b->p, cap);
+        if (!np) {
+            b->error = 1;
+            return;
+        }
+        b->p = np, b->cap = cap;
+    }
+    if (n)
+        memcpy(b->p + b->len, src, n);
+    b->len += n;
+}
+
+/* Unsigned LEB128 varint (7 bits a byte, least significant group first). */
+static void buf_varint(Buf *b, uint64_t v)
+{
+    uint8_t t[10];
+    int n = 0;
+    do {
+        t[n] = (uint8_t)(v & 0x7F);
+        v >>= 7;
+        if (v)
+            t[n] |= 0x80;
+        n++;
+    } while (v);
+    buf_put(b, t, (size_t)n);
+}
+
+/* Reads a varint of at most 5 bytes (values below 2^32); 0 on a bad or cut one. */
+static int get_varint(const uint8_t *p, size_t n, size_t *pos, uint32_t *out)
+{
+    uint64_t v = 0;
+    for (int i = 0; i < 5; i++) {
+        if (*pos >= n)
+            return 0;
+        const uint8_t b = p[(*pos)++];
+        v |= (uint64_t)(b & 0x7F) << (7 * i);
+        if (!(b & 0x80)) {
+            if (v > UINT32_MAX || (i > 0 && b == 0))
+                return 0; /* too large, or not the shortest form */
+            *out = (uint32_t)v;
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* ------------------------------------------------------ regions */
+
+/* The partition of the base faces into regions (SPEC 10.3): greedy growth
+ * over edge adjacency, breadth first, from the lowest-numbered face not yet
+ * taken, until a region has `size` faces or cannot grow. Deterministic, so a
+ * decoder rebuilds it from the base mesh and the size. Returns the count. */
+int32_t wss_v1_regions(const WssSemiRegular *sr, int32_t size, int32_t *face_region)
+{
+    const int32_t nf = sr->nbf;
+    int32_t *queue = malloc((size_t)nf * sizeof *queue);
+    if (!queue)
+        return -1;
+    for (int32_t f = 0; f < nf; f++)
+        face_region[f] = -1;
+    int32_t r = 0;
+    for (int32_t seed = 0; seed < nf; seed++) {
+        if (face_region[seed] >= 0)
+            continue;
+        int32_t head = 0, tail = 0, count = 0;
+        queue[tail++] = seed;
+        face_region[seed] = r;
+        count++;
+        while (head < tail && count < size) {
+            const int32_t f = queue[head++];
+            for (int k = 0; k < 3 && count < size; k++) {
+                const int32_t e = sr->face_edge[3 * f + k];
+                const int32_t g = sr->edge_face[2 * e] == f ? sr->edge_face[2 * e + 1]
+                                                            : sr->edge_face[2 * e];
+                if (g >= 0 && face_region[g] < 0) {
+                    face_region[g] = r;
+                    queue[tail++] = g;
+                    count++;
+                }
+            }
+        }
+        r++;
+    }
+    free(queue);
+    return r;
+}
+
+/* ------------------------------------------------------ coding layout */
+
+/* Everything both sides derive from the base mesh and the header: which
+ * region owns each vertex, each region's vertices per level in id order, and
+ * each vertex's parent in its edge tree (-1: a root, or a parent owned by
+ * another region, which the packets of this one cannot see). */
+typedef struct Layout {
+    int levels, nregions, nlayers, top, lshift, tshift;
+    int32_t nv[WSS_MAX_LEVELS + 1];
+    int32_t *face_region;                  /* nbf */
+    int32_t *owner;                        /* nv[levels] */
+    int32_t *reg_off[WSS_MAX_LEVELS + 1];  /* nregions + 1 per level */
+    int32_t *reg_ids[WSS_MAX_LEVELS + 1];  /* nv[j] per level */
+    int32_t *parent[WSS_MAX_LEVELS + 1];   /* nv[j] per level j >= 2 */
+} Layout;
+
+static void layout_free(Layout *lo)
+{
+    free(lo->face_region);
+    free(lo->owner);
+    for (int j = 0; j <= WSS_MAX_LEVELS; j++) {
+        free(lo->reg_off[j]);
+        free(lo->reg_ids[j]);
+        free(lo->parent[j]);
+    }
+    memset(lo, 0, sizeof *lo);
+}
+
+/* The parent of an odd vertex at local position (a, b) of its level-(j-2)
+ * lattice cell (level-j units, 0 <= a, b < 4, one of them odd): the midpoint
+ * of the level-(j-2) edge that its level-(j-1) edge halves or runs parallel
+ * to (SPEC 10.4). */
+static void parent_in_cell(int a, int b, int *pa, int *pb)
+{
+    if (b == 0)
+        *pa = 2, *pb = 0;
+    else if (a == 0)
+        *pa = 0, *pb = 2;
+    else if (a + b == 4)
+        *pa = 2, *pb = 2;
+    else if (a + b < 4) /* up cell: (1,2) (2,1) (1,1) */
+        *pa = a == 1 && b == 2 ? 2 : a == 2 ? 0 : 2, *pb = a == 1 && b == 2 ? 0 : a == 2 ? 2 : 2;
+    else /* down cell: (3,3) (3,2) (2,3) */
+        *pa = a == 3 && b == 3 ? 2 : a == 3 ? 2 : 4, *pb = a == 3 && b == 3 ? 2 : a == 3 ? 4 : 2;
+}
+
+static int layout_build(const WssSemiRegular *sr, int levels, int32_t region_size, Layout *lo)
+{
+    lo->levels = levels;
+    for (int j = 0; j <= levels; j++)
+        lo->nv[j] = sr->nv[j];
+    if (!(lo->face_region = malloc((size_t)sr->nbf * sizeof(int32_t))))
+        return WSS_ERR_NOMEM;
+    const int32_t nr = wss_v1_regions(sr, region_size, lo->face_region);
+    if (nr < 0)
+        return WSS_ERR_NOMEM;
+    lo->nregions = nr;
+    if (levels == 0)
+        return 0;
+    const int32_t nvl = sr->nv[levels];
+    if (!(lo->owner = malloc((size_t)nvl * sizeof(int32_t))))
+        return WSS_ERR_NOMEM;
+    for (int32_t v = 0; v < nvl; v++)
+        lo->owner[v] = -1;
+    /* A vertex belongs to the region of the lowest-numbered face it lies on. */
+    const int64_t n = (int64_t)1 << levels;
+    for (int32_t t = 0; t < sr->nbf; t++)
+        for (int64_t v = 0; v <= n; v++)
+            for (int64_t u = 0; u + v <= n; u++) {
+                const int32_t id = wss_sr_id(sr, levels, t, u, v);
+                if (lo->owner[id] < 0)
+                    lo->owner[id] = lo->face_region[t];
+            }
+    for (int j = 1; j <= levels; j++) {
+        const int32_t nvj = sr->nv[j];
+        lo->reg_off[j] = calloc((size_t)nr + 1, sizeof(int32_t));
+        lo->reg_ids[j] = malloc((size_t)nvj * sizeof(int32_t));
+        if (!lo->reg_off[j] || !lo->reg_ids[j])
+            return WSS_ERR_NOMEM;
+        for (int32_t v = 0; v < nvj; v++)
+            lo->reg_off[j][lo->owner[v] + 1]++;
+        for (int32_t r = 0; r < nr; r++)
+            lo->reg_off[j][r + 1] += lo->reg_off[j][r];
+        int32_t *fill = malloc((size_t)nr * sizeof(int32_t));
+        if (!fill)
+            return WSS_ERR_NOMEM;
+        memcpy(fill, lo->reg_off[j], (size_t)nr * sizeof(int32_t));
+        for (int32_t v = 0; v < nvj; v++)
+            lo->reg_ids[j][fill[lo->owner[v]]++] = v;
+        free(fill);
+        /* Parents: an even vertex's is itself at the level before (details of
+         * a vertex at later levels hang below the node where it was born); a
+         * vertex born at level 1 (a base edge's midpoint) and a base vertex
+         * at level 1 are roots. */
+        if (!(lo->parent[j] = malloc((size_t)nvj * sizeof(int32_t))))
+            return WSS_ERR_NOMEM;
+        int32_t *par = lo->parent[j];
+        for (int32_t v = 0; v < nvj; v++)
+            par[v] = j >= 2 && v < sr->nv[j - 1] ? v : -1;
+        if (j >= 2) {
+            const int64_t nj = (int64_t)1 << j;
+            for (int32_t t = 0; t < sr->nbf; t++)
+                for (int64_t v = 0; v <= nj; v++)
+                    for (int64_t u = 0; u + v <= nj; u++) {
+                        if (!((u | v) & 1))
+                            continue;
+                        const int32_t id = wss_sr_id(sr, j, t, u, v);
+                        if (par[id] >= 0)
+                            continue;
+                        int pa, pb;
+                        parent_in_cell((int)(u & 3), (int)(v & 3), &pa, &pb);
+                        par[id] = wss_sr_id(sr, j - 1, t, ((u & ~INT64_C(3)) + pa) / 2,
+                                            ((v & ~INT64_C(3)) + pb) / 2);
+                    }
+            for (int32_t v = 0; v < nvj; v++)
+                if (par[v] >= 0 && lo->owner[par[v]] != lo->owner[v])
+                    par[v] = -1;
+        }
+    }
+    return 0;
+}
+
+static int nlayers_of(int levels, int top, int ls, int ts)
+{
+    return levels ? top + 1 + (levels - 1) * ls + ts : 0;
+}
+
+/* The bit plane component k of level j's coefficients codes in layer l. */
+static inline int plane_of(const Layout *lo, int l, int j, int k)
+{
+    return lo->top - l + (j - 1) * lo->lshift + (k > 0) * lo->tshift;
+}
+
+/* -------------------------------------------------- contexts (SPEC 10.5) */
+
+#define SIG_CTX 64
+typedef struct Models {
+    WssEcCtx sig[SIG_CTX];
+    WssEcCtx sign[2];
+    WssEcCtx refine[2][2];
+} Models;
+
+static void models_init(Models *m)
+{
+    wss_ec_ctx_init(m->sig, SIG_CTX);
+    wss_ec_ctx_init(m->sign, 2);
+    wss_ec_ctx_init(&m->refine[0][0], 4);
+}
+
+static inline uint32_t mag32(int32_t x)
+{
+    return x < 0 ? (uint32_t)0 - (uint32_t)x : (uint32_t)x;
+}
+
+/* Significance context of component k of vertex v (level j, plane p), from
+ * what a decoder already holds: the component class, whether v is new at
+ * this level, the parent's magnitude at this plane and whether the previous
+ * vertex of the packet is significant; the caller adds, for tangents, whether
+ * this vertex's normal component is. */
+static inline int sig_ctx(int k, int odd, const int32_t *pc, int32_t par, int32_t prev_v,
+                          const int32_t *c, int p)
+{
+    int pctx = 0;
+    if (par >= 0) {
+        const uint32_t pm = mag32(pc[3 * (int64_t)par + k]) >> p;
+        pctx = 1 + (pm >= 2 ? 2 : (int)pm);
+    }
+    const int prev = prev_v >= 0 && (mag32(c[3 * (int64_t)prev_v + k]) >> p) != 0;
+    return ((((k > 0) * 2 + odd) * 4 + pctx) * 2 + prev) * 2;
+}
+
+/* ---------------------------------------------------- packet coding */
+
+typedef struct PacketJob {
+    const Layout *lo;
+    int j, l, r;
+    const int32_t *pc; /* level j-1 coefficients (NULL at level 1) */
+    int32_t *c;        /* level j coefficients: the encoder's values, or those decoded so far */
+    Models *m;
+} PacketJob;
+
+static void encode_packet(const PacketJob *pj, WssEcEnc *e)
+{
+    const Layout *lo = pj->lo;
+    const int j = pj->j;
+    int p[3];
+    for (int k = 0; k < 3; k++)
+        p[k] = plane_of(lo, pj->l, j, k);
+    const int32_t *ids = lo->reg_ids[j] + lo->reg_off[j][pj->r];
+    const int32_t count = lo->reg_off[j][pj->r + 1] - lo->reg_off[j][pj->r];
+    const int32_t even = lo->nv[j - 1];
+    const int32_t *par = lo->parent[j];
+    Models *m = pj->m;
+    int32_t prev = -1;
+    for (int32_t i = 0; i < count; i++) {
+        const int32_t v = ids[i];
+        const int32_t *c = pj->c + 3 * (int64_t)v;
+        for (int k = 0; k < 3; k++) {
+            const int pk = p[k];
+            if (pk < 0 || pk > lo->top)
+                continue;
+            const uint32_t mag = mag32(c[k]);
+            const uint32_t high = mag >> (pk + 1);
+            const int bit = (int)(mag >> pk) & 1;
+            if (!high) {
+                int ctx = sig_ctx(k, v >= even, pj->pc, par ? par[v] : -1, prev, pj->c, pk);
+                ctx += k > 0 && (mag32(c[0]) >> pk) != 0;
+                wss_ec_encode(e, &m->sig[ctx], bit);
+                if (bit)
+                    wss_ec_encode(e, &m->sign[k > 0], c[k] < 0);
+            } else {
+                wss_ec_encode(e, &m->refine[k > 0][high > 1], bit);
+            }
+        }
+        prev = v;
+    }
+}
+
+/* The decoding side, once for each range decoder (DEC names its decision
+ * function, D its state type). c holds signed magnitudes known so far. */
+#define DECODE_PACKET_BODY(DEC)                                                                   \
+    const Layout *lo = pj->lo;                                                                    \
+    const int j = pj->j;                                                                          \
+    int p[3];                                                                                     \
+    for (int k = 0; k < 3; k++)                                                                   \
+        p[k] = plane_of(lo, pj->l, j, k);                                                         \
+    const int32_t *ids = lo->reg_ids[j] + lo->reg_off[j][pj->r];                                  \
+    const int32_t count = lo->reg_off[j][pj->r + 1] - lo->reg_off[j][pj->r];                      \
+    const int32_t even = lo->nv[j - 1];                                                           \
+    const int32_t *par = lo->parent[j];                                                           \
+    Models *m = pj->m;                                                                            \
+    int32_t prev = -1;                                                                            \
+    for (int32_t i = 0; i < count; i++) {                                                         \
+        const int32_t v = ids[i];                                                                 \
+        int32_t *c = pj->c + 3 * (int64_t)v;                                                      \
+        for (int k = 0; k < 3; k++) {                                                             \
+            const int pk = p[k];                                                                  \
+            if (pk < 0 || pk > lo->top)                                                           \
+                continue;                                                                         \
+            const uint32_t mag = mag32(c[k]);                                                     \
+            const uint32_t high = mag >> (pk + 1);                                                \
+            if (!high) {                                                                          \
+                int ctx = sig_ctx(k, v >= even, pj->pc, par ? par[v] : -1, prev, pj->c, pk);      \
+                ctx += k > 0 && (mag32(c[0]) >> pk) != 0;                                         \
+                if (DEC(d, &m->sig[ctx]))                                                         \
+                    c[k] = DEC(d, &m->sign[k > 0]) ? -(INT32_C(1) << pk) : (INT32_C(1) << pk);    \
+            } else if (DEC(d, &m->refine[k > 0][high > 1])) {                                     \
+                c[k] = c[k] < 0 ? c[k] - (INT32_C(1) << pk) : c[k] + (INT32_C(1) << pk);          \
+            }                                                                                     \
+        }                                                                                         \
+        prev = v;                                                                                 \
+    }
+
+static void decode_packet_fast(const PacketJob *pj, WssEcDec *d)
+{
+    DECODE_PACKET_BODY(wss_ec_decode)
+}
+
+static void decode_packet_ref(const PacketJob *pj, WssEcDecRef *d)
+{
+    DECODE_PACKET_BODY(wss_ec_decode_ref)
+}
+
+/* ------------------------------------------------------------ order */
+
+/* Packet (level j, layer l, region r) of a section: quality-major sections
+ * are layers holding levels then regions; level-major ones are levels
+ * holding layers then regions. */
+static int32_t section_count(const Layout *lo, int order)
+{
+    return order == WSS_ORDER_LEVEL ? lo->levels : lo->nlayers;
+}
+static int32_t packets_per_section(const Layout *lo, int order)
+{
+    return (order == WSS_ORDER_LEVEL ? lo->nlayers : lo->levels) * lo->nregions;
+}
+static void packet_at(const Layout *lo, int order, int32_t s, int32_t i, int *j, int *l, int *r)
+{
+    *r = (int)(i % lo->nregions);
+    if (order == WSS_ORDER_LEVEL)
+        *j = (int)s + 1, *l = (int)(i / lo->nregions);
+    else
+        *l = (int)s, *j = (int)(i / lo->nregions) + 1;
+}
+
+/* ------------------------------------------------------------ writer */
+
+void wss_write_default_options(WssWriteOptions *o)
+{
+    o->version = 1;
+    o->order = WSS_ORDER_QUALITY;
+    o->regions = 16;
+    o->level_shift = 1;
+    o->tangent_shift = 1;
+}
+
+static int top_plane(const WssCoded *c, const int32_t *nv)
+{
+    uint32_t big = 0;
+    for (int j = 1; j <= c->levels; j++)
+        for (int64_t i = 0; i < 3 * (int64_t)nv[j]; i++) {
+            const uint32_t m = mag32(c->coeff[j][i]);
+            big = m > big ? m : big;
+        }
+    int t = 0;
+    while (t < 31 && (big >> (t + 1)))
+        t++;
+    return t;
+}
+
+static void put_header(uint8_t *h, const WssCoded *c, int order, const Layout *lo, int32_t rsize)
+{
+    memcpy(h, MAGIC, 4);
+    h[4] = 1;
+    h[5] = 0;
+    h[6] = (uint8_t)c->lattice.bits;
+    h[7] = (uint8_t)c->levels;
+    for (int k = 0; k < 3; k++)
+        put_f64(h + 8 + 8 * k, c->lattice.origin[k]);
+    put_f64(h + 32, c->lattice.step);
+    put32(h + 40, (uint32_t)c->quant_step);
+    put32(h + 44, (uint32_t)c->nbv);
+    put32(h + 48, (uint32_t)c->nbf);
+    h[52] = (uint8_t)order;
+    h[53] = (uint8_t)lo->top;
+    h[54] = (uint8_t)lo->lshift;
+    h[55] = (uint8_t)lo->tshift;
+    put32(h + 56, (uint32_t)rsize);
+    put32(h + 60, (uint32_t)lo->nregions);
+    put32(h + 64, wss_crc32(0, h, 64));
+}
+
+int wss_stream_write_v1(const WssCoded *c, const WssWriteOptions *o, const uint8_t *base,
+                        size_t base_len, uint8_t **bytes, size_t *len, char *err, size_t errlen)
+{
+    if (o->order != WSS_ORDER_QUALITY && o->order != WSS_ORDER_LEVEL)
+        return fail(err, errlen, WSS_ERR_INVAL, "unknown packet order %d", o->order);
+    if (o->regions < 1 || o->level_shift < 0 || o->level_shift > MAX_LEVEL_SHIFT ||
+        o->tangent_shift < 0 || o->tangent_shift > MAX_TANGENT_SHIFT)
+        return fail(err, errlen, WSS_ERR_INVAL, "region count or plane shifts out of range");
+    WssSemiRegular *sr = NULL;
+    int rc = wss_sr_create(c->base_tri, c->nbf, c->nbv, c->levels, &sr, err, errlen);
+    if (rc)
+        return rc;
+    Layout lo = {0};
+    const int32_t rsize = (c->nbf + o->regions - 1) / o->regions;
+    Models *models = NULL;
+    Buf out = {0};
+    WssEcEnc e;
+    wss_ec_enc_init(&e);
+    if ((rc = layout_build(sr, c->levels, rsize, &lo)) != 0)
+        goto done;
+    lo.top = top_plane(c, lo.nv);
+    if (lo.top > MAX_TOP_PLANE || ((INT64_C(2) << lo.top) - 1) * c->quant_step > INT32_MAX) {
+        rc = fail(err, errlen, WSS_ERR_LIMIT, "a coefficient times the step exceeds 2^31");
+        goto done;
+    }
+    lo.lshift = o->level_shift;
+    lo.tshift = o->tangent_shift;
+    lo.nlayers = nlayers_of(c->levels, lo.top, lo.lshift, lo.tshift);
+    if (lo.nlayers > WSS_MAX_LAYERS) {
+        rc = fail(err, errlen, WSS_ERR_LIMIT, "%d layers, more than %d", lo.nlayers,
+                  WSS_MAX_LAYERS);
+        goto done;
+    }
+    const size_t nm = (size_t)lo.nregions * (size_t)(c->levels + 1);
+    if (!(models = malloc(nm * sizeof *models))) {
+        rc = WSS_ERR_NOMEM;
+        goto done;
+    }
+    for (size_t i = 0; i < nm; i++)
+        models_init(&models[i]);
+
+    uint8_t h[HEADER_BYTES];
+    put_header(h, c, o->order, &lo, rsize);
+    buf_put(&out, h, sizeof h);
+    uint8_t ch[CHUNK_HEADER];
+    put32(ch, (uint32_t)base_len);
+    put32(ch + 4, wss_crc32(wss_crc32(0, ch, 4), base, base_len));
+    buf_put(&out, ch, sizeof ch);
+    buf_put(&out, base, base_len);
+
+    const int32_t ns = section_count(&lo, o->order), np = packets_per_section(&lo, o->order);
+    uint8_t **pk = calloc((size_t)np, sizeof *pk);
+    size_t *pl = calloc((size_t)np, sizeof *pl);
+    if (!pk || !pl) {
+        free(pk), free(pl);
+        rc = WSS_ERR_NOMEM;
+        goto done;
+    }
+    for (int32_t s = 0; s < ns && !rc; s++) {
+        for (int32_t i = 0; i < np && !rc; i++) {
+            int j, l, r;
+            packet_at(&lo, o->order, s, i, &j, &l, &r);
+            PacketJob pj = {&lo, j, l, r, j > 1 ? c->coeff[j - 1] : NULL, c->coeff[j],
+                            &models[(size_t)r * (size_t)(c->levels + 1) + (size_t)j]};
+            encode_packet(&pj, &e);
+            rc = wss_ec_enc_finish_short(&e, &pk[i], &pl[i]);
+        }
+        /* The section table: runs of empty packets and the lengths of the
+         * others, then a 16-bit check of each non-empty packet. */
+        Buf t = {0};
+        int32_t i = 0;
+        while (i < np && !rc) {
+            int32_t z = 0;
+            while (i + z < np && pl[i + z] == 0)
+                z++;
+            buf_varint(&t, (uint64_t)z);
+            i += z;
+            if (i < np) {
+                buf_varint(&t, pl[i] - 1);
+                i++;
+            }
+        }
+        for (i = 0; i < np; i++)
+            if (pl[i]) {
+                const uint32_t k = wss_crc32(0, pk[i], pl[i]);
+                const uint8_t k2[2] = {(uint8_t)k, (uint8_t)(k >> 8)};
+                buf_put(&t, k2, 2);
+            }
+        Buf tl = {0};
+        buf_varint(&tl, t.len);
+        uint8_t crc[4];
+        put32(crc, wss_crc32(wss_crc32(0, tl.p, tl.len), t.p, t.len));
+        buf_put(&out, tl.p, tl.len);
+        buf_put(&out, t.p, t.len);
+        buf_put(&out, crc, 4);
+        if (t.error || tl.error)
+            rc = WSS_ERR_NOMEM;
+        free(t.p);
+        free(tl.p);
+        for (i = 0; i < np; i++) {
+            buf_put(&out, pk[i], pl[i]);
+            free(pk[i]);
+            pk[i] = NULL;
+        }
+    }
+    for (int32_t i = 0; i < np; i++)
+        free(pk[i]);
+    free(pk);
+    free(pl);
+    if (!rc && out.error)
+        rc = WSS_ERR_NOMEM;
+done:
+    wss_ec_enc_free(&e);
+    free(models);
+    layout_free(&lo);
+    wss_sr_free(sr);
+    if (rc) {
+        free(out.p);
+        if (rc == WSS_ERR_NOMEM)
+            fail(err, errlen, rc, "out of memory writing the stream");
+        return rc;
+    }
+    *bytes = out.p;
+    *len = out.len;
+    return 0;
+}
+
+/* ------------------------------------------------------------ reader */
+
+int wss_v1_parse_header(const uint8_t *b, size_t len, WssStreamInfo *in, char *err, size_t errlen)
+{
+    if (len < HEADER_BYTES)
+        return fail(err, errlen, WSS_ERR_CORRUPT,
+                    "the stream ends inside its version-1 header (%zu of %d bytes)", len,
+                    HEADER_BYTES);
+    if (get32(b + 64) != wss_crc32(0, b, 64))
+        return fail(err, errlen, WSS_ERR_CORRUPT, "the version-1 header checksum does not match");
+    in->version = 1;
+    in->header_bytes = HEADER_BYTES;
+    in->flags = b[5];
+    in->lattice.bits = b[6];
+    in->levels = b[7];
+    for (int k = 0; k < 3; k++)
+        in->lattice.origin[k] = get_f64(b + 8 + 8 * k);
+    in->lattice.step = get_f64(b + 32);
+    in->quant_step = (int32_t)get32(b + 40);
+    const uint32_t nbv = get32(b + 44), nbf = get32(b + 48);
+    in->order = b[52];
+    in->top_plane = b[53];
+    in->level_shift = b[54];
+    in->tangent_shift = b[55];
+    const uint32_t rsize = get32(b + 56), nreg = get32(b + 60);
+    const WssLattice *l = &in->lattice;
+    if (in->flags != 0)
+        return fail(err, errlen, WSS_ERR_CORRUPT, "unknown header flags 0x%02x", in->flags);
+    if (l->bits < 8 || l->bits > 22)
+        return fail(err, errlen, WSS_ERR_CORRUPT, "lattice bits %d are outside 8..22", l->bits);
+    if (in->levels > WSS_MAX_LEVELS)
+        return fail(err, errlen, WSS_ERR_CORRUPT, "%d levels, more than %d", in->levels,
+                    WSS_MAX_LEVELS);
+    if (!isfinite(l->origin[0]) || !isfinite(l->origin[1]) || !isfinite(l->origin[2]) ||
+        !isfinite(l->step) || !(l->step > 0.0))
+        return fail(err, errlen, WSS_ERR_CORRUPT, "the lattice origin or step is not finite");
+    if (in->quant_step < 1 || in->quant_step > MAX_QUANT_STEP)
+        return fail(err, errlen, WSS_ERR_CORRUPT, "quantisation step %d is outside 1..%d",
+                    in->quant_step, MAX_QUANT_STEP);
+    if (nbv < 3 || nbf < 1 || nbv > (uint32_t)MAX_BASE_COUNT || nbf > (uint32_t)MAX_BASE_COUNT)
+        return fail(err, errlen, WSS_ERR_CORRUPT,
+                    "impossible base mesh counts (%u vertices, %u faces)", nbv, nbf);
+    if (in->order > WSS_ORDER_LEVEL)
+        return fail(err, errlen, WSS_ERR_CORRUPT, "unknown packet order %d", in->order);
+    if (in->top_plane > MAX_TOP_PLANE ||
+        ((INT64_C(2) << in->top_plane) - 1) * in->quant_step > INT32_MAX)
+        return fail(err, errlen, WSS_ERR_CORRUPT, "top plane %d is too high for step %d",
+                    in->top_plane, in->quant_step);
+    if (in->level_shift > MAX_LEVEL_SHIFT || in->tangent_shift > MAX_TANGENT_SHIFT)
+        return fail(err, errlen, WSS_ERR_CORRUPT, "plane shifts %d and %d are out of range",
+                    in->level_shift, in->tangent_shift);
+    if (rsize < 1 || rsize > nbf || nreg < 1 || nreg > nbf)
+        return fail(err, errlen, WSS_ERR_CORRUPT, "impossible region size %u or count %u", rsize,
+                    nreg);
+    in->nbv = (int32_t)nbv;
+    in->nbf = (int32_t)nbf;
+    in->region_size = (int32_t)rsize;
+    in->nregions = (int32_t)nreg;
+    in->nlayers = nlayers_of(in->levels, in->top_plane, in->level_shift, in->tangent_shift);
+    return 0;
+}
+
+/* A section's table, parsed: each packet's offset and length inside the
+ * stream, and its 16-bit check. */
+typedef struct Section {
+    size_t start, end; /* bytes of the table (head and checksum included) */
+    uint32_t *plen;
+    uint16_t *check;
+    size_t data;       /* offset of the first packet */
+} Section;
+
+/* Reads the table at *off: 1 read, 0 the stream ends inside it, or an error. */
+static int read_table(const uint8_t *b, size_t len, size_t off, int32_t np, Section *s,
+                      char *err, size_t errlen)
+{
+    size_t pos = off;
+    uint32_t tlen;
+    if (!get_varint(b, len, &pos, &tlen)) {
+        if (len - off < 5)
+            return 0;
+        return fail(err, errlen, WSS_ERR_CORRUPT, "bad section table length at byte %zu", off);
+    }
+    if (tlen > len - pos || len - pos - tlen < 4)
+        return 0;
+    const size_t tstart = pos, tend = pos + tlen;
+    if (get32(b + tend) != wss_crc32(0, b + off, tend - off))
+        return fail(err, errlen, WSS_ERR_CORRUPT, "the section table at byte %zu is damaged", off);
+    int32_t i = 0, nonempty = 0;
+    while (i < np) {
+        uint32_t z, l;
+        if (!get_varint(b, tend, &pos, &z) || z > (uint32_t)(np - i))
+            return fail(err, errlen, WSS_ERR_CORRUPT, "bad run in the section table at byte %zu", off);
+        for (uint32_t k = 0; k < z; k++)
+            s->plen[i++] = 0;
+        if (i == np)
+            break;
+        if (!get_varint(b, tend, &pos, &l) || l == UINT32_MAX)
+            return fail(err, errlen, WSS_ERR_CORRUPT, "bad packet length in the table at byte %zu",
+                        off);
+        s->plen[i++] = l + 1;
+        nonempty++;
+    }
+    if (tend - pos != 2 * (size_t)nonempty)
+        return fail(err, errlen, WSS_ERR_CORRUPT, "the section table at byte %zu has %zu bytes too many",
+                    off, tend - pos);
+    for (i = 0; i < np; i++)
+        if (s->plen[i]) {
+            s->check[i] = (uint16_t)(b[pos] | b[pos + 1] << 8);
+            pos += 2;
+        }
+    (void)tstart;
+    s->start = off;
+    s->end = tend + 4;
+    s->data = tend + 4;
+    return 1;
+}
+
+void wss_read_default_options(WssReadOptions *o)
+{
+    memset(o, 0, sizeof *o);
+    o->max_level = -1;
+    o->max_layer = -1;
+    o->region_mask = NULL;
+    o->region_count = 0;
+    o->margin = 1;
+    o->midpoint = 1;
+    o->reference = 0;
+}
+
+/* Regions within the margin of the asked ones (SPEC 10.7): those with a
+ * face within WSS_REGION_MARGIN vertex rings of an asked face. */
+static void add_margin(const WssSemiRegular *sr, const int32_t *face_region, int32_t nregions,
+                       uint8_t *want, uint8_t *face_mark, int rings)
+{
+    (void)nregions;
+    const struct WssSrTopology *tp = sr->topo;
+    for (int32_t f = 0; f < sr->nbf; f++)
+        face_mark[f] = want[face_region[f]] != 0;
+    for (int k = 0; k < rings; k++) {
+        /* A face joins the ring when one of its corners is a corner of a marked face. */
+        uint8_t *vmark = calloc((size_t)sr->nbv, 1);
+        if (!vmark)
+            return;
+        for (int32_t f = 0; f < sr->nbf; f++)
+            if (face_mark[f])
+                for (int c = 0; c < 3; c++)
+                    vmark[sr->base_tri[3 * f + c]] = 1;
+        for (int32_t v = 0; v < sr->nbv; v++)
+            if (vmark[v])
+                for (int32_t i = tp->fan_off[v]; i < tp->fan_off[v + 1]; i++)
+                    face_mark[tp->fan_face[i]] = 1;
+        free(vmark);
+    }
+    for (int32_t f = 0; f < sr->nbf; f++)
+        if (face_mark[f])
+            want[face_region[f]] = 1;
+}
+
+int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *opt, WssCoded *c,
+                       WssReadStatus *st, char *err, size_t errlen)
+{
+    WssStreamInfo in;
+    memset(&in, 0, sizeof in);
+    int rc = wss_v1_parse_header(bytes, len, &in, err, errlen);
+    if (rc)
+        return rc;
+    c->lattice = in.lattice;
+    c->quant_step = in.quant_step;
+    size_t off = HEADER_BYTES;
+    int32_t nv[WSS_MAX_LEVELS + 1];
+    int64_t nf[WSS_MAX_LEVELS + 1];
+    if ((rc = wss_stream_read_base(bytes, len, &off, &in, c, nv, nf, err, errlen)) != 0)
+        return rc;
+    const int want_level = opt->max_level < 0 || opt->max_level > in.levels ? in.levels
+                                                                             : opt->max_level;
+    /* Zero details cost no bytes, so the vertex count is bounded by the
+     * stream's length only loosely: far beyond it is a hostile header. */
+    if (3 * (int64_t)nv[want_level] > ((int64_t)len + 1) * (INT64_C(1) << 19))
+        return fail(err, errlen, WSS_ERR_CORRUPT,
+                    "level %d: %lld vertices from a stream of %zu bytes", want_level,
+                    (long long)nv[want_level], len);
+    WssSemiRegular *sr = NULL;
+    Layout lo = {0};
+    Models *models = NULL;
+    Section sec = {0};
+    uint8_t *want = NULL, *face_mark = NULL;
+    int32_t *last_layer = NULL;
+    char why[256] = "";
+    if ((rc = wss_sr_create(c->base_tri, c->nbf, c->nbv, want_level, &sr, why, sizeof why)) != 0) {
+        rc = fail(err, errlen, rc == WSS_ERR_NOMEM ? rc : WSS_ERR_CORRUPT, "base mesh: %s", why);
+        goto done;
+    }
+    if ((rc = layout_build(sr, want_level, in.region_size, &lo)) != 0)
+        goto done;
+    if (lo.nregions != in.nregions) {
+        rc = fail(err, errlen, WSS_ERR_CORRUPT, "the header says %d regions, the base makes %d",
+                  in.nregions, lo.nregions);
+        goto done;
+    }
+    lo.top = in.top_plane;
+    lo.lshift = in.level_shift;
+    lo.tshift = in.tangent_shift;
+    lo.nlayers = in.nlayers;
+    /* The sections count levels the header announces, whatever level is asked. */
+    Layout full = lo;
+    full.levels = in.levels;
+    const size_t nm = (size_t)lo.nregions * (size_t)(want_level + 1);
+    models = malloc((nm ? nm : 1) * sizeof *models);
+    want = calloc((size_t)lo.nregions, 1);
+    face_mark = malloc((size_t)c->nbf);
+    last_layer = malloc((nm ? nm : 1) * sizeof *last_layer);
+    if (!models || !want || !face_mark || !last_layer) {
+        rc = WSS_ERR_NOMEM;
+        goto done;
+    }
+    for (size_t i = 0; i < nm; i++)
+        models_init(&models[i]), last_layer[i] = -1;
+    if (opt->region_mask) {
+        for (int32_t r = 0; r < lo.nregions && r < opt->region_count; r++)
+            want[r] = opt->region_mask[r] != 0;
+        if (opt->margin)
+            add_margin(sr, lo.face_region, lo.nregions, want, face_mark, WSS_REGION_MARGIN);
+    } else {
+        memset(want, 1, (size_t)lo.nregions);
+    }
+    for (int j = 1; j <= want_level; j++)
+        if (!(c->coeff[j] = wss_alloc_large(3 * (size_t)nv[j] * sizeof(int32_t)))) {
+            rc = WSS_ERR_NOMEM;
+            goto done;
+        } else {
+            memset(c->coeff[j], 0, 3 * (size_t)nv[j] * sizeof(int32_t));
+        }
+    const int order = in.order;
+    const int32_t ns = section_count(&full, order), np = packets_per_section(&full, order);
+    sec.plen = malloc(((size_t)np + 1) * sizeof *sec.plen);
+    sec.check = malloc(((size_t)np + 1) * sizeof *sec.check);
+    if (!sec.plen || !sec.check) {
+        rc = WSS_ERR_NOMEM;
+        goto done;
+    }
+    int truncated = 0, max_decoded = 0;
+    int32_t s = 0;
+    for (; s < ns && !truncated; s++) {
+        /* Level-major sections of levels above the one asked are not needed. */
+        if (order == WSS_ORDER_LEVEL && s + 1 > want_level)
+            break;
+        if (order == WSS_ORDER_QUALITY && opt->max_layer >= 0 && s > opt->max_layer)
+            break;
+        const int t = read_table(bytes, len, off, np, &sec, err, errlen);
+        if (t < 0) {
+            rc = t;
+            goto done;
+        }
+        if (t == 0) {
+            truncated = 1;
+            break;
+        }
+        size_t p = sec.data;
+        st->bytes_used = sec.end;
+        for (int32_t i = 0; i < np; i++) {
+            const size_t n = sec.plen[i];
+            if (n > len - p) {
+                truncated = 1;
+                break;
+            }
+            int j, l, r;
+            packet_at(&full, order, s, i, &j, &l, &r);
+            const int wanted = j <= want_level && want[r] &&
+                               (opt->max_layer < 0 || l <= opt->max_layer);
+            if (wanted) {
+                if (n && (uint16_t)wss_crc32(0, bytes + p, n) != sec.check[i]) {
+                    rc = fail(err, errlen, WSS_ERR_CORRUPT,
+                              "packet (level %d, layer %d, region %d) at byte %zu: the checksum "
+                              "does not match", j, l, r, p);
+                    goto done;
+                }
+                const size_t mi = (size_t)r * (size_t)(want_level + 1) + (size_t)j;
+                PacketJob pj = {&lo, j, l, r, j > 1 ? c->coeff[j - 1] : NULL, c->coeff[j],
+                                &models[mi]};
+                if (opt->reference) {
+                    WssEcDecRef d;
+                    wss_ec_dec_ref_init(&d, bytes + p, n);
+                    decode_packet_ref(&pj, &d);
+                } else {
+                    WssEcDec d;
+                    wss_ec_dec_init(&d, bytes + p, n);
+                    decode_packet_fast(&pj, &d);
+                }
+                last_layer[mi] = l;
+                max_decoded = j > max_decoded ? j : max_decoded;
+                st->packets_decoded++;
+            } else {
+                st->packets_skipped++;
+            }
+            p += n;
+            st->bytes_used = p;
+        }
+        off = p;
+    }
+    if (!truncated && s == ns && off != len) {
+        rc = fail(err, errlen, WSS_ERR_CORRUPT, "%zu bytes follow the last packet", len - off);
+        goto done;
+    }
+    st->truncated = truncated;
+    st->layers_complete = order == WSS_ORDER_QUALITY ? (int)s : (truncated ? 0 : lo.nlayers);
+    if (order == WSS_ORDER_LEVEL && !truncated && opt->max_layer >= 0 && opt->max_layer < lo.nlayers)
+        st->layers_complete = opt->max_layer + 1;
+    c->levels = truncated ? max_decoded : want_level;
+    for (int j = c->levels + 1; j <= want_level; j++) {
+        free(c->coeff[j]);
+        c->coeff[j] = NULL;
+    }
+    /* Planes not received: a significant coefficient goes to the middle of
+     * its interval of uncertainty (SPEC 10.8). With an even step the values
+     * are given on a grid twice as fine (step halved), where the middle is a
+     * whole number. */
+    if (opt->midpoint && c->levels > 0) {
+        int need = 0;
+        for (int32_t r = 0; r < lo.nregions; r++)
+            for (int j = 1; j <= c->levels; j++)
+                for (int k = 0; k < 3; k++) {
+                    const int ll = last_layer[(size_t)r * (size_t)(want_level + 1) + (size_t)j];
+                    const int pl = ll < 0 ? 0 : plane_of(&lo, ll, j, k);
+                    need |= ll >= 0 && pl >= 1 && pl <= lo.top;
+                }
+        const int twice = need && c->quant_step % 2 == 0;
+        for (int j = 1; j <= c->levels && need; j++)
+            for (int32_t r = 0; r < lo.nregions; r++) {
+                const int ll = last_layer[(size_t)r * (size_t)(want_level + 1) + (size_t)j];
+                const int32_t *ids = lo.reg_ids[j] + lo.reg_off[j][r];
+                const int32_t cnt = lo.reg_off[j][r + 1] - lo.reg_off[j][r];
+                for (int k = 0; k < 3; k++) {
+                    const int pl = ll < 0 ? 0 : plane_of(&lo, ll, j, k);
+                    const int partial = ll >= 0 && pl >= 1 && pl <= lo.top;
+                    const int32_t add = !partial ? 0
+                                        : twice  ? (INT32_C(1) << pl) - 1
+                                                 : INT32_C(1) << (pl - 1);
+                    for (int32_t i = 0; i < cnt; i++) {
+                        int32_t *x = &c->coeff[j][3 * (int64_t)ids[i] + k];
+                        const int32_t m = (int32_t)mag32(*x);
+                        const int32_t y = (twice ? 2 * m : m) + (m ? add : 0);
+                        *x = *x < 0 ? -y : y;
+                    }
+                }
+            }
+        if (twice)
+            c->quant_step /= 2;
+    }
+    c->nregions = lo.nregions;
+    c->face_region = lo.face_region;
+    lo.face_region = NULL;
+    c->region_decoded = want;
+    want = NULL;
+    rc = 0;
+done:
+    free(sec.plen);
+    free(sec.check);
+    free(models);
+    free(want);
+    free(face_mark);
+    free(last_layer);
+    layout_free(&lo);
+    wss_sr_free(sr);
+    if (rc == WSS_ERR_NOMEM)
+        fail(err, errlen, rc, "out of memory reading the stream");
+    return rc;
+}
+
+/* Faces whose synthesis a decode of the regions in `decoded` reproduces bit
+ * for bit (SPEC 10.7): those with every face within WSS_REGION_MARGIN vertex
+ * rings in a decoded region. */
+int wss_region_exact_faces(const WssCoded *c, const uint8_t *decoded, uint8_t *exact)
+{
+    if (!c || !decoded || !exact || !c->face_region)
+        return WSS_ERR_INVAL;
+    WssSemiRegular *sr = NULL;
+    int rc = wss_sr_create(c->base_tri, c->nbf, c->nbv, 0, &sr, NULL, 0);
+    if (rc)
+        return rc;
+    const struct WssSrTopology *tp = sr->topo;
+    /* Distance in vertex rings from the faces not decoded. */
+    uint8_t *bad = malloc((size_t)c->nbf), *vbad = malloc((size_t)c->nbv);
+    if (!bad || !vbad) {
+        free(bad), free(vbad), wss_sr_free(sr);
+        return WSS_ERR_NOMEM;
+    }
+    for (int32_t f = 0; f < c->nbf; f++)
+        bad[f] = !decoded[c->face_region[f]];
+    for (int k = 0; k < WSS_REGION_MARGIN; k++) {
+        memset(vbad, 0, (size_t)c->nbv);
+        for (int32_t f = 0; f < c->nbf; f++)
+            if (bad[f])
+                for (int q = 0; q < 3; q++)
+                    vbad[c->base_tri[3 * f + q]] = 1;
+        for (int32_t v = 0; v < c->nbv; v++)
+            if (vbad[v])
+                for (int32_t i = tp->fan_off[v]; i < tp->fan_off[v + 1]; i++)
+                    bad[tp->fan_face[i]] = 1;
+    }
+    for (int32_t f = 0; f < c->nbf; f++)
+        exact[f] = !bad[f];
+    free(bad);
+    free(vbad);
+    wss_sr_free(sr);
+    return 0;
+}
+
+int wss_stream_packets(const uint8_t *bytes, size_t len, WssStreamInfo *info,
+                       WssPacketInfo *packets, int32_t max, int32_t *count, char *err,
+                       size_t errlen)
+{
+    if (!info || !count || (!bytes && len) || (max > 0 && !packets))
+        return WSS_ERR_INVAL;
+    memset(info, 0, sizeof *info);
+    *count = 0;
+    info->total_bytes = len;
+    if (len < 5 || memcmp(bytes, MAGIC, 4) != 0 || bytes[4] != 1)
+        return fail(err, errlen, WSS_ERR_CORRUPT, "not a version-1 WSS stream");
+    int rc = wss_v1_parse_header(bytes, len, info, err, errlen);
+    if (rc)
+        return rc;
+    for (int j = 0; j <= WSS_MAX_LEVELS; j++)
+        info->part_crc_ok[j] = -1;
+    size_t off = HEADER_BYTES;
+    if (len - off < CHUNK_HEADER)
+        return 0;
+    const size_t blen = get32(bytes + off);
+    if (blen > len - off - CHUNK_HEADER)
+        return 0;
+    info->part_bytes[0] = CHUNK_HEADER + blen;
+    info->part_crc_ok[0] =
+        get32(bytes + off + 4) == wss_crc32(wss_crc32(0, bytes + off, 4), bytes + off + 8, blen);
+    {
+        WssCoded c;
+        memset(&c, 0, sizeof c);
+        int32_t nv[WSS_MAX_LEVELS + 1];
+        int64_t nf[WSS_MAX_LEVELS + 1];
+        size_t o = off;
+        char why[256];
+        if (info->part_crc_ok[0] &&
+            !wss_stream_read_base(bytes, len, &o, info, &c, nv, nf, why, sizeof why)) {
+            info->base_decoded = 1;
+            for (int j = 0; j <= info->levels; j++)
+                info->nv[j] = nv[j], info->nf[j] = nf[j];
+        }
+        wss_coded_free(&c);
+    }
+    off += CHUNK_HEADER + blen;
+    Layout lo = {0};
+    lo.levels = info->levels;
+    lo.nregions = info->nregions;
+    lo.nlayers = info->nlayers;
+    const int order = info->order;
+    const int32_t ns = section_count(&lo, order), np = packets_per_section(&lo, order);
+    /* A table lists np packets in at least one byte per run; more than the
+     * stream's length is a hostile header. */
+    if (np > 0 && (size_t)lo.nregions > len)
+        return fail(err, errlen, WSS_ERR_CORRUPT, "%d regions in %zu bytes", lo.nregions, len);
+    Section sec = {0};
+    sec.plen = malloc(((size_t)np + 1) * sizeof *sec.plen);
+    sec.check = malloc(((size_t)np + 1) * sizeof *sec.check);
+    if (!sec.plen || !sec.check) {
+        free(sec.plen), free(sec.check);
+        return WSS_ERR_NOMEM;
+    }
+    int complete = 1;
+    int32_t s = 0;
+    for (; s < ns && complete; s++) {
+        const int t = read_table(bytes, len, off, np, &sec, err, errlen);
+        if (t < 0) {
+            rc = t;
+            break;
+        }
+        if (t == 0) {
+            complete = 0;
+            break;
+        }
+        info->index_bytes += sec.end - sec.start;
+        size_t p = sec.data;
+        for (int32_t i = 0; i < np; i++) {
+            const size_t n = sec.plen[i];
+            if (n > len - p) {
+                complete = 0;
+                break;
+            }
+            int j, l, r;
+            packet_at(&lo, order, s, i, &j, &l, &r);
+            const int ok = !n || (uint16_t)wss_crc32(0, bytes + p, n) == sec.check[i];
+            if (*count < max) {
+                WssPacketInfo *pi = &packets[*count];
+                pi->level = j, pi->layer = l, pi->region = r;
+                pi->offset = p, pi->length = n, pi->check_ok = ok;
+            }
+            (*count)++;
+            info->packets++;
+            info->packets_nonempty += n > 0;
+            info->part_bytes[j] += n;
+            if (l < WSS_MAX_LAYERS)
+                info->layer_bytes[l] += n;
+            p += n;
+        }
+        off = p;
+    }
+    if (complete && !rc) {
+        info->complete_levels = info->levels;
+        info->trailing_bytes = len - off;
+    }
+    free(sec.plen);
+    free(sec.check);
+    return rc;
+}

@@ -17,6 +17,25 @@ codec_unit_tests = {
   'stream': files('test_stream.c'),
   'base_draco': files('test_base_draco.c'),
 }
+# The embedded stream: round trips, truncations, regions, damage (unit), and
+# hand-made streams that must be rejected (conformance).
+test_stream_v1_exe = executable('test_stream_v1', files('test_stream_v1.c'),
+  dependencies : [codec_dep])
+test('stream-v1', test_stream_v1_exe, suite : 'unit', env : test_env, timeout : 300)
+test('stream-v1-reject', test_stream_v1_exe, args : ['reject'], suite : 'conformance',
+  env : test_env)
+
+# A libFuzzer target of the decoder (clang only) and a short run of it from
+# a seed corpus written at test time.
+if meson.get_compiler('c').get_id() == 'clang'
+  fuzz_stream_exe = executable('fuzz_stream', files('fuzz_stream.c'),
+    dependencies : [codec_dep],
+    c_args : ['-fsanitize=fuzzer'], link_args : ['-fsanitize=fuzzer'])
+  test('fuzz-stream', find_program('sh'),
+    args : [files('fuzz_stream.sh'), fuzz_stream_exe, test_stream_v1_exe, '20'],
+    suite : 'conformance', timeout : 180)
+endif
+
 foreach name, src : codec_unit_tests
   exe = executable('test_' + name, src,
     dependencies : [codec_dep])

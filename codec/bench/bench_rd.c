@@ -1,0 +1,1023 @@
+/* Rate-distortion and decoding speed of the WSS stream against Draco on real
+ * meshes.
+ *
+ * Draco: the original mesh coded like `draco_encoder -qp N -cl 10` for
+ * N = 7..14 (rd_draco.cpp). WSS: one stream with the encoder's defaults,
+ * then decoded from many prefixes of it (byte budgets spaced evenly in log
+ * bytes from the shortest prefix that decodes, the base mesh, to the whole
+ * stream) and from the shortest prefix that holds each level. Every point
+ * gets bytes, the project's metric against the original (Metro-style
+ * symmetric RMS, Hausdorff, PSNR over the original's bounding-box diagonal:
+ * wss_distance) and its decoding time (median of interleaved repeats: the
+ * Draco library's DecodeMeshFromBuffer alone; ours wss_stream_read of the
+ * prefix plus wss_reconstruct; no file I/O in either).
+ *
+ * Only the stream API is used (wss_stream_read on a prefix, wss_reconstruct,
+ * wss_sr_to_mesh), so the harness measures any stream version that keeps it:
+ * the level-scalable v0 of today and an embedded one later.
+ *
+ * Output, per mesh, in the output folder: NAME.csv (codec, param, bytes, psnr,
+ * rms, hausdorff, decode_ms, triangles, decode_spread), NAME.dat and NAME.gp
+ * (gnuplot), NAME.png (PSNR against bytes, decoding time against PSNR); and
+ * summary.md / summary.csv over all meshes, also printed. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <md5.h>
+#include <spawn.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "../../tools/testdata.h"
+#include "rd_draco.h"
+#include "wss_codec.h"
+
+extern char **environ;
+
+#ifndef WSS_RD_OUT_DIR
+#define WSS_RD_OUT_DIR "rd"
+#endif
+#ifndef WSS_CODEC_LIB
+#define WSS_CODEC_LIB ""
+#endif
+
+static const char *const tool = "bench_rd";
+
+/* The benchmark's meshes: dense scans and models (tens of thousands of
+ * triangles), small models (a few thousand), and fandisk (CAD, creases),
+ * reported on its own. */
+enum { DENSE, SMALL, CAD };
+static const struct {
+    const char *name;
+    int group;
+} all_meshes[] = {
+    {"bunny00", DENSE},  {"diplodocus", DENSE}, {"man", DENSE},   {"refined_elephant", DENSE},
+    {"elephant", SMALL}, {"cow", SMALL},        {"homer", SMALL}, {"knot1", SMALL},
+    {"mushroom", SMALL}, {"bones", SMALL},      {"fandisk", CAD},
+};
+#define NMESHES (sizeof all_meshes / sizeof all_meshes[0])
+static const char *const group_name[] = {"dense", "small", "fandisk"};
+
+#define DRACO_QP_MIN 7
+#define DRACO_QP_MAX 14
+#define DRACO_CL     10
+#define MAX_POINTS   256
+#define NTARGETS     2
+static const double targets[NTARGETS] = {60.0, 70.0};
+
+typedef struct Options {
+    int quick;
+    int repeat;             /* timed decodes per point */
+    int budgets;            /* byte budgets of our stream */
+    int64_t samples;        /* metric samples per surface (0: wss_distance's default) */
+    int throughput_level;   /* level of the extra stream for the throughput figure (0: none) */
+    int base_faces, levels; /* our encoder's settings (0: its defaults) */
+    int charts, cache, check_cli;
+    const char *out_dir, *cache_dir, *only;
+} Options;
+
+typedef struct Point {
+    const char *codec;   /* "draco" or "wss" */
+    char param[32];      /* qp=N, bytes=B, level=L */
+    int kind;            /* 0 Draco, 1 our byte budget, 2 our level prefix, 3 our extra stream */
+    const uint8_t *data; /* what the decoder is given */
+    size_t bytes;
+    int level; /* ours: level reconstructed */
+    double psnr, rms, hausdorff;
+    int64_t triangles;
+    double decode_ms, spread; /* median of the repeats, (q3 - q1) / median */
+    double *times;
+} Point;
+
+typedef struct Summary {
+    const char *name;
+    int group;
+    int32_t faces;
+    size_t stream_bytes;
+    int levels;
+    double bytes_at[2][NTARGETS]; /* [0] Draco, [1] ours; NAN: not reached */
+    int below_at[2][NTARGETS];    /* 1: the codec's first point is already above */
+    double ms_at[2][NTARGETS];
+    double reach_bytes[2][NTARGETS]; /* the smallest decodable point at or above the target */
+    double max_psnr[2];
+    double tput[3]; /* triangles/s: Draco qp max, ours finest, ours extra level */
+    int64_t tput_tri[3];
+    int tput_level;
+    double spread; /* median spread of all timed points */
+    double seconds;
+} Summary;
+
+/* ------------------------------------------------------------ utilities */
+
+static double now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Median and (q3 - q1) / median of n samples (sorted in place). */
+static void median_spread(double *t, int n, double *med, double *spread)
+{
+    qsort(t, (size_t)n, sizeof *t, cmp_double);
+    *med = n % 2 ? t[n / 2] : 0.5 * (t[n / 2 - 1] + t[n / 2]);
+    const double q1 = t[n / 4], q3 = t[(3 * n) / 4 < n ? (3 * n) / 4 : n - 1];
+    *spread = *med > 0 ? (q3 - q1) / *med : 0;
+}
+
+/* snprintf into a path buffer; -1 when the path does not fit. */
+static int pathf(char *buf, size_t len, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    const int n = vsnprintf(buf, len, fmt, ap);
+    va_end(ap);
+    return n < 0 || (size_t)n >= len ? -1 : 0;
+}
+
+static int mkdir_p(const char *path)
+{
+    char buf[4096];
+    if (snprintf(buf, sizeof buf, "%s", path) >= (int)sizeof buf) return -1;
+    for (char *p = buf + 1; *p; p++) {
+        if (*p != '/') continue;
+        *p = '\0';
+        if (mkdir(buf, 0777) && errno != EEXIST) return -1;
+        *p = '/';
+    }
+    return mkdir(buf, 0777) && errno != EEXIST ? -1 : 0;
+}
+
+static int read_all(const char *path, uint8_t **bytes, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return -1;
+    size_t cap = 1 << 16, n = 0;
+    uint8_t *b = malloc(cap);
+    while (b) {
+        n += fread(b + n, 1, cap - n, f);
+        if (n < cap) break;
+        uint8_t *nb = realloc(b, cap *= 2);
+        if (!nb) {
+            free(b);
+            b = NULL;
+        }
+        b = nb;
+    }
+    const int bad = ferror(f);
+    fclose(f);
+    if (!b || bad) {
+        free(b);
+        return -1;
+    }
+    *bytes = b, *len = n;
+    return 0;
+}
+
+static int write_all(const char *path, const uint8_t *bytes, size_t len)
+{
+    char tmp[4400];
+    if (pathf(tmp, sizeof tmp, "%s.%ld.tmp", path, (long)getpid())) return -1;
+    FILE *f = fopen(tmp, "wb");
+    if (!f) return -1;
+    const int ok = fwrite(bytes, 1, len, f) == len;
+    if (fclose(f) || !ok || rename(tmp, path)) {
+        remove(tmp);
+        return -1;
+    }
+    return 0;
+}
+
+/* Runs argv (searching PATH) with stdout and stderr sent to /dev/null unless
+ * verbose; returns its exit status, or -1 when it could not run. */
+static int run(char *const argv[], int verbose)
+{
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    if (!verbose) {
+        posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+        posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+    }
+    pid_t pid;
+    const int rc = posix_spawnp(&pid, argv[0], &fa, NULL, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc) return -1;
+    int st;
+    if (waitpid(pid, &st, 0) < 0) return -1;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+/* ------------------------------------------------------------ our codec */
+
+/* The key of a cached stream: the mesh file's md5, the encoder settings and
+ * the md5 of the codec library this program was linked with (its encoder
+ * version: any change to the codec gives a new key). */
+static int stream_key(const char *mesh_path, const char *name, int base_faces, int levels,
+                      char *key, size_t len)
+{
+    char mesh_md5[33], lib_md5[33];
+    if (!MD5File(mesh_path, mesh_md5)) return -1;
+    if (!WSS_CODEC_LIB[0] || !MD5File(WSS_CODEC_LIB, lib_md5)) return -1;
+    snprintf(key, len, "%s-%.12s-B%d-L%d-%.12s.wss", name, mesh_md5, base_faces, levels, lib_md5);
+    return 0;
+}
+
+/* Our stream of mesh m (levels 0: the encoder's default; o->base_faces and,
+ * unless levels is given, o->levels), from the cache when it holds one. */
+static int our_stream(const Options *o, const char *name, const char *path, const WssMesh *m,
+                      int levels, uint8_t **bytes, size_t *len, double *encode_s)
+{
+    char key[256], file[4400], err[512];
+    *encode_s = 0;
+    if (!levels) levels = o->levels;
+    const int cached = o->cache &&
+                       !stream_key(path, name, o->base_faces, levels, key, sizeof key) &&
+                       !pathf(file, sizeof file, "%s/%s", o->cache_dir, key);
+    if (cached && !read_all(file, bytes, len)) return 0;
+    WssEncodeSettings s;
+    wss_encode_default_settings(&s);
+    if (levels > 0) s.levels = levels;
+    if (o->base_faces > 0) s.base_faces = o->base_faces;
+    WssCoded c;
+    const double t0 = now_ms();
+    if (wss_encode(m, &s, &c, NULL, err, sizeof err) ||
+        wss_stream_write(&c, bytes, len, err, sizeof err)) {
+        fprintf(stderr, "%s: %s: encoding failed: %s\n", tool, path, err);
+        return -1;
+    }
+    *encode_s = (now_ms() - t0) / 1e3;
+    wss_coded_free(&c);
+    if (cached && (mkdir_p(o->cache_dir) || write_all(file, *bytes, *len)))
+        fprintf(stderr, "%s: cannot write the stream cache %s (going on without it)\n", tool, file);
+    return 0;
+}
+
+/* Reads the first n bytes; *levels gets the finest level they hold (-1 when
+ * they do not decode). */
+static int prefix_levels(const uint8_t *bytes, size_t n)
+{
+    WssCoded c;
+    int truncated;
+    char err[256];
+    if (wss_stream_read(bytes, n, &c, &truncated, err, sizeof err)) return -1;
+    const int l = c.levels;
+    wss_coded_free(&c);
+    return l;
+}
+
+/* The shortest prefix that decodes with at least `level` levels (binary
+ * search: a longer prefix never holds fewer levels), or 0 when none. */
+static size_t shortest_prefix(const uint8_t *bytes, size_t len, int level)
+{
+    if (prefix_levels(bytes, len) < level) return 0;
+    size_t lo = 0, hi = len; /* prefix_levels(lo) < level <= prefix_levels(hi) */
+    while (hi - lo > 1) {
+        const size_t mid = lo + (hi - lo) / 2;
+        if (prefix_levels(bytes, mid) >= level)
+            hi = mid;
+        else
+            lo = mid;
+    }
+    return hi;
+}
+
+/* Decodes point p (untimed): the mesh for the metric and the md5 by which
+ * identical outputs share one measurement. */
+static int our_decode(Point *p, WssMesh *out, char md5[33], WssLattice *lat, char *err,
+                      size_t errlen)
+{
+    WssCoded c;
+    int truncated;
+    int rc = wss_stream_read(p->data, p->bytes, &c, &truncated, err, errlen);
+    if (rc) return rc;
+    if (p->level < 0 || p->level > c.levels) p->level = c.levels;
+    WssSemiRegular *sr = NULL;
+    if (!(rc = wss_reconstruct(&c, p->level, 1, &sr, err, errlen))) {
+        uint8_t digest[16];
+        wss_sr_md5(sr, p->level, digest, md5);
+        p->triangles = sr->nf[p->level];
+        rc = wss_sr_to_mesh(sr, &c.lattice, p->level, 0, out);
+    }
+    *lat = c.lattice;
+    wss_sr_free(sr);
+    wss_coded_free(&c);
+    return rc;
+}
+
+/* One timed decode of point p: stream parsing and synthesis, as a player
+ * does it from bytes in memory; freeing is outside the timed span. */
+static double our_decode_ms(const Point *p)
+{
+    WssCoded c;
+    int truncated;
+    char err[256];
+    WssSemiRegular *sr = NULL;
+    const double t0 = now_ms();
+    const int rc_read = wss_stream_read(p->data, p->bytes, &c, &truncated, err, sizeof err);
+    const int rc = rc_read ? rc_read : wss_reconstruct(&c, p->level, 1, &sr, err, sizeof err);
+    const double t = now_ms() - t0;
+    if (!rc_read) wss_coded_free(&c);
+    wss_sr_free(sr);
+    return rc ? -1 : t;
+}
+
+static double point_decode_ms(const Point *p)
+{
+    return p->kind == 0 ? rd_draco_decode_ms(p->data, p->bytes) : our_decode_ms(p);
+}
+
+/* ------------------------------------------------------------ summary */
+
+/* The rate (and decoding time) a codec needs for a target PSNR. Its points
+ * are first reduced to their upper envelope (sorted by bytes, each point kept
+ * only when its PSNR beats every shorter one: a longer prefix that decodes to
+ * the same level adds bytes and nothing else); between the two envelope
+ * points around the target, log(bytes) and the decoding time are taken as
+ * linear in PSNR. NAN when the codec never reaches the target; *below = 1
+ * when its first point already exceeds it (the figure is then that point's,
+ * an upper bound). */
+static double at_target(Point *const *pts, int n, double target, double *ms, int *below)
+{
+    const Point *env[MAX_POINTS];
+    int ne = 0;
+    for (int i = 0; i < n; i++) {
+        const Point *p = pts[i];
+        if (isnan(p->psnr)) continue;
+        if (ne && p->bytes == env[ne - 1]->bytes && p->psnr > env[ne - 1]->psnr)
+            env[ne - 1] = p;
+        else if (!ne || p->psnr > env[ne - 1]->psnr)
+            env[ne++] = p;
+    }
+    *ms = NAN, *below = 0;
+    if (!ne || env[ne - 1]->psnr < target) return NAN;
+    if (env[0]->psnr >= target) {
+        *below = 1;
+        *ms = env[0]->decode_ms;
+        return (double)env[0]->bytes;
+    }
+    for (int i = 1; i < ne; i++) {
+        if (env[i]->psnr < target) continue;
+        const Point *a = env[i - 1], *b = env[i];
+        const double s = (target - a->psnr) / (b->psnr - a->psnr);
+        *ms = a->decode_ms + s * (b->decode_ms - a->decode_ms);
+        return exp(log((double)a->bytes) + s * (log((double)b->bytes) - log((double)a->bytes)));
+    }
+    return NAN;
+}
+
+static int cmp_point_bytes(const void *a, const void *b)
+{
+    const Point *x = *(Point *const *)a, *y = *(Point *const *)b;
+    if (x->bytes != y->bytes) return (x->bytes > y->bytes) - (x->bytes < y->bytes);
+    return (x->kind > y->kind) - (x->kind < y->kind);
+}
+
+/* ------------------------------------------------------------ output */
+
+static void write_outputs(const Options *o, const char *name, Point *pts, int n)
+{
+    char path[4400];
+    pathf(path, sizeof path, "%s/%s.csv", o->out_dir, name);
+    FILE *f = fopen(path, "w");
+    if (!f) {
+        fprintf(stderr, "%s: cannot write %s\n", tool, path);
+        return;
+    }
+    fprintf(f, "codec,param,bytes,psnr,rms,hausdorff,decode_ms,triangles,decode_spread\n");
+    for (int i = 0; i < n; i++)
+        fprintf(f, "%s,%s,%zu,%.4f,%.6g,%.6g,%.4f,%lld,%.3f\n", pts[i].codec, pts[i].param,
+                pts[i].bytes, pts[i].psnr, pts[i].rms, pts[i].hausdorff, pts[i].decode_ms,
+                (long long)pts[i].triangles, pts[i].spread);
+    fclose(f);
+
+    /* gnuplot data: one block per series (Draco, our byte budgets, our level
+     * prefixes), blocks separated by two blank lines (gnuplot's `index`). */
+    pathf(path, sizeof path, "%s/%s.dat", o->out_dir, name);
+    if (!(f = fopen(path, "w"))) return;
+    for (int kind = 0; kind < 3; kind++) {
+        fprintf(f, "# %s\n# bytes psnr decode_ms label\n",
+                kind == 0   ? "Draco"
+                : kind == 1 ? "WSS byte budgets"
+                            : "WSS level prefixes");
+        int any = 0;
+        for (int i = 0; i < n; i++)
+            if (pts[i].kind == kind && isfinite(pts[i].psnr)) {
+                fprintf(f, "%zu %.4f %.4f %s\n", pts[i].bytes, pts[i].psnr, pts[i].decode_ms,
+                        pts[i].param);
+                any = 1;
+            }
+        if (!any) fprintf(f, "1 NaN NaN none\n");
+        fprintf(f, "\n\n");
+    }
+    fclose(f);
+
+    pathf(path, sizeof path, "%s/%s.gp", o->out_dir, name);
+    if (!(f = fopen(path, "w"))) return;
+    fprintf(f,
+            "# %s: PSNR against bytes and decoding time against PSNR, WSS and Draco.\n"
+            "# Run from this folder: gnuplot %s.gp\n"
+            "set terminal pngcairo size 1500,560 font ',11'\n"
+            "set output '%s.png'\n"
+            "set multiplot layout 1,2 title '%s: WSS stream prefixes against Draco (-qp %d..%d -cl "
+            "%d)'\n"
+            "set grid\nset key bottom right\n"
+            "# the summary's target PSNRs\n"
+            "set arrow 1 from graph 0, first 60 to graph 1, first 60 nohead dt 2 lc rgb 'gray40'\n"
+            "set arrow 2 from graph 0, first 70 to graph 1, first 70 nohead dt 2 lc rgb 'gray40'\n"
+            "set logscale x\nset format x '%%.0s%%c'\n"
+            "set xlabel 'bytes (log scale)'\nset ylabel 'PSNR (dB)'\n"
+            "plot '%s.dat' index 0 using 1:2 with linespoints lw 2 pt 7 title 'Draco', \\\n"
+            "     '' index 1 using 1:2 with linespoints lw 2 pt 5 title 'WSS, byte budget', \\\n"
+            "     '' index 2 using 1:2 with points pt 9 ps 2 title 'WSS, shortest prefix of each "
+            "level'\n"
+            "unset logscale x\nset format x '%%g'\nset logscale y\n"
+            "set xlabel 'PSNR (dB)'\nset ylabel 'decoding time (ms, log scale; median)'\n"
+            "set key top left\n"
+            "set arrow 1 from first 60, graph 0 to first 60, graph 1 nohead dt 2 lc rgb 'gray40'\n"
+            "set arrow 2 from first 70, graph 0 to first 70, graph 1 nohead dt 2 lc rgb 'gray40'\n"
+            "plot '%s.dat' index 0 using 2:3 with linespoints lw 2 pt 7 title 'Draco "
+            "DecodeMeshFromBuffer', \\\n"
+            "     '' index 1 using 2:3 with linespoints lw 2 pt 5 title 'WSS read + reconstruct, "
+            "byte budget', \\\n"
+            "     '' index 2 using 2:3 with points pt 9 ps 2 title 'WSS, shortest prefix of each "
+            "level'\n"
+            "unset multiplot\n",
+            name, name, name, name, DRACO_QP_MIN, DRACO_QP_MAX, DRACO_CL, name, name);
+    fclose(f);
+    if (o->charts) {
+        char gp[300];
+        snprintf(gp, sizeof gp, "%s.gp", name);
+        char *argv[] = {"gnuplot", gp, NULL};
+        char cwd[4096];
+        if (!getcwd(cwd, sizeof cwd) || chdir(o->out_dir)) return;
+        const int rc = run(argv, 1);
+        if (chdir(cwd)) {
+            fprintf(stderr, "%s: cannot return to %s\n", tool, cwd);
+            exit(1);
+        }
+        if (rc)
+            fprintf(stderr, "%s: gnuplot %s/%s failed (is gnuplot installed?): no chart\n", tool,
+                    o->out_dir, gp);
+    }
+}
+
+/* Checks that the library calls code like the tool: the original written as
+ * OBJ (Draco reads PLY positions only as float32), `draco_encoder -qp N -cl 10` run on it, and the
+ * file sizes compared. */
+static int check_cli(const Options *o, const char *name, const WssMesh *m, Point *pts, int n)
+{
+    char ply[4400], drc[4400], qp[8], err[512];
+    pathf(ply, sizeof ply, "%s/%s.cli.obj", o->out_dir, name);
+    pathf(drc, sizeof drc, "%s/%s.cli.drc", o->out_dir, name);
+    if (wss_mesh_write(ply, m, err, sizeof err)) {
+        fprintf(stderr, "%s: %s\n", tool, err);
+        return -1;
+    }
+    int bad = 0;
+    for (int i = 0; i < n; i++) {
+        if (pts[i].kind != 0) continue;
+        snprintf(qp, sizeof qp, "%d", atoi(pts[i].param + 3));
+        char *argv[] = {"draco_encoder", "-i", ply, "-o", drc, "-qp", qp, "-cl", "10", NULL};
+        struct stat st;
+        if (run(argv, 0) || stat(drc, &st)) {
+            printf("  draco_encoder -qp %s -cl 10: could not run\n", qp);
+            bad = 1;
+            continue;
+        }
+        printf("  draco_encoder -qp %s -cl 10: %lld bytes, library %zu bytes: %s\n", qp,
+               (long long)st.st_size, pts[i].bytes,
+               (size_t)st.st_size == pts[i].bytes ? "same" : "DIFFERENT");
+        bad |= (size_t)st.st_size != pts[i].bytes;
+    }
+    remove(ply);
+    remove(drc);
+    return bad;
+}
+
+/* ------------------------------------------------------------ one mesh */
+
+static int bench_mesh(const Options *o, const char *name, int group, Summary *sum)
+{
+    char file[64], path[4096], err[512];
+    snprintf(file, sizeof file, "%s.off", name);
+    if (wss_testdata_mesh(file, path, sizeof path)) {
+        fprintf(stderr, "%s: %s not found in the mesh folder (tools/fetch-meshes.sh): skipped\n",
+                tool, file);
+        return 1;
+    }
+    const double t_start = now_ms();
+    WssMesh m = {0};
+    if (wss_mesh_read(path, &m, err, sizeof err)) {
+        fprintf(stderr, "%s: %s\n", tool, err);
+        return -1;
+    }
+    memset(sum, 0, sizeof *sum);
+    sum->name = name, sum->group = group, sum->faces = m.nf;
+
+    static Point pts[MAX_POINTS];
+    int n = 0;
+    uint8_t *draco_bytes[DRACO_QP_MAX + 1] = {0};
+    for (int qp = DRACO_QP_MIN; qp <= DRACO_QP_MAX; qp++) {
+        Point *p = &pts[n];
+        memset(p, 0, sizeof *p);
+        size_t len;
+        if (rd_draco_encode(&m, qp, DRACO_CL, &draco_bytes[qp], &len, err, sizeof err)) {
+            fprintf(stderr, "%s: %s: %s\n", tool, path, err);
+            continue;
+        }
+        p->codec = "draco", p->kind = 0, p->data = draco_bytes[qp], p->bytes = len;
+        snprintf(p->param, sizeof p->param, "qp=%d", qp);
+        n++;
+    }
+
+    uint8_t *stream = NULL, *tput_stream = NULL;
+    size_t len = 0, tput_len = 0;
+    double enc_s = 0, enc2_s = 0;
+    if (our_stream(o, name, path, &m, 0, &stream, &len, &enc_s)) {
+        wss_mesh_free(&m);
+        return -1;
+    }
+    sum->stream_bytes = len;
+    sum->levels = prefix_levels(stream, len);
+    const size_t base = shortest_prefix(stream, len, 0);
+    if (!base || sum->levels < 0) {
+        fprintf(stderr, "%s: %s: our stream does not decode\n", tool, name);
+        for (int qp = DRACO_QP_MIN; qp <= DRACO_QP_MAX; qp++)
+            free(draco_bytes[qp]);
+        free(stream);
+        wss_mesh_free(&m);
+        return -1;
+    }
+    /* Byte budgets spaced evenly in log bytes from the base to the whole
+     * stream (the last one is the whole stream). */
+    for (int i = 0; i < o->budgets && n < MAX_POINTS; i++) {
+        const double s = o->budgets > 1 ? (double)i / (o->budgets - 1) : 1;
+        size_t b =
+            (size_t)llround(exp(log((double)base) + s * (log((double)len) - log((double)base))));
+        b = b < base ? base : b > len ? len : b;
+        if (i && b == pts[n - 1].bytes) continue;
+        Point *p = &pts[n++];
+        memset(p, 0, sizeof *p);
+        p->codec = "wss", p->kind = 1, p->data = stream, p->bytes = b, p->level = -1;
+        snprintf(p->param, sizeof p->param, "bytes=%zu", b);
+    }
+    /* The shortest prefix of each level (for v0, the stream up to the end of
+     * that level's chunk), decoded at that level. */
+    for (int l = 0; l <= sum->levels && n < MAX_POINTS; l++) {
+        Point *p = &pts[n];
+        memset(p, 0, sizeof *p);
+        p->bytes = shortest_prefix(stream, len, l);
+        if (!p->bytes) continue;
+        p->codec = "wss", p->kind = 2, p->data = stream, p->level = l;
+        snprintf(p->param, sizeof p->param, "level=%d", l);
+        n++;
+    }
+    const int n_points = n;
+    /* The throughput of a whole decode at a finer level, when the default
+     * stream stops short of it. */
+    int tput_idx = -1;
+    if (o->throughput_level > sum->levels && n < MAX_POINTS &&
+        !our_stream(o, name, path, &m, o->throughput_level, &tput_stream, &tput_len, &enc2_s)) {
+        Point *p = &pts[tput_idx = n++];
+        memset(p, 0, sizeof *p);
+        p->codec = "wss", p->kind = 3, p->data = tput_stream, p->bytes = tput_len, p->level = -1;
+        snprintf(p->param, sizeof p->param, "full-L%d", o->throughput_level);
+    }
+
+    /* Distances, untimed; points that decode to the same mesh (same md5)
+     * share one measurement. */
+    char(*md5s)[33] = calloc((size_t)n, sizeof *md5s);
+    for (int i = 0; i < n; i++) {
+        Point *p = &pts[i];
+        p->psnr = p->rms = p->hausdorff = NAN;
+        WssMesh out = {0};
+        WssLattice lat;
+        int rc;
+        if (p->kind == 0) {
+            rc = rd_draco_decode(p->data, p->bytes, &out, err, sizeof err);
+            p->triangles = out.nf;
+        } else {
+            rc = our_decode(p, &out, md5s[i], &lat, err, sizeof err);
+        }
+        if (rc) {
+            fprintf(stderr, "%s: %s %s: %s\n", tool, name, p->param, err);
+            continue;
+        }
+        int j = 0;
+        while (j < i && (p->kind == 0 || pts[j].kind == 0 || strcmp(md5s[j], md5s[i])))
+            j++;
+        if (j < i) {
+            p->psnr = pts[j].psnr, p->rms = pts[j].rms, p->hausdorff = pts[j].hausdorff;
+        } else {
+            WssDistance d;
+            if (wss_distance(&m, &out, o->samples, &d, err, sizeof err))
+                fprintf(stderr, "%s: %s %s: metric: %s\n", tool, name, p->param, err);
+            else
+                p->psnr = d.psnr, p->rms = d.rms, p->hausdorff = d.hausdorff;
+        }
+        wss_mesh_free(&out);
+    }
+    free(md5s);
+
+    /* Decoding times: every point once per round, rounds repeated, so that
+     * the machine's slow and fast moments fall on all points alike. */
+    for (int i = 0; i < n; i++)
+        pts[i].times = calloc((size_t)o->repeat, sizeof(double));
+    for (int r = 0; r < o->repeat; r++)
+        for (int i = 0; i < n; i++)
+            pts[i].times[r] = point_decode_ms(&pts[i]);
+    double *spreads = calloc((size_t)n, sizeof(double));
+    for (int i = 0; i < n; i++) {
+        median_spread(pts[i].times, o->repeat, &pts[i].decode_ms, &pts[i].spread);
+        spreads[i] = pts[i].spread;
+        free(pts[i].times);
+        pts[i].times = NULL;
+    }
+    median_spread(spreads, n, &sum->spread, &(double){0});
+    free(spreads);
+
+    /* Summary. */
+    Point *by[2][MAX_POINTS];
+    int nby[2] = {0, 0};
+    for (int i = 0; i < n_points; i++)
+        by[pts[i].kind != 0][nby[pts[i].kind != 0]++] = &pts[i];
+    for (int c = 0; c < 2; c++) {
+        qsort(by[c], (size_t)nby[c], sizeof by[c][0], cmp_point_bytes);
+        sum->max_psnr[c] = -INFINITY;
+        for (int i = 0; i < nby[c]; i++)
+            if (by[c][i]->psnr > sum->max_psnr[c]) sum->max_psnr[c] = by[c][i]->psnr;
+        for (int t = 0; t < NTARGETS; t++) {
+            sum->bytes_at[c][t] =
+                at_target(by[c], nby[c], targets[t], &sum->ms_at[c][t], &sum->below_at[c][t]);
+            sum->reach_bytes[c][t] = NAN;
+            for (int i = nby[c] - 1; i >= 0; i--)
+                if (by[c][i]->psnr >= targets[t]) sum->reach_bytes[c][t] = (double)by[c][i]->bytes;
+        }
+    }
+    for (int i = 0; i < n; i++) {
+        const Point *p = &pts[i];
+        const double tps = p->decode_ms > 0 ? p->triangles / (p->decode_ms * 1e-3) : NAN;
+        if (p->kind == 0 && !strcmp(p->param, "qp=14"))
+            sum->tput[0] = tps, sum->tput_tri[0] = p->triangles;
+        if (p->kind == 1 && p->bytes == len) sum->tput[1] = tps, sum->tput_tri[1] = p->triangles;
+        if (i == tput_idx) sum->tput[2] = tps, sum->tput_tri[2] = p->triangles;
+    }
+    sum->tput_level = tput_idx >= 0 ? o->throughput_level : sum->levels;
+
+    /* The CSV lists the rate-distortion points by codec and bytes. */
+    Point *sorted = malloc((size_t)n * sizeof *sorted);
+    int k = 0;
+    for (int c = 0; c < 2; c++)
+        for (int i = 0; i < nby[c]; i++)
+            sorted[k++] = *by[c][i];
+    if (tput_idx >= 0) sorted[k++] = pts[tput_idx];
+    write_outputs(o, name, sorted, k);
+    if (o->check_cli && check_cli(o, name, &m, sorted, k))
+        fprintf(stderr, "%s: %s: the Draco library and draco_encoder disagree\n", tool, name);
+    free(sorted);
+
+    for (int qp = DRACO_QP_MIN; qp <= DRACO_QP_MAX; qp++)
+        free(draco_bytes[qp]);
+    free(stream);
+    free(tput_stream);
+    wss_mesh_free(&m);
+    sum->seconds = (now_ms() - t_start) / 1e3;
+    fprintf(stderr, "%s: %s done in %.1f s (encoding %.1f s%s)\n", tool, name, sum->seconds,
+            enc_s + enc2_s, enc_s + enc2_s > 0 ? "" : ", streams from the cache");
+    return 0;
+}
+
+/* ------------------------------------------------------------ report */
+
+static void fmt_bytes(char *buf, size_t len, double b, int below)
+{
+    if (isnan(b))
+        snprintf(buf, len, "not reached");
+    else
+        snprintf(buf, len, "%s%.1f KB", below ? "≤ " : "", b / 1000);
+}
+
+static void fmt_ms(char *buf, size_t len, double ms)
+{
+    if (isnan(ms))
+        snprintf(buf, len, "—");
+    else
+        snprintf(buf, len, "%.2f", ms);
+}
+
+static void report(FILE *f, const Options *o, const Summary *s, int n)
+{
+    char bf[16] = "default", lv[16] = "default";
+    if (o->base_faces) snprintf(bf, sizeof bf, "%d", o->base_faces);
+    if (o->levels) snprintf(lv, sizeof lv, "%d", o->levels);
+    fprintf(f,
+            "Rate-distortion against Draco (-qp %d..%d -cl %d); WSS: one stream with the encoder's "
+            "defaults, decoded from %d byte budgets and from each level's shortest prefix. "
+            "Metric samples per surface: %lld%s. Decoding time: median of %d interleaved repeats.\n"
+            "Bytes at a target PSNR: log(bytes) linear in PSNR between the two neighbouring points "
+            "of each codec's upper envelope (for a level-scalable stream this interpolates between "
+            "levels, which the stream cannot decode in between); decoding time linear in PSNR "
+            "between the same points. '≤': the codec's smallest point is already above the target. "
+            "'WSS decodable': the smallest measured WSS point at or above the target.\n"
+            "WSS encoder settings: base faces %s, levels %s.\n\n",
+            DRACO_QP_MIN, DRACO_QP_MAX, DRACO_CL, o->budgets, (long long)o->samples,
+            o->samples ? "" : " (wss_distance's default: max(10^6, 10 per face))", o->repeat, bf,
+            lv);
+    for (int g = DENSE; g <= CAD; g++) {
+        int any = 0;
+        for (int i = 0; i < n; i++)
+            any |= s[i].group == g;
+        if (!any) continue;
+        fprintf(f, "### %s meshes\n\n", group_name[g]);
+        fprintf(
+            f,
+            "| mesh | faces | WSS stream (levels) | Draco @60 | WSS @60 | ratio @60 | WSS "
+            "decodable @60 "
+            "| Draco @70 | WSS @70 | ratio @70 | WSS decodable @70 | WSS max PSNR | Draco max PSNR "
+            "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+        for (int i = 0; i < n; i++) {
+            if (s[i].group != g) continue;
+            char b[4][32], r[2][32], d[2][32];
+            for (int t = 0; t < NTARGETS; t++) {
+                fmt_bytes(b[2 * t], sizeof b[0], s[i].bytes_at[0][t], s[i].below_at[0][t]);
+                fmt_bytes(b[2 * t + 1], sizeof b[0], s[i].bytes_at[1][t], s[i].below_at[1][t]);
+                fmt_bytes(d[t], sizeof d[t], s[i].reach_bytes[1][t], 0);
+                const double ratio = s[i].bytes_at[1][t] / s[i].bytes_at[0][t];
+                if (isnan(ratio))
+                    snprintf(r[t], sizeof r[t], "—");
+                else
+                    snprintf(r[t], sizeof r[t], "%.2f", ratio);
+            }
+            fprintf(f,
+                    "| %s | %d | %zu (%d) | %s | %s | %s | %s | %s | %s | %s | %s | %.1f dB | %.1f "
+                    "dB |\n",
+                    s[i].name, s[i].faces, s[i].stream_bytes, s[i].levels, b[0], b[1], r[0], d[0],
+                    b[2], b[3], r[1], d[1], s[i].max_psnr[1], s[i].max_psnr[0]);
+        }
+        fprintf(
+            f, "\n| mesh | Draco ms @60 | WSS ms @60 | WSS/Draco @60 | Draco ms @70 | WSS ms @70 | "
+               "WSS/Draco @70 | Draco full decode (qp 14) | WSS full decode (finest level) | WSS "
+               "full decode, extra stream | timing spread "
+               "|\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+        for (int i = 0; i < n; i++) {
+            if (s[i].group != g) continue;
+            char m[4][32], r[2][32], t[3][64];
+            for (int k = 0; k < NTARGETS; k++) {
+                fmt_ms(m[2 * k], sizeof m[0], s[i].ms_at[0][k]);
+                fmt_ms(m[2 * k + 1], sizeof m[0], s[i].ms_at[1][k]);
+                fmt_ms(r[k], sizeof r[k], s[i].ms_at[1][k] / s[i].ms_at[0][k]);
+            }
+            for (int k = 0; k < 3; k++) {
+                if (s[i].tput[k] > 0)
+                    snprintf(t[k], sizeof t[k], "%.2f M tri/s (%lld tri%s)", s[i].tput[k] / 1e6,
+                             (long long)s[i].tput_tri[k], k == 2 ? "" : "");
+                else
+                    snprintf(t[k], sizeof t[k], "—");
+            }
+            char lvl[16] = "";
+            if (s[i].tput[2] > 0) snprintf(lvl, sizeof lvl, ", L%d", s[i].tput_level);
+            fprintf(f, "| %s | %s | %s | %s | %s | %s | %s | %s | %s (L%d) | %s%s | %.0f%% |\n",
+                    s[i].name, m[0], m[1], r[0], m[2], m[3], r[1], t[0], t[1], s[i].levels, t[2],
+                    lvl, 100 * s[i].spread);
+        }
+        fprintf(f, "\n");
+    }
+}
+
+static void write_summary_csv(const Options *o, const Summary *s, int n)
+{
+    char path[4400];
+    pathf(path, sizeof path, "%s/summary.csv", o->out_dir);
+    FILE *f = fopen(path, "w");
+    if (!f) return;
+    fprintf(
+        f,
+        "mesh,group,faces,stream_bytes,levels,draco_bytes_60,wss_bytes_60,ratio_60,draco_bytes_70,"
+        "wss_bytes_70,ratio_70,wss_max_psnr,draco_max_psnr,draco_ms_60,wss_ms_60,draco_ms_70,"
+        "wss_ms_70,draco_tri_per_s,wss_tri_per_s,wss_extra_tri_per_s,wss_extra_level,spread\n");
+    for (int i = 0; i < n; i++)
+        fprintf(
+            f,
+            "%s,%s,%d,%zu,%d,%.0f,%.0f,%.4f,%.0f,%.0f,%.4f,%.3f,%.3f,%.4f,%.4f,%.4f,%.4f,%.0f,%.0f,"
+            "%.0f,%d,%.3f\n",
+            s[i].name, group_name[s[i].group], s[i].faces, s[i].stream_bytes, s[i].levels,
+            s[i].bytes_at[0][0], s[i].bytes_at[1][0], s[i].bytes_at[1][0] / s[i].bytes_at[0][0],
+            s[i].bytes_at[0][1], s[i].bytes_at[1][1], s[i].bytes_at[1][1] / s[i].bytes_at[0][1],
+            s[i].max_psnr[1], s[i].max_psnr[0], s[i].ms_at[0][0], s[i].ms_at[1][0],
+            s[i].ms_at[0][1], s[i].ms_at[1][1], s[i].tput[0], s[i].tput[1], s[i].tput[2],
+            s[i].tput_level, s[i].spread);
+    fclose(f);
+}
+
+/* ------------------------------------------------------------ main */
+
+/* The summary's interpolation on points made up for it: exits 0 when every
+ * figure is the one worked out by hand, 1 otherwise. */
+static int self_test(void)
+{
+    static Point p[6] = {
+        {.bytes = 1000, .psnr = 50, .decode_ms = 1}, {.bytes = 2000, .psnr = 58, .decode_ms = 9},
+        {.bytes = 2000, .psnr = 60, .decode_ms = 2}, {.bytes = 4000, .psnr = 60, .decode_ms = 7},
+        {.bytes = 8000, .psnr = 80, .decode_ms = 4}, {.bytes = 9000, .psnr = NAN, .decode_ms = 5},
+    };
+    Point *pp[6];
+    for (int i = 0; i < 6; i++)
+        pp[i] = &p[i];
+    struct {
+        double target, bytes, ms;
+        int below;
+    } want[] = {
+        {70, 4000, 3, 0}, /* halfway from (2000, 60) to (8000, 80) in PSNR: the geometric mean */
+        {55, sqrt(2e6), 1.5, 0}, /* (4000, 60) is not on the envelope, (2000, 58) is replaced */
+        {45, 1000, 1, 1},        /* below the first point */
+        {80, 8000, 4, 0},        /* the last point itself */
+        {90, NAN, NAN, 0},       /* never reached */
+    };
+    int bad = 0;
+    for (size_t k = 0; k < sizeof want / sizeof want[0]; k++) {
+        double ms;
+        int below;
+        const double b = at_target(pp, 6, want[k].target, &ms, &below);
+        const int ok = isnan(want[k].bytes)
+                           ? isnan(b) && isnan(ms)
+                           : fabs(b - want[k].bytes) < 1e-9 * want[k].bytes &&
+                                 fabs(ms - want[k].ms) < 1e-12 && below == want[k].below;
+        printf("%s: target %.0f dB: %.6g bytes, %.6g ms, below %d: %s\n", tool, want[k].target, b,
+               ms, below, ok ? "ok" : "WRONG");
+        bad |= !ok;
+    }
+    return bad;
+}
+
+static void usage(void)
+{
+    printf(
+        "Usage: %s [--quick] [--meshes A,B,...] [--out DIR] [--repeat K] [--budgets N]\n"
+        "                [--samples N] [--throughput-level L] [--cache DIR | --no-cache]\n"
+        "                [--base-faces N] [--levels L] [--no-charts] [--check-cli] [--self-test]\n"
+        "Rate-distortion and decoding time of WSS stream prefixes against Draco -qp %d..%d -cl %d\n"
+        "on the real test meshes (dense: bunny00 diplodocus man refined_elephant; small: elephant\n"
+        "cow homer knot1 mushroom bones; fandisk reported on its own).\n\n"
+        "  --quick               fewer budgets (12), repeats (3) and metric samples (2e5), no\n"
+        "                        extra throughput stream\n"
+        "  --meshes A,B,...      only these meshes\n"
+        "  --out DIR             output folder (default %s)\n"
+        "  --repeat K            timed decodes per point (default 9)\n"
+        "  --budgets N           byte budgets of the WSS stream (default 30)\n"
+        "  --samples N           metric samples per surface (default: wss_distance's, 1e6)\n"
+        "  --throughput-level L  also encode to level L (default 5) for the full-decode\n"
+        "                        throughput when the default stream stops short of it; 0: off\n"
+        "  --cache DIR           where encoded streams are kept between runs (default\n"
+        "                        $XDG_CACHE_HOME/wss/streams or ~/.cache/wss/streams)\n"
+        "  --no-cache            always encode\n"
+        "  --base-faces N        our encoder's base faces (default: the encoder's choice)\n"
+        "  --levels L            our encoder's finest level (default: the encoder's, 4)\n"
+        "  --self-test           check the summary's interpolation on made-up points, exit\n"
+        "  --no-charts           write the gnuplot files but do not run gnuplot\n"
+        "  --check-cli           compare the library's Draco sizes with draco_encoder's files\n"
+        "  -h, --help            this text\n",
+        tool, DRACO_QP_MIN, DRACO_QP_MAX, DRACO_CL, WSS_RD_OUT_DIR);
+}
+
+static void usage_error(const char *msg, const char *arg)
+{
+    fprintf(stderr, "%s: %s%s%s (--help for usage)\n", tool, msg, arg ? ": " : "", arg ? arg : "");
+    exit(2);
+}
+
+static long parse_num(const char *s, long lo, long hi, const char *opt)
+{
+    char *end;
+    errno = 0;
+    const double v = strtod(s, &end);
+    if (errno || end == s || *end || v < lo || v > hi || v != floor(v))
+        usage_error("bad value for", opt);
+    return (long)v;
+}
+
+int main(int argc, char **argv)
+{
+    Options o = {0};
+    o.repeat = -1, o.budgets = -1, o.samples = -1, o.throughput_level = -1;
+    o.charts = 1, o.cache = 1, o.out_dir = WSS_RD_OUT_DIR;
+    static char cache_dir[4096];
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const int has = i + 1 < argc;
+        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+            usage();
+            return 0;
+        } else if (!strcmp(a, "--quick")) {
+            o.quick = 1;
+        } else if (!strcmp(a, "--no-charts")) {
+            o.charts = 0;
+        } else if (!strcmp(a, "--no-cache")) {
+            o.cache = 0;
+        } else if (!strcmp(a, "--check-cli")) {
+            o.check_cli = 1;
+        } else if (!has &&
+                   (!strcmp(a, "--meshes") || !strcmp(a, "--out") || !strcmp(a, "--repeat") ||
+                    !strcmp(a, "--budgets") || !strcmp(a, "--samples") ||
+                    !strcmp(a, "--throughput-level") || !strcmp(a, "--cache") ||
+                    !strcmp(a, "--base-faces") || !strcmp(a, "--levels"))) {
+            usage_error("a value is missing after", a);
+        } else if (!strcmp(a, "--meshes")) {
+            o.only = argv[++i];
+        } else if (!strcmp(a, "--out")) {
+            o.out_dir = argv[++i];
+        } else if (!strcmp(a, "--cache")) {
+            o.cache_dir = argv[++i];
+        } else if (!strcmp(a, "--repeat")) {
+            o.repeat = (int)parse_num(argv[++i], 1, 10000, a);
+        } else if (!strcmp(a, "--budgets")) {
+            o.budgets =
+                (int)parse_num(argv[++i], 1, MAX_POINTS - DRACO_QP_MAX - WSS_MAX_LEVELS - 4, a);
+        } else if (!strcmp(a, "--samples")) {
+            o.samples = parse_num(argv[++i], 1000, 100000000, a);
+        } else if (!strcmp(a, "--self-test")) {
+            return self_test();
+        } else if (!strcmp(a, "--base-faces")) {
+            o.base_faces = (int)parse_num(argv[++i], 4, 10000000, a);
+        } else if (!strcmp(a, "--levels")) {
+            o.levels = (int)parse_num(argv[++i], 1, WSS_MAX_LEVELS, a);
+        } else if (!strcmp(a, "--throughput-level")) {
+            o.throughput_level = (int)parse_num(argv[++i], 0, WSS_MAX_LEVELS, a);
+        } else {
+            usage_error("unknown argument", a);
+        }
+    }
+    if (o.repeat < 0) o.repeat = o.quick ? 3 : 9;
+    if (o.budgets < 0) o.budgets = o.quick ? 12 : 30;
+    if (o.samples < 0) o.samples = o.quick ? 200000 : 0;
+    if (o.throughput_level < 0) o.throughput_level = o.quick ? 0 : 5;
+    if (!o.cache_dir) {
+        const char *xdg = getenv("XDG_CACHE_HOME"), *home = getenv("HOME");
+        if (xdg && *xdg)
+            snprintf(cache_dir, sizeof cache_dir, "%s/wss/streams", xdg);
+        else
+            snprintf(cache_dir, sizeof cache_dir, "%s/.cache/wss/streams", home ? home : ".");
+        o.cache_dir = cache_dir;
+    }
+    if (o.only) {
+        /* Every name given must be one of the benchmark's meshes. */
+        char buf[1024];
+        snprintf(buf, sizeof buf, "%s", o.only);
+        for (char *t = strtok(buf, ","); t; t = strtok(NULL, ",")) {
+            size_t k = 0;
+            while (k < NMESHES && strcmp(all_meshes[k].name, t))
+                k++;
+            if (k == NMESHES) usage_error("not one of the benchmark's meshes", t);
+        }
+    }
+    if (mkdir_p(o.out_dir)) {
+        fprintf(stderr, "%s: %s: cannot create the output folder\n", tool, o.out_dir);
+        return 1;
+    }
+
+    Summary sums[NMESHES];
+    int n = 0, failed = 0;
+    const double t0 = now_ms();
+    for (size_t k = 0; k < NMESHES; k++) {
+        if (o.only) {
+            char buf[1024];
+            int want = 0;
+            snprintf(buf, sizeof buf, "%s", o.only);
+            for (char *t = strtok(buf, ","); t; t = strtok(NULL, ","))
+                want |= !strcmp(t, all_meshes[k].name);
+            if (!want) continue;
+        }
+        const int rc = bench_mesh(&o, all_meshes[k].name, all_meshes[k].group, &sums[n]);
+        if (rc == 0)
+            n++;
+        else if (rc < 0)
+            failed = 1;
+    }
+    if (!n) {
+        printf("%s: no test meshes found (tools/fetch-meshes.sh): skipped\n", tool);
+        return failed ? 1 : WSS_TEST_SKIP;
+    }
+    char path[4400];
+    pathf(path, sizeof path, "%s/summary.md", o.out_dir);
+    FILE *f = fopen(path, "w");
+    if (f) {
+        report(f, &o, sums, n);
+        fclose(f);
+    }
+    write_summary_csv(&o, sums, n);
+    report(stdout, &o, sums, n);
+    printf("Total %.1f s. CSV, charts and summary in %s\n", (now_ms() - t0) / 1e3, o.out_dir);
+    return failed;
+}

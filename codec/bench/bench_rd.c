@@ -65,11 +65,12 @@ static const struct {
 #define NMESHES (sizeof all_meshes / sizeof all_meshes[0])
 static const char *const group_name[] = {"dense", "small", "fandisk"};
 
-#define DRACO_QP_MIN 7
-#define DRACO_QP_MAX 14
-#define DRACO_CL     10
-#define MAX_POINTS   256
-#define NTARGETS     2
+#define DRACO_QP_MIN    7
+#define DRACO_QP_MAX    14
+#define DRACO_CL        10
+#define DRACO_QP_LOWEST 4
+#define MAX_POINTS      256
+#define NTARGETS        2
 static const double targets[NTARGETS] = {60.0, 70.0};
 
 typedef struct Options {
@@ -93,7 +94,8 @@ typedef struct Point {
     double psnr, rms, hausdorff;
     int64_t triangles;
     double decode_ms, spread; /* median of the repeats, (q3 - q1) / median */
-    double *times;
+    double read_ms;           /* ours: median of the stream-reading part */
+    double *times, *read_times;
 } Point;
 
 typedef struct Summary {
@@ -115,6 +117,18 @@ typedef struct Summary {
 } Summary;
 
 /* ------------------------------------------------------------ utilities */
+
+/* Decoding times are the thread's CPU time unless --wall: the machine is
+ * shared, and a decode preempted by another program would otherwise carry
+ * the other program's time. Both decoders are single-threaded. */
+static int thread_clock = 1;
+
+static double decode_clock_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(thread_clock ? CLOCK_THREAD_CPUTIME_ID : CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
 
 static double now_ms(void)
 {
@@ -319,24 +333,28 @@ static int our_decode(Point *p, WssMesh *out, char md5[33], WssLattice *lat, cha
 
 /* One timed decode of point p: stream parsing and synthesis, as a player
  * does it from bytes in memory; freeing is outside the timed span. */
-static double our_decode_ms(const Point *p)
+static double our_decode_ms(const Point *p, double *read_ms)
 {
     WssCoded c;
     int truncated;
     char err[256];
     WssSemiRegular *sr = NULL;
-    const double t0 = now_ms();
+    const double t0 = decode_clock_ms();
     const int rc_read = wss_stream_read(p->data, p->bytes, &c, &truncated, err, sizeof err);
+    const double t1 = decode_clock_ms();
     const int rc = rc_read ? rc_read : wss_reconstruct(&c, p->level, 1, &sr, err, sizeof err);
-    const double t = now_ms() - t0;
+    const double t = decode_clock_ms() - t0;
+    *read_ms = t1 - t0;
     if (!rc_read) wss_coded_free(&c);
     wss_sr_free(sr);
     return rc ? -1 : t;
 }
 
-static double point_decode_ms(const Point *p)
+static double point_decode_ms(const Point *p, double *read_ms)
 {
-    return p->kind == 0 ? rd_draco_decode_ms(p->data, p->bytes) : our_decode_ms(p);
+    *read_ms = NAN;
+    return p->kind == 0 ? rd_draco_decode_ms(p->data, p->bytes, thread_clock)
+                        : our_decode_ms(p, read_ms);
 }
 
 /* ------------------------------------------------------------ summary */
@@ -396,11 +414,11 @@ static void write_outputs(const Options *o, const char *name, Point *pts, int n)
         fprintf(stderr, "%s: cannot write %s\n", tool, path);
         return;
     }
-    fprintf(f, "codec,param,bytes,psnr,rms,hausdorff,decode_ms,triangles,decode_spread\n");
+    fprintf(f, "codec,param,bytes,psnr,rms,hausdorff,decode_ms,triangles,decode_spread,read_ms\n");
     for (int i = 0; i < n; i++)
-        fprintf(f, "%s,%s,%zu,%.4f,%.6g,%.6g,%.4f,%lld,%.3f\n", pts[i].codec, pts[i].param,
+        fprintf(f, "%s,%s,%zu,%.4f,%.6g,%.6g,%.4f,%lld,%.3f,%.4f\n", pts[i].codec, pts[i].param,
                 pts[i].bytes, pts[i].psnr, pts[i].rms, pts[i].hausdorff, pts[i].decode_ms,
-                (long long)pts[i].triangles, pts[i].spread);
+                (long long)pts[i].triangles, pts[i].spread, pts[i].read_ms);
     fclose(f);
 
     /* gnuplot data: one block per series (Draco, our byte budgets, our level
@@ -509,6 +527,22 @@ static int check_cli(const Options *o, const char *name, const WssMesh *m, Point
 
 /* ------------------------------------------------------------ one mesh */
 
+/* Decodes a Draco point (untimed) and measures it against the original. */
+static void draco_measure(const Options *o, const WssMesh *m, Point *p, const char *name)
+{
+    char err[512];
+    WssMesh out = {0};
+    WssDistance d;
+    p->psnr = p->rms = p->hausdorff = NAN;
+    if (rd_draco_decode(p->data, p->bytes, &out, err, sizeof err) ||
+        wss_distance(m, &out, o->samples, &d, err, sizeof err))
+        fprintf(stderr, "%s: %s %s: %s\n", tool, name, p->param, err);
+    else
+        p->psnr = d.psnr, p->rms = d.rms, p->hausdorff = d.hausdorff;
+    p->triangles = out.nf;
+    wss_mesh_free(&out);
+}
+
 static int bench_mesh(const Options *o, const char *name, int group, Summary *sum)
 {
     char file[64], path[4096], err[512];
@@ -529,18 +563,32 @@ static int bench_mesh(const Options *o, const char *name, int group, Summary *su
 
     static Point pts[MAX_POINTS];
     int n = 0;
+    /* Draco at -qp 7..14; where the fewest bytes among them already buy more
+     * than the lowest target PSNR (a finely tessellated mesh), coarser qp are
+     * added, down to 4, so that the target falls between two points. */
     uint8_t *draco_bytes[DRACO_QP_MAX + 1] = {0};
-    for (int qp = DRACO_QP_MIN; qp <= DRACO_QP_MAX; qp++) {
+    int smallest = -1;
+    for (int qp = DRACO_QP_MIN; qp <= DRACO_QP_MAX && qp >= DRACO_QP_LOWEST;) {
         Point *p = &pts[n];
         memset(p, 0, sizeof *p);
-        size_t len;
-        if (rd_draco_encode(&m, qp, DRACO_CL, &draco_bytes[qp], &len, err, sizeof err)) {
+        size_t dlen;
+        if (rd_draco_encode(&m, qp, DRACO_CL, &draco_bytes[qp], &dlen, err, sizeof err)) {
             fprintf(stderr, "%s: %s: %s\n", tool, path, err);
-            continue;
+            free(draco_bytes[qp]);
+            draco_bytes[qp] = NULL;
+        } else {
+            p->codec = "draco", p->kind = 0, p->data = draco_bytes[qp], p->bytes = dlen;
+            snprintf(p->param, sizeof p->param, "qp=%d", qp);
+            draco_measure(o, &m, p, name);
+            if (smallest < 0 || p->bytes < pts[smallest].bytes) smallest = n;
+            n++;
         }
-        p->codec = "draco", p->kind = 0, p->data = draco_bytes[qp], p->bytes = len;
-        snprintf(p->param, sizeof p->param, "qp=%d", qp);
-        n++;
+        if (qp >= DRACO_QP_MIN && qp < DRACO_QP_MAX)
+            qp++;
+        else if (smallest >= 0 && pts[smallest].psnr > targets[0])
+            qp = qp == DRACO_QP_MAX ? DRACO_QP_MIN - 1 : qp - 1;
+        else
+            break;
     }
 
     uint8_t *stream = NULL, *tput_stream = NULL;
@@ -555,7 +603,7 @@ static int bench_mesh(const Options *o, const char *name, int group, Summary *su
     const size_t base = shortest_prefix(stream, len, 0);
     if (!base || sum->levels < 0) {
         fprintf(stderr, "%s: %s: our stream does not decode\n", tool, name);
-        for (int qp = DRACO_QP_MIN; qp <= DRACO_QP_MAX; qp++)
+        for (int qp = 0; qp <= DRACO_QP_MAX; qp++)
             free(draco_bytes[qp]);
         free(stream);
         wss_mesh_free(&m);
@@ -602,16 +650,12 @@ static int bench_mesh(const Options *o, const char *name, int group, Summary *su
     char(*md5s)[33] = calloc((size_t)n, sizeof *md5s);
     for (int i = 0; i < n; i++) {
         Point *p = &pts[i];
-        p->psnr = p->rms = p->hausdorff = NAN;
         WssMesh out = {0};
         WssLattice lat;
+        if (p->kind != 0) p->psnr = p->rms = p->hausdorff = NAN;
         int rc;
-        if (p->kind == 0) {
-            rc = rd_draco_decode(p->data, p->bytes, &out, err, sizeof err);
-            p->triangles = out.nf;
-        } else {
-            rc = our_decode(p, &out, md5s[i], &lat, err, sizeof err);
-        }
+        if (p->kind == 0) continue; /* measured above */
+        rc = our_decode(p, &out, md5s[i], &lat, err, sizeof err);
         if (rc) {
             fprintf(stderr, "%s: %s %s: %s\n", tool, name, p->param, err);
             continue;
@@ -634,17 +678,22 @@ static int bench_mesh(const Options *o, const char *name, int group, Summary *su
 
     /* Decoding times: every point once per round, rounds repeated, so that
      * the machine's slow and fast moments fall on all points alike. */
-    for (int i = 0; i < n; i++)
+    for (int i = 0; i < n; i++) {
         pts[i].times = calloc((size_t)o->repeat, sizeof(double));
+        pts[i].read_times = calloc((size_t)o->repeat, sizeof(double));
+    }
     for (int r = 0; r < o->repeat; r++)
         for (int i = 0; i < n; i++)
-            pts[i].times[r] = point_decode_ms(&pts[i]);
+            pts[i].times[r] = point_decode_ms(&pts[i], &pts[i].read_times[r]);
     double *spreads = calloc((size_t)n, sizeof(double));
     for (int i = 0; i < n; i++) {
         median_spread(pts[i].times, o->repeat, &pts[i].decode_ms, &pts[i].spread);
         spreads[i] = pts[i].spread;
+        double unused;
+        median_spread(pts[i].read_times, o->repeat, &pts[i].read_ms, &unused);
         free(pts[i].times);
-        pts[i].times = NULL;
+        free(pts[i].read_times);
+        pts[i].times = pts[i].read_times = NULL;
     }
     median_spread(spreads, n, &sum->spread, &(double){0});
     free(spreads);
@@ -689,7 +738,7 @@ static int bench_mesh(const Options *o, const char *name, int group, Summary *su
         fprintf(stderr, "%s: %s: the Draco library and draco_encoder disagree\n", tool, name);
     free(sorted);
 
-    for (int qp = DRACO_QP_MIN; qp <= DRACO_QP_MAX; qp++)
+    for (int qp = 0; qp <= DRACO_QP_MAX; qp++)
         free(draco_bytes[qp]);
     free(stream);
     free(tput_stream);
@@ -724,9 +773,11 @@ static void report(FILE *f, const Options *o, const Summary *s, int n)
     if (o->base_faces) snprintf(bf, sizeof bf, "%d", o->base_faces);
     if (o->levels) snprintf(lv, sizeof lv, "%d", o->levels);
     fprintf(f,
-            "Rate-distortion against Draco (-qp %d..%d -cl %d); WSS: one stream with the encoder's "
+            "Rate-distortion against Draco (-qp %d..%d -cl %d, and coarser qp down to 4 where -qp "
+            "7 is already above 60 dB); WSS: one stream with the encoder's "
             "defaults, decoded from %d byte budgets and from each level's shortest prefix. "
-            "Metric samples per surface: %lld%s. Decoding time: median of %d interleaved repeats.\n"
+            "Metric samples per surface: %lld%s. Decoding time (%s): median of %d interleaved "
+            "repeats.\n"
             "Bytes at a target PSNR: log(bytes) linear in PSNR between the two neighbouring points "
             "of each codec's upper envelope (for a level-scalable stream this interpolates between "
             "levels, which the stream cannot decode in between); decoding time linear in PSNR "
@@ -734,8 +785,8 @@ static void report(FILE *f, const Options *o, const Summary *s, int n)
             "'WSS decodable': the smallest measured WSS point at or above the target.\n"
             "WSS encoder settings: base faces %s, levels %s.\n\n",
             DRACO_QP_MIN, DRACO_QP_MAX, DRACO_CL, o->budgets, (long long)o->samples,
-            o->samples ? "" : " (wss_distance's default: max(10^6, 10 per face))", o->repeat, bf,
-            lv);
+            o->samples ? "" : " (wss_distance's default: max(10^6, 10 per face))",
+            thread_clock ? "the thread's CPU time" : "wall clock", o->repeat, bf, lv);
     for (int g = DENSE; g <= CAD; g++) {
         int any = 0;
         for (int i = 0; i < n; i++)
@@ -867,7 +918,8 @@ static void usage(void)
     printf(
         "Usage: %s [--quick] [--meshes A,B,...] [--out DIR] [--repeat K] [--budgets N]\n"
         "                [--samples N] [--throughput-level L] [--cache DIR | --no-cache]\n"
-        "                [--base-faces N] [--levels L] [--no-charts] [--check-cli] [--self-test]\n"
+        "                [--base-faces N] [--levels L] [--no-charts] [--wall] [--check-cli]\n"
+        "                [--self-test]\n"
         "Rate-distortion and decoding time of WSS stream prefixes against Draco -qp %d..%d -cl %d\n"
         "on the real test meshes (dense: bunny00 diplodocus man refined_elephant; small: elephant\n"
         "cow homer knot1 mushroom bones; fandisk reported on its own).\n\n"
@@ -926,6 +978,8 @@ int main(int argc, char **argv)
             o.charts = 0;
         } else if (!strcmp(a, "--no-cache")) {
             o.cache = 0;
+        } else if (!strcmp(a, "--wall")) {
+            thread_clock = 0;
         } else if (!strcmp(a, "--check-cli")) {
             o.check_cli = 1;
         } else if (!has &&

@@ -4,12 +4,12 @@
 // one quantises float positions the way draco_encoder does).
 #include "rd_draco.h"
 
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <memory>
+#include <time.h>
 
 #include <draco/compression/decode.h>
 #include <draco/compression/encode.h>
@@ -122,17 +122,29 @@ extern "C" int rd_draco_decode(const uint8_t *bytes, size_t len, WssMesh *out, c
     }
 }
 
-extern "C" double rd_draco_decode_ms(const uint8_t *bytes, size_t len)
+namespace
+{
+
+double clock_ms(int thread_clock)
+{
+    struct timespec ts;
+    clock_gettime(thread_clock ? CLOCK_THREAD_CPUTIME_ID : CLOCK_MONOTONIC, &ts);
+    return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
+
+} // namespace
+
+extern "C" double rd_draco_decode_ms(const uint8_t *bytes, size_t len, int thread_clock)
 {
     try {
         draco::DecoderBuffer db;
         db.Init(reinterpret_cast<const char *>(bytes), len);
         draco::Decoder dec;
-        const auto t0 = std::chrono::steady_clock::now();
+        const double t0 = clock_ms(thread_clock);
         auto res = dec.DecodeMeshFromBuffer(&db);
-        const auto t1 = std::chrono::steady_clock::now();
+        const double t1 = clock_ms(thread_clock);
         if (!res.ok()) return -1;
-        return std::chrono::duration<double, std::milli>(t1 - t0).count();
+        return t1 - t0;
     } catch (const std::exception &) {
         return -1;
     }

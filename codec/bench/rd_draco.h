@@ -25,8 +25,9 @@ int rd_draco_decode(const uint8_t *bytes, size_t len, WssMesh *out, char *err, s
 
 /* Decodes bytes once and returns the time of Decoder::DecodeMeshFromBuffer
  * alone, in milliseconds (the decoded mesh is freed outside the timed
- * span); negative when decoding fails. */
-double rd_draco_decode_ms(const uint8_t *bytes, size_t len);
+ * span): the calling thread's CPU time if thread_clock, else wall time;
+ * negative when decoding fails. */
+double rd_draco_decode_ms(const uint8_t *bytes, size_t len, int thread_clock);
 
 #ifdef __cplusplus
 }

@@ -213,6 +213,8 @@ static void add_counters(WssRenderCounters *a, const WssRenderCounters *b)
     a->Vc += b->Vc, a->Fc += b->Fc, a->outside += b->outside;
     a->culled += b->culled, a->setup += b->setup;
     a->S += b->S, a->P += b->P, a->written += b->written, a->texels += b->texels;
+    a->raster += b->raster, a->drawn += b->drawn, a->spans_drawn += b->spans_drawn;
+    a->box_small += b->box_small;
     for (int i = 0; i < WSS_STAGE_COUNT; i++)
         a->ms[i] += b->ms[i];
 }

@@ -239,7 +239,7 @@ typedef struct Tri {
     int ready;
     MPlane pz, pi, pu, pv, pw;
     TexSpan ts;
-    int64_t P, written, texels;
+    int64_t P, written, texels, spans;
 } Tri;
 
 static void setup_planes(Tri *t)
@@ -292,6 +292,7 @@ static inline __attribute__((always_inline)) void span(Tri *t, int64_t y, int64_
     const int half = WSS_SUBPIX / 2;
     int n = (int)(xr - xl + 1);
     t->P += n;
+    t->spans++;
     int64_t px = WSS_SUBPIX * xl + half - t->pa[0], py = WSS_SUBPIX * y + half - t->pa[1];
     const int64_t rnd = 1 << 15;
     int32_t z = clamp_i32((plane_at(&t->pz, px, py) + rnd) >> 16);
@@ -396,14 +397,19 @@ void wss_rm_raster(WssRender *r, const MVert *a, const MVert *b, const MVert *c,
     t.mode = flat_i >= 0 ? WSS_SHADE_FLAT : r->s.shading;
     t.flat_col = flat_i >= 0 ? lut_at(r->mob->lut, (int64_t)flat_i << 16) : 0;
     t.ready = 0;
-    t.P = t.written = t.texels = 0;
+    t.P = t.written = t.texels = t.spans = 0;
     /* the bounding-box walk costs its area in additions, the edge walk six
      * 64-bit divisions: the first wins below about 8 x 8 pixels */
-    if (bx1 - bx0 < 8 && y1 - y0 < 8)
+    k->raster++;
+    if (bx1 - bx0 < 8 && y1 - y0 < 8) {
+        k->box_small += (bx1 - bx0 + 1) * (y1 - y0 + 1);
         rows_small(&t, y0, y1, bx0, bx1);
-    else
+    } else {
         rows_edges(&t, y0, y1, bx0, bx1);
+    }
     k->P += t.P;
     k->written += t.written;
     k->texels += t.texels;
+    k->spans_drawn += t.spans;
+    k->drawn += t.ready;
 }

@@ -162,6 +162,7 @@ void wss_rd_raster(WssRender *r, const RVert *a, const RVert *b, const RVert *c,
     bx1 = bx1 > W - 1 ? W - 1 : bx1;
     if (bx0 > bx1)
         return;
+    k->raster++;
 
     Edge e[3];
     int rows = (int)(y1 - y0 + 1);
@@ -174,7 +175,7 @@ void wss_rd_raster(WssRender *r, const RVert *a, const RVert *b, const RVert *c,
     uint32_t flat_rgba = 0;
     float xa = 0, ya = 0;
     int ready = 0;
-    int64_t P = 0, written = 0, texels = 0;
+    int64_t P = 0, written = 0, texels = 0, spans = 0;
     for (int64_t y = y0; y <= y1; y++) {
         int64_t xl = bx0, xr = bx1;
         int empty = 0;
@@ -200,6 +201,7 @@ void wss_rd_raster(WssRender *r, const RVert *a, const RVert *b, const RVert *c,
         }
         int n = (int)(xr - xl + 1);
         P += n;
+        spans++;
         float px = (float)xl + 0.5f - xa, py = (float)y + 0.5f - ya;
         float z = pl.z0 + pl.zx * px + pl.zy * py;
         float *zrow = r->depth + (size_t)y * W;
@@ -221,4 +223,6 @@ void wss_rd_raster(WssRender *r, const RVert *a, const RVert *b, const RVert *c,
     k->P += P;
     k->written += written;
     k->texels += texels;
+    k->spans_drawn += spans;
+    k->drawn += ready;
 }

@@ -144,6 +144,17 @@ typedef struct WssRenderCounters {
     int64_t P;            /* pixels covered, reaching the depth test */
     int64_t written;      /* pixels that passed the depth test and were written */
     int64_t texels;       /* texels fetched (1 per written pixel nearest, 4 bilinear) */
+    /* Where the rasteriser's time goes beyond S and P (set-up triangles):
+     * raster <= setup, drawn <= raster, spans_drawn <= S. */
+    int64_t raster;       /* set-up triangles whose pixel-centre box holds a centre: they
+                             pay the edge set-up and walk their rows; the others stop
+                             after the box test */
+    int64_t drawn;        /* of those, the ones that cover a pixel centre (their attribute
+                             planes are set up) */
+    int64_t spans_drawn;  /* spans (rows) holding at least one pixel: one span-kernel call
+                             each */
+    int64_t box_small;    /* mobile: pixel centres in the boxes of the triangles walked
+                             pixel by pixel (boxes under 8 x 8); desktop 0 */
     double ms[WSS_STAGE_COUNT]; /* stage times in milliseconds, when stage_timing */
 } WssRenderCounters;
 

@@ -45,9 +45,37 @@ static double p95(Err *e)
     return v;
 }
 
+/* The views: the tests' five (two of them clip the sides, one the near plane)
+ * and an orbit with zoom, as a user turns and approaches an object: azimuth
+ * in steps of 47 degrees, elevation -25..50, distance 3 down to 0.45
+ * diagonals (the last ones cut the sides), every third one shifted so that
+ * the image's left border cuts it. */
+#define NORBIT 12
+static ScView views[SC_NVIEWS + NORBIT];
+static char view_names[NORBIT][48];
+static int nviews;
+
+static void make_views(void)
+{
+    for (int i = 0; i < SC_NVIEWS; i++)
+        views[nviews++] = sc_views[i];
+    for (int i = 0; i < NORBIT; i++) {
+        ScView v;
+        v.az = fmod(15.0 + 47.0 * i, 360.0);
+        v.el = -25.0 + 75.0 * ((i * 5) % NORBIT) / (NORBIT - 1);
+        v.dist = 3.0 * pow(0.45 / 3.0, (double)i / (NORBIT - 1));
+        v.shift = i % 3 == 2 ? 0.35 : 0.0;
+        snprintf(view_names[i], sizeof view_names[i], "orbit %.0f,%.0f,%.2f%s", v.az, v.el,
+                 v.dist, v.shift > 0 ? " shifted" : "");
+        v.name = view_names[i];
+        views[nviews++] = v;
+    }
+}
+
 /* [profile][source: counters, base, exact][clock: cpu, wall][all, clipped] */
 static Err errs[2][3][2][2];
 static Err spread[2];
+static FILE *csv; /* --csv FILE: one row per frame */
 static const char *const src_name[3] = { "counters", "base estimate", "exact estimate" };
 
 static void run(const ScObject *o, const WssDeviceProfile *dp, int repeats, int verbose)
@@ -71,10 +99,10 @@ static void run(const ScObject *o, const WssDeviceProfile *dp, int repeats, int 
             continue;
         wss_model_mode_apply(mode, &s);
         wss_render_configure(r, &s);
-        for (int vi = 0; vi < SC_NVIEWS; vi++) {
+        for (int vi = 0; vi < nviews; vi++) {
             WssCamera cam;
             float model[16];
-            sc_camera(o, &sc_views[vi], s.width, s.height, &cam, model);
+            sc_camera(o, &views[vi], s.width, s.height, &cam, model);
             for (int l = 0; l <= o->levels; l++) {
                 ScMesh *d = (ScMesh *)&o->lv[l];
                 d->m.uv = mode == WSS_MODE_SMOOTH ? NULL : d->uv;
@@ -101,6 +129,17 @@ static void run(const ScObject *o, const WssDeviceProfile *dp, int repeats, int 
                 wss_estimate(est, WSS_EST_BASE, &eo, &cam, &s, &w[1]);
                 sc_estimate_object(o, l, l, model, mode, &eo);
                 wss_estimate(est, WSS_EST_EXACT, &eo, &cam, &s, &w[2]);
+                if (csv)
+                    fprintf(csv, "%s,%s,%s,%d,%d,%.6f,%.6f,%.4f,%lld,%lld,%lld,%lld,%lld,%lld,"
+                            "%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld\n",
+                            pi ? "mobile" : "desktop", wss_model_mode_name(mode), o->name, l, vi,
+                            mc, mw, sp, (long long)k.V, (long long)k.F, (long long)k.Vc,
+                            (long long)k.Fc, (long long)k.clipped, (long long)k.lit_clip,
+                            (long long)k.light_evals, (long long)k.light_hits,
+                            (long long)k.outside, (long long)k.culled, (long long)k.setup,
+                            (long long)k.raster, (long long)k.drawn, (long long)k.S,
+                            (long long)k.spans_drawn, (long long)k.P, (long long)k.written,
+                            (long long)k.texels, (long long)k.box_small);
                 for (int src = 0; src < 3; src++) {
                     double pred = wss_model_frame_ms(dp, &w[src], 1);
                     for (int c = 0; c < 2; c++) {
@@ -112,7 +151,7 @@ static void run(const ScObject *o, const WssDeviceProfile *dp, int repeats, int 
                     if (verbose && src == 0)
                         printf("  %-12s %-10s L%d %-30s pred %8.3f  cpu %8.3f  wall %8.3f  "
                                "err %+6.1f%%  spread %4.1f%%  V %lld setup %lld S %lld P %lld\n",
-                               o->name, wss_model_mode_name(mode), l, sc_views[vi].name, pred,
+                               o->name, wss_model_mode_name(mode), l, views[vi].name, pred,
                                mc, mw, 100 * (pred - mc) / mc, 100 * sp, (long long)k.V,
                                (long long)k.setup, (long long)k.S, (long long)k.P);
                 }
@@ -134,14 +173,25 @@ int main(int argc, char **argv)
             repeats = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--device") && i + 1 < argc)
             device = argv[++i];
-        else if (!strcmp(argv[i], "--verbose"))
+        else if (!strcmp(argv[i], "--csv") && i + 1 < argc) {
+            csv = fopen(argv[++i], "w");
+            if (!csv) {
+                fprintf(stderr, "%s: cannot write\n", argv[i]);
+                return 1;
+            }
+            fprintf(csv, "profile,mode,object,level,view,cpu_ms,wall_ms,spread,V,F,Vc,Fc,"
+                    "clipped,lit_clip,light_evals,light_hits,outside,culled,setup,raster,"
+                    "drawn,S,spans_drawn,P,written,texels,box_small\n");
+        } else if (!strcmp(argv[i], "--verbose"))
             verbose = 1;
         else {
-            fprintf(stderr, "usage: %s [--repeat K] [--device FILE] [--verbose]\n", argv[0]);
+            fprintf(stderr, "usage: %s [--repeat K] [--device FILE] [--csv FILE] [--verbose]\n",
+                    argv[0]);
             return 2;
         }
     }
     repeats = repeats < 3 ? 3 : repeats > 64 ? 64 : repeats;
+    make_views();
     WssDeviceProfile dp[2];
     int nprof = 0;
     char err[1024];
@@ -180,7 +230,7 @@ int main(int argc, char **argv)
         for (int i = 0; i < nobj; i++)
             run(&objs[i], &dp[p], repeats, verbose);
     printf("Equation 1 against measured frame times (%d objects, levels 0-4, %d views, smooth "
-           "and tex-persp, median of %d frames)\n", nobj, SC_NVIEWS, repeats);
+           "and tex-persp, median of %d frames)\n", nobj, nviews, repeats);
     for (int p = 0; p < nprof; p++) {
         int pi = dp[p].profile == WSS_PROFILE_MOBILE;
         printf("%s profile: noise (half inter-quartile range of the repeats): mean %.2f%%, "
@@ -200,5 +250,7 @@ int main(int argc, char **argv)
     }
     for (int i = 0; i < nobj; i++)
         sc_object_free(&objs[i]);
+    if (csv)
+        fclose(csv);
     return 0;
 }

@@ -72,6 +72,13 @@ static WssRenderCounters draw_cam(WssRenderSettings *s, const float *pos, int32_
     if (!k.rejected) {
         EQ(k.F + k.Fc, k.outside + k.culled + k.setup);
         EQ(k.lit, k.V - k.clipped);
+        /* set-up triangles: some stop at the box test, some cover no centre */
+        if (k.raster > k.setup || k.drawn > k.raster || k.spans_drawn > k.S ||
+            k.spans_drawn < k.drawn || k.P < k.spans_drawn) {
+            fprintf(stderr, "raster %lld drawn %lld spans_drawn %lld out of order\n",
+                    (long long)k.raster, (long long)k.drawn, (long long)k.spans_drawn);
+            failures++;
+        }
     }
     return k;
 }
@@ -208,6 +215,19 @@ static void scenes(void)
     EQ(k.Vc, 0); EQ(k.Fc, 0); EQ(k.culled, 0); EQ(k.setup, 2);
     EQ(k.S, 2 * 16); EQ(k.P, 32 * 16); EQ(k.written, 32 * 16); EQ(k.texels, 0);
     EQ(k.light_evals, 4);
+    EQ(k.raster, 2); EQ(k.drawn, 2); EQ(k.spans_drawn, 2 * 16); EQ(k.box_small, 0);
+
+    /* triangles that cost set-up only: no pixel-centre row (raster 0, S 0); a
+     * row but no column (S 1); a sliver along the diagonal whose 3 x 3 box
+     * holds centres that it misses (raster 1, S 3, nothing drawn) */
+    const float tiny[] = { 0.6f, 0.6f, 0, 0.9f, 0.6f, 0, 0.6f, 0.9f, 0,
+                           0.6f, 0.2f, 0, 0.9f, 0.2f, 0, 0.6f, 0.9f, 0,
+                           0.2f, 0.0f, 0, 2.8f, 2.6f, 0, 0.3f, 0.0f, 0 };
+    const int32_t tt3[] = { 0, 1, 2, 3, 4, 5, 6, 7, 8 };
+    base(&s);
+    k = draw(&s, tiny, 9, tt3, 3, NULL);
+    EQ(k.setup, 3); EQ(k.raster, 1); EQ(k.drawn, 0); EQ(k.S, 4); EQ(k.spans_drawn, 0);
+    EQ(k.P, 0); EQ(k.box_small, mob ? 9 : 0);
 
     /* back and front culling: in this y-down view the quad's triangles are
      * clockwise as OpenGL sees them, i.e. back faces */
@@ -251,6 +271,9 @@ static void scenes(void)
      * centres inside it, row by row from the edge equations, are
      * 0 0 0 2 5 8 11 14 15 13 11 9 7 5 3 1 */
     EQ(k.P, 104);
+    if (mob) { /* one triangle, 13 rows with pixels */
+        EQ(k.raster, 1); EQ(k.drawn, 1); EQ(k.spans_drawn, 13);
+    }
 
     /* two vertices beyond the left plane: still a triangle */
     const float tri2[] = { -8, 0, 0, 16, 8, 0, -8, 16, 0 };

@@ -123,25 +123,30 @@ static double jitter(uint64_t *state)
     return (double)((x * 0x2545F4914F6CDD1Dull) >> 11) / 9007199254740992.0 - 0.5;
 }
 
-/* An n x n grid of quads over [x0, x1] x [y0, y1] at z = 0, facing +z. The
- * inner vertices are moved at random by up to 0.35 of a cell each way: with
+/* An n x n grid of quads, a rectangle of half-sizes hx, hy about (cx, cy)
+ * turned by `angle` radians in the z = 0 plane, facing +z. The inner
+ * vertices are moved at random by up to jit / 2 of a cell each way: with
  * triangles of one shape, span lengths repeat and the rasteriser's branches
  * are all predicted, which real meshes never allow (the span cost fitted on
- * a regular grid came out at a third of a real mesh's). */
-static int make_rect(CalMesh *c, int n, double x0, double x1, double y0, double y1)
+ * a regular grid came out at a third of a real mesh's); the turn and the
+ * jitter give the fit the mix of shapes, slopes and sizes that meshes have. */
+static int make_rect(CalMesh *c, int n, double cx, double cy, double hx, double hy,
+                     double angle, double jit, uint64_t seed)
 {
     int rc = mesh_alloc(c, (n + 1) * (n + 1), 2 * n * n);
     if (rc)
         return rc;
-    uint64_t st = 0x9E3779B97F4A7C15ull ^ (uint64_t)n;
+    uint64_t st = 0x9E3779B97F4A7C15ull ^ (uint64_t)n ^ (seed * 0xD1B54A32D192ED03ull);
+    double ca = cos(angle), sa = sin(angle);
     for (int i = 0; i <= n; i++)
         for (int j = 0; j <= n; j++) {
             float *p = c->pos + 3 * (i * (n + 1) + j);
             double u = j, v = i;
             if (i > 0 && i < n && j > 0 && j < n)
-                u += 0.7 * jitter(&st), v += 0.7 * jitter(&st);
-            p[0] = (float)(x0 + (x1 - x0) * u / n);
-            p[1] = (float)(y0 + (y1 - y0) * v / n);
+                u += jit * jitter(&st), v += jit * jitter(&st);
+            double x = hx * (2.0 * u / n - 1.0), y = hy * (2.0 * v / n - 1.0);
+            p[0] = (float)(cx + ca * x - sa * y);
+            p[1] = (float)(cy + sa * x + ca * y);
             p[2] = 0.0f;
         }
     for (int i = 0; i < n; i++)
@@ -214,6 +219,7 @@ void wss_calibrate_default_settings(WssCalibrateSettings *s)
     s->repeats = 7;
     s->max_triangles = 1000000;
     s->modes = (1u << WSS_MODE_COUNT) - 1;
+    s->terms = WSS_TERM_ALL;
 }
 
 /* The torus sizes of the vertex stages: geometric from 2,000 triangles to the
@@ -231,77 +237,126 @@ static int torus_sizes(int64_t max_tris, int sizes[][2])
     return n;
 }
 
-/* One vertex stage: T = c + V x over the torus sizes. */
-static int vertex_stage(WssRender *r, const WssCalibrateSettings *cs, const WssCamera *cam,
-                        const float *model, int sizes[][2], int nsizes, WssFit *fit,
-                        double *pshaded, int64_t *frames)
+/* Enables lights first .. first + n - 1 (directional, towards +z in eye
+ * space), the others off. */
+static void set_lights(WssRenderSettings *s, int first, int n)
 {
-    double X[2 * 16], y[16], evals = 0, hits = 0;
-    for (int i = 0; i < nsizes; i++) {
-        CalMesh c;
-        int rc = make_torus(&c, sizes[i][0], sizes[i][1]);
-        if (rc)
-            return rc;
-        WssRenderCounters k;
-        y[i] = time_frames(r, &c, model, cam, cs->repeats, cs->wall_clock, &k, frames);
-        X[2 * i] = 1.0;
-        X[2 * i + 1] = (double)k.V;
-        evals += (double)k.light_evals, hits += (double)k.light_hits;
-        if (cs->log)
-            fprintf(cs->log, "  V %8lld  clipped %8lld  culled %8lld  %8.3f ms\n",
-                    (long long)k.V, (long long)k.clipped, (long long)k.culled, y[i]);
-        mesh_free(&c);
+    for (int i = 0; i < WSS_RENDER_MAX_LIGHTS; i++)
+        s->lights[i].enabled = i >= first && i < first + n;
+}
+
+/* One vertex stage: T = c + V x (+ light evaluations y when several light
+ * counts are run) over the torus sizes; nl light counts (lights from index
+ * 1, which keeps the renderer off its one-light fast path), or nl = 0: the
+ * settings as they are. */
+static int vertex_stage(WssRender *r, WssRenderSettings *s, const WssCalibrateSettings *cs,
+                        const WssCamera *cam, const float *model, int sizes[][2], int nsizes,
+                        const int *lights, int nl, WssFit *fit, double *pshaded,
+                        int64_t *frames)
+{
+    double X[3 * 48], y[48], evals = 0, hits = 0;
+    int n = 0, k = nl > 1 ? 3 : 2;
+    for (int li = 0; li < (nl ? nl : 1); li++) {
+        if (nl) {
+            set_lights(s, 1, lights[li]);
+            int rc = wss_render_configure(r, s);
+            if (rc)
+                return rc;
+        }
+        /* the largest sizes once per light count only where they are needed */
+        for (int i = li % 2; i < nsizes && n < 48; i += nl > 1 ? 2 : 1) {
+            CalMesh c;
+            int rc = make_torus(&c, sizes[i][0], sizes[i][1]);
+            if (rc)
+                return rc;
+            WssRenderCounters kc;
+            y[n] = time_frames(r, &c, model, cam, cs->repeats, cs->wall_clock, &kc, frames);
+            X[k * n] = 1.0;
+            X[k * n + 1] = (double)kc.V;
+            if (k == 3)
+                X[k * n + 2] = (double)kc.light_evals;
+            evals += (double)kc.light_evals, hits += (double)kc.light_hits;
+            if (cs->log)
+                fprintf(cs->log, "  V %8lld  clipped %8lld  culled %8lld  light evals %8lld  "
+                        "%8.3f ms\n", (long long)kc.V, (long long)kc.clipped,
+                        (long long)kc.culled, (long long)kc.light_evals, y[n]);
+            n++;
+            mesh_free(&c);
+        }
     }
     if (pshaded)
         *pshaded = evals > 0 ? hits / evals : 0.5;
-    return wss_fit_linear(nsizes, 2, X, y, y, 4.0, fit);
+    return wss_fit_linear(n, k, X, y, y, 4.0, fit);
 }
 
-/* One mode's rectangles: T - Tfixed - V x3 = setup TRF + S TRS + P TRP. */
-static int mode_stage(WssRender *r, const WssCalibrateSettings *cs, const WssCamera *cam,
-                      double hw, double hh, double tfixed, double x3, int textured,
-                      WssFit *fit, int64_t *frames)
+/* The rectangles of the triangle stages: half-width and half-height as
+ * fractions of the view's, the centre in fractions of its full size, the
+ * turn in degrees and the jitter (each inside the view: no clipping). */
+static const double rects[][6] = {
+    { 0.94, 0.92, 0.0, 0.0, 0, 0.7 },     { 0.5, 0.5, 0.05, -0.15, 20, 0.7 },
+    { 0.94, 0.12, 0.0, 0.3, 0, 0.35 },    { 0.1, 0.92, -0.35, 0.0, 0, 0.7 },
+    { 0.25, 0.25, -0.3, 0.25, 45, 0.7 },  { 0.06, 0.06, 0.3, 0.25, 30, 0.7 },
+    { 0.7, 0.35, 0.0, -0.15, -15, 0.0 },  { 0.35, 0.7, 0.15, 0.05, 70, 0.5 },
+    { 0.15, 0.5, 0.35, -0.1, 10, 0.7 },
+};
+static const int grids[] = { 3, 8, 20, 45, 100, 220, 500 };
+
+/* One mode's rectangles: T - Tfixed - (the vertex stages' prediction) =
+ * setup TRF [+ Fd TRD] + S TRS [+ Sd TRN] + P TRP. The vertex part comes from
+ * the profile so far (p: the triangle constants still 0). */
+static int mode_stage(WssRender *r, const WssRenderSettings *s, const WssCalibrateSettings *cs,
+                      const WssCamera *cam, double hw, double hh, const WssDeviceProfile *p,
+                      WssModelMode mode, int *col, int k, WssFit *fit, int64_t *frames)
 {
-    static const int grid[] = { 4, 16, 45, 128, 360, 707 };
-    /* rectangle width and height as fractions of the image, and centre offsets */
-    static const double rect[][4] = {
-        { 0.94, 0.92, 0.0, 0.0 },  { 0.5, 0.5, 0.2, -0.15 }, { 0.94, 0.12, 0.0, 0.3 },
-        { 0.1, 0.92, -0.35, 0.0 }, { 0.25, 0.25, -0.3, 0.3 },
-    };
-    const int nrect = (int)(sizeof rect / sizeof rect[0]);
-    double X[3 * MAX_CONFIGS], y[MAX_CONFIGS], T[MAX_CONFIGS];
+    const int nrect = (int)(sizeof rects / sizeof rects[0]);
+    double X[WSS_FIT_MAX * MAX_CONFIGS], y[MAX_CONFIGS], T[MAX_CONFIGS];
     int n = 0;
-    for (size_t g = 0; g < sizeof grid / sizeof grid[0]; g++) {
-        int q = grid[g];
+    int textured = mode >= WSS_MODE_TEX_PERSP;
+    for (size_t g = 0; g < sizeof grids / sizeof grids[0]; g++) {
+        int q = grids[g];
         if (2.0 * q * q > (double)cs->max_triangles * 1.001 && g > 2)
             break;
-        for (int k = 0; k < nrect && n < MAX_CONFIGS; k++) {
-            double cx = rect[k][2] * 2 * hw, cy = rect[k][3] * 2 * hh;
-            double w = rect[k][0] * hw, h = rect[k][1] * hh;
+        for (int i = 0; i < nrect && n < MAX_CONFIGS; i++) {
+            const double *rc_ = rects[i];
             CalMesh c;
-            int rc = make_rect(&c, q, cx - w, cx + w, cy - h, cy + h);
+            int rc = make_rect(&c, q, rc_[2] * 2 * hw, rc_[3] * 2 * hh, rc_[0] * hw, rc_[1] * hh,
+                               rc_[4] * M_PI / 180.0, rc_[5], (uint64_t)(g * 16 + i));
             if (rc)
                 return rc;
-            /* texture coordinates only where the mode uses them: they change
-             * the lighting path a mesh takes */
+            /* texture coordinates only where the mode uses them, as the tools
+             * draw: they choose the lighting path */
             if (textured)
                 c.m.uv = c.uv;
             WssRenderCounters kc;
             double t = time_frames(r, &c, NULL, cam, cs->repeats, cs->wall_clock, &kc, frames);
+                WssWorkload w;
+            wss_workload_from_counters(&kc, s, &w);
+            w.mode = WSS_MODE_SMOOTH; /* p has no triangle constants: any mode */
             T[n] = t;
-            y[n] = t - tfixed - (double)kc.V * x3;
-            X[3 * n] = (double)kc.setup;
-            X[3 * n + 1] = (double)kc.S;
-            X[3 * n + 2] = (double)kc.P;
+            y[n] = t - wss_model_frame_ms(p, &w, 1);
+            double all[5] = { (double)kc.setup, (double)kc.drawn, (double)kc.S,
+                              (double)kc.spans_drawn, (double)kc.P };
+            for (int j = 0; j < k; j++)
+                X[k * n + j] = all[col[j]];
             if (cs->log)
-                fprintf(cs->log, "  F %8lld  setup %8lld  S %7lld  P %7lld  %8.3f ms\n",
-                        (long long)kc.F, (long long)kc.setup, (long long)kc.S,
+                fprintf(cs->log, "  F %8lld  setup %8lld  drawn %8lld  S %7lld  Sd %7lld  "
+                        "P %7lld  %8.3f ms\n", (long long)kc.F, (long long)kc.setup,
+                        (long long)kc.drawn, (long long)kc.S, (long long)kc.spans_drawn,
                         (long long)kc.P, t);
             n++;
             mesh_free(&c);
         }
     }
-    return wss_fit_linear(n, 3, X, y, T, 4.0, fit);
+    return wss_fit_linear(n, k, X, y, T, 4.0, fit);
+}
+
+/* A line on log for each constant that is not significant (|value| < 3 se). */
+static void warn_constant(FILE *log, const char *name, const WssConstant *c)
+{
+    if (log && !wss_constant_significant(c))
+        fprintf(log, "warning: %s = %.4g ms is not significant (standard error %.2g): "
+                "the calibration cannot tell it from 0 on this device\n", name, c->value,
+                c->se);
 }
 
 int wss_calibrate(const WssCalibrateSettings *cs, WssDeviceProfile *out, char *err,
@@ -326,32 +381,33 @@ int wss_calibrate(const WssCalibrateSettings *cs, WssDeviceProfile *out, char *e
     int nsizes = torus_sizes(cs->max_triangles, sizes);
     WssFit f1, f2, f3;
     int64_t frames = 0;
+    unsigned terms = cs->terms;
 
     /* 1: wholly outside the left plane, nothing rejected: Tfixed + V TMP */
     float away[16] = { 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1 };
     away[12] = (float)(-4.0 * hw);
     if (cs->log)
         fprintf(cs->log, "stage 1: clipped mesh, object rejection off (Tfixed, TMP)\n");
-    rc = vertex_stage(r, cs, &cam, away, sizes, nsizes, &f1, NULL, &frames);
-    /* 2: inside, both faces culled, lighting on with no light: + V TVL */
+    rc = vertex_stage(r, &s, cs, &cam, away, sizes, nsizes, NULL, 0, &f1, NULL, &frames);
+    /* 2: inside, both faces culled, lighting on through the general path with
+     * 0, 2 and 4 lights: + V TVL + evaluations pshaded TL (the paper's stages 2
+     * and 3 in one run) */
+    static const int general_lights[] = { 0, 2, 4 };
     if (!rc) {
-        for (int i = 0; i < WSS_RENDER_MAX_LIGHTS; i++)
-            s.lights[i].enabled = 0;
         s.cull = WSS_CULL_BOTH;
-        rc = wss_render_configure(r, &s);
         if (cs->log)
-            fprintf(cs->log, "stage 2: culled mesh, lighting on, no lights (TVL)\n");
-        if (!rc)
-            rc = vertex_stage(r, cs, &cam, NULL, sizes, nsizes, &f2, NULL, &frames);
+            fprintf(cs->log, "stage 2: culled mesh, lighting on, 0, 2, 4 lights (TVL, TL)\n");
+        rc = vertex_stage(r, &s, cs, &cam, NULL, sizes, nsizes, general_lights, 3, &f2,
+                          &out->pshaded, &frames);
     }
-    /* 3: the default light on: + V L pshaded TL */
+    /* 3: the default light, which the renderer lights on its fast path: + V TVL1 */
     if (!rc) {
-        s.lights[0].enabled = 1;
+        set_lights(&s, 0, 1);
         rc = wss_render_configure(r, &s);
         if (cs->log)
-            fprintf(cs->log, "stage 3: culled mesh, the default light (TL)\n");
+            fprintf(cs->log, "stage 3: culled mesh, the default light's fast path (TVL1)\n");
         if (!rc)
-            rc = vertex_stage(r, cs, &cam, NULL, sizes, nsizes, &f3, &out->pshaded, &frames);
+            rc = vertex_stage(r, &s, cs, &cam, NULL, sizes, nsizes, NULL, 0, &f3, NULL, &frames);
     }
     if (rc) {
         wss_render_close(r);
@@ -363,13 +419,21 @@ int wss_calibrate(const WssCalibrateSettings *cs, WssDeviceProfile *out, char *e
     to_constant(&f2, 1, &out->tvl);
     out->tvl.value = f2.coef[1] - f1.coef[1];
     out->tvl.se = sqrt(f2.se[1] * f2.se[1] + f1.se[1] * f1.se[1]);
-    to_constant(&f3, 1, &out->tl);
+    to_constant(&f2, 2, &out->tl);
     double ps = out->pshaded > 0 ? out->pshaded : 0.5;
-    out->tl.value = (f3.coef[1] - f2.coef[1]) / ps;
-    out->tl.se = sqrt(f3.se[1] * f3.se[1] + f2.se[1] * f2.se[1]) / ps;
+    out->tl.value = f2.coef[2] / ps; /* per evaluation = pshaded TL */
+    out->tl.se = f2.se[2] / ps;
+    if (terms & WSS_TERM_LIGHT) {
+        to_constant(&f3, 1, &out->tvl1);
+        out->tvl1.value = f3.coef[1] - f1.coef[1];
+        out->tvl1.se = sqrt(f3.se[1] * f3.se[1] + f1.se[1] * f1.se[1]);
+    }
     out->runs = 3;
+    out->scale = 1.0;
 
-    /* 4: per mode, the rectangles, drawn with the light of stage 3 */
+    /* 4: per mode, the rectangles, drawn with the default light; their vertex
+     * part is predicted by the constants so far alone */
+    WssDeviceProfile pv = *out;
     s.cull = WSS_CULL_BACK;
     WssTexture tex = { 0 };
     int tsize = cs->profile == WSS_PROFILE_MOBILE ? WSS_RENDER_MAX_TEXTURE_MOBILE : 256;
@@ -377,23 +441,32 @@ int wss_calibrate(const WssCalibrateSettings *cs, WssDeviceProfile *out, char *e
     if (!rc)
         rc = wss_render_set_texture(r, &tex);
     wss_texture_free(&tex);
+    int col[5], k = 0;
+    col[k++] = 0;
+    if (terms & WSS_TERM_DRAWN)
+        col[k++] = 1;
+    col[k++] = 2;
+    if (terms & WSS_TERM_SPANS)
+        col[k++] = 3;
+    col[k++] = 4;
     for (int m = 0; !rc && m < WSS_MODE_COUNT; m++) {
         if (!(cs->modes & (1u << m)) || !wss_model_mode_supported(cs->profile, m))
             continue;
         wss_model_mode_apply(m, &s);
         rc = wss_render_configure(r, &s);
         if (cs->log)
-            fprintf(cs->log, "stage %d: rectangles, mode %s (TRF, TRS, TRP)\n", out->runs + 1,
-                    wss_model_mode_name(m));
+            fprintf(cs->log, "stage %d: rectangles, mode %s (TRF%s, TRS%s, TRP)\n",
+                    out->runs + 1, wss_model_mode_name(m),
+                    terms & WSS_TERM_DRAWN ? ", TRD" : "", terms & WSS_TERM_SPANS ? ", TRN" : "");
         WssFit f4;
         if (!rc)
-            rc = mode_stage(r, cs, &cam, hw, hh, f1.coef[0], f3.coef[1],
-                            s.shading == WSS_SHADE_TEXTURE, &f4, &frames);
+            rc = mode_stage(r, &s, cs, &cam, hw, hh, &pv, m, col, k, &f4, &frames);
         if (rc)
             break;
-        to_constant(&f4, 0, &out->trf[m]);
-        to_constant(&f4, 1, &out->trs[m]);
-        to_constant(&f4, 2, &out->trp[m]);
+        WssConstant *dst[5] = { &out->trf[m], &out->trd[m], &out->trs[m], &out->trn[m],
+                                &out->trp[m] };
+        for (int j = 0; j < k; j++)
+            to_constant(&f4, j, dst[col[j]]);
         out->have_mode[m] = 1;
         out->runs++;
     }
@@ -412,19 +485,56 @@ int wss_calibrate(const WssCalibrateSettings *cs, WssDeviceProfile *out, char *e
     gmtime_r(&now, &tmv);
     strftime(out->date, sizeof out->date, "%Y-%m-%dT%H:%M:%SZ", &tmv);
     out->frames = frames;
-    out->scale = 1.0;
     out->seconds = (now_ms() - t_start) / 1000.0;
+    warn_constant(cs->log, "Tfixed", &out->tfixed);
+    warn_constant(cs->log, "TMP", &out->tmp);
+    warn_constant(cs->log, "TVL", &out->tvl);
+    warn_constant(cs->log, "TL", &out->tl);
+    if (terms & WSS_TERM_LIGHT)
+        warn_constant(cs->log, "TVL1", &out->tvl1);
+    for (int m = 0; m < WSS_MODE_COUNT; m++) {
+        if (!out->have_mode[m])
+            continue;
+        char name[64];
+        static const char *const what[5] = { "TRF", "TRD", "TRS", "TRN", "TRP" };
+        const WssConstant *src[5] = { &out->trf[m], &out->trd[m], &out->trs[m], &out->trn[m],
+                                      &out->trp[m] };
+        for (int j = 0; j < k; j++) {
+            snprintf(name, sizeof name, "%s (%s)", what[col[j]], wss_model_mode_name(m));
+            warn_constant(cs->log, name, src[col[j]]);
+        }
+    }
     return 0;
 }
 
+double wss_drift_scale(const double *measured, const double *predicted, int n)
+{
+    double *q = n > 0 ? malloc((size_t)n * sizeof *q) : NULL;
+    if (!q)
+        return 0.0;
+    int m = 0;
+    for (int i = 0; i < n; i++)
+        if (predicted[i] > 0 && measured[i] >= 0)
+            q[m++] = measured[i] / predicted[i];
+    double v = m ? wss_median(q, m) : 0.0;
+    free(q);
+    return v;
+}
+
+/* The drift check's reference sequence: a lit torus of 20,480 triangles
+ * seen whole, and a jittered rectangle of 5,000 triangles over a quarter of
+ * the image, alternately, wall-clock timed from the clear to the last pixel
+ * as the player measures its frames. */
 int wss_profile_drift_check(WssDeviceProfile *p, double max_ms, double *ratio)
 {
-    if (max_ms <= 0)
-        max_ms = 500;
+    if (!(max_ms > 0))
+        max_ms = 300;
+    max_ms = max_ms > 1000 ? 1000 : max_ms;
     WssRenderSettings s;
     wss_render_default_settings(&s);
     s.width = p->width, s.height = p->height, s.profile = p->profile;
-    wss_model_mode_apply(WSS_MODE_SMOOTH, &s);
+    WssModelMode mode = p->have_mode[WSS_MODE_SMOOTH] ? WSS_MODE_SMOOTH : WSS_MODE_FLAT;
+    wss_model_mode_apply(mode, &s);
     WssRender *r = NULL;
     int rc = wss_render_open(&r, &s);
     if (rc)
@@ -432,37 +542,47 @@ int wss_profile_drift_check(WssDeviceProfile *p, double max_ms, double *ratio)
     WssCamera cam;
     double hw, hh;
     cal_camera(p->width, p->height, &cam, &hw, &hh);
-    CalMesh c;
-    rc = make_torus(&c, 160, 64);
+    CalMesh c[2];
+    rc = make_torus(&c[0], 128, 80);
+    if (!rc) {
+        rc = make_rect(&c[1], 50, 0.1 * hw, 0.0, 0.5 * hw, 0.5 * hh, 0.3, 0.7, 7);
+        if (rc)
+            mesh_free(&c[0]);
+    }
     if (rc) {
         wss_render_close(r);
         return rc;
     }
-    /* as many frames as fit in max_ms, at least 5 */
-    double t[64], pred = 0;
+    enum { MAXF = 128 };
+    double meas[MAXF], pred[MAXF];
     int n = 0;
+    double keep = p->scale;
+    p->scale = 1.0;
     double start = now_ms();
-    while (n < 64 && (n < 5 || now_ms() - start < max_ms)) {
+    for (int i = 0; i < MAXF && (i < 6 || now_ms() - start < max_ms); i++) {
         WssRenderCounters k;
         double t0 = now_ms();
         wss_render_begin_frame(r);
-        wss_render_draw(r, &c.m, NULL, &cam, NULL);
+        wss_render_draw(r, &c[i % 2].m, NULL, &cam, NULL);
         wss_render_end_frame(r, &k);
-        t[n++] = now_ms() - t0;
+        double t1 = now_ms();
+        if (i < 2)
+            continue; /* the first frame of each mesh warms the caches */
         WssWorkload w;
         wss_workload_from_counters(&k, &s, &w);
-        double keep = p->scale;
-        p->scale = 1.0;
-        pred = wss_model_frame_ms(p, &w, 1);
-        p->scale = keep;
+        meas[n] = t1 - t0;
+        pred[n] = wss_model_frame_ms(p, &w, 1);
+        n++;
     }
-    mesh_free(&c);
+    p->scale = keep;
+    mesh_free(&c[0]);
+    mesh_free(&c[1]);
     wss_render_close(r);
-    double meas = wss_median(t + 1, n - 1); /* the first frame warms the caches */
-    if (!(pred > 0))
+    double sc = wss_drift_scale(meas, pred, n);
+    if (!(sc > 0))
         return WSS_ERR_INVAL;
-    p->scale = meas / pred;
+    p->scale = sc;
     if (ratio)
-        *ratio = p->scale;
+        *ratio = sc;
     return 0;
 }

@@ -28,11 +28,12 @@ struct WssEstimator {
 
 /* What a frame's triangles add up to. */
 typedef struct Acc {
-    double clipped, Vc, Fc, setup, S, P;
+    double clipped, Vc, Fc, setup, S, P, Fd, Sd;
 } Acc;
 
 /* The view of one object: matrices and the frame. */
 typedef struct View {
+    float mv[16];
     float mvp[16];
     int W, H;
     int mobile;
@@ -102,12 +103,62 @@ static void make_view(const WssCamera *cam, const float *model, const WssRenderS
                       View *v)
 {
     static const float ident[16] = { 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1 };
-    float mv[16];
-    mat_mul(mv, cam->view, model ? model : ident);
-    mat_mul(v->mvp, cam->proj, mv);
+    mat_mul(v->mv, cam->view, model ? model : ident);
+    mat_mul(v->mvp, cam->proj, v->mv);
     v->W = s->width, v->H = s->height;
     v->mobile = s->profile == WSS_PROFILE_MOBILE;
     v->cull = s->cull;
+}
+
+/* Which lighting path the renderer takes (render/light.c, mobile_vertex.c):
+ * the fast one for one enabled directional light without specular (desktop:
+ * light 0, no light ambient, a mesh without texture coordinates; mobile: not
+ * textured, a similarity modelview). Textured modes are taken to carry
+ * texture coordinates, the others not, as the tools draw them. */
+static double light_fast(const WssRenderSettings *s, const View *v, WssModelMode mode)
+{
+    if (!s->lighting)
+        return 0.0;
+    int n = 0, first = -1;
+    for (int i = 0; i < WSS_RENDER_MAX_LIGHTS; i++)
+        if (s->lights[i].enabled) {
+            n++;
+            first = first < 0 ? i : first;
+        }
+    if (n != 1 || s->lights[first].type != WSS_LIGHT_DIRECTIONAL)
+        return 0.0;
+    int textured = mode >= WSS_MODE_TEX_PERSP;
+    if (v->mobile) {
+        if (textured)
+            return 0.0;
+        /* columns of the modelview orthogonal with equal lengths (mobile_setup.c) */
+        double len[3];
+        for (int j = 0; j < 3; j++)
+            len[j] = sqrt((double)v->mv[4 * j] * v->mv[4 * j] +
+                          (double)v->mv[4 * j + 1] * v->mv[4 * j + 1] +
+                          (double)v->mv[4 * j + 2] * v->mv[4 * j + 2]);
+        double sc = (len[0] + len[1] + len[2]) / 3.0;
+        if (!(sc > 0))
+            return 0.0;
+        for (int j = 0; j < 3; j++) {
+            if (fabs(len[j] - sc) > 1e-4 * sc)
+                return 0.0;
+            for (int k = j + 1; k < 3; k++) {
+                double d = 0;
+                for (int i = 0; i < 3; i++)
+                    d += (double)v->mv[4 * j + i] * v->mv[4 * k + i];
+                if (fabs(d) > 1e-4 * sc * sc)
+                    return 0.0;
+            }
+        }
+        return 1.0;
+    }
+    if (first != 0 || textured)
+        return 0.0;
+    for (int c = 0; c < 3; c++)
+        if (s->material.specular[c] != 0.0f || s->lights[0].ambient[c] != 0.0f)
+            return 0.0;
+    return 1.0;
 }
 
 static inline unsigned clip_code(const float q[4])
@@ -168,18 +219,81 @@ static inline int64_t floordiv(int64_t a, int64_t b)
     return (a % b != 0 && a < 0) ? q - 1 : q;
 }
 
-/* Rows with a pixel centre between the lowest and highest corner, on screen:
- * the renderer's S for one set-up triangle. */
-static inline int64_t rows(const View *v, const int32_t *a, const int32_t *b, const int32_t *c)
+/* The renderer's rasteriser without the pixels (raster.c, mobile_raster.c):
+ * its pixel-centre box, then per row the span between the edges by the same
+ * exact floor divisions and top-left rule, so that S, P and the drawn counts
+ * Fd and Sd come out exactly as it counts them. a, b, c: sub-pixel corners
+ * of a triangle with non-zero area, in either orientation. */
+static void walk(const View *v, const int32_t *a, const int32_t *b, const int32_t *c,
+                 Acc *acc)
 {
+    if (area2(a, b, c) < 0) { /* the renderer draws the corners clockwise on screen */
+        const int32_t *t = b;
+        b = c, c = t;
+    }
     int32_t lo = a[1] < b[1] ? a[1] : b[1], hi = a[1] > b[1] ? a[1] : b[1];
     lo = c[1] < lo ? c[1] : lo;
     hi = c[1] > hi ? c[1] : hi;
-    int64_t y0 = floordiv((int64_t)lo - SUBPIX / 2 + SUBPIX - 1, SUBPIX);
-    int64_t y1 = floordiv((int64_t)hi - SUBPIX / 2, SUBPIX);
+    const int64_t half = SUBPIX / 2;
+    int64_t y0 = floordiv((int64_t)lo - half + SUBPIX - 1, SUBPIX);
+    int64_t y1 = floordiv((int64_t)hi - half, SUBPIX);
     y0 = y0 < 0 ? 0 : y0;
     y1 = y1 > v->H - 1 ? v->H - 1 : y1;
-    return y0 <= y1 ? y1 - y0 + 1 : 0;
+    if (y0 > y1)
+        return;
+    acc->S += (double)(y1 - y0 + 1);
+    int32_t xlo = a[0] < b[0] ? a[0] : b[0], xhi = a[0] > b[0] ? a[0] : b[0];
+    xlo = c[0] < xlo ? c[0] : xlo;
+    xhi = c[0] > xhi ? c[0] : xhi;
+    int64_t bx0 = floordiv((int64_t)xlo - half + SUBPIX - 1, SUBPIX);
+    int64_t bx1 = floordiv((int64_t)xhi - half, SUBPIX);
+    bx0 = bx0 < 0 ? 0 : bx0;
+    bx1 = bx1 > v->W - 1 ? v->W - 1 : bx1;
+    if (bx0 > bx1)
+        return;
+    const int32_t *p[3] = { a, b, c }, *q[3] = { b, c, a };
+    int64_t A[3], B[3], dB[3];
+    for (int j = 0; j < 3; j++) {
+        int64_t dX = (int64_t)q[j][0] - p[j][0], dY = (int64_t)q[j][1] - p[j][1];
+        int top_left = dY < 0 || (dY == 0 && dX > 0);
+        A[j] = -(int64_t)SUBPIX * dY;
+        B[j] = dX * (SUBPIX * y0 + half - p[j][1]) - dY * (half - p[j][0]) - (top_left ? 0 : 1);
+        dB[j] = SUBPIX * dX;
+    }
+    double P = 0, spans = 0;
+    for (int64_t y = y0; y <= y1; y++) {
+        int64_t xl = bx0, xr = bx1;
+        int empty = 0;
+        for (int j = 0; j < 3; j++) {
+            int64_t Bj = B[j] + dB[j] * (y - y0);
+            if (A[j] > 0) {
+                int64_t t = -floordiv(Bj, A[j]);
+                xl = t > xl ? t : xl;
+            } else if (A[j] < 0) {
+                int64_t t = floordiv(Bj, -A[j]);
+                xr = t < xr ? t : xr;
+            } else if (Bj < 0) {
+                empty = 1;
+            }
+        }
+        if (!empty && xl <= xr) {
+            P += (double)(xr - xl + 1);
+            spans++;
+        }
+    }
+    acc->P += P;
+    acc->Sd += spans;
+    acc->Fd += spans > 0;
+}
+
+/* Of n set-up triangles sharing p pixel centres (or n rows sharing p pixels),
+ * the expected number holding at least one: with the centres falling on the
+ * triangles as a Poisson process of mean p / n each, n (1 - exp(-p / n)).
+ * It is p for triangles far below a pixel and n for large ones; the level
+ * extrapolation (section 5.1) and the bounding volume use it for Fd and Sd. */
+static inline double holding(double n, double p)
+{
+    return n > 0 && p > 0 ? n * -expm1(-p / n) : 0.0;
 }
 
 /* Area in pixels of a screen polygon (pixel units) clipped to the image. */
@@ -227,13 +341,6 @@ static double screen_area(const View *v, const double (*pt)[2], int n)
         a += (p1[0] - p0[0]) * (p2[1] - p0[1]) - (p2[0] - p0[0]) * (p1[1] - p0[1]);
     }
     return fabs(a) * 0.5;
-}
-
-static double tri_pixels(const View *v, const int32_t *a, const int32_t *b, const int32_t *c)
-{
-    const double s = 1.0 / SUBPIX;
-    double pt[3][2] = { { a[0] * s, a[1] * s }, { b[0] * s, b[1] * s }, { c[0] * s, c[1] * s } };
-    return screen_area(v, (const double (*)[2])pt, 3);
 }
 
 static inline double plane_dist(const float p[4], int k)
@@ -325,8 +432,7 @@ static void tri_exact(const WssEstimator *e, const View *v, const int32_t *t, Ac
         if (!keep(v->cull, ar))
             return;
         acc->setup++;
-        acc->S += (double)rows(v, a, b, c);
-        acc->P += tri_pixels(v, a, b, c);
+        walk(v, a, b, c, acc);
         return;
     }
     if (c0 & c1 & c2 & drop)
@@ -357,8 +463,7 @@ static void tri_exact(const WssEstimator *e, const View *v, const int32_t *t, Ac
         if (ar == 0 || (ar < 0) != (total < 0))
             continue;
         acc->setup++;
-        acc->S += (double)rows(v, xy[0], xy[j], xy[j + 1]);
-        acc->P += tri_pixels(v, xy[0], xy[j], xy[j + 1]);
+        walk(v, xy[0], xy[j], xy[j + 1], acc);
     }
 }
 
@@ -444,9 +549,12 @@ static void tri_level(const WssEstimator *e, const View *v, const int32_t *t, do
             ylo = xy[j][1] < ylo ? xy[j][1] : ylo, yhi = xy[j][1] > yhi ? xy[j][1] : yhi;
     }
     double h = (yhi - ylo) / SUBPIX;
-    if (A_ref > 0)
-        acc->S += n * h * A_vis / A_ref;
+    double S = A_ref > 0 ? n * h * A_vis / A_ref : 0.0;
+    acc->S += S;
     acc->P += A_vis;
+    double set_t = (set < kids ? set : kids) + fc;
+    acc->Fd += holding(set_t, A_vis);
+    acc->Sd += holding(S, A_vis);
 }
 
 static void bounds_of(const WssEstimateObject *o, float b[6])
@@ -527,6 +635,8 @@ static void estimate_bounds(const View *v, const float b[6], double F, double V,
     w->pclipped = 1.0 - frac;
     w->P = P;
     w->S = front > 0 ? sqrt(sqrt(3.0) * P * front) : 0;
+    w->Fd = holding(front, P);
+    w->Sd = holding(w->S, P);
     /* the image border inside the ellipse's box cuts triangles of both faces */
     if (frac > 0 && frac < 1 && !v->mobile && front > 0) {
         double border = 0;
@@ -561,6 +671,7 @@ int wss_estimate(WssEstimator *e, WssEstimatorKind kind, const WssEstimateObject
         lights += s->lighting && s->lights[i].enabled;
     out->L = lights;
     out->pshaded = 0.5; /* as the paper fixes it */
+    out->light_fast = light_fast(s, &v, o->mode);
     int levels = kind == WSS_EST_EXACT ? 0 : o->levels;
     double n = (double)(1 << levels);
     double F = o->draw_nf > 0 ? (double)o->draw_nf : o->nf * n * n;
@@ -610,7 +721,90 @@ int wss_estimate(WssEstimator *e, WssEstimatorKind kind, const WssEstimateObject
     }
     out->Vc = acc.Vc, out->Fc = acc.Fc;
     out->S = acc.S, out->P = acc.P;
+    out->Fd = acc.Fd * (levels ? (o->nf > 0 ? F / (o->nf * n * n) : 1.0) : 1.0);
+    out->Sd = acc.Sd;
     double tris = F + acc.Fc;
     out->pculled = tris > 0 ? 1.0 - acc.setup / tris : 0;
+    return 0;
+}
+
+/* ------------------------------------------------ the cheapest estimate */
+
+static const char *const choice_names[WSS_CHOICE_COUNT] = {
+    "rejected", "bounds", "base-inside", "base", "exact",
+};
+
+const char *wss_estimate_choice_name(WssEstimateChoice c)
+{
+    return (unsigned)c < WSS_CHOICE_COUNT ? choice_names[c] : NULL;
+}
+
+/* Expected relative error of an object's predicted time by estimator, from
+ * the estimators' measured count errors against the renderer's (RESULTS.md,
+ * "Rendering-time model"): the bounding volume's P is off by 31% on average,
+ * the base mesh's P and S by 5-7% inside the view and more where the clipper
+ * works (Vc up to 38%). */
+#define ERR_BOUNDS 0.35
+#define ERR_BASE_INSIDE 0.07
+#define ERR_BASE_CLIPPED 0.12
+
+int wss_estimate_auto(WssEstimator *e, const WssEstimateObject *o, const WssCamera *cam,
+                      const WssRenderSettings *s, const WssDeviceProfile *p, double target,
+                      double budget_ms, WssWorkload *out, WssEstimateChoice *choice)
+{
+    WssEstimateChoice c = WSS_CHOICE_BOUNDS;
+    memset(out, 0, sizeof *out);
+    if (!e || !o || !cam || !s || !p || !(target >= 0) || !(budget_ms >= 0))
+        return WSS_ERR_INVAL;
+    /* the bounding volume first: it also makes the rejection test */
+    int rc = wss_estimate(e, WSS_EST_BOUNDS, o, cam, s, out);
+    if (rc)
+        return rc;
+    double allow = target * budget_ms;
+    if (out->rejected) {
+        c = WSS_CHOICE_REJECTED;
+    } else if (ERR_BOUNDS * wss_model_object_ms(p, out) > allow) {
+        /* the box against the clipping planes: wholly inside, no clipping terms */
+        View v;
+        make_view(cam, o->model, s, &v);
+        float b[6];
+        bounds_of(o, b);
+        unsigned any = 0;
+        for (int k = 0; k < 8; k++) {
+            float pt[3] = { k & 1 ? b[3] : b[0], k & 2 ? b[4] : b[1], k & 4 ? b[5] : b[2] };
+            float q[4];
+            for (int i = 0; i < 4; i++)
+                q[i] = v.mvp[i] * pt[0] + v.mvp[4 + i] * pt[1] + v.mvp[8 + i] * pt[2] +
+                       v.mvp[12 + i];
+            any |= clip_code(q);
+        }
+        int inside = !(any & geo_planes(&v));
+        int exact_possible = o->levels == 0 || (o->draw_pos && o->draw_tri && o->draw_nv > 0);
+        c = WSS_CHOICE_EXACT;
+        if (o->levels > 0) {
+            WssWorkload w;
+            rc = wss_estimate(e, WSS_EST_BASE, o, cam, s, &w);
+            if (rc)
+                return rc;
+            double err = (inside ? ERR_BASE_INSIDE : ERR_BASE_CLIPPED) * wss_model_object_ms(p, &w);
+            if (err <= allow || !exact_possible) {
+                *out = w;
+                c = inside ? WSS_CHOICE_BASE_INSIDE : WSS_CHOICE_BASE;
+            }
+        }
+        if (c == WSS_CHOICE_EXACT) {
+            WssEstimateObject d = *o;
+            if (o->levels > 0) {
+                d.pos = o->draw_pos, d.tri = o->draw_tri;
+                d.nv = (int32_t)o->draw_nv, d.nf = (int32_t)o->draw_nf;
+                d.levels = 0;
+            }
+            rc = wss_estimate(e, WSS_EST_EXACT, &d, cam, s, out);
+            if (rc)
+                return rc;
+        }
+    }
+    if (choice)
+        *choice = c;
     return 0;
 }

@@ -62,6 +62,9 @@ void wss_workload_from_counters(const WssRenderCounters *k, const WssRenderSetti
         lights += s->lighting && s->lights[i].enabled;
     w->L = lights;
     w->pshaded = k->light_evals > 0 ? (double)k->light_hits / (double)k->light_evals : 0.5;
+    w->Fd = (double)k->drawn;
+    w->Sd = (double)k->spans_drawn;
+    w->light_fast = k->lit > 0 ? (double)k->lit_fast / (double)k->lit : 0.0;
 }
 
 int wss_constant_significant(const WssConstant *c)
@@ -76,9 +79,17 @@ double wss_model_object_ms(const WssDeviceProfile *p, const WssWorkload *w)
     int m = (unsigned)w->mode < WSS_MODE_COUNT && p->have_mode[w->mode] ? (int)w->mode
                                                                        : WSS_MODE_SMOOTH;
     double t = (w->V + w->Vc) * p->tmp.value;
-    t += (1.0 - w->pclipped) * w->V * (w->L * w->pshaded * p->tl.value + p->tvl.value);
+    /* lit vertices: the general path (the paper's TVL + L pshaded TL) or the
+     * renderer's one-light fast path, whose cost is its own (a profile
+     * without tvl1 charges the general path's for both) */
+    double general = w->L * w->pshaded * p->tl.value + p->tvl.value;
+    double fast = p->tvl1.value != 0.0 ? p->tvl1.value : general;
+    double lf = w->light_fast < 0 ? 0 : w->light_fast > 1 ? 1 : w->light_fast;
+    t += (1.0 - w->pclipped) * w->V * (lf * fast + (1.0 - lf) * general);
     t += (1.0 - w->pculled) * (w->F + w->Fc) * p->trf[m].value;
+    t += w->Fd * p->trd[m].value;
     t += w->S * p->trs[m].value;
+    t += w->Sd * p->trn[m].value;
     t += w->P * p->trp[m].value;
     return t;
 }

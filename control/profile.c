@@ -77,6 +77,7 @@ int wss_profile_write(const char *path, const WssDeviceProfile *p, char *err, si
     put_const(f, "tmp", &p->tmp);
     put_const(f, "tvl", &p->tvl);
     put_const(f, "tl", &p->tl);
+    put_const(f, "tvl1", &p->tvl1);
     for (int m = 0; m < WSS_MODE_COUNT; m++) {
         if (!p->have_mode[m])
             continue;
@@ -87,6 +88,10 @@ int wss_profile_write(const char *path, const WssDeviceProfile *p, char *err, si
         put_const(f, name, &p->trs[m]);
         snprintf(name, sizeof name, "trp.%s", wss_model_mode_name(m));
         put_const(f, name, &p->trp[m]);
+        snprintf(name, sizeof name, "trd.%s", wss_model_mode_name(m));
+        put_const(f, name, &p->trd[m]);
+        snprintf(name, sizeof name, "trn.%s", wss_model_mode_name(m));
+        put_const(f, name, &p->trn[m]);
     }
     int bad = ferror(f);
     if (fclose(f) != 0 || bad || rename(tmp, path) != 0) {
@@ -179,18 +184,22 @@ int wss_profile_read(const char *path, WssDeviceProfile *p, char *err, size_t er
             bad = get_const(rest, &p->tvl), seen |= 4;
         } else if (!strcmp(key, "tl")) {
             bad = get_const(rest, &p->tl), seen |= 8;
-        } else if (!strncmp(key, "trf.", 4) || !strncmp(key, "trs.", 4) ||
-                   !strncmp(key, "trp.", 4)) {
+        } else if (!strcmp(key, "tvl1")) {
+            bad = get_const(rest, &p->tvl1);
+        } else if (strlen(key) > 4 && key[0] == 't' && key[1] == 'r' && key[3] == '.' &&
+                   strchr("fspdn", key[2])) {
             int m = 0;
             while (m < WSS_MODE_COUNT && strcmp(key + 4, wss_model_mode_name(m)))
                 m++;
             if (m == WSS_MODE_COUNT) {
                 bad = 1;
             } else {
+                /* trf, trs, trp are required; trd and trn are 0 when absent */
                 WssConstant *c = key[2] == 'f' ? &p->trf[m] : key[2] == 's' ? &p->trs[m]
-                                                                           : &p->trp[m];
+                               : key[2] == 'p' ? &p->trp[m] : key[2] == 'd' ? &p->trd[m]
+                                                                            : &p->trn[m];
                 bad = get_const(rest, c);
-                p->have_mode[m] |= key[2] == 'f' ? 1 : key[2] == 's' ? 2 : 4;
+                p->have_mode[m] |= key[2] == 'f' ? 1 : key[2] == 's' ? 2 : key[2] == 'p' ? 4 : 0;
             }
         } else {
             bad = 1;

@@ -73,6 +73,15 @@ typedef struct WssWorkload {
     double P;          /* pixels reaching the depth test */
     double L;          /* enabled lights */
     double pshaded;    /* fraction of light evaluations that contribute; the paper fixes 0.5 */
+    /* Terms beyond the paper's (see wss_model_object_ms): what the measured
+     * renderer's time was found to depend on besides set-up triangles, S and P. */
+    double Fd;         /* set-up triangles that cover at least one pixel centre: they pay
+                          the attribute-plane set-up; the others (most triangles of a fine
+                          mesh seen from afar) stop after their box or their edges */
+    double Sd;         /* spans holding at least one pixel (span-kernel calls); S - Sd
+                          rows are only stepped */
+    double light_fast; /* fraction of the lit vertices that take the renderer's
+                          one-directional-light fast path (0 or 1 for one object) */
 } WssWorkload;
 
 /* The workload the renderer counted for one object drawn with settings s
@@ -82,7 +91,8 @@ void wss_workload_from_counters(const WssRenderCounters *k, const WssRenderSetti
 
 /* ------------------------------------------------------ device profiles */
 
-#define WSS_DEVICE_PROFILE_VERSION 1
+/* 2: the fast lighting path (tvl1), per-mode trd and trn */
+#define WSS_DEVICE_PROFILE_VERSION 2
 
 /* A fitted constant with its fit statistics. A constant is significant when
  * |value| >= 3 standard errors. */
@@ -108,8 +118,12 @@ typedef struct WssDeviceProfile {
     double seconds;              /* its wall time */
     double pshaded;              /* pshaded measured while TL was fitted */
     WssConstant tfixed, tmp, tvl, tl;
+    WssConstant tvl1;            /* per lit vertex on the one-directional-light fast path,
+                                    its light included (replaces TVL + pshaded TL there) */
     int have_mode[WSS_MODE_COUNT];
     WssConstant trf[WSS_MODE_COUNT], trs[WSS_MODE_COUNT], trp[WSS_MODE_COUNT];
+    WssConstant trd[WSS_MODE_COUNT]; /* per triangle drawn (Fd): attribute planes */
+    WssConstant trn[WSS_MODE_COUNT]; /* per span with pixels (Sd): the span kernel's call */
     double scale;                /* speed factor applied to every prediction (drift
                                     check); 1 after calibration */
 } WssDeviceProfile;
@@ -118,7 +132,10 @@ typedef struct WssDeviceProfile {
 int wss_constant_significant(const WssConstant *c);
 
 /* Equation 1's bracket for one object: the time it adds to a frame. A
- * rejected object costs 0. The profile must have w->mode. */
+ * rejected object costs 0. The profile must have w->mode. Beyond the paper,
+ * lit vertices on the fast lighting path cost TVL1 instead of TVL + L pshaded
+ * TL, and Fd TRD + Sd TRN are added to the triangle terms (constants that a
+ * profile has at 0 add nothing). */
 double wss_model_object_ms(const WssDeviceProfile *p, const WssWorkload *w);
 
 /* A frame of n objects: Tfixed once plus each object's bracket, times
@@ -154,8 +171,16 @@ typedef struct WssCalibrateSettings {
     int wall_clock;             /* 1: frames timed by the monotonic wall clock; 0 (default):
                                    by the thread's CPU time, which other processes sharing
                                    the core do not inflate */
+    unsigned terms;             /* WSS_TERM_* fitted beyond Equation 1; default all */
     FILE *log;                  /* progress lines, or NULL (default) */
 } WssCalibrateSettings;
+
+/* The terms beyond the paper's Equation 1 a calibration may fit (the others
+ * stay 0 in the profile, and the model reduces to the paper's). */
+#define WSS_TERM_DRAWN 1u   /* Fd TRD */
+#define WSS_TERM_SPANS 2u   /* Sd TRN */
+#define WSS_TERM_LIGHT 4u   /* the fast lighting path's own TVL1 */
+#define WSS_TERM_ALL 7u
 
 void wss_calibrate_default_settings(WssCalibrateSettings *s);
 
@@ -177,15 +202,21 @@ int wss_calibrate(const WssCalibrateSettings *s, WssDeviceProfile *out, char *er
 int wss_profile_obtain(const char *device, WssRenderProfile profile, int width, int height,
                        FILE *log, WssDeviceProfile *out, char *err, size_t errlen);
 
-/* The drift check: draws a short reference sequence (about max_ms of work,
- * 0: 500) and sets p->scale to measured / predicted, so that a device whose
- * speed changed since calibration (load, clocks) is rescaled. *ratio (if not
- * NULL) receives the new scale. */
+/* The drift check: draws a short reference sequence (frames of a torus and
+ * a rectangle of triangles, about max_ms of work, 0: 300, at most 1000) and
+ * sets p->scale to the median over its frames of measured / predicted (see
+ * wss_drift_scale), so that a device whose speed changed since calibration
+ * (load, clocks) is rescaled. *ratio (if not NULL) receives the new scale. */
 int wss_profile_drift_check(WssDeviceProfile *p, double max_ms, double *ratio);
+
+/* The drift check's arithmetic: the median of measured[i] / predicted[i]
+ * over the n frames whose prediction is positive (predicted without the
+ * profile's scale); 0 when there is none. The arrays are not changed. */
+double wss_drift_scale(const double *measured, const double *predicted, int n);
 
 /* ----------------------------------------------------------- fitting */
 
-#define WSS_FIT_MAX 5
+#define WSS_FIT_MAX 8
 
 typedef struct WssFit {
     int k, n, used;               /* coefficients, samples, samples kept */
@@ -235,6 +266,10 @@ typedef struct WssEstimateObject {
      * mesh's nv[L], nf[L]); 0: F x 4^L and V = F / 2 */
     int64_t draw_nv, draw_nf;
     WssModelMode mode;
+    /* the mesh drawn itself (draw_nv x 3 positions, draw_nf x 3 indices), or
+     * NULL: wss_estimate_auto may then estimate it exactly */
+    const float *draw_pos;
+    const int32_t *draw_tri;
 } WssEstimateObject;
 
 typedef struct WssEstimator WssEstimator;
@@ -245,9 +280,40 @@ void wss_estimator_close(WssEstimator *e);
 
 /* Predicts the workload of drawing o with camera cam and settings s (frame
  * size, profile, culling, lights, object rejection). Uses nothing but its
- * arguments. */
+ * arguments. The mesh is taken to carry texture coordinates exactly when
+ * o->mode is a texture mode (which decides the renderer's lighting path). */
 int wss_estimate(WssEstimator *e, WssEstimatorKind kind, const WssEstimateObject *o,
                  const WssCamera *cam, const WssRenderSettings *s, WssWorkload *out);
+
+/* What wss_estimate_auto chose for an object (log it as its name). */
+typedef enum WssEstimateChoice {
+    WSS_CHOICE_REJECTED = 0, /* wholly outside: the rejection test alone, a = 0 */
+    WSS_CHOICE_BOUNDS,       /* the bounding volume: object smaller than the error target
+                                allows to count (its whole predicted time under target) */
+    WSS_CHOICE_BASE_INSIDE,  /* base mesh, wholly inside the view: no clipping terms */
+    WSS_CHOICE_BASE,         /* base mesh with the clipping terms (partly clipped) */
+    WSS_CHOICE_EXACT,        /* every triangle: base extrapolation too coarse for target */
+    WSS_CHOICE_COUNT
+} WssEstimateChoice;
+
+const char *wss_estimate_choice_name(WssEstimateChoice c);
+
+/*
+ * "Model no more than a scene needs": the cheapest estimate of o whose
+ * predicted error stays under target (a fraction of the frame budget
+ * budget_ms, e.g. 0.02 for 2%). In order: the box rejection test (an object
+ * wholly outside costs nothing more); the bounding volume when the object's
+ * bounding-volume time is under target x budget_ms (its error cannot matter);
+ * the base mesh when o->levels > 0, with the clipping terms only when the box
+ * crosses a view plane; the exact estimator when the base extrapolation's
+ * expected error (about 7% of the object's time, more when partly clipped)
+ * exceeds the target share and the mesh drawn is given (o->levels == 0).
+ * Lighting terms are 0 without lights. p: the device profile (for the
+ * object's predicted time); *choice (may be NULL) receives the choice.
+ */
+int wss_estimate_auto(WssEstimator *e, const WssEstimateObject *o, const WssCamera *cam,
+                      const WssRenderSettings *s, const WssDeviceProfile *p, double target,
+                      double budget_ms, WssWorkload *out, WssEstimateChoice *choice);
 
 #ifdef __cplusplus
 }

@@ -214,7 +214,7 @@ static void add_counters(WssRenderCounters *a, const WssRenderCounters *b)
     a->culled += b->culled, a->setup += b->setup;
     a->S += b->S, a->P += b->P, a->written += b->written, a->texels += b->texels;
     a->raster += b->raster, a->drawn += b->drawn, a->spans_drawn += b->spans_drawn;
-    a->box_small += b->box_small;
+    a->box_small += b->box_small, a->lit_fast += b->lit_fast;
     for (int i = 0; i < WSS_STAGE_COUNT; i++)
         a->ms[i] += b->ms[i];
 }

@@ -203,6 +203,7 @@ void wss_rd_light(WssRender *r, WssRenderCounters *k)
         k->light_evals += lit;
         k->light_hits += hits;
         k->lit += lit;
+        k->lit_fast += lit;
         return;
     }
     for (int32_t i = 0; i < n; i++) {

@@ -309,7 +309,9 @@ void wss_rm_light(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
     MVert *mv = r->mv;
     int64_t lit = 0;
     if (simple_case(r)) {
-        k->lit += light_simple(r, k);
+        int64_t lit_simple = light_simple(r, k);
+        k->lit += lit_simple;
+        k->lit_fast += lit_simple;
         return;
     }
     int textured = r->s.shading == WSS_SHADE_TEXTURE;

@@ -155,6 +155,10 @@ typedef struct WssRenderCounters {
                              each */
     int64_t box_small;    /* mobile: pixel centres in the boxes of the triangles walked
                              pixel by pixel (boxes under 8 x 8); desktop 0 */
+    int64_t lit_fast;     /* of lit, the vertices lit by the one-directional-light fast
+                             path (one light, directional, no specular; desktop: mesh
+                             without texture coordinates; mobile: not textured, a
+                             similarity modelview) */
     double ms[WSS_STAGE_COUNT]; /* stage times in milliseconds, when stage_timing */
 } WssRenderCounters;
 

@@ -22,6 +22,7 @@ static void usage(void)
            "  --modes LIST         comma-separated modes (default: all of the profile):\n"
            "                       flat, smooth, tex-persp, tex-affine, tex-persp-bilinear,\n"
            "                       tex-affine-bilinear\n"
+           "  --paper              fit the paper's Equation 1 only (no TVL1, TRD, TRN)\n"
            "  --verbose            every configuration's counts and time on stderr\n"
            "  --json               the result as one JSON object on stdout\n"
            "  -h, --help           this text\n",
@@ -62,6 +63,8 @@ int main(int argc, char **argv)
             json = 1;
         } else if (!strcmp(a, "--verbose")) {
             verbose = 1;
+        } else if (!strcmp(a, "--paper")) {
+            cs.terms = 0;
         } else if (!strcmp(a, "-o") || !strcmp(a, "--profile") || !strcmp(a, "--size") ||
                    !strcmp(a, "--repeat") || !strcmp(a, "--max-triangles") ||
                    !strcmp(a, "--modes")) {
@@ -138,6 +141,8 @@ int main(int argc, char **argv)
         json_const("tmp", &p.tmp, &first);
         json_const("tvl", &p.tvl, &first);
         json_const("tl", &p.tl, &first);
+        if (p.tvl1.n)
+            json_const("tvl1", &p.tvl1, &first);
         for (int m = 0; m < WSS_MODE_COUNT; m++) {
             if (!p.have_mode[m])
                 continue;
@@ -148,6 +153,14 @@ int main(int argc, char **argv)
             json_const(name, &p.trs[m], &first);
             snprintf(name, sizeof name, "trp.%s", wss_model_mode_name(m));
             json_const(name, &p.trp[m], &first);
+            if (p.trd[m].n) {
+                snprintf(name, sizeof name, "trd.%s", wss_model_mode_name(m));
+                json_const(name, &p.trd[m], &first);
+            }
+            if (p.trn[m].n) {
+                snprintf(name, sizeof name, "trn.%s", wss_model_mode_name(m));
+                json_const(name, &p.trn[m], &first);
+            }
         }
         printf("}}\n");
         return 0;
@@ -163,6 +176,8 @@ int main(int argc, char **argv)
     print_const("TMP (per vertex)", &p.tmp, "ns");
     print_const("TVL (per lit vertex)", &p.tvl, "ns");
     print_const("TL (per light hit)", &p.tl, "ns");
+    if (p.tvl1.n)
+        print_const("TVL1 (lit, fast path)", &p.tvl1, "ns");
     for (int m = 0; m < WSS_MODE_COUNT; m++) {
         if (!p.have_mode[m])
             continue;
@@ -173,6 +188,14 @@ int main(int argc, char **argv)
         print_const(name, &p.trs[m], "ns");
         snprintf(name, sizeof name, "TRP %s", wss_model_mode_name(m));
         print_const(name, &p.trp[m], "ns");
+        if (p.trd[m].n) {
+            snprintf(name, sizeof name, "TRD %s", wss_model_mode_name(m));
+            print_const(name, &p.trd[m], "ns");
+        }
+        if (p.trn[m].n) {
+            snprintf(name, sizeof name, "TRN %s", wss_model_mode_name(m));
+            print_const(name, &p.trn[m], "ns");
+        }
     }
     return 0;
 }

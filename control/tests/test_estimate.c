@@ -9,9 +9,9 @@
 
 #include "scenes.h"
 
-enum { PV, PF, PVC, PFC, PCLIP, PCULL, PS, PP, NPAR };
+enum { PV, PF, PVC, PFC, PCLIP, PCULL, PS, PP, PFD, PSD, PLF, NPAR };
 static const char *const par_name[NPAR] = { "V", "F", "Vc", "Fc", "pclipped", "pculled", "S",
-                                            "P" };
+                                            "P", "Fd", "Sd", "fast" };
 
 typedef struct Stat {
     double sum, max;
@@ -49,15 +49,18 @@ static void errors(const WssWorkload *e, const WssWorkload *m, double err[NPAR])
     err[PCULL] = fabs(e->pculled - m->pculled);
     err[PS] = rel(e->S, m->S);
     err[PP] = rel(e->P, m->P);
+    err[PFD] = rel(e->Fd, m->Fd);
+    err[PSD] = rel(e->Sd, m->Sd);
+    err[PLF] = fabs(e->light_fast - m->light_fast);
 }
 
 /* Bounds per estimator, from how each one counts:
- * - exact: V, F, pclipped, Vc, Fc and S are counted by the renderer's own
- *   rules on the same float values (a different rounding can move a vertex
- *   across a plane or a corner across a row: 0.5%); P is the clipped area
- *   instead of the pixel centres, off by at most the pixels along the
- *   boundaries of the visible triangles: 5% of P on any view checked here
- *   (P > 2000 pixels);
+ * - exact: V, F, pclipped, Vc, Fc, S, P, Fd and Sd are counted by the
+ *   renderer's own rules on the same float values (a different rounding can
+ *   move a vertex across a plane or a corner across a row: 0.5%); the mobile
+ *   profile projects in fixed point, so its corners may differ from the
+ *   float ones by a sub-pixel step: 2% there for P, Fd and Sd; the lighting
+ *   path exactly;
  * - base: V and F come from the semi-regular counts (exact); the rest is the
  *   flat base triangles standing for their curved children: P and the
  *   fractions within what Loop smoothing moves (25% of P, 0.1 for the
@@ -65,8 +68,8 @@ static void errors(const WssWorkload *e, const WssWorkload *m, double err[NPAR])
  *   the clipper terms are only checked on the mean (50%): they are the
  *   paper's known error source;
  * - bounds: only F, V (exact) and P within a factor 2.5 when not clipped. */
-static void check(int est, int clipped, const double err[NPAR], const WssWorkload *m,
-                  const char *what)
+static void check(int est, int clipped, int mobile, const double err[NPAR],
+                  const WssWorkload *m, const char *what)
 {
     double lim[NPAR];
     for (int p = 0; p < NPAR; p++)
@@ -75,13 +78,17 @@ static void check(int est, int clipped, const double err[NPAR], const WssWorkloa
     if (est == WSS_EST_EXACT) {
         lim[PCLIP] = lim[PCULL] = 0.005;
         lim[PVC] = lim[PFC] = lim[PS] = 0.005;
-        lim[PP] = m->P > 2000 ? 0.05 : 1e30;
+        lim[PP] = lim[PFD] = lim[PSD] = mobile ? 0.02 : 0.005;
+        lim[PLF] = 0;
         if (m->Vc < 200)
             lim[PVC] = lim[PFC] = 1e30; /* few clipped triangles: one rounding is 1% */
     } else if (est == WSS_EST_BASE) {
         lim[PP] = m->P > 2000 ? 0.25 : 1e30;
         lim[PS] = m->P > 2000 ? 0.35 : 1e30;
         lim[PCLIP] = lim[PCULL] = 0.1;
+        /* Fd and Sd by the Poisson extrapolation: within S's bound */
+        lim[PFD] = lim[PSD] = m->P > 2000 ? 0.35 : 1e30;
+        lim[PLF] = 0;
     } else {
         lim[PP] = !clipped && m->P > 2000 ? 1.5 : 1e30;
     }
@@ -91,6 +98,12 @@ static void check(int est, int clipped, const double err[NPAR], const WssWorkloa
                     wss_estimator_name(est), par_name[p], err[p], lim[p]);
             failures++;
         }
+}
+
+static void set_lights_n(WssRenderSettings *s, int n)
+{
+    for (int i = 0; i < WSS_RENDER_MAX_LIGHTS; i++)
+        s->lights[i].enabled = i < n;
 }
 
 static void run_object(const ScObject *o, int bench, int repeats)
@@ -158,7 +171,7 @@ static void run_object(const ScObject *o, int bench, int repeats)
                     char what[256];
                     snprintf(what, sizeof what, "%s level %d %s %s", o->name, l, v->name,
                              prof ? "mobile" : "desktop");
-                    check(e, clipped, err, &m, what);
+                    check(e, clipped, prof, err, &m, what);
                     for (int p = 0; p < NPAR; p++) {
                         add(&stat[e][0][p], err[p]);
                         if (clipped)
@@ -170,6 +183,100 @@ static void run_object(const ScObject *o, int bench, int repeats)
     }
     wss_estimator_close(est);
     wss_render_close(r);
+}
+
+/* wss_estimate_auto on deterministic cases of a torus at level 2 (base mesh
+ * and mesh drawn both given): wholly outside (rejection only), wholly inside
+ * with a loose target (base mesh without clipping terms), partly clipped
+ * (base with them), a target the base cannot meet (exact, equal to
+ * wss_estimate's), a negligible object (bounding volume), no lights (no
+ * lighting terms). */
+static void test_auto(const ScObject *o)
+{
+    WssRenderSettings s;
+    wss_render_default_settings(&s);
+    WssEstimator *est = NULL;
+    if (wss_estimator_open(&est))
+        exit(1);
+    WssDeviceProfile p;
+    memset(&p, 0, sizeof p);
+    p.scale = 1;
+    p.tfixed.value = 0.05, p.tmp.value = 5e-6, p.tvl.value = 15e-6, p.tl.value = 2e-6;
+    p.tvl1.value = 9e-6;
+    p.have_mode[WSS_MODE_SMOOTH] = 1;
+    p.trf[WSS_MODE_SMOOTH].value = 5e-6, p.trd[WSS_MODE_SMOOTH].value = 20e-6;
+    p.trs[WSS_MODE_SMOOTH].value = 10e-6, p.trn[WSS_MODE_SMOOTH].value = 5e-6;
+    p.trp[WSS_MODE_SMOOTH].value = 1e-6;
+    const int L = 2;
+    struct {
+        int view;       /* sc_views index */
+        double shift_x; /* extra model translation, diagonals along the camera's right */
+        double target, budget;
+        int lights;
+        WssEstimateChoice want;
+    } cases[] = {
+        { 0, 40.0, 0.02, 10.0, 1, WSS_CHOICE_REJECTED },
+        { 0, 0.0, 0.2, -1, 1, WSS_CHOICE_BASE_INSIDE },
+        { 3, 0.0, 0.2, -1, 1, WSS_CHOICE_BASE },
+        { 0, 0.0, 1e-6, -1, 1, WSS_CHOICE_EXACT },
+        { 1, 0.0, 0.5, 1000.0, 1, WSS_CHOICE_BOUNDS },
+        { 0, 0.0, 0.2, -1, 0, WSS_CHOICE_BASE_INSIDE },
+    };
+    /* budget -1: the object's own base-mesh time, so that a 20% target admits
+     * the base estimate (7-12% expected error) and not the bounding volume
+     * (35%) */
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        set_lights_n(&s, cases[i].lights);
+        WssCamera cam;
+        float model[16];
+        sc_camera(o, &sc_views[cases[i].view], s.width, s.height, &cam, model);
+        double d = 0;
+        for (int k = 0; k < 3; k++)
+            d += (o->hi[k] - o->lo[k]) * (o->hi[k] - o->lo[k]);
+        for (int k = 0; k < 3; k++)
+            model[12 + k] += (float)(cases[i].shift_x * sqrt(d) * cam.view[k * 4]);
+        WssEstimateObject eo;
+        sc_estimate_object(o, 0, L, model, WSS_MODE_SMOOTH, &eo);
+        eo.draw_pos = o->lv[L].pos, eo.draw_tri = o->lv[L].tri;
+        WssWorkload w;
+        double budget = cases[i].budget;
+        if (budget < 0) {
+            wss_estimate(est, WSS_EST_BASE, &eo, &cam, &s, &w);
+            budget = wss_model_object_ms(&p, &w);
+        }
+        WssEstimateChoice c = WSS_CHOICE_COUNT;
+        if (wss_estimate_auto(est, &eo, &cam, &s, &p, cases[i].target, budget, &w,
+                              &c) != 0 || c != cases[i].want) {
+            fprintf(stderr, "FAIL auto case %zu: chose %s, expected %s\n", i,
+                    c < WSS_CHOICE_COUNT ? wss_estimate_choice_name(c) : "nothing",
+                    wss_estimate_choice_name(cases[i].want));
+            failures++;
+            continue;
+        }
+        int bad = 0;
+        if (c == WSS_CHOICE_REJECTED)
+            bad = !w.rejected;
+        if (c == WSS_CHOICE_BASE_INSIDE)
+            bad = w.Vc != 0 || w.Fc != 0 || w.pclipped != 0;
+        if (c == WSS_CHOICE_BASE)
+            bad = !(w.Vc > 0) || !(w.pclipped > 0);
+        if (c == WSS_CHOICE_EXACT) {
+            WssEstimateObject x = eo;
+            x.pos = eo.draw_pos, x.tri = eo.draw_tri;
+            x.nv = (int32_t)eo.draw_nv, x.nf = (int32_t)eo.draw_nf, x.levels = 0;
+            WssWorkload we;
+            bad = wss_estimate(est, WSS_EST_EXACT, &x, &cam, &s, &we) != 0 ||
+                  memcmp(&we, &w, sizeof w) != 0;
+        }
+        if (cases[i].lights == 0)
+            bad |= w.L != 0 || w.light_fast != 0;
+        if (bad) {
+            fprintf(stderr, "FAIL auto case %zu (%s): workload not as the choice says\n", i,
+                    wss_estimate_choice_name(c));
+            failures++;
+        }
+    }
+    wss_estimator_close(est);
 }
 
 int main(int argc, char **argv)
@@ -186,6 +293,7 @@ int main(int argc, char **argv)
     ScObject o;
     int objects = 0;
     if (sc_object_shape(WSS_SHAPE_TORUS, 400, levels, &o) == 0) {
+        test_auto(&o);
         run_object(&o, bench, repeats);
         sc_object_free(&o);
         objects++;

@@ -64,6 +64,9 @@ static void make_profile(WssDeviceProfile *p)
     p->trf[WSS_MODE_SMOOTH].value = 5e-6;
     p->trs[WSS_MODE_SMOOTH].value = 20e-6;
     p->trp[WSS_MODE_SMOOTH].value = 1e-6;
+    p->trd[WSS_MODE_SMOOTH].value = 3e-6;
+    p->trn[WSS_MODE_SMOOTH].value = 2e-6;
+    p->tvl1.value = 8e-6;
     p->tmp.se = 1e-7, p->tmp.r2 = 0.999, p->tmp.n = 8, p->tmp.used = 7;
 }
 
@@ -99,6 +102,57 @@ static void test_model(void)
         CHECK(wss_model_mode(&s) == (WssModelMode)m);
     }
     CHECK(!wss_model_mode_supported(WSS_PROFILE_MOBILE, WSS_MODE_TEX_PERSP_BILINEAR));
+    k.drawn = 80, k.spans_drawn = 300, k.lit = 75, k.lit_fast = 75;
+    wss_workload_from_counters(&k, &s, &w);
+    CHECK(w.Fd == 80 && w.Sd == 300 && w.light_fast == 1.0);
+}
+
+/* The terms beyond the paper: the fast lighting path replaces TVL + L
+ * pshaded TL by TVL1; drawn triangles and spans with pixels add TRD, TRN. */
+static void test_model_terms(void)
+{
+    WssDeviceProfile p;
+    make_profile(&p);
+    p.tvl1.value = 9e-6;
+    p.trd[WSS_MODE_SMOOTH].value = 30e-6;
+    p.trn[WSS_MODE_SMOOTH].value = 4e-6;
+    WssWorkload w = { 0 };
+    w.mode = WSS_MODE_SMOOTH;
+    w.V = 1000, w.F = 2000, w.pclipped = 0.2, w.pculled = 0.5, w.L = 1, w.pshaded = 0.5;
+    w.S = 3000, w.P = 20000, w.Fd = 700, w.Sd = 2500;
+    double tri = 0.5 * 2000 * 5e-6 + 700 * 30e-6 + 3000 * 20e-6 + 2500 * 4e-6 + 20000 * 1e-6;
+    double general = 0.8 * 1000 * (0.5 * 2e-6 + 15e-6), fast = 0.8 * 1000 * 9e-6;
+    CHECK(fabs(wss_model_object_ms(&p, &w) - (1000 * 5e-6 + general + tri)) < 1e-12);
+    w.light_fast = 1;
+    CHECK(fabs(wss_model_object_ms(&p, &w) - (1000 * 5e-6 + fast + tri)) < 1e-12);
+    w.light_fast = 0.25;
+    CHECK(fabs(wss_model_object_ms(&p, &w) -
+               (1000 * 5e-6 + 0.25 * fast + 0.75 * general + tri)) < 1e-12);
+    /* a profile without the fast path's constant charges the general path */
+    p.tvl1.value = 0;
+    w.light_fast = 1;
+    CHECK(fabs(wss_model_object_ms(&p, &w) - (1000 * 5e-6 + general + tri)) < 1e-12);
+}
+
+/* The drift check's arithmetic: the median ratio of measured to predicted
+ * over frames with a positive prediction. */
+static void test_drift(void)
+{
+    const double meas[] = { 2.0, 3.0, 1.0, 8.0, 5.0, 1.0 };
+    const double pred[] = { 1.0, 2.0, 1.0, 2.0, 0.0, -1.0 };
+    /* ratios 2, 1.5, 1, 4 (the last two frames are skipped): median 1.75 */
+    CHECK(fabs(wss_drift_scale(meas, pred, 6) - 1.75) < 1e-15);
+    CHECK(fabs(wss_drift_scale(meas, pred, 3) - 1.5) < 1e-15);
+    CHECK(wss_drift_scale(meas, pred + 4, 2) == 0.0);
+    CHECK(wss_drift_scale(meas, pred, 0) == 0.0);
+    /* the check itself sets the scale it returns (its value is the machine's) */
+    WssDeviceProfile p;
+    make_profile(&p);
+    p.tvl1.value = 9e-6;
+    p.width = 160, p.height = 120;
+    double ratio = 0;
+    CHECK(wss_profile_drift_check(&p, 20, &ratio) == 0);
+    CHECK(ratio > 0 && p.scale == ratio);
 }
 
 static void test_profile_file(void)
@@ -114,6 +168,14 @@ static void test_profile_file(void)
     CHECK(fabs(q.tmp.value - p.tmp.value) < 1e-14 && q.tmp.n == 8 && q.tmp.used == 7);
     CHECK(q.have_mode[WSS_MODE_SMOOTH] && !q.have_mode[WSS_MODE_FLAT]);
     CHECK(fabs(q.trs[WSS_MODE_SMOOTH].value - 20e-6) < 1e-14);
+    CHECK(fabs(q.trd[WSS_MODE_SMOOTH].value - p.trd[WSS_MODE_SMOOTH].value) < 1e-14);
+    CHECK(fabs(q.trn[WSS_MODE_SMOOTH].value - p.trn[WSS_MODE_SMOOTH].value) < 1e-14);
+    CHECK(fabs(q.tvl1.value - p.tvl1.value) < 1e-14);
+    /* the previous version (no fast-path and drawn terms) is refused */
+    FILE *f0 = fopen(path, "w");
+    fprintf(f0, "wss-device-profile 1\n");
+    fclose(f0);
+    CHECK(wss_profile_read(path, &q, err, sizeof err) == WSS_ERR_UNSUPPORTED);
     /* a future version and a damaged file are refused with a message */
     FILE *f = fopen(path, "w");
     fprintf(f, "wss-device-profile 99\n");
@@ -121,7 +183,7 @@ static void test_profile_file(void)
     err[0] = 0;
     CHECK(wss_profile_read(path, &q, err, sizeof err) == WSS_ERR_UNSUPPORTED && err[0]);
     f = fopen(path, "w");
-    fprintf(f, "wss-device-profile 1\nsize 640 480\ntmp 1 2 3\n");
+    fprintf(f, "wss-device-profile %d\nsize 640 480\ntmp 1 2 3\n", WSS_DEVICE_PROFILE_VERSION);
     fclose(f);
     CHECK(wss_profile_read(path, &q, err, sizeof err) == WSS_ERR_PARSE);
     remove(path);
@@ -135,6 +197,8 @@ int main(void)
 {
     test_fit();
     test_model();
+    test_model_terms();
+    test_drift();
     test_profile_file();
     if (failures)
         fprintf(stderr, "%d failures\n", failures);

@@ -1,8 +1,9 @@
 /* wss-render: draws a mesh with the built-in software renderer under the
  * design notes' camera and lighting convention, prints the pipeline's exact
  * counters and the median frame time (clear to last pixel) of K repeats. */
-#define _POSIX_C_SOURCE 200809L
+#define _GNU_SOURCE /* sched_setaffinity, sched_getcpu: frames timed on one core */
 #include <math.h>
+#include <sched.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -237,6 +238,18 @@ int main(int argc, char **argv)
     if (!times)
         wss_tool_fail(tool, "out of memory");
     WssRenderCounters k;
+    /* the timed frames stay on the core the tool started on: a migration in
+     * the middle of a frame would time a cold cache (the tool contract's
+     * frame time is wall time, clear to last pixel) */
+    if (repeat > 1) {
+        int cpu = sched_getcpu();
+        cpu_set_t set;
+        CPU_ZERO(&set);
+        if (cpu >= 0) {
+            CPU_SET(cpu, &set);
+            (void)sched_setaffinity(0, sizeof set, &set);
+        }
+    }
     for (long i = 0; i < repeat; i++) {
         double t0 = now_ms();
         wss_render_begin_frame(r);

@@ -78,6 +78,17 @@ static Err spread[2];
 static FILE *csv; /* --csv FILE: one row per frame */
 static const char *const src_name[3] = { "counters", "base estimate", "exact estimate" };
 
+/* --terms-sweep: the counters' prediction by profiles calibrated with the
+ * paper's Equation 1 alone and with the added terms one by one */
+#define NVAR 4
+static const unsigned var_terms[NVAR] = { 0, WSS_TERM_LIGHT, WSS_TERM_LIGHT | WSS_TERM_DRAWN,
+                                          WSS_TERM_ALL };
+static const char *const var_name[NVAR] = { "Equation 1 (paper)", "+ fast lighting path",
+                                            "+ drawn triangles Fd", "+ spans with pixels Sd" };
+static WssDeviceProfile variants[2][NVAR];
+static int have_var[2][NVAR];
+static Err verrs[2][NVAR][2];
+
 static void run(const ScObject *o, const WssDeviceProfile *dp, int repeats, int verbose)
 {
     WssRenderSettings s;
@@ -140,6 +151,13 @@ static void run(const ScObject *o, const WssDeviceProfile *dp, int repeats, int 
                             (long long)k.raster, (long long)k.drawn, (long long)k.S,
                             (long long)k.spans_drawn, (long long)k.P, (long long)k.written,
                             (long long)k.texels, (long long)k.box_small);
+                for (int vr = 0; vr < NVAR; vr++) {
+                    if (!have_var[pi][vr])
+                        continue;
+                    double pred = wss_model_frame_ms(&variants[pi][vr], &w[0], 1);
+                    add(&verrs[pi][vr][0], (pred - mc) / mc);
+                    add(&verrs[pi][vr][1], (pred - mw) / mw);
+                }
                 for (int src = 0; src < 3; src++) {
                     double pred = wss_model_frame_ms(dp, &w[src], 1);
                     for (int c = 0; c < 2; c++) {
@@ -164,9 +182,38 @@ static void run(const ScObject *o, const WssDeviceProfile *dp, int repeats, int 
     wss_render_close(r);
 }
 
+static void print_const(const char *name, const WssConstant *c)
+{
+    if (!c->n)
+        return;
+    printf("    %-22s %10.4g ns  R^2 %.4f  resid rms %5.2f%% max %5.2f%%  n %d/%d%s\n", name,
+           c->value * 1e6, c->r2, 100 * c->resid_rms, 100 * c->resid_max, c->used, c->n,
+           wss_constant_significant(c) ? "" : "  (not significant)");
+}
+
+static void print_profile(const WssDeviceProfile *p)
+{
+    print_const("Tfixed (ns = 1e-6 ms)", &p->tfixed);
+    print_const("TMP", &p->tmp);
+    print_const("TVL", &p->tvl);
+    print_const("TL", &p->tl);
+    print_const("TVL1 (fast path)", &p->tvl1);
+    for (int m = 0; m < WSS_MODE_COUNT; m++) {
+        if (!p->have_mode[m])
+            continue;
+        char name[64];
+        const WssConstant *c[5] = { &p->trf[m], &p->trd[m], &p->trs[m], &p->trn[m], &p->trp[m] };
+        static const char *const what[5] = { "TRF", "TRD", "TRS", "TRN", "TRP" };
+        for (int j = 0; j < 5; j++) {
+            snprintf(name, sizeof name, "%s %s", what[j], wss_model_mode_name(m));
+            print_const(name, c[j]);
+        }
+    }
+}
+
 int main(int argc, char **argv)
 {
-    int repeats = 9, verbose = 0;
+    int repeats = 9, verbose = 0, sweep = 0;
     const char *device = NULL;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--repeat") && i + 1 < argc)
@@ -182,10 +229,13 @@ int main(int argc, char **argv)
             fprintf(csv, "profile,mode,object,level,view,cpu_ms,wall_ms,spread,V,F,Vc,Fc,"
                     "clipped,lit_clip,light_evals,light_hits,outside,culled,setup,raster,"
                     "drawn,S,spans_drawn,P,written,texels,box_small\n");
+        } else if (!strcmp(argv[i], "--terms-sweep")) {
+            sweep = 1;
         } else if (!strcmp(argv[i], "--verbose"))
             verbose = 1;
         else {
-            fprintf(stderr, "usage: %s [--repeat K] [--device FILE] [--csv FILE] [--verbose]\n",
+            fprintf(stderr, "usage: %s [--repeat K] [--device FILE] [--csv FILE] [--terms-sweep] "
+                    "[--verbose]\n",
                     argv[0]);
             return 2;
         }
@@ -211,8 +261,19 @@ int main(int argc, char **argv)
                 fprintf(stderr, "%s\n", err);
                 return 1;
             }
-            printf("calibrated %s: %d runs, %.1f s\n", p ? "mobile" : "desktop", dp[nprof].runs,
-                   dp[nprof].seconds);
+            printf("calibrated %s: %d runs, %lld frames, %.1f s\n", p ? "mobile" : "desktop",
+                   dp[nprof].runs, (long long)dp[nprof].frames, dp[nprof].seconds);
+            print_profile(&dp[nprof]);
+            for (int vr = 0; sweep && vr < NVAR - 1; vr++) {
+                cs.terms = var_terms[vr];
+                if (wss_calibrate(&cs, &variants[p][vr], err, sizeof err)) {
+                    fprintf(stderr, "%s\n", err);
+                    return 1;
+                }
+                have_var[p][vr] = 1;
+            }
+            variants[p][NVAR - 1] = dp[nprof];
+            have_var[p][NVAR - 1] = sweep;
             nprof++;
         }
     }
@@ -236,6 +297,14 @@ int main(int argc, char **argv)
         printf("%s profile: noise (half inter-quartile range of the repeats): mean %.2f%%, "
                "max %.2f%%\n", pi ? "mobile" : "desktop",
                100 * spread[pi].sum / (spread[pi].n ? spread[pi].n : 1), 100 * spread[pi].max);
+        for (int vr = 0; vr < NVAR; vr++)
+            for (int c = 0; c < 2; c++) {
+                Err *e = &verrs[pi][vr][c];
+                if (e->n)
+                    printf("  terms: %-22s vs %-4s |error| mean %5.2f%%  p95 %5.2f%%  max %6.2f%%"
+                           "\n", var_name[vr], c ? "wall" : "cpu", 100 * e->sum / e->n,
+                           100 * p95(e), 100 * e->max);
+            }
         for (int src = 0; src < 3; src++)
             for (int c = 0; c < 2; c++)
                 for (int sub = 0; sub < 2; sub++) {

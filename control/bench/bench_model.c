@@ -45,10 +45,49 @@ static double p95(Err *e)
     return v;
 }
 
+/* The views: the tests' five (two of them clip the sides, one the near plane)
+ * and an orbit with zoom, as a user turns and approaches an object: azimuth
+ * in steps of 47 degrees, elevation -25..50, distance 3 down to 0.45
+ * diagonals (the last ones cut the sides), every third one shifted so that
+ * the image's left border cuts it. */
+#define NORBIT 12
+static ScView views[SC_NVIEWS + NORBIT];
+static char view_names[NORBIT][48];
+static int nviews;
+
+static void make_views(void)
+{
+    for (int i = 0; i < SC_NVIEWS; i++)
+        views[nviews++] = sc_views[i];
+    for (int i = 0; i < NORBIT; i++) {
+        ScView v;
+        v.az = fmod(15.0 + 47.0 * i, 360.0);
+        v.el = -25.0 + 75.0 * ((i * 5) % NORBIT) / (NORBIT - 1);
+        v.dist = 3.0 * pow(0.45 / 3.0, (double)i / (NORBIT - 1));
+        v.shift = i % 3 == 2 ? 0.35 : 0.0;
+        snprintf(view_names[i], sizeof view_names[i], "orbit %.0f,%.0f,%.2f%s", v.az, v.el,
+                 v.dist, v.shift > 0 ? " shifted" : "");
+        v.name = view_names[i];
+        views[nviews++] = v;
+    }
+}
+
 /* [profile][source: counters, base, exact][clock: cpu, wall][all, clipped] */
 static Err errs[2][3][2][2];
 static Err spread[2];
+static FILE *csv; /* --csv FILE: one row per frame */
 static const char *const src_name[3] = { "counters", "base estimate", "exact estimate" };
+
+/* --terms-sweep: the counters' prediction by profiles calibrated with the
+ * paper's Equation 1 alone and with the added terms one by one */
+#define NVAR 4
+static const unsigned var_terms[NVAR] = { 0, WSS_TERM_LIGHT, WSS_TERM_LIGHT | WSS_TERM_DRAWN,
+                                          WSS_TERM_ALL };
+static const char *const var_name[NVAR] = { "Equation 1 (paper)", "+ fast lighting path",
+                                            "+ drawn triangles Fd", "+ spans with pixels Sd" };
+static WssDeviceProfile variants[2][NVAR];
+static int have_var[2][NVAR];
+static Err verrs[2][NVAR][2];
 
 static void run(const ScObject *o, const WssDeviceProfile *dp, int repeats, int verbose)
 {
@@ -71,10 +110,10 @@ static void run(const ScObject *o, const WssDeviceProfile *dp, int repeats, int 
             continue;
         wss_model_mode_apply(mode, &s);
         wss_render_configure(r, &s);
-        for (int vi = 0; vi < SC_NVIEWS; vi++) {
+        for (int vi = 0; vi < nviews; vi++) {
             WssCamera cam;
             float model[16];
-            sc_camera(o, &sc_views[vi], s.width, s.height, &cam, model);
+            sc_camera(o, &views[vi], s.width, s.height, &cam, model);
             for (int l = 0; l <= o->levels; l++) {
                 ScMesh *d = (ScMesh *)&o->lv[l];
                 d->m.uv = mode == WSS_MODE_SMOOTH ? NULL : d->uv;
@@ -101,6 +140,24 @@ static void run(const ScObject *o, const WssDeviceProfile *dp, int repeats, int 
                 wss_estimate(est, WSS_EST_BASE, &eo, &cam, &s, &w[1]);
                 sc_estimate_object(o, l, l, model, mode, &eo);
                 wss_estimate(est, WSS_EST_EXACT, &eo, &cam, &s, &w[2]);
+                if (csv)
+                    fprintf(csv, "%s,%s,%s,%d,%d,%.6f,%.6f,%.4f,%lld,%lld,%lld,%lld,%lld,%lld,"
+                            "%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld\n",
+                            pi ? "mobile" : "desktop", wss_model_mode_name(mode), o->name, l, vi,
+                            mc, mw, sp, (long long)k.V, (long long)k.F, (long long)k.Vc,
+                            (long long)k.Fc, (long long)k.clipped, (long long)k.lit_clip,
+                            (long long)k.light_evals, (long long)k.light_hits,
+                            (long long)k.outside, (long long)k.culled, (long long)k.setup,
+                            (long long)k.raster, (long long)k.drawn, (long long)k.S,
+                            (long long)k.spans_drawn, (long long)k.P, (long long)k.written,
+                            (long long)k.texels, (long long)k.box_small);
+                for (int vr = 0; vr < NVAR; vr++) {
+                    if (!have_var[pi][vr])
+                        continue;
+                    double pred = wss_model_frame_ms(&variants[pi][vr], &w[0], 1);
+                    add(&verrs[pi][vr][0], (pred - mc) / mc);
+                    add(&verrs[pi][vr][1], (pred - mw) / mw);
+                }
                 for (int src = 0; src < 3; src++) {
                     double pred = wss_model_frame_ms(dp, &w[src], 1);
                     for (int c = 0; c < 2; c++) {
@@ -112,7 +169,7 @@ static void run(const ScObject *o, const WssDeviceProfile *dp, int repeats, int 
                     if (verbose && src == 0)
                         printf("  %-12s %-10s L%d %-30s pred %8.3f  cpu %8.3f  wall %8.3f  "
                                "err %+6.1f%%  spread %4.1f%%  V %lld setup %lld S %lld P %lld\n",
-                               o->name, wss_model_mode_name(mode), l, sc_views[vi].name, pred,
+                               o->name, wss_model_mode_name(mode), l, views[vi].name, pred,
                                mc, mw, 100 * (pred - mc) / mc, 100 * sp, (long long)k.V,
                                (long long)k.setup, (long long)k.S, (long long)k.P);
                 }
@@ -125,23 +182,66 @@ static void run(const ScObject *o, const WssDeviceProfile *dp, int repeats, int 
     wss_render_close(r);
 }
 
+static void print_const(const char *name, const WssConstant *c)
+{
+    if (!c->n)
+        return;
+    printf("    %-22s %10.4g ns  R^2 %.4f  resid rms %5.2f%% max %5.2f%%  n %d/%d%s\n", name,
+           c->value * 1e6, c->r2, 100 * c->resid_rms, 100 * c->resid_max, c->used, c->n,
+           wss_constant_significant(c) ? "" : "  (not significant)");
+}
+
+static void print_profile(const WssDeviceProfile *p)
+{
+    print_const("Tfixed (ns = 1e-6 ms)", &p->tfixed);
+    print_const("TMP", &p->tmp);
+    print_const("TVL", &p->tvl);
+    print_const("TL", &p->tl);
+    print_const("TVL1 (fast path)", &p->tvl1);
+    for (int m = 0; m < WSS_MODE_COUNT; m++) {
+        if (!p->have_mode[m])
+            continue;
+        char name[64];
+        const WssConstant *c[5] = { &p->trf[m], &p->trd[m], &p->trs[m], &p->trn[m], &p->trp[m] };
+        static const char *const what[5] = { "TRF", "TRD", "TRS", "TRN", "TRP" };
+        for (int j = 0; j < 5; j++) {
+            snprintf(name, sizeof name, "%s %s", what[j], wss_model_mode_name(m));
+            print_const(name, c[j]);
+        }
+    }
+}
+
 int main(int argc, char **argv)
 {
-    int repeats = 9, verbose = 0;
+    int repeats = 9, verbose = 0, sweep = 0;
     const char *device = NULL;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--repeat") && i + 1 < argc)
             repeats = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--device") && i + 1 < argc)
             device = argv[++i];
-        else if (!strcmp(argv[i], "--verbose"))
+        else if (!strcmp(argv[i], "--csv") && i + 1 < argc) {
+            csv = fopen(argv[++i], "w");
+            if (!csv) {
+                fprintf(stderr, "%s: cannot write\n", argv[i]);
+                return 1;
+            }
+            fprintf(csv, "profile,mode,object,level,view,cpu_ms,wall_ms,spread,V,F,Vc,Fc,"
+                    "clipped,lit_clip,light_evals,light_hits,outside,culled,setup,raster,"
+                    "drawn,S,spans_drawn,P,written,texels,box_small\n");
+        } else if (!strcmp(argv[i], "--terms-sweep")) {
+            sweep = 1;
+        } else if (!strcmp(argv[i], "--verbose"))
             verbose = 1;
         else {
-            fprintf(stderr, "usage: %s [--repeat K] [--device FILE] [--verbose]\n", argv[0]);
+            fprintf(stderr, "usage: %s [--repeat K] [--device FILE] [--csv FILE] [--terms-sweep] "
+                    "[--verbose]\n",
+                    argv[0]);
             return 2;
         }
     }
     repeats = repeats < 3 ? 3 : repeats > 64 ? 64 : repeats;
+    make_views();
     WssDeviceProfile dp[2];
     int nprof = 0;
     char err[1024];
@@ -161,8 +261,19 @@ int main(int argc, char **argv)
                 fprintf(stderr, "%s\n", err);
                 return 1;
             }
-            printf("calibrated %s: %d runs, %.1f s\n", p ? "mobile" : "desktop", dp[nprof].runs,
-                   dp[nprof].seconds);
+            printf("calibrated %s: %d runs, %lld frames, %.1f s\n", p ? "mobile" : "desktop",
+                   dp[nprof].runs, (long long)dp[nprof].frames, dp[nprof].seconds);
+            print_profile(&dp[nprof]);
+            for (int vr = 0; sweep && vr < NVAR - 1; vr++) {
+                cs.terms = var_terms[vr];
+                if (wss_calibrate(&cs, &variants[p][vr], err, sizeof err)) {
+                    fprintf(stderr, "%s\n", err);
+                    return 1;
+                }
+                have_var[p][vr] = 1;
+            }
+            variants[p][NVAR - 1] = dp[nprof];
+            have_var[p][NVAR - 1] = sweep;
             nprof++;
         }
     }
@@ -180,12 +291,20 @@ int main(int argc, char **argv)
         for (int i = 0; i < nobj; i++)
             run(&objs[i], &dp[p], repeats, verbose);
     printf("Equation 1 against measured frame times (%d objects, levels 0-4, %d views, smooth "
-           "and tex-persp, median of %d frames)\n", nobj, SC_NVIEWS, repeats);
+           "and tex-persp, median of %d frames)\n", nobj, nviews, repeats);
     for (int p = 0; p < nprof; p++) {
         int pi = dp[p].profile == WSS_PROFILE_MOBILE;
         printf("%s profile: noise (half inter-quartile range of the repeats): mean %.2f%%, "
                "max %.2f%%\n", pi ? "mobile" : "desktop",
                100 * spread[pi].sum / (spread[pi].n ? spread[pi].n : 1), 100 * spread[pi].max);
+        for (int vr = 0; vr < NVAR; vr++)
+            for (int c = 0; c < 2; c++) {
+                Err *e = &verrs[pi][vr][c];
+                if (e->n)
+                    printf("  terms: %-22s vs %-4s |error| mean %5.2f%%  p95 %5.2f%%  max %6.2f%%"
+                           "\n", var_name[vr], c ? "wall" : "cpu", 100 * e->sum / e->n,
+                           100 * p95(e), 100 * e->max);
+            }
         for (int src = 0; src < 3; src++)
             for (int c = 0; c < 2; c++)
                 for (int sub = 0; sub < 2; sub++) {
@@ -200,5 +319,7 @@ int main(int argc, char **argv)
     }
     for (int i = 0; i < nobj; i++)
         sc_object_free(&objs[i]);
+    if (csv)
+        fclose(csv);
     return 0;
 }

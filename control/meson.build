@@ -28,5 +28,17 @@ control_dep = declare_dependency(link_with : control_lib,
   include_directories : control_inc,
   dependencies : [render_dep, codec_dep, m_dep])
 
+# The player's part: scenes and the frame controllers (wss_player.h).
+control_player_lib = static_library('wssplayer', files(
+    'scene.c',       # the scene format, camera path, object placement
+    'controller.c',  # predictive (knapsack), reactive and fixed controllers
+  ),
+  include_directories : [control_inc],
+  dependencies : [render_dep, codec_dep, m_dep])
+
+control_player_dep = declare_dependency(link_with : control_player_lib,
+  include_directories : control_inc,
+  dependencies : [control_dep])
+
 subdir('tests')
 subdir('bench')

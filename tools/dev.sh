@@ -92,24 +92,32 @@ demo() {
     configure release --buildtype=release -Doptimization=3
     meshes
     mkdir -p out/demo
-    local in="shape:torus:2000"
+    local in="shape:torus:2000" have_meshes=0
     if mesh="$(bash tools/fetch-meshes.sh 2>/dev/null)/bunny00.off" && [ -s "$mesh" ]; then
         in="$mesh"
+        have_meshes=1
     fi
     local bin=build/release/tools
     say "demo: encoding $in (base mesh + 4 levels of Loop wavelet details)"
     "$bin/wss-encode" "$in" -o out/demo/demo.wss --levels 4
-    say "demo: decoding levels 2 and 4 (bit-exact; md5 of level 4 follows)"
-    "$bin/wss-decode" out/demo/demo.wss -o out/demo/level2.ply --level 2
+    say "demo: decoding level 4 (bit-exact; its md5 follows)"
     "$bin/wss-decode" out/demo/demo.wss -o out/demo/level4.ply --level 4 --md5
-    if [ "${in#shape:}" = "$in" ]; then
-        say "demo: distance of the decoded level 4 to the original"
-        "$bin/wss-metric" "$in" out/demo/level4.ply | grep -E "^(rms|hausdorff|psnr) "
+    # the player: the scene's meshes are encoded on first use (and cached), the
+    # device profile is calibrated on first use (and cached), then every frame's
+    # levels are chosen before drawing so that it fits half the top level's cost
+    local scene=figure7
+    [ "$have_meshes" = 1 ] || scene=out/demo/demo.wss
+    say "demo: playing $scene headless, predictive controller, budget = half the top level's cost"
+    "$bin/wss-play" "$scene" --headless --budget-fraction 0.5 --repeat 5 \
+        --csv out/demo/predictive.csv --png-dir out/demo/frames
+    say "demo: the same with the reactive baseline"
+    "$bin/wss-play" "$scene" --headless --budget-fraction 0.5 --repeat 5 --controller reactive \
+        --csv out/demo/reactive.csv
+    if command -v gnuplot >/dev/null; then
+        bash tools/play-charts.sh -o out/demo out/demo/predictive.csv out/demo/reactive.csv >/dev/null
+        say "demo: charts out/demo/predictive-time.png, reactive-time.png, controllers.png"
     fi
-    say "demo: rendering both with the built-in software renderer"
-    "$bin/wss-render" out/demo/level2.ply -o out/demo/level2.png --repeat 5
-    "$bin/wss-render" out/demo/level4.ply -o out/demo/level4.png --repeat 5
-    say "demo: wrote out/demo/demo.wss, level2/level4 .ply and .png"
+    say "demo: wrote out/demo/demo.wss, level4.ply, predictive.csv, reactive.csv, frames/"
 }
 
 test_all() {

@@ -38,3 +38,21 @@ if render_dep.found() and is_variable('control_dep')
   wss_calibrate_exe = executable('wss-calibrate', files('wss-calibrate.c'),
     dependencies : [tools_dep, control_dep], install : true)
 endif
+
+# ---- the player (control/wss_player.h: scenes, controllers)
+if render_dep.found() and is_variable('control_player_dep')
+  play_cargs = ['-DWSS_VERSION="' + meson.project_version() + '"',
+    '-DWSS_SCENE_SRC_DIR="' + (meson.project_source_root() / 'scenes') + '"',
+    '-DWSS_SCENE_INSTALL_DIR="' + (get_option('prefix') / get_option('datadir') / 'wss' / 'scenes') + '"']
+  if sdl2_dep.found()
+    play_cargs += ['-DWSS_HAVE_SDL2=1']
+  endif
+  wss_play_exe = executable('wss-play', files('wss-play.c', 'play_objects.c'),
+    dependencies : [tools_dep, control_player_dep, sdl2_dep, md_dep],
+    c_args : play_cargs, install : true)
+endif
+if is_variable('wss_play_exe')
+  test('wss-play', find_program('tests/test_play.sh'),
+    args : [wss_play_exe, meson.current_source_dir() / 'tests'],
+    suite : 'unit', timeout : 240)
+endif

@@ -13,3 +13,14 @@ test('model', executable('test_control_model', 'test_model.c',
 test('estimator-isolation', find_program('sh'),
   args : [files('estimator_isolation.sh'), control_estimate_lib],
   suite : ['unit', 'control'], timeout : 60)
+
+test('player', executable('test_control_player', 'test_player.c',
+    dependencies : [control_player_dep]),
+  suite : ['unit', 'control'], timeout : 60)
+
+foreach std : ['c99', 'c17']
+  test('player-header-' + std, executable('test_player_header_' + std,
+      files('test_player_header.c'), dependencies : [control_player_dep],
+      override_options : ['c_std=' + std], c_args : ['-pedantic']),
+    suite : 'unit')
+endforeach

@@ -1,0 +1,248 @@
+/* The frame controllers. Predictive: Tack et al. 2004, section 5.2.4 (the
+ * workload estimated on the base mesh before the frame, Equation 1 turned
+ * into a choice of decoder parameters), with one budget shared by several
+ * objects solved as a multiple-choice knapsack by greedy benefit per cost
+ * (Funkhouser and Sequin 1993, section 4) and a hysteresis band against level
+ * flicker. Reactive: the next level from the last measured frame time, the
+ * rule of dynamic-resolution systems, kept as the baseline the paper argues
+ * against. Fixed: one level. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "wss_player.h"
+
+struct WssController {
+    WssControlSettings s;
+    int nobj;
+    WssOption *opt;     /* nobj x max_options */
+    int *nopt;          /* options listed per object (0: absent this frame) */
+    int *prev_level;    /* the last choice per object: level and eps_t, -1 none */
+    double *prev_eps;
+    int *prev_idx, *alt; /* scratch choices */
+    WssOptionList *lists;
+    int react_level, react_good, max_level;
+};
+
+void wss_control_default_settings(WssControlSettings *s)
+{
+    memset(s, 0, sizeof *s);
+    s->kind = WSS_CONTROL_PREDICTIVE;
+    s->budget_ms = 1000.0 / 30.0;
+    s->fixed_level = 0;
+    s->hysteresis = 0.05;
+    s->react_down = 1.0;
+    s->react_up = 0.3;
+    s->react_hold = 3;
+    s->react_start = 0;
+    s->max_options = 16;
+}
+
+int wss_controller_open(WssController **out, const WssControlSettings *s, int nobj)
+{
+    *out = NULL;
+    if (!s || nobj < 0 || s->max_options < 1 || s->hysteresis < 0 || s->hysteresis >= 1 ||
+        s->react_hold < 1 || !(s->budget_ms > 0))
+        return WSS_ERR_INVAL;
+    WssController *c = calloc(1, sizeof *c);
+    if (!c)
+        return WSS_ERR_NOMEM;
+    c->s = *s;
+    c->nobj = nobj;
+    size_t n = nobj > 0 ? (size_t)nobj : 1;
+    c->opt = calloc(n * (size_t)s->max_options, sizeof *c->opt);
+    c->nopt = calloc(n, sizeof *c->nopt);
+    c->prev_level = malloc(n * sizeof *c->prev_level);
+    c->prev_eps = calloc(n, sizeof *c->prev_eps);
+    c->prev_idx = calloc(n, sizeof *c->prev_idx);
+    c->alt = calloc(n, sizeof *c->alt);
+    c->lists = calloc(n, sizeof *c->lists);
+    if (!c->opt || !c->nopt || !c->prev_level || !c->prev_eps || !c->prev_idx || !c->alt ||
+        !c->lists) {
+        wss_controller_close(c);
+        return WSS_ERR_NOMEM;
+    }
+    for (int i = 0; i < nobj; i++)
+        c->prev_level[i] = -1;
+    c->react_level = s->react_start;
+    c->max_level = WSS_MAX_LEVELS; /* until the first frame's options say */
+    *out = c;
+    return 0;
+}
+
+void wss_controller_close(WssController *c)
+{
+    if (!c)
+        return;
+    free(c->opt), free(c->nopt), free(c->prev_level), free(c->prev_eps);
+    free(c->prev_idx), free(c->alt), free(c->lists);
+    free(c);
+}
+
+double wss_knapsack_greedy(const WssOptionList *lists, int n, double capacity_ms, int *choice)
+{
+    double q = 0, left = capacity_ms;
+    for (int i = 0; i < n; i++) {
+        choice[i] = lists[i].n > 0 ? 0 : -1;
+        if (lists[i].n > 0) {
+            q += lists[i].opt[0].quality;
+            left -= lists[i].opt[0].cost_ms;
+        }
+    }
+    for (;;) {
+        int bi = -1, bj = -1;
+        double best = 0, best_dq = 0;
+        for (int i = 0; i < n; i++) {
+            if (choice[i] < 0)
+                continue;
+            const WssOption *cur = &lists[i].opt[choice[i]];
+            for (int j = choice[i] + 1; j < lists[i].n; j++) {
+                const WssOption *o = &lists[i].opt[j];
+                double dq = o->quality - cur->quality, dc = o->cost_ms - cur->cost_ms;
+                if (dq <= 0 || dc > left)
+                    continue;
+                double ratio = dc > 0 ? dq / dc : INFINITY;
+                if (bi < 0 || ratio > best || (ratio == best && dq > best_dq))
+                    bi = i, bj = j, best = ratio, best_dq = dq;
+            }
+        }
+        if (bi < 0)
+            break;
+        left -= lists[bi].opt[bj].cost_ms - lists[bi].opt[choice[bi]].cost_ms;
+        q += best_dq;
+        choice[bi] = bj;
+    }
+    return q;
+}
+
+/* The option of list l closest to `level` from below (eps_t 1 preferred), or 0. */
+static int option_at_level(const WssOptionList *l, int level)
+{
+    int best = 0;
+    for (int j = 0; j < l->n; j++)
+        if (l->opt[j].level <= level &&
+            (l->opt[j].level > l->opt[best].level ||
+             (l->opt[j].level == l->opt[best].level && l->opt[j].eps_t > l->opt[best].eps_t)))
+            best = j;
+    return best;
+}
+
+static void totals(const WssOptionList *lists, int n, const int *choice, double *cost,
+                   double *quality)
+{
+    *cost = 0, *quality = 0;
+    for (int i = 0; i < n; i++)
+        if (choice[i] >= 0) {
+            *cost += lists[i].opt[choice[i]].cost_ms;
+            *quality += lists[i].opt[choice[i]].quality;
+        }
+}
+
+int wss_controller_choose(WssController *c, WssOptionsFn options, void *user,
+                          const int *present, double tfixed_ms, double overhead_ms,
+                          int *choice, WssChoice *info)
+{
+    const int max = c->s.max_options;
+    int top = 0;
+    for (int i = 0; i < c->nobj; i++) {
+        c->nopt[i] = 0;
+        if (present && !present[i])
+            continue;
+        int n = options(user, i, c->opt + (size_t)i * max, max);
+        if (n < 0)
+            return n;
+        if (n == 0 || n > max)
+            return WSS_ERR_INVAL;
+        c->nopt[i] = n;
+        for (int j = 0; j < n; j++)
+            if (c->opt[(size_t)i * max + j].level > top)
+                top = c->opt[(size_t)i * max + j].level;
+    }
+    for (int i = 0; i < c->nobj; i++)
+        if (c->nopt[i]) {
+            c->max_level = top;
+            break;
+        }
+    for (int i = 0; i < c->nobj; i++)
+        c->lists[i] = (WssOptionList){ c->nopt[i], c->opt + (size_t)i * max };
+
+    WssChoice ci = { 0 };
+    ci.capacity_ms = c->s.budget_ms - tfixed_ms - overhead_ms;
+    if (c->s.kind == WSS_CONTROL_FIXED || c->s.kind == WSS_CONTROL_REACTIVE) {
+        int level = c->s.kind == WSS_CONTROL_FIXED ? c->s.fixed_level : c->react_level;
+        for (int i = 0; i < c->nobj; i++)
+            choice[i] = c->nopt[i] ? option_at_level(&c->lists[i], level) : -1;
+    } else {
+        /* the last frame's choice, objects new to the frame at their cheapest */
+        int have_prev = 0;
+        for (int i = 0; i < c->nobj; i++) {
+            c->prev_idx[i] = -1;
+            if (!c->nopt[i])
+                continue;
+            c->prev_idx[i] = 0;
+            for (int j = 0; j < c->nopt[i]; j++)
+                if (c->lists[i].opt[j].level == c->prev_level[i] &&
+                    c->lists[i].opt[j].eps_t == c->prev_eps[i]) {
+                    c->prev_idx[i] = j;
+                    have_prev = 1;
+                }
+        }
+        double pcost = 0, pq = 0;
+        totals(c->lists, c->nobj, c->prev_idx, &pcost, &pq);
+        if (have_prev && pcost <= ci.capacity_ms) {
+            /* it still fits: leave it only for a clear gain that fits with room
+             * to spare, so that a cost hovering at the budget does not toggle a
+             * level every frame */
+            double h = c->s.hysteresis;
+            double gq = wss_knapsack_greedy(c->lists, c->nobj, ci.capacity_ms * (1 - h), c->alt);
+            if (gq >= (1 + h) * pq && gq > pq) {
+                memcpy(choice, c->alt, (size_t)c->nobj * sizeof *choice);
+            } else {
+                memcpy(choice, c->prev_idx, (size_t)c->nobj * sizeof *choice);
+                ci.kept = 1;
+            }
+        } else {
+            wss_knapsack_greedy(c->lists, c->nobj, ci.capacity_ms, choice);
+        }
+    }
+    double cost, q;
+    totals(c->lists, c->nobj, choice, &cost, &q);
+    ci.predicted_ms = tfixed_ms + cost;
+    ci.quality = q;
+    for (int i = 0; i < c->nobj; i++)
+        if (choice[i] >= 0) {
+            c->prev_level[i] = c->lists[i].opt[choice[i]].level;
+            c->prev_eps[i] = c->lists[i].opt[choice[i]].eps_t;
+        } else {
+            c->prev_level[i] = -1;
+        }
+    if (info)
+        *info = ci;
+    return 0;
+}
+
+WssOptionList wss_controller_options(const WssController *c, int i)
+{
+    return c->lists[i];
+}
+
+void wss_controller_feedback(WssController *c, double measured_ms)
+{
+    if (c->s.kind != WSS_CONTROL_REACTIVE)
+        return;
+    if (measured_ms > c->s.react_down * c->s.budget_ms) {
+        if (c->react_level > 0)
+            c->react_level--;
+        c->react_good = 0;
+    } else if (measured_ms < c->s.react_up * c->s.budget_ms) {
+        if (++c->react_good >= c->s.react_hold) {
+            if (c->react_level < c->max_level)
+                c->react_level++;
+            c->react_good = 0;
+        }
+    } else {
+        c->react_good = 0;
+    }
+}
+
+int wss_controller_reactive_level(const WssController *c) { return c->react_level; }

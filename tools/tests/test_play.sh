@@ -1,0 +1,56 @@
+#!/bin/sh
+# wss-play headless on a tiny scene: exit codes, the CSV's columns and row
+# count, the per-object values and the controllers' levels (never times).
+# Usage: test_play.sh WSS_PLAY SRCDIR
+set -u
+play="$1"
+src="$2"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+export XDG_CACHE_HOME="$tmp/cache"
+fail=0
+no() { echo "FAIL: $*" >&2; fail=1; }
+common="--headless --no-drift --no-pin --device $src/play_tiny.profile --repeat 1"
+
+"$play" --help >/dev/null || no "--help"
+"$play" >/dev/null 2>&1; [ $? = 2 ] || no "no input must exit 2"
+"$play" "$src/play_tiny.scene" --controller sometimes >/dev/null 2>&1; [ $? = 2 ] || no "bad controller must exit 2"
+"$play" "$src/play_tiny.scene" --adapt curvature $common >/dev/null 2>&1; [ $? = 2 ] || no "--adapt curvature must exit 2 in this build"
+"$play" "$tmp/missing.scene" $common >/dev/null 2>"$tmp/err"; [ $? = 1 ] || no "missing scene must exit 1"
+grep -q "missing.scene" "$tmp/err" || no "the message must name the missing file"
+printf 'camera 0 0 0 4 0 0 0\nobject a shape:box\nlevels x\n' >"$tmp/bad.scene"
+"$play" "$tmp/bad.scene" $common >/dev/null 2>"$tmp/err"; [ $? = 1 ] || no "bad scene must exit 1"
+[ "$(wc -l <"$tmp/err")" = 1 ] || no "bad scene: one line on stderr"
+grep -q "bad.scene:3:" "$tmp/err" || no "bad scene: the message names file and line"
+
+# predictive, five frames
+"$play" "$src/play_tiny.scene" $common --frames 5 --budget-ms 50 --csv "$tmp/p.csv" >"$tmp/sum" 2>"$tmp/log" ||
+    { cat "$tmp/log" >&2; no "predictive run"; }
+[ "$(wc -l <"$tmp/p.csv")" = 6 ] || no "header + 5 rows expected, got $(wc -l <"$tmp/p.csv")"
+head -n 1 "$tmp/p.csv" | tr ',' '\n' >"$tmp/cols"
+for c in frame predicted_ms measured_ms overhead_ms level eps_t triangles V F S P pclipped pculled noise estimator; do
+    grep -qx "$c" "$tmp/cols" || no "column $c missing"
+done
+grep -q "encoding ball" "$tmp/log" || no "the first use encodes the mesh with a progress line"
+grep -q "5 of 5 frames\|of 5 frames" "$tmp/sum" || no "summary line"
+# per-object values joined with |: the ring is absent on frames 0 and 1
+awk -F, 'NR > 1 { split($8, l, "|"); if (length(l) != 2) bad = 1;
+                  if ($1 < 2 && l[2] != -1) bad = 1; if ($1 >= 2 && l[2] < 0) bad = 1;
+                  if ($15 !~ /\|/ || $16 !~ /\|/) bad = 1 }
+         END { exit bad }' "$tmp/p.csv" || no "per-object columns"
+# the second run finds the streams in the cache
+"$play" "$src/play_tiny.scene" $common --frames 2 --csv "$tmp/q.csv" >/dev/null 2>"$tmp/log2" || no "second run"
+grep -q "encoding" "$tmp/log2" && no "the second run must not encode again"
+
+# fixed at level 1: every present object at level 1 (the ring's top is 1)
+"$play" "$src/play_tiny.scene" $common --frames 4 --controller fixed --level 1 --csv "$tmp/f.csv" >/dev/null 2>&1 ||
+    no "fixed run"
+awk -F, 'NR > 1 && $1 >= 2 && $8 != "1|1" { bad = 1 } END { exit bad }' "$tmp/f.csv" || no "fixed levels"
+# reactive starts at level 0
+"$play" "$src/play_tiny.scene" $common --frames 3 --controller reactive --csv "$tmp/r.csv" >/dev/null 2>&1 ||
+    no "reactive run"
+awk -F, 'NR == 2 && $8 != "0|-1" { bad = 1 } END { exit bad }' "$tmp/r.csv" || no "reactive first level"
+# a single shape plays on an orbit; --json gives one object
+"$play" shape:sphere:80 $common --frames 2 --json >"$tmp/j" 2>/dev/null || no "orbit run"
+grep -q '"within_pct"' "$tmp/j" || no "json summary"
+exit $fail

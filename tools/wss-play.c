@@ -1,0 +1,721 @@
+/* wss-play: plays a scene (or one stream on an orbit) with the built-in
+ * renderer, choosing every object's level before each frame so that the
+ * frame fits a time budget (Tack et al. 2004, section 5.2.4), or with the
+ * reactive and fixed baselines; headless, it logs the prediction beside the
+ * measured time of every frame. */
+#define _GNU_SOURCE
+#include <math.h>
+#include <sched.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#ifdef WSS_HAVE_SDL2
+#include <SDL2/SDL.h>
+#endif
+
+#include "common.h"
+#include "play_objects.h"
+#include "testdata.h"
+#include "wss_player.h"
+
+static const char *const tool = "wss-play";
+
+static void usage(void)
+{
+    printf(
+        "Usage: %s IN|SCENE [options]\n"
+        "Plays a scene, choosing each object's level per frame to fit a time budget.\n\n"
+        "  IN|SCENE               a shipped scene (figure7, house, clip-sweep), a .scene\n"
+        "                         file, or one stream/mesh/shape:NAME on an orbit\n"
+        "  --budget-ms X          frame budget in ms, control overhead included (default 33.3)\n"
+        "  --budget-fraction F    budget = F x the model's costliest frame of the path with\n"
+        "                         every object at its top level (instead of --budget-ms)\n"
+        "  --controller C         predictive (default), reactive or fixed\n"
+        "  --level L              the fixed controller's level (default 0)\n"
+        "  --adapt MODE           uniform (default; the non-uniform modes are not built yet)\n"
+        "  --estimator E          base (default), exact or bounds\n"
+        "  --profile P            desktop (default) or mobile\n"
+        "  --device FILE          device profile (default: cached for this host and build,\n"
+        "                         calibrated automatically when missing)\n"
+        "  --no-drift             skip the start-up drift check\n"
+        "  --headless             no window: draw, time and log only\n"
+        "  --frames N             frames (default: the scene's path length)\n"
+        "  --csv FILE             one row per frame (- for stdout)\n"
+        "  --repeat K             draws per frame, the median is the measured time\n"
+        "                         (default 9 headless, 1 in a window)\n"
+        "  --png-dir DIR          write every frame as DIR/frame_NNNNN.png\n"
+        "  --no-pin               do not pin to one core\n"
+        "  --json                 the summary as one JSON object on stdout\n"
+        "  -h, --help             this text\n",
+        tool);
+}
+
+static double now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static double quantile(double *v, int n, double q)
+{
+    qsort(v, (size_t)n, sizeof *v, cmp_double);
+    double pos = q * (n - 1);
+    int i = (int)pos;
+    if (i + 1 >= n)
+        return v[n - 1];
+    return v[i] + (pos - i) * (v[i + 1] - v[i]);
+}
+
+static int file_exists(const char *p)
+{
+    struct stat st;
+    return stat(p, &st) == 0 && S_ISREG(st.st_mode);
+}
+
+/* A shipped scene: $WSS_SCENE_DIR, beside the build tree or the install, the
+ * source tree this build came from, the configured install folder. */
+static int find_scene(const char *name, char *out, size_t len)
+{
+    char exe[4096], dirs[6][4200];
+    int nd = 0;
+    const char *env = getenv("WSS_SCENE_DIR");
+    if (env && *env)
+        snprintf(dirs[nd++], sizeof dirs[0], "%s", env);
+    ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (n > 0) {
+        exe[n] = '\0';
+        char *slash = strrchr(exe, '/');
+        if (slash) {
+            *slash = '\0';
+            snprintf(dirs[nd++], sizeof dirs[0], "%s/../scenes", exe);
+            snprintf(dirs[nd++], sizeof dirs[0], "%s/../share/wss/scenes", exe);
+        }
+    }
+#ifdef WSS_SCENE_SRC_DIR
+    snprintf(dirs[nd++], sizeof dirs[0], "%s", WSS_SCENE_SRC_DIR);
+#endif
+#ifdef WSS_SCENE_INSTALL_DIR
+    snprintf(dirs[nd++], sizeof dirs[0], "%s", WSS_SCENE_INSTALL_DIR);
+#endif
+    for (int i = 0; i < nd; i++) {
+        int k = snprintf(out, len, "%s/%s.scene", dirs[i], name);
+        if (k > 0 && (size_t)k < len && file_exists(out))
+            return 0;
+    }
+    return -1;
+}
+
+/* ------------------------------------------------------------ the player */
+
+typedef struct Player {
+    const WssScene *sc;
+    PlayObject *obj;
+    WssDeviceProfile prof;
+    WssEstimator *est;
+    WssEstimatorKind kind;
+    WssRenderSettings base;       /* the scene's settings */
+    WssRenderSettings *objset;    /* per object (shading, material) */
+    WssCamera cam;
+    float (*model)[16];
+    int *present;
+    /* workloads of every option of every object for the frame (for the CSV) */
+    WssWorkload *work;            /* nobj x (WSS_MAX_LEVELS + 1) */
+    int frame;
+} Player;
+
+/* The controller's option list of object i: one option per level, estimated
+ * before drawing (WssOptionsFn). */
+static int object_options(void *user, int i, WssOption *opt, int max)
+{
+    Player *pl = user;
+    const PlayObject *po = &pl->obj[i];
+    const PlayLevel *b = &po->lv[0];
+    int n = po->levels + 1 < max ? po->levels + 1 : max;
+    for (int j = 0; j < n; j++) {
+        const PlayLevel *d = &po->lv[j];
+        WssEstimateObject eo = { 0 };
+        if (pl->kind == WSS_EST_EXACT) {
+            eo.nv = d->m.nv, eo.nf = d->m.nf, eo.pos = d->pos, eo.tri = d->tri;
+        } else {
+            eo.nv = b->m.nv, eo.nf = b->m.nf, eo.pos = b->pos, eo.tri = b->tri;
+            eo.levels = j;
+            eo.draw_nv = d->m.nv, eo.draw_nf = d->m.nf;
+        }
+        eo.bounds = d->bounds;
+        eo.model = pl->model[i];
+        eo.mode = wss_model_mode(&pl->objset[i]);
+        WssWorkload *w = &pl->work[i * (WSS_MAX_LEVELS + 1) + j];
+        int rc = wss_estimate(pl->est, pl->kind, &eo, &pl->cam, &pl->objset[i], w);
+        if (rc)
+            return rc;
+        double scale = pl->prof.scale > 0 ? pl->prof.scale : 1.0;
+        opt[j].level = j;
+        opt[j].eps_t = 1.0;
+        opt[j].cost_ms = wss_model_object_ms(&pl->prof, w) * scale;
+        opt[j].quality = w->rejected ? 0.0 : w->P * (1.0 - ldexp(1.0, -j));
+        opt[j].triangles = (double)d->m.nf;
+    }
+    return n;
+}
+
+static void frame_setup(Player *pl, int f)
+{
+    const WssScene *sc = pl->sc;
+    wss_scene_camera(sc, f, &pl->cam);
+    for (int i = 0; i < sc->nobj; i++) {
+        pl->present[i] = wss_scene_object_present(&sc->obj[i], f);
+        wss_scene_object_model(&sc->obj[i], f, pl->model[i]);
+    }
+}
+
+/* Draws the frame with the chosen levels; returns its wall time. */
+static double draw_frame(Player *pl, WssRender *r, const int *choice, WssRenderCounters *per,
+                         WssRenderCounters *total, int *rc_out)
+{
+    const WssScene *sc = pl->sc;
+    const WssTexture *bound = NULL;
+    double t0 = now_ms();
+    wss_render_begin_frame(r);
+    for (int i = 0; i < sc->nobj; i++) {
+        memset(&per[i], 0, sizeof per[i]);
+        if (choice[i] < 0)
+            continue;
+        const PlayObject *po = &pl->obj[i];
+        int rc = wss_render_configure(r, &pl->objset[i]);
+        if (!rc && sc->obj[i].textured && bound != &po->tex) {
+            rc = wss_render_set_texture(r, &po->tex);
+            bound = &po->tex;
+        }
+        if (!rc)
+            rc = wss_render_draw(r, &po->lv[choice[i]].m, pl->model[i], &pl->cam, &per[i]);
+        if (rc)
+            *rc_out = rc;
+    }
+    wss_render_end_frame(r, total);
+    return now_ms() - t0;
+}
+
+static void pin_one_core(void)
+{
+    cpu_set_t set;
+    if (sched_getaffinity(0, sizeof set, &set) != 0)
+        return;
+    int last = -1;
+    for (int c = 0; c < CPU_SETSIZE; c++)
+        if (CPU_ISSET(c, &set))
+            last = c;
+    if (last < 0)
+        return;
+    CPU_ZERO(&set);
+    CPU_SET(last, &set);
+    if (sched_setaffinity(0, sizeof set, &set) != 0)
+        fprintf(stderr, "%s: note: cannot pin to core %d\n", tool, last);
+}
+
+/* A scene for one input: the object at the origin, the camera orbiting it
+ * once in 240 frames at the design notes' default elevation and distance. */
+static void orbit_scene(const char *in, WssScene *sc)
+{
+    memset(sc, 0, sizeof *sc);
+    snprintf(sc->name, sizeof sc->name, "orbit");
+    sc->width = 640, sc->height = 480, sc->shading = WSS_SHADE_SMOOTH, sc->fov_deg = 45;
+    sc->frames = 240;
+    sc->nobj = 1;
+    WssSceneObject *o = &sc->obj[0];
+    snprintf(o->name, sizeof o->name, "object");
+    snprintf(o->source, sizeof o->source, "%s", in);
+    o->levels = 3;
+    o->scale = 1, o->fit_scale = 1;
+    o->rotate_axis[1] = o->spin_axis[1] = 1;
+    o->color[0] = o->color[1] = o->color[2] = 0.8f;
+    o->checker_size = 128, o->checker_cell = 16;
+}
+
+static void orbit_camera(WssScene *sc, const PlayObject *po)
+{
+    const float *b = po->lv[0].bounds;
+    double c[3], d = 0;
+    for (int k = 0; k < 3; k++) {
+        c[k] = 0.5 * (b[k] + b[k + 3]);
+        d += (b[k + 3] - b[k]) * (b[k + 3] - b[k]);
+    }
+    d = sqrt(d);
+    sc->ncam = 9;
+    for (int i = 0; i < 9; i++) {
+        double az = i * 45 * 3.14159265358979 / 180, el = 20 * 3.14159265358979 / 180;
+        WssSceneKey *k = &sc->cam[i];
+        k->frame = i * 30;
+        k->v[0] = c[0] + 1.5 * d * cos(el) * sin(az);
+        k->v[1] = c[1] + 1.5 * d * sin(el);
+        k->v[2] = c[2] + 1.5 * d * cos(el) * cos(az);
+        memcpy(k->v + 3, c, sizeof c);
+    }
+    sc->znear = 0.01 * d, sc->zfar = 2.5 * d;
+}
+
+typedef struct Options {
+    const char *in, *csv, *png_dir, *device;
+    double budget, budget_fraction;
+    WssControllerKind kind;
+    long level, frames, repeat;
+    WssEstimatorKind est;
+    WssRenderProfile profile;
+    int headless, json, pin, drift;
+} Options;
+
+static void parse_args(int argc, char **argv, Options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->budget = 1000.0 / 30.0, o->kind = WSS_CONTROL_PREDICTIVE, o->repeat = -1;
+    o->est = WSS_EST_BASE, o->profile = WSS_PROFILE_DESKTOP, o->pin = 1, o->drift = 1;
+    o->frames = -1;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+            usage();
+            exit(0);
+        } else if (!strcmp(a, "--headless")) {
+            o->headless = 1;
+        } else if (!strcmp(a, "--json")) {
+            o->json = 1;
+        } else if (!strcmp(a, "--no-pin")) {
+            o->pin = 0;
+        } else if (!strcmp(a, "--no-drift")) {
+            o->drift = 0;
+        } else if (a[0] == '-' && a[1] == '-') {
+            static const char *const valued[] = {
+                "--budget-ms", "--budget-fraction", "--controller", "--level", "--adapt",
+                "--estimator", "--profile", "--device", "--frames", "--csv", "--repeat",
+                "--png-dir" };
+            int known = 0;
+            for (size_t k = 0; k < sizeof valued / sizeof *valued; k++)
+                known |= !strcmp(a, valued[k]);
+            if (!known)
+                wss_tool_usage_error(tool, "unknown option %s", a);
+            if (i + 1 >= argc)
+                wss_tool_usage_error(tool, "%s needs a value", a);
+            const char *v = argv[++i];
+            char *end = NULL;
+            if (!strcmp(a, "--budget-ms") || !strcmp(a, "--budget-fraction")) {
+                double x = strtod(v, &end);
+                if (!*v || *end || !(x > 0) || !isfinite(x))
+                    wss_tool_usage_error(tool, "%s must be a number > 0", a);
+                if (!strcmp(a, "--budget-ms"))
+                    o->budget = x;
+                else
+                    o->budget_fraction = x;
+            } else if (!strcmp(a, "--controller")) {
+                if (!strcmp(v, "predictive"))
+                    o->kind = WSS_CONTROL_PREDICTIVE;
+                else if (!strcmp(v, "reactive"))
+                    o->kind = WSS_CONTROL_REACTIVE;
+                else if (!strcmp(v, "fixed"))
+                    o->kind = WSS_CONTROL_FIXED;
+                else
+                    wss_tool_usage_error(tool, "--controller must be predictive, reactive or "
+                                               "fixed");
+            } else if (!strcmp(a, "--level")) {
+                if (wss_tool_parse_long(v, 0, WSS_MAX_LEVELS, &o->level))
+                    wss_tool_usage_error(tool, "--level must be 0 to %d", WSS_MAX_LEVELS);
+            } else if (!strcmp(a, "--adapt")) {
+                if (!strcmp(v, "curvature") || !strcmp(v, "silhouette") || !strcmp(v, "auto"))
+                    wss_tool_usage_error(tool, "--adapt %s is not available in this build "
+                                               "(only uniform)", v);
+                if (strcmp(v, "uniform"))
+                    wss_tool_usage_error(tool, "--adapt must be uniform, curvature, "
+                                               "silhouette or auto");
+            } else if (!strcmp(a, "--estimator")) {
+                if (!strcmp(v, "base"))
+                    o->est = WSS_EST_BASE;
+                else if (!strcmp(v, "exact"))
+                    o->est = WSS_EST_EXACT;
+                else if (!strcmp(v, "bounds"))
+                    o->est = WSS_EST_BOUNDS;
+                else
+                    wss_tool_usage_error(tool, "--estimator must be base, exact or bounds");
+            } else if (!strcmp(a, "--profile")) {
+                if (!strcmp(v, "desktop"))
+                    o->profile = WSS_PROFILE_DESKTOP;
+                else if (!strcmp(v, "mobile"))
+                    o->profile = WSS_PROFILE_MOBILE;
+                else
+                    wss_tool_usage_error(tool, "--profile must be desktop or mobile");
+            } else if (!strcmp(a, "--device")) {
+                o->device = v;
+            } else if (!strcmp(a, "--frames")) {
+                if (wss_tool_parse_long(v, 1, 10000000, &o->frames))
+                    wss_tool_usage_error(tool, "--frames must be 1 to 10000000");
+            } else if (!strcmp(a, "--csv")) {
+                o->csv = v;
+            } else if (!strcmp(a, "--repeat")) {
+                if (wss_tool_parse_long(v, 1, 1000, &o->repeat))
+                    wss_tool_usage_error(tool, "--repeat must be 1 to 1000");
+            } else {
+                o->png_dir = v;
+            }
+        } else if (a[0] == '-' && a[1]) {
+            wss_tool_usage_error(tool, "unknown option %s", a);
+        } else if (!o->in) {
+            o->in = a;
+        } else {
+            wss_tool_usage_error(tool, "more than one input (%s and %s)", o->in, a);
+        }
+    }
+    if (!o->in)
+        wss_tool_usage_error(tool, "no scene or stream given");
+    if (o->repeat < 0)
+        o->repeat = o->headless ? 9 : 1;
+    if (o->csv && !o->headless)
+        wss_tool_usage_error(tool, "--csv needs --headless");
+}
+
+/* The scene named by IN: a file, a shipped scene, or one object on an orbit. */
+static void load_scene(const char *in, WssScene *sc, int *orbit)
+{
+    char mesh_dir[4096], path[4300], err[1024];
+    int have_meshes = wss_testdata_dir(mesh_dir, sizeof mesh_dir) == 0;
+    size_t n = strlen(in);
+    *orbit = 0;
+    const char *file = NULL;
+    if (n > 6 && !strcmp(in + n - 6, ".scene"))
+        file = in;
+    else if (!strchr(in, '/') && !strchr(in, '.') && strncmp(in, "shape:", 6) &&
+             find_scene(in, path, sizeof path) == 0)
+        file = path;
+    if (file) {
+        if (wss_scene_read(file, have_meshes ? mesh_dir : NULL, sc, err, sizeof err))
+            wss_tool_fail(tool, "%s", err);
+        return;
+    }
+    if (!strncmp(in, "shape:", 6) || file_exists(in)) {
+        orbit_scene(in, sc);
+        *orbit = 1;
+        return;
+    }
+    wss_tool_fail(tool, "%s: no such file, and not a shipped scene (figure7, house, "
+                        "clip-sweep)", in);
+}
+
+static void render_settings(const WssScene *sc, WssRenderProfile profile, WssRenderSettings *s)
+{
+    wss_render_default_settings(s);
+    s->width = sc->width, s->height = sc->height, s->profile = profile;
+    s->shading = sc->shading;
+    if (sc->nlights > 0) {
+        for (int i = 0; i < WSS_RENDER_MAX_LIGHTS; i++)
+            s->lights[i].enabled = 0;
+        for (int i = 0; i < sc->nlights; i++) {
+            WssLight l = s->lights[i];
+            l.enabled = 1;
+            l.type = sc->lights[i].type;
+            memcpy(l.position, sc->lights[i].position, sizeof l.position);
+            memcpy(l.diffuse, sc->lights[i].diffuse, sizeof l.diffuse);
+            memcpy(l.specular, sc->lights[i].specular, sizeof l.specular);
+            s->lights[i] = l;
+        }
+    }
+}
+
+/* The budget as a fraction of the model's costliest frame at the top levels. */
+static double budget_from_path(Player *pl, int frames, double fraction)
+{
+    const WssScene *sc = pl->sc;
+    double worst = 0;
+    WssOption opt[WSS_MAX_LEVELS + 1];
+    for (int f = 0; f < frames; f++) {
+        frame_setup(pl, f);
+        double t = pl->prof.tfixed.value * (pl->prof.scale > 0 ? pl->prof.scale : 1);
+        for (int i = 0; i < sc->nobj; i++)
+            if (pl->present[i]) {
+                int n = object_options(pl, i, opt, WSS_MAX_LEVELS + 1);
+                if (n > 0)
+                    t += opt[n - 1].cost_ms;
+            }
+        worst = t > worst ? t : worst;
+    }
+    return fraction * worst;
+}
+
+static void join_int(FILE *f, const int *v, int n)
+{
+    for (int i = 0; i < n; i++)
+        fprintf(f, "%s%d", i ? "|" : "", v[i]);
+}
+
+int main(int argc, char **argv)
+{
+    Options op;
+    parse_args(argc, argv, &op);
+    static WssScene sc;
+    int orbit = 0;
+    load_scene(op.in, &sc, &orbit);
+    char err[1200] = "";
+
+    Player pl = { 0 };
+    pl.sc = &sc;
+    pl.kind = op.est;
+    int nobj = sc.nobj;
+    pl.obj = calloc((size_t)nobj, sizeof *pl.obj);
+    pl.objset = calloc((size_t)nobj, sizeof *pl.objset);
+    pl.model = calloc((size_t)nobj, sizeof *pl.model);
+    pl.present = calloc((size_t)nobj, sizeof *pl.present);
+    pl.work = calloc((size_t)nobj * (WSS_MAX_LEVELS + 1), sizeof *pl.work);
+    int *choice = calloc((size_t)nobj, sizeof *choice);
+    int *lvl = calloc((size_t)nobj, sizeof *lvl);
+    WssRenderCounters *per = calloc((size_t)nobj, sizeof *per);
+    if (!pl.obj || !pl.objset || !pl.model || !pl.present || !pl.work || !choice || !lvl || !per)
+        wss_tool_fail(tool, "out of memory");
+    for (int i = 0; i < nobj; i++)
+        if (play_object_load(&sc.obj[i], op.profile, stderr, &pl.obj[i], err, sizeof err))
+            wss_tool_fail(tool, "%s: %s", sc.name, err);
+    for (int i = 0; i < nobj; i++) {
+        const float *b = pl.obj[i].lv[0].bounds;
+        double lo[3] = { b[0], b[1], b[2] }, hi[3] = { b[3], b[4], b[5] };
+        wss_scene_object_fit(&sc.obj[i], lo, hi);
+    }
+    if (orbit)
+        orbit_camera(&sc, &pl.obj[0]);
+
+    render_settings(&sc, op.profile, &pl.base);
+    for (int i = 0; i < nobj; i++) {
+        pl.objset[i] = pl.base;
+        if (sc.obj[i].textured)
+            pl.objset[i].shading = WSS_SHADE_TEXTURE;
+        else if (pl.objset[i].shading == WSS_SHADE_TEXTURE)
+            pl.objset[i].shading = WSS_SHADE_SMOOTH; /* nothing to sample */
+        memcpy(pl.objset[i].material.diffuse, sc.obj[i].color, sizeof sc.obj[i].color);
+    }
+
+    if (op.pin)
+        pin_one_core();
+    if (wss_profile_obtain(op.device, op.profile, sc.width, sc.height, stderr, &pl.prof, err,
+                           sizeof err))
+        wss_tool_fail(tool, "%s", err[0] ? err : "cannot obtain a device profile");
+    if (op.drift) {
+        double ratio = 1;
+        if (wss_profile_drift_check(&pl.prof, 300, &ratio) == 0)
+            fprintf(stderr, "%s: drift check: predictions scaled by %.3f\n", tool, ratio);
+        else
+            fprintf(stderr, "%s: note: the drift check failed; the profile is used as is\n", tool);
+    }
+    if (wss_estimator_open(&pl.est))
+        wss_tool_fail(tool, "out of memory");
+
+    int frames = op.frames > 0 ? (int)op.frames : sc.frames;
+    WssControlSettings cs;
+    wss_control_default_settings(&cs);
+    cs.kind = op.kind;
+    cs.budget_ms = op.budget_fraction > 0 ? budget_from_path(&pl, frames, op.budget_fraction)
+                                          : op.budget;
+    cs.fixed_level = (int)op.level;
+    cs.max_options = WSS_MAX_LEVELS + 1;
+    WssController *ctl = NULL;
+    if (wss_controller_open(&ctl, &cs, nobj))
+        wss_tool_fail(tool, "cannot set up the controller (budget %g ms)", cs.budget_ms);
+
+    WssRender *r = NULL;
+    int rc = wss_render_open(&r, &pl.base);
+    if (rc)
+        wss_tool_fail(tool, "cannot create the renderer: %s", wss_render_strerror(rc));
+
+#ifdef WSS_HAVE_SDL2
+    SDL_Window *win = NULL;
+    SDL_Renderer *sdl = NULL;
+    SDL_Texture *screen = NULL;
+    if (!op.headless) {
+        if (SDL_Init(SDL_INIT_VIDEO) != 0)
+            wss_tool_fail(tool, "cannot open a window (%s); use --headless", SDL_GetError());
+        win = SDL_CreateWindow("wss-play", SDL_WINDOWPOS_UNDEFINED, SDL_WINDOWPOS_UNDEFINED,
+                               sc.width, sc.height, 0);
+        sdl = win ? SDL_CreateRenderer(win, -1, 0) : NULL;
+        screen = sdl ? SDL_CreateTexture(sdl, SDL_PIXELFORMAT_RGBA32,
+                                         SDL_TEXTUREACCESS_STREAMING, sc.width, sc.height)
+                     : NULL;
+        if (!screen)
+            wss_tool_fail(tool, "cannot open a window (%s); use --headless", SDL_GetError());
+    }
+#else
+    if (!op.headless)
+        wss_tool_fail(tool, "this build has no SDL2 window; use --headless");
+#endif
+
+    FILE *csv = NULL;
+    if (op.csv) {
+        csv = strcmp(op.csv, "-") ? fopen(op.csv, "w") : stdout;
+        if (!csv)
+            wss_tool_fail(tool, "%s: cannot write", op.csv);
+        fprintf(csv, "frame,predicted_ms,measured_ms,overhead_ms,total_ms,budget_ms,noise,"
+                     "level,eps_t,triangles,V,F,S,P,pclipped,pculled,est_S,est_P,objects,"
+                     "controller,estimator,kept\n");
+    }
+    FILE *sum = csv == stdout ? stderr : stdout;
+    if (op.png_dir)
+        mkdir(op.png_dir, 0755);
+
+    double *times = malloc((size_t)op.repeat * sizeof *times);
+    double *errs = malloc((size_t)frames * sizeof *errs);
+    double *noises = malloc((size_t)frames * sizeof *noises);
+    if (!times || !errs || !noises)
+        wss_tool_fail(tool, "out of memory");
+    double overhead_hist[8] = { 0 }, sum_over = 0, sum_total = 0, sum_tris = 0, sum_meas = 0;
+    int within = 0, done = 0, quit = 0;
+    for (int f = 0; f < frames && !quit; f++) {
+        /* estimation and control, before anything is drawn */
+        /* the controller's own cost, expected as the median of the last 8
+         * frames' (a preempted frame does not inflate it) */
+        double hist[8];
+        int nh = f < 8 ? f : 8;
+        memcpy(hist, overhead_hist, sizeof hist);
+        double expect_over = nh ? quantile(hist, nh, 0.5) : 0;
+        double t0 = now_ms();
+        frame_setup(&pl, f);
+        WssChoice ci;
+        double tfixed = pl.prof.tfixed.value * (pl.prof.scale > 0 ? pl.prof.scale : 1);
+        rc = wss_controller_choose(ctl, object_options, &pl, pl.present, tfixed, expect_over,
+                                   choice, &ci);
+        double overhead = now_ms() - t0;
+        if (rc)
+            wss_tool_fail(tool, "%s: frame %d: estimation failed: %s", sc.name, f,
+                          wss_strerror(rc));
+        overhead_hist[f % 8] = overhead;
+
+        WssRenderCounters tot;
+        int drc = 0;
+        for (long k = 0; k < op.repeat; k++)
+            times[k] = draw_frame(&pl, r, choice, per, &tot, &drc);
+        if (drc)
+            wss_tool_fail(tool, "%s: frame %d: drawing failed: %s", sc.name, f,
+                          wss_render_strerror(drc));
+        double q1 = quantile(times, (int)op.repeat, 0.25), q3 = quantile(times, (int)op.repeat, 0.75);
+        double meas = quantile(times, (int)op.repeat, 0.5);
+        double noise = meas > 0 ? (q3 - q1) / meas : 0;
+        double total = meas + overhead;
+        wss_controller_feedback(ctl, total);
+
+        errs[done] = meas > 0 ? fabs(ci.predicted_ms - meas) / meas : 0;
+        noises[done] = noise;
+        within += total <= 1.05 * cs.budget_ms;
+        sum_over += overhead, sum_total += total, sum_meas += meas;
+        double tris = 0, est_S = 0, est_P = 0;
+        for (int i = 0; i < nobj; i++) {
+            lvl[i] = -1;
+            if (choice[i] < 0)
+                continue;
+            WssOptionList l = wss_controller_options(ctl, i);
+            lvl[i] = l.opt[choice[i]].level;
+            const WssWorkload *w = &pl.work[i * (WSS_MAX_LEVELS + 1) + choice[i]];
+            if (!w->rejected) {
+                est_S += w->S, est_P += w->P;
+                tris += (double)(per[i].setup);
+            }
+        }
+        sum_tris += tris;
+        if (csv) {
+            fprintf(csv, "%d,%.4f,%.4f,%.4f,%.4f,%.3f,%.4f,", f, ci.predicted_ms, meas, overhead,
+                    total, cs.budget_ms, noise);
+            join_int(csv, lvl, nobj);
+            fputc(',', csv);
+            for (int i = 0; i < nobj; i++)
+                fprintf(csv, "%s%s", i ? "|" : "", choice[i] < 0 ? "-" : "1");
+            fprintf(csv, ",%lld,%lld,%lld,%lld,%lld,", (long long)tot.setup, (long long)tot.V,
+                    (long long)tot.F, (long long)tot.S, (long long)tot.P);
+            for (int i = 0; i < nobj; i++)
+                fprintf(csv, "%s%.4f", i ? "|" : "",
+                        per[i].V ? (double)per[i].clipped / (double)per[i].V : 0.0);
+            fputc(',', csv);
+            for (int i = 0; i < nobj; i++) {
+                double t = (double)(per[i].F + per[i].Fc);
+                fprintf(csv, "%s%.4f", i ? "|" : "", t > 0 ? 1.0 - per[i].setup / t : 0.0);
+            }
+            fprintf(csv, ",%.0f,%.0f,%d,%s,%s,%d\n", est_S, est_P, nobj,
+                    op.kind == WSS_CONTROL_PREDICTIVE ? "predictive"
+                    : op.kind == WSS_CONTROL_REACTIVE ? "reactive" : "fixed",
+                    wss_estimator_name(op.est), ci.kept);
+        }
+        if (op.png_dir) {
+            char png[4200];
+            snprintf(png, sizeof png, "%s/frame_%05d.png", op.png_dir, f);
+            if ((rc = wss_render_write_png(r, png)) != 0)
+                wss_tool_fail(tool, "%s: cannot write: %s", png, wss_render_strerror(rc));
+        }
+#ifdef WSS_HAVE_SDL2
+        if (screen) {
+            SDL_UpdateTexture(screen, NULL, wss_render_color(r), sc.width * 4);
+            SDL_RenderClear(sdl);
+            SDL_RenderCopy(sdl, screen, NULL, NULL);
+            SDL_RenderPresent(sdl);
+            SDL_Event ev;
+            while (SDL_PollEvent(&ev))
+                if (ev.type == SDL_QUIT ||
+                    (ev.type == SDL_KEYDOWN && ev.key.keysym.sym == SDLK_ESCAPE))
+                    quit = 1;
+        }
+#endif
+        done++;
+    }
+    double noise_med = done ? quantile(noises, done, 0.5) : 0;
+    double mean_err = 0;
+    for (int i = 0; i < done; i++)
+        mean_err += errs[i] / (done ? done : 1);
+    double p95 = done ? quantile(errs, done, 0.95) : 0, emax = done ? errs[done - 1] : 0;
+    const char *cname = op.kind == WSS_CONTROL_PREDICTIVE ? "predictive"
+                        : op.kind == WSS_CONTROL_REACTIVE ? "reactive" : "fixed";
+    if (op.json) {
+        fprintf(sum, "{\"scene\": ");
+        if (sum == stdout)
+            wss_tool_json_string(sc.name);
+        else
+            fprintf(sum, "\"%s\"", orbit ? "orbit" : "scene");
+        fprintf(sum, ", \"controller\": \"%s\", \"estimator\": \"%s\", \"frames\": %d, "
+                     "\"budget_ms\": %.4f, \"within\": %d, \"within_pct\": %.2f, "
+                     "\"mean_abs_err_pct\": %.3f, \"p95_err_pct\": %.3f, \"max_err_pct\": %.3f, "
+                     "\"noise_pct\": %.3f, \"mean_total_ms\": %.4f, \"mean_measured_ms\": %.4f, "
+                     "\"mean_overhead_ms\": %.4f, \"overhead_pct\": %.3f, "
+                     "\"mean_triangles\": %.1f, \"scale\": %.4f}\n",
+                cname, wss_estimator_name(op.est), done, cs.budget_ms, within,
+                done ? 100.0 * within / done : 0, 100 * mean_err, 100 * p95, 100 * emax,
+                100 * noise_med, done ? sum_total / done : 0, done ? sum_meas / done : 0,
+                done ? sum_over / done : 0, sum_total > 0 ? 100 * sum_over / sum_total : 0,
+                done ? sum_tris / done : 0, pl.prof.scale);
+    } else {
+        fprintf(sum,
+                "%s: %s, %s controller, %s estimator, budget %.2f ms: %d of %d frames within "
+                "budget+5%% (%.1f%%); prediction error mean %.1f%%, p95 %.1f%%, max %.1f%% "
+                "(repeat noise %.1f%%); overhead %.3f ms (%.2f%% of the frame); "
+                "mean triangles %.0f\n",
+                tool, sc.name, cname, wss_estimator_name(op.est), cs.budget_ms, within, done,
+                done ? 100.0 * within / done : 0, 100 * mean_err, 100 * p95, 100 * emax,
+                100 * noise_med, done ? sum_over / done : 0,
+                sum_total > 0 ? 100 * sum_over / sum_total : 0, done ? sum_tris / done : 0);
+    }
+    if (csv && csv != stdout && fclose(csv) != 0)
+        wss_tool_fail(tool, "%s: write error", op.csv);
+#ifdef WSS_HAVE_SDL2
+    if (screen) {
+        SDL_DestroyTexture(screen);
+        SDL_DestroyRenderer(sdl);
+        SDL_DestroyWindow(win);
+        SDL_Quit();
+    }
+#endif
+    free(times), free(errs), free(noises);
+    wss_render_close(r);
+    wss_controller_close(ctl);
+    wss_estimator_close(pl.est);
+    for (int i = 0; i < nobj; i++)
+        play_object_free(&pl.obj[i]);
+    free(pl.obj), free(pl.objset), free(pl.model), free(pl.present), free(pl.work);
+    free(choice), free(lvl), free(per);
+    return 0;
+}

@@ -38,6 +38,9 @@ static void usage(void)
         "  --level L              the fixed controller's level (default 0)\n"
         "  --adapt MODE           uniform (default; the non-uniform modes are not built yet)\n"
         "  --estimator E          base (default), exact or bounds\n"
+        "  --per-level            estimate every level on its own (default: the base and\n"
+        "                         bounds estimators run once, at the top level, and the\n"
+        "                         lower levels are derived from it)\n"
         "  --profile P            desktop (default) or mobile\n"
         "  --device FILE          device profile (default: cached for this host and build,\n"
         "                         calibrated automatically when missing)\n"
@@ -49,6 +52,10 @@ static void usage(void)
         "                         (default 9 headless, 1 in a window)\n"
         "  --png-dir DIR          write every frame as DIR/frame_NNNNN.png\n"
         "  --no-pin               do not pin to one core\n"
+        "  --clock wall|cpu       what measured_ms is and the reactive controller sees: the\n"
+        "                         wall time (default) or the thread's processor time, which\n"
+        "                         other processes sharing the core do not inflate (the\n"
+        "                         calibration's clock; the drift check then uses it too)\n"
         "  --json                 the summary as one JSON object on stdout\n"
         "  -h, --help             this text\n",
         tool);
@@ -60,6 +67,20 @@ static double now_ms(void)
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
+
+/* The thread's processor time: what the frame cost this thread, without the
+ * time other processes sharing the core took from it. */
+static double cpu_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+static int use_cpu_clock;
+
+/* The clock frames are measured and controlled with (--clock). */
+static double clock_ms(void) { return use_cpu_clock ? cpu_ms() : now_ms(); }
 
 static int cmp_double(const void *a, const void *b)
 {
@@ -131,18 +152,43 @@ typedef struct Player {
     int *present;
     /* workloads of every option of every object for the frame (for the CSV) */
     WssWorkload *work;            /* nobj x (WSS_MAX_LEVELS + 1) */
-    int frame;
+    int per_level;                /* 1: one estimate per level (--per-level) */
 } Player;
 
+/* Level j's workload from the top level's (section 5.1's extrapolation run
+ * backwards): triangles and vertices are the mesh's own, spans and the
+ * clipper's counts scale with the edge subdivision 2^j, pixels and the
+ * clipped fraction stay, the set-up triangles scale with F. */
+static void derive_level(const WssWorkload *top, int L, int j, double nv, double nf,
+                         WssWorkload *w)
+{
+    *w = *top;
+    w->V = nv, w->F = nf;
+    if (top->rejected || top->F <= 0)
+        return;
+    double k = ldexp(1.0, j - L);
+    w->Vc = top->Vc * k, w->Fc = top->Fc * k;
+    w->S = top->S * k;
+    double setup = (1 - top->pculled) * (top->F + top->Fc) * (nf / top->F);
+    double tris = w->F + w->Fc;
+    double pc = tris > 0 ? 1 - setup / tris : 0;
+    w->pculled = pc < 0 ? 0 : pc > 1 ? 1 : pc;
+}
+
 /* The controller's option list of object i: one option per level, estimated
- * before drawing (WssOptionsFn). */
+ * before drawing (WssOptionsFn). The base-mesh and bounds estimators run once,
+ * at the top level, and the other levels follow from it (derive_level), unless
+ * --per-level asks for one estimate per level; the exact one draws each
+ * level's own mesh. */
 static int object_options(void *user, int i, WssOption *opt, int max)
 {
     Player *pl = user;
     const PlayObject *po = &pl->obj[i];
     const PlayLevel *b = &po->lv[0];
     int n = po->levels + 1 < max ? po->levels + 1 : max;
-    for (int j = 0; j < n; j++) {
+    int one_pass = pl->kind != WSS_EST_EXACT && !pl->per_level && n > 1;
+    WssWorkload *work = &pl->work[i * (WSS_MAX_LEVELS + 1)];
+    for (int j = one_pass ? n - 1 : 0; j < n; j++) {
         const PlayLevel *d = &po->lv[j];
         WssEstimateObject eo = { 0 };
         if (pl->kind == WSS_EST_EXACT) {
@@ -155,16 +201,21 @@ static int object_options(void *user, int i, WssOption *opt, int max)
         eo.bounds = d->bounds;
         eo.model = pl->model[i];
         eo.mode = wss_model_mode(&pl->objset[i]);
-        WssWorkload *w = &pl->work[i * (WSS_MAX_LEVELS + 1) + j];
-        int rc = wss_estimate(pl->est, pl->kind, &eo, &pl->cam, &pl->objset[i], w);
+        int rc = wss_estimate(pl->est, pl->kind, &eo, &pl->cam, &pl->objset[i], &work[j]);
         if (rc)
             return rc;
-        double scale = pl->prof.scale > 0 ? pl->prof.scale : 1.0;
+    }
+    if (one_pass)
+        for (int j = 0; j < n - 1; j++)
+            derive_level(&work[n - 1], n - 1, j, po->lv[j].m.nv, po->lv[j].m.nf, &work[j]);
+    double scale = pl->prof.scale > 0 ? pl->prof.scale : 1.0;
+    for (int j = 0; j < n; j++) {
+        const WssWorkload *w = &work[j];
         opt[j].level = j;
         opt[j].eps_t = 1.0;
         opt[j].cost_ms = wss_model_object_ms(&pl->prof, w) * scale;
         opt[j].quality = w->rejected ? 0.0 : w->P * (1.0 - ldexp(1.0, -j));
-        opt[j].triangles = (double)d->m.nf;
+        opt[j].triangles = (double)po->lv[j].m.nf;
     }
     return n;
 }
@@ -179,13 +230,14 @@ static void frame_setup(Player *pl, int f)
     }
 }
 
-/* Draws the frame with the chosen levels; returns its wall time. */
+/* Draws the frame with the chosen levels; returns its wall time and, in
+ * *cpu, its processor time. */
 static double draw_frame(Player *pl, WssRender *r, const int *choice, WssRenderCounters *per,
-                         WssRenderCounters *total, int *rc_out)
+                         WssRenderCounters *total, int *rc_out, double *cpu)
 {
     const WssScene *sc = pl->sc;
     const WssTexture *bound = NULL;
-    double t0 = now_ms();
+    double c0 = cpu_ms(), t0 = now_ms();
     wss_render_begin_frame(r);
     for (int i = 0; i < sc->nobj; i++) {
         memset(&per[i], 0, sizeof per[i]);
@@ -203,7 +255,77 @@ static double draw_frame(Player *pl, WssRender *r, const int *choice, WssRenderC
             *rc_out = rc;
     }
     wss_render_end_frame(r, total);
-    return now_ms() - t0;
+    double t = now_ms() - t0;
+    *cpu = cpu_ms() - c0;
+    return t;
+}
+
+/* The drift check on the processor clock (the library's runs on the wall
+ * clock): a procedural torus drawn for about max_ms, its counted workload
+ * priced by the model, the median measured / predicted ratio becomes the
+ * profile's scale. */
+static int cpu_drift_check(WssDeviceProfile *p, double max_ms, double *ratio)
+{
+    WssMesh m = { 0 };
+    int rc = wss_shape_make(WSS_SHAPE_TORUS, 20000, &m);
+    if (rc)
+        return rc;
+    PlayLevel lv;
+    float *pos = malloc((size_t)m.nv * 3 * sizeof *pos), *nrm = malloc((size_t)m.nv * 3 * sizeof *nrm);
+    if (!pos || !nrm) {
+        free(pos), free(nrm), wss_mesh_free(&m);
+        return WSS_ERR_NOMEM;
+    }
+    for (int32_t i = 0; i < m.nv * 3; i++)
+        pos[i] = (float)m.pos[i];
+    wss_render_vertex_normals(m.nv, pos, m.nf, m.tri, nrm);
+    memset(&lv, 0, sizeof lv);
+    lv.m = (WssRenderMesh){ .nv = m.nv, .nf = m.nf, .pos = pos, .normal = nrm, .tri = m.tri };
+    WssRenderSettings s;
+    wss_render_default_settings(&s);
+    s.width = p->width, s.height = p->height, s.profile = p->profile;
+    int32_t *xpos = NULL;
+    if (p->profile == WSS_PROFILE_MOBILE) {
+        xpos = malloc((size_t)m.nv * 3 * sizeof *xpos);
+        if (!xpos || wss_render_to_fixed(m.nv, pos, xpos)) {
+            free(pos), free(nrm), free(xpos), wss_mesh_free(&m);
+            return WSS_ERR_NOMEM;
+        }
+        lv.m.xpos = xpos;
+    }
+    WssRender *r = NULL;
+    rc = wss_render_open(&r, &s);
+    double lo[3], hi[3];
+    wss_mesh_bounds(&m, lo, hi);
+    WssCamera cam;
+    wss_camera_view(lo, hi, 30, 20, 1.5, s.width, s.height, &cam);
+    double t[64], pred = 0;
+    int n = 0;
+    double start = cpu_ms();
+    while (!rc && n < 64 && (n < 6 || cpu_ms() - start < max_ms)) {
+        WssRenderCounters k;
+        double t0 = cpu_ms();
+        wss_render_begin_frame(r);
+        rc = wss_render_draw(r, &lv.m, NULL, &cam, NULL);
+        wss_render_end_frame(r, &k);
+        t[n++] = cpu_ms() - t0;
+        WssWorkload w;
+        wss_workload_from_counters(&k, &s, &w);
+        double keep = p->scale;
+        p->scale = 1.0;
+        pred = wss_model_frame_ms(p, &w, 1);
+        p->scale = keep;
+    }
+    wss_render_close(r);
+    free(pos), free(nrm), free(xpos);
+    wss_mesh_free(&m);
+    if (rc)
+        return rc;
+    if (!(pred > 0))
+        return WSS_ERR_INVAL;
+    *ratio = quantile(t + 1, n - 1, 0.5) / pred; /* the first frame warms the caches */
+    p->scale = *ratio;
+    return 0;
 }
 
 static void pin_one_core(void)
@@ -271,7 +393,7 @@ typedef struct Options {
     long level, frames, repeat;
     WssEstimatorKind est;
     WssRenderProfile profile;
-    int headless, json, pin, drift;
+    int headless, json, pin, drift, cpu_clock, per_level;
 } Options;
 
 static void parse_args(int argc, char **argv, Options *o)
@@ -293,11 +415,13 @@ static void parse_args(int argc, char **argv, Options *o)
             o->pin = 0;
         } else if (!strcmp(a, "--no-drift")) {
             o->drift = 0;
+        } else if (!strcmp(a, "--per-level")) {
+            o->per_level = 1;
         } else if (a[0] == '-' && a[1] == '-') {
             static const char *const valued[] = {
                 "--budget-ms", "--budget-fraction", "--controller", "--level", "--adapt",
                 "--estimator", "--profile", "--device", "--frames", "--csv", "--repeat",
-                "--png-dir" };
+                "--png-dir", "--clock" };
             int known = 0;
             for (size_t k = 0; k < sizeof valued / sizeof *valued; k++)
                 known |= !strcmp(a, valued[k]);
@@ -351,6 +475,13 @@ static void parse_args(int argc, char **argv, Options *o)
                     o->profile = WSS_PROFILE_MOBILE;
                 else
                     wss_tool_usage_error(tool, "--profile must be desktop or mobile");
+            } else if (!strcmp(a, "--clock")) {
+                if (!strcmp(v, "wall"))
+                    o->cpu_clock = 0;
+                else if (!strcmp(v, "cpu"))
+                    o->cpu_clock = 1;
+                else
+                    wss_tool_usage_error(tool, "--clock must be wall or cpu");
             } else if (!strcmp(a, "--device")) {
                 o->device = v;
             } else if (!strcmp(a, "--frames")) {
@@ -465,6 +596,7 @@ int main(int argc, char **argv)
     Player pl = { 0 };
     pl.sc = &sc;
     pl.kind = op.est;
+    pl.per_level = op.per_level;
     int nobj = sc.nobj;
     pl.obj = calloc((size_t)nobj, sizeof *pl.obj);
     pl.objset = calloc((size_t)nobj, sizeof *pl.objset);
@@ -502,12 +634,25 @@ int main(int argc, char **argv)
     if (wss_profile_obtain(op.device, op.profile, sc.width, sc.height, stderr, &pl.prof, err,
                            sizeof err))
         wss_tool_fail(tool, "%s", err[0] ? err : "cannot obtain a device profile");
+    use_cpu_clock = op.cpu_clock;
     if (op.drift) {
-        double ratio = 1;
-        if (wss_profile_drift_check(&pl.prof, 300, &ratio) == 0)
-            fprintf(stderr, "%s: drift check: predictions scaled by %.3f\n", tool, ratio);
-        else
+        /* three short checks, the median: one preempted check on a shared
+         * machine does not set the scale for the whole run */
+        double ratio[3];
+        int ok = 1;
+        for (int k = 0; k < 3 && ok; k++)
+            ok = (op.cpu_clock ? cpu_drift_check(&pl.prof, 100, &ratio[k])
+                               : wss_profile_drift_check(&pl.prof, 100, &ratio[k])) == 0;
+        if (ok) {
+            pl.prof.scale = quantile(ratio, 3, 0.5);
+            fprintf(stderr, "%s: drift check (%s clock): predictions scaled by %.3f (checks "
+                            "%.3f %.3f %.3f)\n",
+                    tool, op.cpu_clock ? "cpu" : "wall", pl.prof.scale, ratio[0], ratio[1],
+                    ratio[2]);
+        } else {
+            pl.prof.scale = 1;
             fprintf(stderr, "%s: note: the drift check failed; the profile is used as is\n", tool);
+        }
     }
     if (wss_estimator_open(&pl.est))
         wss_tool_fail(tool, "out of memory");
@@ -557,16 +702,18 @@ int main(int argc, char **argv)
             wss_tool_fail(tool, "%s: cannot write", op.csv);
         fprintf(csv, "frame,predicted_ms,measured_ms,overhead_ms,total_ms,budget_ms,noise,"
                      "level,eps_t,triangles,V,F,S,P,pclipped,pculled,est_S,est_P,objects,"
-                     "controller,estimator,kept\n");
+                     "controller,estimator,kept,wall_ms,cpu_ms,clock\n");
     }
     FILE *sum = csv == stdout ? stderr : stdout;
     if (op.png_dir)
         mkdir(op.png_dir, 0755);
 
     double *times = malloc((size_t)op.repeat * sizeof *times);
+    double *walls = malloc((size_t)op.repeat * sizeof *walls);
+    double *cpus = malloc((size_t)op.repeat * sizeof *cpus);
     double *errs = malloc((size_t)frames * sizeof *errs);
     double *noises = malloc((size_t)frames * sizeof *noises);
-    if (!times || !errs || !noises)
+    if (!times || !walls || !cpus || !errs || !noises)
         wss_tool_fail(tool, "out of memory");
     double overhead_hist[8] = { 0 }, sum_over = 0, sum_total = 0, sum_tris = 0, sum_meas = 0;
     int within = 0, done = 0, quit = 0;
@@ -578,13 +725,13 @@ int main(int argc, char **argv)
         int nh = f < 8 ? f : 8;
         memcpy(hist, overhead_hist, sizeof hist);
         double expect_over = nh ? quantile(hist, nh, 0.5) : 0;
-        double t0 = now_ms();
+        double t0 = clock_ms();
         frame_setup(&pl, f);
         WssChoice ci;
         double tfixed = pl.prof.tfixed.value * (pl.prof.scale > 0 ? pl.prof.scale : 1);
         rc = wss_controller_choose(ctl, object_options, &pl, pl.present, tfixed, expect_over,
                                    choice, &ci);
-        double overhead = now_ms() - t0;
+        double overhead = clock_ms() - t0;
         if (rc)
             wss_tool_fail(tool, "%s: frame %d: estimation failed: %s", sc.name, f,
                           wss_strerror(rc));
@@ -592,8 +739,12 @@ int main(int argc, char **argv)
 
         WssRenderCounters tot;
         int drc = 0;
-        for (long k = 0; k < op.repeat; k++)
-            times[k] = draw_frame(&pl, r, choice, per, &tot, &drc);
+        for (long k = 0; k < op.repeat; k++) {
+            walls[k] = draw_frame(&pl, r, choice, per, &tot, &drc, &cpus[k]);
+            times[k] = op.cpu_clock ? cpus[k] : walls[k];
+        }
+        double wall_med = quantile(walls, (int)op.repeat, 0.5);
+        double cpu_med = quantile(cpus, (int)op.repeat, 0.5);
         if (drc)
             wss_tool_fail(tool, "%s: frame %d: drawing failed: %s", sc.name, f,
                           wss_render_strerror(drc));
@@ -638,10 +789,12 @@ int main(int argc, char **argv)
                 double t = (double)(per[i].F + per[i].Fc);
                 fprintf(csv, "%s%.4f", i ? "|" : "", t > 0 ? 1.0 - per[i].setup / t : 0.0);
             }
-            fprintf(csv, ",%.0f,%.0f,%d,%s,%s,%d\n", est_S, est_P, nobj,
+            fprintf(csv, ",%.0f,%.0f,%d,%s,%s%s,%d,%.4f,%.4f,%s\n", est_S, est_P, nobj,
                     op.kind == WSS_CONTROL_PREDICTIVE ? "predictive"
                     : op.kind == WSS_CONTROL_REACTIVE ? "reactive" : "fixed",
-                    wss_estimator_name(op.est), ci.kept);
+                    wss_estimator_name(op.est),
+                    op.per_level && op.est != WSS_EST_EXACT ? "-per-level" : "", ci.kept, wall_med, cpu_med,
+                    op.cpu_clock ? "cpu" : "wall");
         }
         if (op.png_dir) {
             char png[4200];
@@ -682,19 +835,20 @@ int main(int argc, char **argv)
                      "\"mean_abs_err_pct\": %.3f, \"p95_err_pct\": %.3f, \"max_err_pct\": %.3f, "
                      "\"noise_pct\": %.3f, \"mean_total_ms\": %.4f, \"mean_measured_ms\": %.4f, "
                      "\"mean_overhead_ms\": %.4f, \"overhead_pct\": %.3f, "
-                     "\"mean_triangles\": %.1f, \"scale\": %.4f}\n",
+                     "\"mean_triangles\": %.1f, \"scale\": %.4f, \"clock\": \"%s\"}\n",
                 cname, wss_estimator_name(op.est), done, cs.budget_ms, within,
                 done ? 100.0 * within / done : 0, 100 * mean_err, 100 * p95, 100 * emax,
                 100 * noise_med, done ? sum_total / done : 0, done ? sum_meas / done : 0,
                 done ? sum_over / done : 0, sum_total > 0 ? 100 * sum_over / sum_total : 0,
-                done ? sum_tris / done : 0, pl.prof.scale);
+                done ? sum_tris / done : 0, pl.prof.scale, op.cpu_clock ? "cpu" : "wall");
     } else {
         fprintf(sum,
-                "%s: %s, %s controller, %s estimator, budget %.2f ms: %d of %d frames within "
+                "%s: %s, %s controller, %s estimator, %s clock, budget %.2f ms: %d of %d frames within "
                 "budget+5%% (%.1f%%); prediction error mean %.1f%%, p95 %.1f%%, max %.1f%% "
                 "(repeat noise %.1f%%); overhead %.3f ms (%.2f%% of the frame); "
                 "mean triangles %.0f\n",
-                tool, sc.name, cname, wss_estimator_name(op.est), cs.budget_ms, within, done,
+                tool, sc.name, cname, wss_estimator_name(op.est), op.cpu_clock ? "cpu" : "wall",
+                cs.budget_ms, within, done,
                 done ? 100.0 * within / done : 0, 100 * mean_err, 100 * p95, 100 * emax,
                 100 * noise_med, done ? sum_over / done : 0,
                 sum_total > 0 ? 100 * sum_over / sum_total : 0, done ? sum_tris / done : 0);
@@ -709,7 +863,7 @@ int main(int argc, char **argv)
         SDL_Quit();
     }
 #endif
-    free(times), free(errs), free(noises);
+    free(times), free(walls), free(cpus), free(errs), free(noises);
     wss_render_close(r);
     wss_controller_close(ctl);
     wss_estimator_close(pl.est);

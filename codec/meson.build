@@ -22,6 +22,8 @@ codec_sources = files(
   'remesh_unflip.c', # the check of a reconstructed level: flipped triangles relaxed on the original
   'entropy.c',       # adaptive binary range coder and integer binarisation
   'stream_v0.c',     # the version-0 stream: header, base, coefficient chunks
+  'adapt.c',         # non-uniform selection: subdivision codes, counts, selected triangles
+  'adapt_criteria.c', # curvature and silhouette criteria on the base, back-face cones, options
 )
 
 codec_cargs = []

@@ -16,6 +16,7 @@ codec_unit_tests = {
   'entropy': files('test_entropy.c'),
   'stream': files('test_stream.c'),
   'base_draco': files('test_base_draco.c'),
+  'adapt': files('test_adapt.c'),
 }
 foreach name, src : codec_unit_tests
   exe = executable('test_' + name, src,
@@ -26,6 +27,9 @@ endforeach
 # The public header compiles alone as strict C99 and C17.
 foreach std : ['c99', 'c17']
   test('header-' + std, executable('test_header_' + std, files('test_header.c'),
+      dependencies : [codec_dep], override_options : ['c_std=' + std], c_args : ['-pedantic']),
+    suite : 'unit')
+  test('header-adapt-' + std, executable('test_header_adapt_' + std, files('test_header_adapt.c'),
       dependencies : [codec_dep], override_options : ['c_std=' + std], c_args : ['-pedantic']),
     suite : 'unit')
 endforeach

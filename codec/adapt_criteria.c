@@ -1,0 +1,355 @@
+/* Criteria on the base mesh (Tack et al. 2004, section 5.2.1): the static
+ * curvature criterion (split the common edge of two faces whose unit normals'
+ * dot product is below a threshold) and the dynamic silhouette criterion
+ * (split the common edge of a front- and a back-facing face, after Benichou
+ * and Elber 1999), with back-facing base triangles dropped by a normal-cone
+ * test (Shirman and Abi-Ezzi 1993), and the operating points they reach.
+ *
+ * eps_t mapping. The paper has eps_t = 0 give the base mesh and eps_t = 1
+ * uniform subdivision, but a plain "dot < eps_t" test gives neither end
+ * exactly (edges with a dot product below 0 split at eps_t = 0, flat edges
+ * never split at 1). Here eps_t is the share of base edges split, taken in
+ * order of increasing dot product: the same criterion, whose threshold is the
+ * dot product at rank eps_t * edges of the sorted distribution
+ * (wss_adapt_dot_threshold), with both end points exact and the triangle count
+ * growing smoothly with eps_t whatever the mesh's distribution of angles. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sr_internal.h"
+#include "wss_adapt.h"
+
+/* Extra half-angle of every normal cone. The cones bound the faces of each
+ * level of the patch; a drawn mixed-level triangle joins points of finer
+ * levels, whose normal can lean a little outside them. bench_adapt counts
+ * the front-facing triangles this ever drops (none on the meshes measured). */
+#define CONE_MARGIN 0.10
+
+#define HALF_PI 1.57079632679489661923
+
+struct WssAdapt {
+    const WssSemiRegular *sr;
+    WssLattice lat;
+    int level;
+    double *normal;     /* 3 * nbf unit base face normals (lattice coordinates) */
+    double *centroid;   /* 3 * nbf base face centroids */
+    double *dot;        /* nbe normal dot products (1 on boundary edges) */
+    int32_t *order;     /* nbe edges by increasing dot, ties by index */
+    double *cone;       /* 9 * nbf: axis xyz, sin and cos of (half-angle + margin),
+                           bounding sphere centre xyz and radius */
+    double *cone_angle; /* nbf half-angles with the margin */
+};
+
+static void sub3(const double *a, const double *b, double *o)
+{
+    o[0] = a[0] - b[0], o[1] = a[1] - b[1], o[2] = a[2] - b[2];
+}
+static double dot3(const double *a, const double *b)
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+static double unit_normal(const double *p0, const double *p1, const double *p2, double *n)
+{
+    double a[3], b[3];
+    sub3(p1, p0, a), sub3(p2, p0, b);
+    n[0] = a[1] * b[2] - a[2] * b[1];
+    n[1] = a[2] * b[0] - a[0] * b[2];
+    n[2] = a[0] * b[1] - a[1] * b[0];
+    const double l = sqrt(dot3(n, n));
+    if (l > 0)
+        n[0] /= l, n[1] /= l, n[2] /= l;
+    return l;
+}
+static void load(const int32_t *q, double *p)
+{
+    p[0] = q[0], p[1] = q[1], p[2] = q[2];
+}
+
+typedef struct EdgeKey {
+    double dot;
+    int32_t e;
+} EdgeKey;
+static int cmp_edge(const void *pa, const void *pb)
+{
+    const EdgeKey *a = pa, *b = pb;
+    if (a->dot != b->dot)
+        return a->dot < b->dot ? -1 : 1;
+    return (a->e > b->e) - (a->e < b->e);
+}
+
+/* Visits the lattice triangles of base triangle t at level j with their
+ * corner positions (lattice coordinates as doubles). */
+typedef void (*TriFn)(void *ctx, const double *p0, const double *p1, const double *p2);
+static void for_each_patch_triangle(const WssSemiRegular *sr, int j, int32_t t, TriFn fn, void *ctx)
+{
+    const int64_t n = (int64_t)1 << j;
+    const int32_t *q = sr->pos[j];
+    for (int64_t v = 0; v < n; v++) {
+        for (int64_t u = 0; u < n - v; u++) {
+            double a[3], b[3], c[3], d[3];
+            load(q + 3 * (size_t)wss_sr_id(sr, j, t, u, v), a);
+            load(q + 3 * (size_t)wss_sr_id(sr, j, t, u + 1, v), b);
+            load(q + 3 * (size_t)wss_sr_id(sr, j, t, u, v + 1), c);
+            fn(ctx, a, b, c);
+            if (u + 1 < n - v) {
+                load(q + 3 * (size_t)wss_sr_id(sr, j, t, u + 1, v + 1), d);
+                fn(ctx, b, d, c);
+            }
+        }
+    }
+}
+
+typedef struct ConeAcc {
+    double sum[3], axis[3], mincos;
+    double lo[3], hi[3], centre[3], r2;
+    int pass;
+} ConeAcc;
+
+static void cone_visit(void *ctx, const double *p0, const double *p1, const double *p2)
+{
+    ConeAcc *c = ctx;
+    double n[3];
+    const double area = unit_normal(p0, p1, p2, n);
+    const double *p[3] = {p0, p1, p2};
+    if (c->pass == 0) {
+        for (int k = 0; k < 3; k++)
+            c->sum[k] += n[k];
+        for (int i = 0; i < 3; i++)
+            for (int k = 0; k < 3; k++) {
+                c->lo[k] = p[i][k] < c->lo[k] ? p[i][k] : c->lo[k];
+                c->hi[k] = p[i][k] > c->hi[k] ? p[i][k] : c->hi[k];
+            }
+        return;
+    }
+    if (area > 0) {
+        const double cs = dot3(n, c->axis);
+        c->mincos = cs < c->mincos ? cs : c->mincos;
+    }
+    for (int i = 0; i < 3; i++) {
+        double d[3];
+        sub3(p[i], c->centre, d);
+        const double r2 = dot3(d, d);
+        c->r2 = r2 > c->r2 ? r2 : c->r2;
+    }
+}
+
+static void build_cone(const WssAdapt *a, int32_t t, double *out, double *angle)
+{
+    const WssSemiRegular *sr = a->sr;
+    ConeAcc c;
+    memset(&c, 0, sizeof c);
+    for (int k = 0; k < 3; k++)
+        c.lo[k] = INFINITY, c.hi[k] = -INFINITY;
+    for (c.pass = 0; c.pass < 2; c.pass++) {
+        if (c.pass == 1) {
+            const double l = sqrt(dot3(c.sum, c.sum));
+            for (int k = 0; k < 3; k++) {
+                c.axis[k] = l > 0 ? c.sum[k] / l : a->normal[3 * t + k];
+                c.centre[k] = 0.5 * (c.lo[k] + c.hi[k]);
+            }
+            c.mincos = 1;
+        }
+        for (int j = 0; j <= a->level; j++)
+            if (sr->pos[j])
+                for_each_patch_triangle(sr, j, t, cone_visit, &c);
+    }
+    double half = acos(c.mincos < -1 ? -1 : c.mincos > 1 ? 1 : c.mincos) + CONE_MARGIN;
+    *angle = half;
+    out[0] = c.axis[0], out[1] = c.axis[1], out[2] = c.axis[2];
+    out[3] = sin(half), out[4] = cos(half);
+    out[5] = c.centre[0], out[6] = c.centre[1], out[7] = c.centre[2];
+    out[8] = sqrt(c.r2);
+}
+
+void wss_adapt_close(WssAdapt *a)
+{
+    if (!a)
+        return;
+    free(a->normal), free(a->centroid), free(a->dot), free(a->order), free(a->cone);
+    free(a->cone_angle);
+    free(a);
+}
+
+int wss_adapt_open(const WssSemiRegular *sr, const WssLattice *lat, int level, WssAdapt **out)
+{
+    if (!sr || !lat || !out || level < 0 || level > sr->levels || !sr->pos[0])
+        return WSS_ERR_INVAL;
+    *out = NULL;
+    WssAdapt *a = calloc(1, sizeof *a);
+    if (!a)
+        return WSS_ERR_NOMEM;
+    a->sr = sr, a->lat = *lat, a->level = level;
+    a->normal = malloc(3 * (size_t)sr->nbf * sizeof(double));
+    a->centroid = malloc(3 * (size_t)sr->nbf * sizeof(double));
+    a->dot = malloc((size_t)sr->nbe * sizeof(double));
+    a->order = malloc((size_t)sr->nbe * sizeof(int32_t));
+    a->cone = malloc(9 * (size_t)sr->nbf * sizeof(double));
+    a->cone_angle = malloc((size_t)sr->nbf * sizeof(double));
+    if (!a->normal || !a->centroid || !a->dot || !a->order || !a->cone || !a->cone_angle) {
+        wss_adapt_close(a);
+        return WSS_ERR_NOMEM;
+    }
+    for (int32_t t = 0; t < sr->nbf; t++) {
+        double p[3][3];
+        for (int i = 0; i < 3; i++)
+            load(sr->pos[0] + 3 * (size_t)sr->base_tri[3 * t + i], p[i]);
+        unit_normal(p[0], p[1], p[2], a->normal + 3 * t);
+        for (int k = 0; k < 3; k++)
+            a->centroid[3 * t + k] = (p[0][k] + p[1][k] + p[2][k]) / 3;
+    }
+    EdgeKey *keys = malloc((size_t)sr->nbe * sizeof *keys);
+    if (!keys) {
+        wss_adapt_close(a);
+        return WSS_ERR_NOMEM;
+    }
+    for (int32_t e = 0; e < sr->nbe; e++) {
+        const int32_t f0 = sr->edge_face[2 * e], f1 = sr->edge_face[2 * e + 1];
+        a->dot[e] = (f0 < 0 || f1 < 0) ? 1.0 : dot3(a->normal + 3 * f0, a->normal + 3 * f1);
+        keys[e].dot = a->dot[e], keys[e].e = e;
+    }
+    qsort(keys, (size_t)sr->nbe, sizeof *keys, cmp_edge);
+    for (int32_t e = 0; e < sr->nbe; e++)
+        a->order[e] = keys[e].e;
+    free(keys);
+    for (int32_t t = 0; t < sr->nbf; t++)
+        build_cone(a, t, a->cone + 9 * t, a->cone_angle + t);
+    *out = a;
+    return 0;
+}
+
+static int32_t split_count(const WssAdapt *a, double eps_t)
+{
+    const double e = eps_t < 0 ? 0 : eps_t > 1 ? 1 : eps_t;
+    return (int32_t)floor(e * a->sr->nbe + 0.5);
+}
+
+double wss_adapt_dot_threshold(const WssAdapt *a, double eps_t)
+{
+    if (!a)
+        return NAN;
+    const int32_t n = split_count(a, eps_t);
+    if (n <= 0)
+        return -INFINITY;
+    if (n >= a->sr->nbe)
+        return INFINITY;
+    return a->dot[a->order[n]];
+}
+
+/* The patch of base triangle t lies wholly back-facing for an eye at `eye`
+ * (lattice coordinates) when every direction from the eye into its bounding
+ * sphere makes an acute angle with every normal of its cone: the angle
+ * between the axis and the direction to the centre, plus the cone's
+ * half-angle, plus the sphere's angular radius, stays below 90 degrees. */
+static int patch_back_facing(const WssAdapt *a, int32_t t, const double *eye)
+{
+    const double *c = a->cone + 9 * t;
+    double d[3];
+    sub3(c + 5, eye, d);
+    const double l = sqrt(dot3(d, d)), r = c[8];
+    if (l <= r)
+        return 0;
+    const double beta = asin(r / l);
+    const double cs = dot3(c, d) / l;
+    const double gamma = acos(cs < -1 ? -1 : cs > 1 ? 1 : cs);
+    return gamma + a->cone_angle[t] + beta < HALF_PI;
+}
+
+int wss_adapt_codes(const WssAdapt *a, const WssAdaptParams *p, uint8_t *codes)
+{
+    if (!a || !p || !codes || p->level < 0 || p->level > a->level || !(p->eps_t >= 0) ||
+        !(p->eps_t <= 1))
+        return WSS_ERR_INVAL;
+    const WssSemiRegular *sr = a->sr;
+    uint8_t *split = calloc((size_t)sr->nbe, 1);
+    uint8_t *drop = p->view_dependent ? calloc((size_t)sr->nbf, 1) : NULL;
+    uint8_t *front = p->view_dependent ? calloc((size_t)sr->nbf, 1) : NULL;
+    if (!split || (p->view_dependent && (!drop || !front))) {
+        free(split), free(drop), free(front);
+        return WSS_ERR_NOMEM;
+    }
+    const int32_t n = split_count(a, p->eps_t);
+    for (int32_t i = 0; i < n; i++)
+        split[a->order[i]] = 1;
+    if (p->view_dependent) {
+        double eye[3];
+        const double scale = (double)(1 << WSS_GUARD_BITS) / a->lat.step;
+        for (int k = 0; k < 3; k++)
+            eye[k] = (p->eye[k] - a->lat.origin[k]) * scale;
+        for (int32_t t = 0; t < sr->nbf; t++) {
+            double d[3];
+            sub3(eye, a->centroid + 3 * t, d);
+            front[t] = dot3(a->normal + 3 * t, d) > 0;
+            drop[t] = (uint8_t)patch_back_facing(a, t, eye);
+        }
+        for (int32_t e = 0; e < sr->nbe; e++) {
+            const int32_t f0 = sr->edge_face[2 * e], f1 = sr->edge_face[2 * e + 1];
+            if (f0 >= 0 && f1 >= 0 && front[f0] != front[f1])
+                split[e] = 1;
+        }
+    }
+    int rc = wss_adapt_codes_from_edges(sr, split, drop, codes);
+    free(split), free(drop), free(front);
+    return rc;
+}
+
+/* ------------------------------------------------------------ options */
+
+static int cmp_option(const void *pa, const void *pb)
+{
+    const WssAdaptOption *a = pa, *b = pb;
+    if (a->triangles != b->triangles)
+        return a->triangles < b->triangles ? -1 : 1;
+    if (a->eps_t != b->eps_t)
+        return a->eps_t > b->eps_t ? -1 : 1;
+    if (a->level != b->level)
+        return a->level - b->level;
+    return a->view_dependent - b->view_dependent;
+}
+
+int wss_adapt_options(const WssAdapt *a, const double *eye, int max_level, WssAdaptOption *opts,
+                      int max_opts)
+{
+    if (!a || (!opts && max_opts > 0) || max_opts < 0 || max_level < 0 || max_level > a->level)
+        return WSS_ERR_INVAL;
+    const int modes = eye ? 2 : 1;
+    const int cap = (max_level + 1) * (WSS_ADAPT_EPS_STEPS + 1) * modes;
+    WssAdaptOption *all = malloc((size_t)cap * sizeof *all);
+    uint8_t *codes = malloc((size_t)a->sr->nbf);
+    if (!all || !codes) {
+        free(all), free(codes);
+        return WSS_ERR_NOMEM;
+    }
+    int n = 0, rc = 0;
+    for (int vd = 0; vd < modes && !rc; vd++) {
+        for (int level = 0; level <= max_level && !rc; level++) {
+            /* From eps_t = 1 down, so the first of equal counts has the highest eps_t. */
+            int64_t last = -1;
+            for (int s = WSS_ADAPT_EPS_STEPS; s >= 0 && !rc; s--) {
+                WssAdaptParams p = {.level = level, .eps_t = (double)s / WSS_ADAPT_EPS_STEPS,
+                                    .view_dependent = vd};
+                if (eye)
+                    memcpy(p.eye, eye, sizeof p.eye);
+                WssAdaptOption o = {.level = level, .eps_t = p.eps_t, .view_dependent = vd};
+                rc = wss_adapt_codes(a, &p, codes);
+                if (!rc)
+                    rc = wss_adapt_count(a->sr, level, codes, &o.triangles, &o.vertices);
+                if (rc || o.triangles == last)
+                    continue;
+                last = o.triangles;
+                all[n++] = o;
+            }
+        }
+    }
+    free(codes);
+    if (rc) {
+        free(all);
+        return rc;
+    }
+    qsort(all, (size_t)n, sizeof *all, cmp_option);
+    const int m = n < max_opts ? n : max_opts;
+    if (m > 0)
+        memcpy(opts, all, (size_t)m * sizeof *all);
+    free(all);
+    return m;
+}

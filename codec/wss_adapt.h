@@ -1,0 +1,178 @@
+/*
+ * WSS adapt: non-uniform and view-dependent selection of a semi-regular mesh
+ * (Tack et al. 2004, section 5.2, Figures 11-13 and 15).
+ *
+ * Criteria run on the base mesh only and leave one code byte per base
+ * triangle; the code of every finer triangle follows from its mother's
+ * (inheritance, Figure 13), so the drawn triangles of any level are known
+ * without looking at neighbours again, and their number can be counted
+ * without subdividing anything (the table of Figure 15).
+ *
+ * The drawn mesh is always conforming: every edge of it is shared by exactly
+ * two drawn triangles on a closed mesh (no crack, no T-junction), except where
+ * view dependence drops whole back-facing base triangles.
+ *
+ * Positions: a drawn triangle of level j names vertex ids of the semi-regular
+ * mesh (nested numbering: a coarse vertex keeps its id at every finer level).
+ * A mixed-level mesh draws each vertex at the position of the finest level at
+ * which a drawn triangle uses it (vlevel below). One id has one position, so
+ * the geometry is as crack-free as the topology, and a base triangle needs
+ * decoding only to the finest level of its own drawn triangles.
+ *
+ * Conventions as in wss_codec.h: int returns 0 or a negative WSS_ERR_* code;
+ * pointers passed in stay owned by the caller and are only read during the
+ * call unless a function says otherwise.
+ */
+#ifndef WSS_ADAPT_H
+#define WSS_ADAPT_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "wss_codec.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/*
+ * The code byte of a triangle (base triangle or any descendant), relative to
+ * its corners 0, 1, 2 in counter-clockwise order and its edges k = (k, k+1):
+ *   bits 0-2  WSS_ADAPT_HOT(i):   corner i lies on a split base edge (an end
+ *                                 point included): triangles around it refine;
+ *   bits 3-5  WSS_ADAPT_SPLIT(k): edge k lies on a split base edge (then both
+ *                                 its corners are hot);
+ *   bit 7     WSS_ADAPT_DROP:     base triangle dropped (view dependence).
+ * A triangle whose three edges are split is refined uniformly (code 1111 for
+ * all its descendants).
+ */
+#define WSS_ADAPT_HOT(i) (1u << (i))
+#define WSS_ADAPT_SPLIT(k) (1u << (3 + (k)))
+#define WSS_ADAPT_DROP 0x80u
+
+/*
+ * The 4-bit subdivision code of Figure 11 for a triangle with code byte c:
+ * bit i (i = 0, 1, 2) selects the corner child at corner i, bit 3 the inner
+ * child. 0000: the triangle is drawn whole. One corner bit (one hot corner,
+ * Figure 11.2): that corner child plus two temporary triangles for the rest.
+ * Two or more bits: the four children are drawn, the selected ones refined
+ * further; 1111 when every edge is split (Figure 11.8).
+ */
+unsigned wss_adapt_code4(unsigned c);
+
+/* Code byte of child i (0, 1, 2: corner children, 3: inner child; corner
+ * order as in the mother, inner child's corners are the midpoints of edges
+ * 0, 1, 2) of a triangle with code byte c (Figure 13's inheritance). */
+unsigned wss_adapt_child_code(unsigned c, int i);
+
+/* ---------------------------------------------------------- criteria */
+
+/* The criteria's view of one object, built once from its semi-regular mesh.
+ * Opaque; holds the base normals, the edges sorted by dihedral dot product,
+ * and per base triangle a cone of normals and a bounding sphere of its
+ * patch. */
+typedef struct WssAdapt WssAdapt;
+
+/* Builds the criteria for sr (which must stay alive and unchanged while the
+ * context is used) drawn up to `level` (<= sr->levels). lat maps world
+ * coordinates (the eye) to sr's lattice. The cones cover the faces of every
+ * level 0..level whose positions sr holds, widened by a margin (see adapt.c);
+ * with only level 0 present they are the base normal plus that margin. */
+int wss_adapt_open(const WssSemiRegular *sr, const WssLattice *lat, int level, WssAdapt **out);
+void wss_adapt_close(WssAdapt *a);
+
+/* What to select. */
+typedef struct WssAdaptParams {
+    int level;           /* finest level drawn, 0..the context's level */
+    double eps_t;        /* curvature threshold in [0, 1]: 0 the base mesh, 1 uniform
+                            subdivision to `level`; in between, the share of base edges
+                            split, most bent (lowest normal dot product) first */
+    int view_dependent;  /* 1: also split silhouette edges and drop back-facing base
+                            triangles for the eye below; default 0 */
+    double eye[3];       /* camera position, world coordinates (view_dependent only) */
+} WssAdaptParams;
+
+/* Fills codes[nbf] (code bytes of the base triangles) for p. */
+int wss_adapt_codes(const WssAdapt *a, const WssAdaptParams *p, uint8_t *codes);
+
+/* The normal dot product below which an edge is split at eps_t (edges at the
+ * threshold split by rank): the criterion's threshold eps_t maps to. */
+double wss_adapt_dot_threshold(const WssAdapt *a, double eps_t);
+
+/* Codes from an explicit set of split base edges (split[nbe], 1 = split),
+ * for tests and tools: hot corners and split-edge bits derived as for the
+ * criteria; drop, if not NULL, marks base triangles dropped (nbf, 1 = drop). */
+int wss_adapt_codes_from_edges(const WssSemiRegular *sr, const uint8_t *split,
+                               const uint8_t *drop, uint8_t *codes);
+
+/* ---------------------------------------------------------- counting */
+
+/* Triangles and vertices the selection of codes at `level` draws, counted on
+ * the base mesh alone (no subdivision): per base triangle from a table over
+ * (code byte, levels left), vertices by Euler's formula per patch. Either
+ * output may be NULL. sr needs only its topology. */
+int wss_adapt_count(const WssSemiRegular *sr, int level, const uint8_t *codes,
+                    int64_t *triangles, int64_t *vertices);
+
+/* ---------------------------------------------------------- selection */
+
+/*
+ * (a) Selection from a uniformly decoded mesh: the drawn triangles of codes
+ * at `level` (<= sr->levels) as sr vertex ids, base triangle by base
+ * triangle, counter-clockwise. tri: caller-owned, room for 3 * max_tri ids
+ * (wss_adapt_count gives the number); *nf receives the count
+ * (WSS_ERR_LIMIT if max_tri is too small). vlevel, if not NULL, has sr->nv[level]
+ * entries and receives per vertex id the level whose position it is drawn
+ * at (-1: unused). sr needs only its topology.
+ */
+int wss_adapt_select(const WssSemiRegular *sr, int level, const uint8_t *codes, int32_t *tri,
+                     int64_t max_tri, int64_t *nf, int8_t *vlevel);
+
+/*
+ * (b) What a partial decoder must produce: need[t] (nbf entries) receives
+ * the finest level whose positions the selection reads inside base triangle
+ * t (-1: t dropped). Decoding each base triangle's lattice to need[t] (and
+ * nothing else) is enough for wss_adapt_mesh to give the same mesh as from
+ * the uniform decode. Returns, in *points (if not NULL), the lattice points
+ * that decode holds (sum over t of the points of t's grid at need[t]).
+ */
+int wss_adapt_needed(const WssSemiRegular *sr, int level, const uint8_t *codes, int8_t *need,
+                     int64_t *points);
+
+/* The drawn mesh in world coordinates: the nf triangles tri selected at
+ * `level` (from wss_adapt_select) renumbered over the vertices they use, in
+ * order of first use, each at sr->pos[vlevel[id]] (which sr must hold for
+ * those vertices). *out is overwritten; vmap, if not NULL, receives the sr id
+ * of each output vertex (out->nv entries, malloc'ed, the caller frees). */
+int wss_adapt_mesh(const WssSemiRegular *sr, const WssLattice *lat, int level, const int32_t *tri,
+                   int64_t nf, const int8_t *vlevel, WssMesh *out, int32_t **vmap);
+
+/* ---------------------------------------------------------- options */
+
+/* One operating point of an object. */
+typedef struct WssAdaptOption {
+    int level;
+    double eps_t;
+    int view_dependent;
+    int64_t triangles, vertices;   /* counted by wss_adapt_count */
+} WssAdaptOption;
+
+/* The grid of eps_t values options are listed at: 0, 1/32, ..., 1. */
+#define WSS_ADAPT_EPS_STEPS 32
+
+/*
+ * Operating points for a controller: every level 0..max_level at every eps_t
+ * of the grid, without view dependence and, when eye is not NULL, with it
+ * (eye in world coordinates). Duplicates (same level, same counts, same
+ * view dependence) keep the highest eps_t. Sorted by triangles (then by
+ * higher eps_t), so a controller picks, among those that fit, the highest
+ * eps_t. Returns the number written (at most max_opts) or a negative code.
+ */
+int wss_adapt_options(const WssAdapt *a, const double *eye, int max_level, WssAdaptOption *opts,
+                      int max_opts);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* WSS_ADAPT_H */

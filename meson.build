@@ -56,5 +56,6 @@ mesh_dir = get_option('mesh_dir')
 subdir('codec')
 subdir('render')
 subdir('control')
+subdir('codec/bench/adapt')  # needs the renderer and the model
 subdir('tools')
 subdir('conformance')

@@ -225,7 +225,8 @@ typedef struct Walk {
     int32_t t;
     int32_t *tri;
     int64_t nf, max;
-    int8_t *vlevel;
+    int8_t *vlevel;  /* ids: vertex levels; templates (grid): triangle levels */
+    int grid;        /* 1: write indices into a base triangle's finest grid, not ids */
 } Walk;
 
 static void emit(Walk *w, int j, const int64_t uv[6])
@@ -234,7 +235,16 @@ static void emit(Walk *w, int j, const int64_t uv[6])
         w->nf++; /* counted, not written: the caller reports the limit */
         return;
     }
-    int32_t *o = w->tri + 3 * w->nf++;
+    int32_t *o = w->tri + 3 * w->nf;
+    if (w->grid) {
+        const int sh = w->sr->topo->finest - j;
+        const int64_t n = (int64_t)1 << w->sr->topo->finest;
+        for (int i = 0; i < 3; i++)
+            o[i] = (int32_t)wss_grid_index(n, uv[2 * i] << sh, uv[2 * i + 1] << sh);
+        w->vlevel[w->nf++] = (int8_t)j;
+        return;
+    }
+    w->nf++;
     for (int i = 0; i < 3; i++) {
         o[i] = wss_sr_id(w->sr, j, w->t, uv[2 * i], uv[2 * i + 1]);
         if (w->vlevel && w->vlevel[o[i]] < j)
@@ -339,4 +349,88 @@ int wss_adapt_mesh(const WssSemiRegular *sr, const WssLattice *lat, int level, c
     if (vmap)
         *vmap = ids;
     return 0;
+}
+
+/* ------------------------------------------------------------ templates */
+
+/* The fast selection: a base triangle's drawn triangles depend on its code
+ * byte and the level only, so they are walked once per (code, level) into a
+ * template of grid indices, and selecting is copying templates through each
+ * base triangle's grid of vertex ids. Bit-identical to wss_adapt_select
+ * (test_adapt compares them). */
+int wss_adapt_templates_build(const WssSemiRegular *sr, int level, WssAdaptTemplates *out)
+{
+    if (!sr || !out || level < 0 || level > sr->levels)
+        return WSS_ERR_INVAL;
+    memset(out, 0, sizeof *out);
+    CountTable ct;
+    count_table(&ct, level);
+    int64_t total = 0;
+    for (unsigned c = 0; c < 64; c++) {
+        out->first[c] = total;
+        total += ct.tris[c][level];
+    }
+    out->first[64] = total;
+    out->level = level;
+    out->index = malloc((size_t)(3 * total) * sizeof *out->index);
+    out->tri_level = malloc((size_t)total);
+    if (!out->index || !out->tri_level) {
+        wss_adapt_templates_free(out);
+        return WSS_ERR_NOMEM;
+    }
+    for (unsigned c = 0; c < 64; c++) {
+        Walk w = {.sr = sr, .level = level, .tri = out->index + 3 * out->first[c],
+                  .max = ct.tris[c][level], .vlevel = out->tri_level + out->first[c], .grid = 1};
+        const int64_t uv[6] = {0, 0, 1, 0, 0, 1};
+        walk(&w, 0, c, uv);
+    }
+    return 0;
+}
+
+void wss_adapt_templates_free(WssAdaptTemplates *t)
+{
+    if (!t)
+        return;
+    free(t->index);
+    free(t->tri_level);
+    memset(t, 0, sizeof *t);
+}
+
+int wss_adapt_select_fast(const WssSemiRegular *sr, const WssAdaptTemplates *tp, const uint8_t *codes,
+                          int32_t *tri, int64_t max_tri, int64_t *nf, int8_t *vlevel)
+{
+    if (!sr || !tp || !tp->index || !codes || !nf || (!tri && max_tri > 0) ||
+        tp->level > sr->levels)
+        return WSS_ERR_INVAL;
+    if (vlevel)
+        memset(vlevel, -1, (size_t)sr->nv[tp->level]);
+    const int64_t G = sr->topo->grid_size;
+    int64_t n = 0;
+    for (int32_t t = 0; t < sr->nbf; t++) {
+        if (codes[t] & WSS_ADAPT_DROP)
+            continue;
+        const unsigned c = codes[t] & 0x3f;
+        const int64_t a = tp->first[c], b = tp->first[c + 1];
+        if (n + (b - a) > max_tri) {
+            n += b - a;
+            continue;
+        }
+        const int32_t *g = sr->topo->grid + t * G;
+        const int32_t *src = tp->index + 3 * a;
+        int32_t *o = tri + 3 * n;
+        for (int64_t i = 0; i < 3 * (b - a); i++)
+            o[i] = g[src[i]];
+        if (vlevel) {
+            for (int64_t f = a; f < b; f++) {
+                const int8_t j = tp->tri_level[f];
+                for (int k = 0; k < 3; k++) {
+                    int8_t *vl = vlevel + o[3 * (f - a) + k];
+                    *vl = *vl < j ? j : *vl;
+                }
+            }
+        }
+        n += b - a;
+    }
+    *nf = n;
+    return n > max_tri ? WSS_ERR_LIMIT : 0;
 }

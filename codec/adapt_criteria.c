@@ -36,10 +36,28 @@ struct WssAdapt {
     double *centroid;   /* 3 * nbf base face centroids */
     double *dot;        /* nbe normal dot products (1 on boundary edges) */
     int32_t *order;     /* nbe edges by increasing dot, ties by index */
-    double *cone;       /* 9 * nbf: axis xyz, sin and cos of (half-angle + margin),
-                           bounding sphere centre xyz and radius */
+    double *cone;       /* 11 * nbf: axis xyz, sin and cos of (half-angle + margin),
+                           bounding sphere centre xyz and radius, sin and cos of
+                           (half-angle + margin + WSS_ADAPT_LAG_ANGLE) */
     double *cone_angle; /* nbf half-angles with the margin */
+    /* wss_adapt_build's state: templates per level (built on first use),
+     * float world positions per level, and buffers that only grow. */
+    WssAdaptTemplates tmpl[WSS_MAX_LEVELS + 1];
+    float *fpos[WSS_MAX_LEVELS + 1];
+    uint8_t *codes, *prev;  /* this build's and the last build's codes */
+    int prev_level;         /* level of the last build, -1 before the first */
+    double prev_eps;
+    int prev_vd;
+    WssAdaptDrawn last;
+    int8_t *vlevel;     /* nv[level], kept at -1 between builds */
+    int32_t *map;       /* nv[level], kept at -1 between builds */
+    int32_t *tri, *ids;
+    float *pos;
+    int64_t tri_cap, vert_cap;
 };
+
+static int codes_with_margin(const WssAdapt *a, const WssAdaptParams *p, double extra,
+                             uint8_t *codes);
 
 static void sub3(const double *a, const double *b, double *o)
 {
@@ -160,6 +178,7 @@ static void build_cone(const WssAdapt *a, int32_t t, double *out, double *angle)
     out[3] = sin(half), out[4] = cos(half);
     out[5] = c.centre[0], out[6] = c.centre[1], out[7] = c.centre[2];
     out[8] = sqrt(c.r2);
+    out[9] = sin(half + WSS_ADAPT_LAG_ANGLE), out[10] = cos(half + WSS_ADAPT_LAG_ANGLE);
 }
 
 void wss_adapt_close(WssAdapt *a)
@@ -168,6 +187,11 @@ void wss_adapt_close(WssAdapt *a)
         return;
     free(a->normal), free(a->centroid), free(a->dot), free(a->order), free(a->cone);
     free(a->cone_angle);
+    for (int j = 0; j <= WSS_MAX_LEVELS; j++) {
+        wss_adapt_templates_free(&a->tmpl[j]);
+        free(a->fpos[j]);
+    }
+    free(a->codes), free(a->prev), free(a->vlevel), free(a->map), free(a->tri), free(a->ids), free(a->pos);
     free(a);
 }
 
@@ -184,7 +208,7 @@ int wss_adapt_open(const WssSemiRegular *sr, const WssLattice *lat, int level, W
     a->centroid = malloc(3 * (size_t)sr->nbf * sizeof(double));
     a->dot = malloc((size_t)sr->nbe * sizeof(double));
     a->order = malloc((size_t)sr->nbe * sizeof(int32_t));
-    a->cone = malloc(9 * (size_t)sr->nbf * sizeof(double));
+    a->cone = malloc(11 * (size_t)sr->nbf * sizeof(double));
     a->cone_angle = malloc((size_t)sr->nbf * sizeof(double));
     if (!a->normal || !a->centroid || !a->dot || !a->order || !a->cone || !a->cone_angle) {
         wss_adapt_close(a);
@@ -213,8 +237,155 @@ int wss_adapt_open(const WssSemiRegular *sr, const WssLattice *lat, int level, W
         a->order[e] = keys[e].e;
     free(keys);
     for (int32_t t = 0; t < sr->nbf; t++)
-        build_cone(a, t, a->cone + 9 * t, a->cone_angle + t);
+        build_cone(a, t, a->cone + 11 * t, a->cone_angle + t);
+    a->codes = malloc((size_t)sr->nbf);
+    a->prev = malloc((size_t)sr->nbf);
+    a->prev_level = -1;
+    a->vlevel = malloc((size_t)sr->nv[level]);
+    a->map = malloc((size_t)sr->nv[level] * sizeof *a->map);
+    if (!a->codes || !a->prev || !a->vlevel || !a->map) {
+        wss_adapt_close(a);
+        return WSS_ERR_NOMEM;
+    }
+    memset(a->vlevel, -1, (size_t)sr->nv[level]);
+    memset(a->map, -1, (size_t)sr->nv[level] * sizeof *a->map);
+    for (int j = 0; j <= level; j++) {
+        if (!sr->pos[j])
+            continue;
+        a->fpos[j] = malloc(3 * (size_t)sr->nv[j] * sizeof(float));
+        if (!a->fpos[j]) {
+            wss_adapt_close(a);
+            return WSS_ERR_NOMEM;
+        }
+        for (int32_t v = 0; v < sr->nv[j]; v++) {
+            double w[3];
+            wss_lattice_point(lat, sr->pos[j] + 3 * (size_t)v, w);
+            for (int k = 0; k < 3; k++)
+                a->fpos[j][3 * (size_t)v + k] = (float)w[k];
+        }
+    }
     *out = a;
+    return 0;
+}
+
+int wss_adapt_build(WssAdapt *a, const WssAdaptParams *p, WssAdaptDrawn *out)
+{
+    if (!a || !p || !out || p->level < 0 || p->level > a->level)
+        return WSS_ERR_INVAL;
+    const WssSemiRegular *sr = a->sr;
+    const int L = p->level;
+    for (int j = 0; j <= L; j++)
+        if (!a->fpos[j])
+            return WSS_ERR_INVAL;
+    int rc = 0;
+    if (!a->tmpl[L].index && (rc = wss_adapt_templates_build(sr, L, &a->tmpl[L])) != 0)
+        return rc;
+    /* The plain cone test first: what must be true of the mesh drawn now. */
+    if ((rc = codes_with_margin(a, p, 0, a->codes)) != 0)
+        return rc;
+    /* Section 5.2.4: the mesh is adapted only when its parameters change;
+     * with the same codes at the same level the last mesh stands. */
+    int keep = a->prev_level == L && memcmp(a->codes, a->prev, (size_t)sr->nbf) == 0;
+    if (!keep && p->view_dependent && a->prev_vd && a->prev_level == L &&
+        a->prev_eps == p->eps_t) {
+        /* A moving eye changes some silhouette edge almost every frame. The
+         * last mesh stays drawable while nothing it dropped has turned
+         * towards the eye (else a hole would show) and it lacks at most
+         * WSS_ADAPT_LAG of the silhouette splits the eye now asks for. */
+        int64_t split_now = 0, missing = 0;
+        keep = 1;
+        for (int32_t t = 0; t < sr->nbf && keep; t++) {
+            const unsigned now = a->codes[t], was = a->prev[t];
+            if ((was & WSS_ADAPT_DROP) && !(now & WSS_ADAPT_DROP))
+                keep = 0;
+            for (int k = 0; k < 3; k++) {
+                split_now += (now & WSS_ADAPT_SPLIT(k)) != 0;
+                missing += (now & WSS_ADAPT_SPLIT(k)) && !(was & WSS_ADAPT_SPLIT(k));
+            }
+        }
+        keep = keep && missing <= WSS_ADAPT_LAG * (double)split_now;
+    }
+    if (keep) {
+        memcpy(a->codes, a->prev, (size_t)sr->nbf);
+        *out = a->last;
+        out->changed = 0;
+        return 0;
+    }
+    /* A rebuilt view-dependent mesh drops only what faces away by a further
+     * WSS_ADAPT_LAG_ANGLE (wss_adapt_codes), so that it stays valid while the
+     * eye turns. */
+    if (p->view_dependent && (rc = wss_adapt_codes(a, p, a->codes)) != 0)
+        return rc;
+    a->prev_level = -1; /* until this build completes */
+    const WssAdaptTemplates *tp = &a->tmpl[L];
+    int64_t nf = 0;
+    for (int32_t t = 0; t < sr->nbf; t++)
+        if (!(a->codes[t] & WSS_ADAPT_DROP))
+            nf += tp->first[(a->codes[t] & 0x3f) + 1] - tp->first[a->codes[t] & 0x3f];
+    if (nf > INT32_MAX)
+        return WSS_ERR_LIMIT;
+    if (nf > a->tri_cap) {
+        int32_t *t = realloc(a->tri, 3 * (size_t)nf * sizeof *t);
+        if (!t)
+            return WSS_ERR_NOMEM;
+        a->tri = t, a->tri_cap = nf;
+    }
+    /* Every drawn vertex is a corner: at most 3 nf of them, and never more
+     * than the level's vertices. */
+    const int64_t vmax = 3 * nf < sr->nv[L] ? 3 * nf : sr->nv[L];
+    if (vmax > a->vert_cap) {
+        int32_t *ids = realloc(a->ids, (size_t)vmax * sizeof *ids);
+        if (ids)
+            a->ids = ids;
+        float *pos = realloc(a->pos, 3 * (size_t)vmax * sizeof *pos);
+        if (pos)
+            a->pos = pos;
+        if (!ids || !pos)
+            return WSS_ERR_NOMEM;
+        a->vert_cap = vmax;
+    }
+    /* The templates copied through each base triangle's ids (as
+     * wss_adapt_select_fast), each triangle's level onto its corners;
+     * a->vlevel is all -1 here (reset after each build). */
+    const int64_t G = sr->topo->grid_size;
+    int32_t *o = a->tri;
+    for (int32_t t = 0; t < sr->nbf; t++) {
+        if (a->codes[t] & WSS_ADAPT_DROP)
+            continue;
+        const unsigned c = a->codes[t] & 0x3f;
+        const int32_t *g = sr->topo->grid + t * G, *src = tp->index + 3 * tp->first[c];
+        for (int64_t i = tp->first[c]; i < tp->first[c + 1]; i++, src += 3, o += 3) {
+            const int8_t j = tp->tri_level[i];
+            for (int k = 0; k < 3; k++) {
+                const int32_t id = g[src[k]];
+                o[k] = id;
+                a->vlevel[id] = a->vlevel[id] < j ? j : a->vlevel[id];
+            }
+        }
+    }
+    int32_t nv = 0;
+    for (int64_t i = 0; i < 3 * nf; i++) {
+        const int32_t id = a->tri[i];
+        if (a->map[id] < 0) {
+            const float *src = a->fpos[a->vlevel[id]] + 3 * (size_t)id;
+            float *dst = a->pos + 3 * (size_t)nv;
+            dst[0] = src[0], dst[1] = src[1], dst[2] = src[2];
+            a->ids[nv] = id;
+            a->map[id] = nv++;
+        }
+        a->tri[i] = a->map[id];
+    }
+    for (int32_t v = 0; v < nv; v++) {
+        a->map[a->ids[v]] = -1;
+        a->vlevel[a->ids[v]] = -1;
+    }
+    out->nv = nv, out->nf = (int32_t)nf;
+    out->pos = a->pos, out->tri = a->tri, out->ids = a->ids;
+    out->changed = 1;
+    out->codes = a->prev;
+    a->last = *out;
+    memcpy(a->prev, a->codes, (size_t)sr->nbf);
+    a->prev_level = L, a->prev_eps = p->eps_t, a->prev_vd = p->view_dependent;
     return 0;
 }
 
@@ -241,21 +412,30 @@ double wss_adapt_dot_threshold(const WssAdapt *a, double eps_t)
  * sphere makes an acute angle with every normal of its cone: the angle
  * between the axis and the direction to the centre, plus the cone's
  * half-angle, plus the sphere's angular radius, stays below 90 degrees. */
-static int patch_back_facing(const WssAdapt *a, int32_t t, const double *eye)
+static int patch_back_facing(const WssAdapt *a, int32_t t, const double *eye, double extra)
 {
-    const double *c = a->cone + 9 * t;
+    const double *c = a->cone + 11 * t;
     double d[3];
     sub3(c + 5, eye, d);
-    const double l = sqrt(dot3(d, d)), r = c[8];
-    if (l <= r)
+    const double l2 = dot3(d, d), r = c[8];
+    if (l2 <= r * r)
         return 0;
-    const double beta = asin(r / l);
-    const double cs = dot3(c, d) / l;
-    const double gamma = acos(cs < -1 ? -1 : cs > 1 ? 1 : cs);
-    return gamma + a->cone_angle[t] + beta < HALF_PI;
+    const double l = sqrt(l2);
+    /* angle(axis, d) < 90 degrees - S with S = (half-angle + extra) + asin(r / l),
+     * i.e. cos(angle) > sin(S) while S < 90 degrees, the sum taken through
+     * sines and cosines (no inverse trigonometry per face). */
+    if (a->cone_angle[t] + extra >= HALF_PI)
+        return 0;
+    const double sb = r / l, cb = sqrt(1 - sb * sb);
+    const double sa = extra == 0 ? c[3] : c[9], ca = extra == 0 ? c[4] : c[10];
+    const double cs = ca * cb - sa * sb, sn = sa * cb + ca * sb; /* of S, below 180 degrees */
+    if (cs <= 0)
+        return 0; /* S reaches 90 degrees: some normal may face the eye */
+    return dot3(c, d) / l > sn;
 }
 
-int wss_adapt_codes(const WssAdapt *a, const WssAdaptParams *p, uint8_t *codes)
+static int codes_with_margin(const WssAdapt *a, const WssAdaptParams *p, double extra,
+                             uint8_t *codes)
 {
     if (!a || !p || !codes || p->level < 0 || p->level > a->level || !(p->eps_t >= 0) ||
         !(p->eps_t <= 1))
@@ -280,7 +460,7 @@ int wss_adapt_codes(const WssAdapt *a, const WssAdaptParams *p, uint8_t *codes)
             double d[3];
             sub3(eye, a->centroid + 3 * t, d);
             front[t] = dot3(a->normal + 3 * t, d) > 0;
-            drop[t] = (uint8_t)patch_back_facing(a, t, eye);
+            drop[t] = (uint8_t)patch_back_facing(a, t, eye, extra);
         }
         for (int32_t e = 0; e < sr->nbe; e++) {
             const int32_t f0 = sr->edge_face[2 * e], f1 = sr->edge_face[2 * e + 1];
@@ -291,6 +471,11 @@ int wss_adapt_codes(const WssAdapt *a, const WssAdaptParams *p, uint8_t *codes)
     int rc = wss_adapt_codes_from_edges(sr, split, drop, codes);
     free(split), free(drop), free(front);
     return rc;
+}
+
+int wss_adapt_codes(const WssAdapt *a, const WssAdaptParams *p, uint8_t *codes)
+{
+    return codes_with_margin(a, p, p && p->view_dependent ? WSS_ADAPT_LAG_ANGLE : 0, codes);
 }
 
 /* ------------------------------------------------------------ options */

@@ -92,7 +92,10 @@ typedef struct WssAdaptParams {
     double eye[3];       /* camera position, world coordinates (view_dependent only) */
 } WssAdaptParams;
 
-/* Fills codes[nbf] (code bytes of the base triangles) for p. */
+/* Fills codes[nbf] (code bytes of the base triangles) for p. With view
+ * dependence, base triangles are dropped when they face away by
+ * WSS_ADAPT_LAG_ANGLE more than the cone test needs (what wss_adapt_build
+ * draws when it rebuilds, and what the options count). */
 int wss_adapt_codes(const WssAdapt *a, const WssAdaptParams *p, uint8_t *codes);
 
 /* The normal dot product below which an edge is split at eps_t (edges at the
@@ -146,6 +149,56 @@ int wss_adapt_needed(const WssSemiRegular *sr, int level, const uint8_t *codes, 
  * of each output vertex (out->nv entries, malloc'ed, the caller frees). */
 int wss_adapt_mesh(const WssSemiRegular *sr, const WssLattice *lat, int level, const int32_t *tri,
                    int64_t nf, const int8_t *vlevel, WssMesh *out, int32_t **vmap);
+
+/*
+ * The fast selection (same output as wss_adapt_select): per code byte, the
+ * drawn triangles of one base triangle at `level` as indices into its grid,
+ * built once; selecting then copies them through each base triangle's ids.
+ * Fields are read-only to users.
+ */
+typedef struct WssAdaptTemplates {
+    int level;
+    int64_t first[65];   /* triangles of code c: first[c] .. first[c + 1] - 1 */
+    int32_t *index;      /* 3 grid indices per template triangle */
+    int8_t *tri_level;   /* each template triangle's level */
+} WssAdaptTemplates;
+
+int wss_adapt_templates_build(const WssSemiRegular *sr, int level, WssAdaptTemplates *out);
+void wss_adapt_templates_free(WssAdaptTemplates *t);
+
+/* wss_adapt_select through templates built for sr at tp->level. */
+int wss_adapt_select_fast(const WssSemiRegular *sr, const WssAdaptTemplates *tp, const uint8_t *codes,
+                          int32_t *tri, int64_t max_tri, int64_t *nf, int8_t *vlevel);
+
+/* With view dependence, wss_adapt_build keeps its last mesh (changed = 0)
+ * while no base triangle it dropped has turned towards the eye and it lacks
+ * at most this share of the split edges the eye now asks for. */
+#define WSS_ADAPT_LAG 0.10
+/* and its rebuilt meshes drop only base triangles that face away by this
+ * many more radians than the cone test needs, so they stay valid while the
+ * eye turns by about as much. */
+#define WSS_ADAPT_LAG_ANGLE 0.15
+
+/*
+ * The one call for a player: codes for p, fast selection, and the drawn mesh
+ * renumbered over its vertices (first-use order, as wss_adapt_mesh) with
+ * float world positions (each vertex at its vlevel). The arrays are owned by
+ * the context and valid until its next build or close; they grow only when a
+ * larger selection than any before is built. The context needs positions of
+ * every level 0..its level (a uniform decode).
+ */
+typedef struct WssAdaptDrawn {
+    int32_t nv, nf;
+    const float *pos;    /* 3 * nv world coordinates */
+    const int32_t *tri;  /* 3 * nf indices into pos, counter-clockwise */
+    const int32_t *ids;  /* nv semi-regular vertex ids */
+    const uint8_t *codes;/* nbf code bytes the mesh was built from */
+    int changed;         /* 0: the last build is returned as it was: same codes at the
+                            same level (section 5.2.4: adapt only on change), or, with
+                            view dependence, still valid within WSS_ADAPT_LAG */
+} WssAdaptDrawn;
+
+int wss_adapt_build(WssAdapt *a, const WssAdaptParams *p, WssAdaptDrawn *out);
 
 /* ---------------------------------------------------------- options */
 

@@ -35,6 +35,7 @@ typedef struct Obj {
     WssLattice lat;
     WssSemiRegular *sr;
     WssAdapt *adapt;
+    WssAdaptTemplates tmpl[LEVELS + 1];
     double lo[3], hi[3];
 } Obj;
 
@@ -58,11 +59,17 @@ static int obj_make(Obj *o, const char *name, const WssMesh *m)
         CHECK(wss_loop_predict(o->sr, j) == 0, "%s: predict %d", name, j);
     rc = wss_adapt_open(o->sr, &o->lat, LEVELS, &o->adapt);
     CHECK(rc == 0, "%s: wss_adapt_open: %s", name, wss_strerror(rc));
+    for (int j = 0; j <= LEVELS && !rc; j++) {
+        rc = wss_adapt_templates_build(o->sr, j, &o->tmpl[j]);
+        CHECK(rc == 0, "%s: templates %d: %s", name, j, wss_strerror(rc));
+    }
     return rc;
 }
 
 static void obj_free(Obj *o)
 {
+    for (int j = 0; j <= LEVELS; j++)
+        wss_adapt_templates_free(&o->tmpl[j]);
     wss_adapt_close(o->adapt);
     wss_sr_free(o->sr);
 }
@@ -143,6 +150,16 @@ static int32_t *select_checked(const Obj *o, int level, const uint8_t *codes, in
     }
     CHECK(used == nv && bad == 0, "%s: vlevel marks %lld vertices (%lld beyond the level)", what,
           (long long)used, (long long)bad);
+    /* The fast selection through templates is the same, ids and levels. */
+    int32_t *fast = malloc((size_t)(3 * ft + 3) * sizeof *fast);
+    int8_t *fvl = malloc((size_t)sr->nv[level]);
+    int64_t nff = 0;
+    rc = wss_adapt_select_fast(sr, &o->tmpl[level], codes, fast, ft, &nff, fvl);
+    CHECK(rc == 0 && nff == nf && memcmp(fast, tri, 3 * (size_t)nf * sizeof *tri) == 0 &&
+              memcmp(fvl, vlevel, (size_t)sr->nv[level]) == 0,
+          "%s: the fast selection differs from the reference", what);
+    free(fast);
+    free(fvl);
     *nf_out = nf;
     if (vlevel_out)
         *vlevel_out = vlevel;
@@ -266,6 +283,7 @@ static void test_view_dependent(const Obj *o)
     const WssSemiRegular *sr = o->sr;
     uint8_t *codes = malloc((size_t)sr->nbf), *plain = malloc((size_t)sr->nbf);
     const double views[][3] = {{30, 20, 1.5}, {200, -10, 1.2}, {90, 60, 3.0}};
+    int64_t dropped_any = 0;
     for (int level = 1; level <= LEVELS; level += 3)
         for (int v = 0; v < 3; v++) {
             WssAdaptParams p = {.level = level, .eps_t = 0.1, .view_dependent = 1};
@@ -282,8 +300,9 @@ static void test_view_dependent(const Obj *o)
             int8_t *vl;
             int32_t *tri = select_checked(o, level, codes, 1, what, &nf, NULL);
             int32_t *all = select_checked(o, level, plain, 0, what, &nf_all, &vl);
-            CHECK(dropped > 0 && nf < nf_all, "%s: nothing dropped (%lld)", what,
-                  (long long)dropped);
+            CHECK((dropped > 0) == (nf < nf_all), "%s: %lld dropped, but %lld of %lld kept", what,
+                  (long long)dropped, (long long)nf, (long long)nf_all);
+            dropped_any += dropped;
             /* Walk both lists base triangle by base triangle. */
             int64_t counts_off = 0, front = 0, i = 0, k = 0;
             const double scale = (double)(1 << WSS_GUARD_BITS) / o->lat.step;
@@ -327,6 +346,7 @@ static void test_view_dependent(const Obj *o)
             free(all);
             free(vl);
         }
+    CHECK(dropped_any > 0, "%s: no view dropped anything", o->name);
     free(codes);
     free(plain);
 }
@@ -374,6 +394,25 @@ static void test_needed(const Obj *o)
             WssMesh a = {0}, b = {0};
             CHECK(wss_adapt_mesh(sr, &o->lat, level, tri, nf, vl, &a, NULL) == 0, "mesh a");
             CHECK(wss_adapt_mesh(&masked, &o->lat, level, tri, nf, vl, &b, NULL) == 0, "mesh b");
+            /* The player's one call gives the same mesh in floats as the
+             * reference path from the codes it used (with view dependence
+             * those drop with a wider margin, WSS_ADAPT_LAG_ANGLE). */
+            WssAdaptDrawn dr;
+            CHECK(wss_adapt_build(o->adapt, &p, &dr) == 0, "build");
+            int64_t nfr = 0;
+            int8_t *vr;
+            int32_t *tr = select_checked(o, level, dr.codes, vd, "build", &nfr, &vr);
+            WssMesh c = {0};
+            CHECK(wss_adapt_mesh(sr, &o->lat, level, tr, nfr, vr, &c, NULL) == 0, "mesh c");
+            int same = dr.nv == c.nv && dr.nf == c.nf &&
+                       memcmp(dr.tri, c.tri, 3 * (size_t)c.nf * sizeof *c.tri) == 0;
+            for (int64_t i = 0; same && i < 3 * (int64_t)c.nv; i++)
+                same = dr.pos[i] == (float)c.pos[i];
+            wss_mesh_free(&c);
+            free(tr);
+            free(vr);
+            CHECK(same, "%s level %d vd %d: wss_adapt_build differs from wss_adapt_mesh", o->name,
+                  level, vd);
             CHECK(a.nv == b.nv && a.nf == b.nf &&
                       memcmp(a.pos, b.pos, 3 * (size_t)a.nv * sizeof *a.pos) == 0 &&
                       memcmp(a.tri, b.tri, 3 * (size_t)a.nf * sizeof *a.tri) == 0,

@@ -1,0 +1,7 @@
+# The adaptation benchmark draws what it selects, so it is declared after the
+# renderer and the model (the codec itself knows neither).
+if is_variable('control_dep')
+  benchmark('adapt',
+    executable('bench_adapt', files('../bench_adapt.c'), dependencies : [codec_dep, control_dep]),
+    args : ['--out', meson.project_build_root()], timeout : 1800)
+endif

@@ -56,6 +56,7 @@ mesh_dir = get_option('mesh_dir')
 subdir('codec')
 subdir('render')
 subdir('control')
+subdir('codec/bench/adapt')  # needs the renderer and the model
 subdir('tools')
 subdir('conformance')
 subdir('scenes')

@@ -24,6 +24,8 @@ codec_sources = files(
   'stream_v0.c',     # the version-0 stream: header, base, coefficient chunks
   'stream_v1.c',     # the embedded version-1 stream: bit planes, packets, regions
   'stream.c',        # the stream entry points: write options, read by version
+  'adapt.c',         # non-uniform selection: subdivision codes, counts, selected triangles
+  'adapt_criteria.c', # curvature and silhouette criteria on the base, back-face cones, options
 )
 
 codec_cargs = []

@@ -1125,6 +1125,10 @@ int wss_stream_packets(const uint8_t *bytes, size_t len, WssStreamInfo *info,
             info->packets++;
             info->packets_nonempty += n > 0;
             info->part_bytes[j] += n;
+            if (!ok)
+                info->part_crc_ok[j] = 0;
+            else if (info->part_crc_ok[j] < 0)
+                info->part_crc_ok[j] = 1;
             if (l < WSS_MAX_LAYERS)
                 info->layer_bytes[l] += n;
             p += n;

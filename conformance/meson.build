@@ -34,3 +34,10 @@ if opensubdiv_dep.found()
     args : [meson.current_source_dir() / 'vectors', '21'],
     timeout : 600)
 endif
+
+# Streams of the embedded format and the md5s of their decodes at several
+# operating points (full, a level, a byte prefix, a layer, a region set).
+test('stream-md5',
+  executable('test_stream_md5', files('test_stream_md5.c'), dependencies : [codec_dep]),
+  args : [meson.current_source_dir() / 'vectors'],
+  suite : 'conformance')

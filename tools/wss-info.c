@@ -12,9 +12,11 @@ static const char *const tool = "wss-info";
 
 static void usage(void)
 {
-    printf("Usage: %s IN.wss [--json]\n"
-           "Prints the header, levels, part sizes and checksum state of a WSS stream.\n\n"
+    printf("Usage: %s IN.wss [--json] [--packets]\n"
+           "Prints the header, levels, part sizes and checksum state of a WSS stream; for the\n"
+           "embedded stream (version 1) also its regions, quality layers and packets.\n\n"
            "  --json       one JSON object on stdout\n"
+           "  --packets    the table of every packet: level, layer, region, offset, bytes\n"
            "  -h, --help   this text\n",
            tool);
 }
@@ -27,7 +29,7 @@ static const char *crc_word(int state)
 int main(int argc, char **argv)
 {
     const char *in = NULL;
-    int json = 0;
+    int json = 0, list = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
@@ -35,6 +37,8 @@ int main(int argc, char **argv)
             return 0;
         } else if (!strcmp(a, "--json")) {
             json = 1;
+        } else if (!strcmp(a, "--packets")) {
+            list = 1;
         } else if (a[0] == '-' && a[1]) {
             wss_tool_usage_error(tool, "unknown option %s", a);
         } else if (!in) {
@@ -56,6 +60,21 @@ int main(int argc, char **argv)
     if (rc) {
         free(bytes);
         wss_tool_fail(tool, "%s: %s", in, err[0] ? err : wss_strerror(rc));
+    }
+    WssPacketInfo *packets = NULL;
+    int32_t npackets = 0;
+    size_t *region_bytes = NULL;
+    if (info.version == 1) {
+        int32_t count = 0;
+        wss_stream_packets(bytes, len, &info, NULL, 0, &count, err, sizeof err);
+        packets = malloc(((size_t)count + 1) * sizeof *packets);
+        region_bytes = calloc((size_t)info.nregions + 1, sizeof *region_bytes);
+        if (!packets || !region_bytes)
+            wss_tool_fail(tool, "%s: out of memory", in);
+        wss_stream_packets(bytes, len, &info, packets, count, &npackets, err, sizeof err);
+        for (int32_t i = 0; i < npackets; i++)
+            if (packets[i].region < info.nregions)
+                region_bytes[packets[i].region] += packets[i].length;
     }
     /* The full check: every chunk decoded as a decoder would. */
     WssCoded c;
@@ -86,7 +105,31 @@ int main(int argc, char **argv)
                 printf(", \"vertices\": %d, \"faces\": %lld", info.nv[j], (long long)info.nf[j]);
             printf("}");
         }
-        printf("]}\n");
+        printf("]");
+        if (info.version == 1) {
+            printf(", \"order\": \"%s\", \"layers\": %d, \"regions\": %d, \"region_size\": %d, "
+                   "\"top_plane\": %d, \"level_shift\": %d, \"tangent_shift\": %d, "
+                   "\"index_bytes\": %zu, \"packets\": %d, \"packets_nonempty\": %d, \"layer_bytes\": [",
+                   info.order ? "level" : "quality", info.nlayers, info.nregions, info.region_size,
+                   info.top_plane, info.level_shift, info.tangent_shift, info.index_bytes,
+                   info.packets, info.packets_nonempty);
+            for (int l = 0; l < info.nlayers && l < WSS_MAX_LAYERS; l++)
+                printf("%s%zu", l ? ", " : "", info.layer_bytes[l]);
+            printf("], \"region_bytes\": [");
+            for (int32_t r = 0; r < info.nregions; r++)
+                printf("%s%zu", r ? ", " : "", region_bytes[r]);
+            printf("]");
+            if (list) {
+                printf(", \"packet_table\": [");
+                for (int32_t i = 0; i < npackets; i++)
+                    printf("%s{\"level\": %d, \"layer\": %d, \"region\": %d, \"offset\": %zu, "
+                           "\"bytes\": %zu, \"check\": \"%s\"}",
+                           i ? ", " : "", packets[i].level, packets[i].layer, packets[i].region,
+                           packets[i].offset, packets[i].length, packets[i].check_ok ? "ok" : "MISMATCH");
+                printf("]");
+            }
+        }
+        printf("}\n");
     } else {
         printf("%s: WSS stream version %d, %zu bytes, %s\n", in, info.version, len, status);
         if (drc)
@@ -109,10 +152,37 @@ int main(int argc, char **argv)
             printf("  %-8s %12s %14s %12zu  %s\n", name, nv, nf, info.part_bytes[j],
                    crc_word(info.part_crc_ok[j]));
         }
+        if (info.version == 1) {
+            printf("  embedded: %s-major packets, %d quality layers (top plane %d, level shift %d, "
+                   "tangent shift %d)\n",
+                   info.order ? "level" : "quality", info.nlayers, info.top_plane, info.level_shift,
+                   info.tangent_shift);
+            printf("  regions: %d (about %d base faces each); index %zu bytes; %d packets, %d "
+                   "non-empty\n",
+                   info.nregions, info.region_size, info.index_bytes, info.packets,
+                   info.packets_nonempty);
+            printf("  layer bytes:");
+            for (int l = 0; l < info.nlayers && l < WSS_MAX_LAYERS; l++)
+                printf(" %zu", info.layer_bytes[l]);
+            printf("\n  region bytes:");
+            for (int32_t r = 0; r < info.nregions; r++)
+                printf(" %zu", region_bytes[r]);
+            printf("\n");
+            if (list) {
+                printf("  %6s %6s %6s %10s %8s  %s\n", "level", "layer", "region", "offset", "bytes",
+                       "check");
+                for (int32_t i = 0; i < npackets; i++)
+                    printf("  %6d %6d %6d %10zu %8zu  %s\n", packets[i].level, packets[i].layer,
+                           packets[i].region, packets[i].offset, packets[i].length,
+                           packets[i].check_ok ? "ok" : "MISMATCH");
+            }
+        }
         if (info.trailing_bytes)
             printf("  %zu bytes follow the last level\n", info.trailing_bytes);
     }
     fflush(stdout);
+    free(packets);
+    free(region_bytes);
     if (drc)
         wss_tool_fail(tool, "%s: %s", in, why[0] ? why : wss_strerror(drc));
     return 0;

@@ -2,7 +2,7 @@
 # A short libFuzzer run of the stream decoder from a seed corpus of small
 # streams written by test_stream_v1. Usage: fuzz_stream.sh FUZZER TEST_STREAM_V1 [SECONDS]
 set -eu
-fuzzer=$1
+fuzzer=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
 writer=$2
 seconds=${3:-20}
 dir=$(mktemp -d)

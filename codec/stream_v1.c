@@ -462,7 +462,7 @@ void wss_write_default_options(WssWriteOptions *o)
     o->order = WSS_ORDER_QUALITY;
     o->regions = 16;
     o->level_shift = 1;
-    o->tangent_shift = 1;
+    o->tangent_shift = 4;
 }
 
 static int top_plane(const WssCoded *c, const int32_t *nv)

@@ -419,7 +419,8 @@ typedef struct WssWriteOptions {
     int level_shift;    /* layers by which each finer level's bit planes come later
                            than the coarser level's, 0..3 (default 1) */
     int tangent_shift;  /* layers by which tangent components come later than normal
-                           ones, 0..8 (default 1) */
+                           ones, 0..8 (default 4: the best bytes at equal PSNR on bunny00,
+                           RESULTS.md) */
 } WssWriteOptions;
 
 void wss_write_default_options(WssWriteOptions *o);

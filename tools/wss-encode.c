@@ -30,7 +30,7 @@ static void usage(void)
            "  --regions N     regions of base triangles, decodable apart (default 16)\n"
            "  --level-shift S layers by which each finer level comes later, 0 to 3 (default 1)\n"
            "  --tangent-shift S  layers by which tangent components come later, 0 to 8\n"
-           "                  (default 1)\n"
+           "                  (default 4)\n"
            "  --stream-version V  1 (default): embedded stream; 0: level by level\n"
            "  --json          print a JSON summary on stdout\n"
            "  -v              progress lines on stderr\n"

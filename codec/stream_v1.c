@@ -462,7 +462,7 @@ void wss_write_default_options(WssWriteOptions *o)
     o->order = WSS_ORDER_QUALITY;
     o->regions = 16;
     o->level_shift = 1;
-    o->tangent_shift = 1;
+    o->tangent_shift = 4;
 }
 
 static int top_plane(const WssCoded *c, const int32_t *nv)
@@ -1125,6 +1125,10 @@ int wss_stream_packets(const uint8_t *bytes, size_t len, WssStreamInfo *info,
             info->packets++;
             info->packets_nonempty += n > 0;
             info->part_bytes[j] += n;
+            if (!ok)
+                info->part_crc_ok[j] = 0;
+            else if (info->part_crc_ok[j] < 0)
+                info->part_crc_ok[j] = 1;
             if (l < WSS_MAX_LAYERS)
                 info->layer_bytes[l] += n;
             p += n;

@@ -431,12 +431,16 @@ static void write_outputs(const Options *o, const char *name, Point *pts, int n)
                 : kind == 1 ? "WSS byte budgets"
                             : "WSS level prefixes");
         int any = 0;
-        for (int i = 0; i < n; i++)
-            if (pts[i].kind == kind && isfinite(pts[i].psnr)) {
-                fprintf(f, "%zu %.4f %.4f %s\n", pts[i].bytes, pts[i].psnr, pts[i].decode_ms,
-                        pts[i].param);
-                any = 1;
-            }
+        /* Draco's line runs in qp order (its bytes need not grow with qp);
+         * ours in byte order. */
+        for (int qp = kind ? 0 : 1; qp <= (kind ? 0 : 30); qp++)
+            for (int i = 0; i < n; i++)
+                if (pts[i].kind == kind && isfinite(pts[i].psnr) &&
+                    (kind || atoi(pts[i].param + 3) == qp)) {
+                    fprintf(f, "%zu %.4f %.4f %s\n", pts[i].bytes, pts[i].psnr, pts[i].decode_ms,
+                            pts[i].param);
+                    any = 1;
+                }
         if (!any) fprintf(f, "1 NaN NaN none\n");
         fprintf(f, "\n\n");
     }
@@ -447,7 +451,7 @@ static void write_outputs(const Options *o, const char *name, Point *pts, int n)
     fprintf(f,
             "# %s: PSNR against bytes and decoding time against PSNR, WSS and Draco.\n"
             "# Run from this folder: gnuplot %s.gp\n"
-            "set terminal pngcairo size 1500,560 font ',11'\n"
+            "set terminal pngcairo noenhanced size 1500,560 font ',11'\n"
             "set output '%s.png'\n"
             "set multiplot layout 1,2 title '%s: WSS stream prefixes against Draco (-qp %d..%d -cl "
             "%d)'\n"

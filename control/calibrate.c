@@ -531,6 +531,13 @@ double wss_drift_scale(const double *measured, const double *predicted, int n)
  * as the player measures its frames. */
 int wss_profile_drift_check(WssDeviceProfile *p, double max_ms, double *ratio)
 {
+    return wss_profile_drift_check_clock(p, max_ms, 1, ratio);
+}
+
+int wss_profile_drift_check_clock(WssDeviceProfile *p, double max_ms, int wall_clock,
+                                  double *ratio)
+{
+    clockid_t id = wall_clock ? CLOCK_MONOTONIC : CLOCK_THREAD_CPUTIME_ID;
     if (!(max_ms > 0))
         max_ms = 300;
     max_ms = max_ms > 1000 ? 1000 : max_ms;
@@ -565,11 +572,11 @@ int wss_profile_drift_check(WssDeviceProfile *p, double max_ms, double *ratio)
     double start = now_ms();
     for (int i = 0; i < MAXF && (i < 6 || now_ms() - start < max_ms); i++) {
         WssRenderCounters k;
-        double t0 = now_ms();
+        double t0 = clock_ms(id);
         wss_render_begin_frame(r);
         wss_render_draw(r, &c[i % 2].m, NULL, &cam, NULL);
         wss_render_end_frame(r, &k);
-        double t1 = now_ms();
+        double t1 = clock_ms(id);
         if (i < 2)
             continue; /* the first frame of each mesh warms the caches */
         WssWorkload w;

@@ -209,6 +209,11 @@ int wss_profile_obtain(const char *device, WssRenderProfile profile, int width, 
  * (load, clocks) is rescaled. *ratio (if not NULL) receives the new scale. */
 int wss_profile_drift_check(WssDeviceProfile *p, double max_ms, double *ratio);
 
+/* The same timed by the thread's CPU clock (wall_clock 0) or the monotonic
+ * wall clock (1, what wss_profile_drift_check uses). */
+int wss_profile_drift_check_clock(WssDeviceProfile *p, double max_ms, int wall_clock,
+                                  double *ratio);
+
 /* The drift check's arithmetic: the median of measured[i] / predicted[i]
  * over the n frames whose prediction is positive (predicted without the
  * profile's scale); 0 when there is none. The arrays are not changed. */

@@ -76,6 +76,7 @@ static void make_views(void)
 static Err errs[2][3][2][2];
 static Err spread[2];
 static FILE *csv; /* --csv FILE: one row per frame */
+static int drift; /* --drift: rescale by the drift check before each view */
 static const char *const src_name[3] = { "counters", "base estimate", "exact estimate" };
 
 /* --terms-sweep: the counters' prediction by profiles calibrated with the
@@ -111,6 +112,17 @@ static void run(const ScObject *o, const WssDeviceProfile *dp, int repeats, int 
         wss_model_mode_apply(mode, &s);
         wss_render_configure(r, &s);
         for (int vi = 0; vi < nviews; vi++) {
+            /* --drift: the drift check rescales the profile before each view,
+             * by each clock, as a player would on a shared machine */
+            WssDeviceProfile dpc[2] = { *dp, *dp }, dpv[NVAR][2];
+            for (int vr = 0; vr < NVAR; vr++)
+                dpv[vr][0] = dpv[vr][1] = variants[pi][vr];
+            for (int c = 0; drift && c < 2; c++) {
+                wss_profile_drift_check_clock(&dpc[c], 40, c, NULL);
+                for (int vr = 0; vr < NVAR; vr++)
+                    if (have_var[pi][vr])
+                        wss_profile_drift_check_clock(&dpv[vr][c], 40, c, NULL);
+            }
             WssCamera cam;
             float model[16];
             sc_camera(o, &views[vi], s.width, s.height, &cam, model);
@@ -154,14 +166,17 @@ static void run(const ScObject *o, const WssDeviceProfile *dp, int repeats, int 
                 for (int vr = 0; vr < NVAR; vr++) {
                     if (!have_var[pi][vr])
                         continue;
-                    double pred = wss_model_frame_ms(&variants[pi][vr], &w[0], 1);
-                    add(&verrs[pi][vr][0], (pred - mc) / mc);
-                    add(&verrs[pi][vr][1], (pred - mw) / mw);
+                    double pc = wss_model_frame_ms(&dpv[vr][0], &w[0], 1);
+                    double pw = wss_model_frame_ms(&dpv[vr][1], &w[0], 1);
+                    add(&verrs[pi][vr][0], (pc - mc) / mc);
+                    add(&verrs[pi][vr][1], (pw - mw) / mw);
                 }
                 for (int src = 0; src < 3; src++) {
                     double pred = wss_model_frame_ms(dp, &w[src], 1);
                     for (int c = 0; c < 2; c++) {
                         double meas = c ? mw : mc;
+                        if (drift)
+                            pred = wss_model_frame_ms(&dpc[c], &w[src], 1);
                         add(&errs[pi][src][c][0], (pred - meas) / meas);
                         if (clipped)
                             add(&errs[pi][src][c][1], (pred - meas) / meas);
@@ -229,13 +244,15 @@ int main(int argc, char **argv)
             fprintf(csv, "profile,mode,object,level,view,cpu_ms,wall_ms,spread,V,F,Vc,Fc,"
                     "clipped,lit_clip,light_evals,light_hits,outside,culled,setup,raster,"
                     "drawn,S,spans_drawn,P,written,texels,box_small\n");
+        } else if (!strcmp(argv[i], "--drift")) {
+            drift = 1;
         } else if (!strcmp(argv[i], "--terms-sweep")) {
             sweep = 1;
         } else if (!strcmp(argv[i], "--verbose"))
             verbose = 1;
         else {
             fprintf(stderr, "usage: %s [--repeat K] [--device FILE] [--csv FILE] [--terms-sweep] "
-                    "[--verbose]\n",
+                    "[--drift] [--verbose]\n",
                     argv[0]);
             return 2;
         }

@@ -251,29 +251,39 @@ static void walk(const View *v, const int32_t *a, const int32_t *b, const int32_
     bx1 = bx1 > v->W - 1 ? v->W - 1 : bx1;
     if (bx0 > bx1)
         return;
+    /* per edge: E(x, y) = A x + B(y); the bound floor(B / |A|) and its
+     * remainder are stepped row by row by those of dB (as raster.c does) */
     const int32_t *p[3] = { a, b, c }, *q[3] = { b, c, a };
-    int64_t A[3], B[3], dB[3];
+    int64_t A[3], B[3], dB[3], Q[3], R[3], dQ[3], dR[3], D[3];
     for (int j = 0; j < 3; j++) {
         int64_t dX = (int64_t)q[j][0] - p[j][0], dY = (int64_t)q[j][1] - p[j][1];
         int top_left = dY < 0 || (dY == 0 && dX > 0);
         A[j] = -(int64_t)SUBPIX * dY;
         B[j] = dX * (SUBPIX * y0 + half - p[j][1]) - dY * (half - p[j][0]) - (top_left ? 0 : 1);
         dB[j] = SUBPIX * dX;
+        D[j] = A[j] > 0 ? A[j] : -A[j];
+        if (D[j]) {
+            Q[j] = floordiv(B[j], D[j]), R[j] = B[j] - Q[j] * D[j];
+            dQ[j] = floordiv(dB[j], D[j]), dR[j] = dB[j] - dQ[j] * D[j];
+        }
     }
     double P = 0, spans = 0;
     for (int64_t y = y0; y <= y1; y++) {
         int64_t xl = bx0, xr = bx1;
         int empty = 0;
         for (int j = 0; j < 3; j++) {
-            int64_t Bj = B[j] + dB[j] * (y - y0);
-            if (A[j] > 0) {
-                int64_t t = -floordiv(Bj, A[j]);
-                xl = t > xl ? t : xl;
-            } else if (A[j] < 0) {
-                int64_t t = floordiv(Bj, -A[j]);
-                xr = t < xr ? t : xr;
-            } else if (Bj < 0) {
+            if (A[j] > 0)
+                xl = -Q[j] > xl ? -Q[j] : xl;
+            else if (A[j] < 0)
+                xr = Q[j] < xr ? Q[j] : xr;
+            else if (B[j] < 0)
                 empty = 1;
+            if (D[j]) {
+                Q[j] += dQ[j], R[j] += dR[j];
+                if (R[j] >= D[j])
+                    Q[j]++, R[j] -= D[j];
+            } else {
+                B[j] += dB[j];
             }
         }
         if (!empty && xl <= xr) {

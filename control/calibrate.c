@@ -292,10 +292,10 @@ static int vertex_stage(WssRender *r, WssRenderSettings *s, const WssCalibrateSe
 /* The rectangles of the triangle stages: half-width and half-height as
  * fractions of the view's, the centre in fractions of its full size, the
  * turn in degrees and the jitter (each inside the view: no clipping). The
- * jitter is strong everywhere: a regular or lightly jittered grid, whose
- * span lengths repeat, drew its spans 2.4 times faster than the same grid
- * jittered by 0.7 of a cell (the rasteriser's branches are predicted), and
- * the meshes' spans cost what the jittered grids' do. */
+ * jitter is strong everywhere: with a regular and a lightly jittered grid
+ * among them, the common fit over-predicted those by 24-30% and
+ * under-predicted the jittered ones (span lengths that repeat let the
+ * rasteriser's branches be predicted, which real meshes do not allow). */
 static const double rects[][6] = {
     { 0.94, 0.92, 0.0, 0.0, 0, 0.7 },     { 0.5, 0.5, 0.05, -0.15, 20, 0.7 },
     { 0.94, 0.12, 0.0, 0.3, 0, 0.7 },     { 0.1, 0.92, -0.35, 0.0, 0, 0.7 },

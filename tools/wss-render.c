@@ -273,7 +273,7 @@ int main(int argc, char **argv)
                "\"lit_clip\": %lld, \"light_evals\": %lld, \"light_hits\": %lld, "
                "\"S\": %lld, \"P\": %lld, \"written\": %lld, \"texels\": %lld, "
                "\"raster\": %lld, \"drawn\": %lld, \"spans_drawn\": %lld, "
-               "\"box_small\": %lld, \"rejected\": %lld}\n",
+               "\"box_small\": %lld, \"lit_fast\": %lld, \"rejected\": %lld}\n",
                in, w, h, profile == WSS_PROFILE_MOBILE ? "mobile" : "desktop", repeat, median,
                times[0], times[repeat - 1], (long long)k.V, (long long)k.F, (long long)k.Vc,
                (long long)k.Fc, (long long)k.culled, (long long)k.clipped,
@@ -281,7 +281,7 @@ int main(int argc, char **argv)
                (long long)k.lit_clip, (long long)k.light_evals, (long long)k.light_hits,
                (long long)k.S, (long long)k.P, (long long)k.written, (long long)k.texels,
                (long long)k.raster, (long long)k.drawn, (long long)k.spans_drawn,
-               (long long)k.box_small, (long long)k.rejected);
+               (long long)k.box_small, (long long)k.lit_fast, (long long)k.rejected);
     } else {
         printf("%s: %ldx%ld %s, median %.3f ms of %ld (min %.3f, max %.3f)\n", in, w, h,
                profile == WSS_PROFILE_MOBILE ? "mobile" : "desktop", median, repeat, times[0],

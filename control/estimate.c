@@ -264,7 +264,9 @@ static void walk(const View *v, const int32_t *a, const int32_t *b, const int32_
         D[j] = A[j] > 0 ? A[j] : -A[j];
         if (D[j]) {
             Q[j] = floordiv(B[j], D[j]), R[j] = B[j] - Q[j] * D[j];
-            dQ[j] = floordiv(dB[j], D[j]), dR[j] = dB[j] - dQ[j] * D[j];
+            dQ[j] = dR[j] = 0; /* one row (most triangles of a fine mesh): no step */
+            if (y1 > y0)
+                dQ[j] = floordiv(dB[j], D[j]), dR[j] = dB[j] - dQ[j] * D[j];
         }
     }
     double P = 0, spans = 0;

@@ -1,10 +1,14 @@
 /* Equation 1 against measured frame times: for real meshes (and a torus),
- * levels 0-4, five views of which three clip, smooth and textured, desktop
- * and mobile, the model's time from the renderer's counters and from the
- * base-mesh and exact estimators, against the median of K frames (thread CPU
- * time and wall time), with the spread of the repeats. The profile is
- * calibrated at the start of the run (or read with --device FILE, one
- * profile; then only its renderer profile runs). */
+ * levels 0-4, the tests' five views and an orbit with zoom (partly clipped
+ * views among them), smooth and textured, desktop and mobile, the model's
+ * time from the renderer's counters and from the base-mesh and exact
+ * estimators, against the median of K frames (thread CPU time and wall
+ * time), with the spread of the repeats. The profile is calibrated at the
+ * start of the run (or read with --device FILE, one profile; then only its
+ * renderer profile runs). --terms-sweep also calibrates the paper's terms
+ * alone and the added terms one by one; --drift rescales every profile by
+ * the drift check before each view (for a shared, loaded machine); --csv
+ * writes every frame's counters and times. */
 #define _POSIX_C_SOURCE 200809L
 #include <time.h>
 

@@ -20,6 +20,7 @@ struct WssController {
     int *prev_level;    /* the last choice per object: level and eps_t, -1 none */
     double *prev_eps;
     int *prev_idx, *alt; /* scratch choices */
+    int *fixed;          /* the fixed controller's level per object */
     WssOptionList *lists;
     int react_level, react_good, max_level;
 };
@@ -57,13 +58,17 @@ int wss_controller_open(WssController **out, const WssControlSettings *s, int no
     c->prev_idx = calloc(n, sizeof *c->prev_idx);
     c->alt = calloc(n, sizeof *c->alt);
     c->lists = calloc(n, sizeof *c->lists);
-    if (!c->opt || !c->nopt || !c->prev_level || !c->prev_eps || !c->prev_idx || !c->alt ||
+    c->fixed = calloc(n, sizeof *c->fixed);
+    if (!c->fixed || !c->opt || !c->nopt || !c->prev_level || !c->prev_eps || !c->prev_idx || !c->alt ||
         !c->lists) {
         wss_controller_close(c);
         return WSS_ERR_NOMEM;
     }
-    for (int i = 0; i < nobj; i++)
+    for (int i = 0; i < nobj; i++) {
         c->prev_level[i] = -1;
+        c->fixed[i] = s->fixed_levels ? s->fixed_levels[i] : s->fixed_level;
+    }
+    c->s.fixed_levels = NULL; /* not kept: the caller owns it */
     c->react_level = s->react_start;
     c->max_level = WSS_MAX_LEVELS; /* until the first frame's options say */
     *out = c;
@@ -75,7 +80,7 @@ void wss_controller_close(WssController *c)
     if (!c)
         return;
     free(c->opt), free(c->nopt), free(c->prev_level), free(c->prev_eps);
-    free(c->prev_idx), free(c->alt), free(c->lists);
+    free(c->prev_idx), free(c->alt), free(c->lists), free(c->fixed);
     free(c);
 }
 
@@ -111,6 +116,40 @@ double wss_knapsack_greedy(const WssOptionList *lists, int n, double capacity_ms
         left -= lists[bi].opt[bj].cost_ms - lists[bi].opt[choice[bi]].cost_ms;
         q += best_dq;
         choice[bi] = bj;
+    }
+    /* The greedy walk stops at the first upgrade that does not fit, which can
+     * leave much of the capacity unused when levels cost 4x each other; pairs
+     * of changes (one object down, another up) that fit and raise the quality
+     * are then taken, the best first, until none is left. */
+    for (int round = 0; round < 4 * n + 4; round++) {
+        int bi = -1, bj = -1, bk = -1, bl = -1;
+        double best_dq = 1e-12;
+        for (int i = 0; i < n; i++) {
+            if (choice[i] < 0)
+                continue;
+            const WssOption *ci = &lists[i].opt[choice[i]];
+            for (int j = 0; j < lists[i].n; j++) {
+                double dqi = lists[i].opt[j].quality - ci->quality;
+                double dci = lists[i].opt[j].cost_ms - ci->cost_ms;
+                for (int k = 0; k < n; k++) {
+                    if (k == i || choice[k] < 0)
+                        continue;
+                    const WssOption *ck = &lists[k].opt[choice[k]];
+                    for (int l = 0; l < lists[k].n; l++) {
+                        double dq = dqi + lists[k].opt[l].quality - ck->quality;
+                        double dc = dci + lists[k].opt[l].cost_ms - ck->cost_ms;
+                        if (dq > best_dq && dc <= left)
+                            bi = i, bj = j, bk = k, bl = l, best_dq = dq;
+                    }
+                }
+            }
+        }
+        if (bi < 0)
+            break;
+        left -= lists[bi].opt[bj].cost_ms - lists[bi].opt[choice[bi]].cost_ms;
+        left -= lists[bk].opt[bl].cost_ms - lists[bk].opt[choice[bk]].cost_ms;
+        q += best_dq;
+        choice[bi] = bj, choice[bk] = bl;
     }
     return q;
 }
@@ -169,9 +208,10 @@ int wss_controller_choose(WssController *c, WssOptionsFn options, void *user,
     WssChoice ci = { 0 };
     ci.capacity_ms = c->s.budget_ms - tfixed_ms - overhead_ms;
     if (c->s.kind == WSS_CONTROL_FIXED || c->s.kind == WSS_CONTROL_REACTIVE) {
-        int level = c->s.kind == WSS_CONTROL_FIXED ? c->s.fixed_level : c->react_level;
-        for (int i = 0; i < c->nobj; i++)
+        for (int i = 0; i < c->nobj; i++) {
+            int level = c->s.kind == WSS_CONTROL_FIXED ? c->fixed[i] : c->react_level;
             choice[i] = c->nopt[i] ? option_at_level(&c->lists[i], level) : -1;
+        }
     } else {
         /* the last frame's choice, objects new to the frame at their cheapest */
         int have_prev = 0;

@@ -127,13 +127,10 @@ typedef enum WssControllerKind {
  * One decoder operating point of one object: a level and a curvature
  * threshold eps_t (1: uniform subdivision; non-uniform modes add options with
  * eps_t < 1), its predicted cost (Equation 1's bracket, ms, with the
- * profile's scale) and its quality.
- *
- * Quality is the screen-space error removed: with P the pixels the object
- * covers and the projected edge length halving with each level, an object at
- * level j is worth P * (1 - 2^-j) (level 0 is worth 0; an object off screen
- * is worth nothing at any level). This gives diminishing returns per level
- * while the cost grows fourfold, and ranks large objects before small ones.
+ * profile's scale) and its quality. What quality means is the caller's
+ * choice; wss-play offers the predicted triangles set up on screen (default)
+ * and the screen-space error removed, P * (1 - 2^-j) for an object covering P
+ * pixels at level j (the projected edge length halves with each level).
  */
 typedef struct WssOption {
     int level;
@@ -159,6 +156,8 @@ typedef struct WssControlSettings {
     WssControllerKind kind;  /* default predictive */
     double budget_ms;        /* frame budget including control overhead; default 33.3 */
     int fixed_level;         /* level of the fixed controller; default 0 */
+    const int *fixed_levels; /* or one level per object (nobj entries, copied by
+                                wss_controller_open); default NULL: fixed_level for all */
     double hysteresis;       /* predictive: keep last frame's choice while it fits and the
                                 new one's quality is less than (1 + hysteresis) times
                                 its quality; default 0.05 */
@@ -217,7 +216,9 @@ int wss_controller_reactive_level(const WssController *c);
  * options, which walks the upper convex hull of each list). Optimal when
  * each list is convex (gains per ms decreasing) and the last upgrade fills
  * the capacity exactly; in general within the largest single gain of the
- * optimum. choice[i] receives the option index. Returns the summed quality.
+ * optimum. Then exchanges of two objects' options (one down, one up) that
+ * fit and raise the quality are made while there are any. choice[i]
+ * receives the option index. Returns the summed quality.
  */
 double wss_knapsack_greedy(const WssOptionList *lists, int n, double capacity_ms, int *choice);
 

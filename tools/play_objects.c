@@ -166,7 +166,7 @@ static int coded_of(const WssSceneObject *o, FILE *log, WssCoded *c, int *cached
     *cached = 0;
     if (sl > 4 && !strcmp(o->source + sl - 4, ".wss")) {
         if ((rc = read_all(o->source, &bytes, &len)) != 0) {
-            snprintf(err, errlen, "%s: cannot read: %s", o->source, wss_strerror(rc));
+            snprintf(err, errlen, "%.900s: cannot read: %s", o->source, wss_strerror(rc));
             return rc;
         }
         rc = wss_stream_read(bytes, len, c, &truncated, err, errlen);
@@ -183,7 +183,7 @@ static int coded_of(const WssSceneObject *o, FILE *log, WssCoded *c, int *cached
     char path[4200];
     if ((rc = cache_path(&m, &es, path, sizeof path)) != 0) {
         wss_mesh_free(&m);
-        snprintf(err, errlen, "%s: cache path too long", o->source);
+        snprintf(err, errlen, "%.900s: cache path too long", o->source);
         return rc;
     }
     if (read_all(path, &bytes, &len) == 0) {

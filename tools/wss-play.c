@@ -35,9 +35,12 @@ static void usage(void)
         "  --budget-fraction F    budget = F x the model's costliest frame of the path with\n"
         "                         every object at its top level (instead of --budget-ms)\n"
         "  --controller C         predictive (default), reactive or fixed\n"
-        "  --level L              the fixed controller's level (default 0)\n"
+        "  --level L[,L...]       the fixed controller's level (default 0), or one per object\n"
         "  --adapt MODE           uniform (default; the non-uniform modes are not built yet)\n"
         "  --estimator E          base (default), exact or bounds\n"
+        "  --quality Q            what the predictive controller maximises: triangles (the\n"
+        "                         predicted triangles set up on screen, default) or error\n"
+        "                         (the screen-space error removed: pixels x (1 - 2^-level))\n"
         "  --per-level            estimate every level on its own (default: the base and\n"
         "                         bounds estimators run once, at the top level, and the\n"
         "                         lower levels are derived from it)\n"
@@ -153,6 +156,7 @@ typedef struct Player {
     /* workloads of every option of every object for the frame (for the CSV) */
     WssWorkload *work;            /* nobj x (WSS_MAX_LEVELS + 1) */
     int per_level;                /* 1: one estimate per level (--per-level) */
+    int quality_error;            /* 1: quality = screen-space error removed (--quality) */
 } Player;
 
 /* Level j's workload from the top level's (section 5.1's extrapolation run
@@ -214,7 +218,12 @@ static int object_options(void *user, int i, WssOption *opt, int max)
         opt[j].level = j;
         opt[j].eps_t = 1.0;
         opt[j].cost_ms = wss_model_object_ms(&pl->prof, w) * scale;
-        opt[j].quality = w->rejected ? 0.0 : w->P * (1.0 - ldexp(1.0, -j));
+        /* quality: the triangles predicted to be set up on screen, or the
+         * screen-space error removed (see wss_player.h) */
+        double shown = (1.0 - w->pculled) * (w->F + w->Fc);
+        opt[j].quality = w->rejected            ? 0.0
+                         : pl->quality_error    ? w->P * (1.0 - ldexp(1.0, -j))
+                                                : shown;
         opt[j].triangles = (double)po->lv[j].m.nf;
     }
     return n;
@@ -391,9 +400,10 @@ typedef struct Options {
     double budget, budget_fraction;
     WssControllerKind kind;
     long level, frames, repeat;
+    int nlevels, levels[WSS_SCENE_MAX_OBJECTS]; /* --level L,L,... per object */
     WssEstimatorKind est;
     WssRenderProfile profile;
-    int headless, json, pin, drift, cpu_clock, per_level;
+    int headless, json, pin, drift, cpu_clock, per_level, quality_error;
 } Options;
 
 static void parse_args(int argc, char **argv, Options *o)
@@ -421,7 +431,7 @@ static void parse_args(int argc, char **argv, Options *o)
             static const char *const valued[] = {
                 "--budget-ms", "--budget-fraction", "--controller", "--level", "--adapt",
                 "--estimator", "--profile", "--device", "--frames", "--csv", "--repeat",
-                "--png-dir", "--clock" };
+                "--png-dir", "--clock", "--quality" };
             int known = 0;
             for (size_t k = 0; k < sizeof valued / sizeof *valued; k++)
                 known |= !strcmp(a, valued[k]);
@@ -450,8 +460,19 @@ static void parse_args(int argc, char **argv, Options *o)
                     wss_tool_usage_error(tool, "--controller must be predictive, reactive or "
                                                "fixed");
             } else if (!strcmp(a, "--level")) {
-                if (wss_tool_parse_long(v, 0, WSS_MAX_LEVELS, &o->level))
-                    wss_tool_usage_error(tool, "--level must be 0 to %d", WSS_MAX_LEVELS);
+                char buf[512];
+                snprintf(buf, sizeof buf, "%s", v);
+                o->nlevels = 0;
+                for (char *t = strtok(buf, ","); t; t = strtok(NULL, ",")) {
+                    if (o->nlevels == WSS_SCENE_MAX_OBJECTS ||
+                        wss_tool_parse_long(t, 0, WSS_MAX_LEVELS, &o->level))
+                        wss_tool_usage_error(tool, "--level must be L or L,L,... (one per "
+                                                   "object) with levels 0 to %d", WSS_MAX_LEVELS);
+                    o->levels[o->nlevels++] = (int)o->level;
+                }
+                if (o->nlevels == 0)
+                    wss_tool_usage_error(tool, "--level needs a level");
+                o->level = o->levels[0];
             } else if (!strcmp(a, "--adapt")) {
                 if (!strcmp(v, "curvature") || !strcmp(v, "silhouette") || !strcmp(v, "auto"))
                     wss_tool_usage_error(tool, "--adapt %s is not available in this build "
@@ -475,6 +496,13 @@ static void parse_args(int argc, char **argv, Options *o)
                     o->profile = WSS_PROFILE_MOBILE;
                 else
                     wss_tool_usage_error(tool, "--profile must be desktop or mobile");
+            } else if (!strcmp(a, "--quality")) {
+                if (!strcmp(v, "triangles"))
+                    o->quality_error = 0;
+                else if (!strcmp(v, "error"))
+                    o->quality_error = 1;
+                else
+                    wss_tool_usage_error(tool, "--quality must be triangles or error");
             } else if (!strcmp(a, "--clock")) {
                 if (!strcmp(v, "wall"))
                     o->cpu_clock = 0;
@@ -597,6 +625,7 @@ int main(int argc, char **argv)
     pl.sc = &sc;
     pl.kind = op.est;
     pl.per_level = op.per_level;
+    pl.quality_error = op.quality_error;
     int nobj = sc.nobj;
     pl.obj = calloc((size_t)nobj, sizeof *pl.obj);
     pl.objset = calloc((size_t)nobj, sizeof *pl.objset);
@@ -664,6 +693,11 @@ int main(int argc, char **argv)
     cs.budget_ms = op.budget_fraction > 0 ? budget_from_path(&pl, frames, op.budget_fraction)
                                           : op.budget;
     cs.fixed_level = (int)op.level;
+    if (op.nlevels > 1) {
+        if (op.nlevels != nobj)
+            wss_tool_usage_error(tool, "--level lists %d levels for %d objects", op.nlevels, nobj);
+        cs.fixed_levels = op.levels;
+    }
     cs.max_options = WSS_MAX_LEVELS + 1;
     WssController *ctl = NULL;
     if (wss_controller_open(&ctl, &cs, nobj))

@@ -400,6 +400,13 @@ static void test_reactive_fixed(void)
     CHECK(wss_controller_choose(c, synth_options, &sy, present, 0.5, 0, ch, &ci) == 0);
     CHECK(ch[0] == 3 && ch[1] == 3);
     wss_controller_close(c);
+    int per[2] = { 1, 2 }; /* one level per object */
+    s.fixed_levels = per;
+    CHECK(wss_controller_open(&c, &s, 2) == 0);
+    per[0] = 3; /* copied at open */
+    CHECK(wss_controller_choose(c, synth_options, &sy, present, 0.5, 0, ch, &ci) == 0);
+    CHECK(ch[0] == 1 && ch[1] == 2);
+    wss_controller_close(c);
     s.budget_ms = -1;
     CHECK(wss_controller_open(&c, &s, 2) == WSS_ERR_INVAL);
 }

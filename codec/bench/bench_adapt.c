@@ -416,8 +416,9 @@ static void table1(Obj *o, const WssDeviceProfile *prof)
     printf("\n%s: Table 1: view-dependent time as %% of the time without view "
            "dependence (render only / render + overhead); a: view %g,%g,1.5, eps_t %.2f (triangle "
            "ratio at L3 %.2f); b: view %g,%g,1.5, eps_t %.2f (%.2f)\n\n"
-           "| level | view a render | view a +overhead | a: rule predicts | view b render | "
-           "view b +overhead | b: rule predicts |\n|---|---|---|---|---|---|---|\n",
+           "| level | a render | a +overhead | a: rule (predicted) | a: pculled off / on | "
+           "b render | b +overhead | b: rule (predicted) | b: pculled off / on |\n"
+           "|---|---|---|---|---|---|---|---|---|\n",
            o->name, va[0], va[1], ea, best, vb[0], vb[1], eb, worst);
     WssEstimator *est = NULL;
     wss_estimator_open(&est);
@@ -429,7 +430,7 @@ static void table1(Obj *o, const WssDeviceProfile *prof)
         for (int v = 0; v < 2; v++) {
             const double *view = v ? vb : va, eps = v ? eb : ea;
             set_camera(o, view[0], view[1], 1.5);
-            double ms[2], over[2], pred[2];
+            double ms[2], over[2], pred[2], culled[2];
             for (int vd = 0; vd < 2; vd++) {
                 WssAdaptParams p = {.level = l, .eps_t = eps, .view_dependent = vd};
                 memcpy(p.eye, o->eye, sizeof p.eye);
@@ -443,6 +444,7 @@ static void table1(Obj *o, const WssDeviceProfile *prof)
                 }
                 over[vd] = median(ov, 5);
                 ms[vd] = time_draw(o, &d, &k, NULL);
+                culled[vd] = (double)(k.culled + k.outside) / (double)(k.F + k.Fc);
                 pred[vd] = -1;
                 if (prof) {
                     /* The rule: Equation 1 on the base mesh's parameters with the
@@ -470,10 +472,10 @@ static void table1(Obj *o, const WssDeviceProfile *prof)
                 }
                 draw_free(&d);
             }
-            printf(" %.0f%% | %.0f%% | %s (%.0f%%) |", 100 * ms[1] / ms[0],
+            printf(" %.0f%% | %.0f%% | %s (%.0f%%) | %.2f / %.2f |", 100 * ms[1] / ms[0],
                    100 * (ms[1] + over[1]) / (ms[0] + over[0]),
                    pred[0] < 0 ? "—" : pred[1] < pred[0] ? "on" : "off",
-                   pred[0] > 0 ? 100 * pred[1] / pred[0] : 0);
+                   pred[0] > 0 ? 100 * pred[1] / pred[0] : 0, culled[0], culled[1]);
         }
         printf("\n");
     }
@@ -550,7 +552,18 @@ static void overhead(Obj *o)
                 else
                     cur.pos = NULL, cur.tri = NULL;
             }
-            printf(" %d | %.2f%% |\n", rebuilds, 100 * build / frames);
+            /* The criteria alone, which run every frame. */
+            uint8_t *codes = malloc((size_t)o->sr->nbf);
+            double cm[64];
+            for (int r = 0; r < repeat; r++) {
+                const double t0 = now_ms();
+                for (int q = 0; q < 100; q++)
+                    wss_adapt_codes(o->adapt, &p, codes);
+                cm[r] = (now_ms() - t0) / 100;
+            }
+            free(codes);
+            printf(" %d | %.2f%% (criteria %.1f us a frame) |\n", rebuilds, 100 * build / frames,
+                   1e3 * median(cm, repeat));
             set_camera(o, 30, 20, 1.5);
         }
 }

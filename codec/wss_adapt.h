@@ -76,7 +76,7 @@ typedef struct WssAdapt WssAdapt;
 /* Builds the criteria for sr (which must stay alive and unchanged while the
  * context is used) drawn up to `level` (<= sr->levels). lat maps world
  * coordinates (the eye) to sr's lattice. The cones cover the faces of every
- * level 0..level whose positions sr holds, widened by a margin (see adapt.c);
+ * level 0..level whose positions sr holds, widened by a margin (see adapt_criteria.c);
  * with only level 0 present they are the base normal plus that margin. */
 int wss_adapt_open(const WssSemiRegular *sr, const WssLattice *lat, int level, WssAdapt **out);
 void wss_adapt_close(WssAdapt *a);

@@ -42,6 +42,11 @@ static double now_ms(void)
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
     return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
+/* Reading the thread's CPU clock is a system call, slow on this virtual
+ * machine (about 8 us): the time two back-to-back readings differ by is taken
+ * off every interval measured. */
+static double clock_cost;
+
 static int cmp_d(const void *a, const void *b)
 {
     const double x = *(const double *)a, y = *(const double *)b;
@@ -113,9 +118,9 @@ static int adapt_draw(Obj *o, const WssAdaptParams *p, Draw *d, double *overhead
     wss_render_vertex_normals(d->nv, d->pos, d->nf, d->tri, d->nrm);
     const double t3 = now_ms();
     if (overhead_ms)
-        *overhead_ms = t1 - t0;
+        *overhead_ms = t1 - t0 - clock_cost;
     if (normal_ms)
-        *normal_ms = t3 - t2;
+        *normal_ms = t3 - t2 - clock_cost;
     if (analytic)
         *analytic = dr.nf;
     return 0;
@@ -132,7 +137,7 @@ static double time_draw(Obj *o, const Draw *d, WssRenderCounters *k, double *psn
         wss_render_begin_frame(o->r);
         wss_render_draw(o->r, &rm, NULL, &o->cam, NULL);
         wss_render_end_frame(o->r, k);
-        t[i] = now_ms() - t0;
+        t[i] = now_ms() - t0 - clock_cost;
     }
     if (psnr && o->ref) {
         const uint32_t *c = wss_render_color(o->r);
@@ -248,7 +253,7 @@ static int table_counts(Obj *o)
             int64_t nf = 0, sel = 0;
             const double t0 = now_ms();
             wss_adapt_count(sr, l, codes, &nf, NULL);
-            count_us += (now_ms() - t0) * 1e3, counts++;
+            count_us += (now_ms() - t0 - clock_cost) * 1e3, counts++;
             int32_t *tri = malloc((size_t)(3 * nf + 3) * sizeof *tri);
             wss_adapt_select(sr, l, codes, tri, nf, &sel, NULL);
             free(tri);
@@ -545,7 +550,7 @@ static void overhead(Obj *o)
                 wss_render_begin_frame(o->r);
                 wss_render_draw(o->r, &rm, NULL, &o->cam, NULL);
                 wss_render_end_frame(o->r, &k);
-                build += t1 - t0, frames += now_ms() - t1;
+                build += t1 - t0 - clock_cost, frames += now_ms() - t1 - clock_cost;
                 /* The context owns pos and tri: only the normals are ours. */
                 if (f == 359)
                     free(cur.nrm);
@@ -612,6 +617,13 @@ int main(int argc, char **argv)
         }
     }
     repeat = repeat < 1 ? 1 : repeat > 63 ? 63 : repeat;
+    double cc[51];
+    for (int i = 0; i < 51; i++) {
+        const double t0 = now_ms();
+        cc[i] = now_ms() - t0;
+    }
+    clock_cost = median(cc, 51);
+    printf("Clock reading cost taken off every interval: %.2f us\n", 1e3 * clock_cost);
     WssDeviceProfile prof;
     char err[512];
     const int have_prof = RUN("table1") &&

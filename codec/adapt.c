@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "sr_internal.h"
+#include "adapt_internal.h"
 #include "wss_adapt.h"
 
 #define HOT_MASK 0x07u
@@ -97,14 +98,9 @@ int wss_adapt_codes_from_edges(const WssSemiRegular *sr, const uint8_t *split, c
 
 /* ------------------------------------------------------------ counting */
 
-/* Triangles drawn by a triangle of code c with r levels left, and the depth
- * (levels below it) of its finest drawn triangle. */
-typedef struct CountTable {
-    int64_t tris[64][WSS_MAX_LEVELS + 1];
-    int8_t depth[64][WSS_MAX_LEVELS + 1];
-} CountTable;
+typedef WssAdaptCountTable CountTable;
 
-static void count_table(CountTable *ct, int levels)
+void wss_adapt_count_table(CountTable *ct, int levels)
 {
     for (unsigned c = 0; c < 64; c++)
         ct->tris[c][0] = 1, ct->depth[c][0] = 0;
@@ -152,24 +148,33 @@ int wss_adapt_count(const WssSemiRegular *sr, int level, const uint8_t *codes, i
     if (!sr || !codes || level < 0 || level > WSS_MAX_LEVELS)
         return WSS_ERR_INVAL;
     CountTable ct;
-    count_table(&ct, level);
+    wss_adapt_count_table(&ct, level);
+    return wss_adapt_count_with(sr, level, codes, &ct, triangles, vertices);
+}
+
+int wss_adapt_count_with(const WssSemiRegular *sr, int level, const uint8_t *codes,
+                         const CountTable *ctp, int64_t *triangles, int64_t *vertices)
+{
+    if (!sr || !codes || !ctp || level < 0 || level > WSS_MAX_LEVELS)
+        return WSS_ERR_INVAL;
     int64_t nf = 0;
     for (int32_t t = 0; t < sr->nbf; t++)
         if (!(codes[t] & WSS_ADAPT_DROP))
-            nf += ct.tris[codes[t] & 0x3f][level];
+            nf += ctp->tris[codes[t] & 0x3f][level];
     if (triangles)
         *triangles = nf;
     if (!vertices)
         return 0;
-    /* Per base edge its hot ends and split state, read from a face beside it
-     * (both faces agree by construction), and whether a kept face uses it. */
-    int64_t *evert = calloc((size_t)sr->nbe, sizeof *evert);
-    uint8_t *ekept = calloc((size_t)sr->nbe, 1), *vkept = calloc((size_t)sr->nbv, 1);
-    if (!evert || !ekept || !vkept) {
-        free(evert), free(ekept), free(vkept);
+    /* Each base edge is counted once, by the lower-numbered kept face beside
+     * it (both faces agree on its hot ends and split state by construction);
+     * base vertices are all used unless some face is dropped. */
+    int any_drop = 0;
+    for (int32_t t = 0; t < sr->nbf && !any_drop; t++)
+        any_drop = (codes[t] & WSS_ADAPT_DROP) != 0;
+    uint8_t *vkept = any_drop ? calloc((size_t)sr->nbv, 1) : NULL;
+    if (any_drop && !vkept)
         return WSS_ERR_NOMEM;
-    }
-    int64_t nv = 0;
+    int64_t nv = any_drop ? 0 : sr->nbv;
     for (int32_t t = 0; t < sr->nbf; t++) {
         const unsigned c = codes[t];
         if (c & WSS_ADAPT_DROP)
@@ -178,20 +183,23 @@ int wss_adapt_count(const WssSemiRegular *sr, int level, const uint8_t *codes, i
         for (int k = 0; k < 3; k++) {
             const int32_t e = sr->face_edge[3 * t + k];
             const int hot_ends = (int)((c >> k) & 1u) + (int)((c >> ((k + 1) % 3)) & 1u);
-            evert[e] = edge_vertices(level, (c & WSS_ADAPT_SPLIT(k)) != 0, hot_ends);
-            ekept[e] = 1;
-            vkept[sr->base_tri[3 * t + k]] = 1;
-            boundary += evert[e];
+            const int64_t ev = edge_vertices(level, (c & WSS_ADAPT_SPLIT(k)) != 0, hot_ends);
+            const int32_t f0 = sr->edge_face[2 * e], f1 = sr->edge_face[2 * e + 1];
+            const int32_t other = f0 == t ? f1 : f0;
+            if (other < 0 || (codes[other] & WSS_ADAPT_DROP) || t < other)
+                nv += ev;
+            if (vkept)
+                vkept[sr->base_tri[3 * t + k]] = 1;
+            boundary += ev;
         }
         /* The patch is a triangulated disk: V = 1 + (F + B) / 2 (Euler). */
-        nv += 1 + (ct.tris[c & 0x3f][level] - boundary) / 2;
+        nv += 1 + (ctp->tris[c & 0x3f][level] - boundary) / 2;
     }
-    for (int32_t e = 0; e < sr->nbe; e++)
-        if (ekept[e])
-            nv += evert[e];
-    for (int32_t v = 0; v < sr->nbv; v++)
-        nv += vkept[v];
-    free(evert), free(ekept), free(vkept);
+    if (vkept) {
+        for (int32_t v = 0; v < sr->nbv; v++)
+            nv += vkept[v];
+        free(vkept);
+    }
     *vertices = nv;
     return 0;
 }
@@ -202,7 +210,7 @@ int wss_adapt_needed(const WssSemiRegular *sr, int level, const uint8_t *codes, 
     if (!sr || !codes || !need || level < 0 || level > sr->levels)
         return WSS_ERR_INVAL;
     CountTable ct;
-    count_table(&ct, level);
+    wss_adapt_count_table(&ct, level);
     int64_t total = 0;
     for (int32_t t = 0; t < sr->nbf; t++) {
         if (codes[t] & WSS_ADAPT_DROP) {
@@ -364,7 +372,7 @@ int wss_adapt_templates_build(const WssSemiRegular *sr, int level, WssAdaptTempl
         return WSS_ERR_INVAL;
     memset(out, 0, sizeof *out);
     CountTable ct;
-    count_table(&ct, level);
+    wss_adapt_count_table(&ct, level);
     int64_t total = 0;
     for (unsigned c = 0; c < 64; c++) {
         out->first[c] = total;

@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "adapt_internal.h"
 #include "sr_internal.h"
 #include "wss_adapt.h"
 
@@ -505,28 +506,37 @@ int wss_adapt_options(const WssAdapt *a, const double *eye, int max_level, WssAd
         free(all), free(codes);
         return WSS_ERR_NOMEM;
     }
+    WssAdaptCountTable *ct = malloc(sizeof *ct);
+    if (!ct) {
+        free(all), free(codes);
+        return WSS_ERR_NOMEM;
+    }
+    wss_adapt_count_table(ct, max_level);
     int n = 0, rc = 0;
     for (int vd = 0; vd < modes && !rc; vd++) {
-        for (int level = 0; level <= max_level && !rc; level++) {
-            /* From eps_t = 1 down, so the first of equal counts has the highest eps_t. */
-            int64_t last = -1;
-            for (int s = WSS_ADAPT_EPS_STEPS; s >= 0 && !rc; s--) {
-                WssAdaptParams p = {.level = level, .eps_t = (double)s / WSS_ADAPT_EPS_STEPS,
-                                    .view_dependent = vd};
-                if (eye)
-                    memcpy(p.eye, eye, sizeof p.eye);
+        /* From eps_t = 1 down, so the first of equal counts has the highest
+         * eps_t; the codes do not depend on the level, only the counts do. */
+        int64_t last[WSS_MAX_LEVELS + 1];
+        for (int level = 0; level <= max_level; level++)
+            last[level] = -1;
+        for (int s = WSS_ADAPT_EPS_STEPS; s >= 0 && !rc; s--) {
+            WssAdaptParams p = {.level = max_level, .eps_t = (double)s / WSS_ADAPT_EPS_STEPS,
+                                .view_dependent = vd};
+            if (eye)
+                memcpy(p.eye, eye, sizeof p.eye);
+            rc = wss_adapt_codes(a, &p, codes);
+            for (int level = 0; level <= max_level && !rc; level++) {
                 WssAdaptOption o = {.level = level, .eps_t = p.eps_t, .view_dependent = vd};
-                rc = wss_adapt_codes(a, &p, codes);
-                if (!rc)
-                    rc = wss_adapt_count(a->sr, level, codes, &o.triangles, &o.vertices);
-                if (rc || o.triangles == last)
+                rc = wss_adapt_count_with(a->sr, level, codes, ct, &o.triangles, &o.vertices);
+                if (rc || o.triangles == last[level])
                     continue;
-                last = o.triangles;
+                last[level] = o.triangles;
                 all[n++] = o;
             }
         }
     }
     free(codes);
+    free(ct);
     if (rc) {
         free(all);
         return rc;

@@ -271,7 +271,15 @@ static int table_counts(Obj *o)
 static void granularity(Obj *o)
 {
     WssAdaptOption opts[4096];
+    double t0 = now_ms();
     const int n = wss_adapt_options(o->adapt, NULL, LMAX, opts, 4096);
+    const double t_static = now_ms() - t0 - clock_cost;
+    t0 = now_ms();
+    const int nv = wss_adapt_options(o->adapt, o->eye, LMAX, opts + n, 4096 - n);
+    const double t_view = now_ms() - t0 - clock_cost;
+    printf("\n%s: wss_adapt_options to level %d: %d static options in %.2f ms, %d with view "
+           "dependence in %.2f ms\n",
+           o->name, LMAX, n, t_static, nv, t_view);
     int64_t v[4096];
     int m = 0;
     for (int i = 0; i < n; i++)

@@ -59,3 +59,4 @@ subdir('control')
 subdir('codec/bench/adapt')  # needs the renderer and the model
 subdir('tools')
 subdir('conformance')
+subdir('scenes')

@@ -42,6 +42,11 @@ static double now_ms(void)
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
     return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
+/* Reading the thread's CPU clock is a system call, slow on this virtual
+ * machine (about 8 us): the time two back-to-back readings differ by is taken
+ * off every interval measured. */
+static double clock_cost;
+
 static int cmp_d(const void *a, const void *b)
 {
     const double x = *(const double *)a, y = *(const double *)b;
@@ -113,9 +118,9 @@ static int adapt_draw(Obj *o, const WssAdaptParams *p, Draw *d, double *overhead
     wss_render_vertex_normals(d->nv, d->pos, d->nf, d->tri, d->nrm);
     const double t3 = now_ms();
     if (overhead_ms)
-        *overhead_ms = t1 - t0;
+        *overhead_ms = t1 - t0 - clock_cost;
     if (normal_ms)
-        *normal_ms = t3 - t2;
+        *normal_ms = t3 - t2 - clock_cost;
     if (analytic)
         *analytic = dr.nf;
     return 0;
@@ -132,7 +137,7 @@ static double time_draw(Obj *o, const Draw *d, WssRenderCounters *k, double *psn
         wss_render_begin_frame(o->r);
         wss_render_draw(o->r, &rm, NULL, &o->cam, NULL);
         wss_render_end_frame(o->r, k);
-        t[i] = now_ms() - t0;
+        t[i] = now_ms() - t0 - clock_cost;
     }
     if (psnr && o->ref) {
         const uint32_t *c = wss_render_color(o->r);
@@ -248,7 +253,7 @@ static int table_counts(Obj *o)
             int64_t nf = 0, sel = 0;
             const double t0 = now_ms();
             wss_adapt_count(sr, l, codes, &nf, NULL);
-            count_us += (now_ms() - t0) * 1e3, counts++;
+            count_us += (now_ms() - t0 - clock_cost) * 1e3, counts++;
             int32_t *tri = malloc((size_t)(3 * nf + 3) * sizeof *tri);
             wss_adapt_select(sr, l, codes, tri, nf, &sel, NULL);
             free(tri);
@@ -266,7 +271,15 @@ static int table_counts(Obj *o)
 static void granularity(Obj *o)
 {
     WssAdaptOption opts[4096];
+    double t0 = now_ms();
     const int n = wss_adapt_options(o->adapt, NULL, LMAX, opts, 4096);
+    const double t_static = now_ms() - t0 - clock_cost;
+    t0 = now_ms();
+    const int nv = wss_adapt_options(o->adapt, o->eye, LMAX, opts + n, 4096 - n);
+    const double t_view = now_ms() - t0 - clock_cost;
+    printf("\n%s: wss_adapt_options to level %d: %d static options in %.2f ms, %d with view "
+           "dependence in %.2f ms\n",
+           o->name, LMAX, n, t_static, nv, t_view);
     int64_t v[4096];
     int m = 0;
     for (int i = 0; i < n; i++)
@@ -416,8 +429,9 @@ static void table1(Obj *o, const WssDeviceProfile *prof)
     printf("\n%s: Table 1: view-dependent time as %% of the time without view "
            "dependence (render only / render + overhead); a: view %g,%g,1.5, eps_t %.2f (triangle "
            "ratio at L3 %.2f); b: view %g,%g,1.5, eps_t %.2f (%.2f)\n\n"
-           "| level | view a render | view a +overhead | a: rule predicts | view b render | "
-           "view b +overhead | b: rule predicts |\n|---|---|---|---|---|---|---|\n",
+           "| level | a render | a +overhead | a: rule (predicted) | a: pculled off / on | "
+           "b render | b +overhead | b: rule (predicted) | b: pculled off / on |\n"
+           "|---|---|---|---|---|---|---|---|---|\n",
            o->name, va[0], va[1], ea, best, vb[0], vb[1], eb, worst);
     WssEstimator *est = NULL;
     wss_estimator_open(&est);
@@ -429,7 +443,7 @@ static void table1(Obj *o, const WssDeviceProfile *prof)
         for (int v = 0; v < 2; v++) {
             const double *view = v ? vb : va, eps = v ? eb : ea;
             set_camera(o, view[0], view[1], 1.5);
-            double ms[2], over[2], pred[2];
+            double ms[2], over[2], pred[2], culled[2];
             for (int vd = 0; vd < 2; vd++) {
                 WssAdaptParams p = {.level = l, .eps_t = eps, .view_dependent = vd};
                 memcpy(p.eye, o->eye, sizeof p.eye);
@@ -443,6 +457,7 @@ static void table1(Obj *o, const WssDeviceProfile *prof)
                 }
                 over[vd] = median(ov, 5);
                 ms[vd] = time_draw(o, &d, &k, NULL);
+                culled[vd] = (double)(k.culled + k.outside) / (double)(k.F + k.Fc);
                 pred[vd] = -1;
                 if (prof) {
                     /* The rule: Equation 1 on the base mesh's parameters with the
@@ -470,10 +485,10 @@ static void table1(Obj *o, const WssDeviceProfile *prof)
                 }
                 draw_free(&d);
             }
-            printf(" %.0f%% | %.0f%% | %s (%.0f%%) |", 100 * ms[1] / ms[0],
+            printf(" %.0f%% | %.0f%% | %s (%.0f%%) | %.2f / %.2f |", 100 * ms[1] / ms[0],
                    100 * (ms[1] + over[1]) / (ms[0] + over[0]),
                    pred[0] < 0 ? "—" : pred[1] < pred[0] ? "on" : "off",
-                   pred[0] > 0 ? 100 * pred[1] / pred[0] : 0);
+                   pred[0] > 0 ? 100 * pred[1] / pred[0] : 0, culled[0], culled[1]);
         }
         printf("\n");
     }
@@ -543,14 +558,25 @@ static void overhead(Obj *o)
                 wss_render_begin_frame(o->r);
                 wss_render_draw(o->r, &rm, NULL, &o->cam, NULL);
                 wss_render_end_frame(o->r, &k);
-                build += t1 - t0, frames += now_ms() - t1;
+                build += t1 - t0 - clock_cost, frames += now_ms() - t1 - clock_cost;
                 /* The context owns pos and tri: only the normals are ours. */
                 if (f == 359)
                     free(cur.nrm);
                 else
                     cur.pos = NULL, cur.tri = NULL;
             }
-            printf(" %d | %.2f%% |\n", rebuilds, 100 * build / frames);
+            /* The criteria alone, which run every frame. */
+            uint8_t *codes = malloc((size_t)o->sr->nbf);
+            double cm[64];
+            for (int r = 0; r < repeat; r++) {
+                const double t0 = now_ms();
+                for (int q = 0; q < 100; q++)
+                    wss_adapt_codes(o->adapt, &p, codes);
+                cm[r] = (now_ms() - t0) / 100;
+            }
+            free(codes);
+            printf(" %d | %.2f%% (criteria %.1f us a frame) |\n", rebuilds, 100 * build / frames,
+                   1e3 * median(cm, repeat));
             set_camera(o, 30, 20, 1.5);
         }
 }
@@ -599,6 +625,13 @@ int main(int argc, char **argv)
         }
     }
     repeat = repeat < 1 ? 1 : repeat > 63 ? 63 : repeat;
+    double cc[51];
+    for (int i = 0; i < 51; i++) {
+        const double t0 = now_ms();
+        cc[i] = now_ms() - t0;
+    }
+    clock_cost = median(cc, 51);
+    printf("Clock reading cost taken off every interval: %.2f us\n", 1e3 * clock_cost);
     WssDeviceProfile prof;
     char err[512];
     const int have_prof = RUN("table1") &&

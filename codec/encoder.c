@@ -12,6 +12,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "decimate.h"
 #include "frame.h"
 #include "remesh.h"
 #include "sr_internal.h"
@@ -77,13 +78,23 @@ static void quantise_vertex(void *ctx, int32_t v, const double target[3], double
     wss_lattice_point(q->lat, p, out);
 }
 
-/* Default base size: about 1/100 of the faces, within 200..1000, so small
- * meshes keep a small base (it is a large share of their bytes) and dense
- * ones get enough base to follow their shape. */
-static int32_t default_base_faces(const WssMesh *m)
+/* Default base size (SPEC section 9): the smallest base, from
+ * WSS_BASE_MIN_FACES faces up, that keeps every original vertex within
+ * WSS_BASE_MAX_DIST of the bounding-box diagonal (one-sided Hausdorff
+ * distance, wss_decimate_bounded), but no more than a quarter of the mesh's
+ * faces, within WSS_BASE_MIN_FACES..WSS_BASE_MAX_FACES; at that ceiling the
+ * bound is the tightest the ceiling holds. The base is coded losslessly and
+ * is a large share of a small mesh's bytes, so small meshes get a small base;
+ * a mesh with thin parts or many separate ones gets the faces that carry
+ * them, since a part the base lacks cannot be found again by the remesh. */
+#define WSS_BASE_MIN_FACES 200
+#define WSS_BASE_MAX_FACES 2000
+#define WSS_BASE_MAX_DIST (1.0 / 64.0)
+
+static int32_t default_base_ceiling(const WssMesh *m)
 {
-    int64_t f = m->nf / 100;
-    return (int32_t)(f < 200 ? 200 : f > 1000 ? 1000 : f);
+    const int64_t f = m->nf / 4;
+    return (int32_t)(f < WSS_BASE_MIN_FACES ? WSS_BASE_MIN_FACES : f > WSS_BASE_MAX_FACES ? WSS_BASE_MAX_FACES : f);
 }
 
 static int cmp_point(const void *pa, const void *pb)
@@ -149,16 +160,23 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
         FAIL(WSS_ERR_LIMIT, "levels must be 1 to %d", WSS_MAX_LEVELS);
     if (!(s->quant > 0.0) || s->quant > 65536.0)
         FAIL(WSS_ERR_INVAL, "the quantisation step must be above 0 and at most 65536");
-    const int32_t want = s->base_faces > 0 ? s->base_faces : default_base_faces(in);
+    const int32_t want = s->base_faces > 0 ? s->base_faces : WSS_BASE_MIN_FACES;
+    double held = 0.0;
 
     /* 1. Base mesh. */
     if (in->nf > want) {
-        if ((rc = wss_decimate(in, want, &base, err, errlen)) != 0)
+        rc = s->base_faces > 0 ? wss_decimate(in, want, &base, err, errlen)
+                               : wss_decimate_bounded(in, want, default_base_ceiling(in), WSS_BASE_MAX_DIST,
+                                                      &base, &held, err, errlen);
+        if (rc != 0)
             goto done;
     } else if ((rc = wss_mesh_copy(&base, in)) != 0 || (rc = wss_mesh_compact(&base)) != 0) {
         FAIL(rc, "%s", wss_strerror(rc));
     }
-    if (s->verbose)
+    if (s->verbose && held > 0.0)
+        fprintf(stderr, "encode: base mesh %d faces, original vertices within %.4g of the diagonal (%.2f s)\n",
+                base.nf, held, now_s() - t_start);
+    else if (s->verbose)
         fprintf(stderr, "encode: base mesh %d faces (%.2f s)\n", base.nf, now_s() - t_start);
 
     /* 2. Lattice over the original's box; base snapped to whole units. */

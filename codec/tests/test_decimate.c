@@ -2,10 +2,14 @@
  * manifold with the input's Euler characteristic and boundary loops, no face
  * turned over against the original surface beneath it, and a small distance
  * to the original (wss_distance) on the procedural shapes and, when present,
- * the real test meshes. Figures (time, angles, PSNR) are printed, not asserted
+ * the real test meshes; separate parts of very different size all kept, and
+ * the bounded decimation's promise (every original vertex within the bound
+ * it reports) checked vertex by vertex. Figures (time, angles, PSNR) are printed, not asserted
  * beyond bounds the method guarantees or that hold with a wide margin. */
 #define _POSIX_C_SOURCE 200809L /* clock_gettime */
 #include "wss_codec.h"
+#include "decimate.h"
+#include "surface.h"
 #include "../../tools/testdata.h"
 
 #include <math.h>
@@ -174,8 +178,24 @@ static double tri_dist2(const WssMesh *m, int32_t f, const double p[3])
     return fmin(seg_dist2(p, v[0], v[1]), fmin(seg_dist2(p, v[1], v[2]), seg_dist2(p, v[2], v[0])));
 }
 
+/* The original's closest-point queries (Embree) when there are: the face
+ * they name is checked below against the brute-force distance, so a wrong
+ * answer fails the test instead of passing it. */
+static const WssSurface *g_surf;
+static const WssMesh *g_surf_mesh;
+
 static int32_t nearest_face(const WssMesh *m, const double p[3])
 {
+    if (g_surf && m == g_surf_mesh) {
+        WssSurfaceHit hit;
+        if (wss_surface_closest(g_surf, p, INFINITY, NULL, &hit) == 1) {
+            double d2 = tri_dist2(m, hit.face, p);
+            /* the same distance up to rounding, or the query is wrong */
+            if (fabs(sqrt(d2) - hit.dist) <= 1e-9 * (1.0 + hit.dist))
+                return hit.face;
+            fprintf(stderr, "closest-point query disagrees: %.17g against %.17g\n", hit.dist, sqrt(d2));
+        }
+    }
     double best = INFINITY;
     int32_t bf = 0;
     for (int32_t f = 0; f < m->nf; f++) {
@@ -307,7 +327,12 @@ static void check_decimation(const char *name, const WssMesh *in, int32_t target
           (long long)b.loops);
     CHECK(b.v == out.nv, "%s: %lld of %d vertices used", name, (long long)b.v, out.nv);
     double t1 = now();
+    WssSurface *surf = NULL;
+    if (wss_surface_create(in, &surf) == 0)
+        g_surf = surf, g_surf_mesh = in;
     Footing ft = footing(in, &out);
+    g_surf = NULL, g_surf_mesh = NULL;
+    wss_surface_free(surf);
     double t_footing = now() - t1;
     double worst_deg = acos(fmax(-1.0, ft.worst_cos)) * 180.0 / M_PI;
     CHECK(ft.turned_over == 0, "%s: %d faces turned over against the original", name,
@@ -363,6 +388,113 @@ static void test_shapes(void)
                              cases[i].shape == WSS_SHAPE_TORUS);
         wss_mesh_free(&m);
     }
+}
+
+/* Largest distance from a vertex of orig to the surface of dec, as a fraction
+ * of orig's bounding-box diagonal (brute force: every vertex, every face). */
+static double vertex_hausdorff(const WssMesh *orig, const WssMesh *dec)
+{
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    double worst = 0.0;
+    for (int32_t v = 0; v < orig->nv; v++) {
+        const double *p = orig->pos + 3 * v;
+        for (int k = 0; k < 3; k++)
+            lo[k] = fmin(lo[k], p[k]), hi[k] = fmax(hi[k], p[k]);
+        double best = INFINITY;
+        for (int32_t f = 0; f < dec->nf && best > worst; f++)
+            best = fmin(best, tri_dist2(dec, f, p));
+        worst = fmax(worst, best);
+    }
+    const double diag = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                             (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    return sqrt(worst) / diag;
+}
+
+/* Faces per connected component (by shared vertices), into count[0..n). */
+static int components(const WssMesh *m, int32_t *count, int max)
+{
+    int32_t *parent = malloc(sizeof *parent * (size_t)m->nv);
+    int32_t *label = malloc(sizeof *label * (size_t)m->nv);
+    if (!parent || !label) {
+        fprintf(stderr, "out of memory\n");
+        exit(1);
+    }
+    for (int32_t v = 0; v < m->nv; v++)
+        parent[v] = v, label[v] = -1;
+    for (int32_t f = 0; f < m->nf; f++)
+        for (int k = 1; k < 3; k++) {
+            int32_t a = find(parent, m->tri[3 * f]), b = find(parent, m->tri[3 * f + k]);
+            if (a != b)
+                parent[a > b ? a : b] = a < b ? a : b;
+        }
+    int n = 0;
+    for (int32_t f = 0; f < m->nf; f++) {
+        int32_t r = find(parent, m->tri[3 * f]);
+        if (label[r] < 0 && n < max)
+            count[label[r] = n++] = 0;
+        if (label[r] >= 0)
+            count[label[r]]++;
+    }
+    free(parent);
+    free(label);
+    return n;
+}
+
+/* A large sphere and one 1/40 of its size beside it: quadric costs scale with
+ * area, so without a floor per part the small sphere is all cheap collapses
+ * and vanishes first. Both must survive as closed parts of at least the
+ * floor's 20 faces, from a target of 100 faces and from the bounded
+ * decimation, whose reported bound must hold for every original vertex. */
+static void test_separate_parts(void)
+{
+    WssMesh big = {0, 0, NULL, NULL}, small = {0, 0, NULL, NULL}, both = {0, 0, NULL, NULL};
+    if (wss_shape_make(WSS_SHAPE_SPHERE, 2000, &big) != 0 ||
+        wss_shape_make(WSS_SHAPE_SPHERE, 2000, &small) != 0 ||
+        wss_mesh_alloc(&both, big.nv + small.nv, big.nf + small.nf) != 0) {
+        CHECK(0, "spheres");
+        return;
+    }
+    double lo = INFINITY, hi = -INFINITY;
+    for (int32_t v = 0; v < big.nv; v++)
+        lo = fmin(lo, big.pos[3 * v]), hi = fmax(hi, big.pos[3 * v]);
+    const double size = hi - lo;
+    memcpy(both.pos, big.pos, sizeof(double) * 3 * (size_t)big.nv);
+    for (int32_t v = 0; v < small.nv; v++)
+        for (int k = 0; k < 3; k++)
+            both.pos[3 * (big.nv + v) + k] = small.pos[3 * v + k] / 40.0 + (k == 0 ? 0.8 * size : 0.0);
+    memcpy(both.tri, big.tri, sizeof(int32_t) * 3 * (size_t)big.nf);
+    for (int32_t i = 0; i < 3 * small.nf; i++)
+        both.tri[3 * big.nf + i] = small.tri[i] + big.nv;
+    char err[512] = "";
+    for (int bounded = 0; bounded < 2; bounded++) {
+        WssMesh out = {0, 0, NULL, NULL};
+        double held = 0.0;
+        int ret = bounded ? wss_decimate_bounded(&both, 100, 1000, 1.0 / 128.0, &out, &held, err, sizeof err)
+                          : wss_decimate(&both, 100, &out, err, sizeof err);
+        CHECK(ret == 0, "two spheres: %s (%s)", wss_strerror(ret), err);
+        if (ret)
+            continue;
+        int32_t count[4];
+        const int n = components(&out, count, 4);
+        CHECK(n == 2, "two spheres (bounded %d): %d parts left", bounded, n);
+        for (int c = 0; c < n && c < 4; c++)
+            CHECK(count[c] >= 20, "two spheres (bounded %d): part %d has %d faces", bounded, c, count[c]);
+        Topo t = topology(&out);
+        CHECK(t.chi == 4, "two spheres (bounded %d): Euler characteristic %lld", bounded, (long long)t.chi);
+        if (bounded) {
+            const double h = vertex_hausdorff(&both, &out);
+            CHECK(held <= 1.0 / 128.0 && h <= held * (1.0 + 1e-9),
+                  "two spheres: bound %g reported, vertices up to %g away", held, h);
+            printf("two spheres, bounded: %d faces (%d + %d), vertices within %.5f of the diagonal (bound %.5f)\n",
+                   out.nf, count[0], n > 1 ? count[1] : 0, h, held);
+        } else {
+            printf("two spheres: %d faces (%d + %d)\n", out.nf, count[0], n > 1 ? count[1] : 0);
+        }
+        wss_mesh_free(&out);
+    }
+    wss_mesh_free(&big);
+    wss_mesh_free(&small);
+    wss_mesh_free(&both);
 }
 
 /* A target at or above the face count returns the mesh unchanged. */
@@ -435,6 +567,7 @@ int main(void)
     setvbuf(stdout, NULL, _IOLBF, 0);
     test_no_op_and_errors();
     test_shapes();
+    test_separate_parts();
     test_real_meshes();
     if (failures) {
         fprintf(stderr, "%d check(s) failed\n", failures);

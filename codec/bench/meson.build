@@ -17,3 +17,7 @@ if draco_dep.found() and embree_dep.found()
   benchmark('rd-vs-draco', bench_rd_exe, timeout : 3600)
   test('bench-rd-summary', bench_rd_exe, args : ['--self-test'], suite : 'unit')
 endif
+# The base mesh's error curve and the bounded default base.
+benchmark('base-curve',
+  executable('bench_base', files('bench_base.c'), dependencies : [codec_dep]),
+  timeout : 1800)

@@ -22,24 +22,19 @@
  * summary.md / summary.csv over all meshes, also printed. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
-#include <fcntl.h>
 #include <math.h>
 #include <md5.h>
-#include <spawn.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
 #include "../../tools/testdata.h"
+#include "rd_bench.h"
 #include "rd_draco.h"
 #include "wss_codec.h"
-
-extern char **environ;
 
 #ifndef WSS_RD_OUT_DIR
 #define WSS_RD_OUT_DIR "rd"
@@ -50,10 +45,7 @@ extern char **environ;
 
 static const char *const tool = "bench_rd";
 
-/* The benchmark's meshes: dense scans and models (tens of thousands of
- * triangles), small models (a few thousand), and fandisk (CAD, creases),
- * reported on its own. */
-enum { DENSE, SMALL, CAD };
+/* The benchmark's meshes and their groups (rd_bench.h). */
 static const struct {
     const char *name;
     int group;
@@ -63,58 +55,7 @@ static const struct {
     {"mushroom", SMALL}, {"bones", SMALL},      {"fandisk", CAD},
 };
 #define NMESHES (sizeof all_meshes / sizeof all_meshes[0])
-static const char *const group_name[] = {"dense", "small", "fandisk"};
-
-#define DRACO_QP_MIN    7
-#define DRACO_QP_MAX    14
-#define DRACO_CL        10
-#define DRACO_QP_LOWEST 4
-#define MAX_POINTS      256
-#define NTARGETS        2
-static const double targets[NTARGETS] = {60.0, 70.0};
-
-typedef struct Options {
-    int quick;
-    int repeat;             /* timed decodes per point */
-    int budgets;            /* byte budgets of our stream */
-    int64_t samples;        /* metric samples per surface (0: wss_distance's default) */
-    int throughput_level;   /* level of the extra stream for the throughput figure (0: none) */
-    int base_faces, levels; /* our encoder's settings (0: its defaults) */
-    int charts, cache, check_cli;
-    const char *out_dir, *cache_dir, *only;
-} Options;
-
-typedef struct Point {
-    const char *codec;   /* "draco" or "wss" */
-    char param[32];      /* qp=N, bytes=B, level=L */
-    int kind;            /* 0 Draco, 1 our byte budget, 2 our level prefix, 3 our extra stream */
-    const uint8_t *data; /* what the decoder is given */
-    size_t bytes;
-    int level; /* ours: level reconstructed */
-    double psnr, rms, hausdorff;
-    int64_t triangles;
-    double decode_ms, spread; /* median of the repeats, (q3 - q1) / median */
-    double read_ms;           /* ours: median of the stream-reading part */
-    double *times, *read_times;
-} Point;
-
-typedef struct Summary {
-    const char *name;
-    int group;
-    int32_t faces;
-    size_t stream_bytes;
-    int levels;
-    double bytes_at[2][NTARGETS]; /* [0] Draco, [1] ours; NAN: not reached */
-    int below_at[2][NTARGETS];    /* 1: the codec's first point is already above */
-    double ms_at[2][NTARGETS];
-    double reach_bytes[2][NTARGETS]; /* the smallest decodable point at or above the target */
-    double max_psnr[2];
-    double tput[3]; /* triangles/s: Draco qp max, ours finest, ours extra level */
-    int64_t tput_tri[3];
-    int tput_level;
-    double spread; /* median spread of all timed points */
-    double seconds;
-} Summary;
+#define NMESHES (sizeof all_meshes / sizeof all_meshes[0])
 
 /* ------------------------------------------------------------ utilities */
 
@@ -150,16 +91,6 @@ static void median_spread(double *t, int n, double *med, double *spread)
     *med = n % 2 ? t[n / 2] : 0.5 * (t[n / 2 - 1] + t[n / 2]);
     const double q1 = t[n / 4], q3 = t[(3 * n) / 4 < n ? (3 * n) / 4 : n - 1];
     *spread = *med > 0 ? (q3 - q1) / *med : 0;
-}
-
-/* snprintf into a path buffer; -1 when the path does not fit. */
-static int pathf(char *buf, size_t len, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    const int n = vsnprintf(buf, len, fmt, ap);
-    va_end(ap);
-    return n < 0 || (size_t)n >= len ? -1 : 0;
 }
 
 static int mkdir_p(const char *path)
@@ -204,7 +135,7 @@ static int read_all(const char *path, uint8_t **bytes, size_t *len)
 static int write_all(const char *path, const uint8_t *bytes, size_t len)
 {
     char tmp[4400];
-    if (pathf(tmp, sizeof tmp, "%s.%ld.tmp", path, (long)getpid())) return -1;
+    if (rd_pathf(tmp, sizeof tmp, "%s.%ld.tmp", path, (long)getpid())) return -1;
     FILE *f = fopen(tmp, "wb");
     if (!f) return -1;
     const int ok = fwrite(bytes, 1, len, f) == len;
@@ -213,25 +144,6 @@ static int write_all(const char *path, const uint8_t *bytes, size_t len)
         return -1;
     }
     return 0;
-}
-
-/* Runs argv (searching PATH) with stdout and stderr sent to /dev/null unless
- * verbose; returns its exit status, or -1 when it could not run. */
-static int run(char *const argv[], int verbose)
-{
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    if (!verbose) {
-        posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-        posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
-    }
-    pid_t pid;
-    const int rc = posix_spawnp(&pid, argv[0], &fa, NULL, argv, environ);
-    posix_spawn_file_actions_destroy(&fa);
-    if (rc) return -1;
-    int st;
-    if (waitpid(pid, &st, 0) < 0) return -1;
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
 /* ------------------------------------------------------------ our codec */
@@ -259,7 +171,7 @@ static int our_stream(const Options *o, const char *name, const char *path, cons
     if (!levels) levels = o->levels;
     const int cached = o->cache &&
                        !stream_key(path, name, o->base_faces, levels, key, sizeof key) &&
-                       !pathf(file, sizeof file, "%s/%s", o->cache_dir, key);
+                       !rd_pathf(file, sizeof file, "%s/%s", o->cache_dir, key);
     if (cached && !read_all(file, bytes, len)) return 0;
     WssEncodeSettings s;
     wss_encode_default_settings(&s);
@@ -357,143 +269,11 @@ static double point_decode_ms(const Point *p, double *read_ms)
                         : our_decode_ms(p, read_ms);
 }
 
-/* ------------------------------------------------------------ summary */
-
-/* The rate (and decoding time) a codec needs for a target PSNR. Its points
- * are first reduced to their upper envelope (sorted by bytes, each point kept
- * only when its PSNR beats every shorter one: a longer prefix that decodes to
- * the same level adds bytes and nothing else); between the two envelope
- * points around the target, log(bytes) and the decoding time are taken as
- * linear in PSNR. NAN when the codec never reaches the target; *below = 1
- * when its first point already exceeds it (the figure is then that point's,
- * an upper bound). */
-static double at_target(Point *const *pts, int n, double target, double *ms, int *below)
-{
-    const Point *env[MAX_POINTS];
-    int ne = 0;
-    for (int i = 0; i < n; i++) {
-        const Point *p = pts[i];
-        if (isnan(p->psnr)) continue;
-        if (ne && p->bytes == env[ne - 1]->bytes && p->psnr > env[ne - 1]->psnr)
-            env[ne - 1] = p;
-        else if (!ne || p->psnr > env[ne - 1]->psnr)
-            env[ne++] = p;
-    }
-    *ms = NAN, *below = 0;
-    if (!ne || env[ne - 1]->psnr < target) return NAN;
-    if (env[0]->psnr >= target) {
-        *below = 1;
-        *ms = env[0]->decode_ms;
-        return (double)env[0]->bytes;
-    }
-    for (int i = 1; i < ne; i++) {
-        if (env[i]->psnr < target) continue;
-        const Point *a = env[i - 1], *b = env[i];
-        const double s = (target - a->psnr) / (b->psnr - a->psnr);
-        *ms = a->decode_ms + s * (b->decode_ms - a->decode_ms);
-        return exp(log((double)a->bytes) + s * (log((double)b->bytes) - log((double)a->bytes)));
-    }
-    return NAN;
-}
-
 static int cmp_point_bytes(const void *a, const void *b)
 {
     const Point *x = *(Point *const *)a, *y = *(Point *const *)b;
     if (x->bytes != y->bytes) return (x->bytes > y->bytes) - (x->bytes < y->bytes);
     return (x->kind > y->kind) - (x->kind < y->kind);
-}
-
-/* ------------------------------------------------------------ output */
-
-static void write_outputs(const Options *o, const char *name, Point *pts, int n)
-{
-    char path[4400];
-    pathf(path, sizeof path, "%s/%s.csv", o->out_dir, name);
-    FILE *f = fopen(path, "w");
-    if (!f) {
-        fprintf(stderr, "%s: cannot write %s\n", tool, path);
-        return;
-    }
-    fprintf(f, "codec,param,bytes,psnr,rms,hausdorff,decode_ms,triangles,decode_spread,read_ms\n");
-    for (int i = 0; i < n; i++)
-        fprintf(f, "%s,%s,%zu,%.4f,%.6g,%.6g,%.4f,%lld,%.3f,%.4f\n", pts[i].codec, pts[i].param,
-                pts[i].bytes, pts[i].psnr, pts[i].rms, pts[i].hausdorff, pts[i].decode_ms,
-                (long long)pts[i].triangles, pts[i].spread, pts[i].read_ms);
-    fclose(f);
-
-    /* gnuplot data: one block per series (Draco, our byte budgets, our level
-     * prefixes), blocks separated by two blank lines (gnuplot's `index`). */
-    pathf(path, sizeof path, "%s/%s.dat", o->out_dir, name);
-    if (!(f = fopen(path, "w"))) return;
-    for (int kind = 0; kind < 3; kind++) {
-        fprintf(f, "# %s\n# bytes psnr decode_ms label\n",
-                kind == 0   ? "Draco"
-                : kind == 1 ? "WSS byte budgets"
-                            : "WSS level prefixes");
-        int any = 0;
-        /* Draco's line runs in qp order (its bytes need not grow with qp);
-         * ours in byte order. */
-        for (int qp = kind ? 0 : 1; qp <= (kind ? 0 : 30); qp++)
-            for (int i = 0; i < n; i++)
-                if (pts[i].kind == kind && isfinite(pts[i].psnr) &&
-                    (kind || atoi(pts[i].param + 3) == qp)) {
-                    fprintf(f, "%zu %.4f %.4f %s\n", pts[i].bytes, pts[i].psnr, pts[i].decode_ms,
-                            pts[i].param);
-                    any = 1;
-                }
-        if (!any) fprintf(f, "1 NaN NaN none\n");
-        fprintf(f, "\n\n");
-    }
-    fclose(f);
-
-    pathf(path, sizeof path, "%s/%s.gp", o->out_dir, name);
-    if (!(f = fopen(path, "w"))) return;
-    fprintf(f,
-            "# %s: PSNR against bytes and decoding time against PSNR, WSS and Draco.\n"
-            "# Run from this folder: gnuplot %s.gp\n"
-            "set terminal pngcairo noenhanced size 1500,560 font ',11'\n"
-            "set output '%s.png'\n"
-            "set multiplot layout 1,2 title '%s: WSS stream prefixes against Draco (-qp %d..%d -cl "
-            "%d)'\n"
-            "set grid\nset key bottom right\n"
-            "# the summary's target PSNRs\n"
-            "set arrow 1 from graph 0, first 60 to graph 1, first 60 nohead dt 2 lc rgb 'gray40'\n"
-            "set arrow 2 from graph 0, first 70 to graph 1, first 70 nohead dt 2 lc rgb 'gray40'\n"
-            "set logscale x\nset format x '%%.0s%%c'\n"
-            "set xlabel 'bytes (log scale)'\nset ylabel 'PSNR (dB)'\n"
-            "plot '%s.dat' index 0 using 1:2 with linespoints lw 2 pt 7 title 'Draco', \\\n"
-            "     '' index 1 using 1:2 with linespoints lw 2 pt 5 title 'WSS, byte budget', \\\n"
-            "     '' index 2 using 1:2 with points pt 9 ps 2 title 'WSS, shortest prefix of each "
-            "level'\n"
-            "unset logscale x\nset format x '%%g'\nset logscale y\n"
-            "set xlabel 'PSNR (dB)'\nset ylabel 'decoding time (ms, log scale; median)'\n"
-            "set key top left\n"
-            "set arrow 1 from first 60, graph 0 to first 60, graph 1 nohead dt 2 lc rgb 'gray40'\n"
-            "set arrow 2 from first 70, graph 0 to first 70, graph 1 nohead dt 2 lc rgb 'gray40'\n"
-            "plot '%s.dat' index 0 using 2:3 with linespoints lw 2 pt 7 title 'Draco "
-            "DecodeMeshFromBuffer', \\\n"
-            "     '' index 1 using 2:3 with linespoints lw 2 pt 5 title 'WSS read + reconstruct, "
-            "byte budget', \\\n"
-            "     '' index 2 using 2:3 with points pt 9 ps 2 title 'WSS, shortest prefix of each "
-            "level'\n"
-            "unset multiplot\n",
-            name, name, name, name, DRACO_QP_MIN, DRACO_QP_MAX, DRACO_CL, name, name);
-    fclose(f);
-    if (o->charts) {
-        char gp[300];
-        snprintf(gp, sizeof gp, "%s.gp", name);
-        char *argv[] = {"gnuplot", gp, NULL};
-        char cwd[4096];
-        if (!getcwd(cwd, sizeof cwd) || chdir(o->out_dir)) return;
-        const int rc = run(argv, 1);
-        if (chdir(cwd)) {
-            fprintf(stderr, "%s: cannot return to %s\n", tool, cwd);
-            exit(1);
-        }
-        if (rc)
-            fprintf(stderr, "%s: gnuplot %s/%s failed (is gnuplot installed?): no chart\n", tool,
-                    o->out_dir, gp);
-    }
 }
 
 /* Checks that the library calls code like the tool: the original written as
@@ -502,8 +282,8 @@ static void write_outputs(const Options *o, const char *name, Point *pts, int n)
 static int check_cli(const Options *o, const char *name, const WssMesh *m, Point *pts, int n)
 {
     char ply[4400], drc[4400], qp[8], err[512];
-    pathf(ply, sizeof ply, "%s/%s.cli.obj", o->out_dir, name);
-    pathf(drc, sizeof drc, "%s/%s.cli.drc", o->out_dir, name);
+    rd_pathf(ply, sizeof ply, "%s/%s.cli.obj", o->out_dir, name);
+    rd_pathf(drc, sizeof drc, "%s/%s.cli.drc", o->out_dir, name);
     if (wss_mesh_write(ply, m, err, sizeof err)) {
         fprintf(stderr, "%s: %s\n", tool, err);
         return -1;
@@ -514,7 +294,7 @@ static int check_cli(const Options *o, const char *name, const WssMesh *m, Point
         snprintf(qp, sizeof qp, "%d", atoi(pts[i].param + 3));
         char *argv[] = {"draco_encoder", "-i", ply, "-o", drc, "-qp", qp, "-cl", "10", NULL};
         struct stat st;
-        if (run(argv, 0) || stat(drc, &st)) {
+        if (rd_run(argv, 0) || stat(drc, &st)) {
             printf("  draco_encoder -qp %s -cl 10: could not run\n", qp);
             bad = 1;
             continue;
@@ -589,7 +369,7 @@ static int bench_mesh(const Options *o, const char *name, int group, Summary *su
         }
         if (qp >= DRACO_QP_MIN && qp < DRACO_QP_MAX)
             qp++;
-        else if (smallest >= 0 && pts[smallest].psnr > targets[0])
+        else if (smallest >= 0 && pts[smallest].psnr > rd_targets[0])
             qp = qp == DRACO_QP_MAX ? DRACO_QP_MIN - 1 : qp - 1;
         else
             break;
@@ -714,10 +494,11 @@ static int bench_mesh(const Options *o, const char *name, int group, Summary *su
             if (by[c][i]->psnr > sum->max_psnr[c]) sum->max_psnr[c] = by[c][i]->psnr;
         for (int t = 0; t < NTARGETS; t++) {
             sum->bytes_at[c][t] =
-                at_target(by[c], nby[c], targets[t], &sum->ms_at[c][t], &sum->below_at[c][t]);
+                rd_at_target(by[c], nby[c], rd_targets[t], &sum->ms_at[c][t], &sum->below_at[c][t]);
             sum->reach_bytes[c][t] = NAN;
             for (int i = nby[c] - 1; i >= 0; i--)
-                if (by[c][i]->psnr >= targets[t]) sum->reach_bytes[c][t] = (double)by[c][i]->bytes;
+                if (by[c][i]->psnr >= rd_targets[t])
+                    sum->reach_bytes[c][t] = (double)by[c][i]->bytes;
         }
     }
     for (int i = 0; i < n; i++) {
@@ -737,7 +518,7 @@ static int bench_mesh(const Options *o, const char *name, int group, Summary *su
         for (int i = 0; i < nby[c]; i++)
             sorted[k++] = *by[c][i];
     if (tput_idx >= 0) sorted[k++] = pts[tput_idx];
-    write_outputs(o, name, sorted, k);
+    rd_write_mesh_outputs(o, name, sorted, k);
     if (o->check_cli && check_cli(o, name, &m, sorted, k))
         fprintf(stderr, "%s: %s: the Draco library and draco_encoder disagree\n", tool, name);
     free(sorted);
@@ -751,130 +532,6 @@ static int bench_mesh(const Options *o, const char *name, int group, Summary *su
     fprintf(stderr, "%s: %s done in %.1f s (encoding %.1f s%s)\n", tool, name, sum->seconds,
             enc_s + enc2_s, enc_s + enc2_s > 0 ? "" : ", streams from the cache");
     return 0;
-}
-
-/* ------------------------------------------------------------ report */
-
-static void fmt_bytes(char *buf, size_t len, double b, int below)
-{
-    if (isnan(b))
-        snprintf(buf, len, "not reached");
-    else
-        snprintf(buf, len, "%s%.1f KB", below ? "≤ " : "", b / 1000);
-}
-
-static void fmt_ms(char *buf, size_t len, double ms)
-{
-    if (isnan(ms))
-        snprintf(buf, len, "—");
-    else
-        snprintf(buf, len, "%.2f", ms);
-}
-
-static void report(FILE *f, const Options *o, const Summary *s, int n)
-{
-    char bf[16] = "default", lv[16] = "default";
-    if (o->base_faces) snprintf(bf, sizeof bf, "%d", o->base_faces);
-    if (o->levels) snprintf(lv, sizeof lv, "%d", o->levels);
-    fprintf(f,
-            "Rate-distortion against Draco (-qp %d..%d -cl %d, and coarser qp down to 4 where -qp "
-            "7 is already above 60 dB); WSS: one stream with the encoder's "
-            "defaults, decoded from %d byte budgets and from each level's shortest prefix. "
-            "Metric samples per surface: %lld%s. Decoding time (%s): median of %d interleaved "
-            "repeats.\n"
-            "Bytes at a target PSNR: log(bytes) linear in PSNR between the two neighbouring points "
-            "of each codec's upper envelope (for a level-scalable stream this interpolates between "
-            "levels, which the stream cannot decode in between); decoding time linear in PSNR "
-            "between the same points. '≤': the codec's smallest point is already above the target. "
-            "'WSS decodable': the smallest measured WSS point at or above the target.\n"
-            "WSS encoder settings: base faces %s, levels %s.\n\n",
-            DRACO_QP_MIN, DRACO_QP_MAX, DRACO_CL, o->budgets, (long long)o->samples,
-            o->samples ? "" : " (wss_distance's default: max(10^6, 10 per face))",
-            thread_clock ? "the thread's CPU time" : "wall clock", o->repeat, bf, lv);
-    for (int g = DENSE; g <= CAD; g++) {
-        int any = 0;
-        for (int i = 0; i < n; i++)
-            any |= s[i].group == g;
-        if (!any) continue;
-        fprintf(f, "### %s meshes\n\n", group_name[g]);
-        fprintf(
-            f,
-            "| mesh | faces | WSS stream (levels) | Draco @60 | WSS @60 | ratio @60 | WSS "
-            "decodable @60 "
-            "| Draco @70 | WSS @70 | ratio @70 | WSS decodable @70 | WSS max PSNR | Draco max PSNR "
-            "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-        for (int i = 0; i < n; i++) {
-            if (s[i].group != g) continue;
-            char b[4][32], r[2][32], d[2][32];
-            for (int t = 0; t < NTARGETS; t++) {
-                fmt_bytes(b[2 * t], sizeof b[0], s[i].bytes_at[0][t], s[i].below_at[0][t]);
-                fmt_bytes(b[2 * t + 1], sizeof b[0], s[i].bytes_at[1][t], s[i].below_at[1][t]);
-                fmt_bytes(d[t], sizeof d[t], s[i].reach_bytes[1][t], 0);
-                const double ratio = s[i].bytes_at[1][t] / s[i].bytes_at[0][t];
-                if (isnan(ratio))
-                    snprintf(r[t], sizeof r[t], "—");
-                else
-                    snprintf(r[t], sizeof r[t], "%.2f", ratio);
-            }
-            fprintf(f,
-                    "| %s | %d | %zu (%d) | %s | %s | %s | %s | %s | %s | %s | %s | %.1f dB | %.1f "
-                    "dB |\n",
-                    s[i].name, s[i].faces, s[i].stream_bytes, s[i].levels, b[0], b[1], r[0], d[0],
-                    b[2], b[3], r[1], d[1], s[i].max_psnr[1], s[i].max_psnr[0]);
-        }
-        fprintf(
-            f, "\n| mesh | Draco ms @60 | WSS ms @60 | WSS/Draco @60 | Draco ms @70 | WSS ms @70 | "
-               "WSS/Draco @70 | Draco full decode (qp 14) | WSS full decode (finest level) | WSS "
-               "full decode, extra stream | timing spread "
-               "|\n|---|---|---|---|---|---|---|---|---|---|---|\n");
-        for (int i = 0; i < n; i++) {
-            if (s[i].group != g) continue;
-            char m[4][32], r[2][32], t[3][64];
-            for (int k = 0; k < NTARGETS; k++) {
-                fmt_ms(m[2 * k], sizeof m[0], s[i].ms_at[0][k]);
-                fmt_ms(m[2 * k + 1], sizeof m[0], s[i].ms_at[1][k]);
-                fmt_ms(r[k], sizeof r[k], s[i].ms_at[1][k] / s[i].ms_at[0][k]);
-            }
-            for (int k = 0; k < 3; k++) {
-                if (s[i].tput[k] > 0)
-                    snprintf(t[k], sizeof t[k], "%.2f M tri/s (%lld tri%s)", s[i].tput[k] / 1e6,
-                             (long long)s[i].tput_tri[k], k == 2 ? "" : "");
-                else
-                    snprintf(t[k], sizeof t[k], "—");
-            }
-            char lvl[16] = "";
-            if (s[i].tput[2] > 0) snprintf(lvl, sizeof lvl, ", L%d", s[i].tput_level);
-            fprintf(f, "| %s | %s | %s | %s | %s | %s | %s | %s | %s (L%d) | %s%s | %.0f%% |\n",
-                    s[i].name, m[0], m[1], r[0], m[2], m[3], r[1], t[0], t[1], s[i].levels, t[2],
-                    lvl, 100 * s[i].spread);
-        }
-        fprintf(f, "\n");
-    }
-}
-
-static void write_summary_csv(const Options *o, const Summary *s, int n)
-{
-    char path[4400];
-    pathf(path, sizeof path, "%s/summary.csv", o->out_dir);
-    FILE *f = fopen(path, "w");
-    if (!f) return;
-    fprintf(
-        f,
-        "mesh,group,faces,stream_bytes,levels,draco_bytes_60,wss_bytes_60,ratio_60,draco_bytes_70,"
-        "wss_bytes_70,ratio_70,wss_max_psnr,draco_max_psnr,draco_ms_60,wss_ms_60,draco_ms_70,"
-        "wss_ms_70,draco_tri_per_s,wss_tri_per_s,wss_extra_tri_per_s,wss_extra_level,spread\n");
-    for (int i = 0; i < n; i++)
-        fprintf(
-            f,
-            "%s,%s,%d,%zu,%d,%.0f,%.0f,%.4f,%.0f,%.0f,%.4f,%.3f,%.3f,%.4f,%.4f,%.4f,%.4f,%.0f,%.0f,"
-            "%.0f,%d,%.3f\n",
-            s[i].name, group_name[s[i].group], s[i].faces, s[i].stream_bytes, s[i].levels,
-            s[i].bytes_at[0][0], s[i].bytes_at[1][0], s[i].bytes_at[1][0] / s[i].bytes_at[0][0],
-            s[i].bytes_at[0][1], s[i].bytes_at[1][1], s[i].bytes_at[1][1] / s[i].bytes_at[0][1],
-            s[i].max_psnr[1], s[i].max_psnr[0], s[i].ms_at[0][0], s[i].ms_at[1][0],
-            s[i].ms_at[0][1], s[i].ms_at[1][1], s[i].tput[0], s[i].tput[1], s[i].tput[2],
-            s[i].tput_level, s[i].spread);
-    fclose(f);
 }
 
 /* ------------------------------------------------------------ main */
@@ -905,7 +562,7 @@ static int self_test(void)
     for (size_t k = 0; k < sizeof want / sizeof want[0]; k++) {
         double ms;
         int below;
-        const double b = at_target(pp, 6, want[k].target, &ms, &below);
+        const double b = rd_at_target(pp, 6, want[k].target, &ms, &below);
         const int ok = isnan(want[k].bytes)
                            ? isnan(b) && isnan(ms)
                            : fabs(b - want[k].bytes) < 1e-9 * want[k].bytes &&
@@ -968,7 +625,7 @@ int main(int argc, char **argv)
 {
     Options o = {0};
     o.repeat = -1, o.budgets = -1, o.samples = -1, o.throughput_level = -1;
-    o.charts = 1, o.cache = 1, o.out_dir = WSS_RD_OUT_DIR;
+    o.charts = 1, o.cache = 1, o.thread_clock = 1, o.out_dir = WSS_RD_OUT_DIR;
     static char cache_dir[4096];
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -983,7 +640,7 @@ int main(int argc, char **argv)
         } else if (!strcmp(a, "--no-cache")) {
             o.cache = 0;
         } else if (!strcmp(a, "--wall")) {
-            thread_clock = 0;
+            o.thread_clock = 0;
         } else if (!strcmp(a, "--check-cli")) {
             o.check_cli = 1;
         } else if (!has &&
@@ -1017,6 +674,7 @@ int main(int argc, char **argv)
             usage_error("unknown argument", a);
         }
     }
+    thread_clock = o.thread_clock;
     if (o.repeat < 0) o.repeat = o.quick ? 3 : 9;
     if (o.budgets < 0) o.budgets = o.quick ? 12 : 30;
     if (o.samples < 0) o.samples = o.quick ? 200000 : 0;
@@ -1068,14 +726,14 @@ int main(int argc, char **argv)
         return failed ? 1 : WSS_TEST_SKIP;
     }
     char path[4400];
-    pathf(path, sizeof path, "%s/summary.md", o.out_dir);
+    rd_pathf(path, sizeof path, "%s/summary.md", o.out_dir);
     FILE *f = fopen(path, "w");
     if (f) {
-        report(f, &o, sums, n);
+        rd_report(f, &o, sums, n);
         fclose(f);
     }
-    write_summary_csv(&o, sums, n);
-    report(stdout, &o, sums, n);
+    rd_write_summary_csv(&o, sums, n);
+    rd_report(stdout, &o, sums, n);
     printf("Total %.1f s. CSV, charts and summary in %s\n", (now_ms() - t0) / 1e3, o.out_dir);
     return failed;
 }

@@ -7,7 +7,7 @@ benchmark('encoder-fidelity',
 # charts and a summary under BUILD/rd. Options through --test-args, e.g.
 # meson test -C BUILD --benchmark rd-vs-draco --test-args='--quick --meshes bunny00'.
 if draco_dep.found() and embree_dep.found()
-  bench_rd_exe = executable('bench_rd', files('bench_rd.c', 'rd_draco.cpp'),
+  bench_rd_exe = executable('bench_rd', files('bench_rd.c', 'rd_report.c', 'rd_draco.cpp'),
     dependencies : [codec_dep, draco_dep, md_dep],
     c_args : ['-DWSS_RD_OUT_DIR="' + (meson.project_build_root() / 'rd') + '"',
               '-DWSS_CODEC_LIB="' + codec_lib.full_path() + '"'])

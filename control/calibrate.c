@@ -226,8 +226,13 @@ void wss_calibrate_default_settings(WssCalibrateSettings *s)
  * largest count asked for. */
 static int torus_sizes(int64_t max_tris, int sizes[][2])
 {
+    /* steps of 2.3x, smaller when the largest count leaves fewer than six
+     * sizes (the fits need more samples than coefficients) */
+    double top = (double)max_tris > 4000 ? (double)max_tris : 4000;
+    double step = pow(top / 2000.0, 1.0 / 5.0);
+    step = step > 2.3 ? 2.3 : step;
     int n = 0;
-    for (double f = 2000; f <= (double)max_tris * 1.001 && n < 9; f *= 2.3) {
+    for (double f = 2000; f <= top * 1.001 && n < 9; f *= step) {
         int nu = (int)sqrt(f / 2 * 2.5); /* the long way round gets more quads */
         int nv = (int)(f / 2 / nu);
         nu = nu < 8 ? 8 : nu, nv = nv < 4 ? 4 : nv;
@@ -264,7 +269,8 @@ static int vertex_stage(WssRender *r, WssRenderSettings *s, const WssCalibrateSe
                 return rc;
         }
         /* the largest sizes once per light count only where they are needed */
-        for (int i = li % 2; i < nsizes && n < 48; i += nl > 1 ? 2 : 1) {
+        int every = nl > 1 && nsizes >= 6 ? 2 : 1;
+        for (int i = every > 1 ? li % 2 : 0; i < nsizes && n < 48; i += every) {
             CalMesh c;
             int rc = make_torus(&c, sizes[i][0], sizes[i][1]);
             if (rc)

@@ -193,6 +193,34 @@ static void test_profile_file(void)
     CHECK(strstr(cache, "mobile-320x240.profile") != NULL);
 }
 
+/* A small calibration runs through (its constants are this machine's: only
+ * its structure is checked) and its profile survives a write and a read. */
+static void test_calibrate_small(void)
+{
+    WssCalibrateSettings cs;
+    wss_calibrate_default_settings(&cs);
+    cs.max_triangles = 10000, cs.repeats = 1;
+    cs.modes = 1u << WSS_MODE_SMOOTH;
+    cs.width = 160, cs.height = 120;
+    WssDeviceProfile p, q;
+    char err[512], path[256];
+    CHECK(wss_calibrate(&cs, &p, err, sizeof err) == 0);
+    CHECK(p.runs == 4 && p.have_mode[WSS_MODE_SMOOTH] && !p.have_mode[WSS_MODE_FLAT]);
+    CHECK(p.tvl1.n > 0 && p.trd[WSS_MODE_SMOOTH].n > 0 && p.trn[WSS_MODE_SMOOTH].n > 0);
+    CHECK(isfinite(p.tmp.value) && isfinite(p.trp[WSS_MODE_SMOOTH].value) && p.scale == 1.0);
+    snprintf(path, sizeof path, "/tmp/wss-test-cal-%ld.profile", (long)getpid());
+    CHECK(wss_profile_write(path, &p, err, sizeof err) == 0);
+    CHECK(wss_profile_read(path, &q, err, sizeof err) == 0);
+    CHECK(fabs(q.trd[WSS_MODE_SMOOTH].value - p.trd[WSS_MODE_SMOOTH].value) <=
+          1e-8 * fabs(p.trd[WSS_MODE_SMOOTH].value));
+    remove(path);
+    /* the paper's terms only: the added constants stay 0 */
+    cs.terms = 0;
+    CHECK(wss_calibrate(&cs, &p, err, sizeof err) == 0);
+    CHECK(p.tvl1.value == 0 && p.trd[WSS_MODE_SMOOTH].value == 0 &&
+          p.trn[WSS_MODE_SMOOTH].value == 0);
+}
+
 int main(void)
 {
     test_fit();
@@ -200,6 +228,7 @@ int main(void)
     test_model_terms();
     test_drift();
     test_profile_file();
+    test_calibrate_small();
     if (failures)
         fprintf(stderr, "%d failures\n", failures);
     return failures ? 1 : 0;

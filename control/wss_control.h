@@ -293,8 +293,8 @@ int wss_estimate(WssEstimator *e, WssEstimatorKind kind, const WssEstimateObject
 /* What wss_estimate_auto chose for an object (log it as its name). */
 typedef enum WssEstimateChoice {
     WSS_CHOICE_REJECTED = 0, /* wholly outside: the rejection test alone, a = 0 */
-    WSS_CHOICE_BOUNDS,       /* the bounding volume: object smaller than the error target
-                                allows to count (its whole predicted time under target) */
+    WSS_CHOICE_BOUNDS,       /* the bounding volume: the object is so cheap that even that
+                                estimate's expected error (35% of its time) is under target */
     WSS_CHOICE_BASE_INSIDE,  /* base mesh, wholly inside the view: no clipping terms */
     WSS_CHOICE_BASE,         /* base mesh with the clipping terms (partly clipped) */
     WSS_CHOICE_EXACT,        /* every triangle: base extrapolation too coarse for target */
@@ -307,12 +307,13 @@ const char *wss_estimate_choice_name(WssEstimateChoice c);
  * "Model no more than a scene needs": the cheapest estimate of o whose
  * predicted error stays under target (a fraction of the frame budget
  * budget_ms, e.g. 0.02 for 2%). In order: the box rejection test (an object
- * wholly outside costs nothing more); the bounding volume when the object's
- * bounding-volume time is under target x budget_ms (its error cannot matter);
+ * wholly outside costs nothing more); the bounding volume when its expected
+ * error (35% of the object's time it predicts) is under target x budget_ms;
  * the base mesh when o->levels > 0, with the clipping terms only when the box
  * crosses a view plane; the exact estimator when the base extrapolation's
- * expected error (about 7% of the object's time, more when partly clipped)
- * exceeds the target share and the mesh drawn is given (o->levels == 0).
+ * expected error (7% of the object's time inside the view, 12% partly
+ * clipped) exceeds target x budget_ms and the mesh drawn is at hand
+ * (o->draw_pos and o->draw_tri, or o->levels == 0: pos is the mesh drawn).
  * Lighting terms are 0 without lights. p: the device profile (for the
  * object's predicted time); *choice (may be NULL) receives the choice.
  */

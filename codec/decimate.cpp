@@ -474,7 +474,7 @@ class ModComponentFloorT : public OpenMesh::Decimater::ModBaseT<MeshT> {
 
     // Twenty faces is an icosahedron: a closed part keeps a volume and its
     // place; half the target shared by area lets larger parts keep more.
-    static const int64_t kMinFaces = 20;
+    static constexpr int64_t kMinFaces = 20;
     static constexpr double kAreaShare = 0.5;
     OpenMesh::VPropHandleT<int32_t> comp_;
     std::vector<int64_t> faces_, floor_;

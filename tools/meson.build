@@ -47,7 +47,7 @@ if render_dep.found() and is_variable('control_player_dep')
   if sdl2_dep.found()
     play_cargs += ['-DWSS_HAVE_SDL2=1']
   endif
-  wss_play_exe = executable('wss-play', files('wss-play.c', 'play_objects.c'),
+  wss_play_exe = executable('wss-play', files('wss-play.c', 'play_args.c', 'play_objects.c'),
     dependencies : [tools_dep, control_player_dep, sdl2_dep, md_dep],
     c_args : play_cargs, install : true)
 endif

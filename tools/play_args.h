@@ -1,0 +1,25 @@
+/* wss-play's command line: its options and their parsing. */
+#ifndef WSS_PLAY_ARGS_H
+#define WSS_PLAY_ARGS_H
+
+#include "wss_player.h"
+
+#define PLAY_TOOL "wss-play"
+
+/* What the command line asks for (defaults in play_parse_args). */
+typedef struct Options {
+    const char *in, *csv, *png_dir, *device;
+    double budget, budget_fraction;
+    WssControllerKind kind;
+    long level, frames, repeat;
+    int nlevels, levels[WSS_SCENE_MAX_OBJECTS]; /* --level L,L,... per object */
+    WssEstimatorKind est;
+    WssRenderProfile profile;
+    int headless, json, pin, drift, cpu_clock, per_level, quality_error;
+} Options;
+
+/* Parses argv into o; --help prints the usage and exits 0, bad usage exits 2
+ * with one line naming the problem. */
+void play_parse_args(int argc, char **argv, Options *o);
+
+#endif

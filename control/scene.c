@@ -89,7 +89,7 @@ static int resolve(const char *name, const char *dir, const char *mesh_dir, char
         n = snprintf(out, len, "%s", name);
     else if (!strncmp(name, "mesh:", 5))
         n = mesh_dir ? snprintf(out, len, "%s/%s", mesh_dir, name + 5)
-                     : snprintf(out, len, "%s", name + 5);
+                     : snprintf(out, len, "%s", name); /* left for the loader to refuse */
     else if (name[0] == '/' || !dir || !dir[0])
         n = snprintf(out, len, "%s", name);
     else

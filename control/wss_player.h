@@ -83,7 +83,8 @@ typedef struct WssScene {
 /*
  * Parses scene text. `what` names the text in messages (its file name);
  * relative file names in it are resolved against `dir` (NULL: as given) and
- * "mesh:NAME" against `mesh_dir` (the test-mesh cache; NULL: unresolved).
+ * "mesh:NAME" against `mesh_dir` (the test-mesh cache; NULL: left as
+ * "mesh:NAME").
  * On failure err reads "WHAT:LINE: problem". The format is described at the
  * top of control/scene.c and in the README.
  */

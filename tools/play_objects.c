@@ -173,6 +173,11 @@ static int coded_of(const WssSceneObject *o, FILE *log, WssCoded *c, int *cached
         free(bytes);
         return rc;
     }
+    if (!strncmp(o->source, "mesh:", 5)) {
+        snprintf(err, errlen, "%.900s: the test-mesh folder is missing ($WSS_MESH_DIR or "
+                              "~/.cache/wss/meshes; tools/fetch-meshes.sh fills it)", o->source);
+        return WSS_ERR_IO;
+    }
     WssMesh m = { 0 };
     if ((rc = wss_tool_load_mesh(o->source, &m, err, errlen)) != 0)
         return rc;

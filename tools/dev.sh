@@ -110,8 +110,10 @@ demo() {
     say "demo: playing $scene headless, predictive controller, budget = half the top level's cost"
     "$bin/wss-play" "$scene" --headless --budget-fraction 0.5 --repeat 5 \
         --csv out/demo/predictive.csv --png-dir out/demo/frames
-    say "demo: the same with the reactive baseline"
-    "$bin/wss-play" "$scene" --headless --budget-fraction 0.5 --repeat 5 --controller reactive \
+    local budget
+    budget="$(awk -F, 'NR == 2 { print $6 }' out/demo/predictive.csv)"
+    say "demo: the same budget ($budget ms) with the reactive baseline"
+    "$bin/wss-play" "$scene" --headless --budget-ms "$budget" --repeat 5 --controller reactive \
         --csv out/demo/reactive.csv
     if command -v gnuplot >/dev/null; then
         bash tools/play-charts.sh -o out/demo out/demo/predictive.csv out/demo/reactive.csv >/dev/null

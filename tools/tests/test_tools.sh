@@ -132,6 +132,22 @@ else
     if command -v python3 >/dev/null 2>&1; then
         python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["levels"]==2, d' \
             <"$T/out" || fail "wss-encode --json is not the expected JSON"
+        enc_md5=$(python3 -c 'import json,sys; print(json.load(sys.stdin)["md5"])' <"$T/out")
+        # The embedded stream (the default): the full decode is the encoder's own
+        # reconstruction; a prefix decodes with a notice; --json has the fields
+        # the benchmarks read.
+        expect 0 "$DEC" "$T/enc2.wss" --md5
+        [ "$(cat "$T/out")" = "$enc_md5" ] || fail "v1 stream: md5 is not the encoder's"
+        expect 0 "$DEC" "$T/enc2.wss" --bytes $((esize / 2)) --json -o "$T/half.off"
+        grep -q "truncated" "$T/err" || fail "v1 --bytes: no truncation notice"
+        python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["truncated"] is True and d["level"]>=1 and d["bytes_used"]<='"$((esize / 2))"' and d["decode_ms"]>=0, d' \
+            <"$T/out" || fail "wss-decode --json on a prefix is not the expected JSON"
+        expect 0 "$INFO" "$T/enc2.wss" --json --packets
+        python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["version"]==1 and d["packets"]==len(d["packet_table"]) and d["status"]=="complete", d' \
+            <"$T/out" || fail "wss-info --json on v1 is not the expected JSON"
+        expect 0 "$DEC" "$T/enc2.wss" --regions 0 --layer 3 --json
+        expect 2 "$DEC" "$T/enc2.wss" --regions x --md5
+        expect 2 "$ENC" shape:sphere -o "$T/enc3.wss" --order sideways
     fi
 fi
 

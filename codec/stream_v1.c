@@ -388,7 +388,7 @@ static void encode_packet(const PacketJob *pj, WssEcEnc *e)
 }
 
 /* The decoding side, once for each range decoder (DEC names its decision
- * function, D its state type). c holds signed magnitudes known so far. */
+ * function). c holds the signed magnitudes known so far. */
 #define DECODE_PACKET_BODY(DEC)                                                                   \
     const Layout *lo = pj->lo;                                                                    \
     const int j = pj->j;                                                                          \
@@ -712,7 +712,7 @@ static int read_table(const uint8_t *b, size_t len, size_t off, int32_t np, Sect
     }
     if (tlen > len - pos || len - pos - tlen < 4)
         return 0;
-    const size_t tstart = pos, tend = pos + tlen;
+    const size_t tend = pos + tlen;
     if (get32(b + tend) != wss_crc32(0, b + off, tend - off))
         return fail(err, errlen, WSS_ERR_CORRUPT, "the section table at byte %zu is damaged", off);
     int32_t i = 0, nonempty = 0;
@@ -738,7 +738,6 @@ static int read_table(const uint8_t *b, size_t len, size_t off, int32_t np, Sect
             s->check[i] = (uint16_t)(b[pos] | b[pos + 1] << 8);
             pos += 2;
         }
-    (void)tstart;
     s->start = off;
     s->end = tend + 4;
     s->data = tend + 4;
@@ -759,10 +758,9 @@ void wss_read_default_options(WssReadOptions *o)
 
 /* Regions within the margin of the asked ones (SPEC 10.7): those with a
  * face within WSS_REGION_MARGIN vertex rings of an asked face. */
-static void add_margin(const WssSemiRegular *sr, const int32_t *face_region, int32_t nregions,
-                       uint8_t *want, uint8_t *face_mark, int rings)
+static int add_margin(const WssSemiRegular *sr, const int32_t *face_region, uint8_t *want,
+                      uint8_t *face_mark, int rings)
 {
-    (void)nregions;
     const struct WssSrTopology *tp = sr->topo;
     for (int32_t f = 0; f < sr->nbf; f++)
         face_mark[f] = want[face_region[f]] != 0;
@@ -770,7 +768,7 @@ static void add_margin(const WssSemiRegular *sr, const int32_t *face_region, int
         /* A face joins the ring when one of its corners is a corner of a marked face. */
         uint8_t *vmark = calloc((size_t)sr->nbv, 1);
         if (!vmark)
-            return;
+            return WSS_ERR_NOMEM;
         for (int32_t f = 0; f < sr->nbf; f++)
             if (face_mark[f])
                 for (int c = 0; c < 3; c++)
@@ -784,6 +782,7 @@ static void add_margin(const WssSemiRegular *sr, const int32_t *face_region, int
     for (int32_t f = 0; f < sr->nbf; f++)
         if (face_mark[f])
             want[face_region[f]] = 1;
+    return 0;
 }
 
 int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *opt, WssCoded *c,
@@ -848,8 +847,9 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     if (opt->region_mask) {
         for (int32_t r = 0; r < lo.nregions && r < opt->region_count; r++)
             want[r] = opt->region_mask[r] != 0;
-        if (opt->margin)
-            add_margin(sr, lo.face_region, lo.nregions, want, face_mark, WSS_REGION_MARGIN);
+        if (opt->margin &&
+            (rc = add_margin(sr, lo.face_region, want, face_mark, WSS_REGION_MARGIN)) != 0)
+            goto done;
     } else {
         memset(want, 1, (size_t)lo.nregions);
     }

@@ -1,5 +1,6 @@
-/* wss-decode: a WSS stream (or its first bytes) to a mesh at one level, with
- * the checksum of the decoded level (conformance/SPEC.md, section 6). */
+/* wss-decode: a WSS stream (or its first bytes, or some of its regions and
+ * layers) to a mesh at one level, with the checksum of the decoded level
+ * (conformance/SPEC.md, sections 6, 8 and 10). */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
@@ -42,8 +43,9 @@ static void usage(void)
            "Decodes a WSS stream to a mesh.\n\n"
            "  -o OUT         output mesh; the format follows the extension\n"
            "  --level L      the level to decode (default: the finest in the stream)\n"
-           "  --bytes B      decode only the first B bytes (the complete levels they hold);\n"
-           "                 a truncated stream is not an error\n"
+           "  --bytes B      decode only the first B bytes: their complete packets (version 1:\n"
+           "                 every level, to the bit planes received; version 0: whole\n"
+           "                 levels); a truncated stream is not an error\n"
            "  --no-details   the pure Loop prediction from the base mesh\n"
            "  --md5          print the md5 of the decoded level's binary serialisation\n"
            "  --limit        write Loop limit positions instead of control points\n"

@@ -305,6 +305,54 @@ static void test_empty(void)
         CHECK(wss_ec_decode(&f, &c) == 0, "zeros past the end decode as 0");
 }
 
+/* The short ending of the v1 stream's packets: the same decisions from
+ * fewer bytes, both decoders agreeing, and an all-zero sequence coded in no
+ * bytes at all. */
+static void test_finish_short(void)
+{
+    for (int trial = 0; trial < 200; trial++) {
+        double p1[NCTX];
+        for (int c = 0; c < NCTX; c++)
+            p1[c] = trial % 3 == 0 ? 0.0 : uniform() * (trial % 2 ? 0.05 : 1.0);
+        const int n = 1 + (int)(rnd() % 3000);
+        Seq s = make_seq(n, p1);
+        if (trial % 3 == 0)
+            for (int i = 0; i < n; i++)
+                s.bit[i] = 0;
+        WssEcCtx ctx[NCTX];
+        wss_ec_ctx_init(ctx, NCTX);
+        WssEcEnc e;
+        wss_ec_enc_init(&e);
+        WssEcEnc e2;
+        wss_ec_enc_init(&e2);
+        WssEcCtx ctx2[NCTX];
+        wss_ec_ctx_init(ctx2, NCTX);
+        for (int i = 0; i < n; i++) {
+            if (s.ctx[i] < 0)
+                wss_ec_encode_bypass(&e, s.bit[i]), wss_ec_encode_bypass(&e2, s.bit[i]);
+            else
+                wss_ec_encode(&e, &ctx[s.ctx[i]], s.bit[i]),
+                    wss_ec_encode(&e2, &ctx2[s.ctx[i]], s.bit[i]);
+        }
+        uint8_t *full = NULL, *shrt = NULL;
+        size_t lf = 0, ls = 0;
+        CHECK(wss_ec_enc_finish(&e, &full, &lf) == 0 && wss_ec_enc_finish_short(&e2, &shrt, &ls) == 0,
+              "finish failed");
+        CHECK(ls <= lf, "trial %d: short ending longer (%zu > %zu)", trial, ls, lf);
+        int all_zero = 1;
+        for (int i = 0; i < n; i++)
+            all_zero &= s.bit[i] == 0;
+        CHECK(!all_zero || ls == 0, "trial %d: zero decisions in %zu bytes", trial, ls);
+        int ok = 0;
+        const int same = decode_both(&s, shrt, ls, &ok);
+        CHECK(same == n, "trial %d: short ending decodes %d of %d decisions", trial, same, n);
+        free(full);
+        free(shrt);
+        free(s.bit);
+        free(s.ctx);
+    }
+}
+
 int main(void)
 {
     rng_state = 12345;
@@ -322,6 +370,7 @@ int main(void)
     test_hostile();
     test_integers();
     test_empty();
+    test_finish_short();
     if (failures) {
         fprintf(stderr, "%d checks failed\n", failures);
         return 1;

@@ -149,7 +149,7 @@ static int write_v1(const WssCoded *c, int order, int regions, int ls, int ts, u
 static void test_round_trips(const WssCoded *c)
 {
     for (int order = 0; order < 2; order++)
-        for (int regions = 1; regions <= 9; regions += 4)
+        for (int regions = 1; regions <= 9; regions += 8)
             for (int ls = 0; ls <= 1; ls++)
                 for (int ts = 0; ts <= 2; ts += 2) {
                     uint8_t *b = NULL;

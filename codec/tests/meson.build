@@ -28,10 +28,22 @@ test('stream-v1-reject', test_stream_v1_exe, args : ['reject'], suite : 'conform
 
 # A libFuzzer target of the decoder (clang only) and a short run of it from
 # a seed corpus written at test time.
+# The codec is compiled a second time for it, with coverage instrumentation
+# and ASan + UBSan, so that the fuzzer sees the decoder's branches (not only
+# the target's) and an out-of-bounds read stops the run.
 if meson.get_compiler('c').get_id() == 'clang'
+  fuzz_flags = ['-fsanitize=fuzzer-no-link,address,undefined', '-fno-sanitize-recover=all']
+  codec_fuzz_lib = static_library('wsscodec_fuzz', codec_sources,
+    link_whole : codec_adapters,
+    include_directories : codec_inc,
+    dependencies : [openmesh_dep, embree_dep, draco_dep, m_dep, md_dep],
+    c_args : codec_cargs + fuzz_flags)
   fuzz_stream_exe = executable('fuzz_stream', files('fuzz_stream.c'),
-    dependencies : [codec_dep],
-    c_args : ['-fsanitize=fuzzer'], link_args : ['-fsanitize=fuzzer'])
+    link_with : codec_fuzz_lib,
+    include_directories : codec_inc,
+    dependencies : [m_dep, md_dep, embree_dep, openmesh_dep, draco_dep],
+    c_args : ['-fsanitize=fuzzer,address,undefined', '-fno-sanitize-recover=all'],
+    link_args : ['-fsanitize=fuzzer,address,undefined'])
   test('fuzz-stream', find_program('sh'),
     args : [files('fuzz_stream.sh'), fuzz_stream_exe, test_stream_v1_exe, '20'],
     suite : 'conformance', timeout : 180)

@@ -15,6 +15,7 @@ control_estimate_lib = static_library('wssestimate', files('estimate.c'),
 
 control_lib = static_library('wsscontrol', files(
     'model.c',      # Equation 1: one object, a frame of several
+    'model_online.c', # its constants refined after each drawn frame
     'fit.c',        # robust weighted least squares, medians
     'profile.c',    # device profile file, the per-host, per-build cache
     'calibrate.c',  # section 4.3's runs on the built-in renderer, the drift check

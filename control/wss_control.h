@@ -160,6 +160,48 @@ const char *wss_profile_build_id(void);
 int wss_profile_cache_path(WssRenderProfile profile, int width, int height, char *buf,
                            size_t len);
 
+/* ------------------------------------------------ online refinement */
+
+/* Equation 1's constants as refined online: the parameters are one factor
+ * per constant of the calibrated profile (the shared vertex constants and
+ * Tfixed, and TRF, TRD, TRS, TRN, TRP per mode), so that the prior is
+ * "all factors 1" whatever the constants' magnitudes. */
+#define WSS_ONLINE_SHARED 5  /* Tfixed, TMP, TVL, TL, TVL1 */
+#define WSS_ONLINE_PER_MODE 5 /* TRF, TRD, TRS, TRN, TRP */
+#define WSS_ONLINE_PARAMS (WSS_ONLINE_SHARED + WSS_ONLINE_PER_MODE * WSS_MODE_COUNT)
+
+typedef struct WssModelOnline {
+    WssDeviceProfile prior;   /* the calibrated profile (a copy) */
+    double lambda;            /* forgetting factor per frame; default 0.98 (a memory of
+                                 about 50 frames) */
+    double rho;               /* strength of the pull towards the prior, in frames whose
+                                 whole time one factor explains; default 0.2 */
+    double A[WSS_ONLINE_PARAMS * WSS_ONLINE_PARAMS]; /* forgotten sums of z z^T / y^2 */
+    double b[WSS_ONLINE_PARAMS];                     /* and of z y / y^2 */
+    double factor[WSS_ONLINE_PARAMS];                /* the current solution, >= 0 */
+    int64_t frames;           /* updates taken */
+} WssModelOnline;
+
+/* Starts from profile p (copied): every factor 1, so that until the first
+ * update wss_model_online_predict equals wss_model_frame_ms(p, ...). */
+void wss_model_online_init(WssModelOnline *o, const WssDeviceProfile *p);
+
+/* The frame time (ms) of n objects with the refined constants, like
+ * wss_model_frame_ms (Tfixed once, p->scale applied). */
+double wss_model_online_predict(const WssModelOnline *o, const WssWorkload *w, int n);
+
+/* Takes one drawn frame: the renderer's counters of its n objects (as
+ * workloads, wss_workload_from_counters) and its measured time. Recursive
+ * weighted least squares with exponential forgetting (weights 1 / measured^2:
+ * relative error), regularised towards the prior by rho (not forgotten), and
+ * solved with every factor >= 0 (no constant becomes negative). A frame with
+ * measured_ms <= 0 or a non-finite time is ignored. */
+void wss_model_online_update(WssModelOnline *o, const WssWorkload *w, int n, double measured_ms);
+
+/* The refined constants as a profile (the prior's values times the factors;
+ * fit statistics kept from the prior). */
+void wss_model_online_profile(const WssModelOnline *o, WssDeviceProfile *out);
+
 /* ---------------------------------------------------------- calibration */
 
 typedef struct WssCalibrateSettings {

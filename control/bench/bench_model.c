@@ -8,7 +8,11 @@
  * renderer profile runs). --terms-sweep also calibrates the paper's terms
  * alone and the added terms one by one; --drift rescales every profile by
  * the drift check before each view (for a shared, loaded machine); --csv
- * writes every frame's counters and times. */
+ * writes every frame's counters and times. Beside the calibrated constants,
+ * the same frames are predicted by constants refined online after each
+ * earlier frame (wss_model_online_*, --lambda and --rho override its
+ * forgetting factor and pull towards the prior), over all frames and over
+ * the first frames after each change of object or mode. */
 #define _POSIX_C_SOURCE 200809L
 #include <time.h>
 
@@ -94,6 +98,18 @@ static WssDeviceProfile variants[2][NVAR];
 static int have_var[2][NVAR];
 static Err verrs[2][NVAR][2];
 
+/* Online refinement (wss_model_online_*): one state per profile and clock,
+ * carried from object to object, so that each object's sequence follows the
+ * previous one's (an abrupt change of workload). Every frame is predicted
+ * before its update. [profile][source: counters, exact][clock][all, first
+ * frames after a change]; calibrated constants over the same frames after a
+ * change in cal_after. */
+#define AFTER_CHANGE 10
+static WssModelOnline online[2][2];
+static Err oerrs[2][2][2][2];
+static Err cal_after[2][2][2];
+static int since_change[2];
+
 static void run(const ScObject *o, const WssDeviceProfile *dp, int repeats, int verbose)
 {
     WssRenderSettings s;
@@ -115,6 +131,7 @@ static void run(const ScObject *o, const WssDeviceProfile *dp, int repeats, int 
             continue;
         wss_model_mode_apply(mode, &s);
         wss_render_configure(r, &s);
+        since_change[pi] = 0; /* another object or mode: an abrupt change */
         for (int vi = 0; vi < nviews; vi++) {
             /* --drift: the drift check rescales the profile before each view,
              * by each clock, as a player would on a shared machine */
@@ -175,6 +192,23 @@ static void run(const ScObject *o, const WssDeviceProfile *dp, int repeats, int 
                     add(&verrs[pi][vr][0], (pc - mc) / mc);
                     add(&verrs[pi][vr][1], (pw - mw) / mw);
                 }
+                for (int c = 0; c < 2; c++) {
+                    double meas = c ? mw : mc;
+                    for (int src = 0; src < 2; src++) {
+                        const WssWorkload *ws = &w[src ? 2 : 0];
+                        double e = (wss_model_online_predict(&online[pi][c], ws, 1) - meas) / meas;
+                        add(&oerrs[pi][src][c][0], e);
+                        if (since_change[pi] < AFTER_CHANGE) {
+                            add(&oerrs[pi][src][c][1], e);
+                            const WssDeviceProfile *pc = drift ? &dpc[c] : dp;
+                            add(&cal_after[pi][src][c],
+                                (wss_model_frame_ms(pc, ws, 1) - meas) / meas);
+                        }
+                    }
+                    /* after drawing: the frame's counters and time refine the constants */
+                    wss_model_online_update(&online[pi][c], &w[0], 1, meas);
+                }
+                since_change[pi]++;
                 for (int src = 0; src < 3; src++) {
                     double pred = wss_model_frame_ms(dp, &w[src], 1);
                     for (int c = 0; c < 2; c++) {
@@ -233,6 +267,7 @@ static void print_profile(const WssDeviceProfile *p)
 int main(int argc, char **argv)
 {
     int repeats = 9, verbose = 0, sweep = 0;
+    double lambda = 0, rho = 0; /* 0: wss_model_online_init's defaults */
     const char *device = NULL;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--repeat") && i + 1 < argc)
@@ -250,13 +285,17 @@ int main(int argc, char **argv)
                     "drawn,S,spans_drawn,P,written,texels,box_small\n");
         } else if (!strcmp(argv[i], "--drift")) {
             drift = 1;
+        } else if (!strcmp(argv[i], "--lambda") && i + 1 < argc) {
+            lambda = atof(argv[++i]);
+        } else if (!strcmp(argv[i], "--rho") && i + 1 < argc) {
+            rho = atof(argv[++i]);
         } else if (!strcmp(argv[i], "--terms-sweep")) {
             sweep = 1;
         } else if (!strcmp(argv[i], "--verbose"))
             verbose = 1;
         else {
             fprintf(stderr, "usage: %s [--repeat K] [--device FILE] [--csv FILE] [--terms-sweep] "
-                    "[--drift] [--verbose]\n",
+                    "[--drift] [--lambda F] [--rho R] [--verbose]\n",
                     argv[0]);
             return 2;
         }
@@ -308,9 +347,18 @@ int main(int argc, char **argv)
             nobj++;
         else
             fprintf(stderr, "%s is not in the mesh cache: skipped\n", real[i]);
-    for (int p = 0; p < nprof; p++)
+    for (int p = 0; p < nprof; p++) {
+        int pi = dp[p].profile == WSS_PROFILE_MOBILE;
+        for (int c = 0; c < 2; c++) {
+            wss_model_online_init(&online[pi][c], &dp[p]);
+            if (lambda > 0)
+                online[pi][c].lambda = lambda;
+            if (rho > 0)
+                online[pi][c].rho = rho;
+        }
         for (int i = 0; i < nobj; i++)
             run(&objs[i], &dp[p], repeats, verbose);
+    }
     printf("Equation 1 against measured frame times (%d objects, levels 0-4, %d views, smooth "
            "and tex-persp, median of %d frames)\n", nobj, nviews, repeats);
     for (int p = 0; p < nprof; p++) {
@@ -337,6 +385,20 @@ int main(int argc, char **argv)
                            sub ? "partially clipped" : "all", 100 * e->sum / e->n, 100 * p95(e),
                            100 * e->max, e->n);
                 }
+        for (int src = 0; src < 2; src++)
+            for (int c = 0; c < 2; c++) {
+                Err *e[3] = { &oerrs[pi][src][c][0], &oerrs[pi][src][c][1],
+                              &cal_after[pi][src][c] };
+                static const char *const what[3] = {
+                    "online, all", "online, after change", "calibrated, after change" };
+                for (int j = 0; j < 3; j++)
+                    if (e[j]->n)
+                        printf("  %-24s %-8s vs %-4s |error| mean %5.2f%%  p95 %5.2f%%  "
+                               "max %6.2f%%  (%d frames)\n", what[j],
+                               src ? "exact" : "counters", c ? "wall" : "cpu",
+                               100 * e[j]->sum / e[j]->n, 100 * p95(e[j]), 100 * e[j]->max,
+                               e[j]->n);
+            }
     }
     for (int i = 0; i < nobj; i++)
         sc_object_free(&objs[i]);

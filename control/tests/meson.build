@@ -13,3 +13,7 @@ test('model', executable('test_control_model', 'test_model.c',
 test('estimator-isolation', find_program('sh'),
   args : [files('estimator_isolation.sh'), control_estimate_lib],
   suite : ['unit', 'control'], timeout : 60)
+
+test('model-online', executable('test_control_model_online', 'test_model_online.c',
+    dependencies : [control_dep]),
+  suite : ['unit', 'control'], timeout : 60)

@@ -183,7 +183,9 @@ typedef struct WssModelOnline {
 } WssModelOnline;
 
 /* Starts from profile p (copied): every factor 1, so that until the first
- * update wss_model_online_predict equals wss_model_frame_ms(p, ...). */
+ * update wss_model_online_predict equals wss_model_frame_ms(p, ...). The
+ * copy's scale stays fixed: the factors absorb a change of speed, so a
+ * drift check of the caller's profile afterwards does not reach o. */
 void wss_model_online_init(WssModelOnline *o, const WssDeviceProfile *p);
 
 /* The frame time (ms) of n objects with the refined constants, like

@@ -206,7 +206,7 @@ static void test_converges(void)
         for (int i = 0; i < 4; i++) {
             int j = big[i];
             double f = factor_of(&o, j, (WssModelMode)m);
-            double want = true_factor[j < WSS_ONLINE_SHARED ? j : j];
+            double want = true_factor[j]; /* per-mode j index the same table */
             CHECK(fabs(f - want) <= 0.05 * want, "mode %d constant %d: factor %.4f, true %.4f", m,
                   j, f, want);
         }

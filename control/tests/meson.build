@@ -24,3 +24,6 @@ foreach std : ['c99', 'c17']
       override_options : ['c_std=' + std], c_args : ['-pedantic']),
     suite : 'unit')
 endforeach
+test('model-online', executable('test_control_model_online', 'test_model_online.c',
+    dependencies : [control_dep]),
+  suite : ['unit', 'control'], timeout : 60)

@@ -12,7 +12,15 @@
  * order of increasing dot product: the same criterion, whose threshold is the
  * dot product at rank eps_t * edges of the sorted distribution
  * (wss_adapt_dot_threshold), with both end points exact and the triangle count
- * growing smoothly with eps_t whatever the mesh's distribution of angles. */
+ * growing smoothly with eps_t whatever the mesh's distribution of angles.
+ *
+ * The detail criterion (wss_adapt_set_criterion) keeps that mapping and only
+ * ranks the edges otherwise: by what splitting them buys, the distance of the
+ * odd vertices of levels 1..L inside the edge's two faces from the midpoint
+ * of their parent edge at the level above (the flat triangle drawn when that
+ * vertex is not). That distance is the Loop prediction's displacement plus
+ * the decoded wavelet detail (section 3 of the paper): the geometric error an
+ * unsplit patch shows, whether it comes from curvature or from details. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -36,7 +44,10 @@ struct WssAdapt {
     double *normal;     /* 3 * nbf unit base face normals (lattice coordinates) */
     double *centroid;   /* 3 * nbf base face centroids */
     double *dot;        /* nbe normal dot products (1 on boundary edges) */
-    int32_t *order;     /* nbe edges by increasing dot, ties by index */
+    int32_t *order;     /* nbe edges in the order they split: order_dot or order_detail */
+    int32_t *order_dot; /* nbe edges by increasing dot, ties by index */
+    int32_t *order_detail; /* nbe edges by decreasing detail score, ties by index */
+    double *face_detail;/* nbf summed odd-vertex displacements per base triangle */
     double *cone;       /* 11 * nbf: axis xyz, sin and cos of (half-angle + margin),
                            bounding sphere centre xyz and radius, sin and cos of
                            (half-angle + margin + WSS_ADAPT_LAG_ANGLE) */
@@ -182,11 +193,57 @@ static void build_cone(const WssAdapt *a, int32_t t, double *out, double *angle)
     out[9] = sin(half + WSS_ADAPT_LAG_ANGLE), out[10] = cos(half + WSS_ADAPT_LAG_ANGLE);
 }
 
+/* Summed distance of the odd vertices of base triangle t at levels 1..level
+ * (those sr holds) from the midpoints of their parent edges at the level
+ * above. An odd lattice point (u, v) of level j lies on the edge between
+ * (u - 1, v) and (u + 1, v) (u odd, v even), (u, v - 1) and (u, v + 1)
+ * (u even, v odd) or (u + 1, v - 1) and (u - 1, v + 1) (both odd); the
+ * parents are even, so their ids name the same vertices at level j - 1. */
+static double face_detail(const WssSemiRegular *sr, int level, int32_t t)
+{
+    double sum = 0;
+    for (int j = 1; j <= level; j++) {
+        if (!sr->pos[j] || !sr->pos[j - 1])
+            continue;
+        const int64_t n = (int64_t)1 << j;
+        const int32_t *q = sr->pos[j], *qp = sr->pos[j - 1];
+        for (int64_t v = 0; v <= n; v++)
+            for (int64_t u = 0; u + v <= n; u++) {
+                if (!(u & 1) && !(v & 1))
+                    continue;
+                int64_t du = (u & 1) ? 1 : 0, dv = (v & 1) ? 1 : 0;
+                if (du && dv)
+                    dv = -1; /* the diagonal: (u + 1, v - 1) to (u - 1, v + 1) */
+                const int32_t a = wss_sr_id(sr, j, t, u + du, v + dv);
+                const int32_t b = wss_sr_id(sr, j, t, u - du, v - dv);
+                const int32_t m = wss_sr_id(sr, j, t, u, v);
+                double d2 = 0;
+                for (int k = 0; k < 3; k++) {
+                    const double d = q[3 * (size_t)m + k] -
+                        0.5 * ((double)qp[3 * (size_t)a + k] + qp[3 * (size_t)b + k]);
+                    d2 += d * d;
+                }
+                sum += sqrt(d2);
+            }
+    }
+    return sum;
+}
+
+int wss_adapt_set_criterion(WssAdapt *a, WssAdaptCriterion c)
+{
+    if (!a || (c != WSS_ADAPT_CURVATURE && c != WSS_ADAPT_DETAIL))
+        return WSS_ERR_INVAL;
+    a->order = c == WSS_ADAPT_DETAIL ? a->order_detail : a->order_dot;
+    a->prev_level = -1; /* the next build selects anew */
+    return 0;
+}
+
 void wss_adapt_close(WssAdapt *a)
 {
     if (!a)
         return;
-    free(a->normal), free(a->centroid), free(a->dot), free(a->order), free(a->cone);
+    free(a->normal), free(a->centroid), free(a->dot), free(a->order_dot), free(a->cone);
+    free(a->order_detail), free(a->face_detail);
     free(a->cone_angle);
     for (int j = 0; j <= WSS_MAX_LEVELS; j++) {
         wss_adapt_templates_free(&a->tmpl[j]);
@@ -208,10 +265,14 @@ int wss_adapt_open(const WssSemiRegular *sr, const WssLattice *lat, int level, W
     a->normal = malloc(3 * (size_t)sr->nbf * sizeof(double));
     a->centroid = malloc(3 * (size_t)sr->nbf * sizeof(double));
     a->dot = malloc((size_t)sr->nbe * sizeof(double));
-    a->order = malloc((size_t)sr->nbe * sizeof(int32_t));
+    a->order_dot = malloc((size_t)sr->nbe * sizeof(int32_t));
+    a->order_detail = malloc((size_t)sr->nbe * sizeof(int32_t));
+    a->face_detail = calloc((size_t)sr->nbf, sizeof(double));
+    a->order = a->order_dot;
     a->cone = malloc(11 * (size_t)sr->nbf * sizeof(double));
     a->cone_angle = malloc((size_t)sr->nbf * sizeof(double));
-    if (!a->normal || !a->centroid || !a->dot || !a->order || !a->cone || !a->cone_angle) {
+    if (!a->normal || !a->centroid || !a->dot || !a->order_dot || !a->order_detail ||
+        !a->face_detail || !a->cone || !a->cone_angle) {
         wss_adapt_close(a);
         return WSS_ERR_NOMEM;
     }
@@ -235,7 +296,19 @@ int wss_adapt_open(const WssSemiRegular *sr, const WssLattice *lat, int level, W
     }
     qsort(keys, (size_t)sr->nbe, sizeof *keys, cmp_edge);
     for (int32_t e = 0; e < sr->nbe; e++)
-        a->order[e] = keys[e].e;
+        a->order_dot[e] = keys[e].e;
+    for (int32_t t = 0; t < sr->nbf; t++)
+        a->face_detail[t] = face_detail(sr, level, t);
+    /* Highest score first: the key is the negated score, so the same sort
+     * (increasing key, ties by index) applies. */
+    for (int32_t e = 0; e < sr->nbe; e++) {
+        const int32_t f0 = sr->edge_face[2 * e], f1 = sr->edge_face[2 * e + 1];
+        keys[e].dot = -((f0 >= 0 ? a->face_detail[f0] : 0) + (f1 >= 0 ? a->face_detail[f1] : 0));
+        keys[e].e = e;
+    }
+    qsort(keys, (size_t)sr->nbe, sizeof *keys, cmp_edge);
+    for (int32_t e = 0; e < sr->nbe; e++)
+        a->order_detail[e] = keys[e].e;
     free(keys);
     for (int32_t t = 0; t < sr->nbf; t++)
         build_cone(a, t, a->cone + 11 * t, a->cone_angle + t);
@@ -405,7 +478,7 @@ double wss_adapt_dot_threshold(const WssAdapt *a, double eps_t)
         return -INFINITY;
     if (n >= a->sr->nbe)
         return INFINITY;
-    return a->dot[a->order[n]];
+    return a->dot[a->order_dot[n]];
 }
 
 /* The patch of base triangle t lies wholly back-facing for an eye at `eye`

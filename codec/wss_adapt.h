@@ -81,12 +81,28 @@ typedef struct WssAdapt WssAdapt;
 int wss_adapt_open(const WssSemiRegular *sr, const WssLattice *lat, int level, WssAdapt **out);
 void wss_adapt_close(WssAdapt *a);
 
+/* How the static criterion ranks the base edges; eps_t is the share split,
+ * highest ranked first, with either (0: the base mesh, 1: uniform). */
+typedef enum WssAdaptCriterion {
+    WSS_ADAPT_CURVATURE = 0, /* lowest normal dot product of the two faces first (default) */
+    WSS_ADAPT_DETAIL,        /* largest decoded detail first: summed distance of the odd
+                                vertices of levels 1..the context's level inside the edge's
+                                two faces from their parent edges' midpoints (what the
+                                flat unsplit patch misses); needs those levels' positions,
+                                else ranks like the edge index */
+} WssAdaptCriterion;
+
+/* Chooses the ranking every later call on a uses (codes, options, builds);
+ * the default is WSS_ADAPT_CURVATURE. */
+int wss_adapt_set_criterion(WssAdapt *a, WssAdaptCriterion c);
+
 /* What to select. */
 typedef struct WssAdaptParams {
     int level;           /* finest level drawn, 0..the context's level */
     double eps_t;        /* curvature threshold in [0, 1]: 0 the base mesh, 1 uniform
                             subdivision to `level`; in between, the share of base edges
-                            split, most bent (lowest normal dot product) first */
+                            split, in the context's ranking (wss_adapt_set_criterion;
+                            default most bent, lowest normal dot product, first) */
     int view_dependent;  /* 1: also split silhouette edges and drop back-facing base
                             triangles for the eye below; default 0 */
     double eye[3];       /* camera position, world coordinates (view_dependent only) */
@@ -99,7 +115,8 @@ typedef struct WssAdaptParams {
 int wss_adapt_codes(const WssAdapt *a, const WssAdaptParams *p, uint8_t *codes);
 
 /* The normal dot product below which an edge is split at eps_t (edges at the
- * threshold split by rank): the criterion's threshold eps_t maps to. */
+ * threshold split by rank): the curvature criterion's threshold eps_t maps to
+ * (whatever criterion is set). */
 double wss_adapt_dot_threshold(const WssAdapt *a, double eps_t);
 
 /* Codes from an explicit set of split base edges (split[nbe], 1 = split),

@@ -339,55 +339,79 @@ typedef struct Point {
     int64_t tris;
 } Point;
 
-/* Quality against triangles and time; the equal-time comparison. */
+/* Quality against triangles and time; the equal-time comparison. Modes: 0
+ * uniform (eps_t 1), 1 static curvature, 2 view-dependent (curvature), 3
+ * static detail criterion. */
 static void quality(Obj *o, const char *dir)
 {
-    WssAdaptOption opts[4096];
-    const int n = wss_adapt_options(o->adapt, o->eye, LMAX, opts, 4096);
+    enum { MAXO = 4096 };
+    WssAdaptOption *opts = malloc(2 * MAXO * sizeof *opts);
+    int *mode = malloc(2 * MAXO * sizeof *mode);
+    int n = wss_adapt_options(o->adapt, o->eye, LMAX, opts, MAXO);
+    for (int i = 0; i < n; i++)
+        mode[i] = opts[i].view_dependent ? 2 : opts[i].eps_t == 1.0 ? 0 : 1;
+    wss_adapt_set_criterion(o->adapt, WSS_ADAPT_DETAIL);
+    const int nd = wss_adapt_options(o->adapt, NULL, LMAX, opts + n, MAXO);
+    for (int i = n; i < n + nd; i++)
+        mode[i] = 3;
+    /* The uniform points are those of the curvature list already. */
+    int m = n;
+    for (int i = n; i < n + nd; i++)
+        if (opts[i].eps_t < 1.0)
+            opts[m] = opts[i], mode[m++] = 3;
+    n = m;
     Point *pt = malloc((size_t)n * sizeof *pt);
     char path[4096];
     snprintf(path, sizeof path, "%s/adapt-quality-%s.dat", dir, o->name);
     FILE *f = fopen(path, "w");
-    fprintf(f, "# mode(0 uniform 1 static 2 view-dependent) level eps_t triangles ms psnr_db\n");
+    fprintf(f, "# mode(0 uniform 1 static curvature 2 view-dependent 3 static detail) level eps_t "
+               "triangles ms psnr_db\n");
     for (int i = 0; i < n; i++) {
+        wss_adapt_set_criterion(o->adapt, mode[i] == 3 ? WSS_ADAPT_DETAIL : WSS_ADAPT_CURVATURE);
         WssAdaptParams p = {.level = opts[i].level, .eps_t = opts[i].eps_t,
                             .view_dependent = opts[i].view_dependent};
         memcpy(p.eye, o->eye, sizeof p.eye);
         Draw d;
         WssRenderCounters k;
         adapt_draw(o, &p, &d, NULL, NULL, NULL);
-        pt[i] = (Point){opts[i].level, opts[i].view_dependent, opts[i].eps_t, 0, 0,
-                        opts[i].triangles};
+        pt[i] = (Point){opts[i].level, mode[i], opts[i].eps_t, 0, 0, opts[i].triangles};
         pt[i].ms = time_draw(o, &d, &k, &pt[i].psnr);
         draw_free(&d);
-        const int mode = pt[i].vd ? 2 : pt[i].eps == 1.0 ? 0 : 1;
-        fprintf(f, "%d %d %.5f %lld %.4f %.3f\n", mode, pt[i].level, pt[i].eps,
+        fprintf(f, "%d %d %.5f %lld %.4f %.3f\n", mode[i], pt[i].level, pt[i].eps,
                 (long long)pt[i].tris, pt[i].ms, pt[i].psnr);
     }
+    wss_adapt_set_criterion(o->adapt, WSS_ADAPT_CURVATURE);
     fclose(f);
     printf("\n%s: quality at equal time (PSNR of the image against the original mesh's, "
-           "view 30,20,1.5)\n\n| uniform level | ms | PSNR dB | best static <= that time: PSNR "
-           "(level, eps_t, ms) | best view-dep. <= that time: PSNR (level, eps_t, ms) |\n"
-           "|---|---|---|---|---|\n",
+           "view 30,20,1.5; best PSNR among the points of a mode whose time is at most the "
+           "uniform level's)\n\n| uniform level | ms | PSNR dB | static curvature | "
+           "view-dep. | static detail | detail at equal triangles |\n"
+           "|---|---|---|---|---|---|---|\n",
            o->name);
     for (int l = 0; l <= LMAX; l++) {
         const Point *u = NULL;
         for (int i = 0; i < n; i++)
-            if (!pt[i].vd && pt[i].eps == 1.0 && pt[i].level == l)
+            if (pt[i].vd == 0 && pt[i].level == l)
                 u = &pt[i];
         if (!u)
             continue;
-        const Point *bs = NULL, *bv = NULL;
+        const Point *best[4] = {NULL, NULL, NULL, NULL}, *tri_best = NULL;
         for (int i = 0; i < n; i++) {
-            if ((!pt[i].vd && pt[i].eps == 1.0) || pt[i].ms > u->ms)
+            if (pt[i].vd == 0)
                 continue;
-            const Point **b = pt[i].vd ? &bv : &bs;
+            if (pt[i].vd == 3 && pt[i].tris <= u->tris &&
+                (!tri_best || pt[i].psnr > tri_best->psnr))
+                tri_best = &pt[i];
+            if (pt[i].ms > u->ms)
+                continue;
+            const Point **b = &best[pt[i].vd];
             if (!*b || pt[i].psnr > (*b)->psnr)
                 *b = &pt[i];
         }
         printf("| %d | %.3f | %.2f |", l, u->ms, u->psnr);
-        for (int m = 0; m < 2; m++) {
-            const Point *b = m ? bv : bs;
+        const Point *col[4] = {best[1], best[2], best[3], tri_best};
+        for (int c = 0; c < 4; c++) {
+            const Point *b = col[c];
             if (b)
                 printf(" %.2f (L%d, %.3f, %.3f ms) |", b->psnr, b->level, b->eps, b->ms);
             else
@@ -395,7 +419,7 @@ static void quality(Obj *o, const char *dir)
         }
         printf("\n");
     }
-    free(pt);
+    free(pt), free(opts), free(mode);
 }
 
 /* Table 1: view dependence against the same (level, eps_t) without it. The
@@ -669,11 +693,11 @@ int main(int argc, char **argv)
              "cd '%s' && gnuplot -e \"set terminal pngcairo size 1200,500; set output "
              "'adapt-quality.png'; set multiplot layout 1,2; set key bottom right; set xlabel "
              "'triangles'; set ylabel 'image PSNR (dB)'; set logscale x; plot for [f in "
-             "system('ls adapt-quality-*.dat')] for [m=0:2] f using ((\\$1==m)?\\$4:1/0):6 "
-             "title sprintf('%%s %%s', f[15:strlen(f)-4], m==0?'uniform':m==1?'static':'view-dep.') "
+             "system('ls adapt-quality-*.dat')] for [m=0:3] f using ((\\$1==m)?\\$4:1/0):6 "
+             "title sprintf('%%s %%s', f[15:strlen(f)-4], m==0?'uniform':m==1?'curvature':m==2?'view-dep.':'detail') "
              "with points; set xlabel 'frame ms'; plot for [f in system('ls adapt-quality-*.dat')] "
-             "for [m=0:2] f using ((\\$1==m)?\\$5:1/0):6 title sprintf('%%s %%s', "
-             "f[15:strlen(f)-4], m==0?'uniform':m==1?'static':'view-dep.') with points; unset "
+             "for [m=0:3] f using ((\\$1==m)?\\$5:1/0):6 title sprintf('%%s %%s', "
+             "f[15:strlen(f)-4], m==0?'uniform':m==1?'curvature':m==2?'view-dep.':'detail') with points; unset "
              "multiplot\" 2>/dev/null",
              dir);
     if (RUN("quality") && system(cmd) != 0)

@@ -5,7 +5,9 @@
  * the uniform level exactly; the analytic counts equal the selection's;
  * selection from the whole decode and from the lattices wss_adapt_needed
  * names give the same mesh; dropped base triangles only hold back faces;
- * Figure 11's codes and Figure 13's inheritance on the paper's cases. */
+ * Figure 11's codes and Figure 13's inheritance on the paper's cases; the
+ * detail criterion ranks first the edges of the triangle with the largest
+ * displacement. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -218,18 +220,20 @@ static void canonical(int32_t *tri, int64_t nf)
     qsort(tri, (size_t)nf, 3 * sizeof *tri, cmp_tri);
 }
 
-static void test_criteria(const Obj *o)
+static void test_criteria(const Obj *o, WssAdaptCriterion crit)
 {
     const WssSemiRegular *sr = o->sr;
     uint8_t *codes = malloc((size_t)sr->nbf);
     const double eps[] = {0.0, 0.05, 0.2, 0.5, 0.8, 1.0};
+    CHECK(wss_adapt_set_criterion(o->adapt, crit) == 0, "set criterion");
     for (int level = 1; level <= LEVELS; level++) {
         int64_t prev = -1;
         for (size_t i = 0; i < sizeof eps / sizeof eps[0]; i++) {
             WssAdaptParams p = {.level = level, .eps_t = eps[i]};
             CHECK(wss_adapt_codes(o->adapt, &p, codes) == 0, "codes");
             char what[128];
-            snprintf(what, sizeof what, "%s curvature eps %.2f level %d", o->name, eps[i], level);
+            snprintf(what, sizeof what, "%s %s eps %.2f level %d", o->name,
+                     crit == WSS_ADAPT_DETAIL ? "detail" : "curvature", eps[i], level);
             int64_t nf;
             int8_t *vlevel;
             int32_t *tri = select_checked(o, level, codes, 0, what, &nf, &vlevel);
@@ -259,7 +263,44 @@ static void test_criteria(const Obj *o)
             free(vlevel);
         }
     }
+    wss_adapt_set_criterion(o->adapt, WSS_ADAPT_CURVATURE);
     free(codes);
+}
+
+/* The detail criterion splits first an edge of the base triangle whose
+ * finest level holds the largest displacement: one odd vertex of triangle t
+ * is moved far off its parents' midpoint (by more than the whole object),
+ * and the one edge split at eps_t = 1 / edges must be one of t's. */
+static void test_detail_rank(const Obj *o)
+{
+    WssSemiRegular *sr = o->sr;
+    const int32_t t = sr->nbf / 2;
+    const int32_t id = wss_sr_vertex(sr, LEVELS, t, 1, 1);
+    int32_t *q = sr->pos[LEVELS] + 3 * (size_t)id;
+    const int32_t saved = q[0];
+    q[0] = saved > 0 ? saved - (1 << 24) : saved + (1 << 24);
+    WssAdapt *a = NULL;
+    CHECK(wss_adapt_open(sr, &o->lat, LEVELS, &a) == 0, "%s: open", o->name);
+    if (a) {
+        CHECK(wss_adapt_set_criterion(a, WSS_ADAPT_DETAIL) == 0, "set criterion");
+        CHECK(wss_adapt_set_criterion(a, (WssAdaptCriterion)7) != 0, "bad criterion accepted");
+        uint8_t *codes = malloc((size_t)sr->nbf);
+        WssAdaptParams p = {.level = LEVELS, .eps_t = 1.0 / sr->nbe};
+        CHECK(wss_adapt_codes(a, &p, codes) == 0, "codes");
+        int split_t = 0, split_all = 0;
+        for (int32_t f = 0; f < sr->nbf; f++)
+            for (int k = 0; k < 3; k++) {
+                const int s = (codes[f] & WSS_ADAPT_SPLIT(k)) != 0;
+                split_all += s;
+                split_t += s && f == t;
+            }
+        /* One interior edge: split in its two faces, once in t. */
+        CHECK(split_t == 1 && split_all == 2, "%s: detail rank: %d split in t, %d in all",
+              o->name, split_t, split_all);
+        free(codes);
+        wss_adapt_close(a);
+    }
+    q[0] = saved;
 }
 
 static void eye_at(const Obj *o, double az, double el, double dist, double eye[3])
@@ -461,7 +502,9 @@ static void run(const char *name, const WssMesh *m)
     Obj o;
     if (obj_make(&o, name, m) == 0) {
         test_random_edges(&o);
-        test_criteria(&o);
+        test_criteria(&o, WSS_ADAPT_CURVATURE);
+        test_criteria(&o, WSS_ADAPT_DETAIL);
+        test_detail_rank(&o);
         test_view_dependent(&o);
         test_needed(&o);
         /* The options list is sorted, ends at the uniform level, has eps_t = 1 there. */

@@ -40,5 +40,14 @@ control_player_dep = declare_dependency(link_with : control_player_lib,
   include_directories : control_inc,
   dependencies : [control_dep])
 
+# Non-uniform operating points (codec/wss_adapt.h) as the controller's options.
+control_adapt_lib = static_library('wssadaptcontrol', files('adapt_control.c'),
+  include_directories : [control_inc],
+  dependencies : [render_dep, codec_dep, m_dep])
+
+control_adapt_dep = declare_dependency(link_with : control_adapt_lib,
+  include_directories : control_inc,
+  dependencies : [control_player_dep])
+
 subdir('tests')
 subdir('bench')

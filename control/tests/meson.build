@@ -24,3 +24,14 @@ foreach std : ['c99', 'c17']
       override_options : ['c_std=' + std], c_args : ['-pedantic']),
     suite : 'unit')
 endforeach
+
+test('adapt-control', executable('test_adapt_control', 'test_adapt_control.c',
+    dependencies : [control_adapt_dep]),
+  suite : ['unit', 'control'], timeout : 60)
+
+foreach std : ['c99', 'c17']
+  test('adapt-control-header-' + std, executable('test_adapt_control_header_' + std,
+      files('test_adapt_control_header.c'), dependencies : [control_adapt_dep],
+      override_options : ['c_std=' + std], c_args : ['-pedantic']),
+    suite : 'unit')
+endforeach

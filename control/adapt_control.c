@@ -1,0 +1,119 @@
+/* Non-uniform operating points priced for the frame controller (Tack et al.
+ * 2004, section 5.2.4): each option of wss_adapt_options gets a workload for
+ * Equation 1 built from the uniform levels' workloads, with the parameters
+ * section 5.2.3 discusses for non-uniform meshes: V and F counted on the base
+ * mesh, S and P switching from the base mesh's to the uniform mesh's at eps',
+ * pculled as measured with view dependence. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "wss_adapt_control.h"
+
+void wss_adapt_control_default_input(WssAdaptControlInput *ci)
+{
+    memset(ci, 0, sizeof *ci);
+    ci->eps_switch = 0.5;
+    ci->pculled_vd = 0.45;
+    ci->scale = 1.0;
+}
+
+static double ratio(double num, double den)
+{
+    return den > 0 ? num / den : 0.0;
+}
+
+int wss_adapt_control_workload(const WssAdaptControlInput *ci, const WssAdaptOption *o,
+                               WssWorkload *w)
+{
+    if (!ci || !ci->uniform || !o || !w || o->level < 0 || o->level > ci->max_level)
+        return WSS_ERR_INVAL;
+    const WssWorkload *u = &ci->uniform[o->level];
+    *w = *u;
+    if (o->eps_t == 1.0 && !o->view_dependent)
+        return 0;
+    /* The level whose triangle density is nearest: its per-triangle fractions. */
+    int d = 0;
+    double best = INFINITY;
+    for (int j = 0; j <= o->level; j++) {
+        const double f = ci->uniform[j].F;
+        const double dist = f > 0 && o->triangles > 0 ? fabs(log((double)o->triangles / f)) : INFINITY;
+        if (dist < best)
+            best = dist, d = j;
+    }
+    const WssWorkload *dw = &ci->uniform[d];
+    const WssWorkload *sp = o->eps_t < ci->eps_switch ? &ci->uniform[0] : u;
+    const double F = (double)o->triangles, V = (double)o->vertices;
+    w->V = V, w->F = F;
+    w->Vc = ratio(dw->Vc, dw->V) * V;
+    w->Fc = ratio(dw->Fc, dw->F) * F;
+    w->Fd = ratio(dw->Fd, dw->F + dw->Fc) * (F + w->Fc);
+    w->pclipped = dw->pclipped;
+    w->pculled = o->view_dependent && ci->pculled_vd >= 0 ? ci->pculled_vd : dw->pculled;
+    w->S = sp->S, w->P = sp->P, w->Sd = sp->Sd;
+    return 0;
+}
+
+typedef struct Ranked {
+    WssOption o;
+    int src;
+} Ranked;
+
+static int cmp_ranked(const void *pa, const void *pb)
+{
+    const Ranked *a = pa, *b = pb;
+    if (a->o.cost_ms != b->o.cost_ms)
+        return a->o.cost_ms < b->o.cost_ms ? -1 : 1;
+    if (a->o.quality != b->o.quality)
+        return a->o.quality > b->o.quality ? -1 : 1;
+    if (a->o.eps_t != b->o.eps_t)
+        return a->o.eps_t > b->o.eps_t ? -1 : 1;
+    return (a->src > b->src) - (a->src < b->src);
+}
+
+int wss_adapt_control_options(const WssAdaptControlInput *ci, const WssAdaptOption *in, int n,
+                              WssOption *out, int *src, int max_out)
+{
+    if (!ci || !ci->profile || !ci->uniform || (!in && n > 0) || n < 0 || max_out < 0 ||
+        (!out && max_out > 0) || ci->max_level < 0 || ci->max_level > WSS_MAX_LEVELS)
+        return WSS_ERR_INVAL;
+    Ranked *r = malloc((size_t)(n > 0 ? n : 1) * sizeof *r);
+    if (!r)
+        return WSS_ERR_NOMEM;
+    const double scale = ci->scale > 0 ? ci->scale : 1.0;
+    const double f0 = ci->uniform[0].F;
+    int m = 0;
+    for (int i = 0; i < n; i++) {
+        if (in[i].level > ci->max_level)
+            continue;
+        WssWorkload w;
+        int rc = wss_adapt_control_workload(ci, &in[i], &w);
+        if (rc) {
+            free(r);
+            return rc;
+        }
+        const WssWorkload *u = &ci->uniform[in[i].level];
+        double q = 0;
+        if (!u->rejected) {
+            /* Exactly the uniform rule at eps_t = 1; elsewhere the even-spread
+             * edge length of a mesh of that many triangles. */
+            const double keep = in[i].eps_t == 1.0 && !in[i].view_dependent
+                ? ldexp(1.0, -in[i].level)
+                : (in[i].triangles > 0 ? sqrt(f0 / (double)in[i].triangles) : 1.0);
+            q = u->P * (1.0 - (keep > 1 ? 1 : keep));
+        }
+        r[m].o = (WssOption){.level = in[i].level, .eps_t = in[i].eps_t,
+                             .cost_ms = wss_model_object_ms(ci->profile, &w) * scale,
+                             .quality = q, .triangles = (double)in[i].triangles};
+        r[m++].src = i;
+    }
+    qsort(r, (size_t)m, sizeof *r, cmp_ranked);
+    const int k = m < max_out ? m : max_out;
+    for (int i = 0; i < k; i++) {
+        out[i] = r[i].o;
+        if (src)
+            src[i] = r[i].src;
+    }
+    free(r);
+    return k;
+}

@@ -56,6 +56,7 @@ struct WssAdapt {
      * float world positions per level, and buffers that only grow. */
     WssAdaptTemplates tmpl[WSS_MAX_LEVELS + 1];
     float *fpos[WSS_MAX_LEVELS + 1];
+    float *fnrm[WSS_MAX_LEVELS + 1]; /* unit area-weighted vertex normals of each uniform level */
     uint8_t *codes, *prev;  /* this build's and the last build's codes */
     int prev_level;         /* level of the last build, -1 before the first */
     double prev_eps;
@@ -64,7 +65,7 @@ struct WssAdapt {
     int8_t *vlevel;     /* nv[level], kept at -1 between builds */
     int32_t *map;       /* nv[level], kept at -1 between builds */
     int32_t *tri, *ids;
-    float *pos;
+    float *pos, *nrm;
     int64_t tri_cap, vert_cap;
 };
 
@@ -229,6 +230,47 @@ static double face_detail(const WssSemiRegular *sr, int level, int32_t t)
     return sum;
 }
 
+/* The unit vertex normals of uniform level j (area-weighted sums of its face
+ * normals, as the design notes' renderer computes them), so that a rebuilt
+ * mixed-level mesh reads its normals instead of summing them again: each
+ * drawn vertex takes the normal of the level it is drawn at. */
+static int level_normals(const WssSemiRegular *sr, int j, const float *fp, float **out)
+{
+    const int64_t nf = sr->nf[j];
+    int32_t *tri = malloc(3 * (size_t)nf * sizeof *tri);
+    double *acc = calloc(3 * (size_t)sr->nv[j], sizeof *acc);
+    float *n = malloc(3 * (size_t)sr->nv[j] * sizeof *n);
+    if (!tri || !acc || !n) {
+        free(tri), free(acc), free(n);
+        return WSS_ERR_NOMEM;
+    }
+    wss_sr_triangles(sr, j, tri);
+    for (int64_t f = 0; f < nf; f++) {
+        const int32_t *t = tri + 3 * f;
+        double p[3][3], c[3];
+        for (int i = 0; i < 3; i++)
+            for (int k = 0; k < 3; k++)
+                p[i][k] = fp[3 * (size_t)t[i] + k];
+        double e1[3], e2[3];
+        sub3(p[1], p[0], e1), sub3(p[2], p[0], e2);
+        c[0] = e1[1] * e2[2] - e1[2] * e2[1];
+        c[1] = e1[2] * e2[0] - e1[0] * e2[2];
+        c[2] = e1[0] * e2[1] - e1[1] * e2[0];
+        for (int i = 0; i < 3; i++)
+            for (int k = 0; k < 3; k++)
+                acc[3 * (size_t)t[i] + k] += c[k];
+    }
+    for (int32_t v = 0; v < sr->nv[j]; v++) {
+        const double *q = acc + 3 * (size_t)v;
+        const double l = sqrt(dot3(q, q));
+        for (int k = 0; k < 3; k++)
+            n[3 * (size_t)v + k] = l > 0 ? (float)(q[k] / l) : (k == 2 ? 1.0f : 0.0f);
+    }
+    free(tri), free(acc);
+    *out = n;
+    return 0;
+}
+
 int wss_adapt_set_criterion(WssAdapt *a, WssAdaptCriterion c)
 {
     if (!a || (c != WSS_ADAPT_CURVATURE && c != WSS_ADAPT_DETAIL))
@@ -247,9 +289,10 @@ void wss_adapt_close(WssAdapt *a)
     free(a->cone_angle);
     for (int j = 0; j <= WSS_MAX_LEVELS; j++) {
         wss_adapt_templates_free(&a->tmpl[j]);
-        free(a->fpos[j]);
+        free(a->fpos[j]), free(a->fnrm[j]);
     }
     free(a->codes), free(a->prev), free(a->vlevel), free(a->map), free(a->tri), free(a->ids), free(a->pos);
+    free(a->nrm);
     free(a);
 }
 
@@ -337,6 +380,10 @@ int wss_adapt_open(const WssSemiRegular *sr, const WssLattice *lat, int level, W
             for (int k = 0; k < 3; k++)
                 a->fpos[j][3 * (size_t)v + k] = (float)w[k];
         }
+        if (level_normals(sr, j, a->fpos[j], &a->fnrm[j]) != 0) {
+            wss_adapt_close(a);
+            return WSS_ERR_NOMEM;
+        }
     }
     *out = a;
     return 0;
@@ -414,7 +461,10 @@ int wss_adapt_build(WssAdapt *a, const WssAdaptParams *p, WssAdaptDrawn *out)
         float *pos = realloc(a->pos, 3 * (size_t)vmax * sizeof *pos);
         if (pos)
             a->pos = pos;
-        if (!ids || !pos)
+        float *nrm = realloc(a->nrm, 3 * (size_t)vmax * sizeof *nrm);
+        if (nrm)
+            a->nrm = nrm;
+        if (!ids || !pos || !nrm)
             return WSS_ERR_NOMEM;
         a->vert_cap = vmax;
     }
@@ -444,6 +494,9 @@ int wss_adapt_build(WssAdapt *a, const WssAdaptParams *p, WssAdaptDrawn *out)
             const float *src = a->fpos[a->vlevel[id]] + 3 * (size_t)id;
             float *dst = a->pos + 3 * (size_t)nv;
             dst[0] = src[0], dst[1] = src[1], dst[2] = src[2];
+            const float *sn = a->fnrm[a->vlevel[id]] + 3 * (size_t)id;
+            float *dn = a->nrm + 3 * (size_t)nv;
+            dn[0] = sn[0], dn[1] = sn[1], dn[2] = sn[2];
             a->ids[nv] = id;
             a->map[id] = nv++;
         }
@@ -454,7 +507,7 @@ int wss_adapt_build(WssAdapt *a, const WssAdaptParams *p, WssAdaptDrawn *out)
         a->vlevel[a->ids[v]] = -1;
     }
     out->nv = nv, out->nf = (int32_t)nf;
-    out->pos = a->pos, out->tri = a->tri, out->ids = a->ids;
+    out->pos = a->pos, out->normal = a->nrm, out->tri = a->tri, out->ids = a->ids;
     out->changed = 1;
     out->codes = a->prev;
     a->last = *out;

@@ -199,7 +199,7 @@ int wss_adapt_select_fast(const WssSemiRegular *sr, const WssAdaptTemplates *tp,
 /*
  * The one call for a player: codes for p, fast selection, and the drawn mesh
  * renumbered over its vertices (first-use order, as wss_adapt_mesh) with
- * float world positions (each vertex at its vlevel). The arrays are owned by
+ * float world positions and normals (each vertex at its vlevel). The arrays are owned by
  * the context and valid until its next build or close; they grow only when a
  * larger selection than any before is built. The context needs positions of
  * every level 0..its level (a uniform decode).
@@ -207,6 +207,9 @@ int wss_adapt_select_fast(const WssSemiRegular *sr, const WssAdaptTemplates *tp,
 typedef struct WssAdaptDrawn {
     int32_t nv, nf;
     const float *pos;    /* 3 * nv world coordinates */
+    const float *normal; /* 3 * nv unit vertex normals: each vertex's area-weighted normal
+                            in the uniform mesh of the level it is drawn at (computed once
+                            per level at open, so a rebuild sums no normals) */
     const int32_t *tri;  /* 3 * nf indices into pos, counter-clockwise */
     const int32_t *ids;  /* nv semi-regular vertex ids */
     const uint8_t *codes;/* nbf code bytes the mesh was built from */

@@ -572,8 +572,9 @@ static void overhead(Obj *o)
                     cur.nv = dr.nv, cur.nf = dr.nf;
                     cur.pos = (float *)dr.pos;
                     cur.tri = (int32_t *)dr.tri;
-                    cur.nrm = malloc(3 * (size_t)(dr.nv + 1) * sizeof *cur.nrm);
-                    wss_render_vertex_normals(cur.nv, cur.pos, cur.nf, cur.tri, cur.nrm);
+                    /* The context's normals (each vertex's at the level it is
+                     * drawn at): nothing is summed per rebuild. */
+                    cur.nrm = (float *)dr.normal;
                     rebuilds += dr.changed;
                     rm = (WssRenderMesh){.nv = cur.nv, .nf = cur.nf, .pos = cur.pos,
                                          .normal = cur.nrm, .tri = cur.tri};
@@ -583,11 +584,8 @@ static void overhead(Obj *o)
                 wss_render_draw(o->r, &rm, NULL, &o->cam, NULL);
                 wss_render_end_frame(o->r, &k);
                 build += t1 - t0 - clock_cost, frames += now_ms() - t1 - clock_cost;
-                /* The context owns pos and tri: only the normals are ours. */
-                if (f == 359)
-                    free(cur.nrm);
-                else
-                    cur.pos = NULL, cur.tri = NULL;
+                /* The context owns pos, tri and the normals. */
+                cur.pos = NULL, cur.tri = NULL, cur.nrm = NULL;
             }
             /* The criteria alone, which run every frame. */
             uint8_t *codes = malloc((size_t)o->sr->nbf);

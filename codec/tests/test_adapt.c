@@ -303,6 +303,59 @@ static void test_detail_rank(const Obj *o)
     q[0] = saved;
 }
 
+/* wss_adapt_build's normals: those of the uniform level each vertex is drawn
+ * at, so at eps_t = 1 they are the drawn mesh's own area-weighted normals;
+ * in between they are unit vectors close to the drawn mesh's own (at a
+ * transition between levels one can lean by tens of degrees, as the coarser
+ * level's normal averages a wider neighbourhood; none turns over). */
+static void test_build_normals(const Obj *o)
+{
+    for (int level = 1; level <= LEVELS; level++)
+        for (int e = 0; e < 2; e++) {
+            WssAdaptParams p = {.level = level, .eps_t = e ? 1.0 : 0.3};
+            WssAdaptDrawn dr;
+            CHECK(wss_adapt_build(o->adapt, &p, &dr) == 0, "build");
+            double *acc = calloc(3 * (size_t)dr.nv, sizeof *acc);
+            for (int32_t f = 0; f < dr.nf; f++) {
+                const int32_t *t = dr.tri + 3 * f;
+                double a[3], b[3];
+                for (int k = 0; k < 3; k++)
+                    a[k] = dr.pos[3 * t[1] + k] - dr.pos[3 * t[0] + k],
+                    b[k] = dr.pos[3 * t[2] + k] - dr.pos[3 * t[0] + k];
+                const double c[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                                     a[0] * b[1] - a[1] * b[0]};
+                for (int i = 0; i < 3; i++)
+                    for (int k = 0; k < 3; k++)
+                        acc[3 * t[i] + k] += c[k];
+            }
+            double worst_diff = 0, worst_dot = 1, worst_len = 0, mean_dot = 0;
+            for (int32_t v = 0; v < dr.nv; v++) {
+                const double *q = acc + 3 * v;
+                const float *n = dr.normal + 3 * v;
+                const double l = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+                const double ln = sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]);
+                double d = 0, dot = 0;
+                for (int k = 0; k < 3; k++) {
+                    d = fmax(d, fabs(q[k] / l - n[k]));
+                    dot += q[k] / l * n[k];
+                }
+                worst_diff = fmax(worst_diff, d);
+                worst_dot = fmin(worst_dot, dot);
+                mean_dot += dot / dr.nv;
+                worst_len = fmax(worst_len, fabs(ln - 1));
+            }
+            free(acc);
+            CHECK(worst_len < 1e-5, "%s level %d: normals not unit (%g)", o->name, level, worst_len);
+            if (e)
+                CHECK(worst_diff < 1e-4, "%s level %d uniform: normals differ by %g", o->name,
+                      level, worst_diff);
+            else
+                CHECK(worst_dot > 0 && mean_dot > 0.99,
+                      "%s level %d eps 0.3: normals off the mesh's: worst dot %g, mean %g",
+                      o->name, level, worst_dot, mean_dot);
+        }
+}
+
 static void eye_at(const Obj *o, double az, double el, double dist, double eye[3])
 {
     const double a = az * PI / 180, e = el * PI / 180;
@@ -505,6 +558,7 @@ static void run(const char *name, const WssMesh *m)
         test_criteria(&o, WSS_ADAPT_CURVATURE);
         test_criteria(&o, WSS_ADAPT_DETAIL);
         test_detail_rank(&o);
+        test_build_normals(&o);
         test_view_dependent(&o);
         test_needed(&o);
         /* The options list is sorted, ends at the uniform level, has eps_t = 1 there. */

@@ -61,6 +61,8 @@ struct WssAdapt {
     int prev_level;         /* level of the last build, -1 before the first */
     double prev_eps;
     int prev_vd;
+    double build_eye[3];   /* lattice coordinates of the eye of the last view-dependent build */
+    double obj_centre[3], obj_radius; /* a sphere around every patch (lattice coordinates) */
     WssAdaptDrawn last;
     int8_t *vlevel;     /* nv[level], kept at -1 between builds */
     int32_t *map;       /* nv[level], kept at -1 between builds */
@@ -355,6 +357,22 @@ int wss_adapt_open(const WssSemiRegular *sr, const WssLattice *lat, int level, W
     free(keys);
     for (int32_t t = 0; t < sr->nbf; t++)
         build_cone(a, t, a->cone + 11 * t, a->cone_angle + t);
+    {
+        double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+        for (int32_t t = 0; t < sr->nbf; t++)
+            for (int k = 0; k < 3; k++) {
+                const double *c = a->cone + 11 * t;
+                lo[k] = fmin(lo[k], c[5 + k] - c[8]), hi[k] = fmax(hi[k], c[5 + k] + c[8]);
+            }
+        for (int k = 0; k < 3; k++)
+            a->obj_centre[k] = 0.5 * (lo[k] + hi[k]);
+        for (int32_t t = 0; t < sr->nbf; t++) {
+            const double *c = a->cone + 11 * t;
+            double d[3];
+            sub3(c + 5, a->obj_centre, d);
+            a->obj_radius = fmax(a->obj_radius, sqrt(dot3(d, d)) + c[8]);
+        }
+    }
     a->codes = malloc((size_t)sr->nbf);
     a->prev = malloc((size_t)sr->nbf);
     a->prev_level = -1;
@@ -401,6 +419,28 @@ int wss_adapt_build(WssAdapt *a, const WssAdaptParams *p, WssAdaptDrawn *out)
     int rc = 0;
     if (!a->tmpl[L].index && (rc = wss_adapt_templates_build(sr, L, &a->tmpl[L])) != 0)
         return rc;
+    double eye[3];
+    const double lscale = (double)(1 << WSS_GUARD_BITS) / a->lat.step;
+    for (int k = 0; k < 3; k++)
+        eye[k] = (p->eye[k] - a->lat.origin[k]) * lscale;
+    if (p->view_dependent && a->prev_vd && a->prev_level == L && a->prev_eps == p->eps_t) {
+        /* Seen from any point X of the object, the eye has turned by at most
+         * asin(moved / (|build eye - centre| - radius)) since the last
+         * rebuild, whose drops hold while that stays below
+         * WSS_ADAPT_LAG_ANGLE: below half of it the last mesh stands without
+         * running the criteria (their per-frame cost, section 5.2.4). */
+        double d[3];
+        sub3(eye, a->build_eye, d);
+        const double moved = sqrt(dot3(d, d));
+        sub3(a->build_eye, a->obj_centre, d);
+        const double gap = sqrt(dot3(d, d)) - a->obj_radius;
+        if (gap > 0 && moved <= sin(0.5 * WSS_ADAPT_LAG_ANGLE) * gap) {
+            memcpy(a->codes, a->prev, (size_t)sr->nbf);
+            *out = a->last;
+            out->changed = 0;
+            return 0;
+        }
+    }
     /* The plain cone test first: what must be true of the mesh drawn now. */
     if ((rc = codes_with_margin(a, p, 0, a->codes)) != 0)
         return rc;
@@ -513,6 +553,7 @@ int wss_adapt_build(WssAdapt *a, const WssAdaptParams *p, WssAdaptDrawn *out)
     a->last = *out;
     memcpy(a->prev, a->codes, (size_t)sr->nbf);
     a->prev_level = L, a->prev_eps = p->eps_t, a->prev_vd = p->view_dependent;
+    memcpy(a->build_eye, eye, sizeof eye);
     return 0;
 }
 

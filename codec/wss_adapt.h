@@ -188,8 +188,11 @@ int wss_adapt_select_fast(const WssSemiRegular *sr, const WssAdaptTemplates *tp,
                           int32_t *tri, int64_t max_tri, int64_t *nf, int8_t *vlevel);
 
 /* With view dependence, wss_adapt_build keeps its last mesh (changed = 0)
- * while no base triangle it dropped has turned towards the eye and it lacks
- * at most this share of the split edges the eye now asks for. */
+ * without running the criteria while the eye has turned by less than half
+ * WSS_ADAPT_LAG_ANGLE since that mesh was built, seen from any point of the
+ * object (the silhouette's splits then lag by that much); beyond, it keeps
+ * it while no base triangle it dropped has turned towards the eye and it
+ * lacks at most this share of the split edges the eye now asks for. */
 #define WSS_ADAPT_LAG 0.10
 /* and its rebuilt meshes drop only base triangles that face away by this
  * many more radians than the cone test needs, so they stay valid while the

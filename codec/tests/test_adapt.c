@@ -445,6 +445,58 @@ static void test_view_dependent(const Obj *o)
     free(plain);
 }
 
+/* A player's orbit in small steps (half a degree a frame): whatever
+ * wss_adapt_build returns (rebuilt, kept by its lag rule or kept without
+ * running the criteria), every face of every level 0..level inside a base
+ * triangle it dropped faces away from the current eye. */
+static void test_build_orbit(const Obj *o)
+{
+    const WssSemiRegular *sr = o->sr;
+    const double scale = (double)(1 << WSS_GUARD_BITS) / o->lat.step;
+    for (int level = 2; level <= LEVELS; level += 2) {
+        int64_t front = 0, dropped = 0, kept = 0;
+        for (int f = 0; f < 120; f++) {
+            WssAdaptParams p = {.level = level, .eps_t = 0.2, .view_dependent = 1};
+            eye_at(o, 30 + 0.5 * f, 20, 1.5, p.eye);
+            WssAdaptDrawn dr;
+            CHECK(wss_adapt_build(o->adapt, &p, &dr) == 0, "build");
+            kept += !dr.changed;
+            double eye[3];
+            for (int c = 0; c < 3; c++)
+                eye[c] = (p.eye[c] - o->lat.origin[c]) * scale;
+            for (int j = 0; j <= level; j++) {
+                const int64_t per = (int64_t)1 << (2 * j);
+                int32_t *tri = malloc(3 * (size_t)sr->nf[j] * sizeof *tri);
+                wss_sr_triangles(sr, j, tri);
+                for (int32_t t = 0; t < sr->nbf; t++) {
+                    if (!(dr.codes[t] & WSS_ADAPT_DROP))
+                        continue;
+                    dropped += j == 0;
+                    for (int64_t g = t * per; g < (t + 1) * per; g++) {
+                        const int32_t *tr = tri + 3 * g;
+                        double q[3][3], u[3], w[3], d[3], n[3];
+                        for (int a = 0; a < 3; a++)
+                            for (int c = 0; c < 3; c++)
+                                q[a][c] = sr->pos[j][3 * (size_t)tr[a] + c];
+                        for (int c = 0; c < 3; c++)
+                            u[c] = q[1][c] - q[0][c], w[c] = q[2][c] - q[0][c],
+                            d[c] = eye[c] - q[0][c];
+                        n[0] = u[1] * w[2] - u[2] * w[1];
+                        n[1] = u[2] * w[0] - u[0] * w[2];
+                        n[2] = u[0] * w[1] - u[1] * w[0];
+                        front += n[0] * d[0] + n[1] * d[1] + n[2] * d[2] > 0;
+                    }
+                }
+                free(tri);
+            }
+        }
+        CHECK(front == 0, "%s orbit level %d: %lld front-facing faces in dropped patches", o->name,
+              level, (long long)front);
+        CHECK(dropped > 0 && kept > 0, "%s orbit level %d: %lld dropped, %lld frames kept",
+              o->name, level, (long long)dropped, (long long)kept);
+    }
+}
+
 /* (b): positions outside the lattices wss_adapt_needed names are poisoned;
  * the mesh built from them must equal the one from the whole decode. */
 static void test_needed(const Obj *o)
@@ -559,6 +611,7 @@ static void run(const char *name, const WssMesh *m)
         test_criteria(&o, WSS_ADAPT_DETAIL);
         test_detail_rank(&o);
         test_build_normals(&o);
+        test_build_orbit(&o);
         test_view_dependent(&o);
         test_needed(&o);
         /* The options list is sorted, ends at the uniform level, has eps_t = 1 there. */

@@ -12,7 +12,15 @@
  * order of increasing dot product: the same criterion, whose threshold is the
  * dot product at rank eps_t * edges of the sorted distribution
  * (wss_adapt_dot_threshold), with both end points exact and the triangle count
- * growing smoothly with eps_t whatever the mesh's distribution of angles. */
+ * growing smoothly with eps_t whatever the mesh's distribution of angles.
+ *
+ * The detail criterion (wss_adapt_set_criterion) keeps that mapping and only
+ * ranks the edges otherwise: by what splitting them buys, the distance of the
+ * odd vertices of levels 1..L inside the edge's two faces from the midpoint
+ * of their parent edge at the level above (the flat triangle drawn when that
+ * vertex is not). That distance is the Loop prediction's displacement plus
+ * the decoded wavelet detail (section 3 of the paper): the geometric error an
+ * unsplit patch shows, whether it comes from curvature or from details. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -36,7 +44,10 @@ struct WssAdapt {
     double *normal;     /* 3 * nbf unit base face normals (lattice coordinates) */
     double *centroid;   /* 3 * nbf base face centroids */
     double *dot;        /* nbe normal dot products (1 on boundary edges) */
-    int32_t *order;     /* nbe edges by increasing dot, ties by index */
+    int32_t *order;     /* nbe edges in the order they split: order_dot or order_detail */
+    int32_t *order_dot; /* nbe edges by increasing dot, ties by index */
+    int32_t *order_detail; /* nbe edges by decreasing detail score, ties by index */
+    double *face_detail;/* nbf summed odd-vertex displacements per base triangle */
     double *cone;       /* 11 * nbf: axis xyz, sin and cos of (half-angle + margin),
                            bounding sphere centre xyz and radius, sin and cos of
                            (half-angle + margin + WSS_ADAPT_LAG_ANGLE) */
@@ -45,15 +56,18 @@ struct WssAdapt {
      * float world positions per level, and buffers that only grow. */
     WssAdaptTemplates tmpl[WSS_MAX_LEVELS + 1];
     float *fpos[WSS_MAX_LEVELS + 1];
+    float *fnrm[WSS_MAX_LEVELS + 1]; /* unit area-weighted vertex normals of each uniform level */
     uint8_t *codes, *prev;  /* this build's and the last build's codes */
     int prev_level;         /* level of the last build, -1 before the first */
     double prev_eps;
     int prev_vd;
+    double build_eye[3];   /* lattice coordinates of the eye of the last view-dependent build */
+    double obj_centre[3], obj_radius; /* a sphere around every patch (lattice coordinates) */
     WssAdaptDrawn last;
     int8_t *vlevel;     /* nv[level], kept at -1 between builds */
     int32_t *map;       /* nv[level], kept at -1 between builds */
     int32_t *tri, *ids;
-    float *pos;
+    float *pos, *nrm;
     int64_t tri_cap, vert_cap;
 };
 
@@ -182,17 +196,105 @@ static void build_cone(const WssAdapt *a, int32_t t, double *out, double *angle)
     out[9] = sin(half + WSS_ADAPT_LAG_ANGLE), out[10] = cos(half + WSS_ADAPT_LAG_ANGLE);
 }
 
+/* Summed distance of the odd vertices of base triangle t at levels 1..level
+ * (those sr holds) from the midpoints of their parent edges at the level
+ * above. An odd lattice point (u, v) of level j lies on the edge between
+ * (u - 1, v) and (u + 1, v) (u odd, v even), (u, v - 1) and (u, v + 1)
+ * (u even, v odd) or (u + 1, v - 1) and (u - 1, v + 1) (both odd); the
+ * parents are even, so their ids name the same vertices at level j - 1. */
+static double face_detail(const WssSemiRegular *sr, int level, int32_t t)
+{
+    double sum = 0;
+    for (int j = 1; j <= level; j++) {
+        if (!sr->pos[j] || !sr->pos[j - 1])
+            continue;
+        const int64_t n = (int64_t)1 << j;
+        const int32_t *q = sr->pos[j], *qp = sr->pos[j - 1];
+        for (int64_t v = 0; v <= n; v++)
+            for (int64_t u = 0; u + v <= n; u++) {
+                if (!(u & 1) && !(v & 1))
+                    continue;
+                int64_t du = (u & 1) ? 1 : 0, dv = (v & 1) ? 1 : 0;
+                if (du && dv)
+                    dv = -1; /* the diagonal: (u + 1, v - 1) to (u - 1, v + 1) */
+                const int32_t a = wss_sr_id(sr, j, t, u + du, v + dv);
+                const int32_t b = wss_sr_id(sr, j, t, u - du, v - dv);
+                const int32_t m = wss_sr_id(sr, j, t, u, v);
+                double d2 = 0;
+                for (int k = 0; k < 3; k++) {
+                    const double d = q[3 * (size_t)m + k] -
+                        0.5 * ((double)qp[3 * (size_t)a + k] + qp[3 * (size_t)b + k]);
+                    d2 += d * d;
+                }
+                sum += sqrt(d2);
+            }
+    }
+    return sum;
+}
+
+/* The unit vertex normals of uniform level j (area-weighted sums of its face
+ * normals, as the design notes' renderer computes them), so that a rebuilt
+ * mixed-level mesh reads its normals instead of summing them again: each
+ * drawn vertex takes the normal of the level it is drawn at. */
+static int level_normals(const WssSemiRegular *sr, int j, const float *fp, float **out)
+{
+    const int64_t nf = sr->nf[j];
+    int32_t *tri = malloc(3 * (size_t)nf * sizeof *tri);
+    double *acc = calloc(3 * (size_t)sr->nv[j], sizeof *acc);
+    float *n = malloc(3 * (size_t)sr->nv[j] * sizeof *n);
+    if (!tri || !acc || !n) {
+        free(tri), free(acc), free(n);
+        return WSS_ERR_NOMEM;
+    }
+    wss_sr_triangles(sr, j, tri);
+    for (int64_t f = 0; f < nf; f++) {
+        const int32_t *t = tri + 3 * f;
+        double p[3][3], c[3];
+        for (int i = 0; i < 3; i++)
+            for (int k = 0; k < 3; k++)
+                p[i][k] = fp[3 * (size_t)t[i] + k];
+        double e1[3], e2[3];
+        sub3(p[1], p[0], e1), sub3(p[2], p[0], e2);
+        c[0] = e1[1] * e2[2] - e1[2] * e2[1];
+        c[1] = e1[2] * e2[0] - e1[0] * e2[2];
+        c[2] = e1[0] * e2[1] - e1[1] * e2[0];
+        for (int i = 0; i < 3; i++)
+            for (int k = 0; k < 3; k++)
+                acc[3 * (size_t)t[i] + k] += c[k];
+    }
+    for (int32_t v = 0; v < sr->nv[j]; v++) {
+        const double *q = acc + 3 * (size_t)v;
+        const double l = sqrt(dot3(q, q));
+        for (int k = 0; k < 3; k++)
+            n[3 * (size_t)v + k] = l > 0 ? (float)(q[k] / l) : (k == 2 ? 1.0f : 0.0f);
+    }
+    free(tri), free(acc);
+    *out = n;
+    return 0;
+}
+
+int wss_adapt_set_criterion(WssAdapt *a, WssAdaptCriterion c)
+{
+    if (!a || (c != WSS_ADAPT_CURVATURE && c != WSS_ADAPT_DETAIL))
+        return WSS_ERR_INVAL;
+    a->order = c == WSS_ADAPT_DETAIL ? a->order_detail : a->order_dot;
+    a->prev_level = -1; /* the next build selects anew */
+    return 0;
+}
+
 void wss_adapt_close(WssAdapt *a)
 {
     if (!a)
         return;
-    free(a->normal), free(a->centroid), free(a->dot), free(a->order), free(a->cone);
+    free(a->normal), free(a->centroid), free(a->dot), free(a->order_dot), free(a->cone);
+    free(a->order_detail), free(a->face_detail);
     free(a->cone_angle);
     for (int j = 0; j <= WSS_MAX_LEVELS; j++) {
         wss_adapt_templates_free(&a->tmpl[j]);
-        free(a->fpos[j]);
+        free(a->fpos[j]), free(a->fnrm[j]);
     }
     free(a->codes), free(a->prev), free(a->vlevel), free(a->map), free(a->tri), free(a->ids), free(a->pos);
+    free(a->nrm);
     free(a);
 }
 
@@ -208,10 +310,14 @@ int wss_adapt_open(const WssSemiRegular *sr, const WssLattice *lat, int level, W
     a->normal = malloc(3 * (size_t)sr->nbf * sizeof(double));
     a->centroid = malloc(3 * (size_t)sr->nbf * sizeof(double));
     a->dot = malloc((size_t)sr->nbe * sizeof(double));
-    a->order = malloc((size_t)sr->nbe * sizeof(int32_t));
+    a->order_dot = malloc((size_t)sr->nbe * sizeof(int32_t));
+    a->order_detail = malloc((size_t)sr->nbe * sizeof(int32_t));
+    a->face_detail = calloc((size_t)sr->nbf, sizeof(double));
+    a->order = a->order_dot;
     a->cone = malloc(11 * (size_t)sr->nbf * sizeof(double));
     a->cone_angle = malloc((size_t)sr->nbf * sizeof(double));
-    if (!a->normal || !a->centroid || !a->dot || !a->order || !a->cone || !a->cone_angle) {
+    if (!a->normal || !a->centroid || !a->dot || !a->order_dot || !a->order_detail ||
+        !a->face_detail || !a->cone || !a->cone_angle) {
         wss_adapt_close(a);
         return WSS_ERR_NOMEM;
     }
@@ -235,10 +341,38 @@ int wss_adapt_open(const WssSemiRegular *sr, const WssLattice *lat, int level, W
     }
     qsort(keys, (size_t)sr->nbe, sizeof *keys, cmp_edge);
     for (int32_t e = 0; e < sr->nbe; e++)
-        a->order[e] = keys[e].e;
+        a->order_dot[e] = keys[e].e;
+    for (int32_t t = 0; t < sr->nbf; t++)
+        a->face_detail[t] = face_detail(sr, level, t);
+    /* Highest score first: the key is the negated score, so the same sort
+     * (increasing key, ties by index) applies. */
+    for (int32_t e = 0; e < sr->nbe; e++) {
+        const int32_t f0 = sr->edge_face[2 * e], f1 = sr->edge_face[2 * e + 1];
+        keys[e].dot = -((f0 >= 0 ? a->face_detail[f0] : 0) + (f1 >= 0 ? a->face_detail[f1] : 0));
+        keys[e].e = e;
+    }
+    qsort(keys, (size_t)sr->nbe, sizeof *keys, cmp_edge);
+    for (int32_t e = 0; e < sr->nbe; e++)
+        a->order_detail[e] = keys[e].e;
     free(keys);
     for (int32_t t = 0; t < sr->nbf; t++)
         build_cone(a, t, a->cone + 11 * t, a->cone_angle + t);
+    {
+        double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+        for (int32_t t = 0; t < sr->nbf; t++)
+            for (int k = 0; k < 3; k++) {
+                const double *c = a->cone + 11 * t;
+                lo[k] = fmin(lo[k], c[5 + k] - c[8]), hi[k] = fmax(hi[k], c[5 + k] + c[8]);
+            }
+        for (int k = 0; k < 3; k++)
+            a->obj_centre[k] = 0.5 * (lo[k] + hi[k]);
+        for (int32_t t = 0; t < sr->nbf; t++) {
+            const double *c = a->cone + 11 * t;
+            double d[3];
+            sub3(c + 5, a->obj_centre, d);
+            a->obj_radius = fmax(a->obj_radius, sqrt(dot3(d, d)) + c[8]);
+        }
+    }
     a->codes = malloc((size_t)sr->nbf);
     a->prev = malloc((size_t)sr->nbf);
     a->prev_level = -1;
@@ -264,6 +398,10 @@ int wss_adapt_open(const WssSemiRegular *sr, const WssLattice *lat, int level, W
             for (int k = 0; k < 3; k++)
                 a->fpos[j][3 * (size_t)v + k] = (float)w[k];
         }
+        if (level_normals(sr, j, a->fpos[j], &a->fnrm[j]) != 0) {
+            wss_adapt_close(a);
+            return WSS_ERR_NOMEM;
+        }
     }
     *out = a;
     return 0;
@@ -281,6 +419,28 @@ int wss_adapt_build(WssAdapt *a, const WssAdaptParams *p, WssAdaptDrawn *out)
     int rc = 0;
     if (!a->tmpl[L].index && (rc = wss_adapt_templates_build(sr, L, &a->tmpl[L])) != 0)
         return rc;
+    double eye[3];
+    const double lscale = (double)(1 << WSS_GUARD_BITS) / a->lat.step;
+    for (int k = 0; k < 3; k++)
+        eye[k] = (p->eye[k] - a->lat.origin[k]) * lscale;
+    if (p->view_dependent && a->prev_vd && a->prev_level == L && a->prev_eps == p->eps_t) {
+        /* Seen from any point X of the object, the eye has turned by at most
+         * asin(moved / (|build eye - centre| - radius)) since the last
+         * rebuild, whose drops hold while that stays below
+         * WSS_ADAPT_LAG_ANGLE: below half of it the last mesh stands without
+         * running the criteria (their per-frame cost, section 5.2.4). */
+        double d[3];
+        sub3(eye, a->build_eye, d);
+        const double moved = sqrt(dot3(d, d));
+        sub3(a->build_eye, a->obj_centre, d);
+        const double gap = sqrt(dot3(d, d)) - a->obj_radius;
+        if (gap > 0 && moved <= sin(0.5 * WSS_ADAPT_LAG_ANGLE) * gap) {
+            memcpy(a->codes, a->prev, (size_t)sr->nbf);
+            *out = a->last;
+            out->changed = 0;
+            return 0;
+        }
+    }
     /* The plain cone test first: what must be true of the mesh drawn now. */
     if ((rc = codes_with_margin(a, p, 0, a->codes)) != 0)
         return rc;
@@ -341,7 +501,10 @@ int wss_adapt_build(WssAdapt *a, const WssAdaptParams *p, WssAdaptDrawn *out)
         float *pos = realloc(a->pos, 3 * (size_t)vmax * sizeof *pos);
         if (pos)
             a->pos = pos;
-        if (!ids || !pos)
+        float *nrm = realloc(a->nrm, 3 * (size_t)vmax * sizeof *nrm);
+        if (nrm)
+            a->nrm = nrm;
+        if (!ids || !pos || !nrm)
             return WSS_ERR_NOMEM;
         a->vert_cap = vmax;
     }
@@ -371,6 +534,9 @@ int wss_adapt_build(WssAdapt *a, const WssAdaptParams *p, WssAdaptDrawn *out)
             const float *src = a->fpos[a->vlevel[id]] + 3 * (size_t)id;
             float *dst = a->pos + 3 * (size_t)nv;
             dst[0] = src[0], dst[1] = src[1], dst[2] = src[2];
+            const float *sn = a->fnrm[a->vlevel[id]] + 3 * (size_t)id;
+            float *dn = a->nrm + 3 * (size_t)nv;
+            dn[0] = sn[0], dn[1] = sn[1], dn[2] = sn[2];
             a->ids[nv] = id;
             a->map[id] = nv++;
         }
@@ -381,12 +547,13 @@ int wss_adapt_build(WssAdapt *a, const WssAdaptParams *p, WssAdaptDrawn *out)
         a->vlevel[a->ids[v]] = -1;
     }
     out->nv = nv, out->nf = (int32_t)nf;
-    out->pos = a->pos, out->tri = a->tri, out->ids = a->ids;
+    out->pos = a->pos, out->normal = a->nrm, out->tri = a->tri, out->ids = a->ids;
     out->changed = 1;
     out->codes = a->prev;
     a->last = *out;
     memcpy(a->prev, a->codes, (size_t)sr->nbf);
     a->prev_level = L, a->prev_eps = p->eps_t, a->prev_vd = p->view_dependent;
+    memcpy(a->build_eye, eye, sizeof eye);
     return 0;
 }
 
@@ -405,7 +572,7 @@ double wss_adapt_dot_threshold(const WssAdapt *a, double eps_t)
         return -INFINITY;
     if (n >= a->sr->nbe)
         return INFINITY;
-    return a->dot[a->order[n]];
+    return a->dot[a->order_dot[n]];
 }
 
 /* The patch of base triangle t lies wholly back-facing for an eye at `eye`

@@ -81,12 +81,28 @@ typedef struct WssAdapt WssAdapt;
 int wss_adapt_open(const WssSemiRegular *sr, const WssLattice *lat, int level, WssAdapt **out);
 void wss_adapt_close(WssAdapt *a);
 
+/* How the static criterion ranks the base edges; eps_t is the share split,
+ * highest ranked first, with either (0: the base mesh, 1: uniform). */
+typedef enum WssAdaptCriterion {
+    WSS_ADAPT_CURVATURE = 0, /* lowest normal dot product of the two faces first (default) */
+    WSS_ADAPT_DETAIL,        /* largest decoded detail first: summed distance of the odd
+                                vertices of levels 1..the context's level inside the edge's
+                                two faces from their parent edges' midpoints (what the
+                                flat unsplit patch misses); needs those levels' positions,
+                                else ranks like the edge index */
+} WssAdaptCriterion;
+
+/* Chooses the ranking every later call on a uses (codes, options, builds);
+ * the default is WSS_ADAPT_CURVATURE. */
+int wss_adapt_set_criterion(WssAdapt *a, WssAdaptCriterion c);
+
 /* What to select. */
 typedef struct WssAdaptParams {
     int level;           /* finest level drawn, 0..the context's level */
     double eps_t;        /* curvature threshold in [0, 1]: 0 the base mesh, 1 uniform
                             subdivision to `level`; in between, the share of base edges
-                            split, most bent (lowest normal dot product) first */
+                            split, in the context's ranking (wss_adapt_set_criterion;
+                            default most bent, lowest normal dot product, first) */
     int view_dependent;  /* 1: also split silhouette edges and drop back-facing base
                             triangles for the eye below; default 0 */
     double eye[3];       /* camera position, world coordinates (view_dependent only) */
@@ -99,7 +115,8 @@ typedef struct WssAdaptParams {
 int wss_adapt_codes(const WssAdapt *a, const WssAdaptParams *p, uint8_t *codes);
 
 /* The normal dot product below which an edge is split at eps_t (edges at the
- * threshold split by rank): the criterion's threshold eps_t maps to. */
+ * threshold split by rank): the curvature criterion's threshold eps_t maps to
+ * (whatever criterion is set). */
 double wss_adapt_dot_threshold(const WssAdapt *a, double eps_t);
 
 /* Codes from an explicit set of split base edges (split[nbe], 1 = split),
@@ -171,8 +188,11 @@ int wss_adapt_select_fast(const WssSemiRegular *sr, const WssAdaptTemplates *tp,
                           int32_t *tri, int64_t max_tri, int64_t *nf, int8_t *vlevel);
 
 /* With view dependence, wss_adapt_build keeps its last mesh (changed = 0)
- * while no base triangle it dropped has turned towards the eye and it lacks
- * at most this share of the split edges the eye now asks for. */
+ * without running the criteria while the eye has turned by less than half
+ * WSS_ADAPT_LAG_ANGLE since that mesh was built, seen from any point of the
+ * object (the silhouette's splits then lag by that much); beyond, it keeps
+ * it while no base triangle it dropped has turned towards the eye and it
+ * lacks at most this share of the split edges the eye now asks for. */
 #define WSS_ADAPT_LAG 0.10
 /* and its rebuilt meshes drop only base triangles that face away by this
  * many more radians than the cone test needs, so they stay valid while the
@@ -182,7 +202,7 @@ int wss_adapt_select_fast(const WssSemiRegular *sr, const WssAdaptTemplates *tp,
 /*
  * The one call for a player: codes for p, fast selection, and the drawn mesh
  * renumbered over its vertices (first-use order, as wss_adapt_mesh) with
- * float world positions (each vertex at its vlevel). The arrays are owned by
+ * float world positions and normals (each vertex at its vlevel). The arrays are owned by
  * the context and valid until its next build or close; they grow only when a
  * larger selection than any before is built. The context needs positions of
  * every level 0..its level (a uniform decode).
@@ -190,6 +210,9 @@ int wss_adapt_select_fast(const WssSemiRegular *sr, const WssAdaptTemplates *tp,
 typedef struct WssAdaptDrawn {
     int32_t nv, nf;
     const float *pos;    /* 3 * nv world coordinates */
+    const float *normal; /* 3 * nv unit vertex normals: each vertex's area-weighted normal
+                            in the uniform mesh of the level it is drawn at (computed once
+                            per level at open, so a rebuild sums no normals) */
     const int32_t *tri;  /* 3 * nf indices into pos, counter-clockwise */
     const int32_t *ids;  /* nv semi-regular vertex ids */
     const uint8_t *codes;/* nbf code bytes the mesh was built from */

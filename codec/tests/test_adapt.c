@@ -5,7 +5,9 @@
  * the uniform level exactly; the analytic counts equal the selection's;
  * selection from the whole decode and from the lattices wss_adapt_needed
  * names give the same mesh; dropped base triangles only hold back faces;
- * Figure 11's codes and Figure 13's inheritance on the paper's cases. */
+ * Figure 11's codes and Figure 13's inheritance on the paper's cases; the
+ * detail criterion ranks first the edges of the triangle with the largest
+ * displacement. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -218,18 +220,20 @@ static void canonical(int32_t *tri, int64_t nf)
     qsort(tri, (size_t)nf, 3 * sizeof *tri, cmp_tri);
 }
 
-static void test_criteria(const Obj *o)
+static void test_criteria(const Obj *o, WssAdaptCriterion crit)
 {
     const WssSemiRegular *sr = o->sr;
     uint8_t *codes = malloc((size_t)sr->nbf);
     const double eps[] = {0.0, 0.05, 0.2, 0.5, 0.8, 1.0};
+    CHECK(wss_adapt_set_criterion(o->adapt, crit) == 0, "set criterion");
     for (int level = 1; level <= LEVELS; level++) {
         int64_t prev = -1;
         for (size_t i = 0; i < sizeof eps / sizeof eps[0]; i++) {
             WssAdaptParams p = {.level = level, .eps_t = eps[i]};
             CHECK(wss_adapt_codes(o->adapt, &p, codes) == 0, "codes");
             char what[128];
-            snprintf(what, sizeof what, "%s curvature eps %.2f level %d", o->name, eps[i], level);
+            snprintf(what, sizeof what, "%s %s eps %.2f level %d", o->name,
+                     crit == WSS_ADAPT_DETAIL ? "detail" : "curvature", eps[i], level);
             int64_t nf;
             int8_t *vlevel;
             int32_t *tri = select_checked(o, level, codes, 0, what, &nf, &vlevel);
@@ -259,7 +263,97 @@ static void test_criteria(const Obj *o)
             free(vlevel);
         }
     }
+    wss_adapt_set_criterion(o->adapt, WSS_ADAPT_CURVATURE);
     free(codes);
+}
+
+/* The detail criterion splits first an edge of the base triangle whose
+ * finest level holds the largest displacement: one odd vertex of triangle t
+ * is moved far off its parents' midpoint (by more than the whole object),
+ * and the one edge split at eps_t = 1 / edges must be one of t's. */
+static void test_detail_rank(const Obj *o)
+{
+    WssSemiRegular *sr = o->sr;
+    const int32_t t = sr->nbf / 2;
+    const int32_t id = wss_sr_vertex(sr, LEVELS, t, 1, 1);
+    int32_t *q = sr->pos[LEVELS] + 3 * (size_t)id;
+    const int32_t saved = q[0];
+    q[0] = saved > 0 ? saved - (1 << 24) : saved + (1 << 24);
+    WssAdapt *a = NULL;
+    CHECK(wss_adapt_open(sr, &o->lat, LEVELS, &a) == 0, "%s: open", o->name);
+    if (a) {
+        CHECK(wss_adapt_set_criterion(a, WSS_ADAPT_DETAIL) == 0, "set criterion");
+        CHECK(wss_adapt_set_criterion(a, (WssAdaptCriterion)7) != 0, "bad criterion accepted");
+        uint8_t *codes = malloc((size_t)sr->nbf);
+        WssAdaptParams p = {.level = LEVELS, .eps_t = 1.0 / sr->nbe};
+        CHECK(wss_adapt_codes(a, &p, codes) == 0, "codes");
+        int split_t = 0, split_all = 0;
+        for (int32_t f = 0; f < sr->nbf; f++)
+            for (int k = 0; k < 3; k++) {
+                const int s = (codes[f] & WSS_ADAPT_SPLIT(k)) != 0;
+                split_all += s;
+                split_t += s && f == t;
+            }
+        /* One interior edge: split in its two faces, once in t. */
+        CHECK(split_t == 1 && split_all == 2, "%s: detail rank: %d split in t, %d in all",
+              o->name, split_t, split_all);
+        free(codes);
+        wss_adapt_close(a);
+    }
+    q[0] = saved;
+}
+
+/* wss_adapt_build's normals: those of the uniform level each vertex is drawn
+ * at, so at eps_t = 1 they are the drawn mesh's own area-weighted normals;
+ * in between they are unit vectors close to the drawn mesh's own (at a
+ * transition between levels one can lean by tens of degrees, as the coarser
+ * level's normal averages a wider neighbourhood; none turns over). */
+static void test_build_normals(const Obj *o)
+{
+    for (int level = 1; level <= LEVELS; level++)
+        for (int e = 0; e < 2; e++) {
+            WssAdaptParams p = {.level = level, .eps_t = e ? 1.0 : 0.3};
+            WssAdaptDrawn dr;
+            CHECK(wss_adapt_build(o->adapt, &p, &dr) == 0, "build");
+            double *acc = calloc(3 * (size_t)dr.nv, sizeof *acc);
+            for (int32_t f = 0; f < dr.nf; f++) {
+                const int32_t *t = dr.tri + 3 * f;
+                double a[3], b[3];
+                for (int k = 0; k < 3; k++)
+                    a[k] = dr.pos[3 * t[1] + k] - dr.pos[3 * t[0] + k],
+                    b[k] = dr.pos[3 * t[2] + k] - dr.pos[3 * t[0] + k];
+                const double c[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                                     a[0] * b[1] - a[1] * b[0]};
+                for (int i = 0; i < 3; i++)
+                    for (int k = 0; k < 3; k++)
+                        acc[3 * t[i] + k] += c[k];
+            }
+            double worst_diff = 0, worst_dot = 1, worst_len = 0, mean_dot = 0;
+            for (int32_t v = 0; v < dr.nv; v++) {
+                const double *q = acc + 3 * v;
+                const float *n = dr.normal + 3 * v;
+                const double l = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+                const double ln = sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]);
+                double d = 0, dot = 0;
+                for (int k = 0; k < 3; k++) {
+                    d = fmax(d, fabs(q[k] / l - n[k]));
+                    dot += q[k] / l * n[k];
+                }
+                worst_diff = fmax(worst_diff, d);
+                worst_dot = fmin(worst_dot, dot);
+                mean_dot += dot / dr.nv;
+                worst_len = fmax(worst_len, fabs(ln - 1));
+            }
+            free(acc);
+            CHECK(worst_len < 1e-5, "%s level %d: normals not unit (%g)", o->name, level, worst_len);
+            if (e)
+                CHECK(worst_diff < 1e-4, "%s level %d uniform: normals differ by %g", o->name,
+                      level, worst_diff);
+            else
+                CHECK(worst_dot > 0 && mean_dot > 0.99,
+                      "%s level %d eps 0.3: normals off the mesh's: worst dot %g, mean %g",
+                      o->name, level, worst_dot, mean_dot);
+        }
 }
 
 static void eye_at(const Obj *o, double az, double el, double dist, double eye[3])
@@ -349,6 +443,58 @@ static void test_view_dependent(const Obj *o)
     CHECK(dropped_any > 0, "%s: no view dropped anything", o->name);
     free(codes);
     free(plain);
+}
+
+/* A player's orbit in small steps (half a degree a frame): whatever
+ * wss_adapt_build returns (rebuilt, kept by its lag rule or kept without
+ * running the criteria), every face of every level 0..level inside a base
+ * triangle it dropped faces away from the current eye. */
+static void test_build_orbit(const Obj *o)
+{
+    const WssSemiRegular *sr = o->sr;
+    const double scale = (double)(1 << WSS_GUARD_BITS) / o->lat.step;
+    for (int level = 2; level <= LEVELS; level += 2) {
+        int64_t front = 0, dropped = 0, kept = 0;
+        for (int f = 0; f < 120; f++) {
+            WssAdaptParams p = {.level = level, .eps_t = 0.2, .view_dependent = 1};
+            eye_at(o, 30 + 0.5 * f, 20, 1.5, p.eye);
+            WssAdaptDrawn dr;
+            CHECK(wss_adapt_build(o->adapt, &p, &dr) == 0, "build");
+            kept += !dr.changed;
+            double eye[3];
+            for (int c = 0; c < 3; c++)
+                eye[c] = (p.eye[c] - o->lat.origin[c]) * scale;
+            for (int j = 0; j <= level; j++) {
+                const int64_t per = (int64_t)1 << (2 * j);
+                int32_t *tri = malloc(3 * (size_t)sr->nf[j] * sizeof *tri);
+                wss_sr_triangles(sr, j, tri);
+                for (int32_t t = 0; t < sr->nbf; t++) {
+                    if (!(dr.codes[t] & WSS_ADAPT_DROP))
+                        continue;
+                    dropped += j == 0;
+                    for (int64_t g = t * per; g < (t + 1) * per; g++) {
+                        const int32_t *tr = tri + 3 * g;
+                        double q[3][3], u[3], w[3], d[3], n[3];
+                        for (int a = 0; a < 3; a++)
+                            for (int c = 0; c < 3; c++)
+                                q[a][c] = sr->pos[j][3 * (size_t)tr[a] + c];
+                        for (int c = 0; c < 3; c++)
+                            u[c] = q[1][c] - q[0][c], w[c] = q[2][c] - q[0][c],
+                            d[c] = eye[c] - q[0][c];
+                        n[0] = u[1] * w[2] - u[2] * w[1];
+                        n[1] = u[2] * w[0] - u[0] * w[2];
+                        n[2] = u[0] * w[1] - u[1] * w[0];
+                        front += n[0] * d[0] + n[1] * d[1] + n[2] * d[2] > 0;
+                    }
+                }
+                free(tri);
+            }
+        }
+        CHECK(front == 0, "%s orbit level %d: %lld front-facing faces in dropped patches", o->name,
+              level, (long long)front);
+        CHECK(dropped > 0 && kept > 0, "%s orbit level %d: %lld dropped, %lld frames kept",
+              o->name, level, (long long)dropped, (long long)kept);
+    }
 }
 
 /* (b): positions outside the lattices wss_adapt_needed names are poisoned;
@@ -461,7 +607,11 @@ static void run(const char *name, const WssMesh *m)
     Obj o;
     if (obj_make(&o, name, m) == 0) {
         test_random_edges(&o);
-        test_criteria(&o);
+        test_criteria(&o, WSS_ADAPT_CURVATURE);
+        test_criteria(&o, WSS_ADAPT_DETAIL);
+        test_detail_rank(&o);
+        test_build_normals(&o);
+        test_build_orbit(&o);
         test_view_dependent(&o);
         test_needed(&o);
         /* The options list is sorted, ends at the uniform level, has eps_t = 1 there. */

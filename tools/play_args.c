@@ -24,6 +24,10 @@ static void usage(void)
         "  --level L[,L...]       the fixed controller's level (default 0), or one per object\n"
         "  --adapt MODE           uniform (default; the non-uniform modes are not built yet)\n"
         "  --estimator E          base (default), exact or bounds\n"
+        "  --model M              online (default: the calibrated constants refined after\n"
+        "                         every frame from its counters and measured time, then\n"
+        "                         used to predict the next) or calibrated (as calibrated,\n"
+        "                         scaled by the drift check)\n"
         "  --quality Q            what the predictive controller maximises: triangles (the\n"
         "                         predicted triangles set up on screen, default) or error\n"
         "                         (the screen-space error removed: pixels x (1 - 2^-level))\n"
@@ -55,7 +59,7 @@ void play_parse_args(int argc, char **argv, Options *o)
     memset(o, 0, sizeof *o);
     o->budget = 1000.0 / 30.0, o->kind = WSS_CONTROL_PREDICTIVE, o->repeat = -1;
     o->est = WSS_EST_BASE, o->profile = WSS_PROFILE_DESKTOP, o->pin = 1, o->drift = 1;
-    o->frames = -1;
+    o->frames = -1, o->online = 1;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
@@ -75,7 +79,7 @@ void play_parse_args(int argc, char **argv, Options *o)
             static const char *const valued[] = {
                 "--budget-ms", "--budget-fraction", "--controller", "--level", "--adapt",
                 "--estimator", "--profile", "--device", "--frames", "--csv", "--repeat",
-                "--png-dir", "--clock", "--quality" };
+                "--png-dir", "--clock", "--quality", "--model" };
             int known = 0;
             for (size_t k = 0; k < sizeof valued / sizeof *valued; k++)
                 known |= !strcmp(a, valued[k]);
@@ -147,6 +151,13 @@ void play_parse_args(int argc, char **argv, Options *o)
                     o->quality_error = 1;
                 else
                     wss_tool_usage_error(tool, "--quality must be triangles or error");
+            } else if (!strcmp(a, "--model")) {
+                if (!strcmp(v, "online"))
+                    o->online = 1;
+                else if (!strcmp(v, "calibrated"))
+                    o->online = 0;
+                else
+                    wss_tool_usage_error(tool, "--model must be online or calibrated");
             } else if (!strcmp(a, "--clock")) {
                 if (!strcmp(v, "wall"))
                     o->cpu_clock = 0;

@@ -516,6 +516,21 @@ int main(int argc, char **argv)
         cs.fixed_levels = op.levels;
     }
     cs.max_options = WSS_MAX_LEVELS + 1;
+    /* Online refinement: each drawn frame's exact counters and measured time
+     * refine Equation 1's constants (recursive least squares, control/
+     * model_online.c); the next frame is predicted with them before it is
+     * drawn, so the controller stays predictive while the constants follow
+     * what this scene's triangles really cost on this device now. */
+    WssModelOnline *online = NULL;
+    WssWorkload *drawn = calloc((size_t)nobj, sizeof *drawn);
+    if (!drawn)
+        wss_tool_fail(tool, "out of memory");
+    if (op.online) {
+        online = malloc(sizeof *online);
+        if (!online)
+            wss_tool_fail(tool, "out of memory");
+        wss_model_online_init(online, &pl.prof);
+    }
     WssController *ctl = NULL;
     if (wss_controller_open(&ctl, &cs, nobj))
         wss_tool_fail(tool, "cannot set up the controller (budget %g ms)", cs.budget_ms);
@@ -553,7 +568,7 @@ int main(int argc, char **argv)
             wss_tool_fail(tool, "%s: cannot write", op.csv);
         fprintf(csv, "frame,predicted_ms,measured_ms,overhead_ms,total_ms,budget_ms,noise,"
                      "level,eps_t,triangles,V,F,S,P,pclipped,pculled,est_S,est_P,objects,"
-                     "controller,estimator,kept,wall_ms,cpu_ms,clock\n");
+                     "controller,estimator,kept,wall_ms,cpu_ms,clock,model\n");
     }
     FILE *sum = csv == stdout ? stderr : stdout;
     if (op.png_dir)
@@ -604,6 +619,14 @@ int main(int argc, char **argv)
         double noise = meas > 0 ? (q3 - q1) / meas : 0;
         double total = meas + overhead;
         wss_controller_feedback(ctl, total);
+        if (online) {
+            int nd = 0;
+            for (int i = 0; i < nobj; i++)
+                if (choice[i] >= 0)
+                    wss_workload_from_counters(&per[i], &pl.objset[i], &drawn[nd++]);
+            wss_model_online_update(online, drawn, nd, meas);
+            wss_model_online_profile(online, &pl.prof);
+        }
 
         errs[done] = meas > 0 ? fabs(ci.predicted_ms - meas) / meas : 0;
         noises[done] = noise;
@@ -640,12 +663,12 @@ int main(int argc, char **argv)
                 double t = (double)(per[i].F + per[i].Fc);
                 fprintf(csv, "%s%.4f", i ? "|" : "", t > 0 ? 1.0 - per[i].setup / t : 0.0);
             }
-            fprintf(csv, ",%.0f,%.0f,%d,%s,%s%s,%d,%.4f,%.4f,%s\n", est_S, est_P, nobj,
+            fprintf(csv, ",%.0f,%.0f,%d,%s,%s%s,%d,%.4f,%.4f,%s,%s\n", est_S, est_P, nobj,
                     op.kind == WSS_CONTROL_PREDICTIVE ? "predictive"
                     : op.kind == WSS_CONTROL_REACTIVE ? "reactive" : "fixed",
                     wss_estimator_name(op.est),
                     op.per_level && op.est != WSS_EST_EXACT ? "-per-level" : "", ci.kept, wall_med, cpu_med,
-                    op.cpu_clock ? "cpu" : "wall");
+                    op.cpu_clock ? "cpu" : "wall", online ? "online" : "calibrated");
         }
         if (op.png_dir) {
             char png[4200];
@@ -686,19 +709,21 @@ int main(int argc, char **argv)
                      "\"mean_abs_err_pct\": %.3f, \"p95_err_pct\": %.3f, \"max_err_pct\": %.3f, "
                      "\"noise_pct\": %.3f, \"mean_total_ms\": %.4f, \"mean_measured_ms\": %.4f, "
                      "\"mean_overhead_ms\": %.4f, \"overhead_pct\": %.3f, "
-                     "\"mean_triangles\": %.1f, \"scale\": %.4f, \"clock\": \"%s\"}\n",
+                     "\"mean_triangles\": %.1f, \"scale\": %.4f, \"clock\": \"%s\", \"model\": \"%s\"}\n",
                 cname, wss_estimator_name(op.est), done, cs.budget_ms, within,
                 done ? 100.0 * within / done : 0, 100 * mean_err, 100 * p95, 100 * emax,
                 100 * noise_med, done ? sum_total / done : 0, done ? sum_meas / done : 0,
                 done ? sum_over / done : 0, sum_total > 0 ? 100 * sum_over / sum_total : 0,
-                done ? sum_tris / done : 0, pl.prof.scale, op.cpu_clock ? "cpu" : "wall");
+                done ? sum_tris / done : 0, pl.prof.scale, op.cpu_clock ? "cpu" : "wall",
+                online ? "online" : "calibrated");
     } else {
         fprintf(sum,
-                "%s: %s, %s controller, %s estimator, %s clock, budget %.2f ms: %d of %d frames within "
+                "%s: %s, %s controller, %s estimator, %s model, %s clock, budget %.2f ms: %d of %d frames within "
                 "budget+5%% (%.1f%%); prediction error mean %.1f%%, p95 %.1f%%, max %.1f%% "
                 "(repeat noise %.1f%%); overhead %.3f ms (%.2f%% of the frame); "
                 "mean triangles %.0f\n",
-                tool, sc.name, cname, wss_estimator_name(op.est), op.cpu_clock ? "cpu" : "wall",
+                tool, sc.name, cname, wss_estimator_name(op.est), online ? "online" : "calibrated",
+                op.cpu_clock ? "cpu" : "wall",
                 cs.budget_ms, within, done,
                 done ? 100.0 * within / done : 0, 100 * mean_err, 100 * p95, 100 * emax,
                 100 * noise_med, done ? sum_over / done : 0,
@@ -721,6 +746,6 @@ int main(int argc, char **argv)
     for (int i = 0; i < nobj; i++)
         play_object_free(&pl.obj[i]);
     free(pl.obj), free(pl.objset), free(pl.model), free(pl.present), free(pl.work);
-    free(choice), free(lvl), free(per);
+    free(choice), free(lvl), free(per), free(drawn), free(online);
     return 0;
 }

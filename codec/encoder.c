@@ -338,10 +338,10 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
         if (s->verbose)
             fprintf(stderr,
                     "encode: level %d: %lld vertices, %lld samples, %lld fallbacks, %lld repaired, "
-                    "rms to remesh %.3f units, normal energy %.1f%% (%.2f s)\n",
+                    "%lld capped searches, rms to remesh %.3f units, normal energy %.1f%% (%.2f s)\n",
                     j + 1, (long long)nv, (long long)rs.samples, (long long)rs.fallbacks,
-                    (long long)rs.repaired, st->remesh_rms[j + 1], 100 * st->normal_energy[j + 1],
-                    now_s() - t_start);
+                    (long long)rs.repaired, (long long)rs.capped, st->remesh_rms[j + 1],
+                    100 * st->normal_energy[j + 1], now_s() - t_start);
         uint8_t digest[16];
         wss_sr_md5(sr, j + 1, digest, st->md5[j + 1]);
         memcpy(prev_target, target, 3 * (size_t)nv * sizeof *target);

@@ -19,6 +19,7 @@ codec_sources = files(
   'metric.c',        # symmetric RMS / Hausdorff distance through Embree
   'surface.c',       # closest-point and line queries on the original surface (Embree)
   'remesh.c',        # the encoder's semi-regular remesh: normal-line samples, fold repair
+  'remesh_sheet.c',  # the remesh's search region: the sheet around a vertex's parents
   'remesh_unflip.c', # the check of a reconstructed level: flipped triangles relaxed on the original
   'entropy.c',       # adaptive binary range coder and integer binarisation
   'stream_v0.c',     # the version-0 stream: header, base, coefficient chunks

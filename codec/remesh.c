@@ -18,15 +18,13 @@
 
 #ifdef WSS_HAVE_EMBREE
 
+#include "remesh_sheet.h"
 #include "sr_internal.h"
 
 /* A sample's face must face the predicted normal this much; 0.3 (73 degrees)
  * rejects the far side of ears and plates and keeps both sides of a crease
  * of up to about 145 degrees. */
 #define SAMPLE_MIN_DOT 0.3
-/* Faces the sheet search crosses: a little past perpendicular, so it walks
- * round creases and rims but not onto a sheet facing the other way. */
-#define WALK_MIN_DOT -0.2
 /* Radius of the search region around the parents' midpoint, and of the
  * normal line, in parent-edge lengths. */
 #define REACH 1.0
@@ -50,116 +48,8 @@ static inline double dist2(const double a[3], const double b[3])
     return x * x + y * y + z * z;
 }
 
-/* ------------------------------------------------------------ sheets */
-
-typedef struct Ctx {
-    const WssSurface *s;
-    const WssMesh *m;
-    const double *fn;
-    int32_t *stamp;           /* per face: cur = in the sheet, cur + 1 = rejected */
-    int32_t cur;
-    int32_t *comp;            /* faces of the current sheet, in search order */
-    int64_t n, cap;
-} Ctx;
-
-static int push(Ctx *c, int32_t f)
-{
-    if (c->n == c->cap) {
-        const int64_t cap = c->cap ? 2 * c->cap : 1024;
-        int32_t *p = realloc(c->comp, (size_t)cap * sizeof *p);
-        if (!p)
-            return WSS_ERR_NOMEM;
-        c->comp = p, c->cap = cap;
-    }
-    c->comp[c->n++] = f;
-    return 0;
-}
-
-/* The faces reachable from `start` through faces that meet the ball (center,
- * r) and face n at least WALK_MIN_DOT. The start faces are in it regardless:
- * they hold the parents' targets. With goal >= 0 the search stops as soon as
- * it reaches that face and returns 1 (0 when it cannot). */
-static int sheet(Ctx *c, const double center[3], double r, const double n[3], const int32_t *start,
-                 int nstart, int32_t goal)
-{
-    if (c->cur > INT32_MAX - 4) {
-        memset(c->stamp, 0, (size_t)c->m->nf * sizeof(int32_t));
-        c->cur = 0;
-    }
-    c->cur += 2;
-    c->n = 0;
-    for (int i = 0; i < nstart; i++) {
-        const int32_t f = start[i];
-        if (f >= 0 && f < c->m->nf && c->stamp[f] != c->cur) {
-            c->stamp[f] = c->cur;
-            if (push(c, f))
-                return WSS_ERR_NOMEM;
-        }
-    }
-    if (goal >= 0 && c->stamp[goal] == c->cur)
-        return 1;
-    const double r2 = r * r;
-    for (int64_t i = 0; i < c->n; i++) {
-        const int32_t *t = c->m->tri + 3 * (int64_t)c->comp[i];
-        for (int k = 0; k < 3; k++) {
-            int32_t cnt;
-            const int32_t *around = wss_surface_vertex_faces(c->s, t[k], &cnt);
-            for (int32_t q = 0; q < cnt; q++) {
-                const int32_t g = around[q];
-                if (c->stamp[g] == c->cur || c->stamp[g] == c->cur + 1)
-                    continue;
-                double p[3];
-                const bool in = dot3(c->fn + 3 * (int64_t)g, n) >= WALK_MIN_DOT &&
-                                wss_surface_face_closest(c->s, g, center, p) <= r2;
-                c->stamp[g] = in ? c->cur : c->cur + 1;
-                if (in && push(c, g))
-                    return WSS_ERR_NOMEM;
-                if (in && g == goal)
-                    return 1;
-            }
-        }
-    }
-    return 0;
-}
-
-/* Closest point to q on the sheet's faces facing n by min_dot (any face when
- * n is NULL); 1 when there is one. */
-static int sheet_closest(const Ctx *c, const double q[3], const double *n, double min_dot,
-                         double p[3], int32_t *face)
-{
-    double best = INFINITY, tmp[3];
-    int32_t bf = -1;
-    for (int64_t i = 0; i < c->n; i++) {
-        const int32_t f = c->comp[i];
-        if (n && dot3(c->fn + 3 * (int64_t)f, n) < min_dot)
-            continue;
-        const double d2 = wss_surface_face_closest(c->s, f, q, tmp);
-        if (d2 < best)
-            best = d2, bf = f, memcpy(p, tmp, sizeof tmp);
-    }
-    *face = bf;
-    return bf >= 0;
-}
-
-/* Closest point to q on the original boundary edges of the sheet. */
-static int sheet_boundary_closest(const Ctx *c, const double q[3], double p[3], int32_t *face)
-{
-    double best = INFINITY, tmp[3];
-    int32_t bf = -1;
-    for (int64_t i = 0; i < c->n; i++) {
-        const int32_t f = c->comp[i];
-        const unsigned mask = wss_surface_boundary_edges(c->s, f);
-        for (int k = 0; k < 3; k++) {
-            if (!(mask & (1u << k)))
-                continue;
-            const double d2 = wss_surface_edge_closest(c->s, f, k, q, tmp);
-            if (d2 < best)
-                best = d2, bf = f, memcpy(p, tmp, sizeof tmp);
-        }
-    }
-    *face = bf;
-    return bf >= 0;
-}
+/* The search region of a sample: remesh_sheet.c. */
+typedef WssSheet Ctx;
 
 /* ------------------------------------------------------------ folds */
 
@@ -173,8 +63,12 @@ static void smooth_normal(const WssSurface *s, const double p[3], int32_t f, dou
     const WssMesh *m = wss_surface_mesh(s);
     const double *fn = wss_surface_normals(s);
     int32_t seen[SMOOTH_MAX];
-    int n = 0;
+    /* faces tested, in O(1): open addressing, 4 slots per face of seen[] */
+    int32_t slot[4 * SMOOTH_MAX];
+    memset(slot, 0xff, sizeof slot);
+    int n = 0, used = 1;
     seen[n++] = f;
+    slot[((uint32_t)f * 2654435761u) >> 22] = f;
     out[0] = out[1] = out[2] = 0.0;
     for (int i = 0; i < n; i++) {
         const int32_t *t = m->tri + 3 * (int64_t)seen[i];
@@ -189,12 +83,19 @@ static void smooth_normal(const WssSurface *s, const double p[3], int32_t f, dou
             const int32_t *around = wss_surface_vertex_faces(s, t[k], &cnt);
             for (int32_t q = 0; q < cnt && n < SMOOTH_MAX; q++) {
                 const int32_t g = around[q];
-                bool dup = false;
-                for (int w = 0; w < n && !dup; w++)
-                    dup = seen[w] == g;
+                uint32_t h = ((uint32_t)g * 2654435761u) >> 22;
+                while (slot[h] >= 0 && slot[h] != g)
+                    h = (h + 1) & (4 * SMOOTH_MAX - 1);
+                if (slot[h] >= 0)
+                    continue; /* in, or out: the same answer again */
                 double x[3];
-                if (!dup && wss_surface_face_closest(s, g, p, x) <= rho * rho)
+                const bool in = wss_surface_face_closest(s, g, p, x) <= rho * rho;
+                if (in)
                     seen[n++] = g;
+                /* faces found out are remembered too while the table is at
+                 * most half full (the accepted always fit: a quarter) */
+                if (in || used < 2 * SMOOTH_MAX)
+                    slot[h] = g, used++;
             }
         }
     }
@@ -316,8 +217,8 @@ static int place_closest(Ctx *c, const Level *lv, int32_t v, const double q[3], 
     double p[3];
     int32_t f;
     const double *n = lv->normal + 3 * (int64_t)v;
-    if ((boundary && sheet_boundary_closest(c, q, p, &f)) || sheet_closest(c, q, n, SAMPLE_MIN_DOT, p, &f) ||
-        sheet_closest(c, q, NULL, 0.0, p, &f)) {
+    if ((boundary && wss_sheet_boundary_closest(c, q, p, &f)) || wss_sheet_closest(c, q, n, SAMPLE_MIN_DOT, p, &f) ||
+        wss_sheet_closest(c, q, NULL, 0.0, p, &f)) {
         memcpy(lv->target + 3 * (int64_t)v, p, sizeof p);
         lv->face[v] = f;
         return 1;
@@ -378,7 +279,7 @@ static int snap_feature(Ctx *c, const Level *lv, int32_t v, const int32_t ab[2],
     if (!on_feature(c, pa, lv->face[ab[0]]) || !on_feature(c, pb, lv->face[ab[1]]))
         return 0;
     const int32_t start[2] = {lv->face[ab[0]], lv->face[ab[1]]};
-    int rc = sheet(c, mid, r, lv->normal + 3 * (int64_t)v, start, 2, -1);
+    int rc = wss_sheet_grow(c, mid, r, lv->normal + 3 * (int64_t)v, start, 2, -1);
     if (rc < 0)
         return rc;
     double best = INFINITY, p[3], tmp[3];
@@ -427,13 +328,13 @@ static int sample(Ctx *c, const Level *lv, int32_t v, WssRemeshLevelStats *st)
             return rc;
         if (rc == 1) {
             const double reach = fmin(r, 1.25 * fmax(sqrt(dist2(h.p, mid)), 0.5 * r / REACH));
-            if ((rc = sheet(c, mid, reach, n, start, 2, h.face)) < 0)
+            if ((rc = wss_sheet_grow(c, mid, reach, n, start, 2, h.face)) < 0)
                 return rc;
             if (rc == 1)
                 goto hit;
         }
     }
-    if ((rc = sheet(c, mid, r, n, start, 2, -1)) < 0)
+    if ((rc = wss_sheet_grow(c, mid, r, n, start, 2, -1)) < 0)
         return rc;
     if (c->n == 0) {
         st->fallbacks++;
@@ -442,7 +343,7 @@ static int sample(Ctx *c, const Level *lv, int32_t v, WssRemeshLevelStats *st)
     if (boundary) {
         double q[3];
         int32_t f;
-        if (sheet_boundary_closest(c, p, q, &f)) {
+        if (wss_sheet_boundary_closest(c, p, q, &f)) {
             memcpy(lv->target + 3 * (int64_t)v, q, sizeof q);
             lv->face[v] = f;
             st->boundary++;
@@ -541,7 +442,7 @@ static int place_near_parents(Repair *r, int32_t v, const double q[3])
     const int32_t start[3] = {lv->face[v], lv->face[ab[0]], lv->face[ab[1]]};
     const double *at = q ? q : mid;
     const double reach = fmax(1.5 * rad, 1.1 * sqrt(dist2(at, mid)));
-    const int rc = sheet(r->c, mid, reach, lv->normal + 3 * (int64_t)v, start, 3, -1);
+    const int rc = wss_sheet_grow(r->c, mid, reach, lv->normal + 3 * (int64_t)v, start, 3, -1);
     if (rc < 0)
         return rc;
     place_closest(r->c, lv, v, at, on_boundary(lv->sr, lv->j, v));
@@ -785,7 +686,8 @@ int wss_remesh_level(const WssSurface *s, const WssSemiRegular *sr, int j, const
     memcpy(target, prev_target, 3 * (size_t)nv0 * sizeof(double));
     memcpy(face, prev_face, (size_t)nv0 * sizeof(int32_t));
     const WssMesh *m = wss_surface_mesh(s);
-    Ctx c = {s, m, wss_surface_normals(s), calloc((size_t)m->nf, sizeof(int32_t)), 0, NULL, 0, 0};
+    Ctx c = {s, m, wss_surface_normals(s), calloc((size_t)m->nf, sizeof(int32_t)), 0, NULL, 0, 0,
+             wss_sheet_limit(m->nf, sr->nbf, j), 0};
     uint8_t *wrong = calloc((size_t)(nv1 - nv0) + 1, 1);
     int rc = c.stamp && wrong ? 0 : WSS_ERR_NOMEM;
     const Level lv = {sr, j, pred, normal, target, face};
@@ -808,6 +710,7 @@ int wss_remesh_level(const WssSurface *s, const WssSemiRegular *sr, int j, const
         }
         st->rms_dist = nv1 > nv0 ? sqrt(sum2 / (nv1 - nv0)) : 0.0;
     }
+    st->capped = c.capped;
     free(c.stamp);
     free(c.comp);
     free(wrong);

@@ -24,6 +24,7 @@ typedef struct WssRemeshLevelStats {
     int64_t repaired;     /* odd vertices moved to undo a fold or a wrong sheet */
     int64_t folds_left;   /* folded target triangles left after the last repair pass */
     int passes;           /* repair passes run */
+    int64_t capped;       /* sheet searches stopped at their face limit (remesh_sheet.h) */
     double max_dist;      /* largest |target - prediction| over odd vertices (world units) */
     double rms_dist;      /* RMS of the same */
 } WssRemeshLevelStats;

@@ -124,6 +124,13 @@ typedef struct Player {
  * backwards): triangles and vertices are the mesh's own, spans and the
  * clipper's counts scale with the edge subdivision 2^j, pixels and the
  * clipped fraction stay, the set-up triangles scale with F. */
+/* Of n triangles (or rows) sharing p pixel centres, the expected number that
+ * hold at least one, with the centres falling as a Poisson process. */
+static double holding(double n, double p)
+{
+    return n > 0 && p > 0 ? n * -expm1(-p / n) : 0.0;
+}
+
 static void derive_level(const WssWorkload *top, int L, int j, double nv, double nf,
                          WssWorkload *w)
 {
@@ -138,6 +145,16 @@ static void derive_level(const WssWorkload *top, int L, int j, double nv, double
     double tris = w->F + w->Fc;
     double pc = tris > 0 ? 1 - setup / tris : 0;
     w->pculled = pc < 0 ? 0 : pc > 1 ? 1 : pc;
+    /* Triangles and spans that hold a pixel (Fd, Sd): the estimator's Poisson
+     * rule n (1 - exp(-P / n)) at this level's counts, corrected by the ratio
+     * the top level's per-triangle estimate gives to the same rule on the
+     * whole object (triangle sizes vary across an object); exact at j = L. */
+    double top_setup = (1 - top->pculled) * (top->F + top->Fc);
+    double hf = holding(top_setup, top->P), hs = holding(top->S, top->P);
+    double fd = hf > 0 ? holding(setup, top->P) * (top->Fd / hf) : top->Fd;
+    double sd = hs > 0 ? holding(w->S, top->P) * (top->Sd / hs) : top->Sd;
+    w->Fd = fd < setup ? fd : setup;
+    w->Sd = sd < w->S ? sd : w->S;
 }
 
 /* The controller's option list of object i: one option per level, estimated

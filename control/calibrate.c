@@ -219,7 +219,12 @@ void wss_calibrate_default_settings(WssCalibrateSettings *s)
     s->repeats = 7;
     s->max_triangles = 1000000;
     s->modes = (1u << WSS_MODE_COUNT) - 1;
-    s->terms = WSS_TERM_ALL;
+    /* Equation 1's own terms by default: over the shipped scenes, played
+     * with online refinement (RESULTS.md, "Which terms"), the profile fitted
+     * with the drawn-triangle, span and fast-light terms predicted worse (the
+     * rectangles they are fitted on do not carry over to real meshes), so by
+     * the rule of modelling no more than a scene needs they are opt-in. */
+    s->terms = 0;
 }
 
 /* The torus sizes of the vertex stages: geometric from 2,000 triangles to the

@@ -215,7 +215,7 @@ typedef struct WssCalibrateSettings {
     int wall_clock;             /* 1: frames timed by the monotonic wall clock; 0 (default):
                                    by the thread's CPU time, which other processes sharing
                                    the core do not inflate */
-    unsigned terms;             /* WSS_TERM_* fitted beyond Equation 1; default all */
+    unsigned terms;             /* WSS_TERM_* fitted beyond Equation 1; default none */
     FILE *log;                  /* progress lines, or NULL (default) */
 } WssCalibrateSettings;
 

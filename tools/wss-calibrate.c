@@ -22,7 +22,11 @@ static void usage(void)
            "  --modes LIST         comma-separated modes (default: all of the profile):\n"
            "                       flat, smooth, tex-persp, tex-affine, tex-persp-bilinear,\n"
            "                       tex-affine-bilinear\n"
-           "  --paper              fit the paper's Equation 1 only (no TVL1, TRD, TRN)\n"
+           "  --paper              fit the paper's Equation 1 only (the default; same as\n"
+           "                       --terms none)\n"
+           "  --terms LIST         the terms fitted beyond Equation 1, comma-separated:\n"
+           "                       light (TVL1), drawn (TRD), spans (TRN), all, none\n"
+           "                       (default none)\n"
            "  --verbose            every configuration's counts and time on stderr\n"
            "  --json               the result as one JSON object on stdout\n"
            "  -h, --help           this text\n",
@@ -67,13 +71,30 @@ int main(int argc, char **argv)
             cs.terms = 0;
         } else if (!strcmp(a, "-o") || !strcmp(a, "--profile") || !strcmp(a, "--size") ||
                    !strcmp(a, "--repeat") || !strcmp(a, "--max-triangles") ||
-                   !strcmp(a, "--modes")) {
+                   !strcmp(a, "--modes") || !strcmp(a, "--terms")) {
             if (i + 1 >= argc)
                 wss_tool_usage_error(tool, "%s needs a value", a);
             const char *v = argv[++i];
             long n;
             if (!strcmp(a, "-o")) {
                 out = v;
+            } else if (!strcmp(a, "--terms")) {
+                char buf[128];
+                snprintf(buf, sizeof buf, "%s", v);
+                cs.terms = 0;
+                for (char *t = strtok(buf, ","); t; t = strtok(NULL, ",")) {
+                    if (!strcmp(t, "light"))
+                        cs.terms |= WSS_TERM_LIGHT;
+                    else if (!strcmp(t, "drawn"))
+                        cs.terms |= WSS_TERM_DRAWN;
+                    else if (!strcmp(t, "spans"))
+                        cs.terms |= WSS_TERM_SPANS;
+                    else if (!strcmp(t, "all"))
+                        cs.terms |= WSS_TERM_ALL;
+                    else if (strcmp(t, "none"))
+                        wss_tool_usage_error(tool, "--terms takes light, drawn, spans, all "
+                                                   "or none");
+                }
             } else if (!strcmp(a, "--profile")) {
                 if (!strcmp(v, "desktop"))
                     cs.profile = WSS_PROFILE_DESKTOP;

@@ -202,6 +202,7 @@ static void test_calibrate_small(void)
     cs.max_triangles = 10000, cs.repeats = 1;
     cs.modes = 1u << WSS_MODE_SMOOTH;
     cs.width = 160, cs.height = 120;
+    cs.terms = WSS_TERM_ALL;
     WssDeviceProfile p, q;
     char err[512], path[256];
     CHECK(wss_calibrate(&cs, &p, err, sizeof err) == 0);
@@ -214,8 +215,11 @@ static void test_calibrate_small(void)
     CHECK(fabs(q.trd[WSS_MODE_SMOOTH].value - p.trd[WSS_MODE_SMOOTH].value) <=
           1e-8 * fabs(p.trd[WSS_MODE_SMOOTH].value));
     remove(path);
-    /* the paper's terms only: the added constants stay 0 */
-    cs.terms = 0;
+    /* the paper's terms only (the default): the added constants stay 0 */
+    wss_calibrate_default_settings(&cs);
+    cs.max_triangles = 10000, cs.repeats = 1;
+    cs.modes = 1u << WSS_MODE_SMOOTH;
+    cs.width = 160, cs.height = 120;
     CHECK(wss_calibrate(&cs, &p, err, sizeof err) == 0);
     CHECK(p.tvl1.value == 0 && p.trd[WSS_MODE_SMOOTH].value == 0 &&
           p.trn[WSS_MODE_SMOOTH].value == 0);

@@ -121,6 +121,65 @@ static int duplicate_points(const int32_t *q, int32_t n)
     return dup;
 }
 
+/* Base vertices of coincident parts (two surfaces touching at a point, e.g.
+ * a scanned model's pieces) can land on one lattice point. The base's
+ * positions are the encoder's choice (the details correct them), so each
+ * later vertex of such a group is moved to the nearest free lattice point,
+ * one whole unit at a time along +-x, +-y, +-z. Returns how many were moved,
+ * or a negative error; duplicate_points says whether any remain. */
+static int separate_points(int32_t *q, int32_t n, int bits)
+{
+    static const int dir[6][3] = { { 1, 0, 0 }, { -1, 0, 0 }, { 0, 1, 0 },
+                                   { 0, -1, 0 }, { 0, 0, 1 }, { 0, 0, -1 } };
+    const int32_t unit = 1 << WSS_GUARD_BITS, hi = ((1 << bits) - 1) << WSS_GUARD_BITS;
+    int32_t *s = malloc(4 * (size_t)n * sizeof *s);
+    if (!s)
+        return WSS_ERR_NOMEM;
+    int moved = 0;
+    for (int round = 0; round < 4; round++) {
+        /* rows of (x, y, z, vertex), sorted by point */
+        for (int32_t v = 0; v < n; v++)
+            memcpy(s + 4 * (int64_t)v, q + 3 * (int64_t)v, 3 * sizeof *s), s[4 * (int64_t)v + 3] = v;
+        qsort(s, (size_t)n, 4 * sizeof *s, cmp_point);
+        int any = 0;
+        for (int32_t i = 1; i < n; i++) {
+            if (cmp_point(s + 4 * (int64_t)(i - 1), s + 4 * (int64_t)i) != 0)
+                continue;
+            int32_t *p = q + 3 * (int64_t)s[4 * (int64_t)i + 3];
+            for (int d = 0; d < 6; d++) {
+                int32_t c[3];
+                int ok = 1;
+                for (int k = 0; k < 3; k++) {
+                    c[k] = p[k] + (round + 1) * unit * dir[d][k];
+                    ok &= c[k] >= 0 && c[k] <= hi;
+                }
+                /* free: not in the sorted table (moves of this round are
+                 * checked again in the next) */
+                int32_t lo = 0, up = n;
+                while (ok && lo < up) {
+                    int32_t mid = lo + (up - lo) / 2;
+                    int c3 = cmp_point(s + 4 * (int64_t)mid, c);
+                    if (c3 == 0)
+                        ok = 0;
+                    else if (c3 < 0)
+                        lo = mid + 1;
+                    else
+                        up = mid;
+                }
+                if (ok) {
+                    memcpy(p, c, sizeof c);
+                    moved++, any = 1;
+                    break;
+                }
+            }
+        }
+        if (!any)
+            break;
+    }
+    free(s);
+    return moved;
+}
+
 static double now_s(void)
 {
     struct timespec ts;
@@ -189,8 +248,17 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
         wss_lattice_quantise(lat, base.pos + 3 * (int64_t)v, q + 3 * (int64_t)v);
 
     /* Two base vertices on one lattice point would make a degenerate base (and
-     * an ambiguous canonical order): refuse with the reason. */
-    if ((rc = duplicate_points(q, base.nv)) != 0)
+     * an ambiguous canonical order): separate them, and refuse with the reason
+     * when that fails. */
+    if ((rc = duplicate_points(q, base.nv)) > 0) {
+        int moved = separate_points(q, base.nv, s->bits);
+        if (moved < 0)
+            FAIL(moved, "out of memory");
+        if (s->verbose)
+            fprintf(stderr, "encode: %d base vertices moved off a shared lattice point\n", moved);
+        rc = duplicate_points(q, base.nv);
+    }
+    if (rc != 0)
         FAIL(rc < 0 ? rc : WSS_ERR_DEGENERATE,
              "two base vertices fall on one lattice point at %d bits (the mesh has coincident "
              "parts): try more --bits",

@@ -7,6 +7,34 @@
 
 #include "stream_internal.h"
 
+void wss_header_put_common(uint8_t *h, const WssCoded *c, int version)
+{
+    memcpy(h, WSS_STREAM_MAGIC, 4);
+    h[4] = (uint8_t)version;
+    h[5] = 0; /* flags */
+    h[6] = (uint8_t)c->lattice.bits;
+    h[7] = (uint8_t)c->levels;
+    for (int k = 0; k < 3; k++)
+        put_f64(h + 8 + 8 * k, c->lattice.origin[k]);
+    put_f64(h + 32, c->lattice.step);
+    put32(h + 40, (uint32_t)c->quant_step);
+    put32(h + 44, (uint32_t)c->nbv);
+    put32(h + 48, (uint32_t)c->nbf);
+}
+
+void wss_header_get_common(const uint8_t *b, WssStreamInfo *in, uint32_t *nbv, uint32_t *nbf)
+{
+    in->flags = b[5];
+    in->lattice.bits = b[6];
+    in->levels = b[7];
+    for (int k = 0; k < 3; k++)
+        in->lattice.origin[k] = get_f64(b + 8 + 8 * k);
+    in->lattice.step = get_f64(b + 32);
+    in->quant_step = (int32_t)get32(b + 40);
+    *nbv = get32(b + 44);
+    *nbf = get32(b + 48);
+}
+
 int wss_stream_write_ex(const WssCoded *c, const WssWriteOptions *o, uint8_t **bytes, size_t *len,
                         char *err, size_t errlen)
 {

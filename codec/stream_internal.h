@@ -58,6 +58,15 @@ static inline double get_f64(const uint8_t *p)
  * (0 to start). */
 uint32_t wss_crc32(uint32_t crc, const uint8_t *p, size_t n);
 
+/* The magic every version's header starts with, and the fields of bytes 4..51
+ * that every version shares (SPEC 8.1 and 10.1): version, flags 0, lattice
+ * bits, levels, origin, step, quantisation step, base counts. */
+#define WSS_STREAM_MAGIC "WSSC"
+void wss_header_put_common(uint8_t *h, const WssCoded *c, int version);
+/* Reads flags, lattice, levels and quantisation step into in, and the base
+ * counts (unchecked) into *nbv, *nbf. */
+void wss_header_get_common(const uint8_t *b, WssStreamInfo *in, uint32_t *nbv, uint32_t *nbf);
+
 /* Reads and checks the base mesh chunk at *off (SPEC 8.2) into c, and the
  * vertex and triangle counts of levels 0..in->levels. */
 int wss_stream_read_base(const uint8_t *b, size_t len, size_t *off, const WssStreamInfo *in,

@@ -11,7 +11,6 @@
 #include "sr_internal.h"
 #include "stream_internal.h"
 
-#define MAGIC "WSSC"
 #define VERSION 0
 #define HEADER_BYTES 56
 #define CHUNK_HEADER 8
@@ -81,12 +80,11 @@ uint32_t wss_crc32(uint32_t crc, const uint8_t *p, size_t n)
         crc = crc_table[(crc ^ p[i]) & 0xFF] ^ (crc >> 8);
     return ~crc;
 }
-#define crc32_update wss_crc32
 
 /* A chunk's checksum covers its length field and its payload. */
 static uint32_t chunk_crc(const uint8_t *len_field, const uint8_t *payload, size_t n)
 {
-    return crc32_update(crc32_update(0, len_field, 4), payload, n);
+    return wss_crc32(wss_crc32(0, len_field, 4), payload, n);
 }
 
 /* -------------------------------------------------------- level sizes */
@@ -308,18 +306,8 @@ int wss_stream_write_v0(const WssCoded *c, uint8_t **bytes, size_t *len, char *e
         rc = WSS_ERR_NOMEM;
     if (!rc) {
         uint8_t *h = out;
-        memcpy(h, MAGIC, 4);
-        h[4] = VERSION;
-        h[5] = 0; /* flags */
-        h[6] = (uint8_t)c->lattice.bits;
-        h[7] = (uint8_t)c->levels;
-        for (int k = 0; k < 3; k++)
-            put_f64(h + 8 + 8 * k, c->lattice.origin[k]);
-        put_f64(h + 32, c->lattice.step);
-        put32(h + 40, (uint32_t)c->quant_step);
-        put32(h + 44, (uint32_t)c->nbv);
-        put32(h + 48, (uint32_t)c->nbf);
-        put32(h + 52, crc32_update(0, h, 52));
+        wss_header_put_common(h, c, VERSION);
+        put32(h + 52, wss_crc32(0, h, 52));
         uint8_t *p = out + HEADER_BYTES;
         for (int j = 0; j <= c->levels; j++) {
             put32(p, (uint32_t)plen[j]);
@@ -347,7 +335,7 @@ static int parse_header(const uint8_t *b, size_t len, WssStreamInfo *in, char *e
     if (len == 0)
         return fail(err, errlen, WSS_ERR_CORRUPT, "the stream is empty");
     const size_t m = len < 4 ? len : 4;
-    if (memcmp(b, MAGIC, m) != 0)
+    if (memcmp(b, WSS_STREAM_MAGIC, m) != 0)
         return fail(err, errlen, WSS_ERR_CORRUPT, "not a WSS stream (bad magic)");
     if (len < HEADER_BYTES)
         return fail(err, errlen, WSS_ERR_CORRUPT, "the stream ends inside its header (%zu of %d bytes)",
@@ -357,17 +345,11 @@ static int parse_header(const uint8_t *b, size_t len, WssStreamInfo *in, char *e
         return fail(err, errlen, WSS_ERR_CORRUPT,
                     "stream version %d is not supported (this decoder reads version %d)",
                     in->version, VERSION);
-    if (get32(b + 52) != crc32_update(0, b, 52))
+    if (get32(b + 52) != wss_crc32(0, b, 52))
         return fail(err, errlen, WSS_ERR_CORRUPT, "the header checksum does not match");
     in->header_bytes = HEADER_BYTES;
-    in->flags = b[5];
-    in->lattice.bits = b[6];
-    in->levels = b[7];
-    for (int k = 0; k < 3; k++)
-        in->lattice.origin[k] = get_f64(b + 8 + 8 * k);
-    in->lattice.step = get_f64(b + 32);
-    in->quant_step = (int32_t)get32(b + 40);
-    const uint32_t nbv = get32(b + 44), nbf = get32(b + 48);
+    uint32_t nbv, nbf;
+    wss_header_get_common(b, in, &nbv, &nbf);
     if (in->flags != 0)
         return fail(err, errlen, WSS_ERR_CORRUPT, "unknown header flags 0x%02x", in->flags);
     if (in->lattice.bits < 8 || in->lattice.bits > 22)

@@ -17,7 +17,6 @@
 #include "sr_internal.h"
 #include "stream_internal.h"
 
-#define MAGIC "WSSC"
 #define HEADER_BYTES 68
 #define CHUNK_HEADER 8
 #define MAX_BASE_COUNT (INT32_C(1) << 26)
@@ -440,17 +439,7 @@ static int top_plane(const WssCoded *c, const int32_t *nv)
 
 static void put_header(uint8_t *h, const WssCoded *c, int order, const Layout *lo, int32_t rsize)
 {
-    memcpy(h, MAGIC, 4);
-    h[4] = 1;
-    h[5] = 0;
-    h[6] = (uint8_t)c->lattice.bits;
-    h[7] = (uint8_t)c->levels;
-    for (int k = 0; k < 3; k++)
-        put_f64(h + 8 + 8 * k, c->lattice.origin[k]);
-    put_f64(h + 32, c->lattice.step);
-    put32(h + 40, (uint32_t)c->quant_step);
-    put32(h + 44, (uint32_t)c->nbv);
-    put32(h + 48, (uint32_t)c->nbf);
+    wss_header_put_common(h, c, 1);
     h[52] = (uint8_t)order;
     h[53] = (uint8_t)lo->top;
     h[54] = (uint8_t)lo->lshift;
@@ -599,14 +588,8 @@ int wss_v1_parse_header(const uint8_t *b, size_t len, WssStreamInfo *in, char *e
         return fail(err, errlen, WSS_ERR_CORRUPT, "the version-1 header checksum does not match");
     in->version = 1;
     in->header_bytes = HEADER_BYTES;
-    in->flags = b[5];
-    in->lattice.bits = b[6];
-    in->levels = b[7];
-    for (int k = 0; k < 3; k++)
-        in->lattice.origin[k] = get_f64(b + 8 + 8 * k);
-    in->lattice.step = get_f64(b + 32);
-    in->quant_step = (int32_t)get32(b + 40);
-    const uint32_t nbv = get32(b + 44), nbf = get32(b + 48);
+    uint32_t nbv, nbf;
+    wss_header_get_common(b, in, &nbv, &nbf);
     in->order = b[52];
     in->top_plane = b[53];
     in->level_shift = b[54];
@@ -1003,7 +986,7 @@ int wss_stream_packets(const uint8_t *bytes, size_t len, WssStreamInfo *info,
     memset(info, 0, sizeof *info);
     *count = 0;
     info->total_bytes = len;
-    if (len < 5 || memcmp(bytes, MAGIC, 4) != 0 || bytes[4] != 1)
+    if (len < 5 || memcmp(bytes, WSS_STREAM_MAGIC, 4) != 0 || bytes[4] != 1)
         return fail(err, errlen, WSS_ERR_CORRUPT, "not a version-1 WSS stream");
     int rc = wss_v1_parse_header(bytes, len, info, err, errlen);
     if (rc)

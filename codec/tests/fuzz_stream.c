@@ -6,29 +6,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "stream_internal.h"
 #include "wss_codec.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
-static uint32_t crc32(const uint8_t *p, size_t n)
-{
-    uint32_t c = 0xFFFFFFFFu;
-    for (size_t i = 0; i < n; i++) {
-        c ^= p[i];
-        for (int k = 0; k < 8; k++)
-            c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
-    }
-    return ~c;
-}
-static uint32_t get32(const uint8_t *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-static void put32(uint8_t *p, uint32_t v)
-{
-    for (int i = 0; i < 4; i++)
-        p[i] = (uint8_t)(v >> (8 * i));
-}
 static int varint(const uint8_t *p, size_t n, size_t *pos, uint32_t *v)
 {
     *v = 0;
@@ -49,7 +31,7 @@ static void reseal(uint8_t *b, size_t n)
 {
     if (n < 76 || b[4] != 1)
         return;
-    put32(b + 64, crc32(b, 64));
+    put32(b + 64, wss_crc32(0, b, 64));
     const size_t blen = get32(b + 68);
     if (blen > n - 76)
         return;
@@ -58,7 +40,7 @@ static void reseal(uint8_t *b, size_t n)
         return;
     memcpy(tmp, b + 68, 4);
     memcpy(tmp + 4, b + 76, blen);
-    put32(b + 72, crc32(tmp, 4 + blen));
+    put32(b + 72, wss_crc32(0, tmp, 4 + blen));
     free(tmp);
     const uint32_t levels = b[7], nreg = get32(b + 60);
     const uint32_t nl = levels ? b[53] + 1u + (levels - 1) * b[54] + b[55] : 0;
@@ -87,12 +69,12 @@ static void reseal(uint8_t *b, size_t n)
         for (size_t k = 0; k < nl2 && pos + 2 <= tend; k++) {
             if (lens[k] > n - data)
                 break;
-            const uint32_t c = crc32(b + data, lens[k]);
+            const uint32_t c = wss_crc32(0, b + data, lens[k]);
             b[pos] = (uint8_t)c, b[pos + 1] = (uint8_t)(c >> 8);
             pos += 2;
             data += lens[k];
         }
-        put32(b + tend, crc32(b + off, tend - off));
+        put32(b + tend, wss_crc32(0, b + off, tend - off));
         off = data;
     }
 }

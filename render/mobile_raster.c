@@ -7,16 +7,10 @@
  * intensity to colour through a table, nearest texel sampling with
  * perspective-correct (one integer division per pixel) or affine mapping.
  * Integer only: compiled with -mgeneral-regs-only on x86-64. */
+#include "edge.h"
 #include "mobile_internal.h"
 
-typedef struct Edge {
-    int64_t q, rem;   /* floor(B / d) on the current row and the remainder */
-    int64_t dq, drem; /* the per-row step, divided the same way */
-    int64_t d;        /* |A| (0 for a horizontal edge) */
-    int64_t b, db;    /* horizontal edges: the edge function itself */
-    int kind;         /* 1 left bound, -1 right bound, 0 horizontal */
-} Edge;
-
+/* floor(a / d) for d > 0 in integers: the division wss_edge_setup takes. */
 static inline int64_t floordiv_rem(int64_t a, int64_t d, int64_t *rem)
 {
     int64_t q = a / d, r = a % d;
@@ -26,46 +20,6 @@ static inline int64_t floordiv_rem(int64_t a, int64_t d, int64_t *rem)
     }
     *rem = r;
     return q;
-}
-
-/* As in raster.c: inside is E > 0, plus E == 0 on top and left edges. */
-static void edge_setup(Edge *e, const int32_t *p, const int32_t *q, int64_t y0, int rows)
-{
-    int64_t dX = (int64_t)q[0] - p[0], dY = (int64_t)q[1] - p[1];
-    int top_left = dY < 0 || (dY == 0 && dX > 0);
-    int64_t A = -(int64_t)WSS_SUBPIX * dY;
-    int64_t half = WSS_SUBPIX / 2;
-    int64_t B = dX * (WSS_SUBPIX * y0 + half - p[1]) - dY * (half - p[0]) - (top_left ? 0 : 1);
-    int64_t dB = WSS_SUBPIX * dX;
-    if (A == 0) {
-        e->kind = 0;
-        e->b = B;
-        e->db = dB;
-        e->d = 0;
-        return;
-    }
-    e->kind = A > 0 ? 1 : -1;
-    e->d = A > 0 ? A : -A;
-    e->q = floordiv_rem(B, e->d, &e->rem);
-    if (rows > 1) {
-        e->dq = floordiv_rem(dB, e->d, &e->drem);
-    } else {
-        e->dq = 0, e->drem = 0;
-    }
-}
-
-static inline void edge_step(Edge *e)
-{
-    if (e->kind == 0) {
-        e->b += e->db;
-        return;
-    }
-    e->q += e->dq;
-    e->rem += e->drem;
-    if (e->rem >= e->d) {
-        e->rem -= e->d;
-        e->q++;
-    }
 }
 
 /* An attribute plane: value q(x, y) = q0 + gx (x - xa) + gy (y - ya), with
@@ -360,27 +314,14 @@ static void rows_small(Tri *t, int64_t y0, int64_t y1, int64_t bx0, int64_t bx1)
  * remainder, stepped by additions. */
 static void rows_edges(Tri *t, int64_t y0, int64_t y1, int64_t bx0, int64_t bx1)
 {
-    Edge e[3];
+    WssEdge e[3];
     int rows = (int)(y1 - y0 + 1);
-    edge_setup(&e[0], t->pa, t->pb, y0, rows);
-    edge_setup(&e[1], t->pb, t->pc, y0, rows);
-    edge_setup(&e[2], t->pc, t->pa, y0, rows);
+    wss_edge_setup(&e[0], t->pa[0], t->pa[1], t->pb[0], t->pb[1], y0, rows, floordiv_rem);
+    wss_edge_setup(&e[1], t->pb[0], t->pb[1], t->pc[0], t->pc[1], y0, rows, floordiv_rem);
+    wss_edge_setup(&e[2], t->pc[0], t->pc[1], t->pa[0], t->pa[1], y0, rows, floordiv_rem);
     for (int64_t y = y0; y <= y1; y++) {
         int64_t xl = bx0, xr = bx1;
-        int empty = 0;
-        for (int j = 0; j < 3; j++) {
-            if (e[j].kind > 0) {
-                if (-e[j].q > xl)
-                    xl = -e[j].q;
-            } else if (e[j].kind < 0) {
-                if (e[j].q < xr)
-                    xr = e[j].q;
-            } else if (e[j].b < 0) {
-                empty = 1;
-            }
-            edge_step(&e[j]);
-        }
-        if (!empty && xl <= xr)
+        if (wss_edge_row(e, &xl, &xr))
             span(t, y, xl, xr);
     }
 }

@@ -3,17 +3,7 @@
  * top-left fill rule (as in Pineda 1988 and the Direct3D / OpenGL ES rules),
  * walked row by row with an exact quotient-and-remainder step per edge, so
  * that every span costs additions only and shared edges are covered once. */
-#include "internal.h"
-
-typedef struct Edge {
-    int64_t q;       /* floor(B / D): the span bound on the current row */
-    int64_t rem;     /* B - q D, in [0, D) */
-    int64_t dq, drem;/* the per-row step of B, divided the same way */
-    int64_t d;       /* |A| (0 for a horizontal edge) */
-    int64_t b;       /* horizontal edges: the edge function itself */
-    int64_t db;
-    int kind;        /* 1 left bound, -1 right bound, 0 horizontal */
-} Edge;
+#include "edge.h"
 
 /* floor(a / d) for d > 0, exactly: a double division (much cheaper than a
  * 64-bit integer one) corrected by one step, |a| < 2^52. */
@@ -31,48 +21,6 @@ static inline int64_t fdiv(int64_t a, int64_t d, int64_t *rem)
     }
     *rem = r;
     return q;
-}
-
-/* Edge p -> q of a triangle with positive area (clockwise on the y-down
- * screen). Inside is E > 0, plus E == 0 on top and left edges. E at pixel
- * (x, y) is A x + B(y) with A = -16 dY and B(y) stepping by 16 dX. */
-static void edge_setup(Edge *e, const RVert *p, const RVert *q, int64_t y0, int rows)
-{
-    int64_t dX = (int64_t)q->X - p->X, dY = (int64_t)q->Y - p->Y;
-    int top_left = dY < 0 || (dY == 0 && dX > 0);
-    int64_t A = -(int64_t)WSS_SUBPIX * dY;
-    int64_t half = WSS_SUBPIX / 2;
-    int64_t B = dX * (WSS_SUBPIX * y0 + half - p->Y) - dY * (half - p->X) - (top_left ? 0 : 1);
-    int64_t dB = WSS_SUBPIX * dX;
-    if (A == 0) {
-        e->kind = 0;
-        e->b = B;
-        e->db = dB;
-        e->d = 0;
-        return;
-    }
-    e->kind = A > 0 ? 1 : -1;
-    e->d = A > 0 ? A : -A;
-    e->q = fdiv(B, e->d, &e->rem);
-    if (rows > 1) {
-        e->dq = fdiv(dB, e->d, &e->drem);
-    } else {
-        e->dq = 0, e->drem = 0;
-    }
-}
-
-static inline void edge_step(Edge *e)
-{
-    if (e->kind == 0) {
-        e->b += e->db;
-        return;
-    }
-    e->q += e->dq;
-    e->rem += e->drem;
-    if (e->rem >= e->d) {
-        e->rem -= e->d;
-        e->q++;
-    }
 }
 
 /* Gradient of an attribute over the screen from its values at the corners. */
@@ -164,11 +112,11 @@ void wss_rd_raster(WssRender *r, const RVert *a, const RVert *b, const RVert *c,
         return;
     k->raster++;
 
-    Edge e[3];
+    WssEdge e[3];
     int rows = (int)(y1 - y0 + 1);
-    edge_setup(&e[0], a, b, y0, rows);
-    edge_setup(&e[1], b, c, y0, rows);
-    edge_setup(&e[2], c, a, y0, rows);
+    wss_edge_setup(&e[0], a->X, a->Y, b->X, b->Y, y0, rows, fdiv);
+    wss_edge_setup(&e[1], b->X, b->Y, c->X, c->Y, y0, rows, fdiv);
+    wss_edge_setup(&e[2], c->X, c->Y, a->X, a->Y, y0, rows, fdiv);
 
     Planes pl;
     WssRenderShading mode;
@@ -178,20 +126,7 @@ void wss_rd_raster(WssRender *r, const RVert *a, const RVert *b, const RVert *c,
     int64_t P = 0, written = 0, texels = 0, spans = 0;
     for (int64_t y = y0; y <= y1; y++) {
         int64_t xl = bx0, xr = bx1;
-        int empty = 0;
-        for (int i = 0; i < 3; i++) {
-            if (e[i].kind > 0) {
-                if (-e[i].q > xl)
-                    xl = -e[i].q;
-            } else if (e[i].kind < 0) {
-                if (e[i].q < xr)
-                    xr = e[i].q;
-            } else if (e[i].b < 0) {
-                empty = 1;
-            }
-            edge_step(&e[i]);
-        }
-        if (empty || xl > xr)
+        if (!wss_edge_row(e, &xl, &xr))
             continue;
         if (!ready) {
             /* attribute planes are set up at the first span: most small

@@ -11,19 +11,6 @@ static inline int64_t area2(const RVert *a, const RVert *b, const RVert *c)
     return (int64_t)(b->X - a->X) * (c->Y - a->Y) - (int64_t)(c->X - a->X) * (b->Y - a->Y);
 }
 
-/* 1 when a triangle (or polygon) of this area is drawn. */
-static inline int keep(WssRenderCull cull, int64_t a)
-{
-    if (a == 0)
-        return 0;
-    switch (cull) {
-    case WSS_CULL_BACK: return a < 0;
-    case WSS_CULL_FRONT: return a > 0;
-    case WSS_CULL_NONE: return 1;
-    default: return 0;
-    }
-}
-
 static inline void draw(WssRender *r, const RVert *a, const RVert *b, const RVert *c,
                         int64_t ar, const float flat[3], WssRenderCounters *k)
 {
@@ -55,7 +42,7 @@ void wss_rd_triangles(WssRender *r, WssRenderCounters *k)
         if ((c0 | c1 | c2) == 0) {
             const RVert *a = &sv[t[0]], *b = &sv[t[1]], *c = &sv[t[2]];
             int64_t ar = area2(a, b, c);
-            if (!keep(cull, ar)) {
+            if (!wss_cull_keep(cull, ar)) {
                 k->culled++;
                 continue;
             }
@@ -76,7 +63,7 @@ void wss_rd_triangles(WssRender *r, WssRenderCounters *k)
         int64_t total = 0;
         for (int j = 1; j + 1 < n; j++)
             total += area2(&poly[0], &poly[j], &poly[j + 1]);
-        if (!keep(cull, total)) {
+        if (!wss_cull_keep(cull, total)) {
             k->culled += n - 2;
             continue;
         }

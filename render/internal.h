@@ -121,6 +121,20 @@ static inline int64_t wss_floordiv(int64_t a, int64_t b)
     return (a % b != 0 && a < 0) ? q - 1 : q;
 }
 
+/* 1 when a triangle (or clipped polygon) of twice this signed screen area is
+ * drawn under the culling mode; zero-area ones never are (both pipelines). */
+static inline int wss_cull_keep(WssRenderCull cull, int64_t a)
+{
+    if (a == 0)
+        return 0;
+    switch (cull) {
+    case WSS_CULL_BACK: return a < 0;
+    case WSS_CULL_FRONT: return a > 0;
+    case WSS_CULL_NONE: return 1;
+    default: return 0;
+    }
+}
+
 /* Test hook: count per-pixel coverage into hits (width * height), or stop (NULL). */
 void wss_render_debug_hits(WssRender *r, uint16_t *hits);
 

@@ -112,18 +112,6 @@ static inline int64_t area2(const MVert *a, const MVert *b, const MVert *c)
            (int64_t)(c->p[0] - a->p[0]) * (b->p[1] - a->p[1]);
 }
 
-static inline int keep(WssRenderCull cull, int64_t a)
-{
-    if (a == 0)
-        return 0;
-    switch (cull) {
-    case WSS_CULL_BACK: return a < 0;
-    case WSS_CULL_FRONT: return a > 0;
-    case WSS_CULL_NONE: return 1;
-    default: return 0;
-    }
-}
-
 static inline void draw(WssRender *r, const MVert *a, const MVert *b, const MVert *c,
                         const MTex *ta, const MTex *tb, const MTex *tc, int64_t ar, int flat_i,
                         WssRenderCounters *k)
@@ -176,7 +164,7 @@ void wss_rm_triangles(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
         if (!((c0 | c1 | c2) & (CLIP_NEAR | CODE_GUARD))) {
             const MVert *a = &mv[t[0]], *b = &mv[t[1]], *c = &mv[t[2]];
             int64_t ar = area2(a, b, c);
-            if (!keep(cull, ar)) {
+            if (!wss_cull_keep(cull, ar)) {
                 k->culled++;
                 continue;
             }
@@ -195,7 +183,7 @@ void wss_rm_triangles(WssRender *r, const int32_t *xpos, WssRenderCounters *k)
         int64_t total = 0;
         for (int j = 1; j + 1 < n; j++)
             total += area2(&poly[0], &poly[j], &poly[j + 1]);
-        if (!keep(cull, total)) {
+        if (!wss_cull_keep(cull, total)) {
             k->culled += n - 2;
             continue;
         }

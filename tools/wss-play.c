@@ -207,6 +207,51 @@ static int object_options(void *user, int i, WssOption *opt, int max)
     return n;
 }
 
+/* Equation 1's terms of one workload at profile p (scale applied): vertices
+ * (transform and lighting), set-up triangles, spans, pixels; for the CSV's
+ * residuals by term. Sums to wss_model_object_ms with the extra terms folded
+ * into the triangle and span ones. */
+static void model_terms(const WssDeviceProfile *p, const WssWorkload *w, double t[4])
+{
+    t[0] = t[1] = t[2] = t[3] = 0;
+    if (w->rejected)
+        return;
+    WssWorkload v = *w;
+    double sc = p->scale > 0 ? p->scale : 1.0, all = wss_model_object_ms(p, w) * sc;
+    v.F = v.Fc = v.Fd = v.S = v.Sd = v.P = 0;
+    t[0] = wss_model_object_ms(p, &v) * sc;
+    int m = (unsigned)w->mode < WSS_MODE_COUNT && p->have_mode[w->mode] ? (int)w->mode
+                                                                       : WSS_MODE_SMOOTH;
+    t[2] = (w->S * p->trs[m].value + w->Sd * p->trn[m].value) * sc;
+    t[3] = w->P * p->trp[m].value * sc;
+    t[1] = all - t[0] - t[2] - t[3];
+}
+
+/* The CSV's residual columns: the frame priced with the same constants from
+ * the counters the renderer reported (what a perfect estimator would have
+ * predicted: the rest of the error is the model's), and per term the
+ * estimated and the counted cost summed over the objects drawn. */
+static void csv_residuals(char *buf, size_t len, const Player *pl, const int *choice,
+                          const WssRenderCounters *per)
+{
+    double est[4] = { 0 }, cnt[4] = { 0 }, t[4];
+    double exact = pl->prof.tfixed.value * (pl->prof.scale > 0 ? pl->prof.scale : 1.0);
+    for (int i = 0; i < pl->sc->nobj; i++) {
+        if (choice[i] < 0)
+            continue;
+        WssWorkload w;
+        wss_workload_from_counters(&per[i], &pl->objset[i], &w);
+        model_terms(&pl->prof, &w, t);
+        for (int k = 0; k < 4; k++)
+            cnt[k] += t[k], exact += t[k];
+        model_terms(&pl->prof, &pl->work[i * (WSS_MAX_LEVELS + 1) + choice[i]], t);
+        for (int k = 0; k < 4; k++)
+            est[k] += t[k];
+    }
+    snprintf(buf, len, ",%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f", exact, est[0], cnt[0],
+             est[1], cnt[1], est[2], cnt[2], est[3], cnt[3]);
+}
+
 static void frame_setup(Player *pl, int f)
 {
     const WssScene *sc = pl->sc;
@@ -585,7 +630,9 @@ int main(int argc, char **argv)
             wss_tool_fail(tool, "%s: cannot write", op.csv);
         fprintf(csv, "frame,predicted_ms,measured_ms,overhead_ms,total_ms,budget_ms,noise,"
                      "level,eps_t,triangles,V,F,S,P,pclipped,pculled,est_S,est_P,objects,"
-                     "controller,estimator,kept,wall_ms,cpu_ms,clock,model\n");
+                     "controller,estimator,kept,wall_ms,cpu_ms,clock,model,exact_ms,est_vertex_ms,"
+                     "cnt_vertex_ms,est_tri_ms,cnt_tri_ms,est_span_ms,cnt_span_ms,est_pixel_ms,"
+                     "cnt_pixel_ms\n");
     }
     FILE *sum = csv == stdout ? stderr : stdout;
     if (op.png_dir)
@@ -636,6 +683,9 @@ int main(int argc, char **argv)
         double noise = meas > 0 ? (q3 - q1) / meas : 0;
         double total = meas + overhead;
         wss_controller_feedback(ctl, total);
+        char resid[256] = "";
+        if (csv)
+            csv_residuals(resid, sizeof resid, &pl, choice, per); /* before the update */
         if (online) {
             int nd = 0;
             for (int i = 0; i < nobj; i++)
@@ -680,12 +730,12 @@ int main(int argc, char **argv)
                 double t = (double)(per[i].F + per[i].Fc);
                 fprintf(csv, "%s%.4f", i ? "|" : "", t > 0 ? 1.0 - per[i].setup / t : 0.0);
             }
-            fprintf(csv, ",%.0f,%.0f,%d,%s,%s%s,%d,%.4f,%.4f,%s,%s\n", est_S, est_P, nobj,
+            fprintf(csv, ",%.0f,%.0f,%d,%s,%s%s,%d,%.4f,%.4f,%s,%s%s\n", est_S, est_P, nobj,
                     op.kind == WSS_CONTROL_PREDICTIVE ? "predictive"
                     : op.kind == WSS_CONTROL_REACTIVE ? "reactive" : "fixed",
                     wss_estimator_name(op.est),
                     op.per_level && op.est != WSS_EST_EXACT ? "-per-level" : "", ci.kept, wall_med, cpu_med,
-                    op.cpu_clock ? "cpu" : "wall", online ? "online" : "calibrated");
+                    op.cpu_clock ? "cpu" : "wall", online ? "online" : "calibrated", resid);
         }
         if (op.png_dir) {
             char png[4200];

@@ -18,7 +18,19 @@
  * calibrated value instead of drifting). The non-negativity is kept by an
  * active set: a factor the unconstrained solution drives below 0 is fixed at
  * 0 and the others solved again (Lawson and Hanson's NNLS idea, on a system
- * small enough to re-solve). */
+ * small enough to re-solve).
+ *
+ * On top of the constants, the residual's persistence: on a shared machine
+ * the same workload takes 5.5 ms for some frames and 7.5 ms for the next
+ * ten (other processes' use of caches and memory), which no constant of
+ * Equation 1 can follow within a frame or two. The log residual
+ * r_k = ln(y_k / t_k) of each frame (t_k: its prediction from its own
+ * counters, before its update) is an AR(1) series; the next frame is
+ * predicted as t exp(g r_k) with g the series' lag-1 autocorrelation
+ * sum r_k r_(k-1) / sum r_(k-1)^2, forgotten like the normal equations and
+ * kept in [0, 1] (independent noise gives g near 0: nothing carried; a
+ * lasting slowdown gives g near 1). Still predictive: r_k is frame k's,
+ * known before frame k + 1 is drawn. */
 #include <math.h>
 #include <string.h>
 
@@ -119,15 +131,48 @@ void wss_model_online_init(WssModelOnline *o, const WssDeviceProfile *p)
     o->rho = 0.2;
     for (int j = 0; j < D; j++)
         o->factor[j] = 1.0;
+    o->persist = 1;
+}
+
+/* The constants' prediction, without the residual's persistence. */
+static double predict_constants(const WssModelOnline *o, const double z[D])
+{
+    double t = 0.0;
+    for (int j = 0; j < D; j++)
+        t += z[j] * o->factor[j];
+    return t;
+}
+
+/* The factor the last residual carries into the next prediction. */
+static double persist_factor(const WssModelOnline *o)
+{
+    return o->persist ? exp(o->gain * o->resid) : 1.0;
 }
 
 double wss_model_online_predict(const WssModelOnline *o, const WssWorkload *w, int n)
 {
-    double z[D], t = 0.0;
+    double z[D];
     regressors(&o->prior, w, n, z);
-    for (int j = 0; j < D; j++)
-        t += z[j] * o->factor[j];
-    return t;
+    return predict_constants(o, z) * persist_factor(o);
+}
+
+/* Takes frame k's log residual into the AR(1) state (see the top). */
+static void update_persistence(WssModelOnline *o, double t, double y, double lam)
+{
+    if (!(t > 0))
+        return;
+    double r = log(y / t);
+    r = r > 0.5 ? 0.5 : r < -0.5 ? -0.5 : r; /* one preempted frame stays one */
+    if (o->frames >= 1) {
+        /* pairs (r_(k-1), r_k): the first frame has no predecessor */
+        o->r_xy = lam * o->r_xy + o->resid * r;
+        o->r_xx = lam * o->r_xx + o->resid * o->resid;
+    }
+    o->resid = r;
+    /* a small floor under r_xx (residuals of 1%, a few frames' worth) keeps
+     * g at 0 until the series has shown its correlation */
+    double g = o->r_xy / (o->r_xx + 4e-4);
+    o->gain = g < 0 ? 0 : g > 1 ? 1 : g;
 }
 
 void wss_model_online_update(WssModelOnline *o, const WssWorkload *w, int n, double measured_ms)
@@ -138,6 +183,7 @@ void wss_model_online_update(WssModelOnline *o, const WssWorkload *w, int n, dou
     regressors(&o->prior, w, n, z);
     double wt = 1.0 / (measured_ms * measured_ms);
     double lam = o->lambda > 0 && o->lambda <= 1 ? o->lambda : 0.98;
+    update_persistence(o, predict_constants(o, z), measured_ms, lam);
     for (int a = 0; a < D; a++) {
         o->b[a] = lam * o->b[a] + wt * z[a] * measured_ms;
         for (int c = 0; c < D; c++)
@@ -168,6 +214,7 @@ void wss_model_online_update(WssModelOnline *o, const WssWorkload *w, int n, dou
 void wss_model_online_profile(const WssModelOnline *o, WssDeviceProfile *out)
 {
     *out = o->prior;
+    out->scale = (o->prior.scale > 0 ? o->prior.scale : 1.0) * persist_factor(o);
     out->tfixed.value *= o->factor[P_TFIXED];
     out->tmp.value *= o->factor[P_TMP];
     out->tvl.value *= o->factor[P_TVL];

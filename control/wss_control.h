@@ -180,16 +180,28 @@ typedef struct WssModelOnline {
     double b[WSS_ONLINE_PARAMS];                     /* and of z y / y^2 */
     double factor[WSS_ONLINE_PARAMS];                /* the current solution, >= 0 */
     int64_t frames;           /* updates taken */
+    /* Persistence of the residual (what the constants cannot see: a shared
+     * machine's slow episodes, a workload mix that lasts): the last frame's
+     * log residual ln(measured / refined prediction) carries over to the next
+     * prediction with the gain its own lag-1 autocorrelation earns (an AR(1)
+     * predictor on the residuals, forgotten at lambda): 0 for independent
+     * noise, near 1 when a slowdown lasts several frames. */
+    int persist;              /* 1 (default): apply it; 0: the constants alone */
+    double resid;             /* the last frame's log residual, clamped to +-0.5 */
+    double r_xy, r_xx;        /* forgotten sums of r_k r_(k-1) and r_(k-1)^2 */
+    double gain;              /* r_xy / r_xx clamped to [0, 1] */
 } WssModelOnline;
 
 /* Starts from profile p (copied): every factor 1, so that until the first
  * update wss_model_online_predict equals wss_model_frame_ms(p, ...). The
- * copy's scale stays fixed: the factors absorb a change of speed, so a
- * drift check of the caller's profile afterwards does not reach o. */
+ * copy's scale stays fixed: the factors and the residual's persistence
+ * absorb a change of speed, so a drift check of the caller's profile
+ * afterwards does not reach o. */
 void wss_model_online_init(WssModelOnline *o, const WssDeviceProfile *p);
 
 /* The frame time (ms) of n objects with the refined constants, like
- * wss_model_frame_ms (Tfixed once, p->scale applied). */
+ * wss_model_frame_ms (Tfixed once, p->scale applied), times the persisting
+ * part of the last residual, exp(gain x resid) (see persist). */
 double wss_model_online_predict(const WssModelOnline *o, const WssWorkload *w, int n);
 
 /* Takes one drawn frame: the renderer's counters of its n objects (as
@@ -201,7 +213,9 @@ double wss_model_online_predict(const WssModelOnline *o, const WssWorkload *w, i
 void wss_model_online_update(WssModelOnline *o, const WssWorkload *w, int n, double measured_ms);
 
 /* The refined constants as a profile (the prior's values times the factors;
- * fit statistics kept from the prior). */
+ * fit statistics kept from the prior; its scale is the prior's times the
+ * persisting residual's factor, so that wss_model_frame_ms of it is
+ * wss_model_online_predict). */
 void wss_model_online_profile(const WssModelOnline *o, WssDeviceProfile *out);
 
 /* ---------------------------------------------------------- calibration */

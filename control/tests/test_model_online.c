@@ -8,7 +8,9 @@
  * factors converge to the true ones and the predictions to the noise; hostile
  * measurements never make a constant negative; after an abrupt change of
  * workload (another mode and triangle size) the prediction is no worse than
- * the prior's and recovers. */
+ * the prior's and recovers; the residual's persistence follows a device
+ * whose speed changes in episodes (the same workload slower for tens of
+ * frames) and carries nothing over for independent noise. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -282,6 +284,70 @@ static void test_abrupt_change(void)
     CHECK(last <= 0.03, "150 frames after the change: error %.3f", last);
 }
 
+/* Mean relative error over frames 2..block-1 of each speed episode, and the
+ * gain at the end, with the residual's persistence on or off. The truth is
+ * the prior itself run 1.3x slower in every other episode of `block`
+ * frames, plus independent noise of +-noise. */
+static double episodes(int persist, int block, double noise, double *gain)
+{
+    WssDeviceProfile p;
+    prior_profile(&p);
+    WssModelOnline o;
+    wss_model_online_init(&o, &p);
+    o.persist = persist;
+    rng = 1234567u;
+    double sum = 0;
+    int cnt = 0;
+    for (int k = 0; k < 20 * block; k++) {
+        WssWorkload w;
+        workload(&w, WSS_MODE_SMOOTH, (k / 3) & 1);
+        double speed = (k / block) & 1 ? 1.3 : 1.0;
+        double y = speed * measured(&p, &w, 1, noise);
+        double e = fabs(wss_model_online_predict(&o, &w, 1) - y) / y;
+        if (k >= 4 * block && k % block >= 2)
+            sum += e, cnt++;
+        wss_model_online_update(&o, &w, 1, y);
+    }
+    *gain = o.gain;
+    return sum / cnt;
+}
+
+static void test_persistence(void)
+{
+    double g_on, g_off, g_iid;
+    double on = episodes(1, 20, 0.002, &g_on), off = episodes(0, 20, 0.002, &g_off);
+    /* episodes of 20 frames: the residual lasts, the gain learns it */
+    CHECK(g_on >= 0.7, "gain %.3f over lasting episodes", g_on);
+    CHECK(on <= 0.5 * off, "within episodes: error %.4f with persistence, %.4f without", on,
+          off);
+    CHECK(on <= 0.04, "within episodes: error %.4f with persistence", on);
+    /* one frame per episode (the speed alternates every frame): the
+     * residual's autocorrelation is negative, nothing is carried over */
+    episodes(1, 1, 0.002, &g_iid);
+    CHECK(g_iid <= 0.05, "gain %.3f for alternating frames", g_iid);
+    /* independent noise only: the gain stays small */
+    double g_noise;
+    WssDeviceProfile p;
+    prior_profile(&p);
+    WssModelOnline o;
+    wss_model_online_init(&o, &p);
+    rng = 99u;
+    for (int k = 0; k < 500; k++) {
+        WssWorkload w;
+        workload(&w, WSS_MODE_SMOOTH, k & 1);
+        wss_model_online_update(&o, &w, 1, measured(&p, &w, 1, 0.05));
+    }
+    g_noise = o.gain;
+    CHECK(g_noise <= 0.3, "gain %.3f for independent noise", g_noise);
+    /* the refined profile carries the same factor: frame_ms of it is predict */
+    WssDeviceProfile q;
+    wss_model_online_profile(&o, &q);
+    WssWorkload w;
+    workload(&w, WSS_MODE_SMOOTH, 0);
+    double a = wss_model_frame_ms(&q, &w, 1), b = wss_model_online_predict(&o, &w, 1);
+    CHECK(fabs(a - b) <= 1e-12 * b, "profile %.15g, predict %.15g", a, b);
+}
+
 int main(void)
 {
     test_no_update_is_the_model();
@@ -289,6 +355,7 @@ int main(void)
     test_converges();
     test_never_negative();
     test_abrupt_change();
+    test_persistence();
     if (failures)
         fprintf(stderr, "%d failures\n", failures);
     return failures ? 1 : 0;

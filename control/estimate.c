@@ -484,12 +484,51 @@ static void tri_exact(const WssEstimator *e, const View *v, const int32_t *t, Ac
  * children along each plane that cuts it (the lattice lines b_i = k / n
  * crossed by the cut), each making two vertices and, half of the time (two
  * corners inside), one more triangle. */
+/* tri_level for a base triangle wholly inside the view volume, in front of
+ * the eye (no clip code, w > 0 at its corners): nothing is clipped, the
+ * screen polygon is the triangle itself, and its corners' screen positions
+ * are those transform() already rounded (the same to_screen of the same clip
+ * coordinates), so the counts are exactly the general path's without its
+ * polygon copies and repeated divisions. Most base triangles of a scene take
+ * it; it is what keeps the estimate's cost per frame small beside a coarse
+ * level's drawing (section 5.1: the estimate must cost much less than the
+ * frame). */
+static void tri_inside(const WssEstimator *e, const View *v, const int32_t *t, double n,
+                       Acc *acc)
+{
+    double kids = n * n;
+    const int32_t *a = e->xy + 2 * t[0], *b = e->xy + 2 * t[1], *c = e->xy + 2 * t[2];
+    int64_t total = area2(a, b, c);
+    if (!keep(v->cull, total))
+        return;
+    acc->setup += kids;
+    double pt[3][2] = { { a[0] / (double)SUBPIX, a[1] / (double)SUBPIX },
+                        { b[0] / (double)SUBPIX, b[1] / (double)SUBPIX },
+                        { c[0] / (double)SUBPIX, c[1] / (double)SUBPIX } };
+    double A_vis = screen_area(v, (const double (*)[2])pt, 3);
+    double A_ref = fabs((double)total) / (2.0 * SUBPIX * SUBPIX);
+    int32_t ylo = a[1], yhi = a[1];
+    ylo = b[1] < ylo ? b[1] : ylo, yhi = b[1] > yhi ? b[1] : yhi;
+    ylo = c[1] < ylo ? c[1] : ylo, yhi = c[1] > yhi ? c[1] : yhi;
+    double h = (double)(yhi - ylo) / SUBPIX;
+    double S = A_ref > 0 ? n * h * A_vis / A_ref : 0.0;
+    acc->S += S;
+    acc->P += A_vis;
+    acc->Fd += holding(kids, A_vis);
+    acc->Sd += holding(S, A_vis);
+}
+
 static void tri_level(const WssEstimator *e, const View *v, const int32_t *t, double n,
                       Acc *acc, double *clipped_frac)
 {
     unsigned c0 = e->code[t[0]], c1 = e->code[t[1]], c2 = e->code[t[2]];
     unsigned any = c0 | c1 | c2, geo = geo_planes(v);
     double kids = n * n;
+    if (!any && e->clip[4 * t[0] + 3] > 0 && e->clip[4 * t[1] + 3] > 0 &&
+        e->clip[4 * t[2] + 3] > 0) {
+        tri_inside(e, v, t, n, acc);
+        return;
+    }
     if (c0 & c1 & c2) {
         *clipped_frac += (c0 & c1 & c2 & geo) || (!v->mobile) ? 1.0 : 0.0;
         return;

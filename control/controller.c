@@ -23,6 +23,10 @@ struct WssController {
     int *fixed;          /* the fixed controller's level per object */
     WssOptionList *lists;
     int react_level, react_good, max_level;
+    /* the margin's history: measured / predicted of the last frames (a ring) */
+    double ratio[WSS_MARGIN_MAX_FRAMES];
+    int nratio, head;
+    double expected;     /* the last choice's predicted frame, overhead included */
 };
 
 void wss_control_default_settings(WssControlSettings *s)
@@ -37,13 +41,16 @@ void wss_control_default_settings(WssControlSettings *s)
     s->react_hold = 3;
     s->react_start = 0;
     s->max_options = 16;
+    s->margin_quantile = 0.75;
+    s->margin_frames = 64;
 }
 
 int wss_controller_open(WssController **out, const WssControlSettings *s, int nobj)
 {
     *out = NULL;
     if (!s || nobj < 0 || s->max_options < 1 || s->hysteresis < 0 || s->hysteresis >= 1 ||
-        s->react_hold < 1 || !(s->budget_ms > 0))
+        s->react_hold < 1 || !(s->budget_ms > 0) || !(s->margin_quantile >= 0) ||
+        s->margin_quantile > 1 || s->margin_frames < 1 || s->margin_frames > WSS_MARGIN_MAX_FRAMES)
         return WSS_ERR_INVAL;
     WssController *c = calloc(1, sizeof *c);
     if (!c)
@@ -177,6 +184,33 @@ static void totals(const WssOptionList *lists, int n, const int *choice, double 
         }
 }
 
+/* The safety margin (a factor >= 1 on the prediction): the margin_quantile
+ * of the last margin_frames ratios measured / predicted, once 8 frames are
+ * known. The controller then fills budget / margin, so that a frame the model
+ * under-predicts as much as the recent ones' upper quartile still fits; the
+ * ratios are of the whole prediction, so the estimator's error, the model's
+ * and the machine's noise all count. */
+static double margin(const WssController *c)
+{
+    if (!(c->s.margin_quantile > 0) || c->nratio < 8)
+        return 1.0;
+    double v[WSS_MARGIN_MAX_FRAMES];
+    int n = c->nratio;
+    memcpy(v, c->ratio, (size_t)n * sizeof v[0]);
+    /* insertion sort: at most WSS_MARGIN_MAX_FRAMES values */
+    for (int i = 1; i < n; i++) {
+        double x = v[i];
+        int j = i - 1;
+        for (; j >= 0 && v[j] > x; j--)
+            v[j + 1] = v[j];
+        v[j + 1] = x;
+    }
+    double pos = c->s.margin_quantile * (n - 1);
+    int i = (int)pos;
+    double q = i + 1 < n ? v[i] + (pos - i) * (v[i + 1] - v[i]) : v[n - 1];
+    return q > 1.0 ? q : 1.0;
+}
+
 int wss_controller_choose(WssController *c, WssOptionsFn options, void *user,
                           const int *present, double tfixed_ms, double overhead_ms,
                           int *choice, WssChoice *info)
@@ -206,7 +240,8 @@ int wss_controller_choose(WssController *c, WssOptionsFn options, void *user,
         c->lists[i] = (WssOptionList){ c->nopt[i], c->opt + (size_t)i * max };
 
     WssChoice ci = { 0 };
-    ci.capacity_ms = c->s.budget_ms - tfixed_ms - overhead_ms;
+    ci.margin = c->s.kind == WSS_CONTROL_PREDICTIVE ? margin(c) : 1.0;
+    ci.capacity_ms = c->s.budget_ms / ci.margin - tfixed_ms - overhead_ms;
     if (c->s.kind == WSS_CONTROL_FIXED || c->s.kind == WSS_CONTROL_REACTIVE) {
         for (int i = 0; i < c->nobj; i++) {
             int level = c->s.kind == WSS_CONTROL_FIXED ? c->fixed[i] : c->react_level;
@@ -249,6 +284,7 @@ int wss_controller_choose(WssController *c, WssOptionsFn options, void *user,
     totals(c->lists, c->nobj, choice, &cost, &q);
     ci.predicted_ms = tfixed_ms + cost;
     ci.quality = q;
+    c->expected = ci.predicted_ms + overhead_ms;
     for (int i = 0; i < c->nobj; i++)
         if (choice[i] >= 0) {
             c->prev_level[i] = c->lists[i].opt[choice[i]].level;
@@ -268,6 +304,16 @@ WssOptionList wss_controller_options(const WssController *c, int i)
 
 void wss_controller_feedback(WssController *c, double measured_ms)
 {
+    if (c->s.kind == WSS_CONTROL_PREDICTIVE) {
+        if (c->expected > 0 && measured_ms > 0 && isfinite(measured_ms)) {
+            int cap = c->s.margin_frames;
+            c->ratio[c->head] = measured_ms / c->expected;
+            c->head = (c->head + 1) % cap;
+            c->nratio += c->nratio < cap;
+        }
+        c->expected = 0; /* one ratio per choice */
+        return;
+    }
     if (c->s.kind != WSS_CONTROL_REACTIVE)
         return;
     if (measured_ms > c->s.react_down * c->s.budget_ms) {

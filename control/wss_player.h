@@ -170,7 +170,17 @@ typedef struct WssControlSettings {
     int react_hold;          /* default 3 */
     int react_start;         /* reactive: level of the first frame; default 0 */
     int max_options;         /* options per object; default 16 */
+    double margin_quantile;  /* predictive: the budget is divided by this quantile of the
+                                recent frames' measured / predicted ratios (when above 1),
+                                so that the model's own error spread is kept free; default
+                                0.75 (levels cost 4x each other: a larger quantile drops
+                                levels for errors the 5% tolerance absorbs); 0: no margin */
+    int margin_frames;       /* how many recent frames (wss_controller_feedback) the
+                                quantile is taken over, at most WSS_MARGIN_MAX_FRAMES;
+                                the margin starts after 8; default 64 */
 } WssControlSettings;
+
+#define WSS_MARGIN_MAX_FRAMES 256
 
 void wss_control_default_settings(WssControlSettings *s);
 
@@ -184,7 +194,9 @@ void wss_controller_close(WssController *c);
 typedef struct WssChoice {
     double predicted_ms;   /* Tfixed + chosen costs (model only, before drawing) */
     double quality;        /* summed quality of the choice */
-    double capacity_ms;    /* what was left for the objects: budget - Tfixed - overhead */
+    double capacity_ms;    /* what was left for the objects: budget / margin - Tfixed -
+                              overhead */
+    double margin;         /* the safety factor applied (>= 1; 1: none) */
     int kept;              /* 1: hysteresis kept the previous choice */
 } WssChoice;
 
@@ -203,8 +215,10 @@ int wss_controller_choose(WssController *c, WssOptionsFn options, void *user,
 /* Object i's options of the last wss_controller_choose. */
 WssOptionList wss_controller_options(const WssController *c, int i);
 
-/* The reactive controller's input: the measured time of the frame just drawn
- * (including overhead). Ignored by the other kinds. */
+/* The measured time of the frame just drawn (including overhead): the
+ * reactive controller's input; the predictive one keeps its ratio to the
+ * frame's prediction (predicted_ms + overhead_ms) for its margin. Ignored by
+ * the fixed kind. */
 void wss_controller_feedback(WssController *c, double measured_ms);
 
 /* The reactive controller's level for the next frame. */

@@ -411,6 +411,50 @@ static void test_reactive_fixed(void)
     CHECK(wss_controller_open(&c, &s, 2) == WSS_ERR_INVAL);
 }
 
+/* The predictive controller's margin: after frames measured 20% above their
+ * prediction it fills budget / 1.2 (the 0.9 quantile of equal ratios is the
+ * ratio), not before 8 frames, never below 1, and none with quantile 0. */
+static void test_margin(void)
+{
+    for (int off = 0; off < 2; off++) {
+        WssControlSettings s;
+        wss_control_default_settings(&s);
+        s.budget_ms = 30;
+        if (off)
+            s.margin_quantile = 0;
+        WssController *c = NULL;
+        CHECK(wss_controller_open(&c, &s, 2) == 0);
+        Synth sy = { 1.0, 0 };
+        int ch[2], present[2] = { 1, 1 };
+        WssChoice ci;
+        for (int f = 0; f < 20; f++) {
+            CHECK(wss_controller_choose(c, synth_options, &sy, present, 1.0, 0.0, ch, &ci) == 0);
+            if (f < 8 || off)
+                CHECK(ci.margin == 1.0 && fabs(ci.capacity_ms - 29) < 1e-12);
+            else
+                CHECK(fabs(ci.margin - 1.2) < 1e-12 && fabs(ci.capacity_ms - (25 - 1)) < 1e-9);
+            CHECK(ci.predicted_ms <= s.budget_ms / ci.margin + 1e-9);
+            wss_controller_feedback(c, 1.2 * ci.predicted_ms);
+        }
+        /* frames faster than predicted give no margin below 1 */
+        for (int f = 0; f < 64; f++) {
+            wss_controller_choose(c, synth_options, &sy, present, 1.0, 0.0, ch, &ci);
+            wss_controller_feedback(c, 0.7 * ci.predicted_ms);
+        }
+        wss_controller_choose(c, synth_options, &sy, present, 1.0, 0.0, ch, &ci);
+        CHECK(ci.margin == 1.0);
+        wss_controller_close(c);
+    }
+    /* invalid settings */
+    WssControlSettings s;
+    wss_control_default_settings(&s);
+    WssController *c = NULL;
+    s.margin_quantile = 1.5;
+    CHECK(wss_controller_open(&c, &s, 1) == WSS_ERR_INVAL);
+    s.margin_quantile = 0.9, s.margin_frames = WSS_MARGIN_MAX_FRAMES + 1;
+    CHECK(wss_controller_open(&c, &s, 1) == WSS_ERR_INVAL);
+}
+
 int main(void)
 {
     test_parse_good();
@@ -418,6 +462,7 @@ int main(void)
     test_interpolation();
     test_knapsack();
     test_hysteresis();
+    test_margin();
     test_reactive_fixed();
     if (failures)
         fprintf(stderr, "%d checks failed\n", failures);

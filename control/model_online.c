@@ -25,8 +25,10 @@
  * ten (other processes' use of caches and memory), which no constant of
  * Equation 1 can follow within a frame or two. The log residual
  * r_k = ln(y_k / t_k) of each frame (t_k: its prediction from its own
- * counters, before its update) is an AR(1) series; the next frame is
- * predicted as t exp(g r_k) with g the series' lag-1 autocorrelation
+ * counters, before its update; or, given the prediction the frame was
+ * controlled with, that one without the persistence's factor, so that the
+ * estimator's lasting errors are carried too) is an AR(1) series; the next
+ * frame is predicted as t exp(g r_k) with g the series' lag-1 autocorrelation
  * sum r_k r_(k-1) / sum r_(k-1)^2, forgotten like the normal equations and
  * kept in [0, 1] (independent noise gives g near 0: nothing carried; a
  * lasting slowdown gives g near 1). Still predictive: r_k is frame k's,
@@ -177,13 +179,22 @@ static void update_persistence(WssModelOnline *o, double t, double y, double lam
 
 void wss_model_online_update(WssModelOnline *o, const WssWorkload *w, int n, double measured_ms)
 {
+    wss_model_online_update_predicted(o, w, n, measured_ms, 0.0);
+}
+
+void wss_model_online_update_predicted(WssModelOnline *o, const WssWorkload *w, int n,
+                                       double measured_ms, double predicted_ms)
+{
     if (!(measured_ms > 0) || !isfinite(measured_ms))
         return;
     double z[D];
     regressors(&o->prior, w, n, z);
     double wt = 1.0 / (measured_ms * measured_ms);
     double lam = o->lambda > 0 && o->lambda <= 1 ? o->lambda : 0.98;
-    update_persistence(o, predict_constants(o, z), measured_ms, lam);
+    /* the residual of the prediction before the persistence's own factor */
+    double t = predicted_ms > 0 && isfinite(predicted_ms) ? predicted_ms / persist_factor(o)
+                                                          : predict_constants(o, z);
+    update_persistence(o, t, measured_ms, lam);
     for (int a = 0; a < D; a++) {
         o->b[a] = lam * o->b[a] + wt * z[a] * measured_ms;
         for (int c = 0; c < D; c++)

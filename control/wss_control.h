@@ -187,7 +187,8 @@ typedef struct WssModelOnline {
      * predictor on the residuals, forgotten at lambda): 0 for independent
      * noise, near 1 when a slowdown lasts several frames. */
     int persist;              /* 1 (default): apply it; 0: the constants alone */
-    double resid;             /* the last frame's log residual, clamped to +-0.5 */
+    double resid;             /* the last frame's log residual, clamped to +-0.5 (of the
+                                 prediction without the persistence itself) */
     double r_xy, r_xx;        /* forgotten sums of r_k r_(k-1) and r_(k-1)^2 */
     double gain;              /* r_xy / r_xx clamped to [0, 1] */
 } WssModelOnline;
@@ -211,6 +212,17 @@ double wss_model_online_predict(const WssModelOnline *o, const WssWorkload *w, i
  * solved with every factor >= 0 (no constant becomes negative). A frame with
  * measured_ms <= 0 or a non-finite time is ignored. */
 void wss_model_online_update(WssModelOnline *o, const WssWorkload *w, int n, double measured_ms);
+
+/* The same, told the prediction the frame was controlled with (predicted_ms:
+ * from the estimated workloads with o's refined profile or
+ * wss_model_online_predict, persistence included). The constants are refined
+ * from the counters as above; the residual's persistence then follows the
+ * whole prediction's error, the estimator's included (a bias of the estimate
+ * that lasts, such as spans under-estimated while a room fills, is carried
+ * to the next frame like a slow episode of the machine). predicted_ms <= 0:
+ * wss_model_online_update. */
+void wss_model_online_update_predicted(WssModelOnline *o, const WssWorkload *w, int n,
+                                       double measured_ms, double predicted_ms);
 
 /* The refined constants as a profile (the prior's values times the factors;
  * fit statistics kept from the prior; its scale is the prior's times the

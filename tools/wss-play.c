@@ -691,7 +691,9 @@ int main(int argc, char **argv)
             for (int i = 0; i < nobj; i++)
                 if (choice[i] >= 0)
                     wss_workload_from_counters(&per[i], &pl.objset[i], &drawn[nd++]);
-            wss_model_online_update(online, drawn, nd, meas);
+            /* the prediction the frame was chosen with: the residual's
+             * persistence then carries the estimator's lasting errors too */
+            wss_model_online_update_predicted(online, drawn, nd, meas, ci.predicted_ms);
             wss_model_online_profile(online, &pl.prof);
         }
 

@@ -10,7 +10,8 @@
  * workload (another mode and triangle size) the prediction is no worse than
  * the prior's and recovers; the residual's persistence follows a device
  * whose speed changes in episodes (the same workload slower for tens of
- * frames) and carries nothing over for independent noise. */
+ * frames) and carries nothing over for independent noise, and, told the
+ * prediction each frame was chosen with, an estimator's lasting bias. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -348,6 +349,59 @@ static void test_persistence(void)
     CHECK(fabs(a - b) <= 1e-12 * b, "profile %.15g, predict %.15g", a, b);
 }
 
+/* An estimator that under-estimates one term for a while (the spans, by 25%,
+ * over stretches of 30 frames): the constants are refined from the counts
+ * and cannot see it; told the prediction the frames were chosen with, the
+ * persistence carries that bias to the next frame. */
+static double estimator_bias(int told)
+{
+    WssDeviceProfile p;
+    prior_profile(&p);
+    WssModelOnline o;
+    wss_model_online_init(&o, &p);
+    rng = 4242u;
+    double sum = 0;
+    int cnt = 0;
+    for (int k = 0; k < 600; k++) {
+        WssWorkload w, est;
+        workload(&w, WSS_MODE_SMOOTH, 1);
+        est = w;
+        if ((k / 30) & 1)
+            est.S *= 0.75, est.Sd *= 0.75;
+        double pred = wss_model_online_predict(&o, &est, 1);
+        double y = measured(&p, &w, 1, 0.002);
+        if (k >= 120 && k % 30 >= 2)
+            sum += fabs(pred - y) / y, cnt++;
+        if (told)
+            wss_model_online_update_predicted(&o, &w, 1, y, pred);
+        else
+            wss_model_online_update(&o, &w, 1, y);
+    }
+    return sum / cnt;
+}
+
+static void test_estimator_bias(void)
+{
+    double plain = estimator_bias(0), told = estimator_bias(1);
+    CHECK(told <= 0.5 * plain, "estimator bias: error %.4f told the prediction, %.4f not", told,
+          plain);
+    /* predicted_ms <= 0 is the plain update */
+    WssDeviceProfile p;
+    prior_profile(&p);
+    WssModelOnline a, b;
+    wss_model_online_init(&a, &p);
+    wss_model_online_init(&b, &p);
+    for (int k = 0; k < 20; k++) {
+        WssWorkload w;
+        workload(&w, WSS_MODE_SMOOTH, k & 1);
+        double y = measured(&p, &w, 1, 0.05);
+        wss_model_online_update(&a, &w, 1, y);
+        wss_model_online_update_predicted(&b, &w, 1, y, 0.0);
+    }
+    CHECK(!memcmp(a.factor, b.factor, sizeof a.factor) && a.gain == b.gain && a.resid == b.resid,
+          "update_predicted with no prediction differs from update");
+}
+
 int main(void)
 {
     test_no_update_is_the_model();
@@ -356,6 +410,7 @@ int main(void)
     test_never_negative();
     test_abrupt_change();
     test_persistence();
+    test_estimator_bias();
     if (failures)
         fprintf(stderr, "%d failures\n", failures);
     return failures ? 1 : 0;

@@ -70,6 +70,12 @@ int main(int argc, char **argv)
            "| L5 flipped | L5 bytes | L5 encode CPU s |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
         char file[64], path[4096], err[512];
+        /* Further arguments: only the meshes named. */
+        int named = argc <= 2;
+        for (int a = 2; a < argc && !named; a++)
+            named = !strcmp(argv[a], names[i]);
+        if (!named)
+            continue;
         snprintf(file, sizeof file, "%s.off", names[i]);
         if (wss_testdata_mesh(file, path, sizeof path) != 0)
             continue;

@@ -78,8 +78,8 @@ static void quantise_vertex(void *ctx, int32_t v, const double target[3], double
     wss_lattice_point(q->lat, p, out);
 }
 
-/* Default base size (SPEC section 9): the smallest base, from
- * WSS_BASE_MIN_FACES faces up, that keeps every original vertex within
+/* Base size (SPEC section 9): the smallest base, from WSS_BASE_MIN_FACES
+ * faces (or the caller's base_faces) up, that keeps every original vertex within
  * WSS_BASE_MAX_DIST of the bounding-box diagonal (one-sided Hausdorff
  * distance, wss_decimate_bounded), but no more than a quarter of the mesh's
  * faces, within WSS_BASE_MIN_FACES..WSS_BASE_MAX_FACES; at that ceiling the
@@ -224,9 +224,13 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
 
     /* 1. Base mesh. */
     if (in->nf > want) {
-        rc = s->base_faces > 0 ? wss_decimate(in, want, &base, err, errlen)
-                               : wss_decimate_bounded(in, want, default_base_ceiling(in), WSS_BASE_MAX_DIST,
-                                                      &base, &held, err, errlen);
+        /* An explicit --base-faces is a floor, not a size: the bounded walk
+         * from the ceiling stops above it where a further step would take an
+         * original vertex farther than the bound from the base (a thin part
+         * lost: cow's ear, the thin bones), as for the default base. */
+        const int32_t ceiling = default_base_ceiling(in);
+        rc = wss_decimate_bounded(in, want, want > ceiling ? want : ceiling, WSS_BASE_MAX_DIST, &base, &held,
+                                  err, errlen);
         if (rc != 0)
             goto done;
     } else if ((rc = wss_mesh_copy(&base, in)) != 0 || (rc = wss_mesh_compact(&base)) != 0) {

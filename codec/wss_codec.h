@@ -290,7 +290,8 @@ void wss_coded_free(WssCoded *c);
 /* ---------------------------------------------------------------- encoder */
 
 typedef struct WssEncodeSettings {
-    int32_t base_faces;  /* target base triangles; default 0: chosen from the mesh */
+    int32_t base_faces;  /* fewest base triangles: exceeded where fewer would lose a thin
+                            part (SPEC section 9); default 0: 200 */
     int levels;          /* finest level, 1..WSS_MAX_LEVELS; default 4 */
     int bits;            /* lattice bits over the longest side, 8..22; default 16 */
     double quant;        /* detail quantisation step in lattice units; default 1.0 */

@@ -62,6 +62,8 @@ struct WssAdapt {
     double prev_eps;
     int prev_vd;
     double build_eye[3];   /* lattice coordinates of the eye of the last view-dependent build */
+    int build_nplanes;     /* frustum planes of that build (world coordinates) */
+    double build_plane[6][4];
     double obj_centre[3], obj_radius; /* a sphere around every patch (lattice coordinates) */
     WssAdaptDrawn last;
     int8_t *vlevel;     /* nv[level], kept at -1 between builds */
@@ -423,7 +425,11 @@ int wss_adapt_build(WssAdapt *a, const WssAdaptParams *p, WssAdaptDrawn *out)
     const double lscale = (double)(1 << WSS_GUARD_BITS) / a->lat.step;
     for (int k = 0; k < 3; k++)
         eye[k] = (p->eye[k] - a->lat.origin[k]) * lscale;
-    if (p->view_dependent && a->prev_vd && a->prev_level == L && a->prev_eps == p->eps_t) {
+    const int same_frustum = p->nplanes == a->build_nplanes &&
+        (p->nplanes <= 0 ||
+         !memcmp(p->plane, a->build_plane, (size_t)p->nplanes * sizeof p->plane[0]));
+    if (p->view_dependent && a->prev_vd && a->prev_level == L && a->prev_eps == p->eps_t &&
+        same_frustum) {
         /* Seen from any point X of the object, the eye has turned by at most
          * asin(moved / (|build eye - centre| - radius)) since the last
          * rebuild, whose drops hold while that stays below
@@ -554,6 +560,9 @@ int wss_adapt_build(WssAdapt *a, const WssAdaptParams *p, WssAdaptDrawn *out)
     memcpy(a->prev, a->codes, (size_t)sr->nbf);
     a->prev_level = L, a->prev_eps = p->eps_t, a->prev_vd = p->view_dependent;
     memcpy(a->build_eye, eye, sizeof eye);
+    a->build_nplanes = p->view_dependent && p->nplanes > 0 ? p->nplanes : 0;
+    if (a->build_nplanes)
+        memcpy(a->build_plane, p->plane, (size_t)a->build_nplanes * sizeof p->plane[0]);
     return 0;
 }
 
@@ -624,11 +633,30 @@ static int codes_with_margin(const WssAdapt *a, const WssAdaptParams *p, double 
         const double scale = (double)(1 << WSS_GUARD_BITS) / a->lat.step;
         for (int k = 0; k < 3; k++)
             eye[k] = (p->eye[k] - a->lat.origin[k]) * scale;
+        /* The frustum's planes in lattice coordinates (x = x_lat / scale +
+         * origin), normalised so that the plane's value is a distance. */
+        double pl[6][4];
+        const int np = p->nplanes < 0 ? 0 : p->nplanes > 6 ? 6 : p->nplanes;
+        for (int k = 0; k < np; k++) {
+            const double *q = p->plane[k];
+            const double len = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]) / scale;
+            const double d0 = q[0] * a->lat.origin[0] + q[1] * a->lat.origin[1] +
+                              q[2] * a->lat.origin[2] + q[3];
+            for (int c = 0; c < 3; c++)
+                pl[k][c] = len > 0 ? q[c] / scale / len : 0;
+            pl[k][3] = len > 0 ? d0 / len : 1;
+        }
         for (int32_t t = 0; t < sr->nbf; t++) {
             double d[3];
             sub3(eye, a->centroid + 3 * t, d);
             front[t] = dot3(a->normal + 3 * t, d) > 0;
             drop[t] = (uint8_t)patch_back_facing(a, t, eye, extra);
+            /* Outside the frustum: the patch's bounding sphere wholly on the
+             * outer side of one plane (no margin: a patch coming into view
+             * undrops, which makes wss_adapt_build rebuild). */
+            const double *sc = a->cone + 11 * t + 5;
+            for (int k = 0; k < np && !drop[t]; k++)
+                drop[t] = dot3(pl[k], sc) + pl[k][3] < -sc[3];
         }
         for (int32_t e = 0; e < sr->nbe; e++) {
             const int32_t f0 = sr->edge_face[2 * e], f1 = sr->edge_face[2 * e + 1];
@@ -663,9 +691,18 @@ static int cmp_option(const void *pa, const void *pb)
 int wss_adapt_options(const WssAdapt *a, const double *eye, int max_level, WssAdaptOption *opts,
                       int max_opts)
 {
+    WssAdaptParams v = {0};
+    if (eye)
+        memcpy(v.eye, eye, sizeof v.eye);
+    return wss_adapt_options_view(a, eye ? &v : NULL, max_level, opts, max_opts);
+}
+
+int wss_adapt_options_view(const WssAdapt *a, const WssAdaptParams *view, int max_level,
+                           WssAdaptOption *opts, int max_opts)
+{
     if (!a || (!opts && max_opts > 0) || max_opts < 0 || max_level < 0 || max_level > a->level)
         return WSS_ERR_INVAL;
-    const int modes = eye ? 2 : 1;
+    const int modes = view ? 2 : 1;
     const int cap = (max_level + 1) * (WSS_ADAPT_EPS_STEPS + 1) * modes;
     WssAdaptOption *all = malloc((size_t)cap * sizeof *all);
     uint8_t *codes = malloc((size_t)a->sr->nbf);
@@ -687,10 +724,10 @@ int wss_adapt_options(const WssAdapt *a, const double *eye, int max_level, WssAd
         for (int level = 0; level <= max_level; level++)
             last[level] = -1;
         for (int s = WSS_ADAPT_EPS_STEPS; s >= 0 && !rc; s--) {
-            WssAdaptParams p = {.level = max_level, .eps_t = (double)s / WSS_ADAPT_EPS_STEPS,
-                                .view_dependent = vd};
-            if (eye)
-                memcpy(p.eye, eye, sizeof p.eye);
+            WssAdaptParams p = {0};
+            if (view)
+                p = *view;
+            p.level = max_level, p.eps_t = (double)s / WSS_ADAPT_EPS_STEPS, p.view_dependent = vd;
             rc = wss_adapt_codes(a, &p, codes);
             for (int level = 0; level <= max_level && !rc; level++) {
                 WssAdaptOption o = {.level = level, .eps_t = p.eps_t, .view_dependent = vd};

@@ -106,6 +106,13 @@ typedef struct WssAdaptParams {
     int view_dependent;  /* 1: also split silhouette edges and drop back-facing base
                             triangles for the eye below; default 0 */
     double eye[3];       /* camera position, world coordinates (view_dependent only) */
+    int nplanes;         /* view_dependent only: 0 (default) or up to 6 half-spaces of
+                            the view frustum, world coordinates, plane[k] = (a, b, c, d)
+                            with a x + b y + c z + d >= 0 inside; a base triangle whose
+                            patch's bounding sphere lies wholly outside one of them is
+                            dropped like a back-facing one (nothing outside the frustum
+                            is refined or drawn) */
+    double plane[6][4];
 } WssAdaptParams;
 
 /* Fills codes[nbf] (code bytes of the base triangles) for p. With view
@@ -246,6 +253,12 @@ typedef struct WssAdaptOption {
  */
 int wss_adapt_options(const WssAdapt *a, const double *eye, int max_level, WssAdaptOption *opts,
                       int max_opts);
+
+/* The same with the view of `view` (its eye and frustum planes; level, eps_t
+ * and view_dependent are ignored): view-dependent options counted as
+ * wss_adapt_build draws them for that view. view NULL: static options only. */
+int wss_adapt_options_view(const WssAdapt *a, const WssAdaptParams *view, int max_level,
+                           WssAdaptOption *opts, int max_opts);
 
 #ifdef __cplusplus
 }

@@ -47,11 +47,16 @@ if render_dep.found() and is_variable('control_player_dep')
   if sdl2_dep.found()
     play_cargs += ['-DWSS_HAVE_SDL2=1']
   endif
-  wss_play_exe = executable('wss-play', files('wss-play.c', 'play_args.c', 'play_objects.c'),
-    dependencies : [tools_dep, control_player_dep, sdl2_dep, md_dep],
+  wss_play_exe = executable('wss-play', files('wss-play.c', 'play_args.c', 'play_objects.c',
+      'play_adapt.c'),
+    dependencies : [tools_dep, control_player_dep, control_adapt_dep, sdl2_dep, md_dep],
     c_args : play_cargs, install : true)
 endif
 if is_variable('wss_play_exe')
+  # the player's non-uniform path (play_adapt.c) on its own
+  test('play-adapt', executable('test_play_adapt', files('tests/test_play_adapt.c',
+      'play_adapt.c'), dependencies : [control_adapt_dep]),
+    suite : 'unit', timeout : 60)
   test('wss-play', find_program('tests/test_play.sh'),
     args : [wss_play_exe, meson.current_source_dir() / 'tests'],
     suite : 'unit', timeout : 240)

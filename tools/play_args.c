@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "common.h"
+#include "play_adapt.h"
 
 static const char *const tool = PLAY_TOOL;
 
@@ -22,7 +23,13 @@ static void usage(void)
         "                         every object at its top level (instead of --budget-ms)\n"
         "  --controller C         predictive (default), reactive or fixed\n"
         "  --level L[,L...]       the fixed controller's level (default 0), or one per object\n"
-        "  --adapt MODE           uniform (default; the non-uniform modes are not built yet)\n"
+        "  --adapt MODE           the operating points offered per object: uniform levels\n"
+        "                         (uniform, default); curvature (every level at every\n"
+        "                         eps_t of the curvature criterion, static); silhouette\n"
+        "                         (view-dependent: silhouette edges split, back-facing and\n"
+        "                         out-of-frustum patches dropped, per frame); auto (both:\n"
+        "                         the controller chooses). With --controller fixed the\n"
+        "                         level's eps_t = 1 option of the mode is drawn\n"
         "  --estimator E          base (default), exact or bounds\n"
         "  --model M              online (default: the calibrated constants refined after\n"
         "                         every frame from its counters and measured time, then\n"
@@ -122,10 +129,15 @@ void play_parse_args(int argc, char **argv, Options *o)
                     wss_tool_usage_error(tool, "--level needs a level");
                 o->level = o->levels[0];
             } else if (!strcmp(a, "--adapt")) {
-                if (!strcmp(v, "curvature") || !strcmp(v, "silhouette") || !strcmp(v, "auto"))
-                    wss_tool_usage_error(tool, "--adapt %s is not available in this build "
-                                               "(only uniform)", v);
-                if (strcmp(v, "uniform"))
+                if (!strcmp(v, "uniform"))
+                    o->adapt = PLAY_ADAPT_UNIFORM;
+                else if (!strcmp(v, "curvature"))
+                    o->adapt = PLAY_ADAPT_CURVATURE;
+                else if (!strcmp(v, "silhouette"))
+                    o->adapt = PLAY_ADAPT_SILHOUETTE;
+                else if (!strcmp(v, "auto"))
+                    o->adapt = PLAY_ADAPT_AUTO;
+                else
                     wss_tool_usage_error(tool, "--adapt must be uniform, curvature, "
                                                "silhouette or auto");
             } else if (!strcmp(a, "--estimator")) {

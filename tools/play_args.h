@@ -17,6 +17,7 @@ typedef struct Options {
     WssRenderProfile profile;
     int headless, json, pin, drift, cpu_clock, per_level, quality_error;
     int online; /* 1: Equation 1's constants refined online from the frames drawn */
+    int adapt;  /* PlayAdaptMode (play_adapt.h): 0 uniform */
 } Options;
 
 /* Parses argv into o; --help prints the usage and exits 0, bad usage exits 2

@@ -224,7 +224,7 @@ static int coded_of(const WssSceneObject *o, FILE *log, WssCoded *c, int *cached
     return 0;
 }
 
-int play_object_load(const WssSceneObject *o, WssRenderProfile profile, FILE *log,
+int play_object_load(const WssSceneObject *o, WssRenderProfile profile, int keep_sr, FILE *log,
                      PlayObject *out, char *err, size_t errlen)
 {
     memset(out, 0, sizeof *out);
@@ -251,7 +251,10 @@ int play_object_load(const WssSceneObject *o, WssRenderProfile profile, FILE *lo
         wss_mesh_free(&m);
         out->levels = j;
     }
-    wss_sr_free(sr);
+    if (keep_sr && !rc)
+        out->sr = sr, out->lat = c.lattice;
+    else
+        wss_sr_free(sr);
     wss_coded_free(&c);
     if (rc) {
         snprintf(err, errlen, "object %s: %s: %s%s", o->name, o->source, wss_strerror(rc),
@@ -288,5 +291,6 @@ void play_object_free(PlayObject *p)
         free(s->pos), free(s->nrm), free(s->uv), free(s->xpos), free(s->tri);
     }
     wss_texture_free(&p->tex);
+    wss_sr_free(p->sr);
     memset(p, 0, sizeof *p);
 }

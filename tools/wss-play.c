@@ -18,6 +18,7 @@
 #endif
 
 #include "common.h"
+#include "play_adapt.h"
 #include "play_args.h"
 #include "play_objects.h"
 #include "testdata.h"
@@ -118,6 +119,14 @@ typedef struct Player {
     WssWorkload *work;            /* nobj x (WSS_MAX_LEVELS + 1) */
     int per_level;                /* 1: one estimate per level (--per-level) */
     int quality_error;            /* 1: quality = screen-space error removed (--quality) */
+    /* --adapt: per object, the non-uniform path, its pricing input and the
+     * frame's view in the object's coordinates; adapt_on 0 lists the uniform
+     * levels only (the budget's reference frame) */
+    PlayAdapt *ad;
+    WssAdaptControlInput *aci;
+    WssAdaptParams *view;
+    int adapt_on;
+    int prune;                    /* 1: dominated options left out (predictive controller) */
 } Player;
 
 /* Level j's workload from the top level's (section 5.1's extrapolation run
@@ -191,6 +200,17 @@ static int object_options(void *user, int i, WssOption *opt, int max)
         for (int j = 0; j < n - 1; j++)
             derive_level(&work[n - 1], n - 1, j, po->lv[j].m.nv, po->lv[j].m.nf, &work[j]);
     double scale = pl->prof.scale > 0 ? pl->prof.scale : 1.0;
+    if (pl->adapt_on && n == po->levels + 1) {
+        /* The non-uniform options priced on this frame's uniform workloads
+         * (section 5.2.4: the estimator's counts of each level carry over to
+         * the adapted meshes through their analytic V and F). */
+        WssAdaptControlInput *ci = &pl->aci[i];
+        wss_adapt_control_default_input(ci);
+        ci->profile = &pl->prof, ci->uniform = work, ci->max_level = po->levels;
+        ci->scale = scale;
+        return play_adapt_options(&pl->ad[i], ci, &pl->view[i], pl->quality_error,
+                                  pl->prune, opt, max);
+    }
     for (int j = 0; j < n; j++) {
         const WssWorkload *w = &work[j];
         opt[j].level = j;
@@ -214,12 +234,15 @@ static void frame_setup(Player *pl, int f)
     for (int i = 0; i < sc->nobj; i++) {
         pl->present[i] = wss_scene_object_present(&sc->obj[i], f);
         wss_scene_object_model(&sc->obj[i], f, pl->model[i]);
+        if (pl->view)
+            play_adapt_view(&pl->cam, pl->model[i], &pl->view[i]);
     }
 }
 
-/* Draws the frame with the chosen levels; returns its wall time and, in
+/* Draws the frame with the chosen meshes; returns its wall time and, in
  * *cpu, its processor time. */
-static double draw_frame(Player *pl, WssRender *r, const int *choice, WssRenderCounters *per,
+static double draw_frame(Player *pl, WssRender *r, const int *choice,
+                         const WssRenderMesh *const *mesh, WssRenderCounters *per,
                          WssRenderCounters *total, int *rc_out, double *cpu)
 {
     const WssScene *sc = pl->sc;
@@ -237,7 +260,7 @@ static double draw_frame(Player *pl, WssRender *r, const int *choice, WssRenderC
             bound = &po->tex;
         }
         if (!rc)
-            rc = wss_render_draw(r, &po->lv[choice[i]].m, pl->model[i], &pl->cam, &per[i]);
+            rc = wss_render_draw(r, mesh[i], pl->model[i], &pl->cam, &per[i]);
         if (rc)
             *rc_out = rc;
     }
@@ -426,6 +449,8 @@ static double budget_from_path(Player *pl, int frames, double fraction)
     const WssScene *sc = pl->sc;
     double worst = 0;
     WssOption opt[WSS_MAX_LEVELS + 1];
+    const int adapt_on = pl->adapt_on;
+    pl->adapt_on = 0; /* the uniform top levels */
     for (int f = 0; f < frames; f++) {
         frame_setup(pl, f);
         double t = pl->prof.tfixed.value * (pl->prof.scale > 0 ? pl->prof.scale : 1);
@@ -437,6 +462,7 @@ static double budget_from_path(Player *pl, int frames, double fraction)
             }
         worst = t > worst ? t : worst;
     }
+    pl->adapt_on = adapt_on;
     return fraction * worst;
 }
 
@@ -454,6 +480,7 @@ int main(int argc, char **argv)
     int orbit = 0;
     load_scene(op.in, &sc, &orbit);
     char err[1200] = "";
+    int rc = 0;
 
     Player pl = { 0 };
     pl.sc = &sc;
@@ -472,8 +499,26 @@ int main(int argc, char **argv)
     if (!pl.obj || !pl.objset || !pl.model || !pl.present || !pl.work || !choice || !lvl || !per)
         wss_tool_fail(tool, "out of memory");
     for (int i = 0; i < nobj; i++)
-        if (play_object_load(&sc.obj[i], op.profile, stderr, &pl.obj[i], err, sizeof err))
+        if (play_object_load(&sc.obj[i], op.profile, op.adapt != PLAY_ADAPT_UNIFORM, stderr,
+                             &pl.obj[i], err, sizeof err))
             wss_tool_fail(tool, "%s: %s", sc.name, err);
+    const WssRenderMesh **mesh = calloc((size_t)nobj, sizeof *mesh);
+    if (!mesh)
+        wss_tool_fail(tool, "out of memory");
+    if (op.adapt != PLAY_ADAPT_UNIFORM) {
+        pl.ad = calloc((size_t)nobj, sizeof *pl.ad);
+        pl.aci = calloc((size_t)nobj, sizeof *pl.aci);
+        pl.view = calloc((size_t)nobj, sizeof *pl.view);
+        if (!pl.ad || !pl.aci || !pl.view)
+            wss_tool_fail(tool, "out of memory");
+        for (int i = 0; i < nobj; i++)
+            if ((rc = play_adapt_open(&pl.ad[i], (PlayAdaptMode)op.adapt, &pl.obj[i])) != 0)
+                wss_tool_fail(tool, "%s: object %s: cannot set up --adapt %s: %s", sc.name,
+                              sc.obj[i].name, play_adapt_mode_name((PlayAdaptMode)op.adapt),
+                              wss_strerror(rc));
+        pl.adapt_on = 1;
+        pl.prune = op.kind == WSS_CONTROL_PREDICTIVE;
+    }
     for (int i = 0; i < nobj; i++) {
         const float *b = pl.obj[i].lv[0].bounds;
         double lo[3] = { b[0], b[1], b[2] }, hi[3] = { b[3], b[4], b[5] };
@@ -532,7 +577,8 @@ int main(int argc, char **argv)
             wss_tool_usage_error(tool, "--level lists %d levels for %d objects", op.nlevels, nobj);
         cs.fixed_levels = op.levels;
     }
-    cs.max_options = WSS_MAX_LEVELS + 1;
+    cs.max_options = pl.adapt_on ? 2 * (WSS_MAX_LEVELS + 1) * (WSS_ADAPT_EPS_STEPS + 1)
+                                 : WSS_MAX_LEVELS + 1;
     /* Online refinement: each drawn frame's exact counters and measured time
      * refine Equation 1's constants (recursive least squares, control/
      * model_online.c); the next frame is predicted with them before it is
@@ -553,7 +599,7 @@ int main(int argc, char **argv)
         wss_tool_fail(tool, "cannot set up the controller (budget %g ms)", cs.budget_ms);
 
     WssRender *r = NULL;
-    int rc = wss_render_open(&r, &pl.base);
+    rc = wss_render_open(&r, &pl.base);
     if (rc)
         wss_tool_fail(tool, "cannot create the renderer: %s", wss_render_strerror(rc));
 
@@ -585,7 +631,8 @@ int main(int argc, char **argv)
             wss_tool_fail(tool, "%s: cannot write", op.csv);
         fprintf(csv, "frame,predicted_ms,measured_ms,overhead_ms,total_ms,budget_ms,noise,"
                      "level,eps_t,triangles,V,F,S,P,pclipped,pculled,est_S,est_P,objects,"
-                     "controller,estimator,kept,wall_ms,cpu_ms,clock,model\n");
+                     "controller,estimator,kept,wall_ms,cpu_ms,clock,model,adapt,criterion,"
+                     "sent,rebuilt\n");
     }
     FILE *sum = csv == stdout ? stderr : stdout;
     if (op.png_dir)
@@ -599,6 +646,12 @@ int main(int argc, char **argv)
     if (!times || !walls || !cpus || !errs || !noises)
         wss_tool_fail(tool, "out of memory");
     double overhead_hist[8] = { 0 }, sum_over = 0, sum_total = 0, sum_tris = 0, sum_meas = 0;
+    int ad_frames = 0, ad_within = 0; /* frames drawing an adapted mesh */
+    double ad_err = 0;
+    const WssAdaptOption **src = calloc((size_t)nobj, sizeof *src);
+    int *rebuilt = calloc((size_t)nobj, sizeof *rebuilt);
+    if (!src || !rebuilt)
+        wss_tool_fail(tool, "out of memory");
     int within = 0, done = 0, quit = 0;
     for (int f = 0; f < frames && !quit; f++) {
         /* estimation and control, before anything is drawn */
@@ -614,16 +667,35 @@ int main(int argc, char **argv)
         double tfixed = pl.prof.tfixed.value * (pl.prof.scale > 0 ? pl.prof.scale : 1);
         rc = wss_controller_choose(ctl, object_options, &pl, pl.present, tfixed, expect_over,
                                    choice, &ci);
-        double overhead = clock_ms() - t0;
         if (rc)
             wss_tool_fail(tool, "%s: frame %d: estimation failed: %s", sc.name, f,
                           wss_strerror(rc));
+        /* the chosen meshes: a uniform level's own, or the adapted selection
+         * (built here, so its cost counts in the overhead) */
+        int adapted = 0;
+        for (int i = 0; i < nobj; i++) {
+            mesh[i] = NULL, src[i] = NULL, rebuilt[i] = 0;
+            if (choice[i] < 0)
+                continue;
+            if (!pl.adapt_on) {
+                mesh[i] = &pl.obj[i].lv[wss_controller_options(ctl, i).opt[choice[i]].level].m;
+                continue;
+            }
+            src[i] = play_adapt_source(&pl.ad[i], choice[i]);
+            rc = play_adapt_mesh(&pl.ad[i], &pl.obj[i], src[i], &pl.view[i], sc.obj[i].textured,
+                                 op.profile == WSS_PROFILE_MOBILE, &mesh[i], &rebuilt[i]);
+            if (rc)
+                wss_tool_fail(tool, "%s: frame %d: object %s: adapted mesh: %s", sc.name, f,
+                              sc.obj[i].name, wss_strerror(rc));
+            adapted |= src[i]->eps_t < 1.0 || src[i]->view_dependent;
+        }
+        double overhead = clock_ms() - t0;
         overhead_hist[f % 8] = overhead;
 
         WssRenderCounters tot;
         int drc = 0;
         for (long k = 0; k < op.repeat; k++) {
-            walls[k] = draw_frame(&pl, r, choice, per, &tot, &drc, &cpus[k]);
+            walls[k] = draw_frame(&pl, r, choice, mesh, per, &tot, &drc, &cpus[k]);
             times[k] = op.cpu_clock ? cpus[k] : walls[k];
         }
         double wall_med = quantile(walls, (int)op.repeat, 0.5);
@@ -648,6 +720,11 @@ int main(int argc, char **argv)
         errs[done] = meas > 0 ? fabs(ci.predicted_ms - meas) / meas : 0;
         noises[done] = noise;
         within += total <= 1.05 * cs.budget_ms;
+        if (adapted) {
+            ad_frames++;
+            ad_within += total <= 1.05 * cs.budget_ms;
+            ad_err += errs[done];
+        }
         sum_over += overhead, sum_total += total, sum_meas += meas;
         double tris = 0, est_S = 0, est_P = 0;
         for (int i = 0; i < nobj; i++) {
@@ -656,7 +733,10 @@ int main(int argc, char **argv)
                 continue;
             WssOptionList l = wss_controller_options(ctl, i);
             lvl[i] = l.opt[choice[i]].level;
-            const WssWorkload *w = &pl.work[i * (WSS_MAX_LEVELS + 1) + choice[i]];
+            WssWorkload aw;
+            const WssWorkload *w = &pl.work[i * (WSS_MAX_LEVELS + 1) + lvl[i]];
+            if (src[i] && wss_adapt_control_workload(&pl.aci[i], src[i], &aw) == 0)
+                w = &aw;
             if (!w->rejected) {
                 est_S += w->S, est_P += w->P;
                 tris += (double)(per[i].setup);
@@ -668,8 +748,13 @@ int main(int argc, char **argv)
                     total, cs.budget_ms, noise);
             join_int(csv, lvl, nobj);
             fputc(',', csv);
-            for (int i = 0; i < nobj; i++)
-                fprintf(csv, "%s%s", i ? "|" : "", choice[i] < 0 ? "-" : "1");
+            for (int i = 0; i < nobj; i++) {
+                if (choice[i] < 0)
+                    fprintf(csv, "%s-", i ? "|" : "");
+                else
+                    fprintf(csv, "%s%.5g", i ? "|" : "",
+                            wss_controller_options(ctl, i).opt[choice[i]].eps_t);
+            }
             fprintf(csv, ",%lld,%lld,%lld,%lld,%lld,", (long long)tot.setup, (long long)tot.V,
                     (long long)tot.F, (long long)tot.S, (long long)tot.P);
             for (int i = 0; i < nobj; i++)
@@ -680,12 +765,31 @@ int main(int argc, char **argv)
                 double t = (double)(per[i].F + per[i].Fc);
                 fprintf(csv, "%s%.4f", i ? "|" : "", t > 0 ? 1.0 - per[i].setup / t : 0.0);
             }
-            fprintf(csv, ",%.0f,%.0f,%d,%s,%s%s,%d,%.4f,%.4f,%s,%s\n", est_S, est_P, nobj,
+            fprintf(csv, ",%.0f,%.0f,%d,%s,%s%s,%d,%.4f,%.4f,%s,%s", est_S, est_P, nobj,
                     op.kind == WSS_CONTROL_PREDICTIVE ? "predictive"
                     : op.kind == WSS_CONTROL_REACTIVE ? "reactive" : "fixed",
                     wss_estimator_name(op.est),
                     op.per_level && op.est != WSS_EST_EXACT ? "-per-level" : "", ci.kept, wall_med, cpu_med,
                     op.cpu_clock ? "cpu" : "wall", online ? "online" : "calibrated");
+            /* the adapt columns: mode, per object the criterion drawn
+             * (uniform, curvature, silhouette), triangles sent, rebuilt */
+            fprintf(csv, ",%s,", play_adapt_mode_name((PlayAdaptMode)op.adapt));
+            for (int i = 0; i < nobj; i++)
+                fprintf(csv, "%s%s", i ? "|" : "",
+                        choice[i] < 0 ? "-"
+                        : !src[i] || (src[i]->eps_t == 1.0 && !src[i]->view_dependent) ? "uniform"
+                        : src[i]->view_dependent ? "silhouette" : "curvature");
+            fputc(',', csv);
+            for (int i = 0; i < nobj; i++) {
+                if (choice[i] < 0)
+                    fprintf(csv, "%s-", i ? "|" : "");
+                else
+                    fprintf(csv, "%s%d", i ? "|" : "", (int)mesh[i]->nf);
+            }
+            fputc(',', csv);
+            for (int i = 0; i < nobj; i++)
+                fprintf(csv, "%s%d", i ? "|" : "", rebuilt[i]);
+            fputc('\n', csv);
         }
         if (op.png_dir) {
             char png[4200];
@@ -726,13 +830,17 @@ int main(int argc, char **argv)
                      "\"mean_abs_err_pct\": %.3f, \"p95_err_pct\": %.3f, \"max_err_pct\": %.3f, "
                      "\"noise_pct\": %.3f, \"mean_total_ms\": %.4f, \"mean_measured_ms\": %.4f, "
                      "\"mean_overhead_ms\": %.4f, \"overhead_pct\": %.3f, "
-                     "\"mean_triangles\": %.1f, \"scale\": %.4f, \"clock\": \"%s\", \"model\": \"%s\"}\n",
+                     "\"mean_triangles\": %.1f, \"scale\": %.4f, \"clock\": \"%s\", \"model\": \"%s\", "
+                     "\"adapt\": \"%s\", \"adapted_frames\": %d, \"adapted_within_pct\": %.2f, "
+                     "\"adapted_mean_abs_err_pct\": %.3f}\n",
                 cname, wss_estimator_name(op.est), done, cs.budget_ms, within,
                 done ? 100.0 * within / done : 0, 100 * mean_err, 100 * p95, 100 * emax,
                 100 * noise_med, done ? sum_total / done : 0, done ? sum_meas / done : 0,
                 done ? sum_over / done : 0, sum_total > 0 ? 100 * sum_over / sum_total : 0,
                 done ? sum_tris / done : 0, pl.prof.scale, op.cpu_clock ? "cpu" : "wall",
-                online ? "online" : "calibrated");
+                online ? "online" : "calibrated", play_adapt_mode_name((PlayAdaptMode)op.adapt),
+                ad_frames, ad_frames ? 100.0 * ad_within / ad_frames : 0,
+                ad_frames ? 100 * ad_err / ad_frames : 0);
     } else {
         fprintf(sum,
                 "%s: %s, %s controller, %s estimator, %s model, %s clock, budget %.2f ms: %d of %d frames within "
@@ -745,6 +853,12 @@ int main(int argc, char **argv)
                 done ? 100.0 * within / done : 0, 100 * mean_err, 100 * p95, 100 * emax,
                 100 * noise_med, done ? sum_over / done : 0,
                 sum_total > 0 ? 100 * sum_over / sum_total : 0, done ? sum_tris / done : 0);
+        if (op.adapt != PLAY_ADAPT_UNIFORM)
+            fprintf(sum, "%s: --adapt %s: %d frames drew an adapted mesh, %.1f%% of them within "
+                         "budget+5%%, their prediction error mean %.1f%%\n",
+                    tool, play_adapt_mode_name((PlayAdaptMode)op.adapt), ad_frames,
+                    ad_frames ? 100.0 * ad_within / ad_frames : 0,
+                    ad_frames ? 100 * ad_err / ad_frames : 0);
     }
     if (csv && csv != stdout && fclose(csv) != 0)
         wss_tool_fail(tool, "%s: write error", op.csv);
@@ -760,8 +874,12 @@ int main(int argc, char **argv)
     wss_render_close(r);
     wss_controller_close(ctl);
     wss_estimator_close(pl.est);
-    for (int i = 0; i < nobj; i++)
+    for (int i = 0; i < nobj; i++) {
+        if (pl.ad)
+            play_adapt_close(&pl.ad[i]);
         play_object_free(&pl.obj[i]);
+    }
+    free(pl.ad), free(pl.aci), free(pl.view), free(mesh), free(src), free(rebuilt);
     free(pl.obj), free(pl.objset), free(pl.model), free(pl.present), free(pl.work);
     free(choice), free(lvl), free(per), free(drawn), free(online);
     return 0;

@@ -15,7 +15,7 @@ common="--headless --no-drift --no-pin --device $src/play_tiny.profile --repeat 
 "$play" --help >/dev/null || no "--help"
 "$play" >/dev/null 2>&1; [ $? = 2 ] || no "no input must exit 2"
 "$play" "$src/play_tiny.scene" --controller sometimes >/dev/null 2>&1; [ $? = 2 ] || no "bad controller must exit 2"
-"$play" "$src/play_tiny.scene" --adapt curvature $common >/dev/null 2>&1; [ $? = 2 ] || no "--adapt curvature must exit 2 in this build"
+"$play" "$src/play_tiny.scene" --adapt sideways $common >/dev/null 2>&1; [ $? = 2 ] || no "bad --adapt must exit 2"
 "$play" "$tmp/missing.scene" $common >/dev/null 2>"$tmp/err"; [ $? = 1 ] || no "missing scene must exit 1"
 grep -q "missing.scene" "$tmp/err" || no "the message must name the missing file"
 printf 'camera 0 0 0 4 0 0 0\nobject a shape:box\nlevels x\n' >"$tmp/bad.scene"
@@ -50,6 +50,24 @@ awk -F, 'NR > 1 && $1 >= 2 && $8 != "1|1" { bad = 1 } END { exit bad }' "$tmp/f.
 "$play" "$src/play_tiny.scene" $common --frames 3 --controller reactive --csv "$tmp/r.csv" >/dev/null 2>&1 ||
     no "reactive run"
 awk -F, 'NR == 2 && $8 != "0|-1" { bad = 1 } END { exit bad }' "$tmp/r.csv" || no "reactive first level"
+# --adapt: every mode plays; the CSV names each object's criterion, eps_t and
+# the triangles sent; fixed at level 1 in silhouette mode draws the
+# view-dependent eps_t = 1 selection of level 1
+for mode in curvature silhouette auto; do
+    "$play" "$src/play_tiny.scene" $common --frames 4 --budget-ms 50 --adapt $mode \
+        --csv "$tmp/a_$mode.csv" >"$tmp/asum" 2>"$tmp/alog" || { cat "$tmp/alog" >&2; no "--adapt $mode run"; }
+    head -n 1 "$tmp/a_$mode.csv" | tr ',' '\n' >"$tmp/acols"
+    for c in adapt criterion sent rebuilt eps_t; do
+        grep -qx "$c" "$tmp/acols" || no "--adapt $mode: column $c missing"
+    done
+    grep -q "adapted mesh" "$tmp/asum" || no "--adapt $mode: summary of the adapted frames"
+done
+awk -F, 'NR > 1 { split($28, c, "|"); if (c[1] != "curvature" && c[1] != "uniform") bad = 1 }
+         END { exit bad }' "$tmp/a_curvature.csv" || no "curvature mode drew another criterion"
+"$play" "$src/play_tiny.scene" $common --frames 4 --controller fixed --level 1 --adapt silhouette \
+    --csv "$tmp/fs.csv" >/dev/null 2>&1 || no "fixed silhouette run"
+awk -F, 'NR > 1 && $1 >= 2 && ($8 != "1|1" || $9 != "1|1" || $28 != "silhouette|silhouette") { bad = 1 }
+         END { exit bad }' "$tmp/fs.csv" || no "fixed silhouette: level 1, eps_t 1, view-dependent"
 # a single shape plays on an orbit; --json gives one object
 "$play" shape:sphere:80 $common --frames 2 --json >"$tmp/j" 2>/dev/null || no "orbit run"
 grep -q '"within_pct"' "$tmp/j" || no "json summary"

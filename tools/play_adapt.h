@@ -1,0 +1,93 @@
+/* wss-play's non-uniform path (--adapt): an object's operating points made
+ * of the non-uniform and view-dependent selections of codec/wss_adapt.h,
+ * priced for the controller by control/wss_adapt_control.h, and the mesh of
+ * the chosen one built for drawing (Tack et al. 2004, sections 5.2.2-5.2.4). */
+#ifndef WSS_PLAY_ADAPT_H
+#define WSS_PLAY_ADAPT_H
+
+#include "play_objects.h"
+#include "wss_adapt.h"
+#include "wss_adapt_control.h"
+
+typedef enum PlayAdaptMode {
+    PLAY_ADAPT_UNIFORM = 0, /* the uniform levels only (no adapt context) */
+    PLAY_ADAPT_CURVATURE,   /* static non-uniform: every level at every eps_t (curvature
+                               criterion), the uniform levels among them (eps_t = 1) */
+    PLAY_ADAPT_SILHOUETTE,  /* view-dependent: the same with silhouette splits, back-facing
+                               and out-of-frustum patches dropped, for this frame's camera */
+    PLAY_ADAPT_AUTO,        /* both lists together: the controller chooses, per object and
+                               frame, whether view dependence pays */
+} PlayAdaptMode;
+
+/* The names --adapt takes and the CSV writes. */
+const char *play_adapt_mode_name(PlayAdaptMode m);
+
+typedef struct PlayAdapt {
+    PlayAdaptMode mode;
+    WssAdapt *a;
+    int levels;
+    double centre[3], radius;      /* sphere around the object's bounding box (its own
+                                      coordinates) */
+    WssAdaptOption *stat;          /* static options, listed once at open */
+    int nstat;
+    WssAdaptOption *vd;            /* view-dependent options, listed for vd_view */
+    int nvd, have_vd;
+    WssAdaptParams vd_view;
+    int64_t vd_lists;              /* how many times they were listed */
+    WssAdaptOption *in;            /* this frame's options before pricing */
+    int nin;
+    WssOption *priced;             /* ... priced, cheapest first */
+    int *src;                      /* index into `in` of each priced option */
+    int *keep;                     /* index into `priced` of each option given out */
+    int nout;
+    int cap;                       /* room of in, priced, src, keep */
+    /* the drawn mesh of the last play_adapt_mesh that built one */
+    WssRenderMesh m;
+    float bounds[6];
+    float *uv;
+    int32_t *xpos;
+    int32_t buf_nv;
+    int64_t builds, rebuilds;      /* meshes asked for, and those rebuilt */
+} PlayAdapt;
+
+/* Opens the adapt path of po (loaded with keep_sr) up to its top level; mode
+ * PLAY_ADAPT_UNIFORM leaves pa empty. */
+int play_adapt_open(PlayAdapt *pa, PlayAdaptMode mode, const PlayObject *po);
+void play_adapt_close(PlayAdapt *pa);
+
+/* The camera seen from the object: the eye and the six frustum planes in the
+ * object's own coordinates (model: the object's model matrix, column-major),
+ * as wss_adapt's view-dependent parameters take them. */
+void play_adapt_view(const WssCamera *cam, const float model[16], WssAdaptParams *view);
+
+/*
+ * The controller's options of the object for this frame: the mode's options
+ * (view-dependent ones listed again only when the view moved by more than
+ * half WSS_ADAPT_LAG_ANGLE seen from the object), priced by
+ * wss_adapt_control_options on ci (its uniform workloads are this frame's
+ * estimates), then, with prune, kept only where the quality rises with the
+ * cost (an option costing more than a cheaper one for no more quality is
+ * never chosen by the predictive controller; the fixed and reactive ones
+ * pick by level and need every option). Quality: quality_error 0, the triangles predicted set up on
+ * screen; 1, the screen-space error removed, P (1 - sqrt(F0 / T)). A
+ * view-dependent option gets the quality of the static option it refines the
+ * visible surface like (same level, highest eps_t not above its own): it
+ * draws the same triangles where they are seen. Returns the count written
+ * (at most max) or a negative code; play_adapt_source maps them back.
+ */
+int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssAdaptParams *view,
+                       int quality_error, int prune, WssOption *opt, int max);
+
+/* The operating point of option k of the last play_adapt_options. */
+const WssAdaptOption *play_adapt_source(const PlayAdapt *pa, int k);
+
+/* The mesh to draw for operating point o: the uniform level's own mesh for a
+ * static option at eps_t = 1, else wss_adapt_build's (for `view` when o is
+ * view-dependent), with bounds, and texture coordinates (textured) or
+ * fixed-point positions (mobile) made when it was rebuilt. *rebuilt: 1 when
+ * a new selection was built. The mesh stays valid until the next call. */
+int play_adapt_mesh(PlayAdapt *pa, const PlayObject *po, const WssAdaptOption *o,
+                    const WssAdaptParams *view, int textured, int mobile,
+                    const WssRenderMesh **m, int *rebuilt);
+
+#endif

@@ -1,0 +1,289 @@
+/* wss-play's adapt path (tools/play_adapt.c) on a procedural sphere: the
+ * camera seen from the object (eye and frustum planes), the options each
+ * mode gives the controller (cheapest first, quality rising, the mode's kind
+ * only, the uniform top level present), and for every option the mesh drawn:
+ * its triangle count equals the option's analytic count, and a static
+ * selection of the closed sphere is watertight (every directed edge once,
+ * its reverse once). With the camera near the surface, view dependence drops
+ * patches outside the frustum and behind the object. Synthetic profile and
+ * workloads: no timing. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "play_adapt.h"
+
+static int failures;
+#define CHECK(cond, ...)                                                                           \
+    do {                                                                                           \
+        if (!(cond)) {                                                                             \
+            failures++;                                                                            \
+            fprintf(stderr, "FAIL %s:%d: ", __FILE__, __LINE__);                                   \
+            fprintf(stderr, __VA_ARGS__);                                                          \
+            fputc('\n', stderr);                                                                   \
+        }                                                                                          \
+    } while (0)
+
+#define LEVELS 3
+
+static void make_profile(WssDeviceProfile *p)
+{
+    memset(p, 0, sizeof *p);
+    p->version = WSS_DEVICE_PROFILE_VERSION;
+    p->width = 640, p->height = 480;
+    p->tfixed.value = 0.2;
+    p->tmp.value = 2e-5, p->tvl.value = 1e-5, p->tl.value = 1e-5;
+    p->have_mode[WSS_MODE_SMOOTH] = 1;
+    p->trf[WSS_MODE_SMOOTH].value = 6e-5;
+    p->trd[WSS_MODE_SMOOTH].value = 1e-5;
+    p->trs[WSS_MODE_SMOOTH].value = 4e-5;
+    p->trn[WSS_MODE_SMOOTH].value = 1e-5;
+    p->trp[WSS_MODE_SMOOTH].value = 3e-6;
+    p->scale = 1;
+}
+
+static int cmp_edge(const void *pa, const void *pb)
+{
+    const int64_t a = *(const int64_t *)pa, b = *(const int64_t *)pb;
+    return (a > b) - (a < b);
+}
+
+/* 1 when every directed edge of m occurs at most once and, if closed, its
+ * reverse occurs too. */
+static int edges_ok(const WssRenderMesh *m, int closed)
+{
+    int64_t *e = malloc(3 * (size_t)m->nf * sizeof *e);
+    if (!e)
+        return 0;
+    for (int32_t f = 0; f < m->nf; f++)
+        for (int k = 0; k < 3; k++)
+            e[3 * f + k] = (int64_t)m->tri[3 * f + k] * m->nv + m->tri[3 * f + (k + 1) % 3];
+    const size_t n = 3 * (size_t)m->nf;
+    qsort(e, n, sizeof *e, cmp_edge);
+    int ok = 1;
+    for (size_t i = 1; i < n && ok; i++)
+        ok = e[i] != e[i - 1];
+    for (size_t i = 0; i < n && ok && closed; i++) {
+        const int64_t r = (e[i] % m->nv) * m->nv + e[i] / m->nv;
+        ok = bsearch(&r, e, n, sizeof *e, cmp_edge) != NULL;
+    }
+    free(e);
+    return ok;
+}
+
+/* The player's object by hand: every uniform level of sr as a drawable mesh. */
+static void make_object(WssSemiRegular *sr, const WssLattice *lat, PlayObject *po)
+{
+    memset(po, 0, sizeof *po);
+    po->sr = sr, po->lat = *lat, po->levels = LEVELS;
+    for (int j = 0; j <= LEVELS; j++) {
+        WssMesh m = {0};
+        CHECK(wss_sr_to_mesh(sr, lat, j, 0, &m) == 0, "level %d mesh", j);
+        PlayLevel *s = &po->lv[j];
+        s->pos = malloc(3 * (size_t)m.nv * sizeof *s->pos);
+        s->tri = malloc(3 * (size_t)m.nf * sizeof *s->tri);
+        for (int32_t i = 0; i < 3 * m.nv; i++)
+            s->pos[i] = (float)m.pos[i];
+        memcpy(s->tri, m.tri, 3 * (size_t)m.nf * sizeof *s->tri);
+        for (int k = 0; k < 3; k++)
+            s->bounds[k] = 1e30f, s->bounds[k + 3] = -1e30f;
+        for (int32_t i = 0; i < m.nv; i++)
+            for (int k = 0; k < 3; k++) {
+                s->bounds[k] = fminf(s->bounds[k], s->pos[3 * i + k]);
+                s->bounds[k + 3] = fmaxf(s->bounds[k + 3], s->pos[3 * i + k]);
+            }
+        s->m = (WssRenderMesh){.nv = m.nv, .nf = m.nf, .pos = s->pos, .tri = s->tri,
+                               .bounds = s->bounds};
+        wss_mesh_free(&m);
+    }
+}
+
+static void free_object(PlayObject *po)
+{
+    for (int j = 0; j <= LEVELS; j++)
+        free(po->lv[j].pos), free(po->lv[j].tri);
+}
+
+/* Every option of `mode` for camera cam: the list's order and kinds, and
+ * every option's mesh (view-dependent ones each from a fresh context, so
+ * that no lag keeps an older mesh). Returns the fewest triangles of a
+ * view-dependent option at the top level and eps_t = 1 (-1: none). */
+static int64_t check_mode(PlayAdaptMode mode, const PlayObject *po, const WssCamera *cam,
+                          const WssAdaptControlInput *ci)
+{
+    PlayAdapt pa;
+    CHECK(play_adapt_open(&pa, mode, po) == 0, "open %s", play_adapt_mode_name(mode));
+    WssAdaptParams view;
+    play_adapt_view(cam, NULL, &view);
+    WssOption opt[1024];
+    const int n = play_adapt_options(&pa, ci, &view, 0, 1, opt, 1024);
+    CHECK(n > LEVELS + 1, "%s: %d options", play_adapt_mode_name(mode), n);
+    int64_t top_vd = -1;
+    int have_top = 0;
+    for (int k = 0; k < n; k++) {
+        const WssAdaptOption *o = play_adapt_source(&pa, k);
+        CHECK(o != NULL, "source %d", k);
+        if (!o)
+            break;
+        if (k > 0) {
+            CHECK(opt[k].cost_ms > opt[k - 1].cost_ms, "%s: not cheapest first at %d",
+                  play_adapt_mode_name(mode), k);
+            CHECK(opt[k].quality > opt[k - 1].quality, "%s: quality not rising at %d",
+                  play_adapt_mode_name(mode), k);
+        }
+        CHECK(opt[k].level == o->level && opt[k].eps_t == o->eps_t &&
+                  opt[k].triangles == (double)o->triangles,
+              "option %d and its source differ", k);
+        if (mode == PLAY_ADAPT_CURVATURE)
+            CHECK(!o->view_dependent, "curvature: a view-dependent option");
+        if (mode == PLAY_ADAPT_SILHOUETTE)
+            CHECK(o->view_dependent, "silhouette: a static option");
+        have_top |= o->level == LEVELS && o->eps_t == 1.0;
+        if (o->view_dependent && o->level == LEVELS && o->eps_t == 1.0)
+            top_vd = top_vd < 0 || o->triangles < top_vd ? o->triangles : top_vd;
+        PlayAdapt fresh, *use = &pa;
+        if (o->view_dependent) {
+            CHECK(play_adapt_open(&fresh, mode, po) == 0, "open");
+            use = &fresh;
+        }
+        const WssRenderMesh *m = NULL;
+        int rebuilt = 0;
+        CHECK(play_adapt_mesh(use, po, o, &view, 1, 0, &m, &rebuilt) == 0, "mesh %d", k);
+        if (m) {
+            CHECK(m->nf == o->triangles, "%s: option %d (level %d eps_t %g vd %d): %d triangles "
+                  "drawn, %lld counted", play_adapt_mode_name(mode), k, o->level, o->eps_t,
+                  o->view_dependent, (int)m->nf, (long long)o->triangles);
+            CHECK(edges_ok(m, !o->view_dependent), "%s: option %d: %s",
+                  play_adapt_mode_name(mode), k,
+                  o->view_dependent ? "a directed edge twice" : "not watertight");
+            if (o->eps_t == 1.0 && !o->view_dependent)
+                CHECK(m == &po->lv[o->level].m, "uniform option not drawn from its level");
+            else
+                CHECK(m->uv != NULL && m->bounds != NULL, "adapted mesh without uv or bounds");
+        }
+        if (use != &pa)
+            play_adapt_close(&fresh);
+    }
+    CHECK(have_top, "%s: the top level at eps_t = 1 is not offered", play_adapt_mode_name(mode));
+    /* The same frame asked again gives the same list. */
+    WssOption again[1024];
+    int same = play_adapt_options(&pa, ci, &view, 0, 1, again, 1024) == n;
+    for (int k = 0; k < n && same; k++)
+        same = again[k].level == opt[k].level && again[k].eps_t == opt[k].eps_t &&
+               again[k].cost_ms == opt[k].cost_ms && again[k].quality == opt[k].quality &&
+               again[k].triangles == opt[k].triangles;
+    CHECK(same, "%s: a second listing differs", play_adapt_mode_name(mode));
+    /* Unpruned (fixed and reactive controllers): every option of the mode,
+     * each level's eps_t = 1 among them. */
+    const int all = play_adapt_options(&pa, ci, &view, 0, 0, again, 1024);
+    CHECK(all == pa.nin && all >= n, "%s: unpruned %d of %d", play_adapt_mode_name(mode), all,
+          pa.nin);
+    for (int j = 0; j <= LEVELS; j++) {
+        int found = 0;
+        for (int k = 0; k < all; k++)
+            found |= again[k].level == j && again[k].eps_t == 1.0;
+        CHECK(found, "%s: unpruned: level %d eps_t 1 missing", play_adapt_mode_name(mode), j);
+    }
+    play_adapt_close(&pa);
+    return top_vd;
+}
+
+int main(void)
+{
+    WssMesh m = {0};
+    CHECK(wss_shape_make(WSS_SHAPE_SPHERE, 160, &m) == 0, "shape");
+    char err[256] = "";
+    WssSemiRegular *sr = NULL;
+    CHECK(wss_sr_create(m.tri, m.nf, m.nv, LEVELS, &sr, err, sizeof err) == 0, "sr: %s", err);
+    if (!sr)
+        return 1;
+    WssLattice lat;
+    wss_lattice_fit(&m, 16, &lat);
+    int32_t *q = malloc(3 * (size_t)m.nv * sizeof *q);
+    for (int32_t v = 0; v < m.nv; v++)
+        wss_lattice_quantise(&lat, m.pos + 3 * v, q + 3 * v);
+    wss_sr_set_base(sr, q);
+    free(q);
+    for (int j = 0; j < LEVELS; j++)
+        CHECK(wss_loop_predict(sr, j) == 0, "predict");
+    PlayObject po;
+    make_object(sr, &lat, &po);
+
+    double lo[3], hi[3];
+    wss_mesh_bounds(&m, lo, hi);
+    WssCamera cam;
+    wss_camera_view(lo, hi, 30, 20, 1.5, 640, 480, &cam);
+
+    /* The eye seen from the object: for the identity placement, the point the
+     * view maps to the origin; for a placement, the same point brought back. */
+    WssAdaptParams view;
+    play_adapt_view(&cam, NULL, &view);
+    double e[3];
+    for (int r = 0; r < 3; r++)
+        e[r] = cam.view[12 + r] + cam.view[r] * view.eye[0] + cam.view[4 + r] * view.eye[1] +
+               cam.view[8 + r] * view.eye[2];
+    CHECK(fabs(e[0]) + fabs(e[1]) + fabs(e[2]) < 1e-4, "eye maps to %g %g %g", e[0], e[1], e[2]);
+    const float model[16] = {2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 1, -3, 0.5f, 1};
+    WssAdaptParams placed;
+    play_adapt_view(&cam, model, &placed);
+    for (int k = 0; k < 3; k++)
+        CHECK(fabs((2 * placed.eye[k] + model[12 + k]) - view.eye[k]) < 1e-4,
+              "placed eye %d: %g", k, placed.eye[k]);
+    /* The object's centre is inside the six planes, the eye's mirror image
+     * behind the camera is outside one. */
+    const double c[3] = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])};
+    int inside = 1, behind = 1;
+    for (int k = 0; k < 6; k++) {
+        const double *p = view.plane[k];
+        inside &= p[0] * c[0] + p[1] * c[1] + p[2] * c[2] + p[3] >= 0;
+        double b[3];
+        for (int i = 0; i < 3; i++)
+            b[i] = 2 * view.eye[i] - c[i];
+        behind &= p[0] * b[0] + p[1] * b[1] + p[2] * b[2] + p[3] >= 0;
+    }
+    CHECK(view.nplanes == 6 && inside, "centre outside the frustum");
+    CHECK(!behind, "a point behind the camera inside the frustum");
+
+    /* Uniform workloads: growing S with the level, P nearly constant. */
+    WssWorkload uni[LEVELS + 1];
+    for (int j = 0; j <= LEVELS; j++) {
+        memset(&uni[j], 0, sizeof uni[j]);
+        uni[j].mode = WSS_MODE_SMOOTH;
+        uni[j].V = sr->nv[j], uni[j].F = sr->nf[j];
+        uni[j].pculled = 0.5, uni[j].pclipped = 0;
+        uni[j].S = 1500.0 * (1 << j), uni[j].Sd = 1400.0 * (1 << j);
+        uni[j].P = 40000 + 200 * j;
+        uni[j].Fd = 0.5 * sr->nf[j] / (1 + j);
+        uni[j].L = 1, uni[j].pshaded = 0.5, uni[j].light_fast = 1;
+    }
+    WssDeviceProfile prof;
+    make_profile(&prof);
+    WssAdaptControlInput ci;
+    wss_adapt_control_default_input(&ci);
+    ci.profile = &prof, ci.uniform = uni, ci.max_level = LEVELS;
+
+    check_mode(PLAY_ADAPT_CURVATURE, &po, &cam, &ci);
+    const int64_t far_vd = check_mode(PLAY_ADAPT_SILHOUETTE, &po, &cam, &ci);
+    check_mode(PLAY_ADAPT_AUTO, &po, &cam, &ci);
+    /* Near the surface, looking along it: most patches lie outside the
+     * frustum or face away, and view dependence draws far fewer triangles
+     * at the top level than from afar. */
+    WssCamera near;
+    wss_camera_view(lo, hi, 30, 20, 0.45, 640, 480, &near);
+    const int64_t near_vd = check_mode(PLAY_ADAPT_SILHOUETTE, &po, &near, &ci);
+    CHECK(far_vd > 0 && far_vd < sr->nf[LEVELS], "far: %lld of %d triangles", (long long)far_vd,
+          (int)sr->nf[LEVELS]);
+    CHECK(near_vd > 0 && near_vd < far_vd, "near: %lld triangles, far %lld", (long long)near_vd,
+          (long long)far_vd);
+
+    PlayAdapt none;
+    CHECK(play_adapt_open(&none, PLAY_ADAPT_UNIFORM, &po) == 0 && none.a == NULL, "uniform mode");
+    play_adapt_close(&none);
+    free_object(&po);
+    wss_sr_free(sr);
+    wss_mesh_free(&m);
+    if (failures)
+        fprintf(stderr, "%d failures\n", failures);
+    return failures ? 1 : 0;
+}

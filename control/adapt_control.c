@@ -14,6 +14,7 @@ void wss_adapt_control_default_input(WssAdaptControlInput *ci)
 {
     memset(ci, 0, sizeof *ci);
     ci->eps_switch = 0.5;
+    ci->span_rule = WSS_ADAPT_SPANS_BY_TRIANGLES;
     ci->pculled_vd = 0.45;
     ci->scale = 1.0;
 }
@@ -43,6 +44,31 @@ int wss_adapt_control_workload(const WssAdaptControlInput *ci, const WssAdaptOpt
     }
     const WssWorkload *dw = &ci->uniform[d];
     const WssWorkload *sp = o->eps_t < ci->eps_switch ? &ci->uniform[0] : u;
+    double S = sp->S, Sd = sp->Sd, P = sp->P;
+    if (ci->span_rule == WSS_ADAPT_SPANS_BY_TRIANGLES && o->triangles > 0) {
+        /* Spans by the triangle count: a power law between the two uniform
+         * levels whose counts bracket the option's (S grows as sqrt(F)
+         * between uniform levels, 2^j against 4^j). Measured in the player
+         * on figure7: the base mesh's S below eps' under-predicted a level-4
+         * eps_t = 0.47 frame by a factor of 8 (12,775 spans priced, 109,733
+         * drawn), which the controller then chose for its false cheapness. */
+        const double T = (double)o->triangles;
+        int lo = 0;
+        for (int j = 0; j <= o->level; j++)
+            if (ci->uniform[j].F > 0 && ci->uniform[j].F <= T)
+                lo = j;
+        const int hi = lo < o->level ? lo + 1 : lo;
+        const WssWorkload *a = &ci->uniform[lo], *b = &ci->uniform[hi];
+        double t = 0;
+        if (hi != lo && a->F > 0 && b->F > a->F)
+            t = log(T / a->F) / log(b->F / a->F);
+        t = t < 0 ? 0 : t > 1 ? 1 : t;
+        const double sa = a->S > 0 ? a->S : 1, sb = b->S > 0 ? b->S : 1;
+        const double da = a->Sd > 0 ? a->Sd : 1, db = b->Sd > 0 ? b->Sd : 1;
+        S = a->S > 0 && b->S > 0 ? sa * pow(sb / sa, t) : a->S + t * (b->S - a->S);
+        Sd = a->Sd > 0 && b->Sd > 0 ? da * pow(db / da, t) : a->Sd + t * (b->Sd - a->Sd);
+        P = u->P; /* the covered pixels hardly depend on the mesh (RESULTS.md) */
+    }
     const double F = (double)o->triangles, V = (double)o->vertices;
     w->V = V, w->F = F;
     w->Vc = ratio(dw->Vc, dw->V) * V;
@@ -50,7 +76,7 @@ int wss_adapt_control_workload(const WssAdaptControlInput *ci, const WssAdaptOpt
     w->Fd = ratio(dw->Fd, dw->F + dw->Fc) * (F + w->Fc);
     w->pclipped = dw->pclipped;
     w->pculled = o->view_dependent && ci->pculled_vd >= 0 ? ci->pculled_vd : dw->pculled;
-    w->S = sp->S, w->P = sp->P, w->Sd = sp->Sd;
+    w->S = S, w->P = P, w->Sd = Sd < S ? Sd : S;
     return 0;
 }
 

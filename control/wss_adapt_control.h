@@ -19,6 +19,15 @@
 extern "C" {
 #endif
 
+/* How an option's spans (S, Sd) and pixels (P) are priced. */
+typedef enum WssAdaptSpanRule {
+    WSS_ADAPT_SPANS_BY_TRIANGLES = 0, /* default: S and Sd by the option's triangle count, a
+                                         power law between the uniform levels bracketing it;
+                                         P of its uniform level */
+    WSS_ADAPT_SPANS_EPS_SWITCH,       /* section 5.2.3's rule: the base mesh's below
+                                         eps_switch, the uniform level's from it on */
+} WssAdaptSpanRule;
+
 /* What the options are priced with. */
 typedef struct WssAdaptControlInput {
     const WssDeviceProfile *profile; /* Equation 1's constants; must have the workloads' mode */
@@ -26,9 +35,11 @@ typedef struct WssAdaptControlInput {
                                         level j (estimated or measured, as the player has it
                                         for its uniform options); uniform[0] is the base mesh */
     int max_level;                   /* levels 0..max_level are priced; others are skipped */
-    double eps_switch;               /* eps': an option with eps_t below it takes S and P from
-                                        the base mesh, from it on from its uniform level;
-                                        default 0.5 (bunny00 and elephant, RESULTS.md) */
+    double eps_switch;               /* eps' (WSS_ADAPT_SPANS_EPS_SWITCH only): an option with
+                                        eps_t below it takes S and P from the base mesh, from
+                                        it on from its uniform level; default 0.5 (bunny00
+                                        and elephant, RESULTS.md) */
+    WssAdaptSpanRule span_rule;      /* default WSS_ADAPT_SPANS_BY_TRIANGLES */
     double pculled_vd;               /* pculled of view-dependent options (back-facing base
                                         triangles are dropped, the rest still culls); default
                                         0.45 (38-53% measured); < 0: as without */
@@ -40,9 +51,8 @@ typedef struct WssAdaptControlInput {
 void wss_adapt_control_default_input(WssAdaptControlInput *ci);
 
 /*
- * The workload of option o: V and F from its analytic counts; S and P (and
- * the spans with pixels) from the base mesh below eps' and from o's uniform
- * level from it on; the per-triangle fractions (clipped, culled, drawn, the
+ * The workload of option o: V and F from its analytic counts; S, Sd and P
+ * by ci->span_rule; the per-triangle fractions (clipped, culled, drawn, the
  * clipper's output) from the uniform level whose triangle count is nearest
  * o's (log scale); pculled = pculled_vd with view dependence. An option at
  * eps_t = 1 without view dependence is uniform level o->level: its workload

@@ -227,25 +227,39 @@ int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssA
         const WssAdaptOption *q = o->view_dependent ? static_twin(pa, o) : o;
         pa->priced[k].quality = option_quality(ci, q ? q : o, quality_error);
     }
-    /* Cheapest first; an option is given out only when its quality beats
-     * every cheaper one's (the others are dominated). Equal costs: the one of
-     * highest quality. */
+    /* Cheapest first; with prune an option is given out only when its
+     * quality beats every cheaper one's (the others are dominated; equal
+     * costs: the one of highest quality). */
     int m = 0;
     double best = -INFINITY;
-    for (int k = 0; k < n && m < max; k++) {
-        if (!prune) {
-            opt[m] = pa->priced[k];
-            pa->keep[m++] = k;
-            continue;
+    for (int k = 0; k < n; k++) {
+        if (prune) {
+            if (pa->priced[k].quality <= best)
+                continue;
+            if (m > 0 && pa->priced[k].cost_ms == pa->priced[pa->keep[m - 1]].cost_ms)
+                m--; /* same cost, more quality: replaces it */
+            best = pa->priced[k].quality;
         }
-        if (pa->priced[k].quality <= best)
-            continue;
-        if (m > 0 && pa->priced[k].cost_ms == opt[m - 1].cost_ms)
-            m--; /* same cost, more quality: replaces it */
-        best = pa->priced[k].quality;
-        opt[m] = pa->priced[k];
         pa->keep[m++] = k;
     }
+    if (m > max) {
+        /* More than the caller takes: thinned to about max options spread
+         * evenly in log cost, the cheapest and the dearest kept (the
+         * controller's knapsack time grows with the options it weighs). */
+        const double c0 = pa->priced[pa->keep[0]].cost_ms, c1 = pa->priced[pa->keep[m - 1]].cost_ms;
+        const double step = c0 > 0 && c1 > c0 && max > 1 ? pow(c1 / c0, 1.0 / (max - 1)) : 1.0;
+        int t = 1;
+        double next = c0 * step;
+        for (int k = 1; k < m - 1 && t < max - 1; k++)
+            if (pa->priced[pa->keep[k]].cost_ms >= next) {
+                pa->keep[t++] = pa->keep[k];
+                next = pa->priced[pa->keep[k]].cost_ms * step;
+            }
+        pa->keep[t++] = pa->keep[m - 1];
+        m = t;
+    }
+    for (int k = 0; k < m; k++)
+        opt[k] = pa->priced[pa->keep[k]];
     pa->nout = m;
     return m;
 }

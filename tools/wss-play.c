@@ -127,6 +127,9 @@ typedef struct Player {
     WssAdaptParams *view;
     int adapt_on;
     int prune;                    /* 1: dominated options left out (predictive controller) */
+    int opt_cap;                  /* options per object given to the predictive controller:
+                                     128 shared by the objects, at least 8 each (its
+                                     knapsack's time grows with the options it weighs) */
 } Player;
 
 /* Level j's workload from the top level's (section 5.1's extrapolation run
@@ -209,7 +212,7 @@ static int object_options(void *user, int i, WssOption *opt, int max)
         ci->profile = &pl->prof, ci->uniform = work, ci->max_level = po->levels;
         ci->scale = scale;
         return play_adapt_options(&pl->ad[i], ci, &pl->view[i], pl->quality_error,
-                                  pl->prune, opt, max);
+                                  pl->prune, opt, pl->opt_cap < max ? pl->opt_cap : max);
     }
     for (int j = 0; j < n; j++) {
         const WssWorkload *w = &work[j];
@@ -518,6 +521,7 @@ int main(int argc, char **argv)
                               wss_strerror(rc));
         pl.adapt_on = 1;
         pl.prune = op.kind == WSS_CONTROL_PREDICTIVE;
+        pl.opt_cap = pl.prune ? (128 / nobj > 8 ? 128 / nobj : 8) : INT32_MAX;
     }
     for (int i = 0; i < nobj; i++) {
         const float *b = pl.obj[i].lv[0].bounds;

@@ -86,6 +86,12 @@ int main(void)
     WssAdaptControlInput ci;
     wss_adapt_control_default_input(&ci);
     ci.profile = &prof, ci.uniform = uni, ci.max_level = LEVELS;
+    /* The greedy knapsack is exact on convex lists: the checks of the
+     * choice below use section 5.2.3's span rule, whose costs are convex
+     * here; the default rule is checked for its spans. */
+    WssAdaptControlInput by_tri = ci;
+    CHECK(ci.span_rule == WSS_ADAPT_SPANS_BY_TRIANGLES, "default span rule");
+    ci.span_rule = WSS_ADAPT_SPANS_EPS_SWITCH;
     WssOption out[1024];
     int src[1024];
     const int k = wss_adapt_control_options(&ci, in, n, out, src, 1024);
@@ -120,6 +126,19 @@ int main(void)
         vd++;
     }
     CHECK(vd > 0, "no view-dependent option");
+    /* Spans by the triangle count (the default rule): within the uniform
+     * levels' range, never fewer for more triangles at the same level. */
+    for (int i = 0; i < n; i++)
+        for (int k = 0; k < n; k++) {
+            if (in[i].level != in[k].level || in[i].triangles >= in[k].triangles)
+                continue;
+            WssWorkload wi, wk;
+            CHECK(wss_adapt_control_workload(&by_tri, &in[i], &wi) == 0 &&
+                      wss_adapt_control_workload(&by_tri, &in[k], &wk) == 0, "workloads");
+            CHECK(wi.S <= wk.S + 1e-9 && wi.S >= uni[0].S - 1e-9 && wk.S <= uni[in[k].level].S + 1e-9,
+                  "spans: %g triangles %g spans, %g triangles %g spans", (double)in[i].triangles,
+                  wi.S, (double)in[k].triangles, wk.S);
+        }
 
     /* Budgets from below the cheapest to above the dearest. */
     const double c0 = out[0].cost_ms, c1 = out[k - 1].cost_ms;

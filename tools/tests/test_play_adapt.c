@@ -174,6 +174,15 @@ static int64_t check_mode(PlayAdaptMode mode, const PlayObject *po, const WssCam
                again[k].cost_ms == opt[k].cost_ms && again[k].quality == opt[k].quality &&
                again[k].triangles == opt[k].triangles;
     CHECK(same, "%s: a second listing differs", play_adapt_mode_name(mode));
+    /* Thinned to 6: at most 6, the cheapest and the dearest of the pruned
+     * list kept, still cheapest first. */
+    WssOption thin[8];
+    const int nt = play_adapt_options(&pa, ci, &view, 0, 1, thin, 6);
+    CHECK(nt >= 2 && nt <= 6 && thin[0].cost_ms == opt[0].cost_ms &&
+              thin[nt - 1].cost_ms == opt[n - 1].cost_ms,
+          "%s: thinned to %d", play_adapt_mode_name(mode), nt);
+    for (int k = 1; k < nt; k++)
+        CHECK(thin[k].cost_ms > thin[k - 1].cost_ms, "thinned list not cheapest first");
     /* Unpruned (fixed and reactive controllers): every option of the mode,
      * each level's eps_t = 1 among them. */
     const int all = play_adapt_options(&pa, ci, &view, 0, 0, again, 1024);

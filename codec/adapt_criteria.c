@@ -611,6 +611,71 @@ static int patch_back_facing(const WssAdapt *a, int32_t t, const double *eye, do
     return dot3(c, d) / l > sn;
 }
 
+/* The view's part of the codes for p (view dependence on): drop[nbf]
+ * receives the base triangles dropped (back-facing by the cone test plus
+ * extra, or outside the frustum) and vsplit[nbe] is set on the silhouette
+ * edges (their two faces on either side of the eye). Independent of eps_t,
+ * so the options compute it once for every eps_t. */
+static int view_parts(const WssAdapt *a, const WssAdaptParams *p, double extra, uint8_t *drop,
+                      uint8_t *vsplit)
+{
+    const WssSemiRegular *sr = a->sr;
+    uint8_t *front = calloc((size_t)sr->nbf, 1);
+    if (!front)
+        return WSS_ERR_NOMEM;
+    double eye[3];
+    const double scale = (double)(1 << WSS_GUARD_BITS) / a->lat.step;
+    for (int k = 0; k < 3; k++)
+        eye[k] = (p->eye[k] - a->lat.origin[k]) * scale;
+    /* The frustum's planes in lattice coordinates (x = x_lat / scale +
+     * origin), normalised so that the plane's value is a distance. */
+    double pl[6][4];
+    const int np = p->nplanes < 0 ? 0 : p->nplanes > 6 ? 6 : p->nplanes;
+    for (int k = 0; k < np; k++) {
+        const double *q = p->plane[k];
+        const double len = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]) / scale;
+        const double d0 = q[0] * a->lat.origin[0] + q[1] * a->lat.origin[1] +
+                          q[2] * a->lat.origin[2] + q[3];
+        for (int c = 0; c < 3; c++)
+            pl[k][c] = len > 0 ? q[c] / scale / len : 0;
+        pl[k][3] = len > 0 ? d0 / len : 1;
+    }
+    for (int32_t t = 0; t < sr->nbf; t++) {
+        double d[3];
+        sub3(eye, a->centroid + 3 * t, d);
+        front[t] = dot3(a->normal + 3 * t, d) > 0;
+        drop[t] = (uint8_t)patch_back_facing(a, t, eye, extra);
+        /* Outside the frustum: the patch's bounding sphere wholly on the
+         * outer side of one plane (no margin: a patch coming into view
+         * undrops, which makes wss_adapt_build rebuild). */
+        const double *sc = a->cone + 11 * t + 5;
+        for (int k = 0; k < np && !drop[t]; k++)
+            drop[t] = dot3(pl[k], sc) + pl[k][3] < -sc[3];
+    }
+    for (int32_t e = 0; e < sr->nbe; e++) {
+        const int32_t f0 = sr->edge_face[2 * e], f1 = sr->edge_face[2 * e + 1];
+        vsplit[e] = f0 >= 0 && f1 >= 0 && front[f0] != front[f1];
+    }
+    free(front);
+    return 0;
+}
+
+/* Codes for eps_t from the view's part (drop and vsplit NULL: static). split
+ * is scratch of nbe bytes. */
+static int codes_for_eps(const WssAdapt *a, double eps_t, const uint8_t *drop,
+                         const uint8_t *vsplit, uint8_t *split, uint8_t *codes)
+{
+    const WssSemiRegular *sr = a->sr;
+    if (vsplit)
+        memcpy(split, vsplit, (size_t)sr->nbe);
+    else
+        memset(split, 0, (size_t)sr->nbe);
+    const int32_t n = split_count(a, eps_t);
+    for (int32_t i = 0; i < n; i++)
+        split[a->order[i]] = 1;
+    return wss_adapt_codes_from_edges(sr, split, drop, codes);
+}
+
 static int codes_with_margin(const WssAdapt *a, const WssAdaptParams *p, double extra,
                              uint8_t *codes)
 {
@@ -618,54 +683,15 @@ static int codes_with_margin(const WssAdapt *a, const WssAdaptParams *p, double 
         !(p->eps_t <= 1))
         return WSS_ERR_INVAL;
     const WssSemiRegular *sr = a->sr;
-    uint8_t *split = calloc((size_t)sr->nbe, 1);
-    uint8_t *drop = p->view_dependent ? calloc((size_t)sr->nbf, 1) : NULL;
-    uint8_t *front = p->view_dependent ? calloc((size_t)sr->nbf, 1) : NULL;
-    if (!split || (p->view_dependent && (!drop || !front))) {
-        free(split), free(drop), free(front);
-        return WSS_ERR_NOMEM;
-    }
-    const int32_t n = split_count(a, p->eps_t);
-    for (int32_t i = 0; i < n; i++)
-        split[a->order[i]] = 1;
-    if (p->view_dependent) {
-        double eye[3];
-        const double scale = (double)(1 << WSS_GUARD_BITS) / a->lat.step;
-        for (int k = 0; k < 3; k++)
-            eye[k] = (p->eye[k] - a->lat.origin[k]) * scale;
-        /* The frustum's planes in lattice coordinates (x = x_lat / scale +
-         * origin), normalised so that the plane's value is a distance. */
-        double pl[6][4];
-        const int np = p->nplanes < 0 ? 0 : p->nplanes > 6 ? 6 : p->nplanes;
-        for (int k = 0; k < np; k++) {
-            const double *q = p->plane[k];
-            const double len = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]) / scale;
-            const double d0 = q[0] * a->lat.origin[0] + q[1] * a->lat.origin[1] +
-                              q[2] * a->lat.origin[2] + q[3];
-            for (int c = 0; c < 3; c++)
-                pl[k][c] = len > 0 ? q[c] / scale / len : 0;
-            pl[k][3] = len > 0 ? d0 / len : 1;
-        }
-        for (int32_t t = 0; t < sr->nbf; t++) {
-            double d[3];
-            sub3(eye, a->centroid + 3 * t, d);
-            front[t] = dot3(a->normal + 3 * t, d) > 0;
-            drop[t] = (uint8_t)patch_back_facing(a, t, eye, extra);
-            /* Outside the frustum: the patch's bounding sphere wholly on the
-             * outer side of one plane (no margin: a patch coming into view
-             * undrops, which makes wss_adapt_build rebuild). */
-            const double *sc = a->cone + 11 * t + 5;
-            for (int k = 0; k < np && !drop[t]; k++)
-                drop[t] = dot3(pl[k], sc) + pl[k][3] < -sc[3];
-        }
-        for (int32_t e = 0; e < sr->nbe; e++) {
-            const int32_t f0 = sr->edge_face[2 * e], f1 = sr->edge_face[2 * e + 1];
-            if (f0 >= 0 && f1 >= 0 && front[f0] != front[f1])
-                split[e] = 1;
-        }
-    }
-    int rc = wss_adapt_codes_from_edges(sr, split, drop, codes);
-    free(split), free(drop), free(front);
+    uint8_t *split = malloc((size_t)sr->nbe);
+    uint8_t *vsplit = p->view_dependent ? malloc((size_t)sr->nbe) : NULL;
+    uint8_t *drop = p->view_dependent ? malloc((size_t)sr->nbf) : NULL;
+    int rc = !split || (p->view_dependent && (!drop || !vsplit)) ? WSS_ERR_NOMEM : 0;
+    if (!rc && p->view_dependent)
+        rc = view_parts(a, p, extra, drop, vsplit);
+    if (!rc)
+        rc = codes_for_eps(a, p->eps_t, drop, vsplit, split, codes);
+    free(split), free(drop), free(vsplit);
     return rc;
 }
 
@@ -702,7 +728,8 @@ int wss_adapt_options_view(const WssAdapt *a, const WssAdaptParams *view, int ma
 {
     if (!a || (!opts && max_opts > 0) || max_opts < 0 || max_level < 0 || max_level > a->level)
         return WSS_ERR_INVAL;
-    const int modes = view ? 2 : 1;
+    /* view->view_dependent 1: the view-dependent options only */
+    const int first = view && view->view_dependent ? 1 : 0, modes = view ? 2 : 1;
     const int cap = (max_level + 1) * (WSS_ADAPT_EPS_STEPS + 1) * modes;
     WssAdaptOption *all = malloc((size_t)cap * sizeof *all);
     uint8_t *codes = malloc((size_t)a->sr->nbf);
@@ -717,20 +744,27 @@ int wss_adapt_options_view(const WssAdapt *a, const WssAdaptParams *view, int ma
     }
     wss_adapt_count_table(ct, max_level);
     int n = 0, rc = 0;
-    for (int vd = 0; vd < modes && !rc; vd++) {
+    uint8_t *split = malloc((size_t)a->sr->nbe), *vsplit = malloc((size_t)a->sr->nbe);
+    uint8_t *drop = malloc((size_t)a->sr->nbf);
+    if (!split || !vsplit || !drop)
+        rc = WSS_ERR_NOMEM;
+    for (int vd = first; vd < modes && !rc; vd++) {
+        if (vd) {
+            /* as wss_adapt_codes draws it: the drops with the lag margin */
+            WssAdaptParams v = *view;
+            v.view_dependent = 1;
+            rc = view_parts(a, &v, WSS_ADAPT_LAG_ANGLE, drop, vsplit);
+        }
         /* From eps_t = 1 down, so the first of equal counts has the highest
          * eps_t; the codes do not depend on the level, only the counts do. */
         int64_t last[WSS_MAX_LEVELS + 1];
         for (int level = 0; level <= max_level; level++)
             last[level] = -1;
         for (int s = WSS_ADAPT_EPS_STEPS; s >= 0 && !rc; s--) {
-            WssAdaptParams p = {0};
-            if (view)
-                p = *view;
-            p.level = max_level, p.eps_t = (double)s / WSS_ADAPT_EPS_STEPS, p.view_dependent = vd;
-            rc = wss_adapt_codes(a, &p, codes);
+            const double eps_t = (double)s / WSS_ADAPT_EPS_STEPS;
+            rc = codes_for_eps(a, eps_t, vd ? drop : NULL, vd ? vsplit : NULL, split, codes);
             for (int level = 0; level <= max_level && !rc; level++) {
-                WssAdaptOption o = {.level = level, .eps_t = p.eps_t, .view_dependent = vd};
+                WssAdaptOption o = {.level = level, .eps_t = eps_t, .view_dependent = vd};
                 rc = wss_adapt_count_with(a->sr, level, codes, ct, &o.triangles, &o.vertices);
                 if (rc || o.triangles == last[level])
                     continue;
@@ -741,6 +775,7 @@ int wss_adapt_options_view(const WssAdapt *a, const WssAdaptParams *view, int ma
     }
     free(codes);
     free(ct);
+    free(split), free(vsplit), free(drop);
     if (rc) {
         free(all);
         return rc;

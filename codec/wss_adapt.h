@@ -254,9 +254,10 @@ typedef struct WssAdaptOption {
 int wss_adapt_options(const WssAdapt *a, const double *eye, int max_level, WssAdaptOption *opts,
                       int max_opts);
 
-/* The same with the view of `view` (its eye and frustum planes; level, eps_t
- * and view_dependent are ignored): view-dependent options counted as
- * wss_adapt_build draws them for that view. view NULL: static options only. */
+/* The same with the view of `view` (its eye and frustum planes; level and
+ * eps_t are ignored): view-dependent options counted as wss_adapt_build
+ * draws them for that view, and the static ones unless view->view_dependent
+ * is 1 (then only the view-dependent ones). view NULL: static options only. */
 int wss_adapt_options_view(const WssAdapt *a, const WssAdaptParams *view, int max_level,
                            WssAdaptOption *opts, int max_opts);
 

@@ -45,14 +45,26 @@ int wss_adapt_control_workload(const WssAdaptControlInput *ci, const WssAdaptOpt
     const WssWorkload *dw = &ci->uniform[d];
     const WssWorkload *sp = o->eps_t < ci->eps_switch ? &ci->uniform[0] : u;
     double S = sp->S, Sd = sp->Sd, P = sp->P;
-    if (ci->span_rule == WSS_ADAPT_SPANS_BY_TRIANGLES && o->triangles > 0) {
+    /* A view-dependent option refines what is seen like its static twin
+     * (below): its spans and pixels are the twin's. */
+    const WssAdaptOption *twin = NULL;
+    for (int i = 0; o->view_dependent && ci->twins && i < ci->ntwins; i++) {
+        const WssAdaptOption *t = &ci->twins[i];
+        if (!t->view_dependent && t->level == o->level && t->eps_t <= o->eps_t &&
+            (!twin || t->eps_t > twin->eps_t))
+            twin = t;
+    }
+    if (twin && twin->triangles < o->triangles)
+        twin = NULL;
+    const double span_T = twin ? (double)twin->triangles : (double)o->triangles;
+    if (ci->span_rule == WSS_ADAPT_SPANS_BY_TRIANGLES && span_T > 0) {
         /* Spans by the triangle count: a power law between the two uniform
          * levels whose counts bracket the option's (S grows as sqrt(F)
          * between uniform levels, 2^j against 4^j). Measured in the player
          * on figure7: the base mesh's S below eps' under-predicted a level-4
          * eps_t = 0.47 frame by a factor of 8 (12,775 spans priced, 109,733
          * drawn), which the controller then chose for its false cheapness. */
-        const double T = (double)o->triangles;
+        const double T = span_T;
         int lo = 0;
         for (int j = 0; j <= o->level; j++)
             if (ci->uniform[j].F > 0 && ci->uniform[j].F <= T)
@@ -76,6 +88,25 @@ int wss_adapt_control_workload(const WssAdaptControlInput *ci, const WssAdaptOpt
     w->Fd = ratio(dw->Fd, dw->F + dw->Fc) * (F + w->Fc);
     w->pclipped = dw->pclipped;
     w->pculled = o->view_dependent && ci->pculled_vd >= 0 ? ci->pculled_vd : dw->pculled;
+    if (twin && F > 0) {
+        /* The twin's culled triangles at the fraction of the uniform level of
+         * its density, less those view dependence dropped. */
+        int e = 0;
+        double be = INFINITY;
+        for (int j = 0; j <= o->level; j++) {
+            const double f = ci->uniform[j].F;
+            const double dist = f > 0 && twin->triangles > 0
+                ? fabs(log((double)twin->triangles / f)) : INFINITY;
+            if (dist < be)
+                be = dist, e = j;
+        }
+        const WssWorkload *tw = &ci->uniform[e];
+        const double tF = (double)twin->triangles;
+        const double tc = ratio(tw->Fc, tw->F) * tF;
+        const double culled = tw->pculled * (tF + tc) - (tF - F);
+        const double pc = culled / (F + w->Fc);
+        w->pculled = pc < 0 ? 0 : pc > 1 ? 1 : pc;
+    }
     w->S = S, w->P = P, w->Sd = Sd < S ? Sd : S;
     return 0;
 }

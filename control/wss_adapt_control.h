@@ -45,6 +45,16 @@ typedef struct WssAdaptControlInput {
                                         0.45 (38-53% measured); < 0: as without */
     double scale;                    /* factor on every cost (the profile's drift scale);
                                         default 1 */
+    const WssAdaptOption *twins;     /* static options (wss_adapt_options without eye), or
+                                        NULL (default): when given, a view-dependent option's
+                                        pculled follows from its static twin (same level,
+                                        highest eps_t not above its own) instead of
+                                        pculled_vd: the triangles it drops are back-facing or
+                                        outside the view, which the twin would have culled,
+                                        so culled = max(0, twin culled - dropped); and its
+                                        spans and pixels are the twin's (what is seen is
+                                        refined alike) */
+    int ntwins;
 } WssAdaptControlInput;
 
 /* Defaults above; profile and uniform NULL, max_level 0. */

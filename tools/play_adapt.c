@@ -52,15 +52,14 @@ int play_adapt_open(PlayAdapt *pa, PlayAdaptMode mode, const PlayObject *po)
         return WSS_ERR_NOMEM;
     }
     /* Static options do not depend on the view: listed once (0.8 ms for a
-     * 500-face base to level 4, RESULTS.md). */
-    if (mode != PLAY_ADAPT_SILHOUETTE) {
-        rc = wss_adapt_options(pa->a, NULL, po->levels, pa->stat, pa->cap);
-        if (rc < 0) {
-            play_adapt_close(pa);
-            return rc;
-        }
-        pa->nstat = rc;
+     * 500-face base to level 4, RESULTS.md); in silhouette mode they are
+     * not offered, only the twins of the view-dependent ones. */
+    rc = wss_adapt_options(pa->a, NULL, po->levels, pa->stat, pa->cap);
+    if (rc < 0) {
+        play_adapt_close(pa);
+        return rc;
     }
+    pa->nstat = rc;
     return 0;
 }
 
@@ -121,7 +120,8 @@ void play_adapt_view(const WssCamera *cam, const float model[16], WssAdaptParams
 /* 1 when the view moved enough since `was` for the view-dependent counts to
  * be listed again: the eye, seen from any point of the object, turned by
  * more than half WSS_ADAPT_LAG_ANGLE (as wss_adapt_build's own test), or a
- * frustum plane turned by as much or moved by 5% of the object's radius. */
+ * frustum plane turned by as much or moved by 10% of the object's radius
+ * (the counts then lag the view by that much; the mesh drawn does not). */
 static int view_moved(const WssAdaptParams *was, const WssAdaptParams *now, const double *centre,
                       double radius)
 {
@@ -144,7 +144,7 @@ static int view_moved(const WssAdaptParams *was, const WssAdaptParams *now, cons
         if (!(la > 0) || !(lb > 0))
             return 1;
         const double c = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / (la * lb);
-        if (c < cos(half) || fabs(a[3] / la - b[3] / lb) > 0.05 * radius)
+        if (c < cos(half) || fabs(a[3] / la - b[3] / lb) > 0.1 * radius)
             return 1;
     }
     return 0;
@@ -192,12 +192,13 @@ int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssA
         return WSS_ERR_INVAL;
     const int want_vd = pa->mode == PLAY_ADAPT_SILHOUETTE || pa->mode == PLAY_ADAPT_AUTO;
     if (want_vd && view && (!pa->have_vd || view_moved(&pa->vd_view, view, pa->centre, pa->radius))) {
-        /* wss_adapt_options_view lists both kinds; only the view-dependent
-         * ones are kept (the static ones are pa->stat). */
+        /* the static ones are pa->stat, listed once */
         WssAdaptOption *all = malloc((size_t)pa->cap * sizeof *all);
         if (!all)
             return WSS_ERR_NOMEM;
-        int n = wss_adapt_options_view(pa->a, view, pa->levels, all, pa->cap);
+        WssAdaptParams v = *view;
+        v.view_dependent = 1; /* the view-dependent ones only */
+        int n = wss_adapt_options_view(pa->a, &v, pa->levels, all, pa->cap);
         if (n < 0) {
             free(all);
             return n;
@@ -212,11 +213,15 @@ int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssA
         pa->vd_lists++;
     }
     pa->nin = 0;
-    for (int i = 0; i < pa->nstat; i++)
+    for (int i = 0; i < pa->nstat && pa->mode != PLAY_ADAPT_SILHOUETTE; i++)
         pa->in[pa->nin++] = pa->stat[i];
     if (want_vd && pa->have_vd)
         for (int i = 0; i < pa->nvd && pa->nin < pa->cap; i++)
             pa->in[pa->nin++] = pa->vd[i];
+    WssAdaptControlInput c2 = *ci;
+    if (!c2.twins)
+        c2.twins = pa->stat, c2.ntwins = pa->nstat;
+    ci = &c2;
     int n = wss_adapt_control_options(ci, pa->in, pa->nin, pa->priced, pa->src, pa->cap);
     if (n < 0)
         return n;

@@ -28,7 +28,9 @@ typedef struct PlayAdapt {
     int levels;
     double centre[3], radius;      /* sphere around the object's bounding box (its own
                                       coordinates) */
-    WssAdaptOption *stat;          /* static options, listed once at open */
+    WssAdaptOption *stat;          /* static options, listed once at open (offered in
+                                      curvature and auto modes; the twins of the
+                                      view-dependent ones in every mode) */
     int nstat;
     WssAdaptOption *vd;            /* view-dependent options, listed for vd_view */
     int nvd, have_vd;

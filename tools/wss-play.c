@@ -211,6 +211,7 @@ static int object_options(void *user, int i, WssOption *opt, int max)
         wss_adapt_control_default_input(ci);
         ci->profile = &pl->prof, ci->uniform = work, ci->max_level = po->levels;
         ci->scale = scale;
+        ci->twins = pl->ad[i].stat, ci->ntwins = pl->ad[i].nstat;
         return play_adapt_options(&pl->ad[i], ci, &pl->view[i], pl->quality_error,
                                   pl->prune, opt, pl->opt_cap < max ? pl->opt_cap : max);
     }
@@ -254,8 +255,8 @@ static double draw_frame(Player *pl, WssRender *r, const int *choice,
     wss_render_begin_frame(r);
     for (int i = 0; i < sc->nobj; i++) {
         memset(&per[i], 0, sizeof per[i]);
-        if (choice[i] < 0)
-            continue;
+        if (choice[i] < 0 || mesh[i]->nf == 0)
+            continue; /* absent, or every patch dropped by view dependence */
         const PlayObject *po = &pl->obj[i];
         int rc = wss_render_configure(r, &pl->objset[i]);
         if (!rc && sc->obj[i].textured && bound != &po->tex) {

@@ -204,6 +204,63 @@ int wss_adapt_count_with(const WssSemiRegular *sr, int level, const uint8_t *cod
     return 0;
 }
 
+/* wss_adapt_count_with for every level 0..max_level in one pass over the
+ * base (the options list every level of each eps_t; the codes, hot ends and
+ * split states are read once, not once per level). */
+int wss_adapt_count_levels(const WssSemiRegular *sr, int max_level, const uint8_t *codes,
+                           const CountTable *ctp, int64_t *triangles, int64_t *vertices)
+{
+    if (!sr || !codes || !ctp || !triangles || !vertices || max_level < 0 ||
+        max_level > WSS_MAX_LEVELS)
+        return WSS_ERR_INVAL;
+    int any_drop = 0;
+    for (int32_t t = 0; t < sr->nbf && !any_drop; t++)
+        any_drop = (codes[t] & WSS_ADAPT_DROP) != 0;
+    uint8_t *vkept = any_drop ? calloc((size_t)sr->nbv, 1) : NULL;
+    if (any_drop && !vkept)
+        return WSS_ERR_NOMEM;
+    for (int l = 0; l <= max_level; l++)
+        triangles[l] = 0, vertices[l] = any_drop ? 0 : sr->nbv;
+    for (int32_t t = 0; t < sr->nbf; t++) {
+        const unsigned c = codes[t];
+        if (c & WSS_ADAPT_DROP)
+            continue;
+        int64_t boundary[WSS_MAX_LEVELS + 1];
+        for (int l = 0; l <= max_level; l++)
+            boundary[l] = 3;
+        for (int k = 0; k < 3; k++) {
+            const int32_t e = sr->face_edge[3 * t + k];
+            const int hot_ends = (int)((c >> k) & 1u) + (int)((c >> ((k + 1) % 3)) & 1u);
+            const int split = (c & WSS_ADAPT_SPLIT(k)) != 0;
+            const int32_t f0 = sr->edge_face[2 * e], f1 = sr->edge_face[2 * e + 1];
+            const int32_t other = f0 == t ? f1 : f0;
+            const int mine = other < 0 || (codes[other] & WSS_ADAPT_DROP) || t < other;
+            for (int l = 1; l <= max_level; l++) {
+                const int64_t ev = edge_vertices(l, split, hot_ends);
+                if (mine)
+                    vertices[l] += ev;
+                boundary[l] += ev;
+            }
+            if (vkept)
+                vkept[sr->base_tri[3 * t + k]] = 1;
+        }
+        for (int l = 0; l <= max_level; l++) {
+            const int64_t f = ctp->tris[c & 0x3f][l];
+            triangles[l] += f;
+            vertices[l] += 1 + (f - boundary[l]) / 2;
+        }
+    }
+    if (vkept) {
+        int64_t kept = 0;
+        for (int32_t v = 0; v < sr->nbv; v++)
+            kept += vkept[v];
+        for (int l = 0; l <= max_level; l++)
+            vertices[l] += kept;
+        free(vkept);
+    }
+    return 0;
+}
+
 int wss_adapt_needed(const WssSemiRegular *sr, int level, const uint8_t *codes, int8_t *need,
                      int64_t *points)
 {

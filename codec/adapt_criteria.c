@@ -763,10 +763,13 @@ int wss_adapt_options_view(const WssAdapt *a, const WssAdaptParams *view, int ma
         for (int s = WSS_ADAPT_EPS_STEPS; s >= 0 && !rc; s--) {
             const double eps_t = (double)s / WSS_ADAPT_EPS_STEPS;
             rc = codes_for_eps(a, eps_t, vd ? drop : NULL, vd ? vsplit : NULL, split, codes);
+            int64_t tris[WSS_MAX_LEVELS + 1], verts[WSS_MAX_LEVELS + 1];
+            if (!rc)
+                rc = wss_adapt_count_levels(a->sr, max_level, codes, ct, tris, verts);
             for (int level = 0; level <= max_level && !rc; level++) {
-                WssAdaptOption o = {.level = level, .eps_t = eps_t, .view_dependent = vd};
-                rc = wss_adapt_count_with(a->sr, level, codes, ct, &o.triangles, &o.vertices);
-                if (rc || o.triangles == last[level])
+                WssAdaptOption o = {.level = level, .eps_t = eps_t, .view_dependent = vd,
+                                    .triangles = tris[level], .vertices = verts[level]};
+                if (o.triangles == last[level])
                     continue;
                 last[level] = o.triangles;
                 all[n++] = o;

@@ -18,4 +18,9 @@ void wss_adapt_count_table(WssAdaptCountTable *ct, int levels);
 int wss_adapt_count_with(const WssSemiRegular *sr, int level, const uint8_t *codes,
                          const WssAdaptCountTable *ct, int64_t *triangles, int64_t *vertices);
 
+/* The same for every level 0..max_level at once: triangles[] and vertices[]
+ * have max_level + 1 entries. */
+int wss_adapt_count_levels(const WssSemiRegular *sr, int max_level, const uint8_t *codes,
+                           const WssAdaptCountTable *ct, int64_t *triangles, int64_t *vertices);
+
 #endif /* WSS_ADAPT_INTERNAL_H */

@@ -24,6 +24,32 @@ static double ratio(double num, double den)
     return den > 0 ? num / den : 0.0;
 }
 
+/* Before (level, eps_t) a, in the twins' order. */
+static int twin_before(const WssAdaptOption *t, int level, double eps_t)
+{
+    return t->level < level || (t->level == level && t->eps_t <= eps_t);
+}
+
+const WssAdaptOption *wss_adapt_control_twin(const WssAdaptControlInput *ci,
+                                             const WssAdaptOption *o)
+{
+    if (!ci || !o || !ci->twins || ci->ntwins <= 0)
+        return NULL;
+    /* the last twin at or before (o->level, o->eps_t): binary search */
+    int lo = 0, hi = ci->ntwins;
+    while (lo < hi) {
+        const int mid = lo + (hi - lo) / 2;
+        if (twin_before(&ci->twins[mid], o->level, o->eps_t))
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    if (lo == 0)
+        return NULL;
+    const WssAdaptOption *t = &ci->twins[lo - 1];
+    return t->level == o->level && !t->view_dependent ? t : NULL;
+}
+
 int wss_adapt_control_workload(const WssAdaptControlInput *ci, const WssAdaptOption *o,
                                WssWorkload *w)
 {
@@ -47,13 +73,7 @@ int wss_adapt_control_workload(const WssAdaptControlInput *ci, const WssAdaptOpt
     double S = sp->S, Sd = sp->Sd, P = sp->P;
     /* A view-dependent option refines what is seen like its static twin
      * (below): its spans and pixels are the twin's. */
-    const WssAdaptOption *twin = NULL;
-    for (int i = 0; o->view_dependent && ci->twins && i < ci->ntwins; i++) {
-        const WssAdaptOption *t = &ci->twins[i];
-        if (!t->view_dependent && t->level == o->level && t->eps_t <= o->eps_t &&
-            (!twin || t->eps_t > twin->eps_t))
-            twin = t;
-    }
+    const WssAdaptOption *twin = o->view_dependent ? wss_adapt_control_twin(ci, o) : NULL;
     if (twin && twin->triangles < o->triangles)
         twin = NULL;
     const double span_T = twin ? (double)twin->triangles : (double)o->triangles;

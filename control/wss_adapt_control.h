@@ -45,8 +45,9 @@ typedef struct WssAdaptControlInput {
                                         0.45 (38-53% measured); < 0: as without */
     double scale;                    /* factor on every cost (the profile's drift scale);
                                         default 1 */
-    const WssAdaptOption *twins;     /* static options (wss_adapt_options without eye), or
-                                        NULL (default): when given, a view-dependent option's
+    const WssAdaptOption *twins;     /* static options (wss_adapt_options without eye)
+                                        sorted by level, then eps_t ascending, or NULL
+                                        (default): when given, a view-dependent option's
                                         pculled follows from its static twin (same level,
                                         highest eps_t not above its own) instead of
                                         pculled_vd: the triangles it drops are back-facing or
@@ -56,6 +57,11 @@ typedef struct WssAdaptControlInput {
                                         refined alike) */
     int ntwins;
 } WssAdaptControlInput;
+
+/* The static twin of option o in ci->twins: the same level, the highest
+ * eps_t not above o's; NULL if none. */
+const WssAdaptOption *wss_adapt_control_twin(const WssAdaptControlInput *ci,
+                                             const WssAdaptOption *o);
 
 /* Defaults above; profile and uniform NULL, max_level 0. */
 void wss_adapt_control_default_input(WssAdaptControlInput *ci);

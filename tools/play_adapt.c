@@ -21,6 +21,14 @@ static int option_room(int levels)
     return 2 * (levels + 1) * (WSS_ADAPT_EPS_STEPS + 1);
 }
 
+static int cmp_level_eps(const void *pa, const void *pb)
+{
+    const WssAdaptOption *a = pa, *b = pb;
+    if (a->level != b->level)
+        return a->level - b->level;
+    return (a->eps_t > b->eps_t) - (a->eps_t < b->eps_t);
+}
+
 int play_adapt_open(PlayAdapt *pa, PlayAdaptMode mode, const PlayObject *po)
 {
     memset(pa, 0, sizeof *pa);
@@ -60,6 +68,14 @@ int play_adapt_open(PlayAdapt *pa, PlayAdaptMode mode, const PlayObject *po)
         return rc;
     }
     pa->nstat = rc;
+    /* the twins, by level then eps_t (wss_adapt_control_twin's order) */
+    pa->twins = malloc((size_t)(pa->nstat > 0 ? pa->nstat : 1) * sizeof *pa->twins);
+    if (!pa->twins) {
+        play_adapt_close(pa);
+        return WSS_ERR_NOMEM;
+    }
+    memcpy(pa->twins, pa->stat, (size_t)pa->nstat * sizeof *pa->twins);
+    qsort(pa->twins, (size_t)pa->nstat, sizeof *pa->twins, cmp_level_eps);
     return 0;
 }
 
@@ -67,6 +83,7 @@ void play_adapt_close(PlayAdapt *pa)
 {
     wss_adapt_close(pa->a);
     free(pa->stat), free(pa->vd), free(pa->in), free(pa->priced), free(pa->src), free(pa->keep);
+    free(pa->twins);
     free(pa->uv), free(pa->xpos);
     memset(pa, 0, sizeof *pa);
 }
@@ -120,8 +137,9 @@ void play_adapt_view(const WssCamera *cam, const float model[16], WssAdaptParams
 /* 1 when the view moved enough since `was` for the view-dependent counts to
  * be listed again: the eye, seen from any point of the object, turned by
  * more than half WSS_ADAPT_LAG_ANGLE (as wss_adapt_build's own test), or a
- * frustum plane turned by as much or moved by 10% of the object's radius
- * (the counts then lag the view by that much; the mesh drawn does not). */
+ * frustum plane that cuts the object's sphere turned by as much or moved by
+ * 10% of the object's radius (the counts then lag the view by that much;
+ * the mesh drawn does not). */
 static int view_moved(const WssAdaptParams *was, const WssAdaptParams *now, const double *centre,
                       double radius)
 {
@@ -137,6 +155,25 @@ static int view_moved(const WssAdaptParams *was, const WssAdaptParams *now, cons
         return 1;
     if (was->nplanes != now->nplanes)
         return 1;
+    /* The planes matter only while one of them cuts the object's sphere (in
+     * the old view or the new): wholly inside, or wholly outside one plane,
+     * in both views, no patch changes sides. */
+    int cut = 0;
+    for (int v = 0; v < 2 && !cut; v++) {
+        const WssAdaptParams *p = v ? now : was;
+        int out = 0, straddle = 0;
+        for (int k = 0; k < p->nplanes; k++) {
+            const double *q = p->plane[k];
+            const double l = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+            const double d = l > 0 ? (q[0] * centre[0] + q[1] * centre[1] + q[2] * centre[2] + q[3]) / l
+                                   : 0;
+            out |= d < -radius;
+            straddle |= fabs(d) <= radius;
+        }
+        cut = !out && straddle;
+    }
+    if (!cut)
+        return 0;
     for (int k = 0; k < now->nplanes; k++) {
         const double *a = was->plane[k], *b = now->plane[k];
         const double la = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
@@ -151,20 +188,6 @@ static int view_moved(const WssAdaptParams *was, const WssAdaptParams *now, cons
 }
 
 /* ------------------------------------------------------------- options */
-
-/* The static option whose visible refinement view-dependent option o shares:
- * same level, highest eps_t not above o's (the static list holds, per
- * level, the highest eps_t of each distinct count). NULL if none listed. */
-static const WssAdaptOption *static_twin(const PlayAdapt *pa, const WssAdaptOption *o)
-{
-    const WssAdaptOption *best = NULL;
-    for (int i = 0; i < pa->nstat; i++) {
-        const WssAdaptOption *s = &pa->stat[i];
-        if (s->level == o->level && s->eps_t <= o->eps_t && (!best || s->eps_t > best->eps_t))
-            best = s;
-    }
-    return best;
-}
 
 static double option_quality(const WssAdaptControlInput *ci, const WssAdaptOption *o,
                              int quality_error)
@@ -220,7 +243,7 @@ int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssA
             pa->in[pa->nin++] = pa->vd[i];
     WssAdaptControlInput c2 = *ci;
     if (!c2.twins)
-        c2.twins = pa->stat, c2.ntwins = pa->nstat;
+        c2.twins = pa->twins, c2.ntwins = pa->nstat;
     ci = &c2;
     int n = wss_adapt_control_options(ci, pa->in, pa->nin, pa->priced, pa->src, pa->cap);
     if (n < 0)
@@ -229,7 +252,7 @@ int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssA
         return WSS_ERR_INVAL;
     for (int k = 0; k < n; k++) {
         const WssAdaptOption *o = &pa->in[pa->src[k]];
-        const WssAdaptOption *q = o->view_dependent ? static_twin(pa, o) : o;
+        const WssAdaptOption *q = o->view_dependent ? wss_adapt_control_twin(ci, o) : o;
         pa->priced[k].quality = option_quality(ci, q ? q : o, quality_error);
     }
     /* Cheapest first; with prune an option is given out only when its

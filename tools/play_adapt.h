@@ -32,6 +32,7 @@ typedef struct PlayAdapt {
                                       curvature and auto modes; the twins of the
                                       view-dependent ones in every mode) */
     int nstat;
+    WssAdaptOption *twins;         /* the same by level, then eps_t (the pricing's twins) */
     WssAdaptOption *vd;            /* view-dependent options, listed for vd_view */
     int nvd, have_vd;
     WssAdaptParams vd_view;

@@ -211,7 +211,7 @@ static int object_options(void *user, int i, WssOption *opt, int max)
         wss_adapt_control_default_input(ci);
         ci->profile = &pl->prof, ci->uniform = work, ci->max_level = po->levels;
         ci->scale = scale;
-        ci->twins = pl->ad[i].stat, ci->ntwins = pl->ad[i].nstat;
+        ci->twins = pl->ad[i].twins, ci->ntwins = pl->ad[i].nstat;
         return play_adapt_options(&pl->ad[i], ci, &pl->view[i], pl->quality_error,
                                   pl->prune, opt, pl->opt_cap < max ? pl->opt_cap : max);
     }
@@ -864,6 +864,14 @@ int main(int argc, char **argv)
                     tool, play_adapt_mode_name((PlayAdaptMode)op.adapt), ad_frames,
                     ad_frames ? 100.0 * ad_within / ad_frames : 0,
                     ad_frames ? 100 * ad_err / ad_frames : 0);
+        if (op.adapt == PLAY_ADAPT_SILHOUETTE || op.adapt == PLAY_ADAPT_AUTO) {
+            int64_t lists = 0, builds = 0, rebuilds = 0;
+            for (int i = 0; i < nobj; i++)
+                lists += pl.ad[i].vd_lists, builds += pl.ad[i].builds, rebuilds += pl.ad[i].rebuilds;
+            fprintf(sum, "%s: view-dependent options listed %lld times, adapted meshes built %lld "
+                         "times (%lld rebuilt) over %d frames and %d objects\n",
+                    tool, (long long)lists, (long long)builds, (long long)rebuilds, done, nobj);
+        }
     }
     if (csv && csv != stdout && fclose(csv) != 0)
         wss_tool_fail(tool, "%s: write error", op.csv);

@@ -154,6 +154,8 @@ static int64_t check_mode(PlayAdaptMode mode, const PlayObject *po, const WssCam
             CHECK(m->nf == o->triangles, "%s: option %d (level %d eps_t %g vd %d): %d triangles "
                   "drawn, %lld counted", play_adapt_mode_name(mode), k, o->level, o->eps_t,
                   o->view_dependent, (int)m->nf, (long long)o->triangles);
+            CHECK(m->nv == o->vertices, "%s: option %d: %d vertices drawn, %lld counted",
+                  play_adapt_mode_name(mode), k, (int)m->nv, (long long)o->vertices);
             CHECK(edges_ok(m, !o->view_dependent), "%s: option %d: %s",
                   play_adapt_mode_name(mode), k,
                   o->view_dependent ? "a directed edge twice" : "not watertight");

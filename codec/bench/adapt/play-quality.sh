@@ -1,0 +1,45 @@
+#!/bin/sh
+# Quality against frame time over figure7 with the player's modes: for each
+# budget, wss-play's predictive controller with --adapt uniform, curvature and
+# silhouette writes every frame; quality is the image PSNR of every 10th frame
+# against the same frame drawn from the finest uniform level (the full decoded
+# mesh, --controller fixed at the top level), time the mean measured frame
+# plus the controller's overhead. Output: OUT/play-quality.dat (mode, budget,
+# mean ms, mean dB) and OUT/play-quality.png (gnuplot).
+# Usage: play-quality.sh WSS_PLAY OUT [BUDGET_MS...]
+set -eu
+play="$1"; out="$2"; shift 2
+budgets="${*:-3 4 5 6 7 8}"
+mkdir -p "$out"
+common="figure7 --headless --clock cpu --repeat 3"
+taskset -c 1 "$play" $common --controller fixed --level 4 --png-dir "$out/ref" --json >"$out/ref.json" 2>/dev/null
+: >"$out/play-quality.dat"
+for mode in uniform curvature silhouette; do
+    for b in $budgets; do
+        d="$out/$mode-$b"
+        rm -rf "$d"
+        taskset -c 1 "$play" $common --budget-ms "$b" --adapt "$mode" --png-dir "$d" --json >"$d.json" 2>/dev/null
+        ms=$(sed 's/.*"mean_total_ms": \([0-9.]*\).*/\1/' "$d.json")
+        sum=0; n=0
+        for f in "$out"/ref/frame_*0.png; do
+            p=$(compare -metric PSNR "$f" "$d/$(basename "$f")" null: 2>&1 || true)
+            case "$p" in inf*|0) p=99 ;; esac
+            p=${p%% *}
+            sum=$(echo "$sum + $p" | bc -l); n=$((n + 1))
+        done
+        echo "$mode $b $ms $(echo "$sum / $n" | bc -l)" >>"$out/play-quality.dat"
+        rm -rf "$d"
+    done
+done
+gnuplot <<GP
+set terminal pngcairo size 800,560
+set output "$out/play-quality.png"
+set title "figure7: image PSNR against the finest uniform level, by frame time"
+set xlabel "mean frame time incl. control (ms, thread CPU clock)"
+set ylabel "PSNR (dB), every 10th frame"
+set key bottom right
+set grid
+plot "< grep '^uniform' $out/play-quality.dat" using 3:4 with linespoints title "uniform levels", \
+     "< grep '^curvature' $out/play-quality.dat" using 3:4 with linespoints title "static non-uniform (curvature)", \
+     "< grep '^silhouette' $out/play-quality.dat" using 3:4 with linespoints title "view-dependent (silhouette)"
+GP

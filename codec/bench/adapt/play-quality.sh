@@ -1,10 +1,11 @@
 #!/bin/sh
 # Quality against frame time over figure7 with the player's modes: for each
 # budget, wss-play's predictive controller with --adapt uniform, curvature and
-# silhouette writes every frame; quality is the image PSNR of every 10th frame
-# against the same frame drawn from the finest uniform level (the full decoded
-# mesh, --controller fixed at the top level), time the mean measured frame
-# plus the controller's overhead. Output: OUT/play-quality.dat (mode, budget,
+# silhouette writes every frame; quality is the image PSNR (of the mean
+# squared error over every 10th frame, colour channels 0..1) against the same
+# frame drawn from the finest uniform level (the full decoded mesh,
+# --controller fixed at the top level), time the mean measured frame plus the
+# controller's overhead. Output: OUT/play-quality.dat (mode, budget,
 # mean ms, mean dB) and OUT/play-quality.png (gnuplot).
 # Usage: play-quality.sh WSS_PLAY OUT [BUDGET_MS...]
 set -eu
@@ -20,14 +21,14 @@ for mode in uniform curvature silhouette; do
         rm -rf "$d"
         taskset -c 1 "$play" $common --budget-ms "$b" --adapt "$mode" --png-dir "$d" --json >"$d.json" 2>/dev/null
         ms=$(sed 's/.*"mean_total_ms": \([0-9.]*\).*/\1/' "$d.json")
-        sum=0; n=0
+        # PSNR of the mean squared error over the frames (identical frames
+        # count as error 0, not as an arbitrary finite PSNR)
         for f in "$out"/ref/frame_*0.png; do
-            p=$(compare -metric PSNR "$f" "$d/$(basename "$f")" null: 2>&1 || true)
-            case "$p" in inf*|0) p=99 ;; esac
-            p=${p%% *}
-            sum=$(echo "$sum + $p" | bc -l); n=$((n + 1))
-        done
-        echo "$mode $b $ms $(echo "$sum / $n" | bc -l)" >>"$out/play-quality.dat"
+            e=$(compare -metric MSE "$f" "$d/$(basename "$f")" null: 2>&1 || true)
+            e=${e#*(}; echo "${e%)*}"
+        done | awk -v m="$mode" -v b="$b" -v ms="$ms" '{ s += $1; n++ }
+            END { e = s / n; printf "%s %s %s %.3f\n", m, b, ms, (e > 0 ? 10 * log(1 / e) / log(10) : 99) }' \
+            >>"$out/play-quality.dat"
         rm -rf "$d"
     done
 done
@@ -36,7 +37,7 @@ set terminal pngcairo size 800,560
 set output "$out/play-quality.png"
 set title "figure7: image PSNR against the finest uniform level, by frame time"
 set xlabel "mean frame time incl. control (ms, thread CPU clock)"
-set ylabel "PSNR (dB), every 10th frame"
+set ylabel "PSNR (dB) of the mean squared error, every 10th frame"
 set key bottom right
 set grid
 plot "< grep '^uniform' $out/play-quality.dat" using 3:4 with linespoints title "uniform levels", \

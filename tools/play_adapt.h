@@ -72,8 +72,9 @@ void play_adapt_view(const WssCamera *cam, const float model[16], WssAdaptParams
  * cost (an option costing more than a cheaper one for no more quality is
  * never chosen by the predictive controller; the fixed and reactive ones
  * pick by level and need every option), and thinned to `max` spread evenly
- * in log cost when more remain (cheapest and dearest kept). Quality: quality_error 0, the triangles predicted set up on
- * screen; 1, the screen-space error removed, P (1 - sqrt(F0 / T)). A
+ * in log cost when more remain (cheapest and dearest kept). Quality:
+ * quality_error 0, the triangles predicted set up on screen; 1, the
+ * screen-space error removed, P (1 - sqrt(F0 / T)). A
  * view-dependent option gets the quality of the static option it refines the
  * visible surface like (same level, highest eps_t not above its own): it
  * draws the same triangles where they are seen. Returns the count written

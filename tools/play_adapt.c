@@ -1,9 +1,11 @@
 /* wss-play's non-uniform path: see play_adapt.h. */
+#define _POSIX_C_SOURCE 200809L
 #include "play_adapt.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 const char *play_adapt_mode_name(PlayAdaptMode m)
 {
@@ -214,7 +216,15 @@ int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssA
     if (!pa->a || !ci || max < 1)
         return WSS_ERR_INVAL;
     const int want_vd = pa->mode == PLAY_ADAPT_SILHOUETTE || pa->mode == PLAY_ADAPT_AUTO;
-    if (want_vd && view && (!pa->have_vd || view_moved(&pa->vd_view, view, pa->centre, pa->radius))) {
+    /* auto mode, drawn without view dependence for a while: the counts are
+     * refreshed only every 8th frame (their listing is most of its cost) */
+    const int rest = pa->price_overhead && pa->static_streak >= 8 && pa->since_list < 8;
+    pa->since_list++;
+    int listed = 0;
+    if (want_vd && view && !(rest && pa->have_vd) &&
+        (!pa->have_vd || view_moved(&pa->vd_view, view, pa->centre, pa->radius))) {
+        struct timespec t0, t1;
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t0);
         /* the static ones are pa->stat, listed once */
         WssAdaptOption *all = malloc((size_t)pa->cap * sizeof *all);
         if (!all)
@@ -234,7 +244,14 @@ int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssA
         pa->vd_view = *view;
         pa->have_vd = 1;
         pa->vd_lists++;
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t1);
+        const double ms = (t1.tv_sec - t0.tv_sec) * 1e3 + (t1.tv_nsec - t0.tv_nsec) * 1e-6;
+        pa->vd_list_ms = pa->vd_lists == 1 ? ms : 0.9 * pa->vd_list_ms + 0.1 * ms;
+        pa->since_list = 0;
+        listed = 1;
     }
+    if (want_vd)
+        pa->vd_rate = 0.9 * pa->vd_rate + 0.1 * listed;
     pa->nin = 0;
     for (int i = 0; i < pa->nstat && pa->mode != PLAY_ADAPT_SILHOUETTE; i++)
         pa->in[pa->nin++] = pa->stat[i];
@@ -254,6 +271,18 @@ int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssA
         const WssAdaptOption *o = &pa->in[pa->src[k]];
         const WssAdaptOption *q = o->view_dependent ? wss_adapt_control_twin(ci, o) : o;
         pa->priced[k].quality = option_quality(ci, q ? q : o, quality_error);
+        if (pa->price_overhead && o->view_dependent)
+            pa->priced[k].cost_ms += pa->vd_list_ms * pa->vd_rate;
+    }
+    if (pa->price_overhead) {
+        /* the added cost can reorder the list: cheapest first again */
+        for (int k = 1; k < n; k++)
+            for (int j = k; j > 0 && pa->priced[j].cost_ms < pa->priced[j - 1].cost_ms; j--) {
+                const WssOption t = pa->priced[j];
+                pa->priced[j] = pa->priced[j - 1], pa->priced[j - 1] = t;
+                const int u = pa->src[j];
+                pa->src[j] = pa->src[j - 1], pa->src[j - 1] = u;
+            }
     }
     /* Cheapest first; with prune an option is given out only when its
      * quality beats every cheaper one's (the others are dominated; equal
@@ -308,6 +337,7 @@ int play_adapt_mesh(PlayAdapt *pa, const PlayObject *po, const WssAdaptOption *o
     *rebuilt = 0;
     if (!o || o->level < 0 || o->level > po->levels)
         return WSS_ERR_INVAL;
+    pa->static_streak = o->view_dependent ? 0 : pa->static_streak + 1;
     if (o->eps_t == 1.0 && !o->view_dependent) {
         *m = &po->lv[o->level].m;
         return 0;

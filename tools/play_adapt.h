@@ -51,6 +51,14 @@ typedef struct PlayAdapt {
     int32_t *xpos;
     int32_t buf_nv;
     int64_t builds, rebuilds;      /* meshes asked for, and those rebuilt */
+    /* auto mode's price of view dependence itself (price_overhead 1, set by the
+     * player; 0 by default, which keeps the lists deterministic): the
+     * measured cost of listing the view-dependent counts, per frame */
+    int price_overhead;
+    double vd_list_ms;             /* running mean of one listing's time */
+    double vd_rate;                /* running mean of listings per frame */
+    int static_streak;             /* frames drawn in a row without view dependence */
+    int since_list;                /* frames since the last listing */
 } PlayAdapt;
 
 /* Opens the adapt path of po (loaded with keep_sr) up to its top level; mode
@@ -77,7 +85,11 @@ void play_adapt_view(const WssCamera *cam, const float model[16], WssAdaptParams
  * screen-space error removed, P (1 - sqrt(F0 / T)). A
  * view-dependent option gets the quality of the static option it refines the
  * visible surface like (same level, highest eps_t not above its own): it
- * draws the same triangles where they are seen. Returns the count written
+ * draws the same triangles where they are seen. With price_overhead, each
+ * view-dependent option also costs the expected listing time per frame
+ * (vd_list_ms x vd_rate), and while the object has been drawn without view
+ * dependence for 8 frames the counts are listed at most every 8th frame (so
+ * choosing static saves the listing too). Returns the count written
  * (at most max) or a negative code; play_adapt_source maps them back.
  */
 int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssAdaptParams *view,

@@ -521,6 +521,8 @@ int main(int argc, char **argv)
                               sc.obj[i].name, play_adapt_mode_name((PlayAdaptMode)op.adapt),
                               wss_strerror(rc));
         pl.adapt_on = 1;
+        for (int i = 0; i < nobj; i++)
+            pl.ad[i].price_overhead = op.adapt == PLAY_ADAPT_AUTO;
         pl.prune = op.kind == WSS_CONTROL_PREDICTIVE;
         pl.opt_cap = pl.prune ? (128 / nobj > 8 ? 128 / nobj : 8) : INT32_MAX;
     }

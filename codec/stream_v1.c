@@ -359,6 +359,7 @@ static void encode_packet(const PacketJob *pj, WssEcEnc *e)
     const int32_t *par = lo->parent[j];                                                           \
     Models *m = pj->m;                                                                            \
     int32_t prev = -1;                                                                            \
+    int any = 0;                                                                                  \
     for (int32_t i = 0; i < count; i++) {                                                         \
         const int32_t v = ids[i];                                                                 \
         int32_t *c = pj->c + 3 * (int64_t)v;                                                      \
@@ -371,21 +372,25 @@ static void encode_packet(const PacketJob *pj, WssEcEnc *e)
             if (!high) {                                                                          \
                 int ctx = sig_ctx(k, v >= even, pj->pc, par ? par[v] : -1, prev, pj->c, pk);      \
                 ctx += k > 0 && (mag32(c[0]) >> pk) != 0;                                         \
-                if (DEC(d, &m->sig[ctx]))                                                         \
+                if (DEC(d, &m->sig[ctx])) {                                                       \
                     c[k] = DEC(d, &m->sign[k > 0]) ? -(INT32_C(1) << pk) : (INT32_C(1) << pk);    \
+                    any = 1;                                                                      \
+                }                                                                                 \
             } else if (DEC(d, &m->refine[k > 0][high > 1])) {                                     \
                 c[k] = c[k] < 0 ? c[k] - (INT32_C(1) << pk) : c[k] + (INT32_C(1) << pk);          \
             }                                                                                     \
         }                                                                                         \
         prev = v;                                                                                 \
-    }
+    }                                                                                             \
+    return any;
 
-static void decode_packet_fast(const PacketJob *pj, WssEcDec *d)
+/* Both return 1 when a coefficient became significant in the packet. */
+static int decode_packet_fast(const PacketJob *pj, WssEcDec *d)
 {
     DECODE_PACKET_BODY(wss_ec_decode)
 }
 
-static void decode_packet_ref(const PacketJob *pj, WssEcDecRef *d)
+static int decode_packet_ref(const PacketJob *pj, WssEcDecRef *d)
 {
     DECODE_PACKET_BODY(wss_ec_decode_ref)
 }
@@ -696,6 +701,7 @@ void wss_read_default_options(WssReadOptions *o)
     o->margin = 1;
     o->midpoint = 1;
     o->reference = 0;
+    o->stop_level = 1;
 }
 
 /* Regions within the margin of the asked ones (SPEC 10.7): those with a
@@ -810,7 +816,7 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         rc = WSS_ERR_NOMEM;
         goto done;
     }
-    int truncated = 0, max_decoded = 0;
+    int truncated = 0, max_decoded = 0, max_significant = 0;
     int32_t s = 0;
     for (; s < ns && !truncated; s++) {
         /* Level-major sections of levels above the one asked are not needed. */
@@ -849,15 +855,17 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
                 const size_t mi = (size_t)r * (size_t)(want_level + 1) + (size_t)j;
                 PacketJob pj = {&lo, j, l, r, j > 1 ? c->coeff[j - 1] : NULL, c->coeff[j],
                                 &models[mi]};
+                int sig;
                 if (opt->reference) {
                     WssEcDecRef d;
                     wss_ec_dec_ref_init(&d, bytes + p, n);
-                    decode_packet_ref(&pj, &d);
+                    sig = decode_packet_ref(&pj, &d);
                 } else {
                     WssEcDec d;
                     wss_ec_dec_init(&d, bytes + p, n);
-                    decode_packet_fast(&pj, &d);
+                    sig = decode_packet_fast(&pj, &d);
                 }
+                max_significant = sig && j > max_significant ? j : max_significant;
                 last_layer[mi] = l;
                 max_decoded = j > max_decoded ? j : max_decoded;
                 st->packets_decoded++;
@@ -877,7 +885,12 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     st->layers_complete = order == WSS_ORDER_QUALITY ? (int)s : (truncated ? 0 : lo.nlayers);
     if (order == WSS_ORDER_LEVEL && !truncated && opt->max_layer >= 0 && opt->max_layer < lo.nlayers)
         st->layers_complete = opt->max_layer + 1;
-    c->levels = truncated ? max_decoded : want_level;
+    /* A truncated stream stops at the finest level its bits reach (SPEC 10.6
+     * step 6): levels whose coefficients are all still zero would add Loop's
+     * prediction only, at four times the vertices per level. */
+    c->levels = !truncated        ? want_level
+                : opt->stop_level ? max_significant
+                                  : max_decoded;
     for (int j = c->levels + 1; j <= want_level; j++) {
         free(c->coeff[j]);
         c->coeff[j] = NULL;

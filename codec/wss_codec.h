@@ -443,6 +443,11 @@ typedef struct WssReadOptions {
                                    lower end (truncation) */
     int reference;              /* 1: the plain reference range decoder (same output,
                                    slower); default 0: the fast one */
+    int stop_level;             /* 1 (default): a truncated stream decodes up to the
+                                   finest level with a significant (nonzero)
+                                   coefficient; 0: up to the finest level with a
+                                   decoded packet, even if its details are all zero
+                                   (version 1; SPEC 10.6 step 6) */
 } WssReadOptions;
 
 void wss_read_default_options(WssReadOptions *o);

@@ -39,13 +39,14 @@ static void usage(void)
 {
     printf("Usage: %s IN.wss -o OUT.{off,obj,ply,stl} [--level L] [--bytes B] [--no-details]\n"
            "                  [--md5] [--limit] [--layer N] [--regions R,R,...] [--no-margin]\n"
-           "                  [--no-midpoint] [--json]\n"
+           "                  [--no-midpoint] [--all-levels] [--json]\n"
            "Decodes a WSS stream to a mesh.\n\n"
            "  -o OUT         output mesh; the format follows the extension\n"
            "  --level L      the level to decode (default: the finest in the stream)\n"
            "  --bytes B      decode only the first B bytes: their complete packets (version 1:\n"
            "                 every level, to the bit planes received; version 0: whole\n"
-           "                 levels); a truncated stream is not an error\n"
+           "                 levels); a truncated stream is not an error; version 1 stops\n"
+           "                 at the finest level holding a nonzero detail\n"
            "  --no-details   the pure Loop prediction from the base mesh\n"
            "  --md5          print the md5 of the decoded level's binary serialisation\n"
            "  --limit        write Loop limit positions instead of control points\n"
@@ -53,6 +54,8 @@ static void usage(void)
            "  --regions LIST decode only these regions (comma-separated numbers, version 1),\n"
            "                 with the margin that makes their faces exact\n"
            "  --no-margin    with --regions: decode the regions listed and nothing else\n"
+           "  --all-levels   with --bytes: go on to the finest level with a decoded packet,\n"
+           "                 even when its details are all zero (Loop's prediction)\n"
            "  --no-midpoint  bit planes not received count as zero, not as the middle of\n"
            "                 their interval\n"
            "  --json         one JSON object on stdout: level, bytes_used, truncated,\n"
@@ -105,6 +108,8 @@ int main(int argc, char **argv)
             ro.margin = 0;
         } else if (!strcmp(a, "--no-midpoint")) {
             ro.midpoint = 0;
+        } else if (!strcmp(a, "--all-levels")) {
+            ro.stop_level = 0;
         } else if (a[0] == '-' && a[1]) {
             wss_tool_usage_error(tool, "unknown option %s", a);
         } else if (!in) {

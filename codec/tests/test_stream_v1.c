@@ -240,6 +240,17 @@ static void test_truncations(const WssCoded *c, int order)
     free(b);
 }
 
+/* The finest level of c with a nonzero coefficient (0: none). */
+static int finest_significant(const WssCoded *c)
+{
+    int k = 0;
+    for (int j = 1; j <= c->levels; j++)
+        for (int64_t i = 0; i < 3 * (int64_t)nv_of(c, j) && k < j; i++)
+            if (c->coeff[j][i])
+                k = j;
+    return k;
+}
+
 /* max_layer k gives the same values as the prefix ending after section k
  * (quality-major), and max_level the full decode's coarser levels. */
 static void test_limits(const WssCoded *c)
@@ -266,8 +277,21 @@ static void test_limits(const WssCoded *c)
          * decoder reported using. */
         ro.max_layer = -1;
         const size_t used = st.bytes_used;
+        /* The prefix goes on to every level with a decoded packet only when
+         * asked (the default stops at the finest significant one). */
+        ro.stop_level = 0;
         rc = rc ? rc : wss_stream_read_ex(b, used, &ro, &p, &st, err, sizeof err);
         CHECK(rc == 0 && same_coeff(&a, &p, c->levels), "max layer %d against its prefix", k);
+        wss_coded_free(&p);
+        /* By default: the same coefficients down to the finest level with a
+         * nonzero one, and nothing finer. */
+        ro.stop_level = 1;
+        const int sig = finest_significant(&a);
+        rc = rc ? rc : wss_stream_read_ex(b, used, &ro, &p, &st, err, sizeof err);
+        CHECK(rc == 0 && (st.truncated ? p.levels == sig : p.levels == c->levels) &&
+                  same_coeff(&a, &p, p.levels),
+              "max layer %d: its prefix stops at level %d, the finest significant is %d", k,
+              p.levels, sig);
         wss_coded_free(&a);
         wss_coded_free(&p);
     }

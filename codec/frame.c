@@ -5,6 +5,7 @@
  * as in normal meshes (Guskov et al. 2000). */
 #include "frame.h"
 
+#include <math.h>
 #include <stdlib.h>
 
 #include "sr_internal.h"
@@ -13,19 +14,17 @@
 
 uint64_t wss_isqrt64(uint64_t x)
 {
-    /* Bit-by-bit square root: exact floor for every 64-bit x. */
-    uint64_t r = 0, bit = UINT64_C(1) << 62;
-    while (bit > x)
-        bit >>= 2;
-    while (bit) {
-        if (x >= r + bit) {
-            x -= r + bit;
-            r = (r >> 1) + bit;
-        } else {
-            r >>= 1;
-        }
-        bit >>= 2;
-    }
+    /* The double square root (correctly rounded, IEEE 754) lands within one
+     * of the floor; the two corrections make it exact for every 64-bit x, the
+     * result of the former bit-by-bit loop in a few cycles instead of 32
+     * iterations (two roots per frame were most of the synthesis time). */
+    uint64_t r = (uint64_t)sqrt((double)x);
+    if (r > UINT32_MAX)
+        r = UINT32_MAX; /* (double)x rounds up to 2^64 near the top */
+    while (r * r > x)
+        r--;
+    while (r < UINT32_MAX && (r + 1) * (r + 1) <= x)
+        r++;
     return r;
 }
 
@@ -69,11 +68,17 @@ static int normalise(int64_t v[3], int32_t out[3])
 typedef struct FrameCtx {
     const int32_t *p;
     int32_t *frames;
+    const int32_t *coeff; /* NULL: every vertex; else only those with a nonzero detail */
 } FrameCtx;
 
 static void frame_vertex(void *ctx, int32_t v, const int32_t *ring, int m, int boundary)
 {
     const FrameCtx *c = ctx;
+    if (c->coeff) {
+        const int32_t *cv = c->coeff + 3 * (int64_t)v;
+        if (!(cv[0] | cv[1] | cv[2]))
+            return; /* a zero detail needs no frame */
+    }
     const int32_t *pv = c->p + 3 * (int64_t)v;
     int32_t *f = c->frames + 9 * (int64_t)v;
     /* Ring differences, scaled to 24 bits so the cross products fit. */
@@ -116,13 +121,18 @@ static void frame_vertex(void *ctx, int32_t v, const int32_t *ring, int m, int b
     f[8] = (int32_t)wss_round_shift(n0 * u1 - n1 * u0, WSS_FRAME_BITS);
 }
 
-int wss_frames(const WssSemiRegular *sr, int j, int32_t *frames)
+int wss_frames_where(const WssSemiRegular *sr, int j, int32_t *frames, const int32_t *coeff)
 {
     if (!sr || !frames || j < 0 || j > sr->levels || !sr->pos[j])
         return WSS_ERR_INVAL;
-    FrameCtx c = {sr->pos[j], frames};
+    FrameCtx c = {sr->pos[j], frames, coeff};
     wss_sr_for_each_ring(sr, j, frame_vertex, &c);
     return 0;
+}
+
+int wss_frames(const WssSemiRegular *sr, int j, int32_t *frames)
+{
+    return wss_frames_where(sr, j, frames, NULL);
 }
 
 void wss_apply_details(WssSemiRegular *sr, int j, const int32_t *frames, const int32_t *coeff,

@@ -19,6 +19,11 @@ typedef struct WssFrame {
  * n, t1, t2 (caller-owned, 9 * nv[j]). */
 int wss_frames(const WssSemiRegular *sr, int j, int32_t *frames);
 
+/* The same for the vertices whose detail in coeff (3 per vertex, level j) is
+ * nonzero; the other frames are left as they were (wss_apply_details does not
+ * read them). coeff NULL: every vertex, as wss_frames. */
+int wss_frames_where(const WssSemiRegular *sr, int j, int32_t *frames, const int32_t *coeff);
+
 /* Adds the dequantised details of level j: p += round(step (a n + b t1 + c t2) / 2^14). */
 void wss_apply_details(WssSemiRegular *sr, int j, const int32_t *frames, const int32_t *coeff,
                        int32_t step);

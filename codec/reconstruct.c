@@ -42,7 +42,7 @@ int wss_reconstruct(const WssCoded *c, int level, int details, WssSemiRegular **
     for (int j = 0; j < level && !rc; j++) {
         rc = wss_loop_predict(sr, j);
         if (!rc && details && c->coeff[j + 1]) {
-            rc = wss_frames(sr, j + 1, frames);
+            rc = wss_frames_where(sr, j + 1, frames, c->coeff[j + 1]);
             if (!rc)
                 wss_apply_details(sr, j + 1, frames, c->coeff[j + 1], c->quant_step);
         }

@@ -9,6 +9,7 @@ codec_unit_tests = {
   'mesh': files('test_mesh.c'),
   'shapes': files('test_shapes.c'),
   'loop': files('test_loop.c'),
+  'frame': files('test_frame.c'),
   'decimate': files('test_decimate.c'),
   'metric': files('test_metric.c'),
   'encoder': files('test_encoder.c'),

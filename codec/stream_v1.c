@@ -345,32 +345,33 @@ static void encode_packet(const PacketJob *pj, WssEcEnc *e)
     }
 }
 
-/* The decoding side, once for each range decoder (DEC names its decision
- * function). c holds the signed magnitudes known so far. */
-#define DECODE_PACKET_BODY(DEC)                                                                   \
-    const Layout *lo = pj->lo;                                                                    \
-    const int j = pj->j;                                                                          \
-    int p[3];                                                                                     \
-    for (int k = 0; k < 3; k++)                                                                   \
-        p[k] = plane_of(lo, pj->l, j, k);                                                         \
+/* The decoding side. The body is written once and instantiated for each
+ * range decoder (DEC names its decision function) and for the components a
+ * packet codes (components KB..KE-1: a packet codes the normal only, the
+ * tangents only, or all three, since p(l, j, 1) = p(l, j, 2)), so the inner
+ * loop tests no plane range. c holds the signed magnitudes known so far.
+ * Returns 1 when a coefficient became significant. */
+#define DECODE_PACKET_BODY(DEC, KB, KE)                                                           \
     const int32_t *ids = lo->reg_ids[j] + lo->reg_off[j][pj->r];                                  \
     const int32_t count = lo->reg_off[j][pj->r + 1] - lo->reg_off[j][pj->r];                      \
     const int32_t even = lo->nv[j - 1];                                                           \
     const int32_t *par = lo->parent[j];                                                           \
+    const int32_t *pc = pj->pc;                                                                   \
+    int32_t *const cf = pj->c;                                                                    \
     Models *m = pj->m;                                                                            \
     int32_t prev = -1;                                                                            \
     int any = 0;                                                                                  \
     for (int32_t i = 0; i < count; i++) {                                                         \
         const int32_t v = ids[i];                                                                 \
-        int32_t *c = pj->c + 3 * (int64_t)v;                                                      \
-        for (int k = 0; k < 3; k++) {                                                             \
+        int32_t *c = cf + 3 * (int64_t)v;                                                         \
+        const int32_t pv = par ? par[v] : -1;                                                     \
+        const int odd = v >= even;                                                                \
+        for (int k = (KB); k < (KE); k++) {                                                       \
             const int pk = p[k];                                                                  \
-            if (pk < 0 || pk > lo->top)                                                           \
-                continue;                                                                         \
             const uint32_t mag = mag32(c[k]);                                                     \
             const uint32_t high = mag >> (pk + 1);                                                \
             if (!high) {                                                                          \
-                int ctx = sig_ctx(k, v >= even, pj->pc, par ? par[v] : -1, prev, pj->c, pk);      \
+                int ctx = sig_ctx(k, odd, pc, pv, prev, cf, pk);                                  \
                 ctx += k > 0 && (mag32(c[0]) >> pk) != 0;                                         \
                 if (DEC(d, &m->sig[ctx])) {                                                       \
                     c[k] = DEC(d, &m->sign[k > 0]) ? -(INT32_C(1) << pk) : (INT32_C(1) << pk);    \
@@ -384,16 +385,52 @@ static void encode_packet(const PacketJob *pj, WssEcEnc *e)
     }                                                                                             \
     return any;
 
-/* Both return 1 when a coefficient became significant in the packet. */
-static int decode_packet_fast(const PacketJob *pj, WssEcDec *d)
+/* An empty packet: every decision is 0 (SPEC 10.5: the bytes past the end
+ * read as 0, and a zero code value stays below every split), so nothing
+ * becomes significant and no refinement bit is set, but each decision still
+ * adapts its context. This decides 0 and adapts, without a range decoder. */
+static inline int zero_decision(void *unused, WssEcCtx *c)
 {
-    DECODE_PACKET_BODY(wss_ec_decode)
+    (void)unused;
+    wss_ec_adapt_select(c, 0);
+    return 0;
 }
 
-static int decode_packet_ref(const PacketJob *pj, WssEcDecRef *d)
-{
-    DECODE_PACKET_BODY(wss_ec_decode_ref)
-}
+#define DECODE_PACKET_VARIANTS(NAME, DEC, DTYPE)                                                  \
+    static inline __attribute__((always_inline)) int NAME##_body(                                 \
+        const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p, int kb, int ke)     \
+    {                                                                                             \
+        DECODE_PACKET_BODY(DEC, kb, ke)                                                           \
+    }                                                                                             \
+    static int NAME##_n(const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p)     \
+    {                                                                                             \
+        return NAME##_body(pj, d, lo, j, p, 0, 1);                                                \
+    }                                                                                             \
+    static int NAME##_t(const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p)     \
+    {                                                                                             \
+        return NAME##_body(pj, d, lo, j, p, 1, 3);                                                \
+    }                                                                                             \
+    static int NAME##_a(const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p)     \
+    {                                                                                             \
+        return NAME##_body(pj, d, lo, j, p, 0, 3);                                                \
+    }                                                                                             \
+    static int NAME(const PacketJob *pj, DTYPE *d)                                                \
+    {                                                                                             \
+        const Layout *lo = pj->lo;                                                                \
+        const int j = pj->j;                                                                      \
+        int p[3];                                                                                 \
+        for (int k = 0; k < 3; k++)                                                               \
+            p[k] = plane_of(lo, pj->l, j, k);                                                     \
+        const int n = p[0] >= 0 && p[0] <= lo->top, t = p[1] >= 0 && p[1] <= lo->top;            \
+        return n && t ? NAME##_a(pj, d, lo, j, p)                                                 \
+               : n    ? NAME##_n(pj, d, lo, j, p)                                                 \
+               : t    ? NAME##_t(pj, d, lo, j, p)                                                 \
+                      : 0;                                                                        \
+    }
+
+DECODE_PACKET_VARIANTS(decode_packet_fast, wss_ec_decode, WssEcDec)
+DECODE_PACKET_VARIANTS(decode_packet_ref, wss_ec_decode_ref, WssEcDecRef)
+DECODE_PACKET_VARIANTS(decode_packet_empty, zero_decision, void)
 
 /* ------------------------------------------------------------ order */
 
@@ -860,10 +897,12 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
                     WssEcDecRef d;
                     wss_ec_dec_ref_init(&d, bytes + p, n);
                     sig = decode_packet_ref(&pj, &d);
-                } else {
+                } else if (n) {
                     WssEcDec d;
                     wss_ec_dec_init(&d, bytes + p, n);
                     sig = decode_packet_fast(&pj, &d);
+                } else {
+                    sig = decode_packet_empty(&pj, NULL);
                 }
                 max_significant = sig && j > max_significant ? j : max_significant;
                 last_layer[mi] = l;

@@ -18,6 +18,7 @@ void wss_coded_free(WssCoded *c)
         free(c->coeff[j]);
     free(c->face_region);
     free(c->region_decoded);
+    free(c->region_levels);
     memset(c, 0, sizeof *c);
 }
 

@@ -741,32 +741,70 @@ void wss_read_default_options(WssReadOptions *o)
     o->stop_level = 1;
 }
 
-/* Regions within the margin of the asked ones (SPEC 10.7): those with a
- * face within WSS_REGION_MARGIN vertex rings of an asked face. */
-static int add_margin(const WssSemiRegular *sr, const int32_t *face_region, uint8_t *want,
-                      uint8_t *face_mark, int rings)
+/* Vertex rings of the base faces around a set (SPEC 10.7): dist[f] holds 0
+ * for the faces of the set and 255 for the others; on return, i + 1 for the
+ * faces with a corner on a face at i, up to `rings`; 255 beyond. */
+static int face_rings(const WssSemiRegular *sr, uint8_t *dist, int rings)
 {
     const struct WssSrTopology *tp = sr->topo;
-    for (int32_t f = 0; f < sr->nbf; f++)
-        face_mark[f] = want[face_region[f]] != 0;
+    const size_t nbv = sr->nbv > 0 ? (size_t)sr->nbv : 1;
+    uint8_t *vmark = malloc(nbv);
+    if (!vmark)
+        return WSS_ERR_NOMEM;
     for (int k = 0; k < rings; k++) {
-        /* A face joins the ring when one of its corners is a corner of a marked face. */
-        uint8_t *vmark = calloc((size_t)sr->nbv, 1);
-        if (!vmark)
-            return WSS_ERR_NOMEM;
+        /* A face joins ring k + 1 when one of its corners is a corner of a face of ring k. */
+        memset(vmark, 0, nbv);
         for (int32_t f = 0; f < sr->nbf; f++)
-            if (face_mark[f])
+            if (dist[f] == k)
                 for (int c = 0; c < 3; c++)
                     vmark[sr->base_tri[3 * f + c]] = 1;
         for (int32_t v = 0; v < sr->nbv; v++)
             if (vmark[v])
                 for (int32_t i = tp->fan_off[v]; i < tp->fan_off[v + 1]; i++)
-                    face_mark[tp->fan_face[i]] = 1;
-        free(vmark);
+                    if (dist[tp->fan_face[i]] > k + 1)
+                        dist[tp->fan_face[i]] = (uint8_t)(k + 1);
     }
+    free(vmark);
+    return 0;
+}
+
+/* The margin level j needs in a decode to level L (SPEC 10.7): level 1 the
+ * full WSS_REGION_MARGIN rings; a finer level only the owners of the vertices
+ * within D_j <= 3 level-j edges of the asked faces, which lie on the first
+ * ring of faces (2^j > 3 level-j edges cross at most one base face), so 2
+ * rings; the finest level (D_L = 0) the owners of the asked faces' own
+ * vertices, 1 ring. */
+static int margin_rings(int j, int levels)
+{
+    return j <= 1 ? WSS_REGION_MARGIN : j >= levels ? 1 : 2;
+}
+
+/* The finest level decoded of each region (rlev) for the asked regions
+ * (want: flags in, and out: set for every region decoded at level 1). */
+static int add_margin(const WssSemiRegular *sr, const int32_t *face_region, int32_t nregions,
+                      int levels, uint8_t *want, uint8_t *rlev, uint8_t *dist)
+{
     for (int32_t f = 0; f < sr->nbf; f++)
-        if (face_mark[f])
-            want[face_region[f]] = 1;
+        dist[f] = want[face_region[f]] ? 0 : 255;
+    const int rc = face_rings(sr, dist, WSS_REGION_MARGIN);
+    if (rc)
+        return rc;
+    uint8_t *near = malloc((size_t)nregions);
+    if (!near)
+        return WSS_ERR_NOMEM;
+    memset(near, 255, (size_t)nregions);
+    for (int32_t f = 0; f < sr->nbf; f++)
+        if (dist[f] < near[face_region[f]])
+            near[face_region[f]] = dist[f];
+    for (int32_t r = 0; r < nregions; r++) {
+        int top = 0;
+        for (int j = 1; j <= levels; j++)
+            if (near[r] <= margin_rings(j, levels))
+                top = j;
+        rlev[r] = (uint8_t)top;
+        want[r] = near[r] <= WSS_REGION_MARGIN;
+    }
+    free(near);
     return 0;
 }
 
@@ -797,7 +835,7 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     Layout lo = {0};
     Models *models = NULL;
     Section sec = {0};
-    uint8_t *want = NULL, *face_mark = NULL;
+    uint8_t *want = NULL, *face_mark = NULL, *rlev = NULL;
     int32_t *last_layer = NULL;
     char why[256] = "";
     if ((rc = wss_sr_create(c->base_tri, c->nbf, c->nbv, want_level, &sr, why, sizeof why)) != 0) {
@@ -821,9 +859,10 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     const size_t nm = (size_t)lo.nregions * (size_t)(want_level + 1);
     models = malloc((nm ? nm : 1) * sizeof *models);
     want = calloc((size_t)lo.nregions, 1);
+    rlev = malloc((size_t)lo.nregions);
     face_mark = malloc((size_t)c->nbf);
     last_layer = malloc((nm ? nm : 1) * sizeof *last_layer);
-    if (!models || !want || !face_mark || !last_layer) {
+    if (!models || !want || !rlev || !face_mark || !last_layer) {
         rc = WSS_ERR_NOMEM;
         goto done;
     }
@@ -832,11 +871,14 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     if (opt->region_mask) {
         for (int32_t r = 0; r < lo.nregions && r < opt->region_count; r++)
             want[r] = opt->region_mask[r] != 0;
-        if (opt->margin &&
-            (rc = add_margin(sr, lo.face_region, want, face_mark, WSS_REGION_MARGIN)) != 0)
+        for (int32_t r = 0; r < lo.nregions; r++)
+            rlev[r] = want[r] ? (uint8_t)want_level : 0;
+        if (opt->margin && (rc = add_margin(sr, lo.face_region, lo.nregions, want_level, want,
+                                            rlev, face_mark)) != 0)
             goto done;
     } else {
         memset(want, 1, (size_t)lo.nregions);
+        memset(rlev, want_level, (size_t)lo.nregions);
     }
     for (int j = 1; j <= want_level; j++)
         if (!(c->coeff[j] = wss_alloc_large(3 * (size_t)nv[j] * sizeof(int32_t)))) {
@@ -880,7 +922,7 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
             }
             int j, l, r;
             packet_at(&full, order, s, i, &j, &l, &r);
-            const int wanted = j <= want_level && want[r] &&
+            const int wanted = j <= rlev[r] &&
                                (opt->max_layer < 0 || l <= opt->max_layer);
             if (wanted) {
                 if (n && (uint16_t)wss_crc32(0, bytes + p, n) != sec.check[i]) {
@@ -973,14 +1015,20 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     c->nregions = lo.nregions;
     c->face_region = lo.face_region;
     lo.face_region = NULL;
+    /* Decoded: at every level of the decode (margins thin out with the level). */
+    for (int32_t r = 0; r < lo.nregions; r++)
+        want[r] = want[r] && rlev[r] >= c->levels;
     c->region_decoded = want;
     want = NULL;
+    c->region_levels = rlev;
+    rlev = NULL;
     rc = 0;
 done:
     free(sec.plen);
     free(sec.check);
     free(models);
     free(want);
+    free(rlev);
     free(face_mark);
     free(last_layer);
     layout_free(&lo);
@@ -992,7 +1040,8 @@ done:
 
 /* Faces whose synthesis a decode of the regions in `decoded` reproduces bit
  * for bit (SPEC 10.7): those with every face within WSS_REGION_MARGIN vertex
- * rings in a decoded region. */
+ * rings in a decoded region; and, for the decode c holds, those whose level-j
+ * margin (margin_rings) lies in regions decoded to level j, at every level. */
 int wss_region_exact_faces(const WssCoded *c, const uint8_t *decoded, uint8_t *exact)
 {
     if (!c || !decoded || !exact || !c->face_region)
@@ -1001,32 +1050,31 @@ int wss_region_exact_faces(const WssCoded *c, const uint8_t *decoded, uint8_t *e
     int rc = wss_sr_create(c->base_tri, c->nbf, c->nbv, 0, &sr, NULL, 0);
     if (rc)
         return rc;
-    const struct WssSrTopology *tp = sr->topo;
-    /* Distance in vertex rings from the faces not decoded. */
-    uint8_t *bad = malloc((size_t)c->nbf), *vbad = malloc((size_t)c->nbv);
-    if (!bad || !vbad) {
-        free(bad), free(vbad), wss_sr_free(sr);
+    uint8_t *dist = malloc((size_t)c->nbf), *lv = malloc((size_t)c->nbf);
+    if (!dist || !lv) {
+        free(dist), free(lv), wss_sr_free(sr);
         return WSS_ERR_NOMEM;
     }
+    /* Distance in vertex rings from the faces not decoded. */
     for (int32_t f = 0; f < c->nbf; f++)
-        bad[f] = !decoded[c->face_region[f]];
-    for (int k = 0; k < WSS_REGION_MARGIN; k++) {
-        memset(vbad, 0, (size_t)c->nbv);
+        dist[f] = decoded[c->face_region[f]] ? 255 : 0;
+    rc = face_rings(sr, dist, WSS_REGION_MARGIN);
+    for (int32_t f = 0; f < c->nbf; f++)
+        exact[f] = dist[f] > WSS_REGION_MARGIN, lv[f] = c->region_levels != NULL;
+    for (int j = 1; j <= c->levels && c->region_levels && !rc; j++) {
+        const int m = margin_rings(j, c->levels);
         for (int32_t f = 0; f < c->nbf; f++)
-            if (bad[f])
-                for (int q = 0; q < 3; q++)
-                    vbad[c->base_tri[3 * f + q]] = 1;
-        for (int32_t v = 0; v < c->nbv; v++)
-            if (vbad[v])
-                for (int32_t i = tp->fan_off[v]; i < tp->fan_off[v + 1]; i++)
-                    bad[tp->fan_face[i]] = 1;
+            dist[f] = c->region_levels[c->face_region[f]] >= j ? 255 : 0;
+        rc = face_rings(sr, dist, m);
+        for (int32_t f = 0; f < c->nbf; f++)
+            lv[f] &= dist[f] > m;
     }
     for (int32_t f = 0; f < c->nbf; f++)
-        exact[f] = !bad[f];
-    free(bad);
-    free(vbad);
+        exact[f] |= lv[f];
+    free(dist);
+    free(lv);
     wss_sr_free(sr);
-    return 0;
+    return rc;
 }
 
 int wss_stream_packets(const uint8_t *bytes, size_t len, WssStreamInfo *info,

@@ -281,7 +281,10 @@ typedef struct WssCoded {
      * each base face and, per region, whether its packets were decoded. */
     int32_t nregions;
     int32_t *face_region;     /* nbf region numbers */
-    uint8_t *region_decoded;  /* nregions flags */
+    uint8_t *region_decoded;  /* nregions flags: decoded at every level */
+    uint8_t *region_levels;   /* nregions: the finest level whose packets of the
+                                 region were decoded (0: none); the margin of a
+                                 region decode thins out with the level (SPEC 10.7) */
 } WssCoded;
 
 /* Frees the arrays and zeroes *c. */
@@ -469,7 +472,10 @@ int wss_stream_read_ex(const uint8_t *bytes, size_t len, const WssReadOptions *o
 
 /* The base faces that a decode of c (from wss_stream_read_ex, version 1)
  * reproduces bit for bit at every level: exact[f] = 1 when every face within
- * WSS_REGION_MARGIN vertex rings of f lies in a region with decoded[r] != 0
+ * WSS_REGION_MARGIN vertex rings of f lies in a region with decoded[r] != 0,
+ * or (for the decode c holds, from c->region_levels) when every level's margin
+ * of f, which thins out with the level (SPEC 10.7), lies in regions decoded to
+ * that level
  * (decoded: c->region_decoded, or any set of c->nregions flags). exact has
  * c->nbf entries (caller-owned). */
 int wss_region_exact_faces(const WssCoded *c, const uint8_t *decoded, uint8_t *exact);

@@ -592,6 +592,11 @@ int main(int argc, char **argv)
         return 1;
     test_regions(&big, 16);
     wss_coded_free(&big);
+    /* Three levels: the margin thins out from level 1's to the finest one's. */
+    if (make_coded(WSS_SHAPE_SPHERE, 1280, 3, 64, &big))
+        return 1;
+    test_regions(&big, 24);
+    wss_coded_free(&big);
     printf("%s\n", failures ? "FAILED" : "all version-1 stream checks passed");
     return failures ? 1 : 0;
 }

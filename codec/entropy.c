@@ -203,15 +203,9 @@ void wss_ec_dec_init(WssEcDec *d, const uint8_t *buf, size_t len)
     wss_ec_dec_refill(d);
 }
 
-/* Near the end: one byte at a time, zeros once the buffer is used up. */
 void wss_ec_dec_refill_slow(WssEcDec *d)
 {
-    while (d->k < 32) {
-        const uint64_t b = d->p < d->end ? *d->p++ : 0u;
-        d->win |= b << (24 - d->k);
-        d->pulled++;
-        d->k += 8;
-    }
+    wss_ec_dec_refill_tail(d);
 }
 
 /* ------------------------------------------ signed integer binarisation */

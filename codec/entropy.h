@@ -113,6 +113,19 @@ typedef struct WssEcDec {
 void wss_ec_dec_init(WssEcDec *d, const uint8_t *buf, size_t len);
 void wss_ec_dec_refill_slow(WssEcDec *d);
 
+/* Near the end: one byte at a time, zeros once the buffer is used up. Inline
+ * so that a decoder kept in a local variable never has its address taken and
+ * stays in registers across decisions. */
+static inline void wss_ec_dec_refill_tail(WssEcDec *d)
+{
+    while (d->k < 32) {
+        const uint64_t b = d->p < d->end ? *d->p++ : 0u;
+        d->win |= b << (24 - d->k);
+        d->pulled++;
+        d->k += 8;
+    }
+}
+
 /* Tops the look-ahead up to 32 bits, 4 bytes at a time away from the end. */
 static inline void wss_ec_dec_refill(WssEcDec *d)
 {
@@ -125,7 +138,7 @@ static inline void wss_ec_dec_refill(WssEcDec *d)
         d->pulled += (size_t)n;
         d->k += 8 * n;
     } else {
-        wss_ec_dec_refill_slow(d);
+        wss_ec_dec_refill_tail(d);
     }
 }
 

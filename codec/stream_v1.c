@@ -389,7 +389,11 @@ static void encode_packet(const PacketJob *pj, WssEcEnc *e)
  * read as 0, and a zero code value stays below every split), so nothing
  * becomes significant and no refinement bit is set, but each decision still
  * adapts its context. This decides 0 and adapts, without a range decoder. */
-static inline int zero_decision(void *unused, WssEcCtx *c)
+typedef struct NoDecoder {
+    int unused;
+} NoDecoder;
+
+static inline int zero_decision(NoDecoder *unused, WssEcCtx *c)
 {
     (void)unused;
     wss_ec_adapt_select(c, 0);
@@ -402,17 +406,27 @@ static inline int zero_decision(void *unused, WssEcCtx *c)
     {                                                                                             \
         DECODE_PACKET_BODY(DEC, kb, ke)                                                           \
     }                                                                                             \
+    /* The decoder is copied to a local whose address does not escape, so                      \
+     * its state stays in registers (the coefficient stores could alias it). */                 \
+    static inline __attribute__((always_inline)) int NAME##_local(                                \
+        const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p, int kb, int ke)     \
+    {                                                                                             \
+        DTYPE dl = *d;                                                                            \
+        const int any = NAME##_body(pj, &dl, lo, j, p, kb, ke);                                   \
+        *d = dl;                                                                                  \
+        return any;                                                                               \
+    }                                                                                             \
     static int NAME##_n(const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p)     \
     {                                                                                             \
-        return NAME##_body(pj, d, lo, j, p, 0, 1);                                                \
+        return NAME##_local(pj, d, lo, j, p, 0, 1);                                               \
     }                                                                                             \
     static int NAME##_t(const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p)     \
     {                                                                                             \
-        return NAME##_body(pj, d, lo, j, p, 1, 3);                                                \
+        return NAME##_local(pj, d, lo, j, p, 1, 3);                                               \
     }                                                                                             \
     static int NAME##_a(const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p)     \
     {                                                                                             \
-        return NAME##_body(pj, d, lo, j, p, 0, 3);                                                \
+        return NAME##_local(pj, d, lo, j, p, 0, 3);                                               \
     }                                                                                             \
     static int NAME(const PacketJob *pj, DTYPE *d)                                                \
     {                                                                                             \
@@ -430,7 +444,7 @@ static inline int zero_decision(void *unused, WssEcCtx *c)
 
 DECODE_PACKET_VARIANTS(decode_packet_fast, wss_ec_decode, WssEcDec)
 DECODE_PACKET_VARIANTS(decode_packet_ref, wss_ec_decode_ref, WssEcDecRef)
-DECODE_PACKET_VARIANTS(decode_packet_empty, zero_decision, void)
+DECODE_PACKET_VARIANTS(decode_packet_empty, zero_decision, NoDecoder)
 
 /* ------------------------------------------------------------ order */
 
@@ -944,7 +958,8 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
                     wss_ec_dec_init(&d, bytes + p, n);
                     sig = decode_packet_fast(&pj, &d);
                 } else {
-                    sig = decode_packet_empty(&pj, NULL);
+                    NoDecoder none = {0};
+                    sig = decode_packet_empty(&pj, &none);
                 }
                 max_significant = sig && j > max_significant ? j : max_significant;
                 last_layer[mi] = l;

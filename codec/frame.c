@@ -68,17 +68,11 @@ static int normalise(int64_t v[3], int32_t out[3])
 typedef struct FrameCtx {
     const int32_t *p;
     int32_t *frames;
-    const int32_t *coeff; /* NULL: every vertex; else only those with a nonzero detail */
 } FrameCtx;
 
 static void frame_vertex(void *ctx, int32_t v, const int32_t *ring, int m, int boundary)
 {
     const FrameCtx *c = ctx;
-    if (c->coeff) {
-        const int32_t *cv = c->coeff + 3 * (int64_t)v;
-        if (!(cv[0] | cv[1] | cv[2]))
-            return; /* a zero detail needs no frame */
-    }
     const int32_t *pv = c->p + 3 * (int64_t)v;
     int32_t *f = c->frames + 9 * (int64_t)v;
     /* Ring differences, scaled to 24 bits so the cross products fit. */
@@ -125,8 +119,9 @@ int wss_frames_where(const WssSemiRegular *sr, int j, int32_t *frames, const int
 {
     if (!sr || !frames || j < 0 || j > sr->levels || !sr->pos[j])
         return WSS_ERR_INVAL;
-    FrameCtx c = {sr->pos[j], frames, coeff};
-    wss_sr_for_each_ring(sr, j, frame_vertex, &c);
+    FrameCtx c = {sr->pos[j], frames};
+    /* A zero detail needs no frame, nor the walk round its ring. */
+    wss_sr_for_each_ring_where(sr, j, coeff, frame_vertex, &c);
     return 0;
 }
 

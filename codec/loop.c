@@ -267,11 +267,19 @@ static void limit_normal(const int32_t *p, int32_t v, const int32_t *ring, int n
     out[0] = (float)(nx * inv), out[1] = (float)(ny * inv), out[2] = (float)(nz * inv);
 }
 
-void wss_sr_for_each_ring(const WssSemiRegular *sr, int j, WssRingFn fn, void *ctx)
+/* A vertex the walk may pass over: coeff given and its three values zero. */
+static inline int ring_skipped(const int32_t *coeff, int32_t v)
+{
+    return coeff && !(coeff[3 * (int64_t)v] | coeff[3 * (int64_t)v + 1] | coeff[3 * (int64_t)v + 2]);
+}
+
+void wss_sr_for_each_ring_where(const WssSemiRegular *sr, int j, const int32_t *coeff,
+                                WssRingFn fn, void *ctx)
 {
     int32_t ring[WSS_MAX_VALENCE + 1];
     for (int32_t v = 0; v < sr->nbv; v++)
-        fn(ctx, v, ring, base_ring(sr, j, v, ring), sr->topo->boundary_vertex[v]);
+        if (!ring_skipped(coeff, v))
+            fn(ctx, v, ring, base_ring(sr, j, v, ring), sr->topo->boundary_vertex[v]);
     /* Regular vertices: on base edges, then inside base triangles. */
     const int64_t n = (int64_t)1 << j;
     for (int32_t e = 0; e < sr->nbe; e++) {
@@ -279,21 +287,32 @@ void wss_sr_for_each_ring(const WssSemiRegular *sr, int j, WssRingFn fn, void *c
         const int32_t g = sr->edge_face[2 * e] == f ? sr->edge_face[2 * e + 1] : sr->edge_face[2 * e];
         const int k = local_edge(sr, f, e), kg = g >= 0 ? local_edge(sr, g, e) : 0;
         for (int64_t s = 1; s < n; s++) {
+            const int32_t id = frame_id(sr, j, f, k, s, 0);
+            if (ring_skipped(coeff, id))
+                continue;
             const int m = edge_ring(sr, j, f, k, g, kg, s, ring);
-            fn(ctx, frame_id(sr, j, f, k, s, 0), ring, m, m == 4);
+            fn(ctx, id, ring, m, m == 4);
         }
     }
     for (int32_t t = 0; t < sr->nbf; t++)
         for (int64_t v = 1; v < n; v++)
             for (int64_t u = 1; u < n - v; u++) {
+                const int32_t id = wss_sr_id(sr, j, t, u, v);
+                if (ring_skipped(coeff, id))
+                    continue;
                 ring[0] = wss_sr_id(sr, j, t, u + 1, v);
                 ring[1] = wss_sr_id(sr, j, t, u, v + 1);
                 ring[2] = wss_sr_id(sr, j, t, u - 1, v + 1);
                 ring[3] = wss_sr_id(sr, j, t, u - 1, v);
                 ring[4] = wss_sr_id(sr, j, t, u, v - 1);
                 ring[5] = wss_sr_id(sr, j, t, u + 1, v - 1);
-                fn(ctx, wss_sr_id(sr, j, t, u, v), ring, 6, 0);
+                fn(ctx, id, ring, 6, 0);
             }
+}
+
+void wss_sr_for_each_ring(const WssSemiRegular *sr, int j, WssRingFn fn, void *ctx)
+{
+    wss_sr_for_each_ring_where(sr, j, NULL, fn, ctx);
 }
 
 typedef struct LimitCtx {

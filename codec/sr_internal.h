@@ -87,6 +87,10 @@ void *wss_alloc_large(size_t bytes);
  * to the other. */
 typedef void (*WssRingFn)(void *ctx, int32_t v, const int32_t *ring, int m, int boundary);
 void wss_sr_for_each_ring(const WssSemiRegular *sr, int j, WssRingFn fn, void *ctx);
+/* The same, passing over the vertices whose three values in coeff (3 per
+ * vertex of level j) are zero; coeff NULL: every vertex. */
+void wss_sr_for_each_ring_where(const WssSemiRegular *sr, int j, const int32_t *coeff,
+                                WssRingFn fn, void *ctx);
 
 /* Vertex id of (t, u, v) at level j, read from the finest grid. */
 static inline int32_t wss_sr_id(const WssSemiRegular *sr, int j, int64_t t, int64_t u, int64_t v)

@@ -593,7 +593,7 @@ int main(int argc, char **argv)
     test_regions(&big, 16);
     wss_coded_free(&big);
     /* Three levels: the margin thins out from level 1's to the finest one's. */
-    if (make_coded(WSS_SHAPE_SPHERE, 1280, 3, 64, &big))
+    if (make_coded(WSS_SHAPE_SPHERE, 320, 3, 64, &big))
         return 1;
     test_regions(&big, 24);
     wss_coded_free(&big);

@@ -7,19 +7,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "../../tools/check.h"
 #include "../../tools/testdata.h"
 #include "wss_codec.h"
-
-static int failures;
-#define CHECK(cond, ...)                                                                           \
-    do {                                                                                           \
-        if (!(cond)) {                                                                             \
-            fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, __LINE__, #cond);               \
-            fprintf(stderr, __VA_ARGS__);                                                          \
-            fputc('\n', stderr);                                                                   \
-            failures++;                                                                            \
-        }                                                                                          \
-    } while (0)
 
 static int cmp_n(const int32_t *x, const int32_t *y, int n)
 {

@@ -7,6 +7,7 @@
  * it reports) checked vertex by vertex. Figures (time, angles, PSNR) are printed, not asserted
  * beyond bounds the method guarantees or that hold with a wide margin. */
 #define _POSIX_C_SOURCE 200809L /* clock_gettime */
+#include "../../tools/check.h"
 #include "wss_codec.h"
 #include "decimate.h"
 #include "surface.h"
@@ -21,18 +22,6 @@
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
 #endif
-
-static int failures;
-
-#define CHECK(cond, ...)                                                    \
-    do {                                                                    \
-        if (!(cond)) {                                                      \
-            fprintf(stderr, "%s:%d: FAIL %s: ", __FILE__, __LINE__, #cond); \
-            fprintf(stderr, __VA_ARGS__);                                   \
-            fputc('\n', stderr);                                            \
-            failures++;                                                     \
-        }                                                                   \
-    } while (0)
 
 /* ---------------------------------------------------------- topology */
 

@@ -6,19 +6,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "../../tools/check.h"
 #include "frame.h"
 #include "sr_internal.h"
-
-static int failures;
-#define CHECK(cond, ...)                                                                          \
-    do {                                                                                          \
-        if (!(cond)) {                                                                            \
-            fprintf(stderr, "%s:%d: check failed: " #cond ": ", __FILE__, __LINE__);              \
-            fprintf(stderr, __VA_ARGS__);                                                         \
-            fprintf(stderr, "\n");                                                                \
-            failures++;                                                                           \
-        }                                                                                         \
-    } while (0)
 
 /* Bit-by-bit square root (the digit-by-digit method): the reference. */
 static uint64_t isqrt_ref(uint64_t x)

@@ -9,21 +9,11 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "../../tools/check.h"
 #include "../../tools/testdata.h"
 #include "wss_codec.h"
 
-static int failures;
 static char dir[256];
-
-#define CHECK(cond, ...)                                                                   \
-    do {                                                                                   \
-        if (!(cond)) {                                                                     \
-            failures++;                                                                    \
-            fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, __LINE__, #cond);       \
-            fprintf(stderr, __VA_ARGS__);                                                  \
-            fputc('\n', stderr);                                                           \
-        }                                                                                  \
-    } while (0)
 
 static const char *put(const char *name, const void *data, size_t len)
 {

@@ -2,6 +2,7 @@
  * a plane against a parallel plane, nested spheres (bounded by in- and
  * circumradius), a single displaced vertex (Hausdorff = the displacement and
  * RMS from the integral of a linear height over the displaced triangles). */
+#include "../../tools/check.h"
 #include "wss_codec.h"
 #include "../../tools/testdata.h"
 
@@ -9,18 +10,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-static int failures;
-
-#define CHECK(cond, ...)                                         \
-    do {                                                         \
-        if (!(cond)) {                                           \
-            fprintf(stderr, "%s:%d: FAIL %s: ", __FILE__, __LINE__, #cond); \
-            fprintf(stderr, __VA_ARGS__);                        \
-            fputc('\n', stderr);                                 \
-            failures++;                                          \
-        }                                                        \
-    } while (0)
 
 static int rel_close(double x, double want, double tol)
 {

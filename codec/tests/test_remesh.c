@@ -19,6 +19,7 @@
  * triangles of a decoded mesh (WSS_FLIP_LIST=1 lists them) and writes the
  * original faces farther than FRACTION of the diagonal from it. */
 #define _POSIX_C_SOURCE 200809L /* clock_gettime */
+#include "../../tools/check.h"
 #include "wss_codec.h"
 #include "../frame.h"
 #include "../remesh.h"
@@ -30,18 +31,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-
-static int failures;
-
-#define CHECK(cond, ...)                                                    \
-    do {                                                                    \
-        if (!(cond)) {                                                      \
-            fprintf(stderr, "%s:%d: FAIL %s: ", __FILE__, __LINE__, #cond); \
-            fprintf(stderr, __VA_ARGS__);                                   \
-            fputc('\n', stderr);                                            \
-            failures++;                                                     \
-        }                                                                   \
-    } while (0)
 
 static void *xmalloc(size_t n)
 {

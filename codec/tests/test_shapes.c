@@ -6,19 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "../../tools/check.h"
 #include "wss_codec.h"
-
-static int failures;
-
-#define CHECK(cond, ...)                                                                   \
-    do {                                                                                   \
-        if (!(cond)) {                                                                     \
-            failures++;                                                                    \
-            fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, __LINE__, #cond);       \
-            fprintf(stderr, __VA_ARGS__);                                                  \
-            fputc('\n', stderr);                                                           \
-        }                                                                                  \
-    } while (0)
 
 static int cmp_u64(const void *a, const void *b)
 {

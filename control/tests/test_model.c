@@ -7,16 +7,8 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "../../tools/check.h"
 #include "wss_control.h"
-
-static int failures;
-#define CHECK(c)                                                                 \
-    do {                                                                         \
-        if (!(c)) {                                                              \
-            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #c); \
-            failures++;                                                          \
-        }                                                                        \
-    } while (0)
 
 static void test_fit(void)
 {

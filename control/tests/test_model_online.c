@@ -16,18 +16,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "../../tools/check.h"
 #include "wss_control.h"
-
-static int failures;
-#define CHECK(c, ...)                                                                        \
-    do {                                                                                     \
-        if (!(c)) {                                                                          \
-            failures++;                                                                      \
-            fprintf(stderr, "%s:%d: ", __FILE__, __LINE__);                                  \
-            fprintf(stderr, __VA_ARGS__);                                                    \
-            fputc('\n', stderr);                                                             \
-        }                                                                                    \
-    } while (0)
 
 static uint64_t rng = 88172645463325252ull;
 static double urand(void) /* [0, 1), xorshift64 */

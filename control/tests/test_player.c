@@ -7,16 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "../../tools/check.h"
 #include "wss_player.h"
-
-static int failures;
-#define CHECK(c)                                                                 \
-    do {                                                                         \
-        if (!(c)) {                                                              \
-            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #c); \
-            failures++;                                                          \
-        }                                                                        \
-    } while (0)
 
 static WssScene sc; /* large: not on the stack */
 

@@ -9,19 +9,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "../../tools/check.h"
 #include "internal.h"
 #include "wss_codec.h"
-
-static int failures;
-#define CHECK(c, ...)                                                    \
-    do {                                                                 \
-        if (!(c)) {                                                      \
-            fprintf(stderr, "%s:%d: %s: ", __FILE__, __LINE__, #c);      \
-            fprintf(stderr, __VA_ARGS__);                                \
-            fprintf(stderr, "\n");                                       \
-            failures++;                                                  \
-        }                                                                \
-    } while (0)
 
 static WssRenderProfile profile; /* the profile under test */
 

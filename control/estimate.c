@@ -17,6 +17,12 @@
 #define SUBPIX 16 /* the renderer's 1/16-pixel positions */
 enum { P_LEFT = 1, P_RIGHT = 2, P_BOTTOM = 4, P_TOP = 8, P_NEAR = 16, P_FAR = 32 };
 #define SIDES (P_LEFT | P_RIGHT | P_BOTTOM | P_TOP | P_FAR)
+/* beside the six plane bits of a vertex's code: w <= 0 (or not a number), so
+ * that a base triangle's "wholly inside, in front of the eye" test reads the
+ * three code bytes only, not the clip coordinates (cache lines the frame
+ * drawn before has evicted) */
+#define P_BEHIND 64u
+#define PLANES 0x3fu
 #define MAXPOLY 16
 
 struct WssEstimator {
@@ -24,6 +30,7 @@ struct WssEstimator {
     float *clip;      /* 4 per vertex */
     uint8_t *code;
     int32_t *xy;      /* 2 per vertex: sub-pixel screen position (vertices inside) */
+    unsigned terms;   /* WSS_TERM_DRAWN / WSS_TERM_SPANS: Fd / Sd wanted */
 };
 
 /* What a frame's triangles add up to. */
@@ -56,7 +63,26 @@ const char *wss_estimator_name(WssEstimatorKind e)
 int wss_estimator_open(WssEstimator **out)
 {
     *out = calloc(1, sizeof **out);
-    return *out ? 0 : WSS_ERR_NOMEM;
+    if (!*out)
+        return WSS_ERR_NOMEM;
+    (*out)->terms = WSS_TERM_DRAWN | WSS_TERM_SPANS;
+    return 0;
+}
+
+void wss_estimator_set_terms(WssEstimator *e, unsigned terms)
+{
+    if (e)
+        e->terms = terms & (WSS_TERM_DRAWN | WSS_TERM_SPANS);
+}
+
+unsigned wss_profile_terms(const WssDeviceProfile *p)
+{
+    unsigned t = 0;
+    for (int m = 0; p && m < WSS_MODE_COUNT; m++) {
+        t |= p->trd[m].value != 0.0 ? WSS_TERM_DRAWN : 0u;
+        t |= p->trn[m].value != 0.0 ? WSS_TERM_SPANS : 0u;
+    }
+    return t;
 }
 
 void wss_estimator_close(WssEstimator *e)
@@ -191,7 +217,7 @@ static void transform(WssEstimator *e, const View *v, int32_t nv, const float *p
         q[2] = M[2] * x + M[6] * y + M[10] * z + M[14];
         q[3] = M[3] * x + M[7] * y + M[11] * z + M[15];
         unsigned c = clip_code(q);
-        e->code[i] = (uint8_t)c;
+        e->code[i] = (uint8_t)(c | (q[3] > 0.0f ? 0u : P_BEHIND));
         /* the mobile profile clips only the near plane: sides go to the scissor */
         int is_clipped = v->mobile ? (c & P_NEAR) || q[3] <= 0.0f : c != 0;
         clipped += is_clipped;
@@ -434,7 +460,8 @@ static inline unsigned geo_planes(const View *v) { return v->mobile ? P_NEAR : 0
  * clipped area instead of the covered pixel centres). */
 static void tri_exact(const WssEstimator *e, const View *v, const int32_t *t, Acc *acc)
 {
-    unsigned c0 = e->code[t[0]], c1 = e->code[t[1]], c2 = e->code[t[2]];
+    unsigned c0 = e->code[t[0]] & PLANES, c1 = e->code[t[1]] & PLANES,
+             c2 = e->code[t[2]] & PLANES;
     unsigned geo = geo_planes(v), drop = v->mobile ? (SIDES | P_NEAR) : 0x3f;
     if (!((c0 | c1 | c2) & geo)) {
         const int32_t *a = e->xy + 2 * t[0], *b = e->xy + 2 * t[1], *c = e->xy + 2 * t[2];
@@ -514,21 +541,23 @@ static void tri_inside(const WssEstimator *e, const View *v, const int32_t *t, d
     double S = A_ref > 0 ? n * h * A_vis / A_ref : 0.0;
     acc->S += S;
     acc->P += A_vis;
-    acc->Fd += holding(kids, A_vis);
-    acc->Sd += holding(S, A_vis);
+    if (e->terms & WSS_TERM_DRAWN)
+        acc->Fd += holding(kids, A_vis);
+    if (e->terms & WSS_TERM_SPANS)
+        acc->Sd += holding(S, A_vis);
 }
 
 static void tri_level(const WssEstimator *e, const View *v, const int32_t *t, double n,
                       Acc *acc, double *clipped_frac)
 {
     unsigned c0 = e->code[t[0]], c1 = e->code[t[1]], c2 = e->code[t[2]];
-    unsigned any = c0 | c1 | c2, geo = geo_planes(v);
-    double kids = n * n;
-    if (!any && e->clip[4 * t[0] + 3] > 0 && e->clip[4 * t[1] + 3] > 0 &&
-        e->clip[4 * t[2] + 3] > 0) {
+    if (!(c0 | c1 | c2)) { /* no plane bit, w > 0 at every corner */
         tri_inside(e, v, t, n, acc);
         return;
     }
+    c0 &= PLANES, c1 &= PLANES, c2 &= PLANES;
+    unsigned any = c0 | c1 | c2, geo = geo_planes(v);
+    double kids = n * n;
     if (c0 & c1 & c2) {
         *clipped_frac += (c0 & c1 & c2 & geo) || (!v->mobile) ? 1.0 : 0.0;
         return;
@@ -604,8 +633,10 @@ static void tri_level(const WssEstimator *e, const View *v, const int32_t *t, do
     acc->S += S;
     acc->P += A_vis;
     double set_t = (set < kids ? set : kids) + fc;
-    acc->Fd += holding(set_t, A_vis);
-    acc->Sd += holding(S, A_vis);
+    if (e->terms & WSS_TERM_DRAWN)
+        acc->Fd += holding(set_t, A_vis);
+    if (e->terms & WSS_TERM_SPANS)
+        acc->Sd += holding(S, A_vis);
 }
 
 static void bounds_of(const WssEstimateObject *o, float b[6])
@@ -739,6 +770,8 @@ int wss_estimate(WssEstimator *e, WssEstimatorKind kind, const WssEstimateObject
     }
     if (kind == WSS_EST_BOUNDS) {
         estimate_bounds(&v, b, F, V, out);
+        out->Fd = e->terms & WSS_TERM_DRAWN ? out->Fd : 0.0;
+        out->Sd = e->terms & WSS_TERM_SPANS ? out->Sd : 0.0;
         return 0;
     }
     int rc = grow(e, o->nv);
@@ -774,6 +807,10 @@ int wss_estimate(WssEstimator *e, WssEstimatorKind kind, const WssEstimateObject
     out->S = acc.S, out->P = acc.P;
     out->Fd = acc.Fd * (levels ? (o->nf > 0 ? F / (o->nf * n * n) : 1.0) : 1.0);
     out->Sd = acc.Sd;
+    /* the exact walk counts them on the way (no cost to speak of): left 0
+     * all the same when not asked for, as the other estimators leave them */
+    out->Fd = e->terms & WSS_TERM_DRAWN ? out->Fd : 0.0;
+    out->Sd = e->terms & WSS_TERM_SPANS ? out->Sd : 0.0;
     double tris = F + acc.Fc;
     out->pculled = tris > 0 ? 1.0 - acc.setup / tris : 0;
     return 0;

@@ -353,6 +353,18 @@ typedef struct WssEstimator WssEstimator;
 int wss_estimator_open(WssEstimator **out);
 void wss_estimator_close(WssEstimator *e);
 
+/* Which of the counts beyond Equation 1 the estimates carry: WSS_TERM_DRAWN
+ * (Fd) and WSS_TERM_SPANS (Sd); both after wss_estimator_open. A count not
+ * asked for is left 0, and the base-mesh estimator then skips its Poisson
+ * extrapolation (two exponentials per base triangle); every other count is
+ * the same to the last bit. A profile that prices neither (the default,
+ * Equation 1's own terms: wss_profile_terms) needs neither. */
+void wss_estimator_set_terms(WssEstimator *e, unsigned terms);
+
+/* The WSS_TERM_DRAWN / WSS_TERM_SPANS terms profile p prices (a TRD or TRN
+ * of some mode not 0). */
+unsigned wss_profile_terms(const WssDeviceProfile *p);
+
 /* Predicts the workload of drawing o with camera cam and settings s (frame
  * size, profile, culling, lights, object rejection). Uses nothing but its
  * arguments. The mesh is taken to carry texture coordinates exactly when

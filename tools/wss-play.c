@@ -564,6 +564,8 @@ int main(int argc, char **argv)
     }
     if (wss_estimator_open(&pl.est))
         wss_tool_fail(tool, "out of memory");
+    /* only the counts the profile prices (the default: Equation 1's own) */
+    wss_estimator_set_terms(pl.est, wss_profile_terms(&pl.prof));
 
     int frames = op.frames > 0 ? (int)op.frames : sc.frames;
     WssControlSettings cs;

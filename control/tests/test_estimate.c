@@ -279,6 +279,60 @@ static void test_auto(const ScObject *o)
     wss_estimator_close(est);
 }
 
+/* wss_estimator_set_terms: with neither Fd nor Sd asked for, every estimator
+ * at every level and view (desktop and mobile) gives Fd = Sd = 0 and all the
+ * other fields the same to the last bit as with both; wss_profile_terms names
+ * what a profile prices. */
+static void test_terms(const ScObject *o)
+{
+    WssEstimator *all = NULL, *none = NULL;
+    if (wss_estimator_open(&all) || wss_estimator_open(&none))
+        exit(1);
+    wss_estimator_set_terms(none, 0);
+    for (int mob = 0; mob < 2; mob++) {
+        WssRenderSettings s;
+        wss_render_default_settings(&s);
+        s.profile = mob ? WSS_PROFILE_MOBILE : WSS_PROFILE_DESKTOP;
+        for (int vi = 0; vi < SC_NVIEWS; vi++)
+            for (int L = 0; L <= 2; L++)
+                for (int e = 0; e < WSS_EST_COUNT; e++) {
+                    WssCamera cam;
+                    float model[16];
+                    sc_camera(o, &sc_views[vi], s.width, s.height, &cam, model);
+                    WssEstimateObject eo;
+                    sc_estimate_object(o, 0, L, model, WSS_MODE_SMOOTH, &eo);
+                    WssWorkload a, b;
+                    if (wss_estimate(all, e, &eo, &cam, &s, &a) ||
+                        wss_estimate(none, e, &eo, &cam, &s, &b)) {
+                        fprintf(stderr, "FAIL terms: estimate failed\n");
+                        failures++;
+                        continue;
+                    }
+                    int bad = b.Fd != 0 || b.Sd != 0;
+                    a.Fd = a.Sd = 0;
+                    bad |= memcmp(&a, &b, sizeof a) != 0;
+                    if (bad) {
+                        fprintf(stderr, "FAIL terms: %s, level %d, view %d, %s\n",
+                                wss_estimator_name(e), L, vi, mob ? "mobile" : "desktop");
+                        failures++;
+                    }
+                }
+    }
+    WssDeviceProfile p;
+    memset(&p, 0, sizeof p);
+    unsigned t0 = wss_profile_terms(&p);
+    p.trd[WSS_MODE_FLAT].value = 1e-6;
+    unsigned t1 = wss_profile_terms(&p);
+    p.trn[WSS_MODE_SMOOTH].value = 1e-6;
+    unsigned t2 = wss_profile_terms(&p);
+    if (t0 != 0 || t1 != WSS_TERM_DRAWN || t2 != (WSS_TERM_DRAWN | WSS_TERM_SPANS)) {
+        fprintf(stderr, "FAIL wss_profile_terms: %u %u %u\n", t0, t1, t2);
+        failures++;
+    }
+    wss_estimator_close(all);
+    wss_estimator_close(none);
+}
+
 int main(int argc, char **argv)
 {
     int bench = 0, repeats = 7;
@@ -294,6 +348,7 @@ int main(int argc, char **argv)
     int objects = 0;
     if (sc_object_shape(WSS_SHAPE_TORUS, 400, levels, &o) == 0) {
         test_auto(&o);
+        test_terms(&o);
         run_object(&o, bench, repeats);
         sc_object_free(&o);
         objects++;

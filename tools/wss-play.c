@@ -292,6 +292,43 @@ static double draw_frame(Player *pl, WssRender *r, const int *choice, WssRenderC
     return t;
 }
 
+/* Warm-up before the first logged frame: as a real player draws a first
+ * frame before it starts timing, frame 0's view is drawn WARMUP_FRAMES times,
+ * object i at level min(k, its finest) in warm-up k (so that the online model
+ * sees the triangle, span and pixel terms move apart, not one workload), each
+ * timed like a logged frame (the median of `repeat` draws) and fed to the
+ * online model. The calibrated constants then meet the scene's own meshes and
+ * the caches' state before the controller's first choice, which is what made
+ * the first frame the worst predicted (RESULTS.md: house's frame 0). Nothing
+ * of it reaches the controller, the CSV or the summary. */
+#define WARMUP_FRAMES 5
+
+static int warm_up(Player *pl, WssRender *r, WssModelOnline *online, int repeat, int cpu_clock,
+                   WssRenderCounters *per, WssWorkload *drawn, int *choice, double *times)
+{
+    const WssScene *sc = pl->sc;
+    frame_setup(pl, 0);
+    for (int k = 0; k < WARMUP_FRAMES; k++) {
+        for (int i = 0; i < sc->nobj; i++)
+            choice[i] = !pl->present[i] ? -1 : k < pl->obj[i].levels ? k : pl->obj[i].levels;
+        WssRenderCounters tot;
+        int drc = 0;
+        for (int j = 0; j < repeat; j++) {
+            double cpu, wall = draw_frame(pl, r, choice, per, &tot, &drc, &cpu);
+            times[j] = cpu_clock ? cpu : wall;
+        }
+        if (drc)
+            return drc;
+        int nd = 0;
+        for (int i = 0; i < sc->nobj; i++)
+            if (choice[i] >= 0)
+                wss_workload_from_counters(&per[i], &pl->objset[i], &drawn[nd++]);
+        wss_model_online_update(online, drawn, nd, quantile(times, repeat, 0.5));
+        wss_model_online_profile(online, &pl->prof);
+    }
+    return 0;
+}
+
 /* The drift check on the processor clock (the library's runs on the wall
  * clock): a procedural torus drawn for about max_ms, its counted workload
  * priced by the model, the median measured / predicted ratio becomes the
@@ -649,6 +686,11 @@ int main(int argc, char **argv)
         wss_tool_fail(tool, "out of memory");
     double overhead_hist[8] = { 0 }, sum_over = 0, sum_total = 0, sum_tris = 0, sum_meas = 0;
     int within = 0, done = 0, quit = 0;
+    if (online && frames > 0) {
+        rc = warm_up(&pl, r, online, (int)op.repeat, op.cpu_clock, per, drawn, choice, times);
+        if (rc)
+            wss_tool_fail(tool, "%s: warm-up: drawing failed: %s", sc.name, wss_render_strerror(rc));
+    }
     for (int f = 0; f < frames && !quit; f++) {
         /* estimation and control, before anything is drawn */
         /* the controller's own cost, expected as the median of the last 8

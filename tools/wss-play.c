@@ -331,17 +331,20 @@ static double draw_frame(Player *pl, WssRender *r, const int *choice,
 #define WARMUP_FRAMES 5
 
 static int warm_up(Player *pl, WssRender *r, WssModelOnline *online, int repeat, int cpu_clock,
-                   WssRenderCounters *per, WssWorkload *drawn, int *choice, double *times)
+                   WssRenderCounters *per, WssWorkload *drawn, int *choice,
+                   const WssRenderMesh **mesh, double *times)
 {
     const WssScene *sc = pl->sc;
     frame_setup(pl, 0);
     for (int k = 0; k < WARMUP_FRAMES; k++) {
-        for (int i = 0; i < sc->nobj; i++)
+        for (int i = 0; i < sc->nobj; i++) {
             choice[i] = !pl->present[i] ? -1 : k < pl->obj[i].levels ? k : pl->obj[i].levels;
+            mesh[i] = choice[i] < 0 ? NULL : &pl->obj[i].lv[choice[i]].m; /* uniform levels */
+        }
         WssRenderCounters tot;
         int drc = 0;
         for (int j = 0; j < repeat; j++) {
-            double cpu, wall = draw_frame(pl, r, choice, per, &tot, &drc, &cpu);
+            double cpu, wall = draw_frame(pl, r, choice, mesh, per, &tot, &drc, &cpu);
             times[j] = cpu_clock ? cpu : wall;
         }
         if (drc)
@@ -746,7 +749,7 @@ int main(int argc, char **argv)
         wss_tool_fail(tool, "out of memory");
     int within = 0, done = 0, quit = 0;
     if (online && frames > 0) {
-        rc = warm_up(&pl, r, online, (int)op.repeat, op.cpu_clock, per, drawn, choice, times);
+        rc = warm_up(&pl, r, online, (int)op.repeat, op.cpu_clock, per, drawn, choice, mesh, times);
         if (rc)
             wss_tool_fail(tool, "%s: warm-up: drawing failed: %s", sc.name, wss_render_strerror(rc));
     }

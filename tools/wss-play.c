@@ -254,9 +254,10 @@ static void model_terms(const WssDeviceProfile *p, const WssWorkload *w, double 
 /* The CSV's residual columns: the frame priced with the same constants from
  * the counters the renderer reported (what a perfect estimator would have
  * predicted: the rest of the error is the model's), and per term the
- * estimated and the counted cost summed over the objects drawn. */
+ * estimated and the counted cost summed over the objects drawn; priced[i] is
+ * the workload object i was chosen with (its level's or its adapted option's). */
 static void csv_residuals(char *buf, size_t len, const Player *pl, const int *choice,
-                          const WssRenderCounters *per)
+                          const WssRenderCounters *per, const WssWorkload *priced)
 {
     double est[4] = { 0 }, cnt[4] = { 0 }, t[4];
     double exact = pl->prof.tfixed.value * (pl->prof.scale > 0 ? pl->prof.scale : 1.0);
@@ -268,7 +269,7 @@ static void csv_residuals(char *buf, size_t len, const Player *pl, const int *ch
         model_terms(&pl->prof, &w, t);
         for (int k = 0; k < 4; k++)
             cnt[k] += t[k], exact += t[k];
-        model_terms(&pl->prof, &pl->work[i * (WSS_MAX_LEVELS + 1) + choice[i]], t);
+        model_terms(&pl->prof, &priced[i], t);
         for (int k = 0; k < 4; k++)
             est[k] += t[k];
     }
@@ -592,7 +593,8 @@ int main(int argc, char **argv)
                              &pl.obj[i], err, sizeof err))
             wss_tool_fail(tool, "%s: %s", sc.name, err);
     const WssRenderMesh **mesh = calloc((size_t)nobj, sizeof *mesh);
-    if (!mesh)
+    WssWorkload *priced = calloc((size_t)nobj, sizeof *priced);
+    if (!mesh || !priced)
         wss_tool_fail(tool, "out of memory");
     if (op.adapt != PLAY_ADAPT_UNIFORM) {
         pl.ad = calloc((size_t)nobj, sizeof *pl.ad);
@@ -808,9 +810,21 @@ int main(int argc, char **argv)
         double noise = meas > 0 ? (q3 - q1) / meas : 0;
         double total = meas + overhead;
         wss_controller_feedback(ctl, total);
+        /* the workload each drawn object was priced with: its uniform level's
+         * estimate, or the adapted option's (an option index is not a level) */
+        for (int i = 0; i < nobj; i++) {
+            lvl[i] = -1;
+            if (choice[i] < 0)
+                continue;
+            lvl[i] = wss_controller_options(ctl, i).opt[choice[i]].level;
+            priced[i] = pl.work[i * (WSS_MAX_LEVELS + 1) + lvl[i]];
+            WssWorkload aw;
+            if (src[i] && wss_adapt_control_workload(&pl.aci[i], src[i], &aw) == 0)
+                priced[i] = aw;
+        }
         char resid[256] = "";
         if (csv)
-            csv_residuals(resid, sizeof resid, &pl, choice, per); /* before the update */
+            csv_residuals(resid, sizeof resid, &pl, choice, per, priced); /* before the update */
         if (online) {
             int nd = 0;
             for (int i = 0; i < nobj; i++)
@@ -833,15 +847,9 @@ int main(int argc, char **argv)
         sum_over += overhead, sum_total += total, sum_meas += meas;
         double tris = 0, est_S = 0, est_P = 0;
         for (int i = 0; i < nobj; i++) {
-            lvl[i] = -1;
             if (choice[i] < 0)
                 continue;
-            WssOptionList l = wss_controller_options(ctl, i);
-            lvl[i] = l.opt[choice[i]].level;
-            WssWorkload aw;
-            const WssWorkload *w = &pl.work[i * (WSS_MAX_LEVELS + 1) + lvl[i]];
-            if (src[i] && wss_adapt_control_workload(&pl.aci[i], src[i], &aw) == 0)
-                w = &aw;
+            const WssWorkload *w = &priced[i];
             if (!w->rejected) {
                 est_S += w->S, est_P += w->P;
                 tris += (double)(per[i].setup);
@@ -992,7 +1000,7 @@ int main(int argc, char **argv)
             play_adapt_close(&pl.ad[i]);
         play_object_free(&pl.obj[i]);
     }
-    free(pl.ad), free(pl.aci), free(pl.view), free(mesh), free(src), free(rebuilt);
+    free(pl.ad), free(pl.aci), free(pl.view), free(mesh), free(priced), free(src), free(rebuilt);
     free(pl.obj), free(pl.objset), free(pl.model), free(pl.present), free(pl.work);
     free(choice), free(lvl), free(per), free(drawn), free(online);
     return 0;

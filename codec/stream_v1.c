@@ -191,15 +191,19 @@ static int layout_build(const WssSemiRegular *sr, int levels, int32_t region_siz
         return WSS_ERR_NOMEM;
     for (int32_t v = 0; v < nvl; v++)
         lo->owner[v] = -1;
-    /* A vertex belongs to the region of the lowest-numbered face it lies on. */
-    const int64_t n = (int64_t)1 << levels;
-    for (int32_t t = 0; t < sr->nbf; t++)
-        for (int64_t v = 0; v <= n; v++)
-            for (int64_t u = 0; u + v <= n; u++) {
-                const int32_t id = wss_sr_id(sr, levels, t, u, v);
-                if (lo->owner[id] < 0)
-                    lo->owner[id] = lo->face_region[t];
-            }
+    /* A vertex belongs to the region of the lowest-numbered face it lies on.
+     * sr's lattice map is at this finest level, so each face's block of it
+     * lists exactly that face's vertices (wss_sr_id with no shift). */
+    const struct WssSrTopology *tp = sr->topo;
+    if (tp->finest != levels)
+        return WSS_ERR_INVAL;
+    for (int32_t t = 0; t < sr->nbf; t++) {
+        const int32_t *g = tp->grid + (int64_t)t * tp->grid_size;
+        const int32_t fr = lo->face_region[t];
+        for (int64_t L = 0; L < tp->grid_size; L++)
+            if (lo->owner[g[L]] < 0)
+                lo->owner[g[L]] = fr;
+    }
     for (int j = 1; j <= levels; j++) {
         const int32_t nvj = sr->nv[j];
         lo->reg_off[j] = calloc((size_t)nr + 1, sizeof(int32_t));
@@ -228,12 +232,17 @@ static int layout_build(const WssSemiRegular *sr, int levels, int32_t region_siz
             par[v] = j >= 2 && v < sr->nv[j - 1] ? v : -1;
         if (j >= 2) {
             const int64_t nj = (int64_t)1 << j;
+            const int sh = tp->finest - j;
+            const int64_t nf = (int64_t)1 << tp->finest;
             for (int32_t t = 0; t < sr->nbf; t++)
-                for (int64_t v = 0; v <= nj; v++)
+                for (int64_t v = 0; v <= nj; v++) {
+                    /* Row v of the face's block (wss_sr_id, one lookup per row). */
+                    const int32_t *row =
+                        tp->grid + t * tp->grid_size + wss_grid_index(nf, 0, v << sh);
                     for (int64_t u = 0; u + v <= nj; u++) {
                         if (!((u | v) & 1))
                             continue;
-                        const int32_t id = wss_sr_id(sr, j, t, u, v);
+                        const int32_t id = row[u << sh];
                         if (par[id] >= 0)
                             continue;
                         int pa, pb;
@@ -241,6 +250,7 @@ static int layout_build(const WssSemiRegular *sr, int levels, int32_t region_siz
                         par[id] = wss_sr_id(sr, j - 1, t, ((u & ~INT64_C(3)) + pa) / 2,
                                             ((v & ~INT64_C(3)) + pb) / 2);
                     }
+                }
             for (int32_t v = 0; v < nvj; v++)
                 if (par[v] >= 0 && lo->owner[par[v]] != lo->owner[v])
                     par[v] = -1;
@@ -822,6 +832,80 @@ static int add_margin(const WssSemiRegular *sr, const int32_t *face_region, int3
     return 0;
 }
 
+/* What a prefix holds, from its section tables alone, before any packet is
+ * decoded: whether it is truncated, the finest level with a complete
+ * nonempty packet (a level whose packets are all empty has no significant
+ * coefficient: SPEC 10.5, the bytes past a packet's end read as 0) and, per
+ * region and level, the position in the stream of the last such packet.
+ * An empty packet sets no coefficient and only adapts its contexts, so one
+ * after the last nonempty packet of its region and level has no effect on
+ * the output and need not be decoded. Returns 0 with *ok = 0 when a table
+ * is damaged (the decoding loop then reports it as before). */
+typedef struct Prefix {
+    int ok, truncated, finest;
+    int64_t *last; /* nregions * (levels + 1): packet index s * np + i, or -1 */
+} Prefix;
+
+static int prefix_scan(const uint8_t *bytes, size_t len, size_t off, const WssStreamInfo *in,
+                       int want_level, int max_layer, Prefix *px)
+{
+    Layout full = {0};
+    full.levels = in->levels, full.nregions = in->nregions, full.nlayers = in->nlayers;
+    const int order = in->order;
+    const int32_t ns = section_count(&full, order), np = packets_per_section(&full, order);
+    const size_t nl = (size_t)in->nregions * (size_t)(want_level + 1);
+    Section sec = {0};
+    px->ok = 0, px->truncated = 0, px->finest = 0;
+    px->last = malloc((nl ? nl : 1) * sizeof *px->last);
+    sec.plen = malloc(((size_t)np + 1) * sizeof *sec.plen);
+    sec.check = malloc(((size_t)np + 1) * sizeof *sec.check);
+    if (!px->last || !sec.plen || !sec.check) {
+        free(sec.plen);
+        free(sec.check);
+        return WSS_ERR_NOMEM;
+    }
+    for (size_t i = 0; i < nl; i++)
+        px->last[i] = -1;
+    char err[8];
+    int truncated = 0, bad = 0;
+    for (int32_t s = 0; s < ns && !truncated && !bad; s++) {
+        if (order == WSS_ORDER_LEVEL && s + 1 > want_level)
+            break;
+        if (order == WSS_ORDER_QUALITY && max_layer >= 0 && s > max_layer)
+            break;
+        const int t = read_table(bytes, len, off, np, &sec, err, sizeof err);
+        if (t < 0) {
+            bad = 1;
+            break;
+        }
+        if (t == 0) {
+            truncated = 1;
+            break;
+        }
+        size_t p = sec.data;
+        for (int32_t i = 0; i < np; i++) {
+            const size_t n = sec.plen[i];
+            if (n > len - p) {
+                truncated = 1;
+                break;
+            }
+            int j, l, r;
+            packet_at(&full, order, s, i, &j, &l, &r);
+            if (n && j <= want_level && (max_layer < 0 || l <= max_layer)) {
+                px->last[(size_t)r * (size_t)(want_level + 1) + (size_t)j] = (int64_t)s * np + i;
+                px->finest = j > px->finest ? j : px->finest;
+            }
+            p += n;
+        }
+        off = p;
+    }
+    free(sec.plen);
+    free(sec.check);
+    px->ok = !bad;
+    px->truncated = truncated;
+    return 0;
+}
+
 int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *opt, WssCoded *c,
                        WssReadStatus *st, char *err, size_t errlen)
 {
@@ -852,11 +936,22 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     uint8_t *want = NULL, *face_mark = NULL, *rlev = NULL;
     int32_t *last_layer = NULL;
     char why[256] = "";
-    if ((rc = wss_sr_create(c->base_tri, c->nbf, c->nbv, want_level, &sr, why, sizeof why)) != 0) {
+    /* The fast path decodes only what a prefix can change (prefix_scan): a
+     * truncated stream that stops at its finest significant level needs the
+     * mesh, the coding layout and the coefficients up to the finest level with
+     * a nonempty packet only. The reference path does all the work, so the
+     * tests comparing both check these shortcuts too. */
+    Prefix px = {0};
+    if (!opt->reference && (rc = prefix_scan(bytes, len, off, &in, want_level, opt->max_layer,
+                                             &px)) != 0)
+        goto done;
+    const int fast = !opt->reference && px.ok;
+    const int build_level = fast && px.truncated && opt->stop_level ? px.finest : want_level;
+    if ((rc = wss_sr_create(c->base_tri, c->nbf, c->nbv, build_level, &sr, why, sizeof why)) != 0) {
         rc = fail(err, errlen, rc == WSS_ERR_NOMEM ? rc : WSS_ERR_CORRUPT, "base mesh: %s", why);
         goto done;
     }
-    if ((rc = layout_build(sr, want_level, in.region_size, &lo)) != 0)
+    if ((rc = layout_build(sr, build_level, in.region_size, &lo)) != 0)
         goto done;
     if (lo.nregions != in.nregions) {
         rc = fail(err, errlen, WSS_ERR_CORRUPT, "the header says %d regions, the base makes %d",
@@ -894,7 +989,7 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         memset(want, 1, (size_t)lo.nregions);
         memset(rlev, want_level, (size_t)lo.nregions);
     }
-    for (int j = 1; j <= want_level; j++)
+    for (int j = 1; j <= build_level; j++)
         if (!(c->coeff[j] = wss_alloc_large(3 * (size_t)nv[j] * sizeof(int32_t)))) {
             rc = WSS_ERR_NOMEM;
             goto done;
@@ -946,10 +1041,14 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
                     goto done;
                 }
                 const size_t mi = (size_t)r * (size_t)(want_level + 1) + (size_t)j;
+                /* Levels above build_level have empty packets only. */
+                const int skip = fast && !n && (j > build_level || (int64_t)s * np + i > px.last[mi]);
                 PacketJob pj = {&lo, j, l, r, j > 1 ? c->coeff[j - 1] : NULL, c->coeff[j],
                                 &models[mi]};
-                int sig;
-                if (opt->reference) {
+                int sig = 0;
+                if (skip) {
+                    /* No effect on the output (prefix_scan). */
+                } else if (opt->reference) {
                     WssEcDecRef d;
                     wss_ec_dec_ref_init(&d, bytes + p, n);
                     sig = decode_packet_ref(&pj, &d);
@@ -1046,6 +1145,7 @@ done:
     free(rlev);
     free(face_mark);
     free(last_layer);
+    free(px.last);
     layout_free(&lo);
     wss_sr_free(sr);
     if (rc == WSS_ERR_NOMEM)

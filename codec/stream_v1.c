@@ -1104,25 +1104,38 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
                     need |= ll >= 0 && pl >= 1 && pl <= lo.top;
                 }
         const int twice = need && c->quant_step % 2 == 0;
-        for (int j = 1; j <= c->levels && need; j++)
+        int32_t *adds = need ? malloc(3 * (size_t)lo.nregions * sizeof *adds) : NULL;
+        if (need && !adds) {
+            rc = WSS_ERR_NOMEM;
+            goto done;
+        }
+        for (int j = 1; j <= c->levels && need; j++) {
             for (int32_t r = 0; r < lo.nregions; r++) {
                 const int ll = last_layer[(size_t)r * (size_t)(want_level + 1) + (size_t)j];
-                const int32_t *ids = lo.reg_ids[j] + lo.reg_off[j][r];
-                const int32_t cnt = lo.reg_off[j][r + 1] - lo.reg_off[j][r];
                 for (int k = 0; k < 3; k++) {
                     const int pl = ll < 0 ? 0 : plane_of(&lo, ll, j, k);
                     const int partial = ll >= 0 && pl >= 1 && pl <= lo.top;
-                    const int32_t add = !partial ? 0
-                                        : twice  ? (INT32_C(1) << pl) - 1
-                                                 : INT32_C(1) << (pl - 1);
-                    for (int32_t i = 0; i < cnt; i++) {
-                        int32_t *x = &c->coeff[j][3 * (int64_t)ids[i] + k];
-                        const int32_t m = (int32_t)mag32(*x);
-                        const int32_t y = (twice ? 2 * m : m) + (m ? add : 0);
-                        *x = *x < 0 ? -y : y;
-                    }
+                    adds[3 * r + k] = !partial ? 0
+                                      : twice  ? (INT32_C(1) << pl) - 1
+                                               : INT32_C(1) << (pl - 1);
                 }
             }
+            /* In id order, each vertex with its owner's offsets: a zero
+             * coefficient stays zero, and at a low rate nearly all are. */
+            int32_t *cf = c->coeff[j];
+            for (int32_t v = 0; v < lo.nv[j]; v++) {
+                int32_t *x = cf + 3 * (int64_t)v;
+                if (!(x[0] | x[1] | x[2]))
+                    continue;
+                const int32_t *add = adds + 3 * (int64_t)lo.owner[v];
+                for (int k = 0; k < 3; k++) {
+                    const int32_t m = (int32_t)mag32(x[k]);
+                    const int32_t y = (twice ? 2 * m : m) + (m ? add[k] : 0);
+                    x[k] = x[k] < 0 ? -y : y;
+                }
+            }
+        }
+        free(adds);
         if (twice)
             c->quant_step /= 2;
     }

@@ -18,22 +18,7 @@ common=(--headless --clock "$clock" --repeat "$repeat")
 
 # summary CSV: within % (total <= budget + 5%), mean triangles, overhead %,
 # prediction error mean / p95 / max (%), median repeat noise (%)
-stats() {
-    python3 - "$1" <<'PY'
-import csv, sys
-rows = list(csv.DictReader(open(sys.argv[1])))
-n = len(rows)
-b = float(rows[0]["budget_ms"])
-within = sum(float(r["total_ms"]) <= 1.05 * b for r in rows)
-err = sorted(abs(float(r["predicted_ms"]) - float(r["measured_ms"])) / float(r["measured_ms"]) for r in rows)
-noise = sorted(float(r["noise"]) for r in rows)
-tot = sum(float(r["total_ms"]) for r in rows)
-over = sum(float(r["overhead_ms"]) for r in rows)
-tris = sum(float(r["triangles"]) for r in rows) / n
-print("%.1f %.0f %.2f %.1f %.1f %.1f %.1f" % (100 * within / n, tris, 100 * over / tot,
-      100 * sum(err) / n, 100 * err[int(0.95 * (n - 1))], 100 * err[-1], 100 * noise[n // 2]))
-PY
-}
+stats() { python3 "$(dirname "$0")/play-stats.py" --columns "$1"; }
 # half the top level's cost: its 95th percentile frame (whole frame, overhead
 # included), so that one preempted frame does not set the budget
 half_p95() {

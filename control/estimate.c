@@ -31,12 +31,35 @@ struct WssEstimator {
     uint8_t *code;
     int32_t *xy;      /* 2 per vertex: sub-pixel screen position (vertices inside) */
     unsigned terms;   /* WSS_TERM_DRAWN / WSS_TERM_SPANS: Fd / Sd wanted */
+    /* the mesh drawn, for the base triangles near the near plane: its
+     * vertices transformed on first use in a call (stamp == epoch) */
+    int64_t dcap;
+    float *dclip;
+    uint8_t *dcode;
+    int32_t *dxy;
+    uint32_t *dstamp;
+    uint32_t epoch;
+    int32_t near_tris;  /* base triangles the last estimate took on their children */
 };
 
 /* What a frame's triangles add up to. */
 typedef struct Acc {
     double clipped, Vc, Fc, setup, S, P, Fd, Sd;
 } Acc;
+
+/* Transformed vertices as the per-triangle counts read them: the base
+ * mesh's (the estimator's clip, code, xy) or the mesh drawn's (dclip, ...). */
+typedef struct Verts {
+    const float *clip;
+    const uint8_t *code;
+    const int32_t *xy;
+    unsigned terms;
+} Verts;
+
+static inline Verts base_verts(const WssEstimator *e)
+{
+    return (Verts){ e->clip, e->code, e->xy, e->terms };
+}
 
 /* The view of one object: matrices and the frame. */
 typedef struct View {
@@ -90,6 +113,7 @@ void wss_estimator_close(WssEstimator *e)
     if (!e)
         return;
     free(e->clip), free(e->code), free(e->xy);
+    free(e->dclip), free(e->dcode), free(e->dxy), free(e->dstamp);
     free(e);
 }
 
@@ -458,7 +482,7 @@ static inline unsigned geo_planes(const View *v) { return v->mobile ? P_NEAR : 0
 
 /* Exactly what the renderer does with triangle t (up to P, which is the
  * clipped area instead of the covered pixel centres). */
-static void tri_exact(const WssEstimator *e, const View *v, const int32_t *t, Acc *acc)
+static void tri_exact(const Verts *e, const View *v, const int32_t *t, Acc *acc)
 {
     unsigned c0 = e->code[t[0]] & PLANES, c1 = e->code[t[1]] & PLANES,
              c2 = e->code[t[2]] & PLANES;
@@ -520,7 +544,7 @@ static void tri_exact(const WssEstimator *e, const View *v, const int32_t *t, Ac
  * it; it is what keeps the estimate's cost per frame small beside a coarse
  * level's drawing (section 5.1: the estimate must cost much less than the
  * frame). */
-static void tri_inside(const WssEstimator *e, const View *v, const int32_t *t, double n,
+static void tri_inside(const Verts *e, const View *v, const int32_t *t, double n,
                        Acc *acc)
 {
     double kids = n * n;
@@ -547,7 +571,7 @@ static void tri_inside(const WssEstimator *e, const View *v, const int32_t *t, d
         acc->Sd += holding(S, A_vis);
 }
 
-static void tri_level(const WssEstimator *e, const View *v, const int32_t *t, double n,
+static void tri_level(const Verts *e, const View *v, const int32_t *t, double n,
                       Acc *acc, double *clipped_frac)
 {
     unsigned c0 = e->code[t[0]], c1 = e->code[t[1]], c2 = e->code[t[2]];
@@ -670,6 +694,292 @@ static int box_rejected(const View *v, const float b[6])
     return all != 0;
 }
 
+/* ---------------------------------------- near the near plane: the mesh drawn */
+
+/* Why the base mesh fails there (RESULTS.md, "Clip-sweep's near-plane
+ * frames"): a base triangle and the decoded surface over it are a small
+ * distance apart beside the object, but not beside w close to the near
+ * plane, and the projection scales areas by 1 / w^2: at clip-sweep's near
+ * plane (0.05) the base estimate counted 40,700 pixels where the level-3 mesh
+ * drew 5,100-9,200. So the base triangles within a margin of the near plane
+ * are replaced by their children in the mesh drawn, walked exactly (section
+ * 4.2's estimator on the real geometry), and the others keep the section 5.1
+ * extrapolation. The margin is how far the surface over a base triangle
+ * strays from it (WssEstimateObject.tri_offset, measured once per object by
+ * wss_estimate_surface_offsets: 0 for a flat interior, 0.1-0.6 of a longest
+ * edge on curved shapes, up to 0.86 on the shipped meshes), or without it one
+ * longest edge (Loop positions are convex combinations of the one-ring, and
+ * the details are a fraction of an edge; control/tests/test_estimate_near.c
+ * checks it on its meshes and holds the result against the renderer). */
+#define NEAR_MARGIN_EDGES 1.0
+/* Not only the triangles whose children may cross the plane: an offset
+ * delta of the surface at depth w changes its projected area by about
+ * 2 delta / w (areas go as 1 / w^2), so the children are taken up to 8
+ * offsets (in z + w, which grows at about twice the depth's rate) in front of
+ * the near plane, where that error falls below 25%, the base estimator's own
+ * bound on P (control/tests/test_estimate.c); beyond, the base triangles'
+ * errors are those of a view without the near plane. */
+#define NEAR_DEPTH 16.0
+#define NEAR_FLAT 1e-3
+
+/* The near plane's signed distance in clip units, z + w (>= 0: in front). */
+static inline float near_dist(const float q[4]) { return q[2] + q[3]; }
+
+/* 1 when the box b has corners on both sides of the near plane. */
+static int box_near(const View *v, const float b[6])
+{
+    int front = 0, behind = 0;
+    for (int k = 0; k < 8; k++) {
+        float p[3] = { k & 1 ? b[3] : b[0], k & 2 ? b[4] : b[1], k & 4 ? b[5] : b[2] };
+        float q[4];
+        for (int i = 2; i < 4; i++)
+            q[i] = v->mvp[i] * p[0] + v->mvp[4 + i] * p[1] + v->mvp[8 + i] * p[2] +
+                   v->mvp[12 + i];
+        if (near_dist(q) >= 0)
+            front = 1;
+        else
+            behind = 1;
+    }
+    return front && behind;
+}
+
+int32_t wss_estimator_near_triangles(const WssEstimator *e) { return e ? e->near_tris : 0; }
+
+int wss_estimate_near_plane(const WssEstimateObject *o, const WssCamera *cam,
+                            const WssRenderSettings *s)
+{
+    if (!o || !cam || !s || (!o->bounds && (!o->pos || o->nv <= 0)))
+        return 0;
+    View v;
+    make_view(cam, o->model, s, &v);
+    float b[6];
+    bounds_of(o, b);
+    return box_near(&v, b);
+}
+
+/* The length of the gradient of plane k's distance (plane_dist) in object
+ * coordinates: clip units per object unit across the plane. */
+static double plane_gradient(const View *v, int k)
+{
+    const float *M = v->mvp;
+    double g[3];
+    for (int c = 0; c < 3; c++) {
+        double w = M[4 * c + 3], x = M[4 * c + k / 2];
+        g[c] = k & 1 ? w - x : w + x;
+    }
+    return sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+}
+
+/* Whether base triangle t (clip coordinates clip) takes its children in the
+ * mesh drawn: the surface over it, within delta object units of it, may
+ * reach in front of the near plane, and comes within NEAR_DEPTH offsets of
+ * it, and is not wholly beyond one side plane (the children there are
+ * clipped as their base triangle is: beside or behind the eye). */
+static int near_children(const float *clip, const int32_t *t, double delta, double normal,
+                         double g_near, const double g_side[4], double edge)
+{
+    /* a surface within a thousandth of an edge of its base triangle (a flat
+     * interior) is the base triangle: its area changes by 2 delta / w, under
+     * 1% even at clip-sweep's near plane */
+    if (delta <= NEAR_FLAT * edge)
+        return 0;
+    const float *q[3] = { clip + 4 * t[0], clip + 4 * t[1], clip + 4 * t[2] };
+    double d0 = near_dist(q[0]), d1 = near_dist(q[1]), d2 = near_dist(q[2]);
+    double lo = fmin(d0, fmin(d1, d2)), hi = fmax(d0, fmax(d1, d2)), m = delta * g_near;
+    /* may cross the plane (the whole offset), or lies where the offset out
+     * of its plane is magnified (only that part changes the depth: a flat
+     * object's boundary, moved within its plane by Loop smoothing, is not) */
+    if (!(hi >= -m && (lo <= m || lo <= NEAR_DEPTH * normal * g_near)))
+        return 0;
+    for (int k = 0; k < 4; k++) {
+        double ms = delta * g_side[k];
+        if (plane_dist(q[0], k) < -ms && plane_dist(q[1], k) < -ms && plane_dist(q[2], k) < -ms)
+            return 0;
+    }
+    return 1;
+}
+
+/* The longest edge of base triangle t (indices checked by the caller). */
+static double longest_edge(const float *pos, const int32_t *t)
+{
+    double e2 = 0;
+    for (int j = 0; j < 3; j++) {
+        const float *a = pos + 3 * t[j], *b = pos + 3 * t[(j + 1) % 3];
+        double d2 = 0;
+        for (int k = 0; k < 3; k++)
+            d2 += ((double)a[k] - b[k]) * ((double)a[k] - b[k]);
+        e2 = d2 > e2 ? d2 : e2;
+    }
+    return sqrt(e2);
+}
+
+/* The point of triangle a, b, c closest to p (the Voronoi-region walk of
+ * Ericson, Real-Time Collision Detection, section 5.1.5). */
+static void closest_on_triangle(const double p[3], const double a[3], const double b[3],
+                                const double c[3], double out[3])
+{
+    double ab[3], ac[3], ap[3], bp[3], cp[3];
+    for (int k = 0; k < 3; k++)
+        ab[k] = b[k] - a[k], ac[k] = c[k] - a[k], ap[k] = p[k] - a[k], bp[k] = p[k] - b[k],
+        cp[k] = p[k] - c[k];
+#define DOT(u, w) ((u)[0] * (w)[0] + (u)[1] * (w)[1] + (u)[2] * (w)[2])
+    double d1 = DOT(ab, ap), d2 = DOT(ac, ap), d3 = DOT(ab, bp), d4 = DOT(ac, bp);
+    double d5 = DOT(ab, cp), d6 = DOT(ac, cp);
+#undef DOT
+    double s = 0, t = 0; /* out = a + s ab + t ac */
+    double va = d3 * d6 - d5 * d4, vb = d5 * d2 - d1 * d6, vc = d1 * d4 - d3 * d2;
+    if (d1 <= 0 && d2 <= 0) {
+        s = t = 0;
+    } else if (d3 >= 0 && d4 <= d3) {
+        s = 1, t = 0;
+    } else if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+        s = d1 / (d1 - d3), t = 0;
+    } else if (d6 >= 0 && d5 <= d6) {
+        s = 0, t = 1;
+    } else if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+        s = 0, t = d2 / (d2 - d6);
+    } else if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
+        double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        s = 1 - w, t = w;
+    } else {
+        double den = va + vb + vc;
+        s = den != 0 ? vb / den : 0, t = den != 0 ? vc / den : 0;
+    }
+    for (int k = 0; k < 3; k++)
+        out[k] = a[k] + s * ab[k] + t * ac[k];
+}
+
+/* x as a float not below it. */
+static float round_up(double x)
+{
+    float f = (float)x;
+    return (double)f < x ? nextafterf(f, INFINITY) : f;
+}
+
+int wss_estimate_surface_offsets(const WssEstimateObject *o, float *offset)
+{
+    if (!o || !offset || !o->pos || !o->tri || !o->draw_pos || !o->draw_tri || o->levels <= 0 ||
+        o->levels > WSS_MAX_LEVELS || o->nf <= 0 ||
+        o->draw_nf != (int64_t)o->nf << (2 * o->levels))
+        return WSS_ERR_INVAL;
+    int64_t kids = (int64_t)1 << (2 * o->levels);
+    for (int32_t f = 0; f < o->nf; f++) {
+        const int32_t *t = o->tri + 3 * f;
+        double c[3][3];
+        for (int j = 0; j < 3; j++) {
+            if ((uint32_t)t[j] >= (uint32_t)o->nv)
+                return WSS_ERR_INVAL;
+            for (int k = 0; k < 3; k++)
+                c[j][k] = o->pos[3 * t[j] + k];
+        }
+        double u[3], v[3], nrm[3];
+        for (int k = 0; k < 3; k++)
+            u[k] = c[1][k] - c[0][k], v[k] = c[2][k] - c[0][k];
+        nrm[0] = u[1] * v[2] - u[2] * v[1];
+        nrm[1] = u[2] * v[0] - u[0] * v[2];
+        nrm[2] = u[0] * v[1] - u[1] * v[0];
+        double len = sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
+        const int32_t *ct = o->draw_tri + 3 * (int64_t)f * kids;
+        double worst = 0, normal = 0;
+        for (int64_t i = 0; i < 3 * kids; i++) {
+            if ((uint64_t)ct[i] >= (uint64_t)o->draw_nv)
+                return WSS_ERR_INVAL;
+            double p[3], q[3], d2 = 0, dn = 0;
+            for (int k = 0; k < 3; k++)
+                p[k] = o->draw_pos[3 * (int64_t)ct[i] + k];
+            closest_on_triangle(p, c[0], c[1], c[2], q);
+            for (int k = 0; k < 3; k++) {
+                d2 += (p[k] - q[k]) * (p[k] - q[k]);
+                dn += (p[k] - c[0][k]) * nrm[k];
+            }
+            worst = d2 > worst ? d2 : worst;
+            dn = len > 0 ? fabs(dn) / len : sqrt(d2);
+            normal = dn > normal ? dn : normal;
+        }
+        offset[2 * f] = round_up(sqrt(worst));
+        offset[2 * f + 1] = round_up(normal);
+    }
+    return 0;
+}
+
+static int grow_drawn(WssEstimator *e, int64_t nv)
+{
+    if (nv <= e->dcap)
+        return 0;
+    free(e->dclip), free(e->dcode), free(e->dxy), free(e->dstamp);
+    e->dclip = malloc((size_t)nv * 4 * sizeof *e->dclip);
+    e->dcode = malloc((size_t)nv);
+    e->dxy = malloc((size_t)nv * 2 * sizeof *e->dxy);
+    e->dstamp = calloc((size_t)nv, sizeof *e->dstamp);
+    e->epoch = 0;
+    if (!e->dclip || !e->dcode || !e->dxy || !e->dstamp) {
+        free(e->dclip), free(e->dcode), free(e->dxy), free(e->dstamp);
+        e->dclip = NULL, e->dcode = NULL, e->dxy = NULL, e->dstamp = NULL, e->dcap = 0;
+        return WSS_ERR_NOMEM;
+    }
+    e->dcap = nv;
+    return 0;
+}
+
+/* Vertex i of the mesh drawn, transformed as transform() does, once per
+ * call. */
+static void drawn_vertex(WssEstimator *e, const View *v, const float *pos, int32_t i)
+{
+    if (e->dstamp[i] == e->epoch)
+        return;
+    e->dstamp[i] = e->epoch;
+    const float *M = v->mvp;
+    float x = pos[3 * i], y = pos[3 * i + 1], z = pos[3 * i + 2];
+    float *q = e->dclip + 4 * i;
+    q[0] = M[0] * x + M[4] * y + M[8] * z + M[12];
+    q[1] = M[1] * x + M[5] * y + M[9] * z + M[13];
+    q[2] = M[2] * x + M[6] * y + M[10] * z + M[14];
+    q[3] = M[3] * x + M[7] * y + M[11] * z + M[15];
+    unsigned c = clip_code(q);
+    e->dcode[i] = (uint8_t)(c | (q[3] > 0.0f ? 0u : P_BEHIND));
+    int is_clipped = v->mobile ? (c & P_NEAR) || q[3] <= 0.0f : c != 0;
+    if (!is_clipped)
+        to_screen(v, q, e->dxy + 2 * i);
+}
+
+/* Base triangle f near the near plane: its kids children in the mesh drawn
+ * (listed base triangle by base triangle), each counted as a base triangle
+ * at level 0 (tri_level with n = 1: clipped polygon, its screen area and
+ * rows; not the exact estimator's row walk, whose cost grows with the rows
+ * and would make these frames' estimate cost a third of their drawing); the
+ * clipped fraction is the children's mean. */
+static void tri_drawn(WssEstimator *e, const View *v, const WssEstimateObject *o, int32_t f,
+                      int64_t kids, Acc *acc, double *clipped_frac)
+{
+    const int32_t *ct = o->draw_tri + 3 * (int64_t)f * kids;
+    const Verts dv = { e->dclip, e->dcode, e->dxy, e->terms };
+    double clipped = 0;
+    for (int64_t c = 0; c < kids; c++) {
+        const int32_t *t = ct + 3 * c;
+        if ((uint64_t)t[0] >= (uint64_t)o->draw_nv || (uint64_t)t[1] >= (uint64_t)o->draw_nv ||
+            (uint64_t)t[2] >= (uint64_t)o->draw_nv)
+            continue;
+        for (int j = 0; j < 3; j++)
+            drawn_vertex(e, v, o->draw_pos, t[j]);
+        unsigned c0 = dv.code[t[0]], c1 = dv.code[t[1]], c2 = dv.code[t[2]];
+        if (!(c0 | c1 | c2) || (c0 & c1 & c2 & PLANES)) {
+            tri_level(&dv, v, t, 1.0, acc, &clipped);
+            continue;
+        }
+        /* a child some plane cuts: the clipper's pieces walked as the
+         * renderer walks them (they lie along the image border and the near
+         * plane's cut, so they are few; the area rule of tri_level misses
+         * the rows of a piece much larger than the image) */
+        Acc a = { 0 };
+        tri_exact(&dv, v, t, &a);
+        acc->Vc += a.Vc, acc->Fc += a.Fc, acc->setup += a.setup;
+        acc->S += a.S, acc->P += a.P, acc->Fd += a.Fd, acc->Sd += a.Sd;
+        unsigned out = v->mobile ? (P_NEAR | P_BEHIND) : (PLANES | P_BEHIND);
+        clipped += (((c0 & out) != 0) + ((c1 & out) != 0) + ((c2 & out) != 0)) / 3.0;
+    }
+    *clipped_frac += clipped / (double)kids;
+}
+
 /* The object as the ellipsoid inscribed in its box, projected about its
  * centre: its ellipse's area (clipped by the overlap of the ellipse's box
  * with the image) is P; half the triangles face the viewer; they are
@@ -738,6 +1048,8 @@ int wss_estimate(WssEstimator *e, WssEstimatorKind kind, const WssEstimateObject
                  const WssCamera *cam, const WssRenderSettings *s, WssWorkload *out)
 {
     memset(out, 0, sizeof *out);
+    if (e)
+        e->near_tris = 0;
     if (!e || !o || !cam || !s || o->nv < 0 || o->nf < 0 || o->levels < 0 ||
         o->levels > WSS_MAX_LEVELS || (unsigned)kind >= WSS_EST_COUNT)
         return WSS_ERR_INVAL;
@@ -779,23 +1091,52 @@ int wss_estimate(WssEstimator *e, WssEstimatorKind kind, const WssEstimateObject
         return rc;
     Acc acc = { 0 };
     transform(e, &v, o->nv, o->pos, &acc);
+    const Verts bv = base_verts(e);
     if (levels == 0) {
         for (int32_t f = 0; f < o->nf; f++) {
             const int32_t *t = o->tri + 3 * f;
             if ((uint32_t)t[0] >= (uint32_t)o->nv || (uint32_t)t[1] >= (uint32_t)o->nv ||
                 (uint32_t)t[2] >= (uint32_t)o->nv)
                 continue;
-            tri_exact(e, &v, t, &acc);
+            tri_exact(&bv, &v, t, &acc);
         }
         out->pclipped = o->nv > 0 ? acc.clipped / o->nv : 0;
     } else {
         double clipped_frac = 0;
+        int near = 0; /* the near-plane path is on */
+        double g_near = 0, g_side[4] = { 0 };
+        int64_t kids = (int64_t)1 << (2 * levels);
+        if (o->draw_pos && o->draw_tri && o->draw_nv > 0 && o->draw_nf == o->nf * kids) {
+            float bx[6];
+            bounds_of(o, bx);
+            if (box_near(&v, bx)) {
+                near = 1;
+                g_near = plane_gradient(&v, 4);
+                for (int k = 0; k < 4; k++)
+                    g_side[k] = plane_gradient(&v, k);
+                rc = grow_drawn(e, o->draw_nv);
+                if (rc)
+                    return rc;
+                if (++e->epoch == 0) {
+                    memset(e->dstamp, 0, (size_t)e->dcap * sizeof *e->dstamp);
+                    e->epoch = 1;
+                }
+            }
+        }
         for (int32_t f = 0; f < o->nf; f++) {
             const int32_t *t = o->tri + 3 * f;
             if ((uint32_t)t[0] >= (uint32_t)o->nv || (uint32_t)t[1] >= (uint32_t)o->nv ||
                 (uint32_t)t[2] >= (uint32_t)o->nv)
                 continue;
-            tri_level(e, &v, t, n, &acc, &clipped_frac);
+            double edge = near ? longest_edge(o->pos, t) : 0.0;
+            double delta = o->tri_offset ? o->tri_offset[2 * f] : NEAR_MARGIN_EDGES * edge;
+            double normal = o->tri_offset ? o->tri_offset[2 * f + 1] : delta;
+            if (near && near_children(e->clip, t, delta, normal, g_near, g_side, edge)) {
+                tri_drawn(e, &v, o, f, kids, &acc, &clipped_frac);
+                e->near_tris++;
+                continue;
+            }
+            tri_level(&bv, &v, t, n, &acc, &clipped_frac);
         }
         out->pclipped = o->nf > 0 ? clipped_frac / o->nf : 0;
         /* the extrapolated counts are per base triangle: scale to the mesh drawn

@@ -342,9 +342,18 @@ typedef struct WssEstimateObject {
     int64_t draw_nv, draw_nf;
     WssModelMode mode;
     /* the mesh drawn itself (draw_nv x 3 positions, draw_nf x 3 indices), or
-     * NULL: wss_estimate_auto may then estimate it exactly */
+     * NULL: wss_estimate_auto may then estimate it exactly; WSS_EST_BASE
+     * walks the children of the base triangles near the near plane in it when
+     * its triangles are listed base triangle by base triangle (a semi-regular
+     * level: draw_nf == nf x 4^levels; see wss_estimate) */
     const float *draw_pos;
     const int32_t *draw_tri;
+    /* 2 x nf floats: how far the mesh drawn strays from each base triangle,
+     * in object units, and how far of that out of its plane
+     * (wss_estimate_surface_offsets of the same object and level), or NULL:
+     * each triangle's longest edge, a bound that Loop smoothing with details
+     * of a fraction of an edge keeps */
+    const float *tri_offset;
 } WssEstimateObject;
 
 typedef struct WssEstimator WssEstimator;
@@ -368,9 +377,38 @@ unsigned wss_profile_terms(const WssDeviceProfile *p);
 /* Predicts the workload of drawing o with camera cam and settings s (frame
  * size, profile, culling, lights, object rejection). Uses nothing but its
  * arguments. The mesh is taken to carry texture coordinates exactly when
- * o->mode is a texture mode (which decides the renderer's lighting path). */
+ * o->mode is a texture mode (which decides the renderer's lighting path).
+ * WSS_EST_BASE with o->draw_pos and o->draw_tri given (draw_nf == nf x
+ * 4^levels, children listed base triangle by base triangle) and the box of
+ * the mesh drawn across the near plane: the base triangles within a margin
+ * of the near plane (from o->tri_offset) are replaced by
+ * their children in the mesh drawn, each counted as a base triangle at level
+ * 0, or as WSS_EST_EXACT counts it where a plane cuts it (there the base mesh
+ * is not the surface drawn, and 1 / w^2 magnifies the difference); elsewhere,
+ * and for every object not crossing the near plane, the counts are the same
+ * to the last bit as without draw_pos. */
 int wss_estimate(WssEstimator *e, WssEstimatorKind kind, const WssEstimateObject *o,
                  const WssCamera *cam, const WssRenderSettings *s, WssWorkload *out);
+
+/* How many base triangles the last wss_estimate on e counted on their
+ * children in the mesh drawn (the near-plane path above; 0: the estimate is
+ * the one without draw_pos, and levels derived from it keep its accuracy). */
+int32_t wss_estimator_near_triangles(const WssEstimator *e);
+
+/* 1 when the box of the mesh drawn (o->bounds, else the box of o->pos), seen
+ * with camera cam and o->model, has corners on both sides of the near plane:
+ * the objects for which WSS_EST_BASE reads o->draw_pos. */
+int wss_estimate_near_plane(const WssEstimateObject *o, const WssCamera *cam,
+                            const WssRenderSettings *s);
+
+/* offset[2f] (2 x nf floats, caller-owned): the largest distance of a vertex
+ * of the mesh drawn (o->draw_pos, o->draw_tri, listed base triangle by base
+ * triangle: draw_nf == nf x 4^levels) over base triangle f (o->pos, o->tri)
+ * from that triangle, and offset[2f + 1] the largest from its plane, in
+ * object units, rounded up: what WssEstimateObject.tri_offset takes. A property of the decoded meshes, not
+ * of the view: compute it once per object and level. WSS_ERR_INVAL when o
+ * does not have that layout. */
+int wss_estimate_surface_offsets(const WssEstimateObject *o, float *offset);
 
 /* What wss_estimate_auto chose for an object (log it as its name). */
 typedef enum WssEstimateChoice {

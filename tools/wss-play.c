@@ -126,6 +126,10 @@ typedef struct Player {
     WssAdaptControlInput *aci;
     WssAdaptParams *view;
     int adapt_on;
+    float *(*offset)[WSS_MAX_LEVELS + 1]; /* per object and level j >= 1: how far the level
+                                     strays from each base triangle
+                                     (wss_estimate_surface_offsets), the margin of the
+                                     near-plane estimate; NULL: the estimator's default */
     int prune;                    /* 1: dominated options left out (predictive controller) */
     int opt_cap;                  /* options per object given to the predictive controller:
                                      128 shared by the objects, at least 8 each (its
@@ -169,36 +173,51 @@ static void derive_level(const WssWorkload *top, int L, int j, double nv, double
     w->Sd = sd < w->S ? sd : w->S;
 }
 
+/* Object i's level j estimated before drawing (for the base estimator: the
+ * base mesh with level j's own mesh beside it, which it reads only near the
+ * near plane). */
+static int estimate_level(Player *pl, int i, int j, WssWorkload *w)
+{
+    const PlayObject *po = &pl->obj[i];
+    const PlayLevel *b = &po->lv[0], *d = &po->lv[j];
+    WssEstimateObject eo = { 0 };
+    if (pl->kind == WSS_EST_EXACT) {
+        eo.nv = d->m.nv, eo.nf = d->m.nf, eo.pos = d->pos, eo.tri = d->tri;
+    } else {
+        eo.nv = b->m.nv, eo.nf = b->m.nf, eo.pos = b->pos, eo.tri = b->tri;
+        eo.levels = j;
+        eo.draw_nv = d->m.nv, eo.draw_nf = d->m.nf;
+        eo.draw_pos = d->pos, eo.draw_tri = d->tri;
+        eo.tri_offset = pl->offset[i][j];
+    }
+    eo.bounds = d->bounds;
+    eo.model = pl->model[i];
+    eo.mode = wss_model_mode(&pl->objset[i]);
+    return wss_estimate(pl->est, pl->kind, &eo, &pl->cam, &pl->objset[i], w);
+}
+
 /* The controller's option list of object i: one option per level, estimated
  * before drawing (WssOptionsFn). The base-mesh and bounds estimators run once,
  * at the top level, and the other levels follow from it (derive_level), unless
- * --per-level asks for one estimate per level; the exact one draws each
- * level's own mesh. */
+ * --per-level asks for one estimate per level or the top level's estimate
+ * met the near plane; the exact one draws each level's own mesh. */
 static int object_options(void *user, int i, WssOption *opt, int max)
 {
     Player *pl = user;
     const PlayObject *po = &pl->obj[i];
-    const PlayLevel *b = &po->lv[0];
     int n = po->levels + 1 < max ? po->levels + 1 : max;
     int one_pass = pl->kind != WSS_EST_EXACT && !pl->per_level && n > 1;
     WssWorkload *work = &pl->work[i * (WSS_MAX_LEVELS + 1)];
-    for (int j = one_pass ? n - 1 : 0; j < n; j++) {
-        const PlayLevel *d = &po->lv[j];
-        WssEstimateObject eo = { 0 };
-        if (pl->kind == WSS_EST_EXACT) {
-            eo.nv = d->m.nv, eo.nf = d->m.nf, eo.pos = d->pos, eo.tri = d->tri;
-        } else {
-            eo.nv = b->m.nv, eo.nf = b->m.nf, eo.pos = b->pos, eo.tri = b->tri;
-            eo.levels = j;
-            eo.draw_nv = d->m.nv, eo.draw_nf = d->m.nf;
-        }
-        eo.bounds = d->bounds;
-        eo.model = pl->model[i];
-        eo.mode = wss_model_mode(&pl->objset[i]);
-        int rc = wss_estimate(pl->est, pl->kind, &eo, &pl->cam, &pl->objset[i], &work[j]);
-        if (rc)
-            return rc;
-    }
+    int rc = estimate_level(pl, i, n - 1, &work[n - 1]);
+    /* the top level counted on its own mesh near the near plane (the base
+     * mesh is not the surface drawn there): so is every level, since
+     * derive_level would keep the top level's pixels */
+    if (one_pass && wss_estimator_near_triangles(pl->est) > 0)
+        one_pass = 0;
+    for (int j = 0; !rc && !one_pass && j < n - 1; j++)
+        rc = estimate_level(pl, i, j, &work[j]);
+    if (rc)
+        return rc;
     if (one_pass)
         for (int j = 0; j < n - 1; j++)
             derive_level(&work[n - 1], n - 1, j, po->lv[j].m.nv, po->lv[j].m.nf, &work[j]);
@@ -592,6 +611,22 @@ int main(int argc, char **argv)
         if (play_object_load(&sc.obj[i], op.profile, op.adapt != PLAY_ADAPT_UNIFORM, stderr,
                              &pl.obj[i], err, sizeof err))
             wss_tool_fail(tool, "%s: %s", sc.name, err);
+    pl.offset = calloc((size_t)nobj, sizeof *pl.offset);
+    if (!pl.offset)
+        wss_tool_fail(tool, "out of memory");
+    for (int i = 0; i < nobj; i++) {
+        const PlayObject *po = &pl.obj[i];
+        for (int j = 1; j <= po->levels; j++) {
+            WssEstimateObject eo = { .nv = po->lv[0].m.nv, .nf = po->lv[0].m.nf,
+                                     .pos = po->lv[0].pos, .tri = po->lv[0].tri, .levels = j,
+                                     .draw_nv = po->lv[j].m.nv, .draw_nf = po->lv[j].m.nf,
+                                     .draw_pos = po->lv[j].pos, .draw_tri = po->lv[j].tri };
+            float *off = malloc((size_t)po->lv[0].m.nf * 2 * sizeof *off);
+            if (off && wss_estimate_surface_offsets(&eo, off) != 0)
+                free(off), off = NULL; /* not the semi-regular layout: the default */
+            pl.offset[i][j] = off;
+        }
+    }
     const WssRenderMesh **mesh = calloc((size_t)nobj, sizeof *mesh);
     WssWorkload *priced = calloc((size_t)nobj, sizeof *priced);
     if (!mesh || !priced)
@@ -1002,6 +1037,10 @@ int main(int argc, char **argv)
     }
     free(pl.ad), free(pl.aci), free(pl.view), free(mesh), free(priced), free(src), free(rebuilt);
     free(pl.obj), free(pl.objset), free(pl.model), free(pl.present), free(pl.work);
+    for (int i = 0; pl.offset && i < nobj; i++)
+        for (int j = 0; j <= WSS_MAX_LEVELS; j++)
+            free(pl.offset[i][j]);
+    free(pl.offset);
     free(choice), free(lvl), free(per), free(drawn), free(online);
     return 0;
 }

@@ -6,6 +6,10 @@ test_control_estimate = executable('test_control_estimate', 'test_estimate.c',
 test('estimate', test_control_estimate,
   suite : ['unit', 'control'], timeout : 600)
 
+test('estimate-near', executable('test_control_estimate_near', 'test_estimate_near.c',
+    dependencies : [control_dep], include_directories : control_test_inc),
+  suite : ['unit', 'control'], timeout : 60)
+
 test('model', executable('test_control_model', 'test_model.c',
     dependencies : [control_dep]),
   suite : ['unit', 'control'], timeout : 60)

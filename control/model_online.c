@@ -32,7 +32,11 @@
  * sum r_k r_(k-1) / sum r_(k-1)^2, forgotten like the normal equations and
  * kept in [0, 1] (independent noise gives g near 0: nothing carried; a
  * lasting slowdown gives g near 1). Still predictive: r_k is frame k's,
- * known before frame k + 1 is drawn. */
+ * known before frame k + 1 is drawn. An outlier frame's residual (clamped,
+ * or jumping with a change of the workload's class: see
+ * WssModelOnline.outliers) is skipped (the series goes on from the frame
+ * before it), since the AR(1) view holds for the machine's state, which
+ * lasts, not for one frame's odd workload. */
 #include <math.h>
 #include <string.h>
 
@@ -134,6 +138,7 @@ void wss_model_online_init(WssModelOnline *o, const WssDeviceProfile *p)
     for (int j = 0; j < D; j++)
         o->factor[j] = 1.0;
     o->persist = 1;
+    o->outliers = 1;
 }
 
 /* The constants' prediction, without the residual's persistence. */
@@ -158,13 +163,49 @@ double wss_model_online_predict(const WssModelOnline *o, const WssWorkload *w, i
     return predict_constants(o, z) * persist_factor(o);
 }
 
-/* Takes frame k's log residual into the AR(1) state (see the top). */
-static void update_persistence(WssModelOnline *o, double t, double y, double lam)
+/* The shares of a frame's predicted time (regressors z at factors f) in
+ * Tfixed, the vertex terms, set-up, spans and pixels: its workload's class. */
+static void time_shares(const WssModelOnline *o, const double z[D], double sh[5])
+{
+    double t = 0;
+    memset(sh, 0, 5 * sizeof sh[0]);
+    for (int j = 0; j < D; j++) {
+        double c = z[j] * o->factor[j];
+        int g = j == P_TFIXED ? 0 : j < WSS_ONLINE_SHARED ? 1 : 0;
+        if (j >= WSS_ONLINE_SHARED) {
+            int k = (j - WSS_ONLINE_SHARED) % WSS_ONLINE_PER_MODE; /* TRF TRD TRS TRN TRP */
+            g = k < 2 ? 2 : k < 4 ? 3 : 4;
+        }
+        sh[g] += c, t += c;
+    }
+    for (int g = 0; g < 5; g++)
+        sh[g] = t > 0 ? sh[g] / t : 0;
+}
+
+/* Takes frame k's log residual into the AR(1) state (see the top); z: its
+ * regressors, for its class. */
+static void update_persistence(WssModelOnline *o, double t, double y, double lam,
+                               const double z[D])
 {
     if (!(t > 0))
         return;
     double r = log(y / t);
+    int clamped = r > 0.5 ? 1 : r < -0.5 ? -1 : 0;
     r = r > 0.5 ? 0.5 : r < -0.5 ? -0.5 : r; /* one preempted frame stays one */
+    double sh[5], moved = 0;
+    time_shares(o, z, sh);
+    for (int g = 0; g < 5; g++)
+        moved += fabs(sh[g] - o->share[g]);
+    /* a class change alone is not enough: a slowdown of the machine shows
+     * the same residual on another workload, and is carried */
+    int jumped = fabs(r - o->last_r) > 0.15;
+    int outlier = o->outliers && o->frames >= 1 &&
+                  ((clamped && clamped != o->clamped) || (moved > 0.5 && jumped));
+    memcpy(o->share, sh, sizeof sh);
+    o->clamped = clamped;
+    o->last_r = r;
+    if (outlier)
+        return; /* skipped: the state before it carries on to the next frame */
     if (o->frames >= 1) {
         /* pairs (r_(k-1), r_k): the first frame has no predecessor */
         o->r_xy = lam * o->r_xy + o->resid * r;
@@ -194,7 +235,7 @@ void wss_model_online_update_predicted(WssModelOnline *o, const WssWorkload *w, 
     /* the residual of the prediction before the persistence's own factor */
     double t = predicted_ms > 0 && isfinite(predicted_ms) ? predicted_ms / persist_factor(o)
                                                           : predict_constants(o, z);
-    update_persistence(o, t, measured_ms, lam);
+    update_persistence(o, t, measured_ms, lam, z);
     for (int a = 0; a < D; a++) {
         o->b[a] = lam * o->b[a] + wt * z[a] * measured_ms;
         for (int c = 0; c < D; c++)

@@ -191,6 +191,20 @@ typedef struct WssModelOnline {
                                  prediction without the persistence itself) */
     double r_xy, r_xx;        /* forgotten sums of r_k r_(k-1) and r_(k-1)^2 */
     double gain;              /* r_xy / r_xx clamped to [0, 1] */
+    /* Outlier frames: a residual that had to be clamped (unless the frame
+     * before was clamped the same way: then the episode lasts), or one that
+     * jumped (by more than 0.15 from the frame before's) in a frame whose
+     * workload changed class (the shares of its time in Tfixed, the vertex,
+     * set-up, span and pixel terms moved by more than half of it), is
+     * skipped: the residual before it carries on to the next frame, and it
+     * does not enter r_xy, r_xx (the constants still learn from it): it says
+     * something about that frame's workload, not about the machine's state
+     * (clip-sweep's near-plane frame 201, priced at 1.6 times its time, made
+     * the next frame, another workload, 16-38% too cheap). */
+    int outliers;             /* 1 (default): as above; 0: every residual carried */
+    int clamped;              /* the last residual's clamp: -1, 0 or +1 */
+    double last_r;            /* the last residual, outlier or not */
+    double share[5];          /* the last frame's shares of its predicted time */
 } WssModelOnline;
 
 /* Starts from profile p (copied): every factor 1, so that until the first

@@ -11,7 +11,9 @@
  * the prior's and recovers; the residual's persistence follows a device
  * whose speed changes in episodes (the same workload slower for tens of
  * frames) and carries nothing over for independent noise, and, told the
- * prediction each frame was chosen with, an estimator's lasting bias. */
+ * prediction each frame was chosen with, an estimator's lasting bias; an
+ * outlier frame's residual (a preempted frame, a workload the model
+ * over-prices) is not carried to the next. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -392,6 +394,51 @@ static void test_estimator_bias(void)
           "update_predicted with no prediction differs from update");
 }
 
+/* Outlier frames (WssModelOnline.outliers): speed episodes as in
+ * test_persistence, and in the middle of each slow episode one frame of
+ * another class (large triangles instead of small) that takes 0.7 of what the
+ * model prices (a workload the model over-prices), or one frame preempted
+ * (three times its time). The frame after it is predicted with the episode's
+ * residual when the outlier is skipped, with the outlier's when not. */
+static double after_outliers(int skip, int spike, double *gain)
+{
+    WssDeviceProfile p;
+    prior_profile(&p);
+    WssModelOnline o;
+    wss_model_online_init(&o, &p);
+    o.outliers = skip;
+    rng = 777u;
+    double sum = 0;
+    int cnt = 0;
+    for (int k = 0; k < 400; k++) {
+        int slow = (k / 20) & 1, odd = slow && k % 20 == 10;
+        WssWorkload w;
+        workload(&w, WSS_MODE_SMOOTH, odd && !spike);
+        double y = (slow ? 1.3 : 1.0) * measured(&p, &w, 1, 0.002);
+        if (odd)
+            y *= spike ? 3.0 : 0.7;
+        double e = fabs(wss_model_online_predict(&o, &w, 1) - y) / y;
+        if (k >= 80 && slow && k % 20 == 11)
+            sum += e, cnt++;
+        wss_model_online_update(&o, &w, 1, y);
+    }
+    *gain = o.gain;
+    return sum / cnt;
+}
+
+static void test_outliers(void)
+{
+    for (int spike = 0; spike < 2; spike++) {
+        double g_skip, g_keep;
+        double skip = after_outliers(1, spike, &g_skip), keep = after_outliers(0, spike, &g_keep);
+        const char *what = spike ? "a preempted frame" : "a frame of another class";
+        CHECK(skip <= 0.5 * keep, "after %s: error %.4f skipped, %.4f carried", what, skip,
+              keep);
+        CHECK(skip <= 0.05, "after %s: error %.4f skipped", what, skip);
+        CHECK(g_skip >= 0.7, "after %s: the gain fell to %.3f", what, g_skip);
+    }
+}
+
 int main(void)
 {
     test_no_update_is_the_model();
@@ -401,6 +448,7 @@ int main(void)
     test_abrupt_change();
     test_persistence();
     test_estimator_bias();
+    test_outliers();
     if (failures)
         fprintf(stderr, "%d failures\n", failures);
     return failures ? 1 : 0;

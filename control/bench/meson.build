@@ -6,3 +6,8 @@ benchmark('model-vs-measured', bench_model, args : ['--repeat', '9'],
   suite : ['control'], timeout : 1800)
 benchmark('estimators', test_control_estimate, args : ['--bench', '--repeat', '7'],
   suite : ['control'], timeout : 1800)
+bench_nearclip = executable('bench_nearclip', 'bench_nearclip.c',
+  dependencies : [control_player_dep], include_directories : control_test_inc)
+benchmark('near-plane-frames', bench_nearclip,
+  args : [files('../../scenes/clip-sweep.scene'), '--repeat', '15'],
+  suite : ['control'], timeout : 600)

@@ -72,6 +72,7 @@ int main(int argc, char **argv)
     if (!evict)
         return 1;
     memset(evict, 1, EVICT_BYTES);
+    volatile unsigned char *ev = evict; /* the eviction's accesses are kept */
     const int frames[] = { 150, 190, 196, 199, 200, 201, 219, 220, 223 };
     printf("frame cache   ms_median  ms_iqr%%  priced  ratio  fixed+vertex  setup  spans  pixels"
            "      S       P  setup_tris\n");
@@ -83,11 +84,10 @@ int main(int argc, char **argv)
         for (int cold = 0; cold < 2; cold++) {
             double t[99];
             WssRenderCounters k = { 0 };
-            volatile unsigned sink = 0; /* the eviction's reads stay */
             for (int i = 0; i < repeat; i++) {
                 if (cold)
                     for (size_t b = 0; b < EVICT_BYTES; b += 64)
-                        sink += evict[b]++;
+                        ev[b]++; /* a read and a write per cache line */
                 double t0 = cpu_ms();
                 wss_render_begin_frame(r);
                 wss_render_draw(r, &o.lv[3].m, model, &cam, NULL);

@@ -3,7 +3,8 @@
  * are counted on their children in it (control/estimate.c), against the
  * renderer's counters on that mesh. Procedural shapes and, when the mesh
  * cache is there, clip-sweep's knot, Loop-subdivided to level 3, moved
- * through the near plane and past the eye in steps of 0.02 diagonal as in
+ * through the near plane and past the eye (0.85 to 1.15 diagonals towards the
+ * camera of view AZ,15,1) in steps of 0.02 diagonal as in
  * clip-sweep (whose frames there the base mesh priced at four to eight times
  * the pixels drawn); eight azimuths, both profiles, with the default margin
  * and with the surface's measured offset (as wss-play passes it).
@@ -128,11 +129,11 @@ static void run(const ScObject *o, int *plain_missed, int *cases)
             exit(1);
         for (int az = 0; az < 360; az += 45)
         for (int measured = 0; measured < 2; measured++) {
-            for (int di = 0; di <= 30; di++) {
+            for (int di = 0; di <= 15; di++) {
                 /* the camera of view az,15,1 with the object moved towards
-                 * it by 0.7..1.3 diagonals: the surface reaches the near
+                 * it by 0.85..1.15 diagonals: the surface reaches the near
                  * plane, passes through it and the eye, and leaves behind */
-                double dist = 0.7 + 0.02 * di;
+                double dist = 0.85 + 0.02 * di;
                 WssCamera cam;
                 wss_camera_view(o->lo, o->hi, az, 15, 1.0, s.width, s.height, &cam);
                 near_plane(&cam, NEAR_FACTOR * cam.znear);

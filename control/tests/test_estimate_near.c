@@ -4,9 +4,9 @@
  * renderer's counters on that mesh. Procedural shapes and, when the mesh
  * cache is there, clip-sweep's knot, Loop-subdivided to level 3, moved
  * through the near plane and past the eye (0.85 to 1.15 diagonals towards the
- * camera of view AZ,15,1) in steps of 0.02 diagonal as in
- * clip-sweep (whose frames there the base mesh priced at four to eight times
- * the pixels drawn); eight azimuths, both profiles, with the default margin
+ * camera of view AZ,15,1) in steps of 0.02 diagonal as in clip-sweep (whose
+ * frames there the base mesh priced at four to eight times the pixels drawn);
+ * eight azimuths (four for the knot), both profiles, with the default margin
  * and with the surface's measured offset (as wss-play passes it).
  *
  * Bounds, in every case where the surface drawn crosses the near plane (not
@@ -105,7 +105,7 @@ static int crosses_near(const ScMesh *d, const WssCamera *cam, const float model
     return front && behind;
 }
 
-static void run(const ScObject *o, int *plain_missed, int *cases)
+static void run(const ScObject *o, int az_step, int *plain_missed, int *cases)
 {
     const int L = 3;
     WssRenderSettings s;
@@ -127,7 +127,7 @@ static void run(const ScObject *o, int *plain_missed, int *cases)
         s.profile = prof ? WSS_PROFILE_MOBILE : WSS_PROFILE_DESKTOP;
         if (wss_render_configure(r, &s))
             exit(1);
-        for (int az = 0; az < 360; az += 45)
+        for (int az = 0; az < 360; az += az_step)
         for (int measured = 0; measured < 2; measured++) {
             for (int di = 0; di <= 15; di++) {
                 /* the camera of view az,15,1 with the object moved towards
@@ -206,13 +206,14 @@ int main(void)
             fprintf(stderr, "cannot make %s\n", wss_shape_name(shapes[i]));
             return 1;
         }
-        run(&o, &missed, &cases);
+        run(&o, 45, &missed, &cases);
         sc_object_free(&o);
     }
-    /* clip-sweep's knot at its base size, when the mesh cache is there */
+    /* clip-sweep's knot at its base size, when the mesh cache is there (four
+     * azimuths: its level 3 is the costliest mesh drawn here) */
     ScObject knot;
     if (sc_object_real("knot1.off", 400, 3, &knot) == 0) {
-        run(&knot, &missed, &cases);
+        run(&knot, 90, &missed, &cases);
         sc_object_free(&knot);
     } else {
         printf("knot1.off not in the mesh cache: procedural shapes only\n");

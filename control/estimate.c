@@ -1128,13 +1128,15 @@ int wss_estimate(WssEstimator *e, WssEstimatorKind kind, const WssEstimateObject
             if ((uint32_t)t[0] >= (uint32_t)o->nv || (uint32_t)t[1] >= (uint32_t)o->nv ||
                 (uint32_t)t[2] >= (uint32_t)o->nv)
                 continue;
-            double edge = near ? longest_edge(o->pos, t) : 0.0;
-            double delta = o->tri_offset ? o->tri_offset[2 * f] : NEAR_MARGIN_EDGES * edge;
-            double normal = o->tri_offset ? o->tri_offset[2 * f + 1] : delta;
-            if (near && near_children(e->clip, t, delta, normal, g_near, g_side, edge)) {
-                tri_drawn(e, &v, o, f, kids, &acc, &clipped_frac);
-                e->near_tris++;
-                continue;
+            if (near) { /* elsewhere nothing more is read per triangle */
+                double edge = longest_edge(o->pos, t);
+                double delta = o->tri_offset ? o->tri_offset[2 * f] : NEAR_MARGIN_EDGES * edge;
+                double normal = o->tri_offset ? o->tri_offset[2 * f + 1] : delta;
+                if (near_children(e->clip, t, delta, normal, g_near, g_side, edge)) {
+                    tri_drawn(e, &v, o, f, kids, &acc, &clipped_frac);
+                    e->near_tris++;
+                    continue;
+                }
             }
             tri_level(&bv, &v, t, n, &acc, &clipped_frac);
         }

@@ -191,6 +191,20 @@ typedef struct WssModelOnline {
                                  prediction without the persistence itself) */
     double r_xy, r_xx;        /* forgotten sums of r_k r_(k-1) and r_(k-1)^2 */
     double gain;              /* r_xy / r_xx clamped to [0, 1] */
+    /* Outlier frames: a residual that had to be clamped (unless the frame
+     * before was clamped the same way: then the episode lasts), or one that
+     * jumped (by more than 0.15 from the frame before's) in a frame whose
+     * workload changed class (the shares of its time in Tfixed, the vertex,
+     * set-up, span and pixel terms moved by more than half of it), is
+     * skipped: the residual before it carries on to the next frame, and it
+     * does not enter r_xy, r_xx (the constants still learn from it): it says
+     * something about that frame's workload, not about the machine's state
+     * (clip-sweep's near-plane frame 201, priced at 1.6 times its time, made
+     * the next frame, another workload, 16-38% too cheap). */
+    int outliers;             /* 1 (default): as above; 0: every residual carried */
+    int clamped;              /* the last residual's clamp: -1, 0 or +1 */
+    double last_r;            /* the last residual, outlier or not */
+    double share[5];          /* the last frame's shares of its predicted time */
 } WssModelOnline;
 
 /* Starts from profile p (copied): every factor 1, so that until the first
@@ -342,9 +356,18 @@ typedef struct WssEstimateObject {
     int64_t draw_nv, draw_nf;
     WssModelMode mode;
     /* the mesh drawn itself (draw_nv x 3 positions, draw_nf x 3 indices), or
-     * NULL: wss_estimate_auto may then estimate it exactly */
+     * NULL: wss_estimate_auto may then estimate it exactly; WSS_EST_BASE
+     * walks the children of the base triangles near the near plane in it when
+     * its triangles are listed base triangle by base triangle (a semi-regular
+     * level: draw_nf == nf x 4^levels; see wss_estimate) */
     const float *draw_pos;
     const int32_t *draw_tri;
+    /* 2 x nf floats: how far the mesh drawn strays from each base triangle,
+     * in object units, and how far of that out of its plane
+     * (wss_estimate_surface_offsets of the same object and level), or NULL:
+     * each triangle's longest edge, a bound that Loop smoothing with details
+     * of a fraction of an edge keeps */
+    const float *tri_offset;
 } WssEstimateObject;
 
 typedef struct WssEstimator WssEstimator;
@@ -368,9 +391,38 @@ unsigned wss_profile_terms(const WssDeviceProfile *p);
 /* Predicts the workload of drawing o with camera cam and settings s (frame
  * size, profile, culling, lights, object rejection). Uses nothing but its
  * arguments. The mesh is taken to carry texture coordinates exactly when
- * o->mode is a texture mode (which decides the renderer's lighting path). */
+ * o->mode is a texture mode (which decides the renderer's lighting path).
+ * WSS_EST_BASE with o->draw_pos and o->draw_tri given (draw_nf == nf x
+ * 4^levels, children listed base triangle by base triangle) and the box of
+ * the mesh drawn across the near plane: the base triangles within a margin
+ * of the near plane (from o->tri_offset) are replaced by
+ * their children in the mesh drawn, each counted as a base triangle at level
+ * 0, or as WSS_EST_EXACT counts it where a plane cuts it (there the base mesh
+ * is not the surface drawn, and 1 / w^2 magnifies the difference); elsewhere,
+ * and for every object not crossing the near plane, the counts are the same
+ * to the last bit as without draw_pos. */
 int wss_estimate(WssEstimator *e, WssEstimatorKind kind, const WssEstimateObject *o,
                  const WssCamera *cam, const WssRenderSettings *s, WssWorkload *out);
+
+/* How many base triangles the last wss_estimate on e counted on their
+ * children in the mesh drawn (the near-plane path above; 0: the estimate is
+ * the one without draw_pos, and levels derived from it keep its accuracy). */
+int32_t wss_estimator_near_triangles(const WssEstimator *e);
+
+/* 1 when the box of the mesh drawn (o->bounds, else the box of o->pos), seen
+ * with camera cam and o->model, has corners on both sides of the near plane:
+ * the objects for which WSS_EST_BASE reads o->draw_pos. */
+int wss_estimate_near_plane(const WssEstimateObject *o, const WssCamera *cam,
+                            const WssRenderSettings *s);
+
+/* offset[2f] (2 x nf floats, caller-owned): the largest distance of a vertex
+ * of the mesh drawn (o->draw_pos, o->draw_tri, listed base triangle by base
+ * triangle: draw_nf == nf x 4^levels) over base triangle f (o->pos, o->tri)
+ * from that triangle, and offset[2f + 1] the largest from its plane, in
+ * object units, rounded up: what WssEstimateObject.tri_offset takes. A property of the decoded meshes, not
+ * of the view: compute it once per object and level. WSS_ERR_INVAL when o
+ * does not have that layout. */
+int wss_estimate_surface_offsets(const WssEstimateObject *o, float *offset);
 
 /* What wss_estimate_auto chose for an object (log it as its name). */
 typedef enum WssEstimateChoice {

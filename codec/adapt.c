@@ -133,7 +133,7 @@ void wss_adapt_count_table(CountTable *ct, int levels)
 /* New vertices inside base edge e at `level`: 2^level - 1 on a split edge;
  * otherwise each hot end point refines the triangles at it, one halving per
  * level towards that end (the first midpoint shared when both ends are hot). */
-static int64_t edge_vertices(int level, int split, int hot_ends)
+int64_t wss_adapt_edge_vertices(int level, int split, int hot_ends)
 {
     if (level == 0)
         return 0;
@@ -183,7 +183,7 @@ int wss_adapt_count_with(const WssSemiRegular *sr, int level, const uint8_t *cod
         for (int k = 0; k < 3; k++) {
             const int32_t e = sr->face_edge[3 * t + k];
             const int hot_ends = (int)((c >> k) & 1u) + (int)((c >> ((k + 1) % 3)) & 1u);
-            const int64_t ev = edge_vertices(level, (c & WSS_ADAPT_SPLIT(k)) != 0, hot_ends);
+            const int64_t ev = wss_adapt_edge_vertices(level, (c & WSS_ADAPT_SPLIT(k)) != 0, hot_ends);
             const int32_t f0 = sr->edge_face[2 * e], f1 = sr->edge_face[2 * e + 1];
             const int32_t other = f0 == t ? f1 : f0;
             if (other < 0 || (codes[other] & WSS_ADAPT_DROP) || t < other)
@@ -236,7 +236,7 @@ int wss_adapt_count_levels(const WssSemiRegular *sr, int max_level, const uint8_
             const int32_t other = f0 == t ? f1 : f0;
             const int mine = other < 0 || (codes[other] & WSS_ADAPT_DROP) || t < other;
             for (int l = 1; l <= max_level; l++) {
-                const int64_t ev = edge_vertices(l, split, hot_ends);
+                const int64_t ev = wss_adapt_edge_vertices(l, split, hot_ends);
                 if (mine)
                     vertices[l] += ev;
                 boundary[l] += ev;

@@ -447,6 +447,15 @@ int wss_adapt_build(WssAdapt *a, const WssAdaptParams *p, WssAdaptDrawn *out)
             return 0;
         }
     }
+    if (!p->view_dependent && !a->prev_vd && a->prev_level == L && a->prev_eps == p->eps_t) {
+        /* Static codes depend only on eps_t and the criterion (whose change
+         * resets prev_level): the same parameters give the same mesh, known
+         * without running the criteria again (section 5.2.4). */
+        memcpy(a->codes, a->prev, (size_t)sr->nbf);
+        *out = a->last;
+        out->changed = 0;
+        return 0;
+    }
     /* The plain cone test first: what must be true of the mesh drawn now. */
     if ((rc = codes_with_margin(a, p, 0, a->codes)) != 0)
         return rc;
@@ -789,4 +798,287 @@ int wss_adapt_options_view(const WssAdapt *a, const WssAdaptParams *view, int ma
         memcpy(opts, all, (size_t)m * sizeof *all);
     free(all);
     return m;
+}
+
+/* ------------------------------------------------- incremental listing */
+
+/*
+ * The view-dependent counts kept between listings (wss_adapt_lister_*). The
+ * code of base triangle t at eps_t step s follows from the view's part (its
+ * drop, its edges' silhouette splits, its corners' silhouette-hot state)
+ * and the criterion's part (an edge splits when its rank is below the
+ * step's split count, a corner is hot when its lowest-ranked edge does), so
+ * a triangle's contribution to every (step, level) count is known without
+ * the other triangles' codes. A new view changes the contribution only of
+ * the triangles whose own drop or edges' or corners' view state changed,
+ * and of their edge neighbours (whose edge ownership in the vertex count
+ * follows the drops): only those are counted again.
+ */
+struct WssAdaptLister {
+    const WssAdapt *a;
+    const int32_t *order;   /* the criterion the counts were made with */
+    int max_level, have;
+    WssAdaptCountTable ct;
+    int32_t nsplit[WSS_ADAPT_EPS_STEPS + 1]; /* split count of each step */
+    int32_t *rank;          /* nbe: position of each edge in the criterion's order */
+    int32_t *minrank;       /* nbv: lowest rank of the edges at each vertex */
+    int32_t *vf_first, *vf; /* faces around each vertex (CSR) */
+    uint8_t *drop, *vsplit; /* the view's part of the last listing */
+    uint8_t *ndrop, *nvsplit;
+    int32_t *vhot;          /* nbv: silhouette edges at each vertex */
+    int32_t *kept;          /* nbv: kept faces at each vertex */
+    int32_t *mark;          /* nbf: stamp of the triangles counted again */
+    int32_t *list, stamp;
+    int32_t *dv, *vseen, *vlist; /* nbv: change of vhot, its stamp, the vertices changed */
+    int64_t ndropped, kept_vertices;
+    int64_t tris[WSS_ADAPT_EPS_STEPS + 1][WSS_MAX_LEVELS + 1];
+    int64_t verts[WSS_ADAPT_EPS_STEPS + 1][WSS_MAX_LEVELS + 1]; /* without the base vertices */
+};
+
+/* Adds (sign 1) or removes (-1) triangle t's contribution to every (step,
+ * level) count under the lister's current view state; the same sums as
+ * wss_adapt_count_levels over the codes of codes_for_eps. */
+static void lister_contrib(WssAdaptLister *l, int32_t t, int sign)
+{
+    const WssAdapt *a = l->a;
+    const WssSemiRegular *sr = a->sr;
+    if (l->drop[t])
+        return;
+    const int L = l->max_level;
+    int32_t vr[3], er[3], own[3];
+    int vh[3], es[3];
+    for (int k = 0; k < 3; k++) {
+        const int32_t v = sr->base_tri[3 * t + k], e = sr->face_edge[3 * t + k];
+        vh[k] = l->vhot[v] > 0, vr[k] = l->minrank[v];
+        es[k] = l->vsplit[e], er[k] = l->rank[e];
+        const int32_t f0 = sr->edge_face[2 * e], f1 = sr->edge_face[2 * e + 1];
+        const int32_t other = f0 == t ? f1 : f0;
+        own[k] = other < 0 || l->drop[other] || t < other;
+    }
+    for (int s = 0; s <= WSS_ADAPT_EPS_STEPS; s++) {
+        const int32_t n = l->nsplit[s];
+        unsigned c = 0;
+        for (int k = 0; k < 3; k++) {
+            if (vh[k] || vr[k] < n)
+                c |= WSS_ADAPT_HOT(k);
+            if (es[k] || er[k] < n)
+                c |= WSS_ADAPT_SPLIT(k);
+        }
+        int64_t boundary[WSS_MAX_LEVELS + 1], mine[WSS_MAX_LEVELS + 1];
+        for (int j = 0; j <= L; j++)
+            boundary[j] = 3, mine[j] = 0;
+        for (int k = 0; k < 3; k++) {
+            const int hot_ends = (int)((c >> k) & 1u) + (int)((c >> ((k + 1) % 3)) & 1u);
+            const int split = (c & WSS_ADAPT_SPLIT(k)) != 0;
+            for (int j = 1; j <= L; j++) {
+                const int64_t ev = wss_adapt_edge_vertices(j, split, hot_ends);
+                boundary[j] += ev;
+                if (own[k])
+                    mine[j] += ev;
+            }
+        }
+        for (int j = 0; j <= L; j++) {
+            const int64_t f = l->ct.tris[c][j];
+            l->tris[s][j] += sign * f;
+            l->verts[s][j] += sign * (mine[j] + 1 + (f - boundary[j]) / 2);
+        }
+    }
+}
+
+void wss_adapt_lister_close(WssAdaptLister *l)
+{
+    if (!l)
+        return;
+    free(l->rank), free(l->minrank), free(l->vf_first), free(l->vf);
+    free(l->drop), free(l->vsplit), free(l->ndrop), free(l->nvsplit);
+    free(l->vhot), free(l->kept), free(l->mark), free(l->list);
+    free(l->dv), free(l->vseen), free(l->vlist);
+    free(l);
+}
+
+int wss_adapt_lister_open(const WssAdapt *a, int max_level, WssAdaptLister **out)
+{
+    if (!a || !out || max_level < 0 || max_level > a->level)
+        return WSS_ERR_INVAL;
+    *out = NULL;
+    const WssSemiRegular *sr = a->sr;
+    WssAdaptLister *l = calloc(1, sizeof *l);
+    if (!l)
+        return WSS_ERR_NOMEM;
+    l->a = a, l->max_level = max_level;
+    wss_adapt_count_table(&l->ct, max_level);
+    const size_t nv = (size_t)sr->nbv, ne = (size_t)sr->nbe, nf = (size_t)sr->nbf;
+    l->rank = malloc((ne ? ne : 1) * sizeof *l->rank);
+    l->minrank = malloc((nv ? nv : 1) * sizeof *l->minrank);
+    l->vf_first = calloc(nv + 1, sizeof *l->vf_first);
+    l->vf = malloc((nf ? 3 * nf : 1) * sizeof *l->vf);
+    l->drop = calloc(nf ? nf : 1, 1), l->ndrop = calloc(nf ? nf : 1, 1);
+    l->vsplit = calloc(ne ? ne : 1, 1), l->nvsplit = calloc(ne ? ne : 1, 1);
+    l->vhot = calloc(nv ? nv : 1, sizeof *l->vhot);
+    l->kept = calloc(nv ? nv : 1, sizeof *l->kept);
+    l->mark = calloc(nf ? nf : 1, sizeof *l->mark);
+    l->list = malloc((nf ? nf : 1) * sizeof *l->list);
+    l->dv = calloc(nv ? nv : 1, sizeof *l->dv);
+    l->vseen = calloc(nv ? nv : 1, sizeof *l->vseen);
+    l->vlist = malloc((nv ? nv : 1) * sizeof *l->vlist);
+    if (!l->dv || !l->vseen || !l->vlist || !l->rank || !l->minrank || !l->vf_first || !l->vf || !l->drop || !l->ndrop ||
+        !l->vsplit || !l->nvsplit || !l->vhot || !l->kept || !l->mark || !l->list) {
+        wss_adapt_lister_close(l);
+        return WSS_ERR_NOMEM;
+    }
+    for (size_t t = 0; t < 3 * nf; t++)
+        l->vf_first[sr->base_tri[t] + 1]++;
+    for (size_t v = 0; v < nv; v++)
+        l->vf_first[v + 1] += l->vf_first[v];
+    for (size_t t = 0; t < nf; t++)
+        for (int k = 0; k < 3; k++) {
+            const int32_t v = sr->base_tri[3 * t + k];
+            l->vf[l->vf_first[v] + l->kept[v]++] = (int32_t)t;
+        }
+    memset(l->kept, 0, nv * sizeof *l->kept);
+    for (int s = 0; s <= WSS_ADAPT_EPS_STEPS; s++)
+        l->nsplit[s] = split_count(a, (double)s / WSS_ADAPT_EPS_STEPS);
+    *out = l;
+    return 0;
+}
+
+/* The criterion's part: ranks and each vertex's lowest rank. */
+static void lister_ranks(WssAdaptLister *l)
+{
+    const WssSemiRegular *sr = l->a->sr;
+    l->order = l->a->order;
+    for (int32_t i = 0; i < sr->nbe; i++)
+        l->rank[l->order[i]] = i;
+    for (int32_t v = 0; v < sr->nbv; v++)
+        l->minrank[v] = INT32_MAX;
+    for (int32_t e = 0; e < sr->nbe; e++)
+        for (int k = 0; k < 2; k++) {
+            const int32_t v = sr->base_edge[2 * e + k];
+            l->minrank[v] = l->rank[e] < l->minrank[v] ? l->rank[e] : l->minrank[v];
+        }
+}
+
+static void lister_touch(WssAdaptLister *l, int32_t t, int32_t *n)
+{
+    if (l->mark[t] != l->stamp)
+        l->mark[t] = l->stamp, l->list[(*n)++] = t;
+}
+
+int wss_adapt_lister_options(WssAdaptLister *l, const WssAdaptParams *view, WssAdaptOption *opts,
+                             int max_opts, int64_t *recounted)
+{
+    if (!l || !view || (!opts && max_opts > 0) || max_opts < 0)
+        return WSS_ERR_INVAL;
+    const WssAdapt *a = l->a;
+    const WssSemiRegular *sr = a->sr;
+    WssAdaptParams v = *view;
+    v.view_dependent = 1;
+    /* the view's part as the options count it: drops with the lag margin */
+    int rc = view_parts(a, &v, WSS_ADAPT_LAG_ANGLE, l->ndrop, l->nvsplit);
+    if (rc)
+        return rc;
+    if (++l->stamp == INT32_MAX) {
+        memset(l->mark, 0, (size_t)sr->nbf * sizeof *l->mark);
+        memset(l->vseen, 0, (size_t)sr->nbv * sizeof *l->vseen);
+        l->stamp = 1;
+    }
+    int32_t n = 0;
+    if (!l->have || l->order != a->order) {
+        /* from nothing: every triangle, with the old state emptied */
+        lister_ranks(l);
+        memset(l->tris, 0, sizeof l->tris), memset(l->verts, 0, sizeof l->verts);
+        memset(l->drop, 1, (size_t)sr->nbf); /* dropped: contributes nothing */
+        memset(l->vsplit, 0, (size_t)sr->nbe);
+        memset(l->vhot, 0, (size_t)sr->nbv * sizeof *l->vhot);
+        memset(l->kept, 0, (size_t)sr->nbv * sizeof *l->kept);
+        l->ndropped = sr->nbf, l->kept_vertices = 0;
+        for (int32_t t = 0; t < sr->nbf; t++)
+            lister_touch(l, t, &n);
+    } else {
+        for (int32_t t = 0; t < sr->nbf; t++)
+            if (l->ndrop[t] != l->drop[t]) {
+                lister_touch(l, t, &n);
+                for (int k = 0; k < 3; k++) {
+                    const int32_t e = sr->face_edge[3 * t + k];
+                    const int32_t f0 = sr->edge_face[2 * e], f1 = sr->edge_face[2 * e + 1];
+                    const int32_t other = f0 == t ? f1 : f0;
+                    if (other >= 0)
+                        lister_touch(l, other, &n);
+                }
+            }
+    }
+    /* Silhouette edges that changed: their faces (split bits), and every
+     * face around a corner whose silhouette-hot state flips (net of all its
+     * edges' changes). */
+    int32_t nvx = 0;
+    for (int32_t e = 0; e < sr->nbe; e++) {
+        if (l->nvsplit[e] == l->vsplit[e])
+            continue;
+        for (int k = 0; k < 2; k++) {
+            const int32_t f = sr->edge_face[2 * e + k];
+            if (f >= 0)
+                lister_touch(l, f, &n);
+            const int32_t vx = sr->base_edge[2 * e + k];
+            if (l->vseen[vx] != l->stamp)
+                l->vseen[vx] = l->stamp, l->vlist[nvx++] = vx;
+            l->dv[vx] += l->nvsplit[e] ? 1 : -1;
+        }
+    }
+    for (int32_t i = 0; i < nvx; i++) {
+        const int32_t vx = l->vlist[i];
+        if ((l->vhot[vx] > 0) != (l->vhot[vx] + l->dv[vx] > 0))
+            for (int32_t q = l->vf_first[vx]; q < l->vf_first[vx + 1]; q++)
+                lister_touch(l, l->vf[q], &n);
+    }
+    /* off with the touched triangles' contributions under the old view ... */
+    for (int32_t i = 0; i < n; i++)
+        lister_contrib(l, l->list[i], -1);
+    /* ... the new view's state ... */
+    for (int32_t i = 0; i < nvx; i++) {
+        const int32_t vx = l->vlist[i];
+        l->vhot[vx] += l->dv[vx], l->dv[vx] = 0;
+    }
+    for (int32_t i = 0; i < n; i++) {
+        const int32_t t = l->list[i];
+        if (l->ndrop[t] == l->drop[t])
+            continue;
+        const int d = l->ndrop[t] ? 1 : -1;
+        l->ndropped += d;
+        for (int k = 0; k < 3; k++) {
+            int32_t *c = &l->kept[sr->base_tri[3 * t + k]];
+            const int was = *c > 0;
+            *c -= d;
+            l->kept_vertices += (*c > 0) - was;
+        }
+    }
+    memcpy(l->drop, l->ndrop, (size_t)sr->nbf);
+    memcpy(l->vsplit, l->nvsplit, (size_t)sr->nbe);
+    /* ... and on with them under the new one */
+    for (int32_t i = 0; i < n; i++)
+        lister_contrib(l, l->list[i], 1);
+    l->have = 1;
+    if (recounted)
+        *recounted = n;
+    /* the options, as wss_adapt_options_view lists them */
+    WssAdaptOption all[(WSS_MAX_LEVELS + 1) * (WSS_ADAPT_EPS_STEPS + 1)];
+    int m = 0;
+    int64_t last[WSS_MAX_LEVELS + 1];
+    for (int j = 0; j <= l->max_level; j++)
+        last[j] = -1;
+    const int64_t base_v = l->ndropped ? l->kept_vertices : sr->nbv;
+    for (int s = WSS_ADAPT_EPS_STEPS; s >= 0; s--)
+        for (int j = 0; j <= l->max_level; j++) {
+            const WssAdaptOption o = {.level = j, .eps_t = (double)s / WSS_ADAPT_EPS_STEPS,
+                                      .view_dependent = 1, .triangles = l->tris[s][j],
+                                      .vertices = l->verts[s][j] + base_v};
+            if (o.triangles == last[j])
+                continue;
+            last[j] = o.triangles;
+            all[m++] = o;
+        }
+    qsort(all, (size_t)m, sizeof *all, cmp_option);
+    const int k = m < max_opts ? m : max_opts;
+    if (k > 0)
+        memcpy(opts, all, (size_t)k * sizeof *all);
+    return k;
 }

@@ -23,4 +23,8 @@ int wss_adapt_count_with(const WssSemiRegular *sr, int level, const uint8_t *cod
 int wss_adapt_count_levels(const WssSemiRegular *sr, int max_level, const uint8_t *codes,
                            const WssAdaptCountTable *ct, int64_t *triangles, int64_t *vertices);
 
+/* New vertices inside a base edge at `level`: split, or with 0, 1 or 2 hot
+ * end points (the patch's vertex count by Euler's formula needs them). */
+int64_t wss_adapt_edge_vertices(int level, int split, int hot_ends);
+
 #endif /* WSS_ADAPT_INTERNAL_H */

@@ -261,6 +261,25 @@ int wss_adapt_options(const WssAdapt *a, const double *eye, int max_level, WssAd
 int wss_adapt_options_view(const WssAdapt *a, const WssAdaptParams *view, int max_level,
                            WssAdaptOption *opts, int max_opts);
 
+/*
+ * Incremental listing of the view-dependent options (a player lists them
+ * again whenever the view moves). The lister keeps, per eps_t step and
+ * level, the counts and each base triangle's view state (dropped, silhouette
+ * edges, silhouette-hot corners); a new view counts again only the base
+ * triangles whose own view state or whose corners' changed, and their edge
+ * neighbours. The options are those of wss_adapt_options_view(a, view with
+ * view_dependent = 1, max_level, ...), equal option for option. The lister
+ * reads a, which must outlive it; a change of a's criterion makes the next
+ * listing count every triangle. *recounted (if not NULL) receives the base
+ * triangles counted again (all of them on the first listing).
+ */
+typedef struct WssAdaptLister WssAdaptLister;
+
+int wss_adapt_lister_open(const WssAdapt *a, int max_level, WssAdaptLister **out);
+void wss_adapt_lister_close(WssAdaptLister *l);
+int wss_adapt_lister_options(WssAdaptLister *l, const WssAdaptParams *view, WssAdaptOption *opts,
+                             int max_opts, int64_t *recounted);
+
 #ifdef __cplusplus
 }
 #endif

@@ -53,10 +53,20 @@ const WssAdaptOption *wss_adapt_control_twin(const WssAdaptControlInput *ci,
 int wss_adapt_control_workload(const WssAdaptControlInput *ci, const WssAdaptOption *o,
                                WssWorkload *w)
 {
+    return wss_adapt_control_workload_info(ci, o, w, NULL);
+}
+
+int wss_adapt_control_workload_info(const WssAdaptControlInput *ci, const WssAdaptOption *o,
+                                    WssWorkload *w, WssAdaptWorkloadInfo *info)
+{
     if (!ci || !ci->uniform || !o || !w || o->level < 0 || o->level > ci->max_level)
         return WSS_ERR_INVAL;
     const WssWorkload *u = &ci->uniform[o->level];
     *w = *u;
+    if (info)
+        *info = (WssAdaptWorkloadInfo){.density = o->level, .span_lo = o->level,
+                                       .span_hi = o->level, .span_t = 0, .pixels = o->level,
+                                       .culled = o->level};
     if (o->eps_t == 1.0 && !o->view_dependent)
         return 0;
     /* The level whose triangle density is nearest: its per-triangle fractions. */
@@ -100,7 +110,13 @@ int wss_adapt_control_workload(const WssAdaptControlInput *ci, const WssAdaptOpt
         S = a->S > 0 && b->S > 0 ? sa * pow(sb / sa, t) : a->S + t * (b->S - a->S);
         Sd = a->Sd > 0 && b->Sd > 0 ? da * pow(db / da, t) : a->Sd + t * (b->Sd - a->Sd);
         P = u->P; /* the covered pixels hardly depend on the mesh (RESULTS.md) */
+        if (info)
+            info->span_lo = lo, info->span_hi = hi, info->span_t = t;
+    } else if (info) {
+        info->span_lo = info->span_hi = info->pixels = sp == u ? o->level : 0;
     }
+    if (info)
+        info->density = info->culled = d;
     const double F = (double)o->triangles, V = (double)o->vertices;
     w->V = V, w->F = F;
     w->Vc = ratio(dw->Vc, dw->V) * V;
@@ -121,6 +137,8 @@ int wss_adapt_control_workload(const WssAdaptControlInput *ci, const WssAdaptOpt
                 be = dist, e = j;
         }
         const WssWorkload *tw = &ci->uniform[e];
+        if (info)
+            info->culled = e;
         const double tF = (double)twin->triangles;
         const double tc = ratio(tw->Fc, tw->F) * tF;
         const double culled = tw->pculled * (tF + tc) - (tF - F);

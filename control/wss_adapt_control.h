@@ -77,6 +77,23 @@ void wss_adapt_control_default_input(WssAdaptControlInput *ci);
 int wss_adapt_control_workload(const WssAdaptControlInput *ci, const WssAdaptOption *o,
                                WssWorkload *w);
 
+/* Which uniform levels an option's workload was made from (for a caller that
+ * re-prices a list when the uniform workloads move a little: each term then
+ * follows the levels it came from). */
+typedef struct WssAdaptWorkloadInfo {
+    int density;         /* Vc, Fc, Fd, pclipped: the level of nearest triangle density */
+    int span_lo, span_hi;/* S and Sd: between these two levels ... */
+    double span_t;       /* ... at this power-law weight (0: span_lo's) */
+    int pixels;          /* P: the option's level, or the base mesh's (eps' rule) */
+    int culled;          /* pculled: density, or the level of the static twin's density */
+} WssAdaptWorkloadInfo;
+
+/* wss_adapt_control_workload, also saying in *info (if not NULL) which
+ * levels each term came from; for eps_t = 1 without view dependence every
+ * field names o->level. */
+int wss_adapt_control_workload_info(const WssAdaptControlInput *ci, const WssAdaptOption *o,
+                                    WssWorkload *w, WssAdaptWorkloadInfo *info);
+
 /*
  * The controller's list for in[0..n-1] (at most max_out; options above
  * ci->max_level are skipped): cost_ms = Equation 1's bracket times scale,

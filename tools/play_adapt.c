@@ -57,7 +57,9 @@ int play_adapt_open(PlayAdapt *pa, PlayAdaptMode mode, const PlayObject *po)
     pa->priced = malloc((size_t)pa->cap * sizeof *pa->priced);
     pa->src = malloc((size_t)pa->cap * sizeof *pa->src);
     pa->keep = malloc((size_t)pa->cap * sizeof *pa->keep);
-    if (!pa->stat || !pa->vd || !pa->in || !pa->priced || !pa->src || !pa->keep) {
+    pa->price = malloc((size_t)pa->cap * sizeof *pa->price);
+    pa->price_tol = PLAY_ADAPT_PRICE_TOL;
+    if (!pa->stat || !pa->vd || !pa->in || !pa->priced || !pa->src || !pa->keep || !pa->price) {
         play_adapt_close(pa);
         return WSS_ERR_NOMEM;
     }
@@ -70,6 +72,11 @@ int play_adapt_open(PlayAdapt *pa, PlayAdaptMode mode, const PlayObject *po)
         return rc;
     }
     pa->nstat = rc;
+    if ((mode == PLAY_ADAPT_SILHOUETTE || mode == PLAY_ADAPT_AUTO) &&
+        (rc = wss_adapt_lister_open(pa->a, po->levels, &pa->lister)) != 0) {
+        play_adapt_close(pa);
+        return rc;
+    }
     /* the twins, by level then eps_t (wss_adapt_control_twin's order) */
     pa->twins = malloc((size_t)(pa->nstat > 0 ? pa->nstat : 1) * sizeof *pa->twins);
     if (!pa->twins) {
@@ -83,9 +90,10 @@ int play_adapt_open(PlayAdapt *pa, PlayAdaptMode mode, const PlayObject *po)
 
 void play_adapt_close(PlayAdapt *pa)
 {
+    wss_adapt_lister_close(pa->lister);
     wss_adapt_close(pa->a);
     free(pa->stat), free(pa->vd), free(pa->in), free(pa->priced), free(pa->src), free(pa->keep);
-    free(pa->twins);
+    free(pa->twins), free(pa->price);
     free(pa->uv), free(pa->xpos);
     memset(pa, 0, sizeof *pa);
 }
@@ -210,6 +218,201 @@ static double option_quality(const WssAdaptControlInput *ci, const WssAdaptOptio
     return (1.0 - w.pculled) * (w.F + w.Fc);
 }
 
+/* ------------------------------------------------------------- pricing */
+
+/* The terms of w that Equation 1 multiplies by the profile's constants
+ * (PLAY_ADAPT_TERMS, in wss_model_object_ms's order of operations). */
+static void workload_terms(const WssWorkload *w, double *T)
+{
+    T[0] = w->V + w->Vc;
+    T[1] = (1.0 - w->pclipped) * w->V;
+    T[2] = (1.0 - w->pculled) * (w->F + w->Fc);
+    T[3] = w->Fd;
+    T[4] = w->S;
+    T[5] = w->Sd;
+    T[6] = w->P;
+}
+
+/* wss_model_object_ms for the workload with terms T and u's mode, lights and
+ * fast-path share (an option's workload copies those from its uniform
+ * level), computed in the same order: the same terms give the same bits. */
+static double terms_ms(const WssDeviceProfile *p, const WssWorkload *u, const double *T)
+{
+    if (u->rejected)
+        return 0.0;
+    const int m = (unsigned)u->mode < WSS_MODE_COUNT && p->have_mode[u->mode] ? (int)u->mode
+                                                                             : WSS_MODE_SMOOTH;
+    double t = T[0] * p->tmp.value;
+    const double general = u->L * u->pshaded * p->tl.value + p->tvl.value;
+    const double fast = p->tvl1.value != 0.0 ? p->tvl1.value : general;
+    const double lf = u->light_fast < 0 ? 0 : u->light_fast > 1 ? 1 : u->light_fast;
+    t += T[1] * (lf * fast + (1.0 - lf) * general);
+    t += T[2] * p->trf[m].value;
+    t += T[3] * p->trd[m].value;
+    t += T[4] * p->trs[m].value;
+    t += T[5] * p->trn[m].value;
+    t += T[6] * p->trp[m].value;
+    return t;
+}
+
+/* The controller's order: cheapest first, then higher quality, then higher
+ * eps_t, then the list's order (a total order: sorting from any start gives
+ * the same list). */
+static int priced_before(const WssOption *a, int sa, const WssOption *b, int sb)
+{
+    if (a->cost_ms != b->cost_ms)
+        return a->cost_ms < b->cost_ms;
+    if (a->quality != b->quality)
+        return a->quality > b->quality;
+    if (a->eps_t != b->eps_t)
+        return a->eps_t > b->eps_t;
+    return sa < sb;
+}
+
+/* Insertion sort of priced[0..n-1] (with src): linear on the nearly sorted
+ * lists of consecutive frames. */
+static void sort_priced(PlayAdapt *pa, int n)
+{
+    for (int k = 1; k < n; k++) {
+        const WssOption o = pa->priced[k];
+        const int s = pa->src[k];
+        int j = k;
+        for (; j > 0 && priced_before(&o, s, &pa->priced[j - 1], pa->src[j - 1]); j--)
+            pa->priced[j] = pa->priced[j - 1], pa->src[j] = pa->src[j - 1];
+        pa->priced[j] = o, pa->src[j] = s;
+    }
+}
+
+/* 1 when every term of every uniform level is within tol (relative) of the
+ * reference's, and no level changed between rejected and drawn. */
+static int within_tol(const PlayAdapt *pa, const WssAdaptControlInput *ci, double T[][PLAY_ADAPT_TERMS],
+                      double tol)
+{
+    for (int j = 0; j <= ci->max_level; j++) {
+        if (ci->uniform[j].rejected != pa->ref_rejected[j])
+            return 0;
+        for (int k = 0; k < PLAY_ADAPT_TERMS; k++) {
+            const double r = pa->ref_T[j][k], d = T[j][k] - r;
+            if (!(fabs(d) <= tol * fabs(r)))
+                return 0;
+        }
+    }
+    return 1;
+}
+
+/*
+ * Prices pa->in into pa->priced / pa->src, sorted (priced_before). From
+ * scratch: wss_adapt_control_workload_info and wss_model_object_ms per
+ * option (what wss_adapt_control_options does), and each option's terms and
+ * the levels they came from kept. Within tolerance of those workloads: the
+ * uniform levels priced exactly, every other option's terms scaled by the
+ * ratio of the same term of the level it came from (S and Sd: the first-order
+ * mix of the two levels of their power law), priced with this frame's
+ * profile (the online model changes it every frame; the price is linear in
+ * its constants, so that costs nothing), its quality scaled as its uniform
+ * level's, and the last order sorted again.
+ * Equal workloads give exactly the prices from scratch.
+ */
+static int price_options(PlayAdapt *pa, const WssAdaptControlInput *ci, int quality_error)
+{
+    if (!ci->profile || !ci->uniform || ci->max_level < 0 || ci->max_level > WSS_MAX_LEVELS)
+        return WSS_ERR_INVAL;
+    const double scale = ci->scale > 0 ? ci->scale : 1.0;
+    double T[WSS_MAX_LEVELS + 1][PLAY_ADAPT_TERMS];
+    for (int j = 0; j <= ci->max_level; j++)
+        workload_terms(&ci->uniform[j], T[j]);
+    /* the uniform levels' own qualities (the quality rule's, whatever it is):
+     * an adapted option's follows its level's */
+    double uq[WSS_MAX_LEVELS + 1];
+    for (int j = 0; j <= ci->max_level; j++) {
+        const WssAdaptOption key = {.level = j, .eps_t = 1.0};
+        const WssAdaptOption *t = wss_adapt_control_twin(ci, &key);
+        uq[j] = option_quality(ci, t && t->eps_t == 1.0 ? t : &key, quality_error);
+    }
+    if (pa->have_ref && pa->ref_levels == ci->max_level && pa->ref_quality == quality_error &&
+        within_tol(pa, ci, T, pa->price_tol > 0 ? pa->price_tol : 0)) {
+        double r[WSS_MAX_LEVELS + 1][PLAY_ADAPT_TERMS];
+        for (int j = 0; j <= ci->max_level; j++)
+            for (int k = 0; k < PLAY_ADAPT_TERMS; k++)
+                r[j][k] = pa->ref_T[j][k] != 0 ? T[j][k] / pa->ref_T[j][k] : 1.0;
+        const int n = pa->nout_priced;
+        for (int k = 0; k < n; k++) {
+            const int i = pa->src[k];
+            const WssAdaptOption *o = &pa->in[i];
+            const PlayAdaptPrice *q = &pa->price[i];
+            const WssWorkload *u = &ci->uniform[o->level];
+            WssOption *out = &pa->priced[k];
+            if (q->exact) {
+                out->cost_ms = wss_model_object_ms(ci->profile, u) * scale;
+                out->quality = uq[o->level];
+                continue;
+            }
+            const WssAdaptWorkloadInfo *f = &q->info;
+            const double t = f->span_t;
+            double s[PLAY_ADAPT_TERMS];
+            s[0] = q->T[0] * r[f->density][0];
+            s[1] = q->T[1] * r[f->density][1];
+            if (q->twin_F > 0) {
+                /* culled from the twin (wss_adapt_control_workload): not a
+                 * product of one level's terms, so made again */
+                const WssWorkload *dw = &ci->uniform[f->density], *tw = &ci->uniform[f->culled];
+                const double F = (double)o->triangles;
+                const double Fc = (dw->F > 0 ? dw->Fc / dw->F : 0.0) * F;
+                const double tc = (tw->F > 0 ? tw->Fc / tw->F : 0.0) * q->twin_F;
+                const double pc = (tw->pculled * (q->twin_F + tc) - (q->twin_F - F)) / (F + Fc);
+                s[2] = (1.0 - (pc < 0 ? 0 : pc > 1 ? 1 : pc)) * (F + Fc);
+            } else {
+                s[2] = q->T[2] * r[f->culled][2];
+            }
+            s[3] = q->T[3] * r[f->density][3];
+            s[4] = q->T[4] * (1.0 + (1.0 - t) * (r[f->span_lo][4] - 1.0) + t * (r[f->span_hi][4] - 1.0));
+            s[5] = q->T[5] * (1.0 + (1.0 - t) * (r[f->span_lo][5] - 1.0) + t * (r[f->span_hi][5] - 1.0));
+            s[5] = s[5] < s[4] ? s[5] : s[4];
+            s[6] = q->T[6] * r[f->pixels][6];
+            out->cost_ms = terms_ms(ci->profile, u, s) * scale;
+            out->quality = q->quality * (pa->ref_q[o->level] != 0 ? uq[o->level] / pa->ref_q[o->level]
+                                                                   : 1.0);
+        }
+        sort_priced(pa, n);
+        pa->reuses++;
+        return n;
+    }
+    /* from scratch */
+    int n = 0;
+    for (int i = 0; i < pa->nin; i++) {
+        const WssAdaptOption *o = &pa->in[i];
+        if (o->level > ci->max_level)
+            continue;
+        PlayAdaptPrice *q = &pa->price[i];
+        WssWorkload w;
+        int rc = wss_adapt_control_workload_info(ci, o, &w, &q->info);
+        if (rc)
+            return rc;
+        workload_terms(&w, q->T);
+        q->exact = o->eps_t == 1.0 && !o->view_dependent;
+        const WssAdaptOption *tw = o->view_dependent ? wss_adapt_control_twin(ci, o) : NULL;
+        q->twin_F = tw && tw->triangles >= o->triangles && o->triangles > 0 ? (double)tw->triangles : 0;
+        /* the quality of a view-dependent option is its static twin's */
+        const WssAdaptOption *qo = o->view_dependent ? wss_adapt_control_twin(ci, o) : o;
+        q->quality = option_quality(ci, qo ? qo : o, quality_error);
+        pa->priced[n] = (WssOption){.level = o->level, .eps_t = o->eps_t,
+                                    .cost_ms = wss_model_object_ms(ci->profile, &w) * scale,
+                                    .quality = q->quality,
+                                    .triangles = (double)o->triangles};
+        pa->src[n++] = i;
+    }
+    sort_priced(pa, n);
+    memcpy(pa->ref_T, T, sizeof T);
+    memcpy(pa->ref_q, uq, sizeof uq);
+    for (int j = 0; j <= ci->max_level; j++)
+        pa->ref_rejected[j] = ci->uniform[j].rejected;
+    pa->ref_levels = ci->max_level, pa->ref_quality = quality_error;
+    pa->nout_priced = n;
+    pa->have_ref = 1;
+    pa->pricings++;
+    return n;
+}
+
 int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssAdaptParams *view,
                        int quality_error, int prune, WssOption *opt, int max)
 {
@@ -225,22 +428,15 @@ int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssA
         (!pa->have_vd || view_moved(&pa->vd_view, view, pa->centre, pa->radius))) {
         struct timespec t0, t1;
         clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t0);
-        /* the static ones are pa->stat, listed once */
-        WssAdaptOption *all = malloc((size_t)pa->cap * sizeof *all);
-        if (!all)
-            return WSS_ERR_NOMEM;
-        WssAdaptParams v = *view;
-        v.view_dependent = 1; /* the view-dependent ones only */
-        int n = wss_adapt_options_view(pa->a, &v, pa->levels, all, pa->cap);
-        if (n < 0) {
-            free(all);
+        /* the static ones are pa->stat, listed once; the view-dependent
+         * ones from the last listing's counts, only the base triangles
+         * whose view test changed counted again */
+        int64_t recounted = 0;
+        const int n = wss_adapt_lister_options(pa->lister, view, pa->vd, pa->cap, &recounted);
+        if (n < 0)
             return n;
-        }
-        pa->nvd = 0;
-        for (int i = 0; i < n; i++)
-            if (all[i].view_dependent)
-                pa->vd[pa->nvd++] = all[i];
-        free(all);
+        pa->nvd = n;
+        pa->vd_recounted += recounted;
         pa->vd_view = *view;
         pa->have_vd = 1;
         pa->vd_lists++;
@@ -252,37 +448,31 @@ int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssA
     }
     if (want_vd)
         pa->vd_rate = 0.9 * pa->vd_rate + 0.1 * listed;
-    pa->nin = 0;
-    for (int i = 0; i < pa->nstat && pa->mode != PLAY_ADAPT_SILHOUETTE; i++)
-        pa->in[pa->nin++] = pa->stat[i];
-    if (want_vd && pa->have_vd)
-        for (int i = 0; i < pa->nvd && pa->nin < pa->cap; i++)
-            pa->in[pa->nin++] = pa->vd[i];
+    if (listed || !pa->in_valid) {
+        pa->nin = 0;
+        for (int i = 0; i < pa->nstat && pa->mode != PLAY_ADAPT_SILHOUETTE; i++)
+            pa->in[pa->nin++] = pa->stat[i];
+        if (want_vd && pa->have_vd)
+            for (int i = 0; i < pa->nvd && pa->nin < pa->cap; i++)
+                pa->in[pa->nin++] = pa->vd[i];
+        pa->in_valid = 1;
+        pa->have_ref = 0; /* a new list: priced from scratch */
+    }
     WssAdaptControlInput c2 = *ci;
     if (!c2.twins)
         c2.twins = pa->twins, c2.ntwins = pa->nstat;
     ci = &c2;
-    int n = wss_adapt_control_options(ci, pa->in, pa->nin, pa->priced, pa->src, pa->cap);
+    int n = price_options(pa, ci, quality_error);
     if (n < 0)
         return n;
     if (n == 0)
         return WSS_ERR_INVAL;
-    for (int k = 0; k < n; k++) {
-        const WssAdaptOption *o = &pa->in[pa->src[k]];
-        const WssAdaptOption *q = o->view_dependent ? wss_adapt_control_twin(ci, o) : o;
-        pa->priced[k].quality = option_quality(ci, q ? q : o, quality_error);
-        if (pa->price_overhead && o->view_dependent)
-            pa->priced[k].cost_ms += pa->vd_list_ms * pa->vd_rate;
-    }
     if (pa->price_overhead) {
+        for (int k = 0; k < n; k++)
+            if (pa->in[pa->src[k]].view_dependent)
+                pa->priced[k].cost_ms += pa->vd_list_ms * pa->vd_rate;
         /* the added cost can reorder the list: cheapest first again */
-        for (int k = 1; k < n; k++)
-            for (int j = k; j > 0 && pa->priced[j].cost_ms < pa->priced[j - 1].cost_ms; j--) {
-                const WssOption t = pa->priced[j];
-                pa->priced[j] = pa->priced[j - 1], pa->priced[j - 1] = t;
-                const int u = pa->src[j];
-                pa->src[j] = pa->src[j - 1], pa->src[j - 1] = u;
-            }
+        sort_priced(pa, n);
     }
     /* Cheapest first; with prune an option is given out only when its
      * quality beats every cheaper one's (the others are dominated; equal

@@ -22,6 +22,24 @@ typedef enum PlayAdaptMode {
 /* The names --adapt takes and the CSV writes. */
 const char *play_adapt_mode_name(PlayAdaptMode m);
 
+/* An option's workload as the terms Equation 1 multiplies by the profile's
+ * constants (wss_model_object_ms's order): V + Vc, (1 - pclipped) V, the
+ * set-up triangles (1 - pculled)(F + Fc), Fd, S, Sd, P. */
+#define PLAY_ADAPT_TERMS 7
+
+/* What the pricing of one option keeps for the next frames. */
+typedef struct PlayAdaptPrice {
+    double T[PLAY_ADAPT_TERMS];    /* its terms at the reference workloads */
+    double quality;                /* its quality at the reference workloads */
+    WssAdaptWorkloadInfo info;     /* the levels its terms came from */
+    double twin_F;                 /* > 0: view-dependent, culling as its static twin of
+                                      this many triangles */
+    int exact;                     /* 1: a uniform level (eps_t 1, static): priced exactly */
+} PlayAdaptPrice;
+
+/* Default tolerance of the pricing cache (PlayAdapt.price_tol). */
+#define PLAY_ADAPT_PRICE_TOL 0.1
+
 typedef struct PlayAdapt {
     PlayAdaptMode mode;
     WssAdapt *a;
@@ -37,6 +55,8 @@ typedef struct PlayAdapt {
     int nvd, have_vd;
     WssAdaptParams vd_view;
     int64_t vd_lists;              /* how many times they were listed */
+    WssAdaptLister *lister;        /* ... incrementally (silhouette and auto modes) */
+    int64_t vd_recounted;          /* base triangles counted again over the listings */
     WssAdaptOption *in;            /* this frame's options before pricing */
     int nin;
     WssOption *priced;             /* ... priced, cheapest first */
@@ -59,6 +79,22 @@ typedef struct PlayAdapt {
     double vd_rate;                /* running mean of listings per frame */
     int static_streak;             /* frames drawn in a row without view dependence */
     int since_list;                /* frames since the last listing */
+    /* The pricing cache (play_adapt_options): the options are priced from
+     * scratch only when the list changed or a term of some uniform level's
+     * workload moved by more than price_tol (relative) from the workloads
+     * they were last priced at; otherwise each option's terms follow those
+     * of the levels they came from and are priced with this frame's
+     * profile. price_tol 0: only identical workloads reuse the prices, and
+     * the list is then bit for bit the one priced from scratch. */
+    double price_tol;              /* PLAY_ADAPT_PRICE_TOL after play_adapt_open */
+    int have_ref, ref_levels, ref_quality;
+    int in_valid;                  /* `in` holds the current list */
+    double ref_T[WSS_MAX_LEVELS + 1][PLAY_ADAPT_TERMS];
+    double ref_q[WSS_MAX_LEVELS + 1]; /* the uniform levels' qualities there */
+    int ref_rejected[WSS_MAX_LEVELS + 1];
+    PlayAdaptPrice *price;         /* per option of `in` */
+    int nout_priced;               /* options priced (those within max_level) */
+    int64_t pricings, reuses;      /* frames priced from scratch, and by the cache */
 } PlayAdapt;
 
 /* Opens the adapt path of po (loaded with keep_sr) up to its top level; mode

@@ -972,7 +972,14 @@ int main(int argc, char **argv)
                     tool, play_adapt_mode_name((PlayAdaptMode)op.adapt), ad_frames,
                     ad_frames ? 100.0 * ad_within / ad_frames : 0,
                     ad_frames ? 100 * ad_err / ad_frames : 0);
-        if (op.adapt == PLAY_ADAPT_SILHOUETTE || op.adapt == PLAY_ADAPT_AUTO) {
+        if (op.adapt != PLAY_ADAPT_UNIFORM) {
+            int64_t pr = 0, re = 0;
+            for (int i = 0; i < nobj; i++)
+                pr += pl.ad[i].pricings, re += pl.ad[i].reuses;
+            fprintf(sum, "%s: option lists priced from scratch %lld times, from the cache %lld "
+                         "times\n", tool, (long long)pr, (long long)re);
+        }
+        if (op.adapt != PLAY_ADAPT_UNIFORM) {
             int64_t lists = 0, builds = 0, rebuilds = 0;
             for (int i = 0; i < nobj; i++)
                 lists += pl.ad[i].vd_lists, builds += pl.ad[i].builds, rebuilds += pl.ad[i].rebuilds;

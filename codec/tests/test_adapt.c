@@ -7,7 +7,8 @@
  * names give the same mesh; dropped base triangles only hold back faces;
  * Figure 11's codes and Figure 13's inheritance on the paper's cases; the
  * detail criterion ranks first the edges of the triangle with the largest
- * displacement. */
+ * displacement; the incremental listing of the view-dependent options
+ * equals the listing from scratch over a player's views. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -487,6 +488,67 @@ static void test_build_orbit(const Obj *o)
     }
 }
 
+/* The incremental lister against wss_adapt_options_view, option for option,
+ * over a player's views: an orbit in 1-degree steps (few triangles counted
+ * again), jumps of 40 degrees, a near eye, a frustum plane sweeping through
+ * the object, and a change of criterion between listings. */
+static void test_lister(Obj *o)
+{
+    const WssSemiRegular *sr = o->sr;
+    for (int max_level = 2; max_level <= LEVELS; max_level += 2) {
+        WssAdaptLister *l = NULL;
+        CHECK(wss_adapt_lister_open(o->adapt, max_level, &l) == 0, "%s: lister", o->name);
+        if (!l)
+            return;
+        static WssAdaptOption a[1024], b[1024];
+        int64_t recount_small = 0, small = 0, differ = 0;
+        double c[3], diag = 0;
+        for (int k = 0; k < 3; k++) {
+            c[k] = 0.5 * (o->lo[k] + o->hi[k]);
+            diag += (o->hi[k] - o->lo[k]) * (o->hi[k] - o->lo[k]);
+        }
+        diag = sqrt(diag);
+        for (int f = 0; f < 90; f++) {
+            WssAdaptParams v = {.view_dependent = 1};
+            const double az = f < 40 ? 30 + f : f < 60 ? 70 + 40 * (f - 40) : 10 + 3 * f;
+            eye_at(o, az, 20 - 0.5 * f, f >= 60 && f < 75 ? 0.6 : 1.5, v.eye);
+            if (f >= 75) {
+                /* a plane through the object, turning and moving */
+                const double t = 0.3 * (f - 75);
+                v.nplanes = 1;
+                v.plane[0][0] = cos(t), v.plane[0][1] = sin(t), v.plane[0][2] = 0.3;
+                v.plane[0][3] = -(v.plane[0][0] * c[0] + v.plane[0][1] * c[1] +
+                                  v.plane[0][2] * c[2]) + 0.02 * diag * (f - 80);
+            }
+            if (f == 50)
+                wss_adapt_set_criterion(o->adapt, WSS_ADAPT_DETAIL);
+            if (f == 70)
+                wss_adapt_set_criterion(o->adapt, WSS_ADAPT_CURVATURE);
+            int64_t recounted = -1;
+            const int na = wss_adapt_lister_options(l, &v, a, 1024, &recounted);
+            const int nb = wss_adapt_options_view(o->adapt, &v, max_level, b, 1024);
+            int same = na == nb && na > 0;
+            for (int i = 0; i < na && same; i++)
+                same = a[i].level == b[i].level && a[i].eps_t == b[i].eps_t &&
+                       a[i].view_dependent == 1 && b[i].view_dependent == 1 &&
+                       a[i].triangles == b[i].triangles && a[i].vertices == b[i].vertices;
+            differ += !same;
+            CHECK(same, "%s: level %d view %d: the lister's %d options differ from the %d "
+                  "listed from scratch", o->name, max_level, f, na, nb);
+            CHECK(f > 0 || recounted == sr->nbf, "%s: first listing counted %lld of %d",
+                  o->name, (long long)recounted, (int)sr->nbf);
+            if (f > 0 && f < 40)
+                recount_small += recounted, small++;
+        }
+        /* 1-degree steps count again a small share of the base */
+        CHECK(small > 0 && recount_small < small * (int64_t)sr->nbf / 4,
+              "%s: 1-degree steps counted %lld triangles of %d a step", o->name,
+              (long long)(small ? recount_small / small : 0), (int)sr->nbf);
+        CHECK(differ == 0, "%s: %lld listings differ", o->name, (long long)differ);
+        wss_adapt_lister_close(l);
+    }
+}
+
 /* (b): positions outside the lattices wss_adapt_needed names are poisoned;
  * the mesh built from them must equal the one from the whole decode. */
 static void test_needed(const Obj *o)
@@ -604,6 +666,7 @@ static void run(const char *name, const WssMesh *m)
         test_build_orbit(&o);
         test_view_dependent(&o);
         test_needed(&o);
+        test_lister(&o);
         /* The options list is sorted, ends at the uniform level, has eps_t = 1 there. */
         WssAdaptOption opts[1024];
         double eye[3];

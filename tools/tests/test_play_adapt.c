@@ -5,7 +5,8 @@
  * its triangle count equals the option's analytic count, and a static
  * selection of the closed sphere is watertight (every directed edge once,
  * its reverse once). With the camera near the surface, view dependence drops
- * patches outside the frustum and behind the object. Synthetic profile and
+ * patches outside the frustum and behind the object. The pricing cache
+ * against pricing from scratch (check_cache). Synthetic profile and
  * workloads: no timing. */
 #include <math.h>
 #include <stdio.h>
@@ -190,6 +191,120 @@ static int64_t check_mode(PlayAdaptMode mode, const PlayObject *po, const WssCam
     return top_vd;
 }
 
+/* The pricing cache against pricing from scratch, over frames whose uniform
+ * workloads and profile change: with tolerance 0 (only identical workloads
+ * reuse) the lists are equal bit for bit, the online model's new constants
+ * included; within the default tolerance, a change of every level's counts
+ * by one factor is followed exactly (to rounding: each term is linear in its
+ * level's), independent changes to within 1% of the price, and the uniform
+ * levels exactly. */
+static int same_list(const WssOption *a, int na, const WssOption *b, int nb)
+{
+    int same = na == nb;
+    for (int k = 0; k < na && same; k++)
+        same = a[k].level == b[k].level && a[k].eps_t == b[k].eps_t &&
+               a[k].cost_ms == b[k].cost_ms && a[k].quality == b[k].quality &&
+               a[k].triangles == b[k].triangles;
+    return same;
+}
+
+static void check_cache(PlayAdaptMode mode, const PlayObject *po, const WssCamera *cam,
+                        const WssWorkload *uni0)
+{
+    const char *name = play_adapt_mode_name(mode);
+    PlayAdapt pa, ref;
+    CHECK(play_adapt_open(&pa, mode, po) == 0 && play_adapt_open(&ref, mode, po) == 0, "open");
+    WssAdaptParams view;
+    play_adapt_view(cam, NULL, &view);
+    WssDeviceProfile prof;
+    make_profile(&prof);
+    WssWorkload uni[LEVELS + 1];
+    memcpy(uni, uni0, sizeof uni);
+    WssAdaptControlInput ci;
+    wss_adapt_control_default_input(&ci);
+    ci.profile = &prof, ci.uniform = uni, ci.max_level = LEVELS;
+    static WssOption a[1024], b[1024];
+    uint32_t seed = 12345;
+    /* tolerance 0: frames alternate between repeating the workloads (new
+     * profile constants only) and moving them */
+    pa.price_tol = 0;
+    for (int f = 0; f < 12; f++) {
+        prof.trf[WSS_MODE_SMOOTH].value = 6e-5 * (1 + 0.01 * f);
+        prof.trp[WSS_MODE_SMOOTH].value = 3e-6 * (1 - 0.005 * f);
+        prof.scale = 1 + 0.02 * f;
+        ci.scale = prof.scale;
+        if (f % 2)
+            for (int j = 0; j <= LEVELS; j++) {
+                seed = seed * 1103515245u + 12345u;
+                uni[j].P *= 1 + 1e-3 * (double)(seed >> 24) / 256.0;
+                uni[j].pculled = 0.45 + 0.1 * (double)((seed >> 8) & 0xff) / 256.0;
+            }
+        for (int prune = 0; prune < 2; prune++) {
+            const int na = play_adapt_options(&pa, &ci, &view, f % 3 == 0, prune, a, 1024);
+            ref.have_ref = 0;
+            const int nb = play_adapt_options(&ref, &ci, &view, f % 3 == 0, prune, b, 1024);
+            CHECK(na > 0 && same_list(a, na, b, nb), "%s: frame %d prune %d: cached list differs "
+                  "from scratch (tolerance 0)", name, f, prune);
+        }
+    }
+    CHECK(pa.reuses > 0 && pa.pricings > 0, "%s: tolerance 0: %lld reuses, %lld pricings", name,
+          (long long)pa.reuses, (long long)pa.pricings);
+    /* the default tolerance */
+    pa.price_tol = PLAY_ADAPT_PRICE_TOL;
+    pa.have_ref = 0;
+    memcpy(uni, uni0, sizeof uni);
+    make_profile(&prof);
+    ci.scale = 1;
+    play_adapt_options(&pa, &ci, &view, 0, 0, a, 1024);
+    const int64_t reuses = pa.reuses;
+    for (int f = 0; f < 8; f++) {
+        /* f even: one factor on every level's counts; odd: each its own */
+        const double g = 1 + 0.09 * sin(1.0 + f);
+        for (int j = 0; j <= LEVELS; j++) {
+            seed = seed * 1103515245u + 12345u;
+            const double h = f % 2 ? 1 + 0.09 * ((double)(seed >> 16) / 32768.0 - 1) : g;
+            uni[j].Vc = uni0[j].Vc * h, uni[j].Fc = uni0[j].Fc * h, uni[j].Fd = uni0[j].Fd * h;
+            uni[j].S = uni0[j].S * h, uni[j].Sd = uni0[j].Sd * h, uni[j].P = uni0[j].P * h;
+        }
+        const int na = play_adapt_options(&pa, &ci, &view, 0, 0, a, 1024);
+        ref.have_ref = 0;
+        const int nb = play_adapt_options(&ref, &ci, &view, 0, 0, b, 1024);
+        CHECK(na == nb, "%s: %d and %d options", name, na, nb);
+        double worst = 0;
+        for (int k = 0; k < na && na == nb; k++) {
+            /* the same option in the other list (the orders may differ) */
+            const WssAdaptOption *o = play_adapt_source(&pa, k);
+            int m = -1;
+            for (int i = 0; i < nb && m < 0; i++) {
+                const WssAdaptOption *p = play_adapt_source(&ref, i);
+                if (p->level == o->level && p->eps_t == o->eps_t &&
+                    p->view_dependent == o->view_dependent && p->triangles == o->triangles)
+                    m = i;
+            }
+            CHECK(m >= 0, "%s: option %d missing from scratch", name, k);
+            if (m < 0)
+                continue;
+            const double e = fabs(a[k].cost_ms - b[m].cost_ms) / b[m].cost_ms;
+            worst = e > worst ? e : worst;
+            if (o->eps_t == 1.0 && !o->view_dependent)
+                CHECK(a[k].cost_ms == b[m].cost_ms && a[k].quality == b[m].quality,
+                      "%s: uniform level %d not exact from the cache", name, o->level);
+        }
+        CHECK(worst <= (f % 2 ? 1e-2 : 1e-12), "%s: frame %d: cached price off by %.3g", name, f,
+              worst);
+    }
+    CHECK(pa.reuses == reuses + 8, "%s: within tolerance, %lld of 8 frames from the cache", name,
+          (long long)(pa.reuses - reuses));
+    /* beyond it: priced from scratch */
+    uni[LEVELS].P = uni0[LEVELS].P * 1.5;
+    const int na = play_adapt_options(&pa, &ci, &view, 0, 1, a, 1024);
+    ref.have_ref = 0;
+    const int nb = play_adapt_options(&ref, &ci, &view, 0, 1, b, 1024);
+    CHECK(pa.reuses == reuses + 8 && same_list(a, na, b, nb), "%s: beyond tolerance", name);
+    play_adapt_close(&pa);
+    play_adapt_close(&ref);
+}
+
 int main(void)
 {
     WssMesh m = {0};
@@ -265,6 +380,13 @@ int main(void)
     ci.profile = &prof, ci.uniform = uni, ci.max_level = LEVELS;
 
     check_mode(PLAY_ADAPT_CURVATURE, &po, &cam, &ci);
+    for (int i = 0; i <= LEVELS; i++)
+        uni[i].Vc = 0.05 * uni[i].V, uni[i].Fc = 0.04 * uni[i].F, uni[i].pclipped = 0.1;
+    check_cache(PLAY_ADAPT_CURVATURE, &po, &cam, uni);
+    check_cache(PLAY_ADAPT_SILHOUETTE, &po, &cam, uni);
+    check_cache(PLAY_ADAPT_AUTO, &po, &cam, uni);
+    for (int i = 0; i <= LEVELS; i++)
+        uni[i].Vc = 0, uni[i].Fc = 0, uni[i].pclipped = 0;
     const int64_t far_vd = check_mode(PLAY_ADAPT_SILHOUETTE, &po, &cam, &ci);
     check_mode(PLAY_ADAPT_AUTO, &po, &cam, &ci);
     /* Near the surface, looking along it: most patches lie outside the

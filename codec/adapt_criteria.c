@@ -409,6 +409,18 @@ int wss_adapt_open(const WssSemiRegular *sr, const WssLattice *lat, int level, W
     return 0;
 }
 
+int wss_adapt_prepare(WssAdapt *a)
+{
+    if (!a)
+        return WSS_ERR_INVAL;
+    for (int j = 0; j <= a->level; j++) {
+        int rc = 0;
+        if (!a->tmpl[j].index && (rc = wss_adapt_templates_build(a->sr, j, &a->tmpl[j])) != 0)
+            return rc;
+    }
+    return 0;
+}
+
 int wss_adapt_build(WssAdapt *a, const WssAdaptParams *p, WssAdaptDrawn *out)
 {
     if (!a || !p || !out || p->level < 0 || p->level > a->level)
@@ -821,7 +833,8 @@ struct WssAdaptLister {
     WssAdaptCountTable ct;
     int32_t nsplit[WSS_ADAPT_EPS_STEPS + 1]; /* split count of each step */
     int32_t *rank;          /* nbe: position of each edge in the criterion's order */
-    int32_t *minrank;       /* nbv: lowest rank of the edges at each vertex */
+    int32_t *estep, *vstep; /* nbe, nbv: the first step splitting the edge, or one of the
+                               vertex's edges (WSS_ADAPT_EPS_STEPS + 1: none) */
     int32_t *vf_first, *vf; /* faces around each vertex (CSR) */
     uint8_t *drop, *vsplit; /* the view's part of the last listing */
     uint8_t *ndrop, *nvsplit;
@@ -831,13 +844,18 @@ struct WssAdaptLister {
     int32_t *list, stamp;
     int32_t *dv, *vseen, *vlist; /* nbv: change of vhot, its stamp, the vertices changed */
     int64_t ndropped, kept_vertices;
+    /* the counts' differences between consecutive steps (step 0: its counts) */
     int64_t tris[WSS_ADAPT_EPS_STEPS + 1][WSS_MAX_LEVELS + 1];
     int64_t verts[WSS_ADAPT_EPS_STEPS + 1][WSS_MAX_LEVELS + 1]; /* without the base vertices */
 };
 
 /* Adds (sign 1) or removes (-1) triangle t's contribution to every (step,
  * level) count under the lister's current view state; the same sums as
- * wss_adapt_count_levels over the codes of codes_for_eps. */
+ * wss_adapt_count_levels over the codes of codes_for_eps. The code of t
+ * changes only at the steps where one of its corners turns hot or one of its
+ * edges splits (at most six), so the contribution is computed once per run
+ * of steps with one code and added to the counts' differences between
+ * consecutive steps (summed when the options are made). */
 static void lister_contrib(WssAdaptLister *l, int32_t t, int sign)
 {
     const WssAdapt *a = l->a;
@@ -845,24 +863,28 @@ static void lister_contrib(WssAdaptLister *l, int32_t t, int sign)
     if (l->drop[t])
         return;
     const int L = l->max_level;
-    int32_t vr[3], er[3], own[3];
-    int vh[3], es[3];
+    int own[3];
+    int first[6]; /* the step from which corner k (0-2) is hot, edge k (3-5) splits */
     for (int k = 0; k < 3; k++) {
         const int32_t v = sr->base_tri[3 * t + k], e = sr->face_edge[3 * t + k];
-        vh[k] = l->vhot[v] > 0, vr[k] = l->minrank[v];
-        es[k] = l->vsplit[e], er[k] = l->rank[e];
+        first[k] = l->vhot[v] > 0 ? 0 : l->vstep[v];
+        first[3 + k] = l->vsplit[e] ? 0 : l->estep[e];
         const int32_t f0 = sr->edge_face[2 * e], f1 = sr->edge_face[2 * e + 1];
         const int32_t other = f0 == t ? f1 : f0;
         own[k] = other < 0 || l->drop[other] || t < other;
     }
-    for (int s = 0; s <= WSS_ADAPT_EPS_STEPS; s++) {
-        const int32_t n = l->nsplit[s];
+    for (int s = 0; s <= WSS_ADAPT_EPS_STEPS;) {
         unsigned c = 0;
+        int next = WSS_ADAPT_EPS_STEPS + 1;
         for (int k = 0; k < 3; k++) {
-            if (vh[k] || vr[k] < n)
+            if (first[k] <= s)
                 c |= WSS_ADAPT_HOT(k);
-            if (es[k] || er[k] < n)
+            else if (first[k] < next)
+                next = first[k];
+            if (first[3 + k] <= s)
                 c |= WSS_ADAPT_SPLIT(k);
+            else if (first[3 + k] < next)
+                next = first[3 + k];
         }
         int64_t boundary[WSS_MAX_LEVELS + 1], mine[WSS_MAX_LEVELS + 1];
         for (int j = 0; j <= L; j++)
@@ -877,11 +899,14 @@ static void lister_contrib(WssAdaptLister *l, int32_t t, int sign)
                     mine[j] += ev;
             }
         }
+        /* steps s .. next - 1 have code c */
         for (int j = 0; j <= L; j++) {
-            const int64_t f = l->ct.tris[c][j];
-            l->tris[s][j] += sign * f;
-            l->verts[s][j] += sign * (mine[j] + 1 + (f - boundary[j]) / 2);
+            const int64_t f = l->ct.tris[c][j], nv = mine[j] + 1 + (f - boundary[j]) / 2;
+            l->tris[s][j] += sign * f, l->verts[s][j] += sign * nv;
+            if (next <= WSS_ADAPT_EPS_STEPS)
+                l->tris[next][j] -= sign * f, l->verts[next][j] -= sign * nv;
         }
+        s = next;
     }
 }
 
@@ -889,7 +914,7 @@ void wss_adapt_lister_close(WssAdaptLister *l)
 {
     if (!l)
         return;
-    free(l->rank), free(l->minrank), free(l->vf_first), free(l->vf);
+    free(l->rank), free(l->estep), free(l->vstep), free(l->vf_first), free(l->vf);
     free(l->drop), free(l->vsplit), free(l->ndrop), free(l->nvsplit);
     free(l->vhot), free(l->kept), free(l->mark), free(l->list);
     free(l->dv), free(l->vseen), free(l->vlist);
@@ -909,7 +934,8 @@ int wss_adapt_lister_open(const WssAdapt *a, int max_level, WssAdaptLister **out
     wss_adapt_count_table(&l->ct, max_level);
     const size_t nv = (size_t)sr->nbv, ne = (size_t)sr->nbe, nf = (size_t)sr->nbf;
     l->rank = malloc((ne ? ne : 1) * sizeof *l->rank);
-    l->minrank = malloc((nv ? nv : 1) * sizeof *l->minrank);
+    l->estep = malloc((ne ? ne : 1) * sizeof *l->estep);
+    l->vstep = malloc((nv ? nv : 1) * sizeof *l->vstep);
     l->vf_first = calloc(nv + 1, sizeof *l->vf_first);
     l->vf = malloc((nf ? 3 * nf : 1) * sizeof *l->vf);
     l->drop = calloc(nf ? nf : 1, 1), l->ndrop = calloc(nf ? nf : 1, 1);
@@ -921,7 +947,7 @@ int wss_adapt_lister_open(const WssAdapt *a, int max_level, WssAdaptLister **out
     l->dv = calloc(nv ? nv : 1, sizeof *l->dv);
     l->vseen = calloc(nv ? nv : 1, sizeof *l->vseen);
     l->vlist = malloc((nv ? nv : 1) * sizeof *l->vlist);
-    if (!l->dv || !l->vseen || !l->vlist || !l->rank || !l->minrank || !l->vf_first || !l->vf || !l->drop || !l->ndrop ||
+    if (!l->dv || !l->vseen || !l->vlist || !l->rank || !l->estep || !l->vstep || !l->vf_first || !l->vf || !l->drop || !l->ndrop ||
         !l->vsplit || !l->nvsplit || !l->vhot || !l->kept || !l->mark || !l->list) {
         wss_adapt_lister_close(l);
         return WSS_ERR_NOMEM;
@@ -942,7 +968,8 @@ int wss_adapt_lister_open(const WssAdapt *a, int max_level, WssAdaptLister **out
     return 0;
 }
 
-/* The criterion's part: ranks and each vertex's lowest rank. */
+/* The criterion's part: the step from which each edge splits, and each
+ * vertex turns hot. */
 static void lister_ranks(WssAdaptLister *l)
 {
     const WssSemiRegular *sr = l->a->sr;
@@ -950,12 +977,17 @@ static void lister_ranks(WssAdaptLister *l)
     for (int32_t i = 0; i < sr->nbe; i++)
         l->rank[l->order[i]] = i;
     for (int32_t v = 0; v < sr->nbv; v++)
-        l->minrank[v] = INT32_MAX;
-    for (int32_t e = 0; e < sr->nbe; e++)
+        l->vstep[v] = WSS_ADAPT_EPS_STEPS + 1;
+    for (int32_t e = 0; e < sr->nbe; e++) {
+        int s = 0;
+        while (s <= WSS_ADAPT_EPS_STEPS && l->nsplit[s] <= l->rank[e])
+            s++;
+        l->estep[e] = s;
         for (int k = 0; k < 2; k++) {
             const int32_t v = sr->base_edge[2 * e + k];
-            l->minrank[v] = l->rank[e] < l->minrank[v] ? l->rank[e] : l->minrank[v];
+            l->vstep[v] = s < l->vstep[v] ? s : l->vstep[v];
         }
+    }
 }
 
 static void lister_touch(WssAdaptLister *l, int32_t t, int32_t *n)
@@ -1066,11 +1098,18 @@ int wss_adapt_lister_options(WssAdaptLister *l, const WssAdaptParams *view, WssA
     for (int j = 0; j <= l->max_level; j++)
         last[j] = -1;
     const int64_t base_v = l->ndropped ? l->kept_vertices : sr->nbv;
+    int64_t tris[WSS_ADAPT_EPS_STEPS + 1][WSS_MAX_LEVELS + 1];
+    int64_t verts[WSS_ADAPT_EPS_STEPS + 1][WSS_MAX_LEVELS + 1];
+    for (int s = 0; s <= WSS_ADAPT_EPS_STEPS; s++)
+        for (int j = 0; j <= l->max_level; j++) {
+            tris[s][j] = l->tris[s][j] + (s ? tris[s - 1][j] : 0);
+            verts[s][j] = l->verts[s][j] + (s ? verts[s - 1][j] : 0);
+        }
     for (int s = WSS_ADAPT_EPS_STEPS; s >= 0; s--)
         for (int j = 0; j <= l->max_level; j++) {
             const WssAdaptOption o = {.level = j, .eps_t = (double)s / WSS_ADAPT_EPS_STEPS,
-                                      .view_dependent = 1, .triangles = l->tris[s][j],
-                                      .vertices = l->verts[s][j] + base_v};
+                                      .view_dependent = 1, .triangles = tris[s][j],
+                                      .vertices = verts[s][j] + base_v};
             if (o.triangles == last[j])
                 continue;
             last[j] = o.triangles;

@@ -230,6 +230,11 @@ typedef struct WssAdaptDrawn {
 
 int wss_adapt_build(WssAdapt *a, const WssAdaptParams *p, WssAdaptDrawn *out);
 
+/* Builds now the selection templates of every level of the context, which
+ * wss_adapt_build otherwise builds on the first build of each level (a
+ * player calls it at load, out of the frames' time). */
+int wss_adapt_prepare(WssAdapt *a);
+
 /* ---------------------------------------------------------- options */
 
 /* One operating point of an object. */

@@ -72,6 +72,13 @@ int play_adapt_open(PlayAdapt *pa, PlayAdaptMode mode, const PlayObject *po)
         return rc;
     }
     pa->nstat = rc;
+    /* the selection templates of every level now, not inside the first
+     * frame that draws the level (they are the largest part of a first
+     * build) */
+    if ((rc = wss_adapt_prepare(pa->a)) != 0) {
+        play_adapt_close(pa);
+        return rc;
+    }
     if ((mode == PLAY_ADAPT_SILHOUETTE || mode == PLAY_ADAPT_AUTO) &&
         (rc = wss_adapt_lister_open(pa->a, po->levels, &pa->lister)) != 0) {
         play_adapt_close(pa);
@@ -220,6 +227,7 @@ static double option_quality(const WssAdaptControlInput *ci, const WssAdaptOptio
 
 /* ------------------------------------------------------------- pricing */
 
+
 /* The terms of w that Equation 1 multiplies by the profile's constants
  * (PLAY_ADAPT_TERMS, in wss_model_object_ms's order of operations). */
 static void workload_terms(const WssWorkload *w, double *T)
@@ -233,25 +241,35 @@ static void workload_terms(const WssWorkload *w, double *T)
     T[6] = w->P;
 }
 
-/* wss_model_object_ms for the workload with terms T and u's mode, lights and
- * fast-path share (an option's workload copies those from its uniform
- * level), computed in the same order: the same terms give the same bits. */
-static double terms_ms(const WssDeviceProfile *p, const WssWorkload *u, const double *T)
+/* The constants Equation 1 multiplies the terms by for a workload with u's
+ * mode, lights and fast-path share (an option's workload copies those from
+ * its uniform level); terms_ms sums them in wss_model_object_ms's order, so
+ * the same terms give the same bits. c[7] = 1 for a rejected level (costs 0). */
+static void level_coefs(const WssDeviceProfile *p, const WssWorkload *u, double *c)
 {
-    if (u->rejected)
-        return 0.0;
     const int m = (unsigned)u->mode < WSS_MODE_COUNT && p->have_mode[u->mode] ? (int)u->mode
                                                                              : WSS_MODE_SMOOTH;
-    double t = T[0] * p->tmp.value;
     const double general = u->L * u->pshaded * p->tl.value + p->tvl.value;
     const double fast = p->tvl1.value != 0.0 ? p->tvl1.value : general;
     const double lf = u->light_fast < 0 ? 0 : u->light_fast > 1 ? 1 : u->light_fast;
-    t += T[1] * (lf * fast + (1.0 - lf) * general);
-    t += T[2] * p->trf[m].value;
-    t += T[3] * p->trd[m].value;
-    t += T[4] * p->trs[m].value;
-    t += T[5] * p->trn[m].value;
-    t += T[6] * p->trp[m].value;
+    c[0] = p->tmp.value;
+    c[1] = lf * fast + (1.0 - lf) * general;
+    c[2] = p->trf[m].value, c[3] = p->trd[m].value, c[4] = p->trs[m].value;
+    c[5] = p->trn[m].value, c[6] = p->trp[m].value;
+    c[7] = u->rejected ? 1.0 : 0.0;
+}
+
+static double terms_ms(const double *c, const double *T)
+{
+    if (c[7] != 0)
+        return 0.0;
+    double t = T[0] * c[0];
+    t += T[1] * c[1];
+    t += T[2] * c[2];
+    t += T[3] * c[3];
+    t += T[4] * c[4];
+    t += T[5] * c[5];
+    t += T[6] * c[6];
     return t;
 }
 
@@ -283,133 +301,188 @@ static void sort_priced(PlayAdapt *pa, int n)
     }
 }
 
-/* 1 when every term of every uniform level is within tol (relative) of the
- * reference's, and no level changed between rejected and drawn. */
-static int within_tol(const PlayAdapt *pa, const WssAdaptControlInput *ci, double T[][PLAY_ADAPT_TERMS],
-                      double tol)
+/* 1 when uniform level j's reference must be made again: the level changed
+ * between rejected and drawn, a term that was 0 is no more (its ratio is
+ * undefined), or, with tol 0, anything changed. */
+static int level_moved(const PlayAdapt *pa, const WssAdaptControlInput *ci, const double *T, int j,
+                       double tol)
 {
-    for (int j = 0; j <= ci->max_level; j++) {
-        if (ci->uniform[j].rejected != pa->ref_rejected[j])
-            return 0;
-        for (int k = 0; k < PLAY_ADAPT_TERMS; k++) {
-            const double r = pa->ref_T[j][k], d = T[j][k] - r;
-            if (!(fabs(d) <= tol * fabs(r)))
-                return 0;
-        }
+    if (ci->uniform[j].rejected != pa->ref_rejected[j])
+        return 1;
+    for (int k = 0; k < PLAY_ADAPT_TERMS; k++) {
+        const double r = pa->ref_T[j][k];
+        if (tol > 0 ? r == 0 && T[k] != 0 : T[k] != r)
+            return 1;
     }
-    return 1;
+    return 0;
+}
+
+/* 1 when option q's price reads a level marked in bad. */
+static int uses_level(const PlayAdaptPrice *q, int level, const int *bad)
+{
+    const WssAdaptWorkloadInfo *f = &q->info;
+    return bad[level] || bad[f->density] || bad[f->span_lo] || bad[f->span_hi] ||
+           bad[f->culled] || bad[f->pixels];
+}
+
+/* The factor by which term k of an option of info f follows the uniform
+ * levels' term ratios r (lr: their logarithms). Every term but the spans is
+ * one level's term times a constant of the option (wss_adapt_control_workload:
+ * V + Vc, (1 - pclipped) V, the set-up triangles and Fd are that level's
+ * over its V or F, times the option's), so it follows that level's ratio
+ * exactly. S and Sd follow a power law between two levels: the factor is
+ * ra^(1 - t) rb^t, its first-order mix (1 - t) ra + t rb when the two ratios
+ * differ by at most tol (relative error below tol^2 / 8), else the power
+ * itself. */
+static double term_factor(const WssAdaptWorkloadInfo *f, double r[][PLAY_ADAPT_TERMS],
+                          double lr[][PLAY_ADAPT_TERMS], double tol, int k)
+{
+    switch (k) {
+    case 2: return r[f->culled][2];
+    case 4:
+    case 5: {
+        const double ra = r[f->span_lo][k], rb = r[f->span_hi][k], t = f->span_t;
+        if (ra == rb || t == 0)
+            return ra;
+        if (fabs(ra - rb) <= tol || !(ra > 0) || !(rb > 0))
+            return (1.0 - t) * ra + t * rb;
+        return exp((1.0 - t) * lr[f->span_lo][k] + t * lr[f->span_hi][k]);
+    }
+    case 6: return r[f->pixels][6];
+    default: return r[f->density][k];
+    }
 }
 
 /*
- * Prices pa->in into pa->priced / pa->src, sorted (priced_before). From
- * scratch: wss_adapt_control_workload_info and wss_model_object_ms per
- * option (what wss_adapt_control_options does), and each option's terms and
- * the levels they came from kept. Within tolerance of those workloads: the
- * uniform levels priced exactly, every other option's terms scaled by the
- * ratio of the same term of the level it came from (S and Sd: the first-order
- * mix of the two levels of their power law), priced with this frame's
- * profile (the online model changes it every frame; the price is linear in
- * its constants, so that costs nothing), its quality scaled as its uniform
- * level's, and the last order sorted again.
- * Equal workloads give exactly the prices from scratch.
+ * Prices pa->in into pa->priced / pa->src, sorted (priced_before). Each
+ * option keeps its Equation 1 terms at the uniform levels' reference
+ * workloads (those it was priced from scratch at) and the levels they came
+ * from (wss_adapt_control_workload_info). Later frames price it from those
+ * terms, each times the ratio of the same term of the level it came from,
+ * now to then (term_factor; the view-dependent options' set-up triangles,
+ * which mix two levels' culling, made again), with this frame's profile
+ * (the online model changes it every frame; the price is linear in its
+ * constants) and its quality scaled as its uniform level's. An option new to
+ * the list, or reading a level whose reference must be made again
+ * (level_moved), is priced from scratch (wss_adapt_control_workload_info and
+ * wss_model_object_ms, as wss_adapt_control_options); the uniform levels
+ * always exactly. Unchanged workloads give exactly the prices from scratch.
  */
 static int price_options(PlayAdapt *pa, const WssAdaptControlInput *ci, int quality_error)
 {
     if (!ci->profile || !ci->uniform || ci->max_level < 0 || ci->max_level > WSS_MAX_LEVELS)
         return WSS_ERR_INVAL;
+    const int L = ci->max_level;
     const double scale = ci->scale > 0 ? ci->scale : 1.0;
+    const double tol = pa->price_tol > 0 ? pa->price_tol : 0;
     double T[WSS_MAX_LEVELS + 1][PLAY_ADAPT_TERMS];
-    for (int j = 0; j <= ci->max_level; j++)
+    for (int j = 0; j <= L; j++)
         workload_terms(&ci->uniform[j], T[j]);
     /* the uniform levels' own qualities (the quality rule's, whatever it is):
      * an adapted option's follows its level's */
     double uq[WSS_MAX_LEVELS + 1];
-    for (int j = 0; j <= ci->max_level; j++) {
+    for (int j = 0; j <= L; j++) {
         const WssAdaptOption key = {.level = j, .eps_t = 1.0};
         const WssAdaptOption *t = wss_adapt_control_twin(ci, &key);
         uq[j] = option_quality(ci, t && t->eps_t == 1.0 ? t : &key, quality_error);
     }
-    if (pa->have_ref && pa->ref_levels == ci->max_level && pa->ref_quality == quality_error &&
-        within_tol(pa, ci, T, pa->price_tol > 0 ? pa->price_tol : 0)) {
-        double r[WSS_MAX_LEVELS + 1][PLAY_ADAPT_TERMS];
-        for (int j = 0; j <= ci->max_level; j++)
-            for (int k = 0; k < PLAY_ADAPT_TERMS; k++)
-                r[j][k] = pa->ref_T[j][k] != 0 ? T[j][k] / pa->ref_T[j][k] : 1.0;
-        const int n = pa->nout_priced;
-        for (int k = 0; k < n; k++) {
-            const int i = pa->src[k];
-            const WssAdaptOption *o = &pa->in[i];
-            const PlayAdaptPrice *q = &pa->price[i];
-            const WssWorkload *u = &ci->uniform[o->level];
-            WssOption *out = &pa->priced[k];
-            if (q->exact) {
-                out->cost_ms = wss_model_object_ms(ci->profile, u) * scale;
-                out->quality = uq[o->level];
-                continue;
-            }
-            const WssAdaptWorkloadInfo *f = &q->info;
-            const double t = f->span_t;
-            double s[PLAY_ADAPT_TERMS];
-            s[0] = q->T[0] * r[f->density][0];
-            s[1] = q->T[1] * r[f->density][1];
-            if (q->twin_F > 0) {
-                /* culled from the twin (wss_adapt_control_workload): not a
-                 * product of one level's terms, so made again */
-                const WssWorkload *dw = &ci->uniform[f->density], *tw = &ci->uniform[f->culled];
+    const int all = !pa->have_ref || pa->ref_levels != L || pa->ref_quality != quality_error;
+    int bad[WSS_MAX_LEVELS + 1];
+    for (int j = 0; j <= L; j++) {
+        bad[j] = all || level_moved(pa, ci, T[j], j, tol);
+        if (bad[j]) {
+            memcpy(pa->ref_T[j], T[j], sizeof T[j]);
+            pa->ref_q[j] = uq[j], pa->ref_rejected[j] = ci->uniform[j].rejected;
+        }
+    }
+    double r[WSS_MAX_LEVELS + 1][PLAY_ADAPT_TERMS], lr[WSS_MAX_LEVELS + 1][PLAY_ADAPT_TERMS];
+    double qr[WSS_MAX_LEVELS + 1], coef[WSS_MAX_LEVELS + 1][8], ucost[WSS_MAX_LEVELS + 1];
+    for (int j = 0; j <= L; j++) {
+        level_coefs(ci->profile, &ci->uniform[j], coef[j]);
+        ucost[j] = wss_model_object_ms(ci->profile, &ci->uniform[j]) * scale;
+        for (int k = 0; k < PLAY_ADAPT_TERMS; k++) {
+            r[j][k] = pa->ref_T[j][k] != 0 ? T[j][k] / pa->ref_T[j][k] : 1.0;
+            lr[j][k] = k >= 4 && k <= 5 && r[j][k] > 0 ? log(r[j][k]) : 0.0;
+        }
+        qr[j] = pa->ref_q[j] != 0 ? uq[j] / pa->ref_q[j] : 1.0;
+    }
+    int n = pa->nout_priced;
+    if (all || !pa->order_valid) {
+        /* the list changed: in its own order, sorted below */
+        n = 0;
+        for (int i = 0; i < pa->nin; i++)
+            if (pa->in[i].level <= L)
+                pa->src[n++] = i;
+    }
+    for (int k = 0; k < n; k++) {
+        const int i = pa->src[k];
+        const WssAdaptOption *o = &pa->in[i];
+        PlayAdaptPrice *q = &pa->price[i];
+        WssOption *out = &pa->priced[k];
+        *out = (WssOption){.level = o->level, .eps_t = o->eps_t,
+                           .triangles = (double)o->triangles};
+        if (!all && i < pa->fresh_from && q->exact) {
+            out->cost_ms = ucost[o->level];
+            out->quality = uq[o->level];
+            pa->reuses++;
+            continue;
+        }
+        if (!all && i < pa->fresh_from && !uses_level(q, o->level, bad)) {
+            double t[PLAY_ADAPT_TERMS];
+            for (int m = 0; m < PLAY_ADAPT_TERMS; m++)
+                t[m] = q->T[m] * term_factor(&q->info, r, lr, tol, m);
+            t[5] = t[5] < t[4] ? t[5] : t[4];
+            if (o->view_dependent) {
+                /* the culled triangles from the twin, or pculled_vd
+                 * (wss_adapt_control_workload): not one level's term times
+                 * a constant, so made again */
+                const WssWorkload *dw = &ci->uniform[q->info.density];
                 const double F = (double)o->triangles;
                 const double Fc = (dw->F > 0 ? dw->Fc / dw->F : 0.0) * F;
-                const double tc = (tw->F > 0 ? tw->Fc / tw->F : 0.0) * q->twin_F;
-                const double pc = (tw->pculled * (q->twin_F + tc) - (q->twin_F - F)) / (F + Fc);
-                s[2] = (1.0 - (pc < 0 ? 0 : pc > 1 ? 1 : pc)) * (F + Fc);
-            } else {
-                s[2] = q->T[2] * r[f->culled][2];
+                double pc = ci->pculled_vd >= 0 ? ci->pculled_vd : dw->pculled;
+                if (q->twin_F > 0) {
+                    const WssWorkload *tw = &ci->uniform[q->info.culled];
+                    const double tc = (tw->F > 0 ? tw->Fc / tw->F : 0.0) * q->twin_F;
+                    pc = (tw->pculled * (q->twin_F + tc) - (q->twin_F - F)) / (F + Fc);
+                    pc = pc < 0 ? 0 : pc > 1 ? 1 : pc;
+                }
+                t[2] = (1.0 - pc) * (F + Fc);
             }
-            s[3] = q->T[3] * r[f->density][3];
-            s[4] = q->T[4] * (1.0 + (1.0 - t) * (r[f->span_lo][4] - 1.0) + t * (r[f->span_hi][4] - 1.0));
-            s[5] = q->T[5] * (1.0 + (1.0 - t) * (r[f->span_lo][5] - 1.0) + t * (r[f->span_hi][5] - 1.0));
-            s[5] = s[5] < s[4] ? s[5] : s[4];
-            s[6] = q->T[6] * r[f->pixels][6];
-            out->cost_ms = terms_ms(ci->profile, u, s) * scale;
-            out->quality = q->quality * (pa->ref_q[o->level] != 0 ? uq[o->level] / pa->ref_q[o->level]
-                                                                   : 1.0);
-        }
-        sort_priced(pa, n);
-        pa->reuses++;
-        return n;
-    }
-    /* from scratch */
-    int n = 0;
-    for (int i = 0; i < pa->nin; i++) {
-        const WssAdaptOption *o = &pa->in[i];
-        if (o->level > ci->max_level)
+            out->cost_ms = terms_ms(coef[o->level], t) * scale;
+            out->quality = q->quality * qr[o->level];
+            pa->reuses++;
             continue;
-        PlayAdaptPrice *q = &pa->price[i];
+        }
+        /* from scratch */
         WssWorkload w;
         int rc = wss_adapt_control_workload_info(ci, o, &w, &q->info);
         if (rc)
             return rc;
-        workload_terms(&w, q->T);
+        double t[PLAY_ADAPT_TERMS];
+        workload_terms(&w, t);
         q->exact = o->eps_t == 1.0 && !o->view_dependent;
         const WssAdaptOption *tw = o->view_dependent ? wss_adapt_control_twin(ci, o) : NULL;
-        q->twin_F = tw && tw->triangles >= o->triangles && o->triangles > 0 ? (double)tw->triangles : 0;
+        q->twin_F = tw && tw->triangles >= o->triangles && o->triangles > 0 ? (double)tw->triangles
+                                                                             : 0;
+        /* kept relative to the levels' references (the factor the cache
+         * would apply now taken off: 1 for the levels just priced) */
+        for (int m = 0; m < PLAY_ADAPT_TERMS; m++) {
+            const double g = term_factor(&q->info, r, lr, tol, m);
+            q->T[m] = g > 0 ? t[m] / g : t[m];
+        }
         /* the quality of a view-dependent option is its static twin's */
-        const WssAdaptOption *qo = o->view_dependent ? wss_adapt_control_twin(ci, o) : o;
-        q->quality = option_quality(ci, qo ? qo : o, quality_error);
-        pa->priced[n] = (WssOption){.level = o->level, .eps_t = o->eps_t,
-                                    .cost_ms = wss_model_object_ms(ci->profile, &w) * scale,
-                                    .quality = q->quality,
-                                    .triangles = (double)o->triangles};
-        pa->src[n++] = i;
+        const WssAdaptOption *qo = o->view_dependent ? tw : o;
+        const double quality = option_quality(ci, qo ? qo : o, quality_error);
+        q->quality = qr[o->level] > 0 ? quality / qr[o->level] : quality;
+        out->cost_ms = wss_model_object_ms(ci->profile, &w) * scale;
+        out->quality = quality;
+        pa->pricings++;
     }
     sort_priced(pa, n);
-    memcpy(pa->ref_T, T, sizeof T);
-    memcpy(pa->ref_q, uq, sizeof uq);
-    for (int j = 0; j <= ci->max_level; j++)
-        pa->ref_rejected[j] = ci->uniform[j].rejected;
-    pa->ref_levels = ci->max_level, pa->ref_quality = quality_error;
+    pa->ref_levels = L, pa->ref_quality = quality_error;
     pa->nout_priced = n;
-    pa->have_ref = 1;
-    pa->pricings++;
+    pa->fresh_from = pa->nin;
+    pa->have_ref = 1, pa->order_valid = 1;
     return n;
 }
 
@@ -452,11 +525,14 @@ int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssA
         pa->nin = 0;
         for (int i = 0; i < pa->nstat && pa->mode != PLAY_ADAPT_SILHOUETTE; i++)
             pa->in[pa->nin++] = pa->stat[i];
+        /* the static part stands (priced as before), the view-dependent
+         * options from there on are new */
+        pa->fresh_from = pa->in_valid && pa->order_valid ? pa->nin : 0;
+        pa->order_valid = 0;
         if (want_vd && pa->have_vd)
             for (int i = 0; i < pa->nvd && pa->nin < pa->cap; i++)
                 pa->in[pa->nin++] = pa->vd[i];
         pa->in_valid = 1;
-        pa->have_ref = 0; /* a new list: priced from scratch */
     }
     WssAdaptControlInput c2 = *ci;
     if (!c2.twins)
@@ -470,7 +546,9 @@ int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssA
     if (pa->price_overhead) {
         for (int k = 0; k < n; k++)
             if (pa->in[pa->src[k]].view_dependent)
-                pa->priced[k].cost_ms += pa->vd_list_ms * pa->vd_rate;
+                pa->priced[k].cost_ms += pa->vd_list_ms * pa->vd_rate +
+                    (pa->vd_mesh_tris > 0 ? pa->vd_mesh_ms / pa->vd_mesh_tris : 0.0) *
+                    (double)pa->in[pa->src[k]].triangles;
         /* the added cost can reorder the list: cheapest first again */
         sort_priced(pa, n);
     }
@@ -520,9 +598,35 @@ const WssAdaptOption *play_adapt_source(const PlayAdapt *pa, int k)
 
 /* ---------------------------------------------------------------- mesh */
 
+static int adapt_mesh(PlayAdapt *pa, const PlayObject *po, const WssAdaptOption *o,
+                      const WssAdaptParams *view, int textured, int mobile,
+                      const WssRenderMesh **m, int *rebuilt);
+
+static double thread_ms(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
 int play_adapt_mesh(PlayAdapt *pa, const PlayObject *po, const WssAdaptOption *o,
                     const WssAdaptParams *view, int textured, int mobile,
                     const WssRenderMesh **m, int *rebuilt)
+{
+    if (!(pa->price_overhead && o && o->view_dependent))
+        return adapt_mesh(pa, po, o, view, textured, mobile, m, rebuilt);
+    /* auto mode: what a view-dependent mesh costs a frame, rebuilds and lag
+     * checks included, per triangle drawn (play_adapt_options prices it) */
+    const double t0 = thread_ms();
+    const int rc = adapt_mesh(pa, po, o, view, textured, mobile, m, rebuilt);
+    pa->vd_mesh_ms += thread_ms() - t0;
+    pa->vd_mesh_tris += (double)(o->triangles > 0 ? o->triangles : 1);
+    return rc;
+}
+
+static int adapt_mesh(PlayAdapt *pa, const PlayObject *po, const WssAdaptOption *o,
+                      const WssAdaptParams *view, int textured, int mobile,
+                      const WssRenderMesh **m, int *rebuilt)
 {
     *rebuilt = 0;
     if (!o || o->level < 0 || o->level > po->levels)

@@ -37,8 +37,10 @@ typedef struct PlayAdaptPrice {
     int exact;                     /* 1: a uniform level (eps_t 1, static): priced exactly */
 } PlayAdaptPrice;
 
-/* Default tolerance of the pricing cache (PlayAdapt.price_tol). */
-#define PLAY_ADAPT_PRICE_TOL 0.1
+/* Default tolerance of the pricing cache (PlayAdapt.price_tol): two levels'
+ * span ratios closer than this are mixed to first order (see term_factor in
+ * play_adapt.c: relative error below tol^2 / 8), else by their power law. */
+#define PLAY_ADAPT_PRICE_TOL 0.05
 
 typedef struct PlayAdapt {
     PlayAdaptMode mode;
@@ -77,24 +79,30 @@ typedef struct PlayAdapt {
     int price_overhead;
     double vd_list_ms;             /* running mean of one listing's time */
     double vd_rate;                /* running mean of listings per frame */
+    double vd_mesh_ms, vd_mesh_tris; /* time of play_adapt_mesh on view-dependent options
+                                      (rebuilds and lag checks) and their triangles, summed
+                                      (price_overhead only) */
     int static_streak;             /* frames drawn in a row without view dependence */
     int since_list;                /* frames since the last listing */
-    /* The pricing cache (play_adapt_options): the options are priced from
-     * scratch only when the list changed or a term of some uniform level's
-     * workload moved by more than price_tol (relative) from the workloads
-     * they were last priced at; otherwise each option's terms follow those
-     * of the levels they came from and are priced with this frame's
-     * profile. price_tol 0: only identical workloads reuse the prices, and
-     * the list is then bit for bit the one priced from scratch. */
+    /* The pricing cache (play_adapt_options, price_options in play_adapt.c):
+     * an option is priced from scratch when it is new to the list or reads
+     * a uniform level whose reference (its workload when last priced so)
+     * cannot be followed (it changed between rejected and drawn, or a term
+     * was 0); otherwise its terms follow those of the levels they came from
+     * and are priced with this frame's profile. price_tol 0: only unchanged
+     * levels reuse the prices, and the list is then bit for bit the one
+     * priced from scratch. */
     double price_tol;              /* PLAY_ADAPT_PRICE_TOL after play_adapt_open */
     int have_ref, ref_levels, ref_quality;
     int in_valid;                  /* `in` holds the current list */
+    int order_valid;               /* priced / src hold the last order of `in` */
+    int fresh_from;                /* options of `in` from this index on are new */
     double ref_T[WSS_MAX_LEVELS + 1][PLAY_ADAPT_TERMS];
     double ref_q[WSS_MAX_LEVELS + 1]; /* the uniform levels' qualities there */
     int ref_rejected[WSS_MAX_LEVELS + 1];
     PlayAdaptPrice *price;         /* per option of `in` */
     int nout_priced;               /* options priced (those within max_level) */
-    int64_t pricings, reuses;      /* frames priced from scratch, and by the cache */
+    int64_t pricings, reuses;      /* options priced from scratch, and by the cache */
 } PlayAdapt;
 
 /* Opens the adapt path of po (loaded with keep_sr) up to its top level; mode
@@ -123,7 +131,9 @@ void play_adapt_view(const WssCamera *cam, const float model[16], WssAdaptParams
  * visible surface like (same level, highest eps_t not above its own): it
  * draws the same triangles where they are seen. With price_overhead, each
  * view-dependent option also costs the expected listing time per frame
- * (vd_list_ms x vd_rate), and while the object has been drawn without view
+ * (vd_list_ms x vd_rate) and the measured cost of its mesh a frame
+ * (rebuilds and lag checks of view-dependent meshes so far, per triangle,
+ * times its triangles), and while the object has been drawn without view
  * dependence for 8 frames the counts are listed at most every 8th frame (so
  * choosing static saves the listing too). Returns the count written
  * (at most max) or a negative code; play_adapt_source maps them back.

@@ -976,8 +976,8 @@ int main(int argc, char **argv)
             int64_t pr = 0, re = 0;
             for (int i = 0; i < nobj; i++)
                 pr += pl.ad[i].pricings, re += pl.ad[i].reuses;
-            fprintf(sum, "%s: option lists priced from scratch %lld times, from the cache %lld "
-                         "times\n", tool, (long long)pr, (long long)re);
+            fprintf(sum, "%s: options priced from scratch %lld times, from the cache %lld times\n",
+                    tool, (long long)pr, (long long)re);
         }
         if (op.adapt != PLAY_ADAPT_UNIFORM) {
             int64_t lists = 0, builds = 0, rebuilds = 0;

@@ -192,12 +192,14 @@ static int64_t check_mode(PlayAdaptMode mode, const PlayObject *po, const WssCam
 }
 
 /* The pricing cache against pricing from scratch, over frames whose uniform
- * workloads and profile change: with tolerance 0 (only identical workloads
+ * workloads and profile change: with tolerance 0 (only unchanged levels
  * reuse) the lists are equal bit for bit, the online model's new constants
- * included; within the default tolerance, a change of every level's counts
- * by one factor is followed exactly (to rounding: each term is linear in its
- * level's), independent changes to within 1% of the price, and the uniform
- * levels exactly. */
+ * and a new view-dependent listing included; with the default tolerance, a
+ * change of every level's counts and fractions by one factor is followed
+ * exactly (to rounding: each term is one level's term times a constant),
+ * independent changes of up to a factor of 2 to within 0.1% of the price,
+ * the uniform levels exactly, and nothing is priced from scratch until a
+ * level turns rejected. */
 static int same_list(const WssOption *a, int na, const WssOption *b, int nb)
 {
     int same = na == nb;
@@ -239,6 +241,13 @@ static void check_cache(PlayAdaptMode mode, const PlayObject *po, const WssCamer
                 uni[j].P *= 1 + 1e-3 * (double)(seed >> 24) / 256.0;
                 uni[j].pculled = 0.45 + 0.1 * (double)((seed >> 8) & 0xff) / 256.0;
             }
+        if (f % 4 == 3) {
+            /* the eye moves: the view-dependent options are listed again,
+             * the static ones keep their prices */
+            const double t = 0.4;
+            const double x = view.eye[0], z = view.eye[2];
+            view.eye[0] = cos(t) * x - sin(t) * z, view.eye[2] = sin(t) * x + cos(t) * z;
+        }
         for (int prune = 0; prune < 2; prune++) {
             const int na = play_adapt_options(&pa, &ci, &view, f % 3 == 0, prune, a, 1024);
             ref.have_ref = 0;
@@ -247,8 +256,11 @@ static void check_cache(PlayAdaptMode mode, const PlayObject *po, const WssCamer
                   "from scratch (tolerance 0)", name, f, prune);
         }
     }
-    CHECK(pa.reuses > 0 && pa.pricings > 0, "%s: tolerance 0: %lld reuses, %lld pricings", name,
+    CHECK(pa.reuses > 0 && pa.pricings > 0, "%s: tolerance 0: %lld reused, %lld priced", name,
           (long long)pa.reuses, (long long)pa.pricings);
+    CHECK(mode == PLAY_ADAPT_CURVATURE || pa.vd_lists > 1, "%s: listed %lld times", name,
+          (long long)pa.vd_lists);
+    play_adapt_view(cam, NULL, &view);
     /* the default tolerance */
     pa.price_tol = PLAY_ADAPT_PRICE_TOL;
     pa.have_ref = 0;
@@ -256,15 +268,18 @@ static void check_cache(PlayAdaptMode mode, const PlayObject *po, const WssCamer
     make_profile(&prof);
     ci.scale = 1;
     play_adapt_options(&pa, &ci, &view, 0, 0, a, 1024);
-    const int64_t reuses = pa.reuses;
-    for (int f = 0; f < 8; f++) {
-        /* f even: one factor on every level's counts; odd: each its own */
-        const double g = 1 + 0.09 * sin(1.0 + f);
+    const int64_t pricings = pa.pricings;
+    for (int f = 0; f < 12; f++) {
+        /* f even: one factor on every level's counts; odd: each its own;
+         * from frame 8 on, by up to a factor of 2 */
+        const double amp = f < 8 ? 0.09 : 0.7;
+        const double g = 1 + amp * sin(1.0 + f);
         for (int j = 0; j <= LEVELS; j++) {
             seed = seed * 1103515245u + 12345u;
-            const double h = f % 2 ? 1 + 0.09 * ((double)(seed >> 16) / 32768.0 - 1) : g;
+            const double h = f % 2 ? 1 + amp * ((double)(seed >> 16) / 32768.0 - 1) : g;
             uni[j].Vc = uni0[j].Vc * h, uni[j].Fc = uni0[j].Fc * h, uni[j].Fd = uni0[j].Fd * h;
             uni[j].S = uni0[j].S * h, uni[j].Sd = uni0[j].Sd * h, uni[j].P = uni0[j].P * h;
+            uni[j].pculled = 0.5 - 0.2 * (h - 1), uni[j].pclipped = 0.1 + 0.05 * (h - 1);
         }
         const int na = play_adapt_options(&pa, &ci, &view, 0, 0, a, 1024);
         ref.have_ref = 0;
@@ -290,17 +305,26 @@ static void check_cache(PlayAdaptMode mode, const PlayObject *po, const WssCamer
                 CHECK(a[k].cost_ms == b[m].cost_ms && a[k].quality == b[m].quality,
                       "%s: uniform level %d not exact from the cache", name, o->level);
         }
-        CHECK(worst <= (f % 2 ? 1e-2 : 1e-12), "%s: frame %d: cached price off by %.3g", name, f,
+        /* every term but the spans follows exactly; the spans' first-order
+         * mix is within tol^2 / 8 of the power law */
+        CHECK(worst <= (f % 2 ? 1e-3 : 1e-12), "%s: frame %d: cached price off by %.3g", name, f,
               worst);
     }
-    CHECK(pa.reuses == reuses + 8, "%s: within tolerance, %lld of 8 frames from the cache", name,
-          (long long)(pa.reuses - reuses));
-    /* beyond it: priced from scratch */
-    uni[LEVELS].P = uni0[LEVELS].P * 1.5;
+    CHECK(pa.pricings == pricings, "%s: %lld options priced from scratch", name,
+          (long long)(pa.pricings - pricings));
+    /* A level turning rejected: the options reading it priced from scratch,
+     * the others (levels back at the reference) from the cache, the list as
+     * from scratch. */
+    memcpy(uni, uni0, sizeof uni);
+    uni[LEVELS].rejected = 1;
+    const int64_t reuses = pa.reuses;
     const int na = play_adapt_options(&pa, &ci, &view, 0, 1, a, 1024);
     ref.have_ref = 0;
     const int nb = play_adapt_options(&ref, &ci, &view, 0, 1, b, 1024);
-    CHECK(pa.reuses == reuses + 8 && same_list(a, na, b, nb), "%s: beyond tolerance", name);
+    CHECK(same_list(a, na, b, nb), "%s: a level rejected: differs from scratch", name);
+    CHECK(pa.pricings > pricings && pa.reuses > reuses, "%s: a level rejected: "
+          "%lld from scratch, %lld from the cache", name, (long long)(pa.pricings - pricings),
+          (long long)(pa.reuses - reuses));
     play_adapt_close(&pa);
     play_adapt_close(&ref);
 }

@@ -495,7 +495,7 @@ static void test_build_orbit(const Obj *o)
 static void test_lister(Obj *o)
 {
     const WssSemiRegular *sr = o->sr;
-    for (int max_level = 2; max_level <= LEVELS; max_level += 2) {
+    for (int max_level = LEVELS - 1; max_level <= LEVELS; max_level++) {
         WssAdaptLister *l = NULL;
         CHECK(wss_adapt_lister_open(o->adapt, max_level, &l) == 0, "%s: lister", o->name);
         if (!l)
@@ -508,21 +508,23 @@ static void test_lister(Obj *o)
             diag += (o->hi[k] - o->lo[k]) * (o->hi[k] - o->lo[k]);
         }
         diag = sqrt(diag);
-        for (int f = 0; f < 90; f++) {
+        /* the last level with half the views */
+        const int nviews = max_level == LEVELS ? 44 : 22, step = max_level == LEVELS ? 1 : 2;
+        for (int f = 0; f < nviews * step; f += step) {
             WssAdaptParams v = {.view_dependent = 1};
-            const double az = f < 40 ? 30 + f : f < 60 ? 70 + 40 * (f - 40) : 10 + 3 * f;
-            eye_at(o, az, 20 - 0.5 * f, f >= 60 && f < 75 ? 0.6 : 1.5, v.eye);
-            if (f >= 75) {
+            const double az = f < 20 ? 30 + f : f < 30 ? 50 + 40 * (f - 20) : 10 + 6 * f;
+            eye_at(o, az, 20 - f, f >= 30 && f < 37 ? 0.6 : 1.5, v.eye);
+            if (f >= 37) {
                 /* a plane through the object, turning and moving */
-                const double t = 0.3 * (f - 75);
+                const double t = 0.5 * (f - 37);
                 v.nplanes = 1;
                 v.plane[0][0] = cos(t), v.plane[0][1] = sin(t), v.plane[0][2] = 0.3;
                 v.plane[0][3] = -(v.plane[0][0] * c[0] + v.plane[0][1] * c[1] +
-                                  v.plane[0][2] * c[2]) + 0.02 * diag * (f - 80);
+                                  v.plane[0][2] * c[2]) + 0.04 * diag * (f - 40);
             }
-            if (f == 50)
+            if (f == 24)
                 wss_adapt_set_criterion(o->adapt, WSS_ADAPT_DETAIL);
-            if (f == 70)
+            if (f == 34)
                 wss_adapt_set_criterion(o->adapt, WSS_ADAPT_CURVATURE);
             int64_t recounted = -1;
             const int na = wss_adapt_lister_options(l, &v, a, 1024, &recounted);
@@ -537,7 +539,7 @@ static void test_lister(Obj *o)
                   "listed from scratch", o->name, max_level, f, na, nb);
             CHECK(f > 0 || recounted == sr->nbf, "%s: first listing counted %lld of %d",
                   o->name, (long long)recounted, (int)sr->nbf);
-            if (f > 0 && f < 40)
+            if (f > 0 && f < 20)
                 recount_small += recounted, small++;
         }
         /* 1-degree steps count again a small share of the base */

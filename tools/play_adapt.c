@@ -227,7 +227,6 @@ static double option_quality(const WssAdaptControlInput *ci, const WssAdaptOptio
 
 /* ------------------------------------------------------------- pricing */
 
-
 /* The terms of w that Equation 1 multiplies by the profile's constants
  * (PLAY_ADAPT_TERMS, in wss_model_object_ms's order of operations). */
 static void workload_terms(const WssWorkload *w, double *T)

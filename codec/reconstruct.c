@@ -19,6 +19,10 @@ void wss_coded_free(WssCoded *c)
     free(c->face_region);
     free(c->region_decoded);
     free(c->region_levels);
+    if (c->cache) {
+        wss_sr_free(c->cache->sr);
+        free(c->cache);
+    }
     memset(c, 0, sizeof *c);
 }
 
@@ -29,9 +33,15 @@ int wss_reconstruct(const WssCoded *c, int level, int details, WssSemiRegular **
         return WSS_ERR_INVAL;
     *out = NULL;
     WssSemiRegular *sr = NULL;
-    int rc = wss_sr_create(c->base_tri, c->nbf, c->nbv, level, &sr, err, errlen);
-    if (rc)
+    int rc = 0;
+    /* The reader's mesh, when it was built to this level: the same topology
+     * (wss_sr_create is a function of the base triangles and the level). */
+    if (c->cache && c->cache->sr && c->cache->sr->levels == level) {
+        sr = c->cache->sr;
+        c->cache->sr = NULL;
+    } else if ((rc = wss_sr_create(c->base_tri, c->nbf, c->nbv, level, &sr, err, errlen)) != 0) {
         return rc;
+    }
     if ((rc = wss_sr_set_base(sr, c->base_q)) != 0)
         goto fail;
     int32_t *frames = NULL;

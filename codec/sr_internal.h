@@ -101,4 +101,12 @@ static inline int32_t wss_sr_id(const WssSemiRegular *sr, int j, int64_t t, int6
     return tp->grid[t * tp->grid_size + wss_grid_index(nf, u << sh, v << sh)];
 }
 
+/* What a reader leaves for the synthesis (WssCoded.cache): the mesh it built
+ * to lay out the packets, so that wss_reconstruct need not build it again.
+ * Reached through a pointer, so that wss_reconstruct can take it from a
+ * const WssCoded. */
+struct WssCodedCache {
+    WssSemiRegular *sr; /* no positions set; NULL once taken */
+};
+
 #endif /* WSS_SR_INTERNAL_H */

@@ -1149,6 +1149,16 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     want = NULL;
     c->region_levels = rlev;
     rlev = NULL;
+    /* The synthesis takes this mesh over (wss_reconstruct) when it runs to
+     * the level it was built for. */
+    if (sr->levels == c->levels) {
+        if (!(c->cache = calloc(1, sizeof *c->cache))) {
+            rc = WSS_ERR_NOMEM;
+            goto done;
+        }
+        c->cache->sr = sr;
+        sr = NULL;
+    }
     rc = 0;
 done:
     free(sec.plen);

@@ -285,6 +285,10 @@ typedef struct WssCoded {
     uint8_t *region_levels;   /* nregions: the finest level whose packets of the
                                  region were decoded (0: none); the margin of a
                                  region decode thins out with the level (SPEC 10.7) */
+    /* Private: the semi-regular mesh the version-1 reader built (topology
+     * only), which wss_reconstruct takes over instead of building it again
+     * when asked for the same level; freed by wss_coded_free. */
+    struct WssCodedCache *cache;
 } WssCoded;
 
 /* Frees the arrays and zeroes *c. */

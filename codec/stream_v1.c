@@ -360,7 +360,8 @@ static void encode_packet(const PacketJob *pj, WssEcEnc *e)
  * packet codes (components KB..KE-1: a packet codes the normal only, the
  * tangents only, or all three, since p(l, j, 1) = p(l, j, 2)), so the inner
  * loop tests no plane range. c holds the signed magnitudes known so far.
- * Returns 1 when a coefficient became significant. */
+ * Returns the OR of 2^p over the planes p at which a coefficient became
+ * significant (0: none did). */
 #define DECODE_PACKET_BODY(DEC, KB, KE)                                                           \
     const int32_t *ids = lo->reg_ids[j] + lo->reg_off[j][pj->r];                                  \
     const int32_t count = lo->reg_off[j][pj->r + 1] - lo->reg_off[j][pj->r];                      \
@@ -385,7 +386,7 @@ static void encode_packet(const PacketJob *pj, WssEcEnc *e)
                 ctx += k > 0 && (mag32(c[0]) >> pk) != 0;                                         \
                 if (DEC(d, &m->sig[ctx])) {                                                       \
                     c[k] = DEC(d, &m->sign[k > 0]) ? -(INT32_C(1) << pk) : (INT32_C(1) << pk);    \
-                    any = 1;                                                                      \
+                    any |= INT32_C(1) << pk;                                                      \
                 }                                                                                 \
             } else if (DEC(d, &m->refine[k > 0][high > 1])) {                                     \
                 c[k] = c[k] < 0 ? c[k] - (INT32_C(1) << pk) : c[k] + (INT32_C(1) << pk);          \
@@ -398,16 +399,131 @@ static void encode_packet(const PacketJob *pj, WssEcEnc *e)
 /* An empty packet: every decision is 0 (SPEC 10.5: the bytes past the end
  * read as 0, and a zero code value stays below every split), so nothing
  * becomes significant and no refinement bit is set, but each decision still
- * adapts its context. This decides 0 and adapts, without a range decoder. */
-typedef struct NoDecoder {
-    int unused;
-} NoDecoder;
+ * adapts its context. No coefficient changes during the packet, so every
+ * context the packet uses is known before it starts and the adaptations of
+ * different contexts commute: the packet is, for each context, n adaptations
+ * towards 0 where n counts its decisions. The pass below only counts (no
+ * read-modify-write chain through the contexts), then each context takes its
+ * n steps, and stops early at the fixed point of the slowest rate, where a
+ * 0 no longer moves p. */
+#define EMPTY_SLOTS (SIG_CTX + 4) /* sig[0..63], then refine[k > 0][h > 1] */
 
-static inline int zero_decision(NoDecoder *unused, WssEcCtx *c)
+/* n adaptations of c towards 0 (wss_ec_adapt(c, 0) n times). */
+static void adapt_zeros(WssEcCtx *c, uint32_t n)
 {
-    (void)unused;
-    wss_ec_adapt_select(c, 0);
-    return 0;
+    for (; n && c->n < 56; n--)
+        wss_ec_adapt_select(c, 0);
+    /* From 56 decisions on the shift is 7: the gap to 2^16 loses
+     * floor(gap / 128) per step until it is below 128. */
+    uint32_t gap = (1u << WSS_EC_PROB_BITS) - c->p;
+    for (; n && gap >= 128; n--)
+        gap -= gap >> 7;
+    c->p = (uint16_t)((1u << WSS_EC_PROB_BITS) - gap);
+}
+
+static inline __attribute__((always_inline)) void count_empty_body(
+    const PacketJob *pj, const Layout *lo, int j, const int *p, int kb, int ke, uint32_t *cnt)
+{
+    const int32_t *ids = lo->reg_ids[j] + lo->reg_off[j][pj->r];
+    const int32_t count = lo->reg_off[j][pj->r + 1] - lo->reg_off[j][pj->r];
+    const int32_t even = lo->nv[j - 1];
+    const int32_t *par = lo->parent[j];
+    const int32_t *pc = pj->pc;
+    const int32_t *const cf = pj->c;
+    int32_t prev = -1;
+    for (int32_t i = 0; i < count; i++) {
+        const int32_t v = ids[i];
+        const int32_t *c = cf + 3 * (int64_t)v;
+        const int32_t pv = par ? par[v] : -1;
+        const int odd = v >= even;
+        for (int k = kb; k < ke; k++) {
+            const int pk = p[k];
+            const uint32_t high = mag32(c[k]) >> (pk + 1);
+            if (!high) {
+                const int ctx = sig_ctx(k, odd, pc, pv, prev, cf, pk) +
+                                (k > 0 && (mag32(c[0]) >> pk) != 0);
+                cnt[ctx]++;
+            } else {
+                cnt[SIG_CTX + 2 * (k > 0) + (high > 1)]++;
+            }
+        }
+        prev = v;
+    }
+}
+
+static void count_empty_n(const PacketJob *pj, const Layout *lo, int j, const int *p, uint32_t *cnt)
+{
+    count_empty_body(pj, lo, j, p, 0, 1, cnt);
+}
+static void count_empty_t(const PacketJob *pj, const Layout *lo, int j, const int *p, uint32_t *cnt)
+{
+    count_empty_body(pj, lo, j, p, 1, 3, cnt);
+}
+static void count_empty_a(const PacketJob *pj, const Layout *lo, int j, const int *p, uint32_t *cnt)
+{
+    count_empty_body(pj, lo, j, p, 0, 3, cnt);
+}
+
+/* What the reader knows of a (region, level) for its empty packets: the OR
+ * of 2^p over the planes at which its coefficients became significant (so
+ * every magnitude is below twice its highest bit), that of its parents'
+ * level, and its vertex counts per class (new at the level or not, with a
+ * parent in the region or not), counted on first use (-1 before). */
+typedef struct EmptyState {
+    uint32_t sig, parent_sig;
+    int32_t *cls; /* 4: odd * 2 + has_parent */
+} EmptyState;
+
+/* Decodes an empty packet: the contexts' adaptations; nothing becomes
+ * significant. */
+static void decode_packet_empty(const PacketJob *pj, EmptyState *es)
+{
+    const Layout *lo = pj->lo;
+    const int j = pj->j;
+    int p[3];
+    for (int k = 0; k < 3; k++)
+        p[k] = plane_of(lo, pj->l, j, k);
+    const int n = p[0] >= 0 && p[0] <= lo->top, t = p[1] >= 0 && p[1] <= lo->top;
+    Models *m = pj->m;
+    const int pmin = n && t ? (p[0] < p[1] ? p[0] : p[1]) : n ? p[0] : p[1];
+    if ((n || t) && !(es->sig >> pmin) && !(es->parent_sig >> pmin)) {
+        /* Every magnitude of the region's level and of its parents is below
+         * 2^pmin: each decision is a significance one whose context has q =
+         * (a parent in the region), w = 0 and, for a tangent, n = 0 (10.5),
+         * so the counts per context are the region's class counts. */
+        int32_t *cls = es->cls;
+        if (cls[0] < 0) {
+            const int32_t *ids = lo->reg_ids[j] + lo->reg_off[j][pj->r];
+            const int32_t count = lo->reg_off[j][pj->r + 1] - lo->reg_off[j][pj->r];
+            const int32_t even = lo->nv[j - 1];
+            const int32_t *par = lo->parent[j];
+            int32_t c4[4] = {0, 0, 0, 0};
+            for (int32_t i = 0; i < count; i++)
+                c4[(ids[i] >= even) * 2 + (par && par[ids[i]] >= 0)]++;
+            memcpy(cls, c4, sizeof c4);
+        }
+        for (int x = 0; x < 4; x++) {
+            const int odd = x >> 1, q = x & 1;
+            if (n && cls[x])
+                adapt_zeros(&m->sig[((odd * 4 + q) * 2) * 2], (uint32_t)cls[x]);
+            if (t && cls[x])
+                adapt_zeros(&m->sig[(((2 + odd) * 4 + q) * 2) * 2], 2 * (uint32_t)cls[x]);
+        }
+        return;
+    }
+    uint32_t cnt[EMPTY_SLOTS] = {0};
+    if (n && t)
+        count_empty_a(pj, lo, j, p, cnt);
+    else if (n)
+        count_empty_n(pj, lo, j, p, cnt);
+    else if (t)
+        count_empty_t(pj, lo, j, p, cnt);
+    for (int x = 0; x < SIG_CTX; x++)
+        if (cnt[x])
+            adapt_zeros(&m->sig[x], cnt[x]);
+    for (int x = 0; x < 4; x++)
+        if (cnt[SIG_CTX + x])
+            adapt_zeros(&m->refine[x >> 1][x & 1], cnt[SIG_CTX + x]);
 }
 
 #define DECODE_PACKET_VARIANTS(NAME, DEC, DTYPE)                                                  \
@@ -454,7 +570,6 @@ static inline int zero_decision(NoDecoder *unused, WssEcCtx *c)
 
 DECODE_PACKET_VARIANTS(decode_packet_fast, wss_ec_decode, WssEcDec)
 DECODE_PACKET_VARIANTS(decode_packet_ref, wss_ec_decode_ref, WssEcDecRef)
-DECODE_PACKET_VARIANTS(decode_packet_empty, zero_decision, NoDecoder)
 
 /* ------------------------------------------------------------ order */
 
@@ -934,7 +1049,8 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     Models *models = NULL;
     Section sec = {0};
     uint8_t *want = NULL, *face_mark = NULL, *rlev = NULL;
-    int32_t *last_layer = NULL;
+    int32_t *last_layer = NULL, *empty_cls = NULL;
+    uint32_t *empty_sig = NULL;
     char why[256] = "";
     /* The fast path decodes only what a prefix can change (prefix_scan): a
      * truncated stream that stops at its finest significant level needs the
@@ -971,12 +1087,14 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     rlev = malloc((size_t)lo.nregions);
     face_mark = malloc((size_t)c->nbf);
     last_layer = malloc((nm ? nm : 1) * sizeof *last_layer);
-    if (!models || !want || !rlev || !face_mark || !last_layer) {
+    empty_sig = calloc(nm ? nm : 1, sizeof *empty_sig);
+    empty_cls = malloc(4 * (nm ? nm : 1) * sizeof *empty_cls);
+    if (!models || !want || !rlev || !face_mark || !last_layer || !empty_sig || !empty_cls) {
         rc = WSS_ERR_NOMEM;
         goto done;
     }
     for (size_t i = 0; i < nm; i++)
-        models_init(&models[i]), last_layer[i] = -1;
+        models_init(&models[i]), last_layer[i] = -1, empty_cls[4 * i] = -1;
     if (opt->region_mask) {
         for (int32_t r = 0; r < lo.nregions && r < opt->region_count; r++)
             want[r] = opt->region_mask[r] != 0;
@@ -1057,9 +1175,11 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
                     wss_ec_dec_init(&d, bytes + p, n);
                     sig = decode_packet_fast(&pj, &d);
                 } else {
-                    NoDecoder none = {0};
-                    sig = decode_packet_empty(&pj, &none);
+                    EmptyState es = {empty_sig[mi], j > 1 ? empty_sig[mi - 1] : 0,
+                                     empty_cls + 4 * mi};
+                    decode_packet_empty(&pj, &es);
                 }
+                empty_sig[mi] |= (uint32_t)sig;
                 max_significant = sig && j > max_significant ? j : max_significant;
                 last_layer[mi] = l;
                 max_decoded = j > max_decoded ? j : max_decoded;
@@ -1168,6 +1288,8 @@ done:
     free(rlev);
     free(face_mark);
     free(last_layer);
+    free(empty_sig);
+    free(empty_cls);
     free(px.last);
     layout_free(&lo);
     wss_sr_free(sr);

@@ -867,6 +867,69 @@ static int read_table(const uint8_t *b, size_t len, size_t off, int32_t np, Sect
     return 1;
 }
 
+/* One complete packet of a walk over the sections (walk_packets). */
+typedef struct PacketRef {
+    int32_t s, i;      /* section, and position in it */
+    int j, l, r;       /* level, layer, region */
+    size_t off, n;     /* where its payload is in the stream, and its length */
+    uint16_t check;    /* the table's 16-bit check of a nonempty one */
+} PacketRef;
+
+/* Called for each complete packet in stream order; nonzero stops the walk
+ * and is returned. */
+typedef int (*PacketFn)(void *ctx, const PacketRef *pk);
+
+typedef struct Walk {
+    int32_t tables;     /* section tables read (a section cut inside its packets counts) */
+    int truncated;      /* the stream ends inside a table or a packet */
+    size_t end;         /* after the last packet or table walked */
+    size_t table_bytes; /* of the tables read, heads and checksums included */
+} Walk;
+
+/* The walk over the sections from off (SPEC 10.1, 10.6 step 3): up to
+ * max_sections tables and their packets, each packet given to fn. The one
+ * walker of the reader, of its prefix scan and of wss_stream_packets.
+ * Returns 0, a damaged table's error (negative) or what fn returned. */
+static int walk_packets(const uint8_t *b, size_t len, size_t off, const Layout *full, int order,
+                        int32_t max_sections, PacketFn fn, void *ctx, Walk *w, char *err,
+                        size_t errlen)
+{
+    const int32_t ns = section_count(full, order), np = packets_per_section(full, order);
+    memset(w, 0, sizeof *w);
+    w->end = off;
+    Section sec = {0};
+    sec.plen = malloc(((size_t)np + 1) * sizeof *sec.plen);
+    sec.check = malloc(((size_t)np + 1) * sizeof *sec.check);
+    int rc = !sec.plen || !sec.check ? WSS_ERR_NOMEM : 0;
+    for (int32_t s = 0; s < ns && s < max_sections && !rc && !w->truncated; s++) {
+        const int t = read_table(b, len, off, np, &sec, err, errlen);
+        if (t <= 0) {
+            rc = t;
+            w->truncated = t == 0;
+            break;
+        }
+        w->tables++;
+        w->table_bytes += sec.end - sec.start;
+        size_t p = sec.data;
+        w->end = sec.end;
+        for (int32_t i = 0; i < np && !rc; i++) {
+            PacketRef pk = {s, i, 0, 0, 0, p, sec.plen[i], sec.plen[i] ? sec.check[i] : 0};
+            if (pk.n > len - p) {
+                w->truncated = 1;
+                break;
+            }
+            packet_at(full, order, s, i, &pk.j, &pk.l, &pk.r);
+            rc = fn(ctx, &pk);
+            p += pk.n;
+            w->end = p;
+        }
+        off = p;
+    }
+    free(sec.plen);
+    free(sec.check);
+    return rc;
+}
+
 void wss_read_default_options(WssReadOptions *o)
 {
     memset(o, 0, sizeof *o);
@@ -961,63 +1024,125 @@ typedef struct Prefix {
     int64_t *last; /* nregions * (levels + 1): packet index s * np + i, or -1 */
 } Prefix;
 
+/* The sections a decode of levels up to want_level and layers up to
+ * max_layer (-1: all) reads: level-major sections of finer levels and
+ * quality-major ones of later layers are not needed. */
+static int32_t sections_wanted(int order, int want_level, int max_layer)
+{
+    if (order == WSS_ORDER_LEVEL)
+        return want_level;
+    return max_layer >= 0 ? max_layer + 1 : INT32_MAX;
+}
+
+typedef struct ScanCtx {
+    Prefix *px;
+    int32_t np;
+    int want_level, max_layer;
+} ScanCtx;
+
+static int scan_packet(void *ctx, const PacketRef *pk)
+{
+    const ScanCtx *sc = ctx;
+    if (pk->n && pk->j <= sc->want_level && (sc->max_layer < 0 || pk->l <= sc->max_layer)) {
+        Prefix *px = sc->px;
+        px->last[(size_t)pk->r * (size_t)(sc->want_level + 1) + (size_t)pk->j] =
+            (int64_t)pk->s * sc->np + pk->i;
+        px->finest = pk->j > px->finest ? pk->j : px->finest;
+    }
+    return 0;
+}
+
 static int prefix_scan(const uint8_t *bytes, size_t len, size_t off, const WssStreamInfo *in,
                        int want_level, int max_layer, Prefix *px)
 {
     Layout full = {0};
     full.levels = in->levels, full.nregions = in->nregions, full.nlayers = in->nlayers;
-    const int order = in->order;
-    const int32_t ns = section_count(&full, order), np = packets_per_section(&full, order);
     const size_t nl = (size_t)in->nregions * (size_t)(want_level + 1);
-    Section sec = {0};
     px->ok = 0, px->truncated = 0, px->finest = 0;
-    px->last = malloc((nl ? nl : 1) * sizeof *px->last);
-    sec.plen = malloc(((size_t)np + 1) * sizeof *sec.plen);
-    sec.check = malloc(((size_t)np + 1) * sizeof *sec.check);
-    if (!px->last || !sec.plen || !sec.check) {
-        free(sec.plen);
-        free(sec.check);
+    if (!(px->last = malloc((nl ? nl : 1) * sizeof *px->last)))
         return WSS_ERR_NOMEM;
-    }
     for (size_t i = 0; i < nl; i++)
         px->last[i] = -1;
+    ScanCtx sc = {px, packets_per_section(&full, in->order), want_level, max_layer};
+    Walk w;
     char err[8];
-    int truncated = 0, bad = 0;
-    for (int32_t s = 0; s < ns && !truncated && !bad; s++) {
-        if (order == WSS_ORDER_LEVEL && s + 1 > want_level)
-            break;
-        if (order == WSS_ORDER_QUALITY && max_layer >= 0 && s > max_layer)
-            break;
-        const int t = read_table(bytes, len, off, np, &sec, err, sizeof err);
-        if (t < 0) {
-            bad = 1;
-            break;
-        }
-        if (t == 0) {
-            truncated = 1;
-            break;
-        }
-        size_t p = sec.data;
-        for (int32_t i = 0; i < np; i++) {
-            const size_t n = sec.plen[i];
-            if (n > len - p) {
-                truncated = 1;
-                break;
-            }
-            int j, l, r;
-            packet_at(&full, order, s, i, &j, &l, &r);
-            if (n && j <= want_level && (max_layer < 0 || l <= max_layer)) {
-                px->last[(size_t)r * (size_t)(want_level + 1) + (size_t)j] = (int64_t)s * np + i;
-                px->finest = j > px->finest ? j : px->finest;
-            }
-            p += n;
-        }
-        off = p;
+    const int rc = walk_packets(bytes, len, off, &full, in->order,
+                                sections_wanted(in->order, want_level, max_layer), scan_packet,
+                                &sc, &w, err, sizeof err);
+    if (rc == WSS_ERR_NOMEM)
+        return rc;
+    px->ok = rc == 0;
+    px->truncated = w.truncated;
+    return 0;
+}
+
+/* What the reader's walk (read_packet) works on. */
+typedef struct ReadCtx {
+    const uint8_t *bytes;
+    const WssReadOptions *opt;
+    WssCoded *c;
+    WssReadStatus *st;
+    const Layout *lo;
+    const Prefix *px;
+    Models *models;
+    const uint8_t *rlev;
+    int32_t *last_layer, *empty_cls;
+    uint32_t *empty_sig;
+    int32_t np;
+    int want_level, build_level, fast;
+    int max_decoded, max_significant;
+    char *err;
+    size_t errlen;
+} ReadCtx;
+
+/* One packet of the stream: checked and decoded if wanted (SPEC 10.6 step
+ * 3), skipped by its length otherwise. */
+static int read_packet(void *ctx, const PacketRef *pk)
+{
+    ReadCtx *rx = ctx;
+    const WssReadOptions *opt = rx->opt;
+    const int j = pk->j, l = pk->l, r = pk->r;
+    const size_t n = pk->n;
+    const uint8_t *data = rx->bytes + pk->off;
+    if (!(j <= rx->rlev[r] && (opt->max_layer < 0 || l <= opt->max_layer))) {
+        rx->st->packets_skipped++;
+        rx->st->bytes_used = pk->off + n;
+        return 0;
     }
-    free(sec.plen);
-    free(sec.check);
-    px->ok = !bad;
-    px->truncated = truncated;
+    if (n && (uint16_t)wss_crc32(0, data, n) != pk->check)
+        return fail(rx->err, rx->errlen, WSS_ERR_CORRUPT,
+                    "packet (level %d, layer %d, region %d) at byte %zu: the checksum "
+                    "does not match", j, l, r, pk->off);
+    const size_t mi = (size_t)r * (size_t)(rx->want_level + 1) + (size_t)j;
+    /* Levels above build_level have empty packets only; an empty packet
+     * after the last nonempty one of its region and level has no effect on
+     * the output (prefix_scan). */
+    const int skip = rx->fast && !n &&
+                     (j > rx->build_level || (int64_t)pk->s * rx->np + pk->i > rx->px->last[mi]);
+    PacketJob pj = {rx->lo, j, l, r, j > 1 ? rx->c->coeff[j - 1] : NULL, rx->c->coeff[j],
+                    &rx->models[mi]};
+    int sig = 0;
+    if (skip) {
+        /* nothing to do */
+    } else if (opt->reference) {
+        WssEcDecRef d;
+        wss_ec_dec_ref_init(&d, data, n);
+        sig = decode_packet_ref(&pj, &d);
+    } else if (n) {
+        WssEcDec d;
+        wss_ec_dec_init(&d, data, n);
+        sig = decode_packet_fast(&pj, &d);
+    } else {
+        EmptyState es = {rx->empty_sig[mi], j > 1 ? rx->empty_sig[mi - 1] : 0,
+                         rx->empty_cls + 4 * mi};
+        decode_packet_empty(&pj, &es);
+    }
+    rx->empty_sig[mi] |= (uint32_t)sig;
+    rx->max_significant = sig && j > rx->max_significant ? j : rx->max_significant;
+    rx->last_layer[mi] = l;
+    rx->max_decoded = j > rx->max_decoded ? j : rx->max_decoded;
+    rx->st->packets_decoded++;
+    rx->st->bytes_used = pk->off + n;
     return 0;
 }
 
@@ -1047,7 +1172,6 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     WssSemiRegular *sr = NULL;
     Layout lo = {0};
     Models *models = NULL;
-    Section sec = {0};
     uint8_t *want = NULL, *face_mark = NULL, *rlev = NULL;
     int32_t *last_layer = NULL, *empty_cls = NULL;
     uint32_t *empty_sig = NULL;
@@ -1115,85 +1239,21 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
             memset(c->coeff[j], 0, 3 * (size_t)nv[j] * sizeof(int32_t));
         }
     const int order = in.order;
-    const int32_t ns = section_count(&full, order), np = packets_per_section(&full, order);
-    sec.plen = malloc(((size_t)np + 1) * sizeof *sec.plen);
-    sec.check = malloc(((size_t)np + 1) * sizeof *sec.check);
-    if (!sec.plen || !sec.check) {
-        rc = WSS_ERR_NOMEM;
+    const int32_t ns = section_count(&full, order);
+    ReadCtx rx = {bytes, opt, c, st, &lo, &px, models, rlev, last_layer, empty_cls, empty_sig,
+                  packets_per_section(&full, order), want_level, build_level, fast, 0, 0,
+                  err, errlen};
+    Walk w;
+    if ((rc = walk_packets(bytes, len, off, &full, order,
+                           sections_wanted(order, want_level, opt->max_layer), read_packet, &rx,
+                           &w, err, errlen)) != 0)
         goto done;
-    }
-    int truncated = 0, max_decoded = 0, max_significant = 0;
-    int32_t s = 0;
-    for (; s < ns && !truncated; s++) {
-        /* Level-major sections of levels above the one asked are not needed. */
-        if (order == WSS_ORDER_LEVEL && s + 1 > want_level)
-            break;
-        if (order == WSS_ORDER_QUALITY && opt->max_layer >= 0 && s > opt->max_layer)
-            break;
-        const int t = read_table(bytes, len, off, np, &sec, err, errlen);
-        if (t < 0) {
-            rc = t;
-            goto done;
-        }
-        if (t == 0) {
-            truncated = 1;
-            break;
-        }
-        size_t p = sec.data;
-        st->bytes_used = sec.end;
-        for (int32_t i = 0; i < np; i++) {
-            const size_t n = sec.plen[i];
-            if (n > len - p) {
-                truncated = 1;
-                break;
-            }
-            int j, l, r;
-            packet_at(&full, order, s, i, &j, &l, &r);
-            const int wanted = j <= rlev[r] &&
-                               (opt->max_layer < 0 || l <= opt->max_layer);
-            if (wanted) {
-                if (n && (uint16_t)wss_crc32(0, bytes + p, n) != sec.check[i]) {
-                    rc = fail(err, errlen, WSS_ERR_CORRUPT,
-                              "packet (level %d, layer %d, region %d) at byte %zu: the checksum "
-                              "does not match", j, l, r, p);
-                    goto done;
-                }
-                const size_t mi = (size_t)r * (size_t)(want_level + 1) + (size_t)j;
-                /* Levels above build_level have empty packets only. */
-                const int skip = fast && !n && (j > build_level || (int64_t)s * np + i > px.last[mi]);
-                PacketJob pj = {&lo, j, l, r, j > 1 ? c->coeff[j - 1] : NULL, c->coeff[j],
-                                &models[mi]};
-                int sig = 0;
-                if (skip) {
-                    /* No effect on the output (prefix_scan). */
-                } else if (opt->reference) {
-                    WssEcDecRef d;
-                    wss_ec_dec_ref_init(&d, bytes + p, n);
-                    sig = decode_packet_ref(&pj, &d);
-                } else if (n) {
-                    WssEcDec d;
-                    wss_ec_dec_init(&d, bytes + p, n);
-                    sig = decode_packet_fast(&pj, &d);
-                } else {
-                    EmptyState es = {empty_sig[mi], j > 1 ? empty_sig[mi - 1] : 0,
-                                     empty_cls + 4 * mi};
-                    decode_packet_empty(&pj, &es);
-                }
-                empty_sig[mi] |= (uint32_t)sig;
-                max_significant = sig && j > max_significant ? j : max_significant;
-                last_layer[mi] = l;
-                max_decoded = j > max_decoded ? j : max_decoded;
-                st->packets_decoded++;
-            } else {
-                st->packets_skipped++;
-            }
-            p += n;
-            st->bytes_used = p;
-        }
-        off = p;
-    }
-    if (!truncated && s == ns && off != len) {
-        rc = fail(err, errlen, WSS_ERR_CORRUPT, "%zu bytes follow the last packet", len - off);
+    const int truncated = w.truncated, max_decoded = rx.max_decoded,
+              max_significant = rx.max_significant;
+    const int32_t s = w.tables;
+    st->bytes_used = w.end;
+    if (!truncated && s == ns && w.end != len) {
+        rc = fail(err, errlen, WSS_ERR_CORRUPT, "%zu bytes follow the last packet", len - w.end);
         goto done;
     }
     st->truncated = truncated;
@@ -1281,8 +1341,6 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     }
     rc = 0;
 done:
-    free(sec.plen);
-    free(sec.check);
     free(models);
     free(want);
     free(rlev);
@@ -1337,6 +1395,38 @@ int wss_region_exact_faces(const WssCoded *c, const uint8_t *decoded, uint8_t *e
     return rc;
 }
 
+typedef struct ListCtx {
+    const uint8_t *bytes;
+    WssStreamInfo *info;
+    WssPacketInfo *packets;
+    int32_t max, *count;
+} ListCtx;
+
+/* One packet for wss_stream_packets: listed, its check tested and its bytes
+ * counted per level and layer. */
+static int list_packet(void *ctx, const PacketRef *pk)
+{
+    ListCtx *lx = ctx;
+    WssStreamInfo *info = lx->info;
+    const int ok = !pk->n || (uint16_t)wss_crc32(0, lx->bytes + pk->off, pk->n) == pk->check;
+    if (*lx->count < lx->max) {
+        WssPacketInfo *pi = &lx->packets[*lx->count];
+        pi->level = pk->j, pi->layer = pk->l, pi->region = pk->r;
+        pi->offset = pk->off, pi->length = pk->n, pi->check_ok = ok;
+    }
+    (*lx->count)++;
+    info->packets++;
+    info->packets_nonempty += pk->n > 0;
+    info->part_bytes[pk->j] += pk->n;
+    if (!ok)
+        info->part_crc_ok[pk->j] = 0;
+    else if (info->part_crc_ok[pk->j] < 0)
+        info->part_crc_ok[pk->j] = 1;
+    if (pk->l < WSS_MAX_LAYERS)
+        info->layer_bytes[pk->l] += pk->n;
+    return 0;
+}
+
 int wss_stream_packets(const uint8_t *bytes, size_t len, WssStreamInfo *info,
                        WssPacketInfo *packets, int32_t max, int32_t *count, char *err,
                        size_t errlen)
@@ -1388,60 +1478,13 @@ int wss_stream_packets(const uint8_t *bytes, size_t len, WssStreamInfo *info,
      * stream's length is a hostile header. */
     if (np > 0 && (size_t)lo.nregions > len)
         return fail(err, errlen, WSS_ERR_CORRUPT, "%d regions in %zu bytes", lo.nregions, len);
-    Section sec = {0};
-    sec.plen = malloc(((size_t)np + 1) * sizeof *sec.plen);
-    sec.check = malloc(((size_t)np + 1) * sizeof *sec.check);
-    if (!sec.plen || !sec.check) {
-        free(sec.plen), free(sec.check);
-        return WSS_ERR_NOMEM;
-    }
-    int complete = 1;
-    int32_t s = 0;
-    for (; s < ns && complete; s++) {
-        const int t = read_table(bytes, len, off, np, &sec, err, errlen);
-        if (t < 0) {
-            rc = t;
-            break;
-        }
-        if (t == 0) {
-            complete = 0;
-            break;
-        }
-        info->index_bytes += sec.end - sec.start;
-        size_t p = sec.data;
-        for (int32_t i = 0; i < np; i++) {
-            const size_t n = sec.plen[i];
-            if (n > len - p) {
-                complete = 0;
-                break;
-            }
-            int j, l, r;
-            packet_at(&lo, order, s, i, &j, &l, &r);
-            const int ok = !n || (uint16_t)wss_crc32(0, bytes + p, n) == sec.check[i];
-            if (*count < max) {
-                WssPacketInfo *pi = &packets[*count];
-                pi->level = j, pi->layer = l, pi->region = r;
-                pi->offset = p, pi->length = n, pi->check_ok = ok;
-            }
-            (*count)++;
-            info->packets++;
-            info->packets_nonempty += n > 0;
-            info->part_bytes[j] += n;
-            if (!ok)
-                info->part_crc_ok[j] = 0;
-            else if (info->part_crc_ok[j] < 0)
-                info->part_crc_ok[j] = 1;
-            if (l < WSS_MAX_LAYERS)
-                info->layer_bytes[l] += n;
-            p += n;
-        }
-        off = p;
-    }
-    if (complete && !rc) {
+    ListCtx lx = {bytes, info, packets, max, count};
+    Walk w;
+    rc = walk_packets(bytes, len, off, &lo, order, ns, list_packet, &lx, &w, err, errlen);
+    info->index_bytes = w.table_bytes;
+    if (rc == 0 && !w.truncated) {
         info->complete_levels = info->levels;
-        info->trailing_bytes = len - off;
+        info->trailing_bytes = len - w.end;
     }
-    free(sec.plen);
-    free(sec.check);
     return rc;
 }

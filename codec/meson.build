@@ -23,7 +23,8 @@ codec_sources = files(
   'remesh_unflip.c', # the check of a reconstructed level: flipped triangles relaxed on the original
   'entropy.c',       # adaptive binary range coder and integer binarisation
   'stream_v0.c',     # the version-0 stream: header, base, coefficient chunks
-  'stream_v1.c',     # the embedded version-1 stream: bit planes, packets, regions
+  'stream_v1.c',     # the embedded version-1 stream: header, regions, reader, writer
+  'v1_packets.c',    # its packet layer: coding layout, bit-plane coding, section tables
   'stream.c',        # the stream entry points: write options, read by version
   'adapt.c',         # non-uniform selection: subdivision codes, counts, selected triangles
   'adapt_criteria.c', # curvature and silhouette criteria on the base, back-face cones, options

@@ -1,0 +1,510 @@
+/* The packet layer of the version-1 stream (conformance/SPEC.md, 10.1 to
+ * 10.5): the coding layout, the bit-plane coding of one packet under the
+ * contexts of its (region, level) (significance, sign and refinement
+ * decisions as in SPIHT and Shapiro's embedded zerotree coder, with the
+ * parent in the edge tree of Khodakovsky, Schroeder and Sweldens 2000), and
+ * the section tables with the one walk over them. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "sr_internal.h"
+#include "stream_internal.h"
+#include "v1_packets.h"
+
+int wss_v1_get_varint(const uint8_t *p, size_t n, size_t *pos, uint32_t *out)
+{
+    uint64_t v = 0;
+    for (int i = 0; i < 5; i++) {
+        if (*pos >= n)
+            return 0;
+        const uint8_t b = p[(*pos)++];
+        v |= (uint64_t)(b & 0x7F) << (7 * i);
+        if (!(b & 0x80)) {
+            if (v > UINT32_MAX || (i > 0 && b == 0))
+                return 0; /* too large, or not the shortest form */
+            *out = (uint32_t)v;
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* ------------------------------------------------------ coding layout */
+
+void wss_v1_layout_free(Layout *lo)
+{
+    free(lo->face_region);
+    free(lo->owner);
+    for (int j = 0; j <= WSS_MAX_LEVELS; j++) {
+        free(lo->reg_off[j]);
+        free(lo->reg_ids[j]);
+        free(lo->parent[j]);
+    }
+    memset(lo, 0, sizeof *lo);
+}
+
+/* The parent of an odd vertex at local position (a, b) of its level-(j-2)
+ * lattice cell (level-j units, 0 <= a, b < 4, one of them odd): the midpoint
+ * of the level-(j-2) edge that its level-(j-1) edge halves or runs parallel
+ * to (SPEC 10.4). */
+static void parent_in_cell(int a, int b, int *pa, int *pb)
+{
+    if (b == 0)
+        *pa = 2, *pb = 0;
+    else if (a == 0)
+        *pa = 0, *pb = 2;
+    else if (a + b == 4)
+        *pa = 2, *pb = 2;
+    else if (a + b < 4) /* up cell: (1,2) (2,1) (1,1) */
+        *pa = a == 1 && b == 2 ? 2 : a == 2 ? 0 : 2, *pb = a == 1 && b == 2 ? 0 : a == 2 ? 2 : 2;
+    else /* down cell: (3,3) (3,2) (2,3) */
+        *pa = a == 3 && b == 3 ? 2 : a == 3 ? 2 : 4, *pb = a == 3 && b == 3 ? 2 : a == 3 ? 4 : 2;
+}
+
+int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int32_t region_size, Layout *lo)
+{
+    lo->levels = levels;
+    for (int j = 0; j <= levels; j++)
+        lo->nv[j] = sr->nv[j];
+    if (!(lo->face_region = malloc((size_t)sr->nbf * sizeof(int32_t))))
+        return WSS_ERR_NOMEM;
+    const int32_t nr = wss_v1_regions(sr, region_size, lo->face_region);
+    if (nr < 0)
+        return WSS_ERR_NOMEM;
+    lo->nregions = nr;
+    if (levels == 0)
+        return 0;
+    const int32_t nvl = sr->nv[levels];
+    if (!(lo->owner = malloc((size_t)nvl * sizeof(int32_t))))
+        return WSS_ERR_NOMEM;
+    for (int32_t v = 0; v < nvl; v++)
+        lo->owner[v] = -1;
+    /* A vertex belongs to the region of the lowest-numbered face it lies on.
+     * sr's lattice map is at this finest level, so each face's block of it
+     * lists exactly that face's vertices (wss_sr_id with no shift). */
+    const struct WssSrTopology *tp = sr->topo;
+    if (tp->finest != levels)
+        return WSS_ERR_INVAL;
+    for (int32_t t = 0; t < sr->nbf; t++) {
+        const int32_t *g = tp->grid + (int64_t)t * tp->grid_size;
+        const int32_t fr = lo->face_region[t];
+        for (int64_t L = 0; L < tp->grid_size; L++)
+            if (lo->owner[g[L]] < 0)
+                lo->owner[g[L]] = fr;
+    }
+    for (int j = 1; j <= levels; j++) {
+        const int32_t nvj = sr->nv[j];
+        lo->reg_off[j] = calloc((size_t)nr + 1, sizeof(int32_t));
+        lo->reg_ids[j] = malloc((size_t)nvj * sizeof(int32_t));
+        if (!lo->reg_off[j] || !lo->reg_ids[j])
+            return WSS_ERR_NOMEM;
+        for (int32_t v = 0; v < nvj; v++)
+            lo->reg_off[j][lo->owner[v] + 1]++;
+        for (int32_t r = 0; r < nr; r++)
+            lo->reg_off[j][r + 1] += lo->reg_off[j][r];
+        int32_t *fill = malloc((size_t)nr * sizeof(int32_t));
+        if (!fill)
+            return WSS_ERR_NOMEM;
+        memcpy(fill, lo->reg_off[j], (size_t)nr * sizeof(int32_t));
+        for (int32_t v = 0; v < nvj; v++)
+            lo->reg_ids[j][fill[lo->owner[v]]++] = v;
+        free(fill);
+        /* Parents: an even vertex's is itself at the level before (details of
+         * a vertex at later levels hang below the node where it was born); a
+         * vertex born at level 1 (a base edge's midpoint) and a base vertex
+         * at level 1 are roots. */
+        if (!(lo->parent[j] = malloc((size_t)nvj * sizeof(int32_t))))
+            return WSS_ERR_NOMEM;
+        int32_t *par = lo->parent[j];
+        for (int32_t v = 0; v < nvj; v++)
+            par[v] = j >= 2 && v < sr->nv[j - 1] ? v : -1;
+        if (j >= 2) {
+            const int64_t nj = (int64_t)1 << j;
+            const int sh = tp->finest - j;
+            const int64_t nf = (int64_t)1 << tp->finest;
+            for (int32_t t = 0; t < sr->nbf; t++)
+                for (int64_t v = 0; v <= nj; v++) {
+                    /* Row v of the face's block (wss_sr_id, one lookup per row). */
+                    const int32_t *row =
+                        tp->grid + t * tp->grid_size + wss_grid_index(nf, 0, v << sh);
+                    for (int64_t u = 0; u + v <= nj; u++) {
+                        if (!((u | v) & 1))
+                            continue;
+                        const int32_t id = row[u << sh];
+                        if (par[id] >= 0)
+                            continue;
+                        int pa, pb;
+                        parent_in_cell((int)(u & 3), (int)(v & 3), &pa, &pb);
+                        par[id] = wss_sr_id(sr, j - 1, t, ((u & ~INT64_C(3)) + pa) / 2,
+                                            ((v & ~INT64_C(3)) + pb) / 2);
+                    }
+                }
+            for (int32_t v = 0; v < nvj; v++)
+                if (par[v] >= 0 && lo->owner[par[v]] != lo->owner[v])
+                    par[v] = -1;
+        }
+    }
+    return 0;
+}
+
+/* -------------------------------------------------- contexts (SPEC 10.5) */
+
+void wss_v1_models_init(Models *m)
+{
+    wss_ec_ctx_init(m->sig, SIG_CTX);
+    wss_ec_ctx_init(m->sign, 2);
+    wss_ec_ctx_init(&m->refine[0][0], 4);
+}
+
+/* Significance context of component k of vertex v (level j, plane p), from
+ * what a decoder already holds: the component class, whether v is new at
+ * this level, the parent's magnitude at this plane and whether the previous
+ * vertex of the packet is significant; the caller adds, for tangents, whether
+ * this vertex's normal component is. */
+static inline int sig_ctx(int k, int odd, const int32_t *pc, int32_t par, int32_t prev_v,
+                          const int32_t *c, int p)
+{
+    int pctx = 0;
+    if (par >= 0) {
+        const uint32_t pm = mag32(pc[3 * (int64_t)par + k]) >> p;
+        pctx = 1 + (pm >= 2 ? 2 : (int)pm);
+    }
+    const int prev = prev_v >= 0 && (mag32(c[3 * (int64_t)prev_v + k]) >> p) != 0;
+    return ((((k > 0) * 2 + odd) * 4 + pctx) * 2 + prev) * 2;
+}
+
+/* ---------------------------------------------------- packet coding */
+
+void wss_v1_encode_packet(const PacketJob *pj, WssEcEnc *e)
+{
+    const Layout *lo = pj->lo;
+    const int j = pj->j;
+    int p[3];
+    for (int k = 0; k < 3; k++)
+        p[k] = wss_v1_plane(lo, pj->l, j, k);
+    const int32_t *ids = lo->reg_ids[j] + lo->reg_off[j][pj->r];
+    const int32_t count = lo->reg_off[j][pj->r + 1] - lo->reg_off[j][pj->r];
+    const int32_t even = lo->nv[j - 1];
+    const int32_t *par = lo->parent[j];
+    Models *m = pj->m;
+    int32_t prev = -1;
+    for (int32_t i = 0; i < count; i++) {
+        const int32_t v = ids[i];
+        const int32_t *c = pj->c + 3 * (int64_t)v;
+        for (int k = 0; k < 3; k++) {
+            const int pk = p[k];
+            if (pk < 0 || pk > lo->top)
+                continue;
+            const uint32_t mag = mag32(c[k]);
+            const uint32_t high = mag >> (pk + 1);
+            const int bit = (int)(mag >> pk) & 1;
+            if (!high) {
+                int ctx = sig_ctx(k, v >= even, pj->pc, par ? par[v] : -1, prev, pj->c, pk);
+                ctx += k > 0 && (mag32(c[0]) >> pk) != 0;
+                wss_ec_encode(e, &m->sig[ctx], bit);
+                if (bit)
+                    wss_ec_encode(e, &m->sign[k > 0], c[k] < 0);
+            } else {
+                wss_ec_encode(e, &m->refine[k > 0][high > 1], bit);
+            }
+        }
+        prev = v;
+    }
+}
+
+/* The decoding side. The body is written once and instantiated for each
+ * range decoder (DEC names its decision function) and for the components a
+ * packet codes (components KB..KE-1: a packet codes the normal only, the
+ * tangents only, or all three, since p(l, j, 1) = p(l, j, 2)), so the inner
+ * loop tests no plane range. c holds the signed magnitudes known so far.
+ * Returns the OR of 2^p over the planes p at which a coefficient became
+ * significant (0: none did). */
+#define DECODE_PACKET_BODY(DEC, KB, KE)                                                           \
+    const int32_t *ids = lo->reg_ids[j] + lo->reg_off[j][pj->r];                                  \
+    const int32_t count = lo->reg_off[j][pj->r + 1] - lo->reg_off[j][pj->r];                      \
+    const int32_t even = lo->nv[j - 1];                                                           \
+    const int32_t *par = lo->parent[j];                                                           \
+    const int32_t *pc = pj->pc;                                                                   \
+    int32_t *const cf = pj->c;                                                                    \
+    Models *m = pj->m;                                                                            \
+    int32_t prev = -1;                                                                            \
+    int any = 0;                                                                                  \
+    for (int32_t i = 0; i < count; i++) {                                                         \
+        const int32_t v = ids[i];                                                                 \
+        int32_t *c = cf + 3 * (int64_t)v;                                                         \
+        const int32_t pv = par ? par[v] : -1;                                                     \
+        const int odd = v >= even;                                                                \
+        for (int k = (KB); k < (KE); k++) {                                                       \
+            const int pk = p[k];                                                                  \
+            const uint32_t mag = mag32(c[k]);                                                     \
+            const uint32_t high = mag >> (pk + 1);                                                \
+            if (!high) {                                                                          \
+                int ctx = sig_ctx(k, odd, pc, pv, prev, cf, pk);                                  \
+                ctx += k > 0 && (mag32(c[0]) >> pk) != 0;                                         \
+                if (DEC(d, &m->sig[ctx])) {                                                       \
+                    c[k] = DEC(d, &m->sign[k > 0]) ? -(INT32_C(1) << pk) : (INT32_C(1) << pk);    \
+                    any |= INT32_C(1) << pk;                                                      \
+                }                                                                                 \
+            } else if (DEC(d, &m->refine[k > 0][high > 1])) {                                     \
+                c[k] = c[k] < 0 ? c[k] - (INT32_C(1) << pk) : c[k] + (INT32_C(1) << pk);          \
+            }                                                                                     \
+        }                                                                                         \
+        prev = v;                                                                                 \
+    }                                                                                             \
+    return any;
+
+/* An empty packet: every decision is 0 (SPEC 10.5: the bytes past the end
+ * read as 0, and a zero code value stays below every split), so nothing
+ * becomes significant and no refinement bit is set, but each decision still
+ * adapts its context. No coefficient changes during the packet, so every
+ * context the packet uses is known before it starts and the adaptations of
+ * different contexts commute: the packet is, for each context, n adaptations
+ * towards 0 where n counts its decisions. The pass below only counts (no
+ * read-modify-write chain through the contexts), then each context takes its
+ * n steps, and stops early at the fixed point of the slowest rate, where a
+ * 0 no longer moves p. */
+#define EMPTY_SLOTS (SIG_CTX + 4) /* sig[0..63], then refine[k > 0][h > 1] */
+
+/* n adaptations of c towards 0 (wss_ec_adapt(c, 0) n times). */
+static void adapt_zeros(WssEcCtx *c, uint32_t n)
+{
+    for (; n && c->n < 56; n--)
+        wss_ec_adapt_select(c, 0);
+    /* From 56 decisions on the shift is 7: the gap to 2^16 loses
+     * floor(gap / 128) per step until it is below 128. */
+    uint32_t gap = (1u << WSS_EC_PROB_BITS) - c->p;
+    for (; n && gap >= 128; n--)
+        gap -= gap >> 7;
+    c->p = (uint16_t)((1u << WSS_EC_PROB_BITS) - gap);
+}
+
+static inline __attribute__((always_inline)) void count_empty_body(
+    const PacketJob *pj, const Layout *lo, int j, const int *p, int kb, int ke, uint32_t *cnt)
+{
+    const int32_t *ids = lo->reg_ids[j] + lo->reg_off[j][pj->r];
+    const int32_t count = lo->reg_off[j][pj->r + 1] - lo->reg_off[j][pj->r];
+    const int32_t even = lo->nv[j - 1];
+    const int32_t *par = lo->parent[j];
+    const int32_t *pc = pj->pc;
+    const int32_t *const cf = pj->c;
+    int32_t prev = -1;
+    for (int32_t i = 0; i < count; i++) {
+        const int32_t v = ids[i];
+        const int32_t *c = cf + 3 * (int64_t)v;
+        const int32_t pv = par ? par[v] : -1;
+        const int odd = v >= even;
+        for (int k = kb; k < ke; k++) {
+            const int pk = p[k];
+            const uint32_t high = mag32(c[k]) >> (pk + 1);
+            if (!high) {
+                const int ctx = sig_ctx(k, odd, pc, pv, prev, cf, pk) +
+                                (k > 0 && (mag32(c[0]) >> pk) != 0);
+                cnt[ctx]++;
+            } else {
+                cnt[SIG_CTX + 2 * (k > 0) + (high > 1)]++;
+            }
+        }
+        prev = v;
+    }
+}
+
+static void count_empty_n(const PacketJob *pj, const Layout *lo, int j, const int *p, uint32_t *cnt)
+{
+    count_empty_body(pj, lo, j, p, 0, 1, cnt);
+}
+static void count_empty_t(const PacketJob *pj, const Layout *lo, int j, const int *p, uint32_t *cnt)
+{
+    count_empty_body(pj, lo, j, p, 1, 3, cnt);
+}
+static void count_empty_a(const PacketJob *pj, const Layout *lo, int j, const int *p, uint32_t *cnt)
+{
+    count_empty_body(pj, lo, j, p, 0, 3, cnt);
+}
+
+/* Decodes an empty packet: the contexts' adaptations; nothing becomes
+ * significant. */
+void wss_v1_decode_packet_empty(const PacketJob *pj, EmptyState *es)
+{
+    const Layout *lo = pj->lo;
+    const int j = pj->j;
+    int p[3];
+    for (int k = 0; k < 3; k++)
+        p[k] = wss_v1_plane(lo, pj->l, j, k);
+    const int n = p[0] >= 0 && p[0] <= lo->top, t = p[1] >= 0 && p[1] <= lo->top;
+    Models *m = pj->m;
+    const int pmin = n && t ? (p[0] < p[1] ? p[0] : p[1]) : n ? p[0] : p[1];
+    if ((n || t) && !(es->sig >> pmin) && !(es->parent_sig >> pmin)) {
+        /* Every magnitude of the region's level and of its parents is below
+         * 2^pmin: each decision is a significance one whose context has q =
+         * (a parent in the region), w = 0 and, for a tangent, n = 0 (10.5),
+         * so the counts per context are the region's class counts. */
+        int32_t *cls = es->cls;
+        if (cls[0] < 0) {
+            const int32_t *ids = lo->reg_ids[j] + lo->reg_off[j][pj->r];
+            const int32_t count = lo->reg_off[j][pj->r + 1] - lo->reg_off[j][pj->r];
+            const int32_t even = lo->nv[j - 1];
+            const int32_t *par = lo->parent[j];
+            int32_t c4[4] = {0, 0, 0, 0};
+            for (int32_t i = 0; i < count; i++)
+                c4[(ids[i] >= even) * 2 + (par && par[ids[i]] >= 0)]++;
+            memcpy(cls, c4, sizeof c4);
+        }
+        for (int x = 0; x < 4; x++) {
+            const int odd = x >> 1, q = x & 1;
+            if (n && cls[x])
+                adapt_zeros(&m->sig[((odd * 4 + q) * 2) * 2], (uint32_t)cls[x]);
+            if (t && cls[x])
+                adapt_zeros(&m->sig[(((2 + odd) * 4 + q) * 2) * 2], 2 * (uint32_t)cls[x]);
+        }
+        return;
+    }
+    uint32_t cnt[EMPTY_SLOTS] = {0};
+    if (n && t)
+        count_empty_a(pj, lo, j, p, cnt);
+    else if (n)
+        count_empty_n(pj, lo, j, p, cnt);
+    else if (t)
+        count_empty_t(pj, lo, j, p, cnt);
+    for (int x = 0; x < SIG_CTX; x++)
+        if (cnt[x])
+            adapt_zeros(&m->sig[x], cnt[x]);
+    for (int x = 0; x < 4; x++)
+        if (cnt[SIG_CTX + x])
+            adapt_zeros(&m->refine[x >> 1][x & 1], cnt[SIG_CTX + x]);
+}
+
+#define DECODE_PACKET_VARIANTS(NAME, DEC, DTYPE)                                                  \
+    static inline __attribute__((always_inline)) int NAME##_body(                                 \
+        const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p, int kb, int ke)     \
+    {                                                                                             \
+        DECODE_PACKET_BODY(DEC, kb, ke)                                                           \
+    }                                                                                             \
+    /* The decoder is copied to a local whose address does not escape, so                      \
+     * its state stays in registers (the coefficient stores could alias it). */                 \
+    static inline __attribute__((always_inline)) int NAME##_local(                                \
+        const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p, int kb, int ke)     \
+    {                                                                                             \
+        DTYPE dl = *d;                                                                            \
+        const int any = NAME##_body(pj, &dl, lo, j, p, kb, ke);                                   \
+        *d = dl;                                                                                  \
+        return any;                                                                               \
+    }                                                                                             \
+    static int NAME##_n(const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p)     \
+    {                                                                                             \
+        return NAME##_local(pj, d, lo, j, p, 0, 1);                                               \
+    }                                                                                             \
+    static int NAME##_t(const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p)     \
+    {                                                                                             \
+        return NAME##_local(pj, d, lo, j, p, 1, 3);                                               \
+    }                                                                                             \
+    static int NAME##_a(const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p)     \
+    {                                                                                             \
+        return NAME##_local(pj, d, lo, j, p, 0, 3);                                               \
+    }                                                                                             \
+    int NAME(const PacketJob *pj, DTYPE *d)                                                       \
+    {                                                                                             \
+        const Layout *lo = pj->lo;                                                                \
+        const int j = pj->j;                                                                      \
+        int p[3];                                                                                 \
+        for (int k = 0; k < 3; k++)                                                               \
+            p[k] = wss_v1_plane(lo, pj->l, j, k);                                                 \
+        const int n = p[0] >= 0 && p[0] <= lo->top, t = p[1] >= 0 && p[1] <= lo->top;            \
+        return n && t ? NAME##_a(pj, d, lo, j, p)                                                 \
+               : n    ? NAME##_n(pj, d, lo, j, p)                                                 \
+               : t    ? NAME##_t(pj, d, lo, j, p)                                                 \
+                      : 0;                                                                        \
+    }
+
+DECODE_PACKET_VARIANTS(wss_v1_decode_packet_fast, wss_ec_decode, WssEcDec)
+DECODE_PACKET_VARIANTS(wss_v1_decode_packet_ref, wss_ec_decode_ref, WssEcDecRef)
+
+/* Reads the table at *off: 1 read, 0 the stream ends inside it, or an error. */
+int wss_v1_read_table(const uint8_t *b, size_t len, size_t off, int32_t np, Section *s,
+                      char *err, size_t errlen)
+{
+    size_t pos = off;
+    uint32_t tlen;
+    if (!wss_v1_get_varint(b, len, &pos, &tlen)) {
+        if (len - off < 5)
+            return 0;
+        return fail(err, errlen, WSS_ERR_CORRUPT, "bad section table length at byte %zu", off);
+    }
+    if (tlen > len - pos || len - pos - tlen < 4)
+        return 0;
+    const size_t tend = pos + tlen;
+    if (get32(b + tend) != wss_crc32(0, b + off, tend - off))
+        return fail(err, errlen, WSS_ERR_CORRUPT, "the section table at byte %zu is damaged", off);
+    int32_t i = 0, nonempty = 0;
+    while (i < np) {
+        uint32_t z, l;
+        if (!wss_v1_get_varint(b, tend, &pos, &z) || z > (uint32_t)(np - i))
+            return fail(err, errlen, WSS_ERR_CORRUPT, "bad run in the section table at byte %zu", off);
+        for (uint32_t k = 0; k < z; k++)
+            s->plen[i++] = 0;
+        if (i == np)
+            break;
+        if (!wss_v1_get_varint(b, tend, &pos, &l) || l == UINT32_MAX)
+            return fail(err, errlen, WSS_ERR_CORRUPT, "bad packet length in the table at byte %zu",
+                        off);
+        s->plen[i++] = l + 1;
+        nonempty++;
+    }
+    if (tend - pos != 2 * (size_t)nonempty)
+        return fail(err, errlen, WSS_ERR_CORRUPT, "the section table at byte %zu has %zu bytes too many",
+                    off, tend - pos);
+    for (i = 0; i < np; i++)
+        if (s->plen[i]) {
+            s->check[i] = (uint16_t)(b[pos] | b[pos + 1] << 8);
+            pos += 2;
+        }
+    s->start = off;
+    s->end = tend + 4;
+    s->data = tend + 4;
+    return 1;
+}
+
+/* The walk over the sections from off (SPEC 10.1, 10.6 step 3): up to
+ * max_sections tables and their packets, each packet given to fn. The one
+ * walker of the reader, of its prefix scan and of wss_stream_packets.
+ * Returns 0, a damaged table's error (negative) or what fn returned. */
+int wss_v1_walk_packets(const uint8_t *b, size_t len, size_t off, const Layout *full, int order,
+                        int32_t max_sections, PacketFn fn, void *ctx, Walk *w, char *err,
+                        size_t errlen)
+{
+    const int32_t ns = wss_v1_section_count(full, order);
+    const int32_t np = wss_v1_packets_per_section(full, order);
+    memset(w, 0, sizeof *w);
+    w->end = off;
+    Section sec = {0};
+    sec.plen = malloc(((size_t)np + 1) * sizeof *sec.plen);
+    sec.check = malloc(((size_t)np + 1) * sizeof *sec.check);
+    int rc = !sec.plen || !sec.check ? WSS_ERR_NOMEM : 0;
+    for (int32_t s = 0; s < ns && s < max_sections && !rc && !w->truncated; s++) {
+        const int t = wss_v1_read_table(b, len, off, np, &sec, err, errlen);
+        if (t <= 0) {
+            rc = t;
+            w->truncated = t == 0;
+            break;
+        }
+        w->tables++;
+        w->table_bytes += sec.end - sec.start;
+        size_t p = sec.data;
+        w->end = sec.end;
+        for (int32_t i = 0; i < np && !rc; i++) {
+            PacketRef pk = {s, i, 0, 0, 0, p, sec.plen[i], sec.plen[i] ? sec.check[i] : 0};
+            if (pk.n > len - p) {
+                w->truncated = 1;
+                break;
+            }
+            wss_v1_packet_at(full, order, s, i, &pk.j, &pk.l, &pk.r);
+            rc = fn(ctx, &pk);
+            p += pk.n;
+            w->end = p;
+        }
+        off = p;
+    }
+    free(sec.plen);
+    free(sec.check);
+    return rc;
+}
+

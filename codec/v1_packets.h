@@ -1,0 +1,147 @@
+/* The packet layer of the version-1 stream (conformance/SPEC.md, 10.1 to
+ * 10.5), private to codec/: the coding layout both sides derive from the base
+ * mesh, the contexts and the coding of one packet's bit planes, the order of
+ * the packets in the sections and the walk over the section tables. The
+ * stream's header, regions, margins and reconstruction are stream_v1.c's. */
+#ifndef WSS_V1_PACKETS_H
+#define WSS_V1_PACKETS_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "entropy.h"
+#include "wss_codec.h"
+
+/* Everything both sides derive from the base mesh and the header: which
+ * region owns each vertex, each region's vertices per level in id order, and
+ * each vertex's parent in its edge tree (-1: a root, or a parent owned by
+ * another region, which the packets of this one cannot see). */
+typedef struct Layout {
+    int levels, nregions, nlayers, top, lshift, tshift;
+    int32_t nv[WSS_MAX_LEVELS + 1];
+    int32_t *face_region;                  /* nbf */
+    int32_t *owner;                        /* nv[levels] */
+    int32_t *reg_off[WSS_MAX_LEVELS + 1];  /* nregions + 1 per level */
+    int32_t *reg_ids[WSS_MAX_LEVELS + 1];  /* nv[j] per level */
+    int32_t *parent[WSS_MAX_LEVELS + 1];   /* nv[j] per level j >= 2 */
+} Layout;
+
+int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int32_t region_size, Layout *lo);
+void wss_v1_layout_free(Layout *lo);
+
+/* Quality layers of a stream (SPEC 10.1). */
+static inline int wss_v1_nlayers(int levels, int top, int ls, int ts)
+{
+    return levels ? top + 1 + (levels - 1) * ls + ts : 0;
+}
+
+/* The bit plane component k of level j's coefficients codes in layer l. */
+static inline int wss_v1_plane(const Layout *lo, int l, int j, int k)
+{
+    return lo->top - l + (j - 1) * lo->lshift + (k > 0) * lo->tshift;
+}
+
+static inline uint32_t mag32(int32_t x)
+{
+    return x < 0 ? (uint32_t)0 - (uint32_t)x : (uint32_t)x;
+}
+
+/* Contexts of one (region, level) (SPEC 10.5). */
+#define SIG_CTX 64
+typedef struct Models {
+    WssEcCtx sig[SIG_CTX];
+    WssEcCtx sign[2];
+    WssEcCtx refine[2][2];
+} Models;
+
+void wss_v1_models_init(Models *m);
+
+/* One packet's coding: its level, layer and region, the coefficients. */
+typedef struct PacketJob {
+    const Layout *lo;
+    int j, l, r;
+    const int32_t *pc; /* level j-1 coefficients (NULL at level 1) */
+    int32_t *c;        /* level j coefficients: the encoder's values, or those decoded so far */
+    Models *m;
+} PacketJob;
+
+void wss_v1_encode_packet(const PacketJob *pj, WssEcEnc *e);
+/* Decode a nonempty packet (fast or reference range decoder); return the OR
+ * of 2^p over the planes p at which a coefficient became significant. */
+int wss_v1_decode_packet_fast(const PacketJob *pj, WssEcDec *d);
+int wss_v1_decode_packet_ref(const PacketJob *pj, WssEcDecRef *d);
+
+/* What the reader knows of a (region, level) for its empty packets: the OR
+ * of 2^p over the planes at which its coefficients became significant (so
+ * every magnitude is below twice its highest bit), that of its parents'
+ * level, and its vertex counts per class (new at the level or not, with a
+ * parent in the region or not), counted on first use (-1 before). */
+typedef struct EmptyState {
+    uint32_t sig, parent_sig;
+    int32_t *cls; /* 4: odd * 2 + has_parent */
+} EmptyState;
+
+void wss_v1_decode_packet_empty(const PacketJob *pj, EmptyState *es);
+
+/* ------------------------------------------------------------ order */
+
+/* Packet (level j, layer l, region r) of a section: quality-major sections
+ * are layers holding levels then regions; level-major ones are levels
+ * holding layers then regions. */
+static inline int32_t wss_v1_section_count(const Layout *lo, int order)
+{
+    return order == WSS_ORDER_LEVEL ? lo->levels : lo->nlayers;
+}
+static inline int32_t wss_v1_packets_per_section(const Layout *lo, int order)
+{
+    return (order == WSS_ORDER_LEVEL ? lo->nlayers : lo->levels) * lo->nregions;
+}
+static inline void wss_v1_packet_at(const Layout *lo, int order, int32_t s, int32_t i, int *j,
+                                    int *l, int *r)
+{
+    *r = (int)(i % lo->nregions);
+    if (order == WSS_ORDER_LEVEL)
+        *j = (int)s + 1, *l = (int)(i / lo->nregions);
+    else
+        *l = (int)s, *j = (int)(i / lo->nregions) + 1;
+}
+
+/* A section's table, parsed: each packet's offset and length inside the
+ * stream, and its 16-bit check. */
+typedef struct Section {
+    size_t start, end; /* bytes of the table (head and checksum included) */
+    uint32_t *plen;
+    uint16_t *check;
+    size_t data;       /* offset of the first packet */
+} Section;
+
+/* Reads a varint of at most 5 bytes (values below 2^32); 0 on a bad or cut one. */
+int wss_v1_get_varint(const uint8_t *p, size_t n, size_t *pos, uint32_t *out);
+/* Reads the table at off: 1 read, 0 the stream ends inside it, or an error. */
+int wss_v1_read_table(const uint8_t *b, size_t len, size_t off, int32_t np, Section *s,
+                      char *err, size_t errlen);
+
+/* One complete packet of a walk over the sections (wss_v1_walk_packets). */
+typedef struct PacketRef {
+    int32_t s, i;      /* section, and position in it */
+    int j, l, r;       /* level, layer, region */
+    size_t off, n;     /* where its payload is in the stream, and its length */
+    uint16_t check;    /* the table's 16-bit check of a nonempty one */
+} PacketRef;
+
+/* Called for each complete packet in stream order; nonzero stops the walk
+ * and is returned. */
+typedef int (*PacketFn)(void *ctx, const PacketRef *pk);
+
+typedef struct Walk {
+    int32_t tables;     /* section tables read (a section cut inside its packets counts) */
+    int truncated;      /* the stream ends inside a table or a packet */
+    size_t end;         /* after the last packet or table walked */
+    size_t table_bytes; /* of the tables read, heads and checksums included */
+} Walk;
+
+int wss_v1_walk_packets(const uint8_t *b, size_t len, size_t off, const Layout *full, int order,
+                        int32_t max_sections, PacketFn fn, void *ctx, Walk *w, char *err,
+                        size_t errlen);
+
+#endif /* WSS_V1_PACKETS_H */

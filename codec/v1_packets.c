@@ -227,29 +227,41 @@ void wss_v1_encode_packet(const PacketJob *pj, WssEcEnc *e)
     const int32_t *pc = pj->pc;                                                                   \
     int32_t *const cf = pj->c;                                                                    \
     Models *m = pj->m;                                                                            \
-    int32_t prev = -1;                                                                            \
+    /* Bit k: the previous vertex of the packet has m_k >> p != 0 (w of                           \
+     * 10.5), kept from its own decoding instead of read back. */                                 \
+    unsigned prev_sig = 0;                                                                        \
     int any = 0;                                                                                  \
     for (int32_t i = 0; i < count; i++) {                                                         \
         const int32_t v = ids[i];                                                                 \
         int32_t *c = cf + 3 * (int64_t)v;                                                         \
         const int32_t pv = par ? par[v] : -1;                                                     \
         const int odd = v >= even;                                                                \
+        unsigned sig_now = 0;                                                                     \
         for (int k = (KB); k < (KE); k++) {                                                       \
             const int pk = p[k];                                                                  \
             const uint32_t mag = mag32(c[k]);                                                     \
             const uint32_t high = mag >> (pk + 1);                                                \
             if (!high) {                                                                          \
-                int ctx = sig_ctx(k, odd, pc, pv, prev, cf, pk);                                  \
-                ctx += k > 0 && (mag32(c[0]) >> pk) != 0;                                         \
+                int pctx = 0;                                                                     \
+                if (pv >= 0) {                                                                    \
+                    const uint32_t pm = mag32(pc[3 * (int64_t)pv + k]) >> pk;                     \
+                    pctx = 1 + (pm >= 2 ? 2 : (int)pm);                                           \
+                }                                                                                 \
+                const int w = (int)((prev_sig >> k) & 1);                                         \
+                const int ctx = ((((k > 0) * 2 + odd) * 4 + pctx) * 2 + w) * 2 +                  \
+                                (k > 0 && (mag32(c[0]) >> pk) != 0);                              \
                 if (DEC(d, &m->sig[ctx])) {                                                       \
                     c[k] = DEC(d, &m->sign[k > 0]) ? -(INT32_C(1) << pk) : (INT32_C(1) << pk);    \
                     any |= INT32_C(1) << pk;                                                      \
+                    sig_now |= 1u << k;                                                           \
                 }                                                                                 \
-            } else if (DEC(d, &m->refine[k > 0][high > 1])) {                                     \
-                c[k] = c[k] < 0 ? c[k] - (INT32_C(1) << pk) : c[k] + (INT32_C(1) << pk);          \
+            } else {                                                                              \
+                sig_now |= 1u << k;                                                               \
+                if (DEC(d, &m->refine[k > 0][high > 1]))                                          \
+                    c[k] = c[k] < 0 ? c[k] - (INT32_C(1) << pk) : c[k] + (INT32_C(1) << pk);      \
             }                                                                                     \
         }                                                                                         \
-        prev = v;                                                                                 \
+        prev_sig = sig_now;                                                                       \
     }                                                                                             \
     return any;
 

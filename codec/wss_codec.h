@@ -334,7 +334,10 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
 
 /* Synthesis of a coded mesh up to `level` (<= c->levels): Loop prediction
  * of each level plus the level's details (unless details is 0: pure Loop
- * prediction from the base). The result is bit-exact (conformance/SPEC.md). */
+ * prediction from the base). The result is bit-exact (conformance/SPEC.md).
+ * The first call at the level a version-1 reader built its mesh to takes
+ * that mesh over from c (c->cache), so two threads must not reconstruct
+ * from one WssCoded at the same time. */
 int wss_reconstruct(const WssCoded *c, int level, int details, WssSemiRegular **out, char *err,
                     size_t errlen);
 

@@ -285,6 +285,10 @@ typedef struct WssCoded {
     uint8_t *region_levels;   /* nregions: the finest level whose packets of the
                                  region were decoded (0: none); the margin of a
                                  region decode thins out with the level (SPEC 10.7) */
+    /* Private: the semi-regular mesh the version-1 reader built (topology
+     * only), which wss_reconstruct takes over instead of building it again
+     * when asked for the same level; freed by wss_coded_free. */
+    struct WssCodedCache *cache;
 } WssCoded;
 
 /* Frees the arrays and zeroes *c. */
@@ -330,7 +334,10 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
 
 /* Synthesis of a coded mesh up to `level` (<= c->levels): Loop prediction
  * of each level plus the level's details (unless details is 0: pure Loop
- * prediction from the base). The result is bit-exact (conformance/SPEC.md). */
+ * prediction from the base). The result is bit-exact (conformance/SPEC.md).
+ * The first call at the level a version-1 reader built its mesh to takes
+ * that mesh over from c (c->cache), so two threads must not reconstruct
+ * from one WssCoded at the same time. */
 int wss_reconstruct(const WssCoded *c, int level, int details, WssSemiRegular **out, char *err,
                     size_t errlen);
 

@@ -336,9 +336,14 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
         /* 6. Remesh: surface targets for every vertex of level j + 1. */
         WssRemeshLevelStats rs;
         memset(&rs, 0, sizeof rs);
+        const int64_t work0 = wss_surface_work(surf);
         if ((rc = wss_remesh_level(surf, sr, j, pred, normal, prev_target, prev_face, target, face,
                                    &rs)) != 0)
             FAIL(rc, "remeshing level %d failed: %s", j + 1, wss_strerror(rc));
+        const int64_t work1 = wss_surface_work(surf);
+        if (s->verbose && rs.repair_capped)
+            fprintf(stderr, "encode: level %d: fold repairs stopped at their work cap, %lld folds left\n",
+                    j + 1, (long long)rs.folds_left);
         st->samples[j + 1] = rs.samples;
         st->fallbacks[j + 1] = rs.fallbacks;
         st->repaired[j + 1] = rs.repaired;
@@ -374,11 +379,12 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
         wss_apply_details(sr, j + 1, frames, c, out->quant_step);
         to_world(lat, sr->pos[j + 1], rec, nv);
         int64_t flips = 0;
+        int capped = 0;
         QuantCtx qc = {lat, frames, predq, pred, unit, qs, out->quant_step};
         for (int round = 0; round < UNFLIP_ROUNDS; round++) {
             memset(moved, 0, (size_t)nv);
             const int64_t n = wss_remesh_unflip(surf, sr, j + 1, round, (int32_t)first, rec, pred,
-                                                quantise_vertex, &qc, target, face, moved, &flips);
+                                                quantise_vertex, &qc, target, face, moved, &flips, &capped);
             if (n < 0)
                 FAIL((int)n, "checking level %d failed: %s", j + 1, wss_strerror((int)n));
             if (n == 0)
@@ -390,9 +396,13 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
             wss_apply_details(sr, j + 1, frames, c, out->quant_step);
             to_world(lat, sr->pos[j + 1], rec, nv);
             if (s->verbose)
-                fprintf(stderr, "encode: level %d: check round %d: %lld flipped, %lld moved\n", j + 1,
-                        round, (long long)flips, (long long)n);
+                fprintf(stderr, "encode: level %d: check round %d: %lld flipped, %lld moved%s\n", j + 1,
+                        round, (long long)flips, (long long)n, capped ? ", stopped at its work cap" : "");
+            /* A capped round would spend as much again for less. */
+            if (capped)
+                break;
         }
+        const int64_t work2 = wss_surface_work(surf);
         memcpy(pred, rec, 3 * (size_t)nv * sizeof *rec);
         double e_all = 0.0, e_even = 0.0;
         for (int64_t v = 0; v < nv; v++) {
@@ -410,10 +420,13 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
         if (s->verbose)
             fprintf(stderr,
                     "encode: level %d: %lld vertices, %lld samples, %lld fallbacks, %lld repaired, "
-                    "%lld capped searches, rms to remesh %.3f units, normal energy %.1f%% (%.2f s)\n",
+                    "%lld capped searches, rms to remesh %.3f units, normal energy %.1f%%, surface work "
+                    "%.1f (remesh: %.1f sampling) + %.1f (check) per triangle (%.2f s)\n",
                     j + 1, (long long)nv, (long long)rs.samples, (long long)rs.fallbacks,
                     (long long)rs.repaired, (long long)rs.capped, st->remesh_rms[j + 1],
-                    100 * st->normal_energy[j + 1], now_s() - t_start);
+                    100 * st->normal_energy[j + 1], (double)(work1 - work0) / (double)sr->nf[j + 1],
+                    (double)rs.work_sample / (double)sr->nf[j + 1],
+                    (double)(work2 - work1) / (double)sr->nf[j + 1], now_s() - t_start);
         uint8_t digest[16];
         wss_sr_md5(sr, j + 1, digest, st->md5[j + 1]);
         memcpy(prev_target, target, 3 * (size_t)nv * sizeof *target);

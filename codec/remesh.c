@@ -32,6 +32,13 @@
  * corners, later ones also the new vertices around them. Folds that survive
  * a few passes rarely yield to more, and each pass costs. */
 #define MAX_PASSES 5
+/* Work cap of the fold repairs of one level, in surface work
+ * (wss_surface_work) per triangle of the level: past it the repairs stop
+ * and the folds left stay (the check of the reconstruction comes after).
+ * The test meshes use at most 121 for the whole remesh of a level (elephant,
+ * level 1; 2-64 at levels 3 to 5); a base far from the surface (boeing's
+ * coincident parts: 4,839 at level 1) would otherwise take minutes. */
+#define REPAIR_WORK 256
 /* Crease snapping gives up when the nearest feature point is farther from
  * the parents' midpoint than this share of the parent edge: a 90-degree
  * corner between two creases puts it at 0.35. */
@@ -619,13 +626,16 @@ static int repair(Ctx *c, const Level *lv, const uint8_t *wrong, WssRemeshLevelS
     if (!(touched = malloc(3 * (size_t)r.ntri * sizeof(int32_t) + (size_t)nodd * sizeof(int32_t))))
         goto done;
     rc = 0;
-    for (int32_t i = 0; i < nodd && !rc; i++)
+    const int64_t budget = wss_surface_work(c->s) + REPAIR_WORK * r.ntri;
+    bool over = false;
+#define OVER() (over || (over = wss_surface_work(c->s) > budget))
+    for (int32_t i = 0; i < nodd && !rc && !OVER(); i++)
         if (wrong[i])
             rc = repair_vertex(&r, r.nv0 + i);
     int pass = 0;
-    for (; pass < MAX_PASSES && nfold && !rc; pass++) {
+    for (; pass < MAX_PASSES && nfold && !rc && !OVER(); pass++) {
         int64_t nt = 0;
-        for (int64_t i = 0; i < nfold && !rc; i++) {
+        for (int64_t i = 0; i < nfold && !rc && !OVER(); i++) {
             const int32_t *t = r.tri + 3 * (int64_t)folds[i];
             if (!folded(c->s, c->fn, lv->target, lv->face, t))
                 continue;
@@ -635,7 +645,9 @@ static int repair(Ctx *c, const Level *lv, const uint8_t *wrong, WssRemeshLevelS
         }
         nfold = folded_triangles(&r, touched, nt, folds);
     }
+#undef OVER
     st->passes = pass;
+    st->repair_capped = over;
     if (rc)
         goto done;
     for (int32_t i = 0; i < nodd; i++)
@@ -691,6 +703,7 @@ int wss_remesh_level(const WssSurface *s, const WssSemiRegular *sr, int j, const
     uint8_t *wrong = calloc((size_t)(nv1 - nv0) + 1, 1);
     int rc = c.stamp && wrong ? 0 : WSS_ERR_NOMEM;
     const Level lv = {sr, j, pred, normal, target, face};
+    const int64_t work_start = wss_surface_work(s);
     for (int32_t v = nv0; v < nv1 && !rc; v++) {
         rc = sample(&c, &lv, v, st);
         st->samples++;
@@ -699,8 +712,11 @@ int wss_remesh_level(const WssSurface *s, const WssSemiRegular *sr, int j, const
             st->wrong_sheet++;
         }
     }
+    const int64_t work0 = wss_surface_work(s);
+    st->work_sample = work0 - work_start;
     if (!rc)
         rc = repair(&c, &lv, wrong, st);
+    st->work_repair = wss_surface_work(s) - work0;
     if (!rc) {
         double sum2 = 0.0;
         for (int32_t v = nv0; v < nv1; v++) {

@@ -25,6 +25,9 @@ typedef struct WssRemeshLevelStats {
     int64_t folds_left;   /* folded target triangles left after the last repair pass */
     int passes;           /* repair passes run */
     int64_t capped;       /* sheet searches stopped at their face limit (remesh_sheet.h) */
+    int64_t work_sample;  /* surface work (wss_surface_work) of the sampling */
+    int64_t work_repair;  /* and of the fold repairs */
+    int repair_capped;    /* 1 when the repairs stopped at their work cap */
     double max_dist;      /* largest |target - prediction| over odd vertices (world units) */
     double rms_dist;      /* RMS of the same */
 } WssRemeshLevelStats;
@@ -81,10 +84,14 @@ typedef void (*WssRemeshQuantise)(void *ctx, int32_t v, const double target[3], 
  * stay (0: every vertex may move; nv[level - 1]: only the odd ones). The
  * new points go into target and face (3 * nv[level], nv[level]: the current
  * targets on entry), and moved[v] is set to 1 for each vertex moved
- * (nv[level] bytes, caller-owned, not cleared). Returns the number of
+ * (nv[level] bytes, caller-owned, not cleared). What the moves leave is
+ * untangled over disks with a clean border (remesh_unflip.c). The work of
+ * one call is capped (CHECK_WORK surface queries per triangle); *capped
+ * (may be NULL) gets 1 when the cap stopped it. Returns the number of
  * vertices newly marked, or a negative WSS_ERR_*. Deterministic. */
 int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int level, int rings,
                           int32_t fixed_below, const double *pos, const double *pred, WssRemeshQuantise quant,
-                          void *qctx, double *target, int32_t *face, uint8_t *moved, int64_t *flips);
+                          void *qctx, double *target, int32_t *face, uint8_t *moved, int64_t *flips,
+                          int *capped);
 
 #endif /* WSS_REMESH_H */

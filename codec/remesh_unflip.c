@@ -14,6 +14,12 @@
 
 #ifdef WSS_HAVE_EMBREE
 
+/* Work cap of one call, in surface work (wss_surface_work) per triangle of
+ * the level: past it the check stops and keeps the moves made so far.
+ * The test meshes use at most 208 (bones, levels 1 and 2, all rounds
+ * together; 18-73 at levels 3 to 5); a base far from the surface (boeing's
+ * coincident parts: 1,804 at level 1) would otherwise take minutes. */
+#define CHECK_WORK 256
 /* Relaxation sweeps per region, and the largest region (vertices). */
 #define SWEEPS 8
 #define MAX_REGION 192
@@ -813,7 +819,7 @@ static int untangle(Work *w, Disk *d, const int32_t *t, int32_t fixed_below, con
 
 int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int level, int rings,
                           int32_t fixed_below, const double *pos, const double *pred, WssRemeshQuantise quant,
-                          void *qctx, double *target, int32_t *face, uint8_t *moved, int64_t *flips)
+                          void *qctx, double *target, int32_t *face, uint8_t *moved, int64_t *flips, int *capped)
 {
     if (!s || !sr || level < 1 || level > sr->levels || rings < 0 || !pos || !target || !face || !moved)
         return WSS_ERR_INVAL;
@@ -830,6 +836,8 @@ int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int lev
     const int64_t nflip = wss_remesh_count_flips(s, tri, ntri, pos, flag);
     if (flips)
         *flips = nflip;
+    if (capped)
+        *capped = 0;
     rc = 0;
     if (nflip == 0)
         goto done;
@@ -860,8 +868,11 @@ int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int lev
     /* Iterations with growing regions; after each, only the triangles
      * around the vertices it moved are looked at again. */
     int64_t nleft = nflip;
-    for (int it = 0; it < ITERATIONS && nleft > 0; it++) {
-        for (int64_t t = 0; t < ntri; t++) {
+    const int64_t budget = wss_surface_work(s) + CHECK_WORK * ntri;
+    bool over = false;
+#define OVER() (over || (over = wss_surface_work(s) > budget))
+    for (int it = 0; it < ITERATIONS && nleft > 0 && !OVER(); it++) {
+        for (int64_t t = 0; t < ntri && !OVER(); t++) {
             if (!flag[t] || !flipped(s, w.fn, w.p, tri + 3 * t))
                 continue;
             int32_t vs[MAX_REGION];
@@ -873,7 +884,7 @@ int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int lev
         }
         /* What the regions left, vertex by vertex. */
         for (int pass = 0; pass < GREEDY_PASSES; pass++)
-            for (int64_t t = 0; t < ntri; t++) {
+            for (int64_t t = 0; t < ntri && !OVER(); t++) {
                 if (!flag[t] || !flipped(s, w.fn, w.p, tri + 3 * t))
                     continue;
                 for (int k = 0; k < 3; k++) {
@@ -895,7 +906,7 @@ int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int lev
     }
     /* The disks around what is left (untangle), each flipped triangle's
      * disk tried once per call. */
-    if (nleft > 0) {
+    if (nleft > 0 && !OVER()) {
         Disk d = {0};
         d.vs = malloc(DISK_MAX * sizeof *d.vs);
         d.tris = malloc(DISK_TRIS * sizeof *d.tris);
@@ -916,7 +927,7 @@ int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int lev
         if (ok) {
             for (int32_t v = 0; v < nv; v++)
                 d.loc[v] = -1;
-            for (int64_t t = 0; t < ntri; t++) {
+            for (int64_t t = 0; t < ntri && !OVER(); t++) {
                 if (!flag[t] || tried[t] || !flipped(s, w.fn, w.p, tri + 3 * t))
                     continue;
                 for (int extra = 0; extra <= 2; extra += 2) {
@@ -939,6 +950,9 @@ int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int lev
             goto done;
         }
     }
+#undef OVER
+    if (capped)
+        *capped = over;
     for (int32_t v = fixed_below; v < nv; v++) {
         const double *tv = w.t + 3 * (int64_t)v;
         if (dist2(tv, target + 3 * (int64_t)v) > 0.0 || w.pf[v] != face[v]) {
@@ -973,12 +987,14 @@ int64_t wss_remesh_count_flips(const WssSurface *s, const int32_t *tri, int64_t 
 
 int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int level, int rings,
                           int32_t fixed_below, const double *pos, const double *pred, WssRemeshQuantise quant,
-                          void *qctx, double *target, int32_t *face, uint8_t *moved, int64_t *flips)
+                          void *qctx, double *target, int32_t *face, uint8_t *moved, int64_t *flips, int *capped)
 {
     (void)s, (void)sr, (void)level, (void)rings, (void)fixed_below, (void)pos, (void)pred, (void)quant;
     (void)qctx, (void)target, (void)face, (void)moved;
     if (flips)
         *flips = 0;
+    if (capped)
+        *capped = 0;
     return WSS_ERR_UNSUPPORTED;
 }
 

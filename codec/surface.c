@@ -22,6 +22,9 @@ struct WssSurface {
     double margin;           /* covers Embree's float copy of the mesh and the query */
     RTCDevice dev;
     RTCScene scene;
+    /* Queries answered so far (wss_surface_work): reached through a pointer
+     * so that const queries may count. */
+    int64_t work_count, *work;
 };
 
 static inline double dot3(const double a[3], const double b[3])
@@ -121,8 +124,14 @@ done:
     return dot3(d, d);
 }
 
+int64_t wss_surface_work(const WssSurface *s)
+{
+    return s ? *s->work : 0;
+}
+
 double wss_surface_face_closest(const WssSurface *s, int32_t f, const double q[3], double p[3])
 {
+    ++*s->work;
     return triangle_closest(q, corner(s->m, f, 0), corner(s->m, f, 1), corner(s->m, f, 2), p);
 }
 
@@ -267,6 +276,7 @@ int wss_surface_create(const WssMesh *m, WssSurface **out)
     if (!s)
         return WSS_ERR_NOMEM;
     s->m = m;
+    s->work = &s->work_count;
     double lo[3], hi[3], maxabs = 0.0;
     wss_mesh_bounds(m, lo, hi);
     for (int k = 0; k < 3; k++)
@@ -358,6 +368,7 @@ int wss_surface_closest(const WssSurface *s, const double q[3], double radius,
 {
     if (!s || !q || !hit || !(radius >= 0.0))
         return WSS_ERR_INVAL;
+    ++*s->work;
     PointCtx c = {s, flt, q, radius * radius, -1, {0, 0, 0}};
     if (isinf(radius))
         c.best2 = INFINITY;
@@ -474,6 +485,7 @@ int wss_surface_line(const WssSurface *s, const double o[3], const double d[3], 
 {
     if (!s || !o || !d || !hit || !(tmax >= 0.0) || !(dot3(d, d) > 0.0))
         return WSS_ERR_INVAL;
+    ++*s->work;
     WssSurfaceHit h[2];
     const int fwd = cast(s, o, d, 1.0, tmax, flt, &h[0]);
     const int bwd = cast(s, o, d, -1.0, tmax, flt, &h[1]);
@@ -538,6 +550,12 @@ double wss_surface_diag(const WssSurface *s)
 {
     (void)s;
     return 0.0;
+}
+
+int64_t wss_surface_work(const WssSurface *s)
+{
+    (void)s;
+    return 0;
 }
 
 double wss_surface_face_closest(const WssSurface *s, int32_t f, const double q[3], double p[3])

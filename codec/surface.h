@@ -50,6 +50,11 @@ unsigned wss_surface_feature_edges(const WssSurface *s, int32_t f);
 /* Bounding-box diagonal of the mesh. */
 double wss_surface_diag(const WssSurface *s);
 
+/* Work done on s so far: face tests (wss_surface_face_closest) plus
+ * closest-point and line queries, each counted once. Deterministic, so
+ * that callers can cap their work by it. */
+int64_t wss_surface_work(const WssSurface *s);
+
 /* Closest point on face f to q (Ericson, Real-Time Collision Detection,
  * 5.1.5), in double; returns the squared distance and writes the point. */
 double wss_surface_face_closest(const WssSurface *s, int32_t f, const double q[3], double p[3]);

@@ -462,7 +462,7 @@ static int closed_loop(const WssMesh *orig, const WssMesh *base, int levels, con
             memset(moved, 0, (size_t)nv1);
             int64_t flips = 0;
             const int64_t n = wss_remesh_unflip(s, sr, j + 1, round, 0, pos, pred, NULL, NULL, target, face, moved,
-                                                &flips);
+                                                &flips, NULL);
             if (res->flips_before[j + 1] < 0)
                 res->flips_before[j + 1] = flips;
             if (n < 0)

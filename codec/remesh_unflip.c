@@ -424,9 +424,14 @@ static int repair_region(Work *w, const int32_t *t, int rings, int32_t fixed_bel
  * the original's faces that face the membrane's normal there (the remesh's
  * own orientation, which tells the sides of a thin part apart where the
  * border wraps round it): its closest point, or where the line along that
- * normal meets them, from the membrane or from halfway to it. A layout is
- * kept only when the disk's flip count falls and its mean squared distance
- * to the original (both ways, sampled) does not grow. */
+ * normal meets them, from the membrane or from halfway to it; the disk is
+ * tried as first found and two rings wider (room for a pleat's extra
+ * area). A layout is kept only when the disk's flip count falls and its
+ * mean squared distance to the original (both ways, sampled) does not
+ * grow. Measured (bench_encoder, default base, flipped at L4 / L5): bones
+ * 10 / 20 before, 6 / 16 with it; cow, elephant and homer unchanged. Steps
+ * of a quarter too and disks four rings wider gave bones 5 / 16 (80.27 dB
+ * at L5) for a third more encoding time there. */
 
 /* Rings grown at most, vertices of a disk at most, Gauss-Seidel sweeps. */
 #define DISK_RINGS 8

@@ -16,6 +16,7 @@
 #include "frame.h"
 #include "remesh.h"
 #include "sr_internal.h"
+#include "stream_internal.h"
 #include "surface.h"
 
 #define FAIL(code, ...)                                                                            \
@@ -26,6 +27,12 @@
         goto done;                                                                                 \
     } while (0)
 
+/* Low bits of the base coordinates deferred to refinement planes (SPEC
+ * 10.9): the coarse base of a default 16-bit lattice is on 1/1024 of the
+ * longest side, below the 1/64-diagonal fidelity the base is decimated to;
+ * the measurement that chose 6 is in RESULTS.md ("Progressive base"). */
+#define WSS_DEFAULT_BASE_SHIFT 6
+
 void wss_encode_default_settings(WssEncodeSettings *s)
 {
     memset(s, 0, sizeof *s);
@@ -34,6 +41,7 @@ void wss_encode_default_settings(WssEncodeSettings *s)
     s->bits = 16;
     s->quant = 1.0;
     s->even_details = 1;
+    s->base_shift = WSS_DEFAULT_BASE_SHIFT;
 }
 
 /* Rounds of the reconstruction check per level (each on the reconstruction
@@ -180,6 +188,42 @@ static int separate_points(int32_t *q, int32_t n, int bits)
     return moved;
 }
 
+/* The decoded coarse base's vertices, each a coarse point of exactly one
+ * base vertex, get that vertex's whole coordinates. */
+static int restore_low_bits(const int32_t *coarse, const int32_t *q, int32_t n, int32_t *dec, int32_t ndec)
+{
+    if (ndec != n)
+        return WSS_ERR_DEGENERATE;
+    int32_t *s = malloc(4 * (size_t)n * sizeof *s);
+    if (!s)
+        return WSS_ERR_NOMEM;
+    for (int32_t v = 0; v < n; v++)
+        memcpy(s + 4 * (int64_t)v, coarse + 3 * (int64_t)v, 3 * sizeof *s), s[4 * (int64_t)v + 3] = v;
+    qsort(s, (size_t)n, 4 * sizeof *s, cmp_point);
+    int rc = 0;
+    for (int32_t v = 0; v < n && !rc; v++) {
+        int32_t lo = 0, up = n, found = -1;
+        while (lo < up) {
+            const int32_t mid = lo + (up - lo) / 2;
+            const int c = cmp_point(s + 4 * (int64_t)mid, dec + 3 * (int64_t)v);
+            if (c == 0) {
+                found = s[4 * (int64_t)mid + 3];
+                break;
+            }
+            if (c < 0)
+                lo = mid + 1;
+            else
+                up = mid;
+        }
+        if (found < 0)
+            rc = WSS_ERR_DEGENERATE;
+        else
+            memcpy(dec + 3 * (int64_t)v, q + 3 * (int64_t)found, 3 * sizeof *dec);
+    }
+    free(s);
+    return rc;
+}
+
 static double now_s(void)
 {
     struct timespec ts;
@@ -211,7 +255,7 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
     WssSemiRegular *sr = NULL;
     WssSurface *surf = NULL;
     uint8_t *draco = NULL;
-    int32_t *q = NULL, *frames = NULL, *face = NULL, *prev_face = NULL, *predq = NULL;
+    int32_t *q = NULL, *coarse = NULL, *frames = NULL, *face = NULL, *prev_face = NULL, *predq = NULL;
     uint8_t *moved = NULL;
     double *rec = NULL, *pred = NULL, *normal = NULL, *target = NULL, *prev_target = NULL;
     const int L = s->levels;
@@ -268,14 +312,34 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
              "parts): try more --bits",
              s->bits);
 
-    /* 3. Lossless base coding; everything after continues from its decode. */
+    /* 3. Lossless base coding; everything after continues from its decode.
+     * A progressive base (SPEC 10.9) codes the coarse base, whose canonical
+     * order numbers the base; its low bits travel as refinement planes. The
+     * shift drops where two coarse points would coincide (their order would
+     * depend on Draco's). */
+    int shift = s->base_shift < 0 ? 0 : s->base_shift > 15 ? 15 : s->base_shift;
+    if (shift >= s->bits)
+        shift = s->bits - 1;
+    if (shift > 0 && !(coarse = malloc(3 * (size_t)base.nv * sizeof *coarse)))
+        FAIL(WSS_ERR_NOMEM, "out of memory");
+    for (; shift > 0; shift--) {
+        wss_base_coarse(q, base.nv, shift, coarse);
+        const int dup = duplicate_points(coarse, base.nv);
+        if (dup < 0)
+            FAIL(dup, "out of memory");
+        if (!dup)
+            break;
+    }
     size_t dlen = 0;
-    rc = wss_base_encode(q, base.nv, base.tri, base.nf, &draco, &dlen, err, errlen);
+    rc = wss_base_encode(shift ? coarse : q, base.nv, base.tri, base.nf, &draco, &dlen, err, errlen);
     if (rc == 0) {
         int32_t *q2 = NULL, *tri2 = NULL, nv2 = 0, nf2 = 0;
         if ((rc = wss_base_decode(draco, dlen, &q2, &nv2, &tri2, &nf2, err, errlen)) != 0)
             goto done;
         out->base_q = q2, out->base_tri = tri2, out->nbv = nv2, out->nbf = nf2;
+        if (shift && (rc = restore_low_bits(coarse, q, base.nv, q2, nv2)) != 0)
+            FAIL(rc, "the coarse base does not match the base (%s)", wss_strerror(rc));
+        out->base_shift = shift;
     } else if (rc == WSS_ERR_UNSUPPORTED) {
         rc = 0;
         out->nbv = base.nv, out->nbf = base.nf;
@@ -426,7 +490,7 @@ done:
     wss_sr_free(sr);
     wss_surface_free(surf);
     free(draco);
-    free(q), free(frames), free(face), free(prev_face);
+    free(q), free(coarse), free(frames), free(face), free(prev_face);
     free(pred), free(normal), free(target), free(prev_target);
     free(predq), free(rec), free(moved);
     if (rc)

@@ -24,6 +24,7 @@ codec_sources = files(
   'entropy.c',       # adaptive binary range coder and integer binarisation
   'stream_v0.c',     # the version-0 stream: header, base, coefficient chunks
   'stream_v1.c',     # the embedded version-1 stream: bit planes, packets, regions
+  'stream_base.c',   # the version-1 stream's progressive base: coarse base, low-bit planes
   'stream.c',        # the stream entry points: write options, read by version
   'adapt.c',         # non-uniform selection: subdivision codes, counts, selected triangles
   'adapt_criteria.c', # curvature and silhouette criteria on the base, back-face cones, options

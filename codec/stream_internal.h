@@ -92,4 +92,39 @@ int wss_stream_info_v1(const uint8_t *bytes, size_t len, WssStreamInfo *info, Ws
                        int32_t max_packets, char *err, size_t errlen);
 int32_t wss_v1_regions(const WssSemiRegular *sr, int32_t size, int32_t *face_region);
 
+/* The progressive base (stream_base.c, SPEC 10.9): header flag, head bytes
+ * after the base chunk, and the reader's state. */
+#define WSS_FLAG_BASE_REFINE 0x01
+#define WSS_BASE_HEAD_BYTES 4
+#define WSS_MAX_BASE_SHIFT 15
+typedef struct WssBaseRefine {
+    int shift;           /* K low bits of every base coordinate sent as planes; 0: none */
+    int first_layer;     /* layer of plane K-1; plane b is in layer first_layer + K-1-b */
+    int32_t nbv;
+    size_t packet_bytes; /* bytes of each plane's packet: check and bits */
+    int received;        /* planes decoded so far, from K-1 down */
+} WssBaseRefine;
+size_t wss_base_refine_packet_bytes(int32_t nbv);
+/* The base plane layer `layer` carries, or -1. */
+int wss_base_refine_layer_plane(const WssBaseRefine *br, int layer);
+/* q's coordinates without their `shift` low bits (whole units of the coarse
+ * lattice, times 2^WSS_GUARD_BITS as the base coder takes them). */
+void wss_base_coarse(const int32_t *q, int32_t nbv, int shift, int32_t *coarse);
+void wss_base_refine_head(int shift, int first_layer, uint8_t out[WSS_BASE_HEAD_BYTES]);
+/* Plane `plane` of the low bits of q: wss_base_refine_packet_bytes(nbv) bytes. */
+void wss_base_refine_packet(const int32_t *q, int32_t nbv, int shift, int plane, uint8_t *out);
+/* The writer's layer for plane shift-1 (offset 0: the default rule). */
+int wss_base_refine_first_layer(int top, int level_shift, int shift, int nlayers, int offset);
+/* After the base chunk at *off: reads the head when the header's flag says
+ * so (else br->shift = 0) and turns c's coarse base into whole units. */
+int wss_base_refine_begin(const uint8_t *b, size_t len, size_t *off, const WssStreamInfo *in,
+                          WssCoded *c, WssBaseRefine *br, char *err, size_t errlen);
+/* Before the table of layer `layer`'s section: its base plane, if any, at
+ * *off: added into base_q (checked) or skipped (base_q NULL). 1 read or no
+ * plane there, 0 the stream ends inside it, or an error. */
+int wss_base_refine_layer(const uint8_t *b, size_t len, size_t *off, WssBaseRefine *br, int layer,
+                          int32_t *base_q, char *err, size_t errlen);
+/* Planes not received: the middle of their interval (midpoint) or 0. */
+void wss_base_refine_finish(const WssBaseRefine *br, int32_t nbv, int32_t *base_q, int midpoint);
+
 #endif

@@ -223,13 +223,13 @@ static int check_coded(const WssCoded *c, char *err, size_t errlen)
 
 /* The stream decodes the base in the base coder's order; the coefficients
  * are only right if the coded mesh is already in that order. */
-static int check_base_order(const WssCoded *c, const uint8_t *payload, size_t n, char *err,
-                            size_t errlen)
+static int check_base_order(const WssCoded *c, const int32_t *base_q, const uint8_t *payload,
+                            size_t n, char *err, size_t errlen)
 {
     int32_t *q = NULL, *tri = NULL, nv = 0, nf = 0;
     int rc = wss_base_decode(payload, n, &q, &nv, &tri, &nf, err, errlen);
     if (!rc && (nv != c->nbv || nf != c->nbf ||
-                memcmp(q, c->base_q, 3 * (size_t)nv * sizeof *q) != 0 ||
+                memcmp(q, base_q, 3 * (size_t)nv * sizeof *q) != 0 ||
                 memcmp(tri, c->base_tri, 3 * (size_t)nf * sizeof *tri) != 0))
         rc = fail(err, errlen, WSS_ERR_INVAL,
                   "the base mesh is not in the base coder's order (take it from wss_base_decode)");
@@ -257,9 +257,22 @@ int wss_stream_prepare(const WssCoded *c, uint8_t **base, size_t *base_len, char
                 return fail(err, errlen, WSS_ERR_LIMIT,
                             "level %d: coefficient %lld times the step exceeds 2^31", j,
                             (long long)i);
-    rc = wss_base_encode(c->base_q, c->nbv, c->base_tri, c->nbf, base, base_len, err, errlen);
+    /* A progressive base (SPEC 10.9) codes the coarse coordinates, and its
+     * numbering is that coarse base's canonical order. */
+    int32_t *coarse = NULL;
+    if (c->base_shift) {
+        if (c->base_shift < 0 || c->base_shift > 15 || c->base_shift >= c->lattice.bits)
+            return fail(err, errlen, WSS_ERR_INVAL, "base shift %d is outside 0..15",
+                        c->base_shift);
+        if (!(coarse = malloc(3 * (size_t)c->nbv * sizeof *coarse)))
+            return fail(err, errlen, WSS_ERR_NOMEM, "out of memory");
+        wss_base_coarse(c->base_q, c->nbv, c->base_shift, coarse);
+    }
+    const int32_t *bq = coarse ? coarse : c->base_q;
+    rc = wss_base_encode(bq, c->nbv, c->base_tri, c->nbf, base, base_len, err, errlen);
     if (!rc)
-        rc = check_base_order(c, *base, *base_len, err, errlen);
+        rc = check_base_order(c, bq, *base, *base_len, err, errlen);
+    free(coarse);
     if (rc) {
         free(*base);
         *base = NULL;
@@ -276,6 +289,9 @@ int wss_stream_write_v0(const WssCoded *c, uint8_t **bytes, size_t *len, char *e
     int rc = check_coded(c, err, errlen);
     if (rc)
         return rc;
+    if (c->base_shift)
+        return fail(err, errlen, WSS_ERR_INVAL,
+                    "a progressive base (base shift %d) needs a version-1 stream", c->base_shift);
     int32_t nv[WSS_MAX_LEVELS + 1];
     int64_t nf[WSS_MAX_LEVELS + 1];
     if ((rc = level_sizes(c->base_tri, c->nbf, c->nbv, c->levels, nv, nf, err, errlen)) != 0)
@@ -292,7 +308,7 @@ int wss_stream_write_v0(const WssCoded *c, uint8_t **bytes, size_t *len, char *e
     size_t plen[WSS_MAX_LEVELS + 1] = {0};
     rc = wss_base_encode(c->base_q, c->nbv, c->base_tri, c->nbf, &part[0], &plen[0], err, errlen);
     if (!rc)
-        rc = check_base_order(c, part[0], plen[0], err, errlen);
+        rc = check_base_order(c, c->base_q, part[0], plen[0], err, errlen);
     for (int j = 1; j <= c->levels && !rc; j++)
         rc = encode_level(c->coeff[j], nv[j], nv[j - 1], &part[j], &plen[j]);
     size_t total = HEADER_BYTES;

@@ -487,6 +487,7 @@ void wss_write_default_options(WssWriteOptions *o)
     o->regions = 16;
     o->level_shift = 1;
     o->tangent_shift = 4;
+    o->base_layer_offset = 0;
 }
 
 static int top_plane(const WssCoded *c, const int32_t *nv)
@@ -506,6 +507,7 @@ static int top_plane(const WssCoded *c, const int32_t *nv)
 static void put_header(uint8_t *h, const WssCoded *c, int order, const Layout *lo, int32_t rsize)
 {
     wss_header_put_common(h, c, 1);
+    h[5] = c->base_shift ? WSS_FLAG_BASE_REFINE : 0;
     h[52] = (uint8_t)order;
     h[53] = (uint8_t)lo->top;
     h[54] = (uint8_t)lo->lshift;
@@ -556,6 +558,21 @@ int wss_stream_write_v1(const WssCoded *c, const WssWriteOptions *o, const uint8
     for (size_t i = 0; i < nm; i++)
         models_init(&models[i]);
 
+    /* A progressive base (stream_base.c, SPEC 10.9): its planes in the
+     * layers of a quality-major stream. */
+    WssBaseRefine br = {0};
+    if (c->base_shift) {
+        if (o->order != WSS_ORDER_QUALITY || lo.nlayers < c->base_shift) {
+            rc = fail(err, errlen, WSS_ERR_INVAL,
+                      "a progressive base needs quality-major order and %d layers", c->base_shift);
+            goto done;
+        }
+        br.shift = c->base_shift;
+        br.first_layer = wss_base_refine_first_layer(lo.top, lo.lshift, br.shift, lo.nlayers,
+                                                     o->base_layer_offset);
+        br.nbv = c->nbv;
+        br.packet_bytes = wss_base_refine_packet_bytes(c->nbv);
+    }
     uint8_t h[HEADER_BYTES];
     put_header(h, c, o->order, &lo, rsize);
     buf_put(&out, h, sizeof h);
@@ -564,16 +581,31 @@ int wss_stream_write_v1(const WssCoded *c, const WssWriteOptions *o, const uint8
     put32(ch + 4, wss_crc32(wss_crc32(0, ch, 4), base, base_len));
     buf_put(&out, ch, sizeof ch);
     buf_put(&out, base, base_len);
+    uint8_t *bpk = NULL;
+    if (br.shift) {
+        uint8_t bh[WSS_BASE_HEAD_BYTES];
+        wss_base_refine_head(br.shift, br.first_layer, bh);
+        buf_put(&out, bh, sizeof bh);
+        if (!(bpk = malloc(br.packet_bytes))) {
+            rc = WSS_ERR_NOMEM;
+            goto done;
+        }
+    }
 
     const int32_t ns = section_count(&lo, o->order), np = packets_per_section(&lo, o->order);
     uint8_t **pk = calloc((size_t)np, sizeof *pk);
     size_t *pl = calloc((size_t)np, sizeof *pl);
     if (!pk || !pl) {
-        free(pk), free(pl);
+        free(pk), free(pl), free(bpk);
         rc = WSS_ERR_NOMEM;
         goto done;
     }
     for (int32_t s = 0; s < ns && !rc; s++) {
+        const int bplane = wss_base_refine_layer_plane(&br, (int)s);
+        if (bplane >= 0) {
+            wss_base_refine_packet(c->base_q, c->nbv, br.shift, bplane, bpk);
+            buf_put(&out, bpk, br.packet_bytes);
+        }
         for (int32_t i = 0; i < np && !rc; i++) {
             int j, l, r;
             packet_at(&lo, o->order, s, i, &j, &l, &r);
@@ -624,6 +656,7 @@ int wss_stream_write_v1(const WssCoded *c, const WssWriteOptions *o, const uint8
         free(pk[i]);
     free(pk);
     free(pl);
+    free(bpk);
     if (!rc && out.error)
         rc = WSS_ERR_NOMEM;
 done:
@@ -662,8 +695,11 @@ int wss_v1_parse_header(const uint8_t *b, size_t len, WssStreamInfo *in, char *e
     in->tangent_shift = b[55];
     const uint32_t rsize = get32(b + 56), nreg = get32(b + 60);
     const WssLattice *l = &in->lattice;
-    if (in->flags != 0)
+    if (in->flags & ~WSS_FLAG_BASE_REFINE)
         return fail(err, errlen, WSS_ERR_CORRUPT, "unknown header flags 0x%02x", in->flags);
+    if ((in->flags & WSS_FLAG_BASE_REFINE) && (in->order != WSS_ORDER_QUALITY || in->levels < 1))
+        return fail(err, errlen, WSS_ERR_CORRUPT,
+                    "a progressive base needs quality-major order and a level");
     if (l->bits < 8 || l->bits > 22)
         return fail(err, errlen, WSS_ERR_CORRUPT, "lattice bits %d are outside 8..22", l->bits);
     if (in->levels > WSS_MAX_LEVELS)
@@ -847,8 +883,9 @@ typedef struct Prefix {
 } Prefix;
 
 static int prefix_scan(const uint8_t *bytes, size_t len, size_t off, const WssStreamInfo *in,
-                       int want_level, int max_layer, Prefix *px)
+                       const WssBaseRefine *base_refine, int want_level, int max_layer, Prefix *px)
 {
+    WssBaseRefine br = *base_refine;
     Layout full = {0};
     full.levels = in->levels, full.nregions = in->nregions, full.nlayers = in->nlayers;
     const int order = in->order;
@@ -873,6 +910,10 @@ static int prefix_scan(const uint8_t *bytes, size_t len, size_t off, const WssSt
             break;
         if (order == WSS_ORDER_QUALITY && max_layer >= 0 && s > max_layer)
             break;
+        if (!wss_base_refine_layer(bytes, len, &off, &br, (int)s, NULL, err, sizeof err)) {
+            truncated = 1;
+            break;
+        }
         const int t = read_table(bytes, len, off, np, &sec, err, sizeof err);
         if (t < 0) {
             bad = 1;
@@ -921,6 +962,9 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     int64_t nf[WSS_MAX_LEVELS + 1];
     if ((rc = wss_stream_read_base(bytes, len, &off, &in, c, nv, nf, err, errlen)) != 0)
         return rc;
+    WssBaseRefine br;
+    if ((rc = wss_base_refine_begin(bytes, len, &off, &in, c, &br, err, errlen)) != 0)
+        return rc;
     const int want_level = opt->max_level < 0 || opt->max_level > in.levels ? in.levels
                                                                              : opt->max_level;
     /* Zero details cost no bytes, so the vertex count is bounded by the
@@ -942,8 +986,8 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
      * a nonempty packet only. The reference path does all the work, so the
      * tests comparing both check these shortcuts too. */
     Prefix px = {0};
-    if (!opt->reference && (rc = prefix_scan(bytes, len, off, &in, want_level, opt->max_layer,
-                                             &px)) != 0)
+    if (!opt->reference && (rc = prefix_scan(bytes, len, off, &in, &br, want_level,
+                                             opt->max_layer, &px)) != 0)
         goto done;
     const int fast = !opt->reference && px.ok;
     const int build_level = fast && px.truncated && opt->stop_level ? px.finest : want_level;
@@ -1012,6 +1056,16 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
             break;
         if (order == WSS_ORDER_QUALITY && opt->max_layer >= 0 && s > opt->max_layer)
             break;
+        const int b = wss_base_refine_layer(bytes, len, &off, &br, (int)s, c->base_q, err, errlen);
+        if (b < 0) {
+            rc = b;
+            goto done;
+        }
+        if (b == 0) {
+            truncated = 1;
+            break;
+        }
+        st->bytes_used = off;
         const int t = read_table(bytes, len, off, np, &sec, err, errlen);
         if (t < 0) {
             rc = t;
@@ -1139,6 +1193,8 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         if (twice)
             c->quant_step /= 2;
     }
+    wss_base_refine_finish(&br, c->nbv, c->base_q, opt->midpoint);
+    c->base_shift = br.shift;
     c->nregions = lo.nregions;
     c->face_region = lo.face_region;
     lo.face_region = NULL;
@@ -1246,6 +1302,15 @@ int wss_stream_packets(const uint8_t *bytes, size_t len, WssStreamInfo *info,
         wss_coded_free(&c);
     }
     off += CHUNK_HEADER + blen;
+    WssBaseRefine br = {0};
+    if (info->flags & WSS_FLAG_BASE_REFINE) {
+        char why[256];
+        const size_t o = off;
+        if (wss_base_refine_begin(bytes, len, &off, info, NULL, &br, why, sizeof why))
+            return 0;
+        info->base_shift = br.shift, info->base_first_layer = br.first_layer;
+        info->base_refine_bytes = off - o;
+    }
     Layout lo = {0};
     lo.levels = info->levels;
     lo.nregions = info->nregions;
@@ -1266,6 +1331,12 @@ int wss_stream_packets(const uint8_t *bytes, size_t len, WssStreamInfo *info,
     int complete = 1;
     int32_t s = 0;
     for (; s < ns && complete; s++) {
+        const size_t o = off;
+        if (!wss_base_refine_layer(bytes, len, &off, &br, (int)s, NULL, err, errlen)) {
+            complete = 0;
+            break;
+        }
+        info->base_refine_bytes += off - o;
         const int t = read_table(bytes, len, off, np, &sec, err, errlen);
         if (t < 0) {
             rc = t;

@@ -272,6 +272,10 @@ typedef struct WssCoded {
     int32_t *base_tri;       /* 3 * nbf vertex ids */
     int levels;              /* finest level with coefficients (0: base only) */
     int32_t quant_step;      /* detail quantisation step, in 1/2^WSS_GUARD_BITS lattice units */
+    int base_shift;          /* progressive base (version 1, SPEC 10.9): the base chunk codes
+                                the coordinates without their base_shift low bits, which follow
+                                as bit planes among the layers; the base is numbered in the
+                                canonical order of that coarse base. 0: coded whole */
     /* coeff[j] (j = 1..levels): 3 integers per vertex of level j (nv[j] of the
      * semi-regular mesh over the base): the detail's components along the
      * local normal, first and second tangent, in units of quant_step.
@@ -300,6 +304,9 @@ typedef struct WssEncodeSettings {
     double quant;        /* detail quantisation step in lattice units; default 1.0 */
     int even_details;    /* 1: details on every vertex of a level; 0: on new (odd)
                             vertices only, even ones left where Loop puts them; default 1 */
+    int base_shift;      /* low bits of the base coordinates sent as refinement planes of a
+                            version-1 stream (SPEC 10.9), 0..15; fewer where the coarse base
+                            would put two vertices on one point; default 6 */
     int verbose;         /* progress lines on stderr; default 0 */
 } WssEncodeSettings;
 
@@ -393,6 +400,9 @@ typedef struct WssStreamInfo {
     size_t index_bytes;                       /* section tables, heads and checks included */
     size_t layer_bytes[WSS_MAX_LAYERS];       /* packet bytes per layer (complete packets) */
     int32_t packets, packets_nonempty;        /* complete packets listed */
+    int base_shift, base_first_layer;         /* progressive base (SPEC 10.9): planes and the
+                                                 layer of the first; 0, 0 without */
+    size_t base_refine_bytes;                 /* its head and complete planes */
 } WssStreamInfo;
 
 /* Fills *info; fails (WSS_ERR_CORRUPT) only when the header itself is
@@ -425,6 +435,8 @@ typedef struct WssWriteOptions {
     int tangent_shift;  /* layers by which tangent components come later than normal
                            ones, 0..8 (default 4: the best bytes at equal PSNR on bunny00,
                            RESULTS.md) */
+    int base_layer_offset; /* layers by which a progressive base's planes come later than the
+                              default rule puts them (SPEC 10.9), may be negative; default 0 */
 } WssWriteOptions;
 
 void wss_write_default_options(WssWriteOptions *o);

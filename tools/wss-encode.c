@@ -17,7 +17,8 @@ static void usage(void)
 {
     printf("Usage: %s IN -o OUT.wss [--base-faces N] [--levels L] [--bits B] [--quant Q]\n"
            "                  [--order quality|level] [--regions N] [--level-shift S]\n"
-           "                  [--tangent-shift S] [--stream-version 0|1] [--json] [-v]\n"
+           "                  [--tangent-shift S] [--base-shift K] [--base-layer-offset D]\n"
+           "                  [--stream-version 0|1] [--json] [-v]\n"
            "Encodes a triangle mesh as a WSS stream.\n\n"
            "  IN              OFF, OBJ, PLY or STL mesh, or shape:NAME[:FACES]\n"
            "  -o OUT.wss      the stream, written to a temporary file and renamed\n"
@@ -34,6 +35,11 @@ static void usage(void)
            "  --level-shift S layers by which each finer level comes later, 0 to 3 (default 1)\n"
            "  --tangent-shift S  layers by which tangent components come later, 0 to 8\n"
            "                  (default 4)\n"
+           "  --base-shift K  progressive base: the base is coded without its K low bits,\n"
+           "                  which follow as refinement planes among the layers, 0 to 15\n"
+           "                  (default 6; 0: the base coded whole; version 0 always 0)\n"
+           "  --base-layer-offset D  layers by which those planes come later than the\n"
+           "                  default rule puts them, -16 to 16 (default 0)\n"
            "  --stream-version V  1 (default): embedded stream; 0: level by level\n"
            "  --json          print a JSON summary on stdout\n"
            "  -v              progress lines on stderr\n"
@@ -84,7 +90,7 @@ static int write_atomic(const char *path, const uint8_t *bytes, size_t len, char
 int main(int argc, char **argv)
 {
     const char *in = NULL, *out = NULL;
-    long base_faces = 0, levels = -1, bits = -1;
+    long base_faces = 0, levels = -1, bits = -1, base_shift = -1;
     double quant = -1.0;
     int json = 0, verbose = 0;
     WssWriteOptions wo;
@@ -97,7 +103,8 @@ int main(int argc, char **argv)
         } else if (!strcmp(a, "-o") || !strcmp(a, "--base-faces") || !strcmp(a, "--levels") ||
                    !strcmp(a, "--bits") || !strcmp(a, "--quant") || !strcmp(a, "--order") ||
                    !strcmp(a, "--regions") || !strcmp(a, "--level-shift") ||
-                   !strcmp(a, "--tangent-shift") || !strcmp(a, "--stream-version")) {
+                   !strcmp(a, "--tangent-shift") || !strcmp(a, "--stream-version") ||
+                   !strcmp(a, "--base-shift") || !strcmp(a, "--base-layer-offset")) {
             if (i + 1 >= argc)
                 wss_tool_usage_error(tool, "%s needs a value", a);
             const char *v = argv[++i];
@@ -123,6 +130,13 @@ int main(int argc, char **argv)
                 if (wss_tool_parse_long(v, 0, 8, &x))
                     wss_tool_usage_error(tool, "--tangent-shift must be 0 to 8");
                 wo.tangent_shift = (int)x;
+            } else if (!strcmp(a, "--base-shift")) {
+                if (wss_tool_parse_long(v, 0, 15, &base_shift))
+                    wss_tool_usage_error(tool, "--base-shift must be 0 to 15");
+            } else if (!strcmp(a, "--base-layer-offset")) {
+                if (wss_tool_parse_long(v, -16, 16, &x))
+                    wss_tool_usage_error(tool, "--base-layer-offset must be -16 to 16");
+                wo.base_layer_offset = (int)x;
             } else if (!strcmp(a, "--stream-version")) {
                 if (wss_tool_parse_long(v, 0, 1, &x))
                     wss_tool_usage_error(tool, "--stream-version must be 0 or 1");
@@ -180,6 +194,11 @@ int main(int argc, char **argv)
         s.bits = (int)bits;
     if (quant > 0)
         s.quant = quant;
+    if (base_shift >= 0)
+        s.base_shift = (int)base_shift;
+    /* Version 0 and level-major order have no place for the base's planes. */
+    if (wo.version == 0 || wo.order == WSS_ORDER_LEVEL)
+        s.base_shift = 0;
     s.verbose = verbose;
 
     WssCoded c = {0};
@@ -209,10 +228,11 @@ int main(int argc, char **argv)
                "\"base_faces\": %d, \"levels\": %d, \"bits\": %d, \"quant_step\": %d, "
                "\"bytes\": %zu, \"header_bytes\": %zu, \"base_bytes\": %zu, \"seconds\": %.6f, "
                "\"stream_version\": %d, \"regions\": %d, \"layers\": %d, \"index_bytes\": %zu, "
-               "\"md5\": \"%s\", \"level\": [",
+               "\"base_shift\": %d, \"base_refine_bytes\": %zu, \"md5\": \"%s\", \"level\": [",
                m.nv, m.nf, c.nbv, c.nbf, c.levels, c.lattice.bits, c.quant_step, len,
                info.header_bytes, info.part_bytes[0], seconds, info.version, info.nregions,
-               info.nlayers, info.index_bytes, st.md5[c.levels]);
+               info.nlayers, info.index_bytes, info.base_shift, info.base_refine_bytes,
+               st.md5[c.levels]);
         for (int j = 1; j <= c.levels; j++)
             printf("%s{\"level\": %d, \"vertices\": %d, \"faces\": %lld, \"bytes\": %zu, "
                    "\"samples\": %lld, \"fallbacks\": %lld, \"repaired\": %lld, "
@@ -226,6 +246,9 @@ int main(int argc, char **argv)
                 tool, in, m.nf, out, c.nbf, c.levels, len, seconds);
         fprintf(stderr, "  header %zu bytes, base %zu bytes (%.2f bytes/vertex)\n", info.header_bytes,
                 info.part_bytes[0], (double)info.part_bytes[0] / c.nbv);
+        if (info.base_shift)
+            fprintf(stderr, "  base refinement: %d low bits in %zu bytes from layer %d\n",
+                    info.base_shift, info.base_refine_bytes, info.base_first_layer);
         for (int j = 1; j <= c.levels; j++)
             fprintf(stderr,
                     "  level %d: %9d vertices %9zu bytes  fallbacks %lld, repaired %lld, "

@@ -115,7 +115,9 @@ int main(int argc, char **argv)
                    info.packets, info.packets_nonempty);
             for (int l = 0; l < info.nlayers && l < WSS_MAX_LAYERS; l++)
                 printf("%s%zu", l ? ", " : "", info.layer_bytes[l]);
-            printf("], \"region_bytes\": [");
+            printf("], \"base_shift\": %d, \"base_first_layer\": %d, \"base_refine_bytes\": %zu",
+                   info.base_shift, info.base_first_layer, info.base_refine_bytes);
+            printf(", \"region_bytes\": [");
             for (int32_t r = 0; r < info.nregions; r++)
                 printf("%s%zu", r ? ", " : "", region_bytes[r]);
             printf("]");
@@ -161,6 +163,10 @@ int main(int argc, char **argv)
                    "non-empty\n",
                    info.nregions, info.region_size, info.index_bytes, info.packets,
                    info.packets_nonempty);
+            if (info.base_shift)
+                printf("  progressive base: %d low bits as planes in layers %d..%d, %zu bytes\n",
+                       info.base_shift, info.base_first_layer,
+                       info.base_first_layer + info.base_shift - 1, info.base_refine_bytes);
             printf("  layer bytes:");
             for (int l = 0; l < info.nlayers && l < WSS_MAX_LAYERS; l++)
                 printf(" %zu", info.layer_bytes[l]);

@@ -16,6 +16,7 @@ codec_unit_tests = {
   'remesh': files('test_remesh.c'),
   'entropy': files('test_entropy.c'),
   'stream': files('test_stream.c'),
+  'stream_base': files('test_stream_base.c'),
   'base_draco': files('test_base_draco.c'),
   'adapt': files('test_adapt.c'),
 }

@@ -473,7 +473,9 @@ static int test_reject(void)
     t[20] ^= 1;
     expect_reject("stale header checksum", t, len, "checksum");
     free(t);
-    reject_header_field(b, len, 5, 1, 1, "flags", "flags");
+    reject_header_field(b, len, 5, 2, 1, "flags", "flags");
+    /* The progressive-base flag on a stream without its head (SPEC 10.9). */
+    reject_header_field(b, len, 5, 1, 1, "base refinement flag", "base refinement head");
     reject_header_field(b, len, 6, 30, 1, "lattice bits", "bits");
     reject_header_field(b, len, 7, 9, 1, "9 levels", "levels");
     reject_header_field(b, len, 40, 0, 4, "step 0", "step");

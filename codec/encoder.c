@@ -28,10 +28,13 @@
     } while (0)
 
 /* Low bits of the base coordinates deferred to refinement planes (SPEC
- * 10.9): the coarse base of a default 16-bit lattice is on 1/1024 of the
- * longest side, below the 1/64-diagonal fidelity the base is decimated to;
- * the measurement that chose 6 is in RESULTS.md ("Progressive base"). */
-#define WSS_DEFAULT_BASE_SHIFT 6
+ * 10.9): the coarse base of a default 16-bit lattice is on 1/128 of the
+ * longest side, about the 1/64-diagonal fidelity the base is decimated to.
+ * Deferring bits costs nothing measurable at full length (Draco's residuals
+ * of a coarse base are as costly as the raw planes), and 9 gave the best
+ * low-rate points of 0, 6 and 9 on cow and bunny00 (RESULTS.md,
+ * "Progressive base"). */
+#define WSS_DEFAULT_BASE_SHIFT 9
 
 void wss_encode_default_settings(WssEncodeSettings *s)
 {

@@ -11,7 +11,8 @@
  *
  * A bit plane of the base sits in the layers like a plane of a "level 0"
  * of details: its layer is chosen by the writer (the first plane's layer is
- * in the stream), ahead of level 1's plane of the same weight. */
+ * in the stream), by default one layer after level 1's plane of the same
+ * weight. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -75,10 +76,14 @@ void wss_base_refine_packet(const int32_t *q, int32_t nbv, int shift, int plane,
 int wss_base_refine_first_layer(int top, int level_shift, int shift, int nlayers, int offset)
 {
     /* Plane b of the base moves a vertex by 2^b units; level 1's normal plane
-     * of the same weight is in layer top - b (with a step of one unit), and a
-     * base vertex moves a larger patch than a level-1 detail, so its plane
-     * goes level_shift layers earlier, as each coarser level's does. */
-    int l = top - (shift - 1) - level_shift + offset;
+     * of the same weight is in layer top - b (with a step of one unit). The
+     * base plane goes one layer after it: measured on cow and bunny00
+     * (RESULTS.md, "Progressive base"), planes 2 layers earlier (ahead of
+     * level 1's, as a coarser level's planes are) cost 0.5-1.5 dB between 3
+     * and 16 KB on cow; a low base bit moves the whole surface near a base
+     * vertex by less than the coarse base's own error. */
+    (void)level_shift;
+    int l = top - (shift - 1) + 1 + offset;
     if (l > nlayers - shift)
         l = nlayers - shift;
     return l < 0 ? 0 : l;

@@ -306,7 +306,7 @@ typedef struct WssEncodeSettings {
                             vertices only, even ones left where Loop puts them; default 1 */
     int base_shift;      /* low bits of the base coordinates sent as refinement planes of a
                             version-1 stream (SPEC 10.9), 0..15; fewer where the coarse base
-                            would put two vertices on one point; default 6 */
+                            would put two vertices on one point; default 9 */
     int verbose;         /* progress lines on stderr; default 0 */
 } WssEncodeSettings;
 

@@ -37,7 +37,7 @@ static void usage(void)
            "                  (default 4)\n"
            "  --base-shift K  progressive base: the base is coded without its K low bits,\n"
            "                  which follow as refinement planes among the layers, 0 to 15\n"
-           "                  (default 6; 0: the base coded whole; version 0 always 0)\n"
+           "                  (default 9; 0: the base coded whole; version 0 always 0)\n"
            "  --base-layer-offset D  layers by which those planes come later than the\n"
            "                  default rule puts them, -16 to 16 (default 0)\n"
            "  --stream-version V  1 (default): embedded stream; 0: level by level\n"

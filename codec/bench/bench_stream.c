@@ -4,7 +4,7 @@
  * original mesh (the project's metric: symmetric RMS, PSNR against the
  * original's diagonal). Prints one JSON object per operating point.
  *   bench_stream ORIGINAL STREAM [--regions N] [--level-shift S]
- *       [--tangent-shift S] [--order quality|level] [--no-midpoint]
+ *       [--tangent-shift S] [--order quality|level] [--base-layer-offset D] [--no-midpoint]
  *       [--samples N] [--v0] [--write OUT] [--half] B1 B2 ...
  * (byte prefixes; 0 = the whole stream). --write saves the version-1 stream;
  * --half prints a connected half of the regions (grown over shared corners
@@ -154,6 +154,8 @@ int main(int argc, char **argv)
             wo.tangent_shift = atoi(argv[++i]);
         else if (!strcmp(a, "--order") && i + 1 < argc)
             wo.order = !strcmp(argv[++i], "level") ? WSS_ORDER_LEVEL : WSS_ORDER_QUALITY;
+        else if (!strcmp(a, "--base-layer-offset") && i + 1 < argc)
+            wo.base_layer_offset = atoi(argv[++i]);
         else if (!strcmp(a, "--samples") && i + 1 < argc)
             samples = atoll(argv[++i]);
         else if (!strcmp(a, "--no-midpoint"))

@@ -241,8 +241,8 @@ static void to_world(const WssLattice *lat, const int32_t *q, double *p, int64_t
         wss_lattice_point(lat, q + 3 * i, p + 3 * i);
 }
 
-int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, WssEncodeStats *st,
-               char *err, size_t errlen)
+static int encode_once(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, WssEncodeStats *st,
+                       char *err, size_t errlen)
 {
     if (!in || !s || !out)
         return WSS_ERR_INVAL;
@@ -499,4 +499,98 @@ done:
     if (rc)
         wss_coded_free(out);
     return rc;
+}
+
+/* The bytes of the shortest prefix of c's default stream, among prefixes
+ * growing by 1/8 from the base's end, whose decode reaches `target` dB
+ * against the original (the project's metric, 10^5 samples a side);
+ * INFINITY when none does, negative on an error. */
+#define RATE_SAMPLES 100000
+static double bytes_at_psnr(const WssMesh *in, const WssCoded *c, double target)
+{
+    uint8_t *b = NULL;
+    size_t len = 0;
+    WssStreamInfo info;
+    if (wss_stream_write(c, &b, &len, NULL, 0) || wss_stream_info(b, len, &info, NULL, 0)) {
+        free(b);
+        return -1.0;
+    }
+    double found = INFINITY;
+    double n = (double)(info.header_bytes + info.part_bytes[0] + 4);
+    for (int done = 0; !done; n *= 1.125) {
+        const size_t k = n >= (double)len ? len : (size_t)n;
+        done = k == len;
+        WssCoded d;
+        int trunc = 0;
+        WssSemiRegular *sr = NULL;
+        WssMesh m = {0};
+        WssDistance dist;
+        int rc = wss_stream_read(b, k, &d, &trunc, NULL, 0);
+        if (!rc) {
+            rc = wss_reconstruct(&d, d.levels, 1, &sr, NULL, 0);
+            if (!rc)
+                rc = wss_sr_to_mesh(sr, &d.lattice, d.levels, 0, &m);
+            if (!rc)
+                rc = wss_distance(in, &m, RATE_SAMPLES, &dist, NULL, 0);
+            wss_mesh_free(&m);
+            wss_sr_free(sr);
+            wss_coded_free(&d);
+        }
+        if (rc && k > info.header_bytes + info.part_bytes[0] + 4) {
+            found = -1.0;
+            break;
+        }
+        if (!rc && dist.psnr >= target) {
+            found = (double)k;
+            break;
+        }
+    }
+    free(b);
+    return found;
+}
+
+/* The base chosen by rate (SPEC section 9): the bounded base, whose 1/64
+ * fidelity bound can still drop a part that the remesh then never finds
+ * (man: 73 dB at most), against the ceiling's larger base; the one with
+ * fewer bytes at WSS_RATE_TARGET_DB wins (ties: the bounded one). */
+#define WSS_RATE_TARGET_DB 60.0
+
+int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, WssEncodeStats *st,
+               char *err, size_t errlen)
+{
+    if (!in || !s || !out)
+        return WSS_ERR_INVAL;
+    if (!s->base_by_rate || s->base_faces > 0 || in->nf <= WSS_BASE_MIN_FACES)
+        return encode_once(in, s, out, st, err, errlen);
+    WssEncodeStats st2;
+    WssCoded alt;
+    int rc = encode_once(in, s, out, st, err, errlen);
+    if (rc)
+        return rc;
+    WssEncodeSettings s2 = *s;
+    s2.base_faces = default_base_ceiling(in);
+    if (s2.base_faces <= out->nbf)
+        return 0; /* the bounded walk kept the ceiling's base */
+    if (encode_once(in, &s2, &alt, &st2, NULL, 0) != 0)
+        return 0;
+    const double a = bytes_at_psnr(in, out, WSS_RATE_TARGET_DB);
+    const double b = bytes_at_psnr(in, &alt, WSS_RATE_TARGET_DB);
+    if (s->verbose)
+        fprintf(stderr, "encode: bytes at %.0f dB: %.0f with %d base faces, %.0f with %d\n",
+                WSS_RATE_TARGET_DB, a, out->nbf, b, alt.nbf);
+    if (a >= 0.0 && b >= 0.0 && b < a) {
+        const double secs = (st ? st->seconds : 0.0) + st2.seconds;
+        const double cpu = (st ? st->cpu_seconds : 0.0) + st2.cpu_seconds;
+        wss_coded_free(out);
+        *out = alt;
+        if (st)
+            *st = st2;
+        memset(&alt, 0, sizeof alt);
+        if (st)
+            st->seconds = secs, st->cpu_seconds = cpu;
+    } else if (st) {
+        st->seconds += st2.seconds, st->cpu_seconds += st2.cpu_seconds;
+    }
+    wss_coded_free(&alt);
+    return 0;
 }

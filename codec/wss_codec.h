@@ -307,6 +307,10 @@ typedef struct WssEncodeSettings {
     int base_shift;      /* low bits of the base coordinates sent as refinement planes of a
                             version-1 stream (SPEC 10.9), 0..15; fewer where the coarse base
                             would put two vertices on one point; default 9 */
+    int base_by_rate;    /* 1: with the default base size, also encode the base of the size
+                            ceiling (a quarter of the faces within 200..2000) and keep the
+                            stream with fewer bytes at 60 dB (SPEC section 9; about twice
+                            the encoding time); default 0 */
     int verbose;         /* progress lines on stderr; default 0 */
 } WssEncodeSettings;
 

@@ -17,7 +17,8 @@ static void usage(void)
 {
     printf("Usage: %s IN -o OUT.wss [--base-faces N] [--levels L] [--bits B] [--quant Q]\n"
            "                  [--order quality|level] [--regions N] [--level-shift S]\n"
-           "                  [--tangent-shift S] [--base-shift K] [--base-layer-offset D]\n"
+           "                  [--tangent-shift S] [--base-by-rate] [--base-shift K]\n"
+           "                  [--base-layer-offset D]\n"
            "                  [--stream-version 0|1] [--json] [-v]\n"
            "Encodes a triangle mesh as a WSS stream.\n\n"
            "  IN              OFF, OBJ, PLY or STL mesh, or shape:NAME[:FACES]\n"
@@ -35,6 +36,9 @@ static void usage(void)
            "  --level-shift S layers by which each finer level comes later, 0 to 3 (default 1)\n"
            "  --tangent-shift S  layers by which tangent components come later, 0 to 8\n"
            "                  (default 4)\n"
+           "  --base-by-rate  with the default base size, also encode the ceiling's base (a\n"
+           "                  quarter of the faces within 200..2000) and keep the stream with\n"
+           "                  fewer bytes at 60 dB (about twice the encoding time)\n"
            "  --base-shift K  progressive base: the base is coded without its K low bits,\n"
            "                  which follow as refinement planes among the layers, 0 to 15\n"
            "                  (default 9; 0: the base coded whole; version 0 always 0)\n"
@@ -92,7 +96,7 @@ int main(int argc, char **argv)
     const char *in = NULL, *out = NULL;
     long base_faces = 0, levels = -1, bits = -1, base_shift = -1;
     double quant = -1.0;
-    int json = 0, verbose = 0;
+    int json = 0, verbose = 0, by_rate = 0;
     WssWriteOptions wo;
     wss_write_default_options(&wo);
     for (int i = 1; i < argc; i++) {
@@ -159,6 +163,8 @@ int main(int argc, char **argv)
             }
         } else if (!strcmp(a, "--json")) {
             json = 1;
+        } else if (!strcmp(a, "--base-by-rate")) {
+            by_rate = 1;
         } else if (!strcmp(a, "-v") || !strcmp(a, "--verbose")) {
             verbose = 1;
         } else if (a[0] == '-' && a[1]) {
@@ -194,6 +200,7 @@ int main(int argc, char **argv)
         s.bits = (int)bits;
     if (quant > 0)
         s.quant = quant;
+    s.base_by_rate = by_rate;
     if (base_shift >= 0)
         s.base_shift = (int)base_shift;
     /* Version 0 and level-major order have no place for the base's planes. */

@@ -151,13 +151,14 @@ static int write_all(const char *path, const uint8_t *bytes, size_t len)
 /* The key of a cached stream: the mesh file's md5, the encoder settings and
  * the md5 of the codec library this program was linked with (its encoder
  * version: any change to the codec gives a new key). */
-static int stream_key(const char *mesh_path, const char *name, int base_faces, int levels,
-                      char *key, size_t len)
+static int stream_key(const char *mesh_path, const char *name, int base_faces, int by_rate,
+                      int levels, char *key, size_t len)
 {
     char mesh_md5[33], lib_md5[33];
     if (!MD5File(mesh_path, mesh_md5)) return -1;
     if (!WSS_CODEC_LIB[0] || !MD5File(WSS_CODEC_LIB, lib_md5)) return -1;
-    snprintf(key, len, "%s-%.12s-B%d-L%d-%.12s.wss", name, mesh_md5, base_faces, levels, lib_md5);
+    snprintf(key, len, "%s-%.12s-B%d%s-L%d-%.12s.wss", name, mesh_md5, base_faces, by_rate ? "r" : "",
+             levels, lib_md5);
     return 0;
 }
 
@@ -170,13 +171,15 @@ static int our_stream(const Options *o, const char *name, const char *path, cons
     *encode_s = 0;
     if (!levels) levels = o->levels;
     const int cached = o->cache &&
-                       !stream_key(path, name, o->base_faces, levels, key, sizeof key) &&
+                       !stream_key(path, name, o->base_faces, o->base_by_rate, levels, key,
+                                   sizeof key) &&
                        !rd_pathf(file, sizeof file, "%s/%s", o->cache_dir, key);
     if (cached && !read_all(file, bytes, len)) return 0;
     WssEncodeSettings s;
     wss_encode_default_settings(&s);
     if (levels > 0) s.levels = levels;
     if (o->base_faces > 0) s.base_faces = o->base_faces;
+    s.base_by_rate = o->base_by_rate;
     WssCoded c;
     const double t0 = now_ms();
     if (wss_encode(m, &s, &c, NULL, err, sizeof err) ||
@@ -579,7 +582,8 @@ static void usage(void)
     printf(
         "Usage: %s [--quick] [--meshes A,B,...] [--out DIR] [--repeat K] [--budgets N]\n"
         "                [--samples N] [--throughput-level L] [--cache DIR | --no-cache]\n"
-        "                [--base-faces N] [--levels L] [--no-charts] [--wall] [--check-cli]\n"
+        "                [--base-faces N] [--base-by-rate] [--levels L] [--no-charts] [--wall]\n"
+        "                [--check-cli]\n"
         "                [--self-test]\n"
         "Rate-distortion and decoding time of WSS stream prefixes against Draco -qp %d..%d -cl %d\n"
         "on the real test meshes (dense: bunny00 diplodocus man refined_elephant; small: elephant\n"
@@ -597,6 +601,7 @@ static void usage(void)
         "                        $XDG_CACHE_HOME/wss/streams or ~/.cache/wss/streams)\n"
         "  --no-cache            always encode\n"
         "  --base-faces N        our encoder's base faces (default: the encoder's choice)\n"
+        "  --base-by-rate        our encoder's base size chosen by its bytes at 60 dB\n"
         "  --levels L            our encoder's finest level (default: the encoder's, 4)\n"
         "  --self-test           check the summary's interpolation on made-up points, exit\n"
         "  --no-charts           write the gnuplot files but do not run gnuplot\n"
@@ -643,6 +648,8 @@ int main(int argc, char **argv)
             o.thread_clock = 0;
         } else if (!strcmp(a, "--check-cli")) {
             o.check_cli = 1;
+        } else if (!strcmp(a, "--base-by-rate")) {
+            o.base_by_rate = 1;
         } else if (!has &&
                    (!strcmp(a, "--meshes") || !strcmp(a, "--out") || !strcmp(a, "--repeat") ||
                     !strcmp(a, "--budgets") || !strcmp(a, "--samples") ||

@@ -29,6 +29,7 @@ typedef struct Options {
     int64_t samples;        /* metric samples per surface (0: wss_distance's default) */
     int throughput_level;   /* level of the extra stream for the throughput figure (0: none) */
     int base_faces, levels; /* our encoder's settings (0: its defaults) */
+    int base_by_rate;       /* the encoder's base size chosen by rate (WssEncodeSettings) */
     int charts, cache, check_cli;
     int thread_clock; /* decodes timed by the thread's CPU clock (else wall time) */
     const char *out_dir, *cache_dir, *only;

@@ -213,10 +213,11 @@ void rd_report(FILE *f, const Options *o, const Summary *s, int n)
             "levels, which the stream cannot decode in between); decoding time linear in PSNR "
             "between the same points. '≤': the codec's smallest point is already above the target. "
             "'WSS decodable': the smallest measured WSS point at or above the target.\n"
-            "WSS encoder settings: base faces %s, levels %s.\n\n",
+            "WSS encoder settings: base faces %s%s, levels %s.\n\n",
             DRACO_QP_MIN, DRACO_QP_MAX, DRACO_CL, o->budgets, (long long)o->samples,
             o->samples ? "" : " (wss_distance's default: max(10^6, 10 per face))",
-            o->thread_clock ? "the thread's CPU time" : "wall clock", o->repeat, bf, lv);
+            o->thread_clock ? "the thread's CPU time" : "wall clock", o->repeat, bf,
+            o->base_by_rate ? " (chosen by rate)" : "", lv);
     for (int g = DENSE; g <= CAD; g++) {
         int any = 0;
         for (int i = 0; i < n; i++)

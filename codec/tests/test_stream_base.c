@@ -6,7 +6,8 @@
  *  - every prefix length after the base decodes, with base coordinates no
  *    farther from the true ones than the planes not yet received allow;
  *  - a damaged refinement plane or head is rejected, and a prefix ending
- *    inside the head is an error like one ending inside the base. */
+ *    inside the head is an error like one ending inside the base;
+ *  - the base chosen by rate is one of its two candidates and decodes. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -206,8 +207,44 @@ static void test_prefixes(void)
     wss_coded_free(&c);
 }
 
+/* The base chosen by rate: one of the two candidates (the bounded base and
+ * the ceiling's, a quarter of the faces), and the first when the second is
+ * the same size; either way a stream that decodes to the encoder's
+ * reconstruction. */
+static void test_by_rate(void)
+{
+    WssMesh m = {0};
+    CHECK(wss_shape_make(WSS_SHAPE_TORUS, 2400, &m) == 0, "torus");
+    WssEncodeSettings s;
+    wss_encode_default_settings(&s);
+    s.levels = 1;
+    WssCoded a, b;
+    WssEncodeStats sa, sb;
+    char err[256] = "";
+    CHECK(wss_encode(&m, &s, &a, &sa, err, sizeof err) == 0, "%s", err);
+    s.base_by_rate = 1;
+    CHECK(wss_encode(&m, &s, &b, &sb, err, sizeof err) == 0, "%s", err);
+    const int32_t ceiling = m.nf / 4 < 200 ? 200 : m.nf / 4 > 2000 ? 2000 : m.nf / 4;
+    CHECK(b.nbf == a.nbf || (b.nbf >= ceiling - 2 && b.nbf <= ceiling + 2),
+          "%d base faces by rate, %d bounded, ceiling %d", b.nbf, a.nbf, ceiling);
+    uint8_t *bytes = NULL;
+    size_t len = 0;
+    CHECK(wss_stream_write(&b, &bytes, &len, err, sizeof err) == 0, "%s", err);
+    WssCoded d;
+    int trunc = 1;
+    char hex[33] = "";
+    CHECK(decode_md5(bytes, len, 1, hex, &d, &trunc) == 0 && !trunc && !strcmp(hex, sb.md5[1]),
+          "the chosen stream decodes to its encoder's reconstruction");
+    wss_coded_free(&d);
+    free(bytes);
+    wss_coded_free(&a);
+    wss_coded_free(&b);
+    wss_mesh_free(&m);
+}
+
 int main(void)
 {
+    test_by_rate();
     test_full();
     test_prefixes();
     if (!failures)

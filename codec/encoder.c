@@ -16,6 +16,7 @@
 #include "frame.h"
 #include "remesh.h"
 #include "sr_internal.h"
+#include "stream_internal.h"
 #include "surface.h"
 
 #define FAIL(code, ...)                                                                            \
@@ -26,6 +27,15 @@
         goto done;                                                                                 \
     } while (0)
 
+/* Low bits of the base coordinates deferred to refinement planes (SPEC
+ * 10.9): the coarse base of a default 16-bit lattice is on 1/128 of the
+ * longest side, about the 1/64-diagonal fidelity the base is decimated to.
+ * Deferring bits costs nothing measurable at full length (Draco's residuals
+ * of a coarse base are as costly as the raw planes), and 9 gave the best
+ * low-rate points of 0, 6 and 9 on cow and bunny00 (RESULTS.md,
+ * "Progressive base"). */
+#define WSS_DEFAULT_BASE_SHIFT 9
+
 void wss_encode_default_settings(WssEncodeSettings *s)
 {
     memset(s, 0, sizeof *s);
@@ -34,6 +44,7 @@ void wss_encode_default_settings(WssEncodeSettings *s)
     s->bits = 16;
     s->quant = 1.0;
     s->even_details = 1;
+    s->base_shift = WSS_DEFAULT_BASE_SHIFT;
 }
 
 /* Rounds of the reconstruction check per level (each on the reconstruction
@@ -180,6 +191,42 @@ static int separate_points(int32_t *q, int32_t n, int bits)
     return moved;
 }
 
+/* The decoded coarse base's vertices, each a coarse point of exactly one
+ * base vertex, get that vertex's whole coordinates. */
+static int restore_low_bits(const int32_t *coarse, const int32_t *q, int32_t n, int32_t *dec, int32_t ndec)
+{
+    if (ndec != n)
+        return WSS_ERR_DEGENERATE;
+    int32_t *s = malloc(4 * (size_t)n * sizeof *s);
+    if (!s)
+        return WSS_ERR_NOMEM;
+    for (int32_t v = 0; v < n; v++)
+        memcpy(s + 4 * (int64_t)v, coarse + 3 * (int64_t)v, 3 * sizeof *s), s[4 * (int64_t)v + 3] = v;
+    qsort(s, (size_t)n, 4 * sizeof *s, cmp_point);
+    int rc = 0;
+    for (int32_t v = 0; v < n && !rc; v++) {
+        int32_t lo = 0, up = n, found = -1;
+        while (lo < up) {
+            const int32_t mid = lo + (up - lo) / 2;
+            const int c = cmp_point(s + 4 * (int64_t)mid, dec + 3 * (int64_t)v);
+            if (c == 0) {
+                found = s[4 * (int64_t)mid + 3];
+                break;
+            }
+            if (c < 0)
+                lo = mid + 1;
+            else
+                up = mid;
+        }
+        if (found < 0)
+            rc = WSS_ERR_DEGENERATE;
+        else
+            memcpy(dec + 3 * (int64_t)v, q + 3 * (int64_t)found, 3 * sizeof *dec);
+    }
+    free(s);
+    return rc;
+}
+
 static double now_s(void)
 {
     struct timespec ts;
@@ -194,8 +241,8 @@ static void to_world(const WssLattice *lat, const int32_t *q, double *p, int64_t
         wss_lattice_point(lat, q + 3 * i, p + 3 * i);
 }
 
-int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, WssEncodeStats *st,
-               char *err, size_t errlen)
+static int encode_once(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, WssEncodeStats *st,
+                       char *err, size_t errlen)
 {
     if (!in || !s || !out)
         return WSS_ERR_INVAL;
@@ -211,7 +258,7 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
     WssSemiRegular *sr = NULL;
     WssSurface *surf = NULL;
     uint8_t *draco = NULL;
-    int32_t *q = NULL, *frames = NULL, *face = NULL, *prev_face = NULL, *predq = NULL;
+    int32_t *q = NULL, *coarse = NULL, *frames = NULL, *face = NULL, *prev_face = NULL, *predq = NULL;
     uint8_t *moved = NULL;
     double *rec = NULL, *pred = NULL, *normal = NULL, *target = NULL, *prev_target = NULL;
     const int L = s->levels;
@@ -268,14 +315,34 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
              "parts): try more --bits",
              s->bits);
 
-    /* 3. Lossless base coding; everything after continues from its decode. */
+    /* 3. Lossless base coding; everything after continues from its decode.
+     * A progressive base (SPEC 10.9) codes the coarse base, whose canonical
+     * order numbers the base; its low bits travel as refinement planes. The
+     * shift drops where two coarse points would coincide (their order would
+     * depend on Draco's). */
+    int shift = s->base_shift < 0 ? 0 : s->base_shift > 15 ? 15 : s->base_shift;
+    if (shift >= s->bits)
+        shift = s->bits - 1;
+    if (shift > 0 && !(coarse = malloc(3 * (size_t)base.nv * sizeof *coarse)))
+        FAIL(WSS_ERR_NOMEM, "out of memory");
+    for (; shift > 0; shift--) {
+        wss_base_coarse(q, base.nv, shift, coarse);
+        const int dup = duplicate_points(coarse, base.nv);
+        if (dup < 0)
+            FAIL(dup, "out of memory");
+        if (!dup)
+            break;
+    }
     size_t dlen = 0;
-    rc = wss_base_encode(q, base.nv, base.tri, base.nf, &draco, &dlen, err, errlen);
+    rc = wss_base_encode(shift ? coarse : q, base.nv, base.tri, base.nf, &draco, &dlen, err, errlen);
     if (rc == 0) {
         int32_t *q2 = NULL, *tri2 = NULL, nv2 = 0, nf2 = 0;
         if ((rc = wss_base_decode(draco, dlen, &q2, &nv2, &tri2, &nf2, err, errlen)) != 0)
             goto done;
         out->base_q = q2, out->base_tri = tri2, out->nbv = nv2, out->nbf = nf2;
+        if (shift && (rc = restore_low_bits(coarse, q, base.nv, q2, nv2)) != 0)
+            FAIL(rc, "the coarse base does not match the base (%s)", wss_strerror(rc));
+        out->base_shift = shift;
     } else if (rc == WSS_ERR_UNSUPPORTED) {
         rc = 0;
         out->nbv = base.nv, out->nbf = base.nf;
@@ -439,10 +506,104 @@ done:
     wss_sr_free(sr);
     wss_surface_free(surf);
     free(draco);
-    free(q), free(frames), free(face), free(prev_face);
+    free(q), free(coarse), free(frames), free(face), free(prev_face);
     free(pred), free(normal), free(target), free(prev_target);
     free(predq), free(rec), free(moved);
     if (rc)
         wss_coded_free(out);
     return rc;
+}
+
+/* The bytes of the shortest prefix of c's default stream, among prefixes
+ * growing by 1/8 from the base's end, whose decode reaches `target` dB
+ * against the original (the project's metric, 10^5 samples a side);
+ * INFINITY when none does, negative on an error. */
+#define RATE_SAMPLES 100000
+static double bytes_at_psnr(const WssMesh *in, const WssCoded *c, double target)
+{
+    uint8_t *b = NULL;
+    size_t len = 0;
+    WssStreamInfo info;
+    if (wss_stream_write(c, &b, &len, NULL, 0) || wss_stream_info(b, len, &info, NULL, 0)) {
+        free(b);
+        return -1.0;
+    }
+    double found = INFINITY;
+    double n = (double)(info.header_bytes + info.part_bytes[0] + 4);
+    for (int done = 0; !done; n *= 1.125) {
+        const size_t k = n >= (double)len ? len : (size_t)n;
+        done = k == len;
+        WssCoded d;
+        int trunc = 0;
+        WssSemiRegular *sr = NULL;
+        WssMesh m = {0};
+        WssDistance dist;
+        int rc = wss_stream_read(b, k, &d, &trunc, NULL, 0);
+        if (!rc) {
+            rc = wss_reconstruct(&d, d.levels, 1, &sr, NULL, 0);
+            if (!rc)
+                rc = wss_sr_to_mesh(sr, &d.lattice, d.levels, 0, &m);
+            if (!rc)
+                rc = wss_distance(in, &m, RATE_SAMPLES, &dist, NULL, 0);
+            wss_mesh_free(&m);
+            wss_sr_free(sr);
+            wss_coded_free(&d);
+        }
+        if (rc && k > info.header_bytes + info.part_bytes[0] + 4) {
+            found = -1.0;
+            break;
+        }
+        if (!rc && dist.psnr >= target) {
+            found = (double)k;
+            break;
+        }
+    }
+    free(b);
+    return found;
+}
+
+/* The base chosen by rate (SPEC section 9): the bounded base, whose 1/64
+ * fidelity bound can still drop a part that the remesh then never finds
+ * (man: 73 dB at most), against the ceiling's larger base; the one with
+ * fewer bytes at WSS_RATE_TARGET_DB wins (ties: the bounded one). */
+#define WSS_RATE_TARGET_DB 60.0
+
+int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, WssEncodeStats *st,
+               char *err, size_t errlen)
+{
+    if (!in || !s || !out)
+        return WSS_ERR_INVAL;
+    if (!s->base_by_rate || s->base_faces > 0 || in->nf <= WSS_BASE_MIN_FACES)
+        return encode_once(in, s, out, st, err, errlen);
+    WssEncodeStats st2;
+    WssCoded alt;
+    int rc = encode_once(in, s, out, st, err, errlen);
+    if (rc)
+        return rc;
+    WssEncodeSettings s2 = *s;
+    s2.base_faces = default_base_ceiling(in);
+    if (s2.base_faces <= out->nbf)
+        return 0; /* the bounded walk kept the ceiling's base */
+    if (encode_once(in, &s2, &alt, &st2, NULL, 0) != 0)
+        return 0;
+    const double a = bytes_at_psnr(in, out, WSS_RATE_TARGET_DB);
+    const double b = bytes_at_psnr(in, &alt, WSS_RATE_TARGET_DB);
+    if (s->verbose)
+        fprintf(stderr, "encode: bytes at %.0f dB: %.0f with %d base faces, %.0f with %d\n",
+                WSS_RATE_TARGET_DB, a, out->nbf, b, alt.nbf);
+    if (a >= 0.0 && b >= 0.0 && b < a) {
+        const double secs = (st ? st->seconds : 0.0) + st2.seconds;
+        const double cpu = (st ? st->cpu_seconds : 0.0) + st2.cpu_seconds;
+        wss_coded_free(out);
+        *out = alt;
+        if (st)
+            *st = st2;
+        memset(&alt, 0, sizeof alt);
+        if (st)
+            st->seconds = secs, st->cpu_seconds = cpu;
+    } else if (st) {
+        st->seconds += st2.seconds, st->cpu_seconds += st2.cpu_seconds;
+    }
+    wss_coded_free(&alt);
+    return 0;
 }

@@ -118,6 +118,7 @@ void wss_write_default_options(WssWriteOptions *o)
     o->regions = 16;
     o->level_shift = 1;
     o->tangent_shift = 4;
+    o->base_layer_offset = 0;
 }
 
 static int top_plane(const WssCoded *c, const int32_t *nv)
@@ -137,6 +138,7 @@ static int top_plane(const WssCoded *c, const int32_t *nv)
 static void put_header(uint8_t *h, const WssCoded *c, int order, const Layout *lo, int32_t rsize)
 {
     wss_header_put_common(h, c, 1);
+    h[5] = c->base_shift ? WSS_FLAG_BASE_REFINE : 0;
     h[52] = (uint8_t)order;
     h[53] = (uint8_t)lo->top;
     h[54] = (uint8_t)lo->lshift;
@@ -187,6 +189,21 @@ int wss_stream_write_v1(const WssCoded *c, const WssWriteOptions *o, const uint8
     for (size_t i = 0; i < nm; i++)
         wss_v1_models_init(&models[i]);
 
+    /* A progressive base (stream_base.c, SPEC 10.9): its planes in the
+     * layers of a quality-major stream. */
+    WssBaseRefine br = {0};
+    if (c->base_shift) {
+        if (o->order != WSS_ORDER_QUALITY || lo.nlayers < c->base_shift) {
+            rc = fail(err, errlen, WSS_ERR_INVAL,
+                      "a progressive base needs quality-major order and %d layers", c->base_shift);
+            goto done;
+        }
+        br.shift = c->base_shift;
+        br.first_layer = wss_base_refine_first_layer(lo.top, lo.lshift, br.shift, lo.nlayers,
+                                                     o->base_layer_offset);
+        br.nbv = c->nbv;
+        br.packet_bytes = wss_base_refine_packet_bytes(c->nbv);
+    }
     uint8_t h[HEADER_BYTES];
     put_header(h, c, o->order, &lo, rsize);
     buf_put(&out, h, sizeof h);
@@ -195,17 +212,32 @@ int wss_stream_write_v1(const WssCoded *c, const WssWriteOptions *o, const uint8
     put32(ch + 4, wss_crc32(wss_crc32(0, ch, 4), base, base_len));
     buf_put(&out, ch, sizeof ch);
     buf_put(&out, base, base_len);
+    uint8_t *bpk = NULL;
+    if (br.shift) {
+        uint8_t bh[WSS_BASE_HEAD_BYTES];
+        wss_base_refine_head(br.shift, br.first_layer, bh);
+        buf_put(&out, bh, sizeof bh);
+        if (!(bpk = malloc(br.packet_bytes))) {
+            rc = WSS_ERR_NOMEM;
+            goto done;
+        }
+    }
 
     const int32_t ns = wss_v1_section_count(&lo, o->order);
     const int32_t np = wss_v1_packets_per_section(&lo, o->order);
     uint8_t **pk = calloc((size_t)np, sizeof *pk);
     size_t *pl = calloc((size_t)np, sizeof *pl);
     if (!pk || !pl) {
-        free(pk), free(pl);
+        free(pk), free(pl), free(bpk);
         rc = WSS_ERR_NOMEM;
         goto done;
     }
     for (int32_t s = 0; s < ns && !rc; s++) {
+        const int bplane = wss_base_refine_layer_plane(&br, (int)s);
+        if (bplane >= 0) {
+            wss_base_refine_packet(c->base_q, c->nbv, br.shift, bplane, bpk);
+            buf_put(&out, bpk, br.packet_bytes);
+        }
         for (int32_t i = 0; i < np && !rc; i++) {
             int j, l, r;
             wss_v1_packet_at(&lo, o->order, s, i, &j, &l, &r);
@@ -256,6 +288,7 @@ int wss_stream_write_v1(const WssCoded *c, const WssWriteOptions *o, const uint8
         free(pk[i]);
     free(pk);
     free(pl);
+    free(bpk);
     if (!rc && out.error)
         rc = WSS_ERR_NOMEM;
 done:
@@ -294,8 +327,11 @@ int wss_v1_parse_header(const uint8_t *b, size_t len, WssStreamInfo *in, char *e
     in->tangent_shift = b[55];
     const uint32_t rsize = get32(b + 56), nreg = get32(b + 60);
     const WssLattice *l = &in->lattice;
-    if (in->flags != 0)
+    if (in->flags & ~WSS_FLAG_BASE_REFINE)
         return fail(err, errlen, WSS_ERR_CORRUPT, "unknown header flags 0x%02x", in->flags);
+    if ((in->flags & WSS_FLAG_BASE_REFINE) && (in->order != WSS_ORDER_QUALITY || in->levels < 1))
+        return fail(err, errlen, WSS_ERR_CORRUPT,
+                    "a progressive base needs quality-major order and a level");
     if (l->bits < 8 || l->bits > 22)
         return fail(err, errlen, WSS_ERR_CORRUPT, "lattice bits %d are outside 8..22", l->bits);
     if (in->levels > WSS_MAX_LEVELS)
@@ -438,7 +474,18 @@ typedef struct ScanCtx {
     Prefix *px;
     int32_t np;
     int want_level, max_layer;
+    const uint8_t *bytes;
+    size_t len;
+    WssBaseRefine br; /* a copy: the scan only steps over the base's planes */
 } ScanCtx;
+
+/* Steps over the progressive base's plane in front of section s (SPEC 10.9). */
+static int scan_base_planes(void *ctx, int32_t s, size_t *off)
+{
+    ScanCtx *sc = ctx;
+    char err[8];
+    return wss_base_refine_layer(sc->bytes, sc->len, off, &sc->br, (int)s, NULL, err, sizeof err);
+}
 
 static int scan_packet(void *ctx, const PacketRef *pk)
 {
@@ -453,7 +500,7 @@ static int scan_packet(void *ctx, const PacketRef *pk)
 }
 
 static int prefix_scan(const uint8_t *bytes, size_t len, size_t off, const WssStreamInfo *in,
-                       int want_level, int max_layer, Prefix *px)
+                       const WssBaseRefine *base_refine, int want_level, int max_layer, Prefix *px)
 {
     Layout full = {0};
     full.levels = in->levels, full.nregions = in->nregions, full.nlayers = in->nlayers;
@@ -463,12 +510,13 @@ static int prefix_scan(const uint8_t *bytes, size_t len, size_t off, const WssSt
         return WSS_ERR_NOMEM;
     for (size_t i = 0; i < nl; i++)
         px->last[i] = -1;
-    ScanCtx sc = {px, wss_v1_packets_per_section(&full, in->order), want_level, max_layer};
+    ScanCtx sc = {px, wss_v1_packets_per_section(&full, in->order), want_level, max_layer,
+                  bytes, len, *base_refine};
     Walk w;
     char err[8];
     const int rc = wss_v1_walk_packets(bytes, len, off, &full, in->order,
-                                sections_wanted(in->order, want_level, max_layer), scan_packet,
-                                &sc, &w, err, sizeof err);
+                                sections_wanted(in->order, want_level, max_layer),
+                                scan_base_planes, scan_packet, &sc, &w, err, sizeof err);
     if (rc == WSS_ERR_NOMEM)
         return rc;
     px->ok = rc == 0;
@@ -493,7 +541,21 @@ typedef struct ReadCtx {
     int max_decoded, max_significant;
     char *err;
     size_t errlen;
+    size_t len;
+    WssBaseRefine *br;
 } ReadCtx;
+
+/* The progressive base's plane in front of section s, added to the base
+ * (SPEC 10.9). */
+static int read_base_planes(void *ctx, int32_t s, size_t *off)
+{
+    ReadCtx *rx = ctx;
+    const int b = wss_base_refine_layer(rx->bytes, rx->len, off, rx->br, (int)s, rx->c->base_q,
+                                        rx->err, rx->errlen);
+    if (b > 0)
+        rx->st->bytes_used = *off;
+    return b;
+}
 
 /* One packet of the stream: checked and decoded if wanted (SPEC 10.6 step
  * 3), skipped by its length otherwise. */
@@ -561,6 +623,9 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     int64_t nf[WSS_MAX_LEVELS + 1];
     if ((rc = wss_stream_read_base(bytes, len, &off, &in, c, nv, nf, err, errlen)) != 0)
         return rc;
+    WssBaseRefine br;
+    if ((rc = wss_base_refine_begin(bytes, len, &off, &in, c, &br, err, errlen)) != 0)
+        return rc;
     const int want_level = opt->max_level < 0 || opt->max_level > in.levels ? in.levels
                                                                              : opt->max_level;
     /* Zero details cost no bytes, so the vertex count is bounded by the
@@ -582,8 +647,8 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
      * a nonempty packet only. The reference path does all the work, so the
      * tests comparing both check these shortcuts too. */
     Prefix px = {0};
-    if (!opt->reference && (rc = prefix_scan(bytes, len, off, &in, want_level, opt->max_layer,
-                                             &px)) != 0)
+    if (!opt->reference && (rc = prefix_scan(bytes, len, off, &in, &br, want_level,
+                                             opt->max_layer, &px)) != 0)
         goto done;
     const int fast = !opt->reference && px.ok;
     const int build_level = fast && px.truncated && opt->stop_level ? px.finest : want_level;
@@ -642,11 +707,11 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     const int32_t ns = wss_v1_section_count(&full, order);
     ReadCtx rx = {bytes, opt, c, st, &lo, &px, models, rlev, last_layer, empty_cls, empty_sig,
                   wss_v1_packets_per_section(&full, order), want_level, build_level, fast, 0, 0,
-                  err, errlen};
+                  err, errlen, len, &br};
     Walk w;
     if ((rc = wss_v1_walk_packets(bytes, len, off, &full, order,
-                           sections_wanted(order, want_level, opt->max_layer), read_packet, &rx,
-                           &w, err, errlen)) != 0)
+                           sections_wanted(order, want_level, opt->max_layer), read_base_planes,
+                           read_packet, &rx, &w, err, errlen)) != 0)
         goto done;
     const int truncated = w.truncated, max_decoded = rx.max_decoded,
               max_significant = rx.max_significant;
@@ -719,6 +784,8 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         if (twice)
             c->quant_step /= 2;
     }
+    wss_base_refine_finish(&br, c->nbv, c->base_q, opt->midpoint);
+    c->base_shift = br.shift;
     c->nregions = lo.nregions;
     c->face_region = lo.face_region;
     lo.face_region = NULL;
@@ -800,7 +867,22 @@ typedef struct ListCtx {
     WssStreamInfo *info;
     WssPacketInfo *packets;
     int32_t max, *count;
+    size_t len;
+    WssBaseRefine br;
 } ListCtx;
+
+/* The progressive base's plane in front of section s: stepped over, its
+ * bytes counted (SPEC 10.9). */
+static int list_base_planes(void *ctx, int32_t s, size_t *off)
+{
+    ListCtx *lx = ctx;
+    const size_t o = *off;
+    char err[8];
+    const int b =
+        wss_base_refine_layer(lx->bytes, lx->len, off, &lx->br, (int)s, NULL, err, sizeof err);
+    lx->info->base_refine_bytes += *off - o;
+    return b;
+}
 
 /* One packet for wss_stream_packets: listed, its check tested and its bytes
  * counted per level and layer. */
@@ -868,6 +950,15 @@ int wss_stream_packets(const uint8_t *bytes, size_t len, WssStreamInfo *info,
         wss_coded_free(&c);
     }
     off += CHUNK_HEADER + blen;
+    WssBaseRefine br = {0};
+    if (info->flags & WSS_FLAG_BASE_REFINE) {
+        char why[256];
+        const size_t o = off;
+        if (wss_base_refine_begin(bytes, len, &off, info, NULL, &br, why, sizeof why))
+            return 0;
+        info->base_shift = br.shift, info->base_first_layer = br.first_layer;
+        info->base_refine_bytes = off - o;
+    }
     Layout lo = {0};
     lo.levels = info->levels;
     lo.nregions = info->nregions;
@@ -879,9 +970,10 @@ int wss_stream_packets(const uint8_t *bytes, size_t len, WssStreamInfo *info,
      * stream's length is a hostile header. */
     if (np > 0 && (size_t)lo.nregions > len)
         return fail(err, errlen, WSS_ERR_CORRUPT, "%d regions in %zu bytes", lo.nregions, len);
-    ListCtx lx = {bytes, info, packets, max, count};
+    ListCtx lx = {bytes, info, packets, max, count, len, br};
     Walk w;
-    rc = wss_v1_walk_packets(bytes, len, off, &lo, order, ns, list_packet, &lx, &w, err, errlen);
+    rc = wss_v1_walk_packets(bytes, len, off, &lo, order, ns, list_base_planes, list_packet, &lx,
+                             &w, err, errlen);
     info->index_bytes = w.table_bytes;
     if (rc == 0 && !w.truncated) {
         info->complete_levels = info->levels;

@@ -480,8 +480,8 @@ int wss_v1_read_table(const uint8_t *b, size_t len, size_t off, int32_t np, Sect
  * walker of the reader, of its prefix scan and of wss_stream_packets.
  * Returns 0, a damaged table's error (negative) or what fn returned. */
 int wss_v1_walk_packets(const uint8_t *b, size_t len, size_t off, const Layout *full, int order,
-                        int32_t max_sections, PacketFn fn, void *ctx, Walk *w, char *err,
-                        size_t errlen)
+                        int32_t max_sections, SectionFn pre, PacketFn fn, void *ctx, Walk *w,
+                        char *err, size_t errlen)
 {
     const int32_t ns = wss_v1_section_count(full, order);
     const int32_t np = wss_v1_packets_per_section(full, order);
@@ -492,6 +492,15 @@ int wss_v1_walk_packets(const uint8_t *b, size_t len, size_t off, const Layout *
     sec.check = malloc(((size_t)np + 1) * sizeof *sec.check);
     int rc = !sec.plen || !sec.check ? WSS_ERR_NOMEM : 0;
     for (int32_t s = 0; s < ns && s < max_sections && !rc && !w->truncated; s++) {
+        if (pre) {
+            const int t = pre(ctx, s, &off);
+            if (t <= 0) {
+                rc = t;
+                w->truncated = t == 0;
+                break;
+            }
+            w->end = off;
+        }
         const int t = wss_v1_read_table(b, len, off, np, &sec, err, errlen);
         if (t <= 0) {
             rc = t;

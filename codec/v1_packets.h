@@ -140,8 +140,14 @@ typedef struct Walk {
     size_t table_bytes; /* of the tables read, heads and checksums included */
 } Walk;
 
+/* Called before section s's table (if not NULL), with *off where the
+ * section starts: it may move *off past bytes that precede the table (the
+ * progressive base's planes, SPEC 10.9). Returns 1 to go on, 0 when the
+ * stream ends there (the walk stops as truncated), or an error code. */
+typedef int (*SectionFn)(void *ctx, int32_t s, size_t *off);
+
 int wss_v1_walk_packets(const uint8_t *b, size_t len, size_t off, const Layout *full, int order,
-                        int32_t max_sections, PacketFn fn, void *ctx, Walk *w, char *err,
-                        size_t errlen);
+                        int32_t max_sections, SectionFn pre, PacketFn fn, void *ctx, Walk *w,
+                        char *err, size_t errlen);
 
 #endif /* WSS_V1_PACKETS_H */

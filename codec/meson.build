@@ -27,6 +27,7 @@ codec_sources = files(
   'stream.c',        # the stream entry points: write options, read by version
   'adapt.c',         # non-uniform selection: subdivision codes, counts, selected triangles
   'adapt_criteria.c', # curvature and silhouette criteria on the base, back-face cones, options
+  'adapt_quality.c', # the geometric error a selection removes, per patch and level
 )
 
 codec_cargs = []

@@ -261,6 +261,45 @@ int wss_adapt_options(const WssAdapt *a, const double *eye, int max_level, WssAd
 int wss_adapt_options_view(const WssAdapt *a, const WssAdaptParams *view, int max_level,
                            WssAdaptOption *opts, int max_opts);
 
+
+/* ---------------------------------------------------------- error removed */
+
+/*
+ * What a selection buys, as geometry: per base triangle (patch) t and level
+ * j, the error volume level j's new vertices remove in t (the patch's area
+ * times the mean distance of those vertices from the midpoints of their
+ * parent edges at level j - 1: the Loop displacement plus the decoded
+ * detail, what the flat coarser patch misses), and per (level k, code byte
+ * c) the share of a patch's level-j vertices that the selection at level k
+ * draws. Built once per object from the decoded levels; an option's error
+ * removed is then a sum over its patches (wss_adapt_errors_removed), the
+ * same measure for uniform and non-uniform options. World units. Fields are
+ * read-only to users.
+ */
+typedef struct WssAdaptErrors {
+    int level;        /* levels 0..level tabulated */
+    int32_t nbf;
+    double *patch;    /* nbf * (level + 1): patch[t * (level + 1) + j], world units^3;
+                         0 at j = 0 and where sr lacks level j or j - 1 */
+    double *share;    /* (level + 1) * 64 * (level + 1):
+                         share[(k * 64 + c) * (level + 1) + j] in [0, 1] */
+    double *uniform;  /* level + 1: removed by uniform level k (every patch, levels 1..k) */
+    double area;      /* summed base triangle areas, world units^2 */
+} WssAdaptErrors;
+
+/* Builds e for sr (positions of levels 0..level, or as many as sr holds)
+ * with lattice lat; sr is only read during the call. */
+int wss_adapt_errors_build(const WssSemiRegular *sr, const WssLattice *lat, int level,
+                           WssAdaptErrors *e);
+void wss_adapt_errors_free(WssAdaptErrors *e);
+
+/* Error volume (world units^3) the selection of codes (nbf code bytes, as
+ * wss_adapt_codes fills them) at `level` (<= e->level) removes: over the
+ * base triangles not dropped, the sum over j = 1..level of the share of
+ * level j its code draws times its patch[j]. Equals e->uniform[level] for
+ * uniform codes; 0 for the base mesh or on bad arguments. */
+double wss_adapt_errors_removed(const WssAdaptErrors *e, int level, const uint8_t *codes);
+
 #ifdef __cplusplus
 }
 #endif

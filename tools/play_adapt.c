@@ -78,7 +78,46 @@ int play_adapt_open(PlayAdapt *pa, PlayAdaptMode mode, const PlayObject *po)
     }
     memcpy(pa->twins, pa->stat, (size_t)pa->nstat * sizeof *pa->twins);
     qsort(pa->twins, (size_t)pa->nstat, sizeof *pa->twins, cmp_level_eps);
-    return 0;
+    /* The error each static option removes, once (the codes do not depend
+     * on the view): 120 options of a 500-face base in about a millisecond. */
+    rc = wss_adapt_errors_build(po->sr, &po->lat, po->levels, &pa->err);
+    pa->removed = malloc((size_t)(pa->nstat > 0 ? pa->nstat : 1) * sizeof *pa->removed);
+    uint8_t *codes = malloc((size_t)(po->sr->nbf > 0 ? po->sr->nbf : 1));
+    if (!rc && (!pa->removed || !codes))
+        rc = WSS_ERR_NOMEM;
+    for (int i = 0; i < pa->nstat && !rc; i++) {
+        const WssAdaptParams p = {.level = pa->twins[i].level, .eps_t = pa->twins[i].eps_t};
+        rc = wss_adapt_codes(pa->a, &p, codes);
+        if (!rc)
+            pa->removed[i] = wss_adapt_errors_removed(&pa->err, p.level, codes);
+    }
+    free(codes);
+    if (rc)
+        play_adapt_close(pa);
+    return rc;
+}
+
+double play_detail_quality(double P, double px_per_unit, double removed, double area)
+{
+    return area > 0 && P > 0 && px_per_unit > 0 ? P * px_per_unit * removed / area : 0.0;
+}
+
+double play_pixels_per_unit(const WssCamera *cam, int height, const float model[16],
+                            const float bounds[6])
+{
+    WssAdaptParams v;
+    play_adapt_view(cam, model, &v);
+    double d2 = 0, r2 = 0;
+    for (int k = 0; k < 3; k++) {
+        const double c = 0.5 * ((double)bounds[k] + bounds[k + 3]);
+        const double h = 0.5 * ((double)bounds[k + 3] - bounds[k]);
+        d2 += (v.eye[k] - c) * (v.eye[k] - c);
+        r2 += h * h;
+    }
+    /* proj[5] = cot(fovy / 2): the focal length in half picture heights */
+    const double f = (double)cam->proj[5] * 0.5 * height;
+    const double d = sqrt(d2 > r2 ? d2 : r2);
+    return d > 0 ? f / d : 0.0;
 }
 
 void play_adapt_close(PlayAdapt *pa)
@@ -87,6 +126,8 @@ void play_adapt_close(PlayAdapt *pa)
     free(pa->stat), free(pa->vd), free(pa->in), free(pa->priced), free(pa->src), free(pa->keep);
     free(pa->twins);
     free(pa->uv), free(pa->xpos);
+    wss_adapt_errors_free(&pa->err);
+    free(pa->removed);
     memset(pa, 0, sizeof *pa);
 }
 
@@ -191,12 +232,21 @@ static int view_moved(const WssAdaptParams *was, const WssAdaptParams *now, cons
 
 /* ------------------------------------------------------------- options */
 
-static double option_quality(const WssAdaptControlInput *ci, const WssAdaptOption *o,
-                             int quality_error)
+static double option_quality(const PlayAdapt *pa, const WssAdaptControlInput *ci,
+                             const WssAdaptOption *o, int quality_error)
 {
     const WssWorkload *u = &ci->uniform[o->level];
     if (u->rejected)
         return 0.0;
+    if (quality_error == PLAY_QUALITY_DETAIL) {
+        /* o is a static option of pa->twins (a view-dependent one is priced
+         * by its twin): its error removed was summed at open */
+        if (!pa->removed || !ci->twins || o < ci->twins || o >= ci->twins + ci->ntwins ||
+            ci->twins != pa->twins)
+            return 0.0;
+        return play_detail_quality(u->P, pa->px_per_unit, pa->removed[o - ci->twins],
+                                   pa->err.area);
+    }
     if (quality_error) {
         const double f0 = ci->uniform[0].F;
         const double keep = o->eps_t == 1.0 && !o->view_dependent
@@ -269,8 +319,9 @@ int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssA
         return WSS_ERR_INVAL;
     for (int k = 0; k < n; k++) {
         const WssAdaptOption *o = &pa->in[pa->src[k]];
-        const WssAdaptOption *q = o->view_dependent ? wss_adapt_control_twin(ci, o) : o;
-        pa->priced[k].quality = option_quality(ci, q ? q : o, quality_error);
+        const WssAdaptOption *q = o->view_dependent || quality_error == PLAY_QUALITY_DETAIL
+            ? wss_adapt_control_twin(ci, o) : o;
+        pa->priced[k].quality = option_quality(pa, ci, q ? q : o, quality_error);
         if (pa->price_overhead && o->view_dependent)
             pa->priced[k].cost_ms += pa->vd_list_ms * pa->vd_rate;
     }

@@ -59,7 +59,37 @@ typedef struct PlayAdapt {
     double vd_rate;                /* running mean of listings per frame */
     int static_streak;             /* frames drawn in a row without view dependence */
     int since_list;                /* frames since the last listing */
+    /* --quality detail: the error each static option removes (world units^3,
+     * wss_adapt_errors_removed), parallel to twins, and this frame's screen
+     * scale (pixels per object unit, set by the player before each
+     * play_adapt_options) */
+    WssAdaptErrors err;
+    double *removed;
+    double px_per_unit;
 } PlayAdapt;
+
+/* What the controller maximises (wss-play --quality). */
+enum {
+    PLAY_QUALITY_TRIANGLES = 0, /* triangles predicted set up on screen */
+    PLAY_QUALITY_EDGE = 1,      /* pixels x (1 - edge length share): P (1 - sqrt(F0 / T)) */
+    PLAY_QUALITY_DETAIL = 2,    /* the geometric error removed, on screen (play_detail_quality) */
+};
+
+/* The detail quality of an option that removes `removed` (world units^3 of
+ * an object of surface `area`, wss_adapt_errors_removed) and covers P pixels,
+ * at px_per_unit pixels per object unit: P x the mean error removed in
+ * pixels, P px_per_unit removed / area. Uniform and non-uniform options of
+ * every object are measured alike, so the controller's knapsack over objects
+ * maximises the error removed from the frame. */
+double play_detail_quality(double P, double px_per_unit, double removed, double area);
+
+/* Pixels per object unit at the object's bounding box centre (bounds: lo
+ * xyz, hi xyz in its own coordinates; model its model matrix) for a picture
+ * `height` pixels high: the projection's focal length in pixels over the
+ * eye's distance to the centre in object units (at least the box's half
+ * diagonal, so an object around the eye is not scaled without bound). */
+double play_pixels_per_unit(const WssCamera *cam, int height, const float model[16],
+                            const float bounds[6]);
 
 /* Opens the adapt path of po (loaded with keep_sr) up to its top level; mode
  * PLAY_ADAPT_UNIFORM leaves pa empty. */
@@ -81,8 +111,10 @@ void play_adapt_view(const WssCamera *cam, const float model[16], WssAdaptParams
  * never chosen by the predictive controller; the fixed and reactive ones
  * pick by level and need every option), and thinned to `max` spread evenly
  * in log cost when more remain (cheapest and dearest kept). Quality:
- * quality_error 0, the triangles predicted set up on screen; 1, the
- * screen-space error removed, P (1 - sqrt(F0 / T)). A
+ * quality_error PLAY_QUALITY_TRIANGLES, the triangles predicted set up on
+ * screen; PLAY_QUALITY_EDGE, P (1 - sqrt(F0 / T)); PLAY_QUALITY_DETAIL, the
+ * geometric error the option removes on screen (play_detail_quality, at
+ * pa->px_per_unit). A
  * view-dependent option gets the quality of the static option it refines the
  * visible surface like (same level, highest eps_t not above its own): it
  * draws the same triangles where they are seen. With price_overhead, each

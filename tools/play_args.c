@@ -38,6 +38,9 @@ static void usage(void)
         "  --quality Q            what the predictive controller maximises: triangles (the\n"
         "                         predicted triangles set up on screen, default) or error\n"
         "                         (the screen-space error removed: pixels x (1 - 2^-level))\n"
+        "                         or detail (the geometric error removed on screen: per\n"
+        "                         patch and level the decoded details' distance from the\n"
+        "                         coarser surface, x pixels x pixels per object unit)\n"
         "  --per-level            estimate every level on its own (default: the base and\n"
         "                         bounds estimators run once, at the top level, and the\n"
         "                         lower levels are derived from it)\n"
@@ -64,6 +67,7 @@ static void usage(void)
 void play_parse_args(int argc, char **argv, Options *o)
 {
     memset(o, 0, sizeof *o);
+    o->quality_error = -1; /* not given: the player's default */
     o->budget = 1000.0 / 30.0, o->kind = WSS_CONTROL_PREDICTIVE, o->repeat = -1;
     o->est = WSS_EST_BASE, o->profile = WSS_PROFILE_DESKTOP, o->pin = 1, o->drift = 1;
     o->frames = -1, o->online = 1;
@@ -161,8 +165,10 @@ void play_parse_args(int argc, char **argv, Options *o)
                     o->quality_error = 0;
                 else if (!strcmp(v, "error"))
                     o->quality_error = 1;
+                else if (!strcmp(v, "detail"))
+                    o->quality_error = 2;
                 else
-                    wss_tool_usage_error(tool, "--quality must be triangles or error");
+                    wss_tool_usage_error(tool, "--quality must be triangles, error or detail");
             } else if (!strcmp(a, "--model")) {
                 if (!strcmp(v, "online"))
                     o->online = 1;

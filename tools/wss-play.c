@@ -118,7 +118,9 @@ typedef struct Player {
     /* workloads of every option of every object for the frame (for the CSV) */
     WssWorkload *work;            /* nobj x (WSS_MAX_LEVELS + 1) */
     int per_level;                /* 1: one estimate per level (--per-level) */
-    int quality_error;            /* 1: quality = screen-space error removed (--quality) */
+    int quality_error;            /* PLAY_QUALITY_*: what the controller maximises (--quality) */
+    WssAdaptErrors *uerr;         /* per object, --quality detail: the error each uniform
+                                     level removes (its `uniform` and `area`) */
     /* --adapt: per object, the non-uniform path, its pricing input and the
      * frame's view in the object's coordinates; adapt_on 0 lists the uniform
      * levels only (the budget's reference frame) */
@@ -212,20 +214,28 @@ static int object_options(void *user, int i, WssOption *opt, int max)
         ci->profile = &pl->prof, ci->uniform = work, ci->max_level = po->levels;
         ci->scale = scale;
         ci->twins = pl->ad[i].twins, ci->ntwins = pl->ad[i].nstat;
+        pl->ad[i].px_per_unit = play_pixels_per_unit(&pl->cam, pl->sc->height, pl->model[i],
+                                                     b->bounds);
         return play_adapt_options(&pl->ad[i], ci, &pl->view[i], pl->quality_error,
                                   pl->prune, opt, pl->opt_cap < max ? pl->opt_cap : max);
     }
+    const double px = pl->quality_error == PLAY_QUALITY_DETAIL
+        ? play_pixels_per_unit(&pl->cam, pl->sc->height, pl->model[i], b->bounds) : 0.0;
     for (int j = 0; j < n; j++) {
         const WssWorkload *w = &work[j];
         opt[j].level = j;
         opt[j].eps_t = 1.0;
         opt[j].cost_ms = wss_model_object_ms(&pl->prof, w) * scale;
-        /* quality: the triangles predicted to be set up on screen, or the
-         * screen-space error removed (see wss_player.h) */
+        /* quality: the triangles predicted to be set up on screen, the
+         * screen-space edge length removed, or the geometric error removed
+         * on screen (play_adapt.h) */
         double shown = (1.0 - w->pculled) * (w->F + w->Fc);
-        opt[j].quality = w->rejected            ? 0.0
-                         : pl->quality_error    ? w->P * (1.0 - ldexp(1.0, -j))
-                                                : shown;
+        opt[j].quality = w->rejected ? 0.0
+                         : pl->quality_error == PLAY_QUALITY_DETAIL
+                             ? play_detail_quality(w->P, px, pl->uerr[i].uniform[j],
+                                                   pl->uerr[i].area)
+                         : pl->quality_error == PLAY_QUALITY_EDGE ? w->P * (1.0 - ldexp(1.0, -j))
+                                                                  : shown;
         opt[j].triangles = (double)po->lv[j].m.nf;
     }
     return n;
@@ -576,7 +586,8 @@ int main(int argc, char **argv)
     pl.sc = &sc;
     pl.kind = op.est;
     pl.per_level = op.per_level;
-    pl.quality_error = op.quality_error;
+    /* --quality's default: the triangles set up on screen */
+    pl.quality_error = op.quality_error >= 0 ? op.quality_error : PLAY_QUALITY_TRIANGLES;
     int nobj = sc.nobj;
     pl.obj = calloc((size_t)nobj, sizeof *pl.obj);
     pl.objset = calloc((size_t)nobj, sizeof *pl.objset);
@@ -589,9 +600,21 @@ int main(int argc, char **argv)
     if (!pl.obj || !pl.objset || !pl.model || !pl.present || !pl.work || !choice || !lvl || !per)
         wss_tool_fail(tool, "out of memory");
     for (int i = 0; i < nobj; i++)
-        if (play_object_load(&sc.obj[i], op.profile, op.adapt != PLAY_ADAPT_UNIFORM, stderr,
-                             &pl.obj[i], err, sizeof err))
+        if (play_object_load(&sc.obj[i], op.profile,
+                             op.adapt != PLAY_ADAPT_UNIFORM ||
+                                 pl.quality_error == PLAY_QUALITY_DETAIL,
+                             stderr, &pl.obj[i], err, sizeof err))
             wss_tool_fail(tool, "%s: %s", sc.name, err);
+    if (pl.quality_error == PLAY_QUALITY_DETAIL) {
+        pl.uerr = calloc((size_t)nobj, sizeof *pl.uerr);
+        if (!pl.uerr)
+            wss_tool_fail(tool, "out of memory");
+        for (int i = 0; i < nobj; i++)
+            if ((rc = wss_adapt_errors_build(pl.obj[i].sr, &pl.obj[i].lat, pl.obj[i].levels,
+                                             &pl.uerr[i])) != 0)
+                wss_tool_fail(tool, "%s: object %s: cannot measure its details: %s", sc.name,
+                              sc.obj[i].name, wss_strerror(rc));
+    }
     const WssRenderMesh **mesh = calloc((size_t)nobj, sizeof *mesh);
     WssWorkload *priced = calloc((size_t)nobj, sizeof *priced);
     if (!mesh || !priced)
@@ -1001,6 +1024,9 @@ int main(int argc, char **argv)
         play_object_free(&pl.obj[i]);
     }
     free(pl.ad), free(pl.aci), free(pl.view), free(mesh), free(priced), free(src), free(rebuilt);
+    for (int i = 0; pl.uerr && i < nobj; i++)
+        wss_adapt_errors_free(&pl.uerr[i]);
+    free(pl.uerr);
     free(pl.obj), free(pl.objset), free(pl.model), free(pl.present), free(pl.work);
     free(choice), free(lvl), free(per), free(drawn), free(online);
     return 0;

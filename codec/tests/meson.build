@@ -18,6 +18,7 @@ codec_unit_tests = {
   'stream': files('test_stream.c'),
   'base_draco': files('test_base_draco.c'),
   'adapt': files('test_adapt.c'),
+  'adapt_quality': files('test_adapt_quality.c'),
 }
 # The embedded stream: round trips, truncations, regions, damage (unit), and
 # hand-made streams that must be rejected (conformance).

@@ -186,6 +186,30 @@ static int64_t check_mode(PlayAdaptMode mode, const PlayObject *po, const WssCam
             found |= again[k].level == j && again[k].eps_t == 1.0;
         CHECK(found, "%s: unpruned: level %d eps_t 1 missing", play_adapt_mode_name(mode), j);
     }
+    /* The detail quality: cheapest first with rising quality when pruned, and
+     * a static uniform option's quality is its level's tabulated error
+     * removed, on screen (unpruned, every option of the mode). */
+    pa.px_per_unit = play_pixels_per_unit(cam, 480, NULL, po->lv[0].bounds);
+    CHECK(pa.px_per_unit > 0, "pixels per unit %g", pa.px_per_unit);
+    const int nd = play_adapt_options(&pa, ci, &view, PLAY_QUALITY_DETAIL, 1, again, 1024);
+    CHECK(nd > 1, "%s: detail: %d options", play_adapt_mode_name(mode), nd);
+    for (int k = 1; k < nd; k++)
+        CHECK(again[k].cost_ms > again[k - 1].cost_ms && again[k].quality > again[k - 1].quality,
+              "%s: detail: not cheapest first with rising quality at %d",
+              play_adapt_mode_name(mode), k);
+    const int ad = play_adapt_options(&pa, ci, &view, PLAY_QUALITY_DETAIL, 0, again, 1024);
+    int uniform_ok = 1, seen = 0;
+    for (int k = 0; k < ad; k++) {
+        const WssAdaptOption *o = play_adapt_source(&pa, k);
+        if (!o || o->view_dependent || o->eps_t != 1.0)
+            continue;
+        const double want = play_detail_quality(ci->uniform[o->level].P, pa.px_per_unit,
+                                                pa.err.uniform[o->level], pa.err.area);
+        uniform_ok &= fabs(again[k].quality - want) <= 1e-9 * (fabs(want) + 1e-300);
+        seen++;
+    }
+    CHECK(uniform_ok && (mode == PLAY_ADAPT_SILHOUETTE || seen == LEVELS + 1),
+          "%s: detail: uniform options' quality (%d seen)", play_adapt_mode_name(mode), seen);
     play_adapt_close(&pa);
     return top_vd;
 }

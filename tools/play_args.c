@@ -36,11 +36,12 @@ static void usage(void)
         "                         used to predict the next) or calibrated (as calibrated,\n"
         "                         scaled by the drift check)\n"
         "  --quality Q            what the predictive controller maximises: triangles (the\n"
-        "                         predicted triangles set up on screen, default) or error\n"
-        "                         (the screen-space error removed: pixels x (1 - 2^-level))\n"
-        "                         or detail (the geometric error removed on screen: per\n"
-        "                         patch and level the decoded details' distance from the\n"
-        "                         coarser surface, x pixels x pixels per object unit)\n"
+        "                         predicted triangles set up on screen; default without\n"
+        "                         --adapt), error (the screen-space error removed: pixels\n"
+        "                         x (1 - 2^-level)) or detail (the geometric error removed\n"
+        "                         on screen: per patch and level the decoded details'\n"
+        "                         distance from the coarser surface, x pixels x pixels per\n"
+        "                         object unit; default with --adapt, any mode)\n"
         "  --per-level            estimate every level on its own (default: the base and\n"
         "                         bounds estimators run once, at the top level, and the\n"
         "                         lower levels are derived from it)\n"
@@ -71,6 +72,7 @@ void play_parse_args(int argc, char **argv, Options *o)
     o->budget = 1000.0 / 30.0, o->kind = WSS_CONTROL_PREDICTIVE, o->repeat = -1;
     o->est = WSS_EST_BASE, o->profile = WSS_PROFILE_DESKTOP, o->pin = 1, o->drift = 1;
     o->frames = -1, o->online = 1;
+    int adapt_given = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
@@ -133,6 +135,7 @@ void play_parse_args(int argc, char **argv, Options *o)
                     wss_tool_usage_error(tool, "--level needs a level");
                 o->level = o->levels[0];
             } else if (!strcmp(a, "--adapt")) {
+                adapt_given = 1;
                 if (!strcmp(v, "uniform"))
                     o->adapt = PLAY_ADAPT_UNIFORM;
                 else if (!strcmp(v, "curvature"))
@@ -162,11 +165,11 @@ void play_parse_args(int argc, char **argv, Options *o)
                     wss_tool_usage_error(tool, "--profile must be desktop or mobile");
             } else if (!strcmp(a, "--quality")) {
                 if (!strcmp(v, "triangles"))
-                    o->quality_error = 0;
+                    o->quality_error = PLAY_QUALITY_TRIANGLES;
                 else if (!strcmp(v, "error"))
-                    o->quality_error = 1;
+                    o->quality_error = PLAY_QUALITY_EDGE;
                 else if (!strcmp(v, "detail"))
-                    o->quality_error = 2;
+                    o->quality_error = PLAY_QUALITY_DETAIL;
                 else
                     wss_tool_usage_error(tool, "--quality must be triangles, error or detail");
             } else if (!strcmp(a, "--model")) {
@@ -210,5 +213,11 @@ void play_parse_args(int argc, char **argv, Options *o)
         o->repeat = o->headless ? 9 : 1;
     if (o->csv && !o->headless)
         wss_tool_usage_error(tool, "--csv needs --headless");
+    /* --quality's default: the geometric error removed whenever --adapt is
+     * given (uniform included, so the modes are compared on one measure:
+     * it gives higher image quality at equal time than the triangle count,
+     * RESULTS.md), else the triangles set up on screen as before */
+    if (o->quality_error < 0)
+        o->quality_error = adapt_given ? PLAY_QUALITY_DETAIL : PLAY_QUALITY_TRIANGLES;
 }
 

@@ -586,8 +586,7 @@ int main(int argc, char **argv)
     pl.sc = &sc;
     pl.kind = op.est;
     pl.per_level = op.per_level;
-    /* --quality's default: the triangles set up on screen */
-    pl.quality_error = op.quality_error >= 0 ? op.quality_error : PLAY_QUALITY_TRIANGLES;
+    pl.quality_error = op.quality_error; /* PLAY_QUALITY_*, its default set by play_parse_args */
     int nobj = sc.nobj;
     pl.obj = calloc((size_t)nobj, sizeof *pl.obj);
     pl.objset = calloc((size_t)nobj, sizeof *pl.objset);

@@ -78,8 +78,8 @@ int play_adapt_open(PlayAdapt *pa, PlayAdaptMode mode, const PlayObject *po)
     }
     memcpy(pa->twins, pa->stat, (size_t)pa->nstat * sizeof *pa->twins);
     qsort(pa->twins, (size_t)pa->nstat, sizeof *pa->twins, cmp_level_eps);
-    /* The error each static option removes, once (the codes do not depend
-     * on the view): 120 options of a 500-face base in about a millisecond. */
+    /* The error each static option removes, once (its codes do not depend
+     * on the view): per option its codes and a sum over the base triangles. */
     rc = wss_adapt_errors_build(po->sr, &po->lat, po->levels, &pa->err);
     pa->removed = malloc((size_t)(pa->nstat > 0 ? pa->nstat : 1) * sizeof *pa->removed);
     uint8_t *codes = malloc((size_t)(po->sr->nbf > 0 ? po->sr->nbf : 1));

@@ -15,8 +15,11 @@ so it cannot become feasible again). Then nine exchanges "one object down,
 another up" of the final choice are tried. The result is a feasible choice
 found by measurement, a lower bound on the true best: the controller's ratio
 against it is an upper bound. Every run's CSV is kept in OUTDIR; one line per
-run on stdout, the best choice last. --start begins the ascent from a choice
-found before (e.g. on a busier machine) instead of every object at level 0.
+run on stdout, the best choice last. --start begins the ascent from another
+choice than every object at level 0: the base mesh is not always the cheapest
+level (on house, every object at level 0 took longer than every object at
+level 1 in the frames made mostly of pixels), so the ascent may have to
+start above it.
 """
 import csv
 import os

@@ -198,39 +198,40 @@ static void build_cone(const WssAdapt *a, int32_t t, double *out, double *angle)
     out[9] = sin(half + WSS_ADAPT_LAG_ANGLE), out[10] = cos(half + WSS_ADAPT_LAG_ANGLE);
 }
 
+double wss_adapt_born_distance(const WssSemiRegular *sr, int j, int32_t t, double sum)
+{
+    const int64_t n = (int64_t)1 << j;
+    const int32_t *q = sr->pos[j], *qp = sr->pos[j - 1];
+    for (int64_t v = 0; v <= n; v++)
+        for (int64_t u = 0; u + v <= n; u++) {
+            if (!(u & 1) && !(v & 1))
+                continue;
+            int64_t du = (u & 1) ? 1 : 0, dv = (v & 1) ? 1 : 0;
+            if (du && dv)
+                dv = -1; /* the diagonal: (u + 1, v - 1) to (u - 1, v + 1) */
+            const int32_t a = wss_sr_id(sr, j, t, u + du, v + dv);
+            const int32_t b = wss_sr_id(sr, j, t, u - du, v - dv);
+            const int32_t m = wss_sr_id(sr, j, t, u, v);
+            double d2 = 0;
+            for (int k = 0; k < 3; k++) {
+                const double d = q[3 * (size_t)m + k] -
+                    0.5 * ((double)qp[3 * (size_t)a + k] + qp[3 * (size_t)b + k]);
+                d2 += d * d;
+            }
+            sum += sqrt(d2);
+        }
+    return sum;
+}
+
 /* Summed distance of the odd vertices of base triangle t at levels 1..level
  * (those sr holds) from the midpoints of their parent edges at the level
- * above. An odd lattice point (u, v) of level j lies on the edge between
- * (u - 1, v) and (u + 1, v) (u odd, v even), (u, v - 1) and (u, v + 1)
- * (u even, v odd) or (u + 1, v - 1) and (u - 1, v + 1) (both odd); the
- * parents are even, so their ids name the same vertices at level j - 1. */
+ * above (one running sum over the levels). */
 static double face_detail(const WssSemiRegular *sr, int level, int32_t t)
 {
     double sum = 0;
-    for (int j = 1; j <= level; j++) {
-        if (!sr->pos[j] || !sr->pos[j - 1])
-            continue;
-        const int64_t n = (int64_t)1 << j;
-        const int32_t *q = sr->pos[j], *qp = sr->pos[j - 1];
-        for (int64_t v = 0; v <= n; v++)
-            for (int64_t u = 0; u + v <= n; u++) {
-                if (!(u & 1) && !(v & 1))
-                    continue;
-                int64_t du = (u & 1) ? 1 : 0, dv = (v & 1) ? 1 : 0;
-                if (du && dv)
-                    dv = -1; /* the diagonal: (u + 1, v - 1) to (u - 1, v + 1) */
-                const int32_t a = wss_sr_id(sr, j, t, u + du, v + dv);
-                const int32_t b = wss_sr_id(sr, j, t, u - du, v - dv);
-                const int32_t m = wss_sr_id(sr, j, t, u, v);
-                double d2 = 0;
-                for (int k = 0; k < 3; k++) {
-                    const double d = q[3 * (size_t)m + k] -
-                        0.5 * ((double)qp[3 * (size_t)a + k] + qp[3 * (size_t)b + k]);
-                    d2 += d * d;
-                }
-                sum += sqrt(d2);
-            }
-    }
+    for (int j = 1; j <= level; j++)
+        if (sr->pos[j] && sr->pos[j - 1])
+            sum = wss_adapt_born_distance(sr, j, t, sum);
     return sum;
 }
 

@@ -27,4 +27,14 @@ int wss_adapt_count_levels(const WssSemiRegular *sr, int max_level, const uint8_
  * end points (the patch's vertex count by Euler's formula needs them). */
 int64_t wss_adapt_edge_vertices(int level, int split, int hot_ends);
 
+/* Adds to sum the distances (lattice units) of the points born at level j
+ * (>= 1, sr holding levels j - 1 and j) in base triangle t from the midpoints
+ * of their parent edges at level j - 1, in lattice order, and returns it. An
+ * odd lattice point (u, v) of level j lies on the edge between (u - 1, v) and
+ * (u + 1, v) (u odd, v even), (u, v - 1) and (u, v + 1) (u even, v odd) or
+ * (u + 1, v - 1) and (u - 1, v + 1) (both odd); the parents are even points,
+ * whose ids name the same vertices at level j - 1 (nested numbering). Used by
+ * the detail criterion and by the error a selection removes. */
+double wss_adapt_born_distance(const WssSemiRegular *sr, int j, int32_t t, double sum);
+
 #endif /* WSS_ADAPT_INTERNAL_H */

@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "adapt_internal.h"
 #include "sr_internal.h"
 #include "wss_adapt.h"
 
@@ -21,38 +22,6 @@ static int64_t grid_points(int j)
 {
     const int64_t n = (int64_t)1 << j;
     return (n + 1) * (n + 2) / 2;
-}
-
-/* Summed distance (lattice units) of the points born at level j in patch t
- * from the midpoints of their parent edges at level j - 1. An odd lattice
- * point (u, v) of level j lies on the edge between (u - 1, v) and (u + 1, v)
- * (u odd, v even), (u, v - 1) and (u, v + 1) (u even, v odd) or (u + 1, v - 1)
- * and (u - 1, v + 1) (both odd); the parents are even points, whose ids name
- * the same vertices at level j - 1 (nested numbering). */
-static double born_distance(const WssSemiRegular *sr, int j, int32_t t)
-{
-    const int64_t n = (int64_t)1 << j;
-    const int32_t *q = sr->pos[j], *qp = sr->pos[j - 1];
-    double sum = 0;
-    for (int64_t v = 0; v <= n; v++)
-        for (int64_t u = 0; u + v <= n; u++) {
-            if (!(u & 1) && !(v & 1))
-                continue;
-            int64_t du = (u & 1) ? 1 : 0, dv = (v & 1) ? 1 : 0;
-            if (du && dv)
-                dv = -1;
-            const int32_t a = wss_sr_id(sr, j, t, u + du, v + dv);
-            const int32_t b = wss_sr_id(sr, j, t, u - du, v - dv);
-            const int32_t m = wss_sr_id(sr, j, t, u, v);
-            double d2 = 0;
-            for (int k = 0; k < 3; k++) {
-                const double d = q[3 * (size_t)m + k] -
-                                 0.5 * ((double)qp[3 * (size_t)a + k] + qp[3 * (size_t)b + k]);
-                d2 += d * d;
-            }
-            sum += sqrt(d2);
-        }
-    return sum;
 }
 
 /* Area of base triangle t, lattice units squared. */
@@ -143,7 +112,7 @@ int wss_adapt_errors_build(const WssSemiRegular *sr, const WssLattice *lat, int 
                 continue;
             /* the patch's area times the mean distance of its level-j points:
              * the volume between the level-(j-1) patch and the level-j one */
-            const double mean = born_distance(sr, j, t) * unit /
+            const double mean = wss_adapt_born_distance(sr, j, t, 0.0) * unit /
                                 (double)(grid_points(j) - grid_points(j - 1));
             out->patch[(size_t)t * L1 + j] = area * mean;
         }

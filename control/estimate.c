@@ -228,26 +228,33 @@ static inline void to_screen(const View *v, const float q[4], int32_t xy[2])
     xy[1] = (int32_t)lrintf(sy * (float)SUBPIX);
 }
 
+/* Vertex p to clip space (q), its clip code with the behind-the-eye bit
+ * (*code) and, when the renderer would not clip it, its screen position (xy);
+ * returns whether it is clipped. */
+static inline int transform_vertex(const View *v, const float *p, float *q, uint8_t *code,
+                                   int32_t *xy)
+{
+    const float *M = v->mvp;
+    const float x = p[0], y = p[1], z = p[2];
+    q[0] = M[0] * x + M[4] * y + M[8] * z + M[12];
+    q[1] = M[1] * x + M[5] * y + M[9] * z + M[13];
+    q[2] = M[2] * x + M[6] * y + M[10] * z + M[14];
+    q[3] = M[3] * x + M[7] * y + M[11] * z + M[15];
+    unsigned c = clip_code(q);
+    *code = (uint8_t)(c | (q[3] > 0.0f ? 0u : P_BEHIND));
+    /* the mobile profile clips only the near plane: sides go to the scissor */
+    int is_clipped = v->mobile ? (c & P_NEAR) || q[3] <= 0.0f : c != 0;
+    if (!is_clipped)
+        to_screen(v, q, xy);
+    return is_clipped;
+}
+
 static void transform(WssEstimator *e, const View *v, int32_t nv, const float *pos,
                       Acc *acc)
 {
-    const float *M = v->mvp;
     double clipped = 0;
-    for (int32_t i = 0; i < nv; i++) {
-        float x = pos[3 * i], y = pos[3 * i + 1], z = pos[3 * i + 2];
-        float *q = e->clip + 4 * i;
-        q[0] = M[0] * x + M[4] * y + M[8] * z + M[12];
-        q[1] = M[1] * x + M[5] * y + M[9] * z + M[13];
-        q[2] = M[2] * x + M[6] * y + M[10] * z + M[14];
-        q[3] = M[3] * x + M[7] * y + M[11] * z + M[15];
-        unsigned c = clip_code(q);
-        e->code[i] = (uint8_t)(c | (q[3] > 0.0f ? 0u : P_BEHIND));
-        /* the mobile profile clips only the near plane: sides go to the scissor */
-        int is_clipped = v->mobile ? (c & P_NEAR) || q[3] <= 0.0f : c != 0;
-        clipped += is_clipped;
-        if (!is_clipped)
-            to_screen(v, q, e->xy + 2 * i);
-    }
+    for (int32_t i = 0; i < nv; i++)
+        clipped += transform_vertex(v, pos + 3 * i, e->clip + 4 * i, &e->code[i], e->xy + 2 * i);
     acc->clipped += clipped;
 }
 
@@ -928,18 +935,7 @@ static void drawn_vertex(WssEstimator *e, const View *v, const float *pos, int32
     if (e->dstamp[i] == e->epoch)
         return;
     e->dstamp[i] = e->epoch;
-    const float *M = v->mvp;
-    float x = pos[3 * i], y = pos[3 * i + 1], z = pos[3 * i + 2];
-    float *q = e->dclip + 4 * i;
-    q[0] = M[0] * x + M[4] * y + M[8] * z + M[12];
-    q[1] = M[1] * x + M[5] * y + M[9] * z + M[13];
-    q[2] = M[2] * x + M[6] * y + M[10] * z + M[14];
-    q[3] = M[3] * x + M[7] * y + M[11] * z + M[15];
-    unsigned c = clip_code(q);
-    e->dcode[i] = (uint8_t)(c | (q[3] > 0.0f ? 0u : P_BEHIND));
-    int is_clipped = v->mobile ? (c & P_NEAR) || q[3] <= 0.0f : c != 0;
-    if (!is_clipped)
-        to_screen(v, q, e->dxy + 2 * i);
+    transform_vertex(v, pos + 3 * i, e->dclip + 4 * i, &e->dcode[i], e->dxy + 2 * i);
 }
 
 /* Base triangle f near the near plane: its kids children in the mesh drawn

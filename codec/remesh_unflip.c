@@ -462,52 +462,6 @@ typedef struct Disk {
     int32_t tcur;
 } Disk;
 
-/* Squared distance from q to triangle abc (Ericson, Real-Time Collision
- * Detection, 5.1.5). */
-static double tri_dist2(const double q[3], const double a[3], const double b[3], const double c[3])
-{
-    double ab[3], ac[3], ap[3], p[3];
-    for (int k = 0; k < 3; k++)
-        ab[k] = b[k] - a[k], ac[k] = c[k] - a[k], ap[k] = q[k] - a[k];
-    const double d1 = dot3(ab, ap), d2 = dot3(ac, ap);
-    if (d1 <= 0.0 && d2 <= 0.0)
-        return dist2(q, a);
-    double bp[3], cp[3];
-    for (int k = 0; k < 3; k++)
-        bp[k] = q[k] - b[k], cp[k] = q[k] - c[k];
-    const double d3 = dot3(ab, bp), d4 = dot3(ac, bp);
-    if (d3 >= 0.0 && d4 <= d3)
-        return dist2(q, b);
-    const double vc = d1 * d4 - d3 * d2;
-    if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
-        const double v = d1 / (d1 - d3);
-        for (int k = 0; k < 3; k++)
-            p[k] = a[k] + v * ab[k];
-        return dist2(q, p);
-    }
-    const double d5 = dot3(ab, cp), d6 = dot3(ac, cp);
-    if (d6 >= 0.0 && d5 <= d6)
-        return dist2(q, c);
-    const double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
-        const double v = d2 / (d2 - d6);
-        for (int k = 0; k < 3; k++)
-            p[k] = a[k] + v * ac[k];
-        return dist2(q, p);
-    }
-    const double va = d3 * d6 - d5 * d4;
-    if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
-        const double v = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        for (int k = 0; k < 3; k++)
-            p[k] = b[k] + v * (c[k] - b[k]);
-        return dist2(q, p);
-    }
-    const double den = 1.0 / (va + vb + vc), v = vb * den, u = vc * den;
-    for (int k = 0; k < 3; k++)
-        p[k] = a[k] + v * ab[k] + u * ac[k];
-    return dist2(q, p);
-}
-
 /* The disk's mean squared distance to the original both ways: its
  * triangles' centroids and corners to the surface, the sampled original
  * points to its triangles (decoder positions). */
@@ -532,8 +486,10 @@ static double disk_error(const Work *w, const Disk *d)
         double best = INFINITY;
         for (int i = 0; i < d->nt; i++) {
             const int32_t *t = w->tri + 3 * (int64_t)d->tris[i];
-            best = fmin(best, tri_dist2(d->samples + 3 * s, w->p + 3 * (int64_t)t[0], w->p + 3 * (int64_t)t[1],
-                                        w->p + 3 * (int64_t)t[2]));
+            double r[3];
+            best = fmin(best, wss_triangle_closest(d->samples + 3 * s, w->p + 3 * (int64_t)t[0],
+                                                   w->p + 3 * (int64_t)t[1],
+                                                   w->p + 3 * (int64_t)t[2], r));
         }
         b += best;
     }

@@ -65,8 +65,8 @@ static double segment_closest(const double p[3], const double a[3], const double
 
 /* Voronoi regions of the vertices, then the edges, then the interior; each
  * test reuses the dot products of the previous ones. */
-static double triangle_closest(const double p[3], const double a[3], const double b[3],
-                               const double c[3], double r[3])
+double wss_triangle_closest(const double p[3], const double a[3], const double b[3],
+                            const double c[3], double r[3])
 {
     double ab[3], ac[3], ap[3], bp[3], cp[3], d[3];
     sub3(ab, b, a);
@@ -132,7 +132,7 @@ int64_t wss_surface_work(const WssSurface *s)
 double wss_surface_face_closest(const WssSurface *s, int32_t f, const double q[3], double p[3])
 {
     ++*s->work;
-    return triangle_closest(q, corner(s->m, f, 0), corner(s->m, f, 1), corner(s->m, f, 2), p);
+    return wss_triangle_closest(q, corner(s->m, f, 0), corner(s->m, f, 1), corner(s->m, f, 2), p);
 }
 
 double wss_surface_edge_closest(const WssSurface *s, int32_t f, int k, const double q[3], double p[3])

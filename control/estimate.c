@@ -686,16 +686,21 @@ static void bounds_of(const WssEstimateObject *o, float b[6])
         }
 }
 
+/* Corner k (bit 0: x, 1: y, 2: z high) of box b (lo xyz, hi xyz) in clip space. */
+static void box_corner(const View *v, const float b[6], int k, float q[4])
+{
+    const float p[3] = { k & 1 ? b[3] : b[0], k & 2 ? b[4] : b[1], k & 4 ? b[5] : b[2] };
+    for (int i = 0; i < 4; i++)
+        q[i] = v->mvp[i] * p[0] + v->mvp[4 + i] * p[1] + v->mvp[8 + i] * p[2] + v->mvp[12 + i];
+}
+
 /* The renderer's whole-object rejection: every box corner beyond one plane. */
 static int box_rejected(const View *v, const float b[6])
 {
     unsigned all = 0x3f;
     for (int k = 0; k < 8; k++) {
-        float p[3] = { k & 1 ? b[3] : b[0], k & 2 ? b[4] : b[1], k & 4 ? b[5] : b[2] };
         float q[4];
-        for (int i = 0; i < 4; i++)
-            q[i] = v->mvp[i] * p[0] + v->mvp[4 + i] * p[1] + v->mvp[8 + i] * p[2] +
-                   v->mvp[12 + i];
+        box_corner(v, b, k, q);
         all &= clip_code(q);
     }
     return all != 0;
@@ -737,11 +742,8 @@ static int box_near(const View *v, const float b[6])
 {
     int front = 0, behind = 0;
     for (int k = 0; k < 8; k++) {
-        float p[3] = { k & 1 ? b[3] : b[0], k & 2 ? b[4] : b[1], k & 4 ? b[5] : b[2] };
         float q[4];
-        for (int i = 2; i < 4; i++)
-            q[i] = v->mvp[i] * p[0] + v->mvp[4 + i] * p[1] + v->mvp[8 + i] * p[2] +
-                   v->mvp[12 + i];
+        box_corner(v, b, k, q);
         if (near_dist(q) >= 0)
             front = 1;
         else

@@ -1,5 +1,6 @@
 /* Shared helpers of the command-line tools (common.h). */
 #include "common.h"
+#include "readfile.h"
 
 #include <errno.h>
 #include <stdarg.h>
@@ -65,6 +66,46 @@ int wss_tool_load_mesh(const char *in, WssMesh *m, char *err, size_t errlen)
     const int rc = wss_shape_make((WssShape)shape, (int)faces, m);
     if (rc)
         snprintf(err, errlen, "%s: %s", in, wss_strerror(rc));
+    return rc;
+}
+
+int wss_tool_load_input(const char *in, int level, WssMesh *m, char *err, size_t errlen)
+{
+    const size_t n = strlen(in);
+    if (n <= 4 || strcmp(in + n - 4, ".wss") != 0) {
+        if (level >= 0) {
+            snprintf(err, errlen, "%s: a level is asked only of a stream (.wss)", in);
+            return WSS_ERR_INVAL;
+        }
+        return wss_tool_load_mesh(in, m, err, errlen);
+    }
+    uint8_t *bytes;
+    size_t len;
+    if (wss_tool_read_file(in, SIZE_MAX, &bytes, &len, err, errlen))
+        return WSS_ERR_IO;
+    WssCoded c = { 0 };
+    int truncated = 0;
+    char why[900] = "";
+    int rc = wss_stream_read(bytes, len, &c, &truncated, why, sizeof why);
+    free(bytes);
+    if (rc) {
+        snprintf(err, errlen, "%s: %s", in, why[0] ? why : wss_strerror(rc));
+        return rc;
+    }
+    if (level > c.levels) {
+        snprintf(err, errlen, "%s: level %d asked, the stream holds levels 0 to %d", in, level,
+                 c.levels);
+        wss_coded_free(&c);
+        return WSS_ERR_INVAL;
+    }
+    const int j = level < 0 ? c.levels : level;
+    WssSemiRegular *sr = NULL;
+    if ((rc = wss_reconstruct(&c, j, 1, &sr, why, sizeof why)) != 0)
+        snprintf(err, errlen, "%s: %s", in, why[0] ? why : wss_strerror(rc));
+    else if ((rc = wss_sr_to_mesh(sr, &c.lattice, j, 0, m)) != 0)
+        snprintf(err, errlen, "%s: %s", in, wss_strerror(rc));
+    wss_sr_free(sr);
+    wss_coded_free(&c);
     return rc;
 }
 

@@ -24,6 +24,12 @@ int wss_tool_parse_long(const char *s, long lo, long hi, long *out);
  * "shape:NAME:FACES". On failure err holds one line naming IN. */
 int wss_tool_load_mesh(const char *in, WssMesh *m, char *err, size_t errlen);
 
+/* As wss_tool_load_mesh, and a stream (IN ending in .wss) is decoded to its
+ * semi-regular mesh at `level` (-1: the finest level it holds; a level the
+ * stream does not hold is an error naming the levels it has). A truncated
+ * stream decodes what it holds, as wss-decode does. */
+int wss_tool_load_input(const char *in, int level, WssMesh *m, char *err, size_t errlen);
+
 /* Prints s on stdout as a JSON string literal (quotes and escapes included). */
 void wss_tool_json_string(const char *s);
 

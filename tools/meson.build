@@ -33,6 +33,12 @@ test('tools', find_program('tests/test_tools.sh'),
   args : [wss_encode_exe, wss_decode_exe, wss_info_exe, wss_subdivide_exe, stream_helper_exe],
   suite : 'unit', timeout : 120)
 
+if render_dep.found()
+  test('wss-render-stream', find_program('tests/test_render_stream.sh'),
+    args : [wss_encode_exe, wss_decode_exe, wss_render_exe],
+    suite : ['unit', 'render'], timeout : 120)
+endif
+
 # ---- rendering-time model tools (control/ owns these sources' behaviour)
 if render_dep.found() and is_variable('control_dep')
   wss_calibrate_exe = executable('wss-calibrate', files('wss-calibrate.c'),

@@ -18,7 +18,9 @@ static void usage(void)
 {
     printf("Usage: %s IN [-o IMG.png] [options]\n"
            "Renders IN with the built-in software renderer and prints its counters.\n\n"
-           "  IN                   OFF, OBJ, PLY or STL mesh, or shape:NAME[:FACES]\n"
+           "  IN                   OFF, OBJ, PLY or STL mesh, shape:NAME[:FACES], or a\n"
+           "                       stream (.wss), decoded before the timing\n"
+           "  --level L            the stream's level to draw (default its finest)\n"
            "  -o IMG.png           write the image (RGB PNG)\n"
            "  --size WxH           image size (default 640x480)\n"
            "  --view AZ,EL,D       camera: azimuth, elevation (degrees), distance in\n"
@@ -73,7 +75,7 @@ static void extra_lights(WssRenderSettings *s, int n, double diag)
 int main(int argc, char **argv)
 {
     const char *in = NULL, *out = NULL, *texfile = NULL;
-    long w = 640, h = 480, lights = 1, repeat = 1;
+    long w = 640, h = 480, lights = 1, repeat = 1, level = -1;
     double az = 30, el = 20, dist = 1.5;
     int json = 0, affine = 0, bilinear = 0;
     WssRenderShading shading = WSS_SHADE_SMOOTH;
@@ -93,7 +95,7 @@ int main(int argc, char **argv)
         } else if (!strcmp(a, "-o") || !strcmp(a, "--size") || !strcmp(a, "--view") ||
                    !strcmp(a, "--shading") || !strcmp(a, "--profile") ||
                    !strcmp(a, "--lights") || !strcmp(a, "--repeat") ||
-                   !strcmp(a, "--texture") || !strcmp(a, "--cull")) {
+                   !strcmp(a, "--texture") || !strcmp(a, "--cull") || !strcmp(a, "--level")) {
             if (i + 1 >= argc)
                 wss_tool_usage_error(tool, "%s needs a value", a);
             const char *v = argv[++i];
@@ -143,6 +145,10 @@ int main(int argc, char **argv)
                 if (found < 0)
                     wss_tool_usage_error(tool, "--cull must be back, front, both or none");
                 cull = (WssRenderCull)found;
+            } else if (!strcmp(a, "--level")) {
+                if (wss_tool_parse_long(v, 0, WSS_MAX_LEVELS, &level))
+                    wss_tool_usage_error(tool, "--level must be a whole number from 0 to %d",
+                                         WSS_MAX_LEVELS);
             } else if (!strcmp(a, "--lights")) {
                 if (wss_tool_parse_long(v, 0, WSS_RENDER_MAX_LIGHTS, &lights))
                     wss_tool_usage_error(tool, "--lights must be 0 to %d", WSS_RENDER_MAX_LIGHTS);
@@ -159,15 +165,9 @@ int main(int argc, char **argv)
     }
     if (!in)
         wss_tool_usage_error(tool, "no input mesh");
-    size_t inlen = strlen(in);
-    if (inlen > 4 && !strcmp(in + inlen - 4, ".wss")) {
-        /* streams: decode at the operating point asked, then draw as a mesh here */
-        wss_tool_fail(tool, "%s: stream input is not supported by this build yet", in);
-    }
-
     char err[1024] = "";
     WssMesh m = { 0 };
-    if (wss_tool_load_mesh(in, &m, err, sizeof err))
+    if (wss_tool_load_input(in, (int)level, &m, err, sizeof err))
         wss_tool_fail(tool, "%s", err);
 
     /* per-object data that a player keeps between frames: float positions,

@@ -69,6 +69,15 @@ int wss_tool_load_mesh(const char *in, WssMesh *m, char *err, size_t errlen)
     return rc;
 }
 
+void wss_tool_operand(const char *tool, const char *a, const char **in)
+{
+    if (a[0] == '-' && a[1])
+        wss_tool_usage_error(tool, "unknown option %s", a);
+    if (*in)
+        wss_tool_usage_error(tool, "more than one input (%s and %s)", *in, a);
+    *in = a;
+}
+
 int wss_tool_load_input(const char *in, int level, WssMesh *m, char *err, size_t errlen)
 {
     const size_t n = strlen(in);

@@ -17,6 +17,10 @@ _Noreturn void wss_tool_fail(const char *tool, const char *fmt, ...)
 _Noreturn void wss_tool_usage_error(const char *tool, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 
+/* An argument that no option of the tool took: an unknown option ("-x",
+ * "--xyz") or the input, of which there is one (*in); usage errors exit 2. */
+void wss_tool_operand(const char *tool, const char *a, const char **in);
+
 /* Parses a whole decimal integer in [lo, hi]; 0 on success. */
 int wss_tool_parse_long(const char *s, long lo, long hi, long *out);
 

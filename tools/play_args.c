@@ -199,12 +199,8 @@ void play_parse_args(int argc, char **argv, Options *o)
             } else {
                 o->png_dir = v;
             }
-        } else if (a[0] == '-' && a[1]) {
-            wss_tool_usage_error(tool, "unknown option %s", a);
-        } else if (!o->in) {
-            o->in = a;
         } else {
-            wss_tool_usage_error(tool, "more than one input (%s and %s)", o->in, a);
+            wss_tool_operand(tool, a, &o->in);
         }
     }
     if (!o->in)

@@ -155,12 +155,8 @@ int main(int argc, char **argv)
             } else if (wss_tool_parse_long(v, 1, 1000000, &repeat)) {
                 wss_tool_usage_error(tool, "--repeat must be 1 to 1000000");
             }
-        } else if (a[0] == '-' && a[1]) {
-            wss_tool_usage_error(tool, "unknown option %s", a);
-        } else if (!in) {
-            in = a;
         } else {
-            wss_tool_usage_error(tool, "more than one input (%s and %s)", in, a);
+            wss_tool_operand(tool, a, &in);
         }
     }
     if (!in)

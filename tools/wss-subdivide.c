@@ -52,12 +52,8 @@ int main(int argc, char **argv)
             limit = 1;
         } else if (!strcmp(a, "--md5")) {
             md5 = 1;
-        } else if (a[0] == '-' && a[1]) {
-            wss_tool_usage_error(tool, "unknown option %s", a);
-        } else if (!in) {
-            in = a;
         } else {
-            wss_tool_usage_error(tool, "more than one input (%s and %s)", in, a);
+            wss_tool_operand(tool, a, &in);
         }
     }
     if (!in)

@@ -5,6 +5,7 @@
  * ways. Closest point on a triangle: Ericson, Real-Time Collision Detection,
  * section 5.1.5 (Voronoi regions of the triangle's features).
  */
+#include "surface.h"
 #include "wss_codec.h"
 
 #include <float.h>
@@ -84,71 +85,6 @@ static double tri_area(const WssMesh *m, int32_t f)
     return 0.5 * sqrt(n0 * n0 + n1 * n1 + n2 * n2);
 }
 
-static double dist2_point(const double p[3], const double a[3], const double b[3],
-                          const double c[3], double v, double w)
-{
-    double q[3], d[3];
-    for (int k = 0; k < 3; k++)
-        q[k] = a[k] + v * (b[k] - a[k]) + w * (c[k] - a[k]);
-    sub3(d, p, q);
-    return dot3(d, d);
-}
-
-static double dist2_segment(const double p[3], const double a[3], const double b[3])
-{
-    double ab[3], ap[3], d[3];
-    sub3(ab, b, a);
-    sub3(ap, p, a);
-    double len2 = dot3(ab, ab);
-    double t = len2 > 0.0 ? dot3(ap, ab) / len2 : 0.0;
-    t = t < 0.0 ? 0.0 : t > 1.0 ? 1.0 : t;
-    for (int k = 0; k < 3; k++)
-        d[k] = p[k] - (a[k] + t * ab[k]);
-    return dot3(d, d);
-}
-
-/* Squared distance from p to triangle abc. The closest point is classified by
- * the feature (vertex, edge, face) whose Voronoi region holds p, so each case
- * needs only the dot products computed so far. A zero-area triangle has no
- * face region; it falls back to its three edges. */
-static double dist2_triangle(const double p[3], const double a[3], const double b[3],
-                             const double c[3])
-{
-    double ab[3], ac[3], ap[3], bp[3], cp[3];
-    sub3(ab, b, a);
-    sub3(ac, c, a);
-    sub3(ap, p, a);
-    double d1 = dot3(ab, ap), d2 = dot3(ac, ap);
-    if (d1 <= 0.0 && d2 <= 0.0)
-        return dot3(ap, ap);
-    sub3(bp, p, b);
-    double d3 = dot3(ab, bp), d4 = dot3(ac, bp);
-    if (d3 >= 0.0 && d4 <= d3)
-        return dot3(bp, bp);
-    double vc = d1 * d4 - d3 * d2;
-    if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0)
-        return dist2_point(p, a, b, c, d1 / (d1 - d3), 0.0);
-    sub3(cp, p, c);
-    double d5 = dot3(ab, cp), d6 = dot3(ac, cp);
-    if (d6 >= 0.0 && d5 <= d6)
-        return dot3(cp, cp);
-    double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0)
-        return dist2_point(p, a, b, c, 0.0, d2 / (d2 - d6));
-    double va = d3 * d6 - d5 * d4;
-    if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
-        double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        return dist2_point(p, a, b, c, 1.0 - w, w);
-    }
-    double sum = va + vb + vc;
-    if (!(sum > 0.0)) {
-        double e0 = dist2_segment(p, a, b), e1 = dist2_segment(p, b, c);
-        double e2 = dist2_segment(p, c, a);
-        return fmin(e0, fmin(e1, e2));
-    }
-    return dist2_point(p, a, b, c, vb / sum, vc / sum);
-}
-
 /* ------------------------------------------------------------ sampling */
 
 /* splitmix64 (Steele, Lea, Flood 2014): a tiny, fixed PRNG, so that samples are
@@ -187,7 +123,8 @@ typedef struct Query {
 static double face_dist2(const WssMesh *m, int32_t f, const double p[3])
 {
     const int32_t *t = m->tri + 3 * (int64_t)f;
-    return dist2_triangle(p, m->pos + 3 * t[0], m->pos + 3 * t[1], m->pos + 3 * t[2]);
+    double r[3];
+    return wss_triangle_closest(p, m->pos + 3 * t[0], m->pos + 3 * t[1], m->pos + 3 * t[2], r);
 }
 
 /* Embree finds candidate triangles from float bounds; the distance is taken in

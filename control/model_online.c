@@ -36,16 +36,7 @@
  * or jumping with a change of the workload's class: see
  * WssModelOnline.outliers) is skipped (the series goes on from the frame
  * before it), since the AR(1) view holds for the machine's state, which
- * lasts, not for one frame's odd workload.
- *
- * The prior's drift scale (a drift check's median measured / predicted on
- * its reference frames) multiplies the regressors of every term but Tfixed
- * and TMP (WssModelOnline.scale_all): the reference frames are lit meshes
- * with their triangles drawn, so the ratio says how far those terms are off
- * (on an idle machine 1.2-1.45, the calibration's own error on them), while
- * the clear and the transform of clipped vertices are calibrated directly;
- * a real change of speed reaches Tfixed and TMP through their factors and
- * the residual's persistence like any other. */
+ * lasts, not for one frame's odd workload. */
 #include <math.h>
 #include <string.h>
 
@@ -62,20 +53,12 @@ static int mode_index(const WssDeviceProfile *p, const WssWorkload *w)
                                                                       : WSS_MODE_SMOOTH;
 }
 
-/* The prior's drift scale on factor j: the profile's scale, except on Tfixed
- * and TMP unless o->scale_all (see WssModelOnline.scale_all). */
-static double prior_scale(const WssModelOnline *o, int j)
-{
-    double sc = o->prior.scale > 0 ? o->prior.scale : 1.0;
-    return !o->scale_all && (j == P_TFIXED || j == P_TMP) ? 1.0 : sc;
-}
-
 /* z: the regressors of a frame of n objects (each term's time at the prior's
- * constants, its drift scale included), mirroring wss_model_object_ms. */
-static void regressors(const WssModelOnline *on, const WssWorkload *w, int n, double z[D])
+ * constants, the profile's scale included), mirroring wss_model_object_ms. */
+static void regressors(const WssDeviceProfile *p, const WssWorkload *w, int n, double z[D])
 {
-    const WssDeviceProfile *p = &on->prior;
     memset(z, 0, D * sizeof z[0]);
+    double sc = p->scale > 0 ? p->scale : 1.0;
     z[P_TFIXED] = p->tfixed.value;
     for (int i = 0; i < n; i++) {
         const WssWorkload *o = &w[i];
@@ -98,7 +81,7 @@ static void regressors(const WssModelOnline *on, const WssWorkload *w, int n, do
         z[m + 4] += o->P * p->trp[md].value;
     }
     for (int j = 0; j < D; j++)
-        z[j] *= prior_scale(on, j);
+        z[j] *= sc;
 }
 
 /* Solves (A + rho I) f = b + rho 1 over the free factors (the fixed ones are
@@ -176,7 +159,7 @@ static double persist_factor(const WssModelOnline *o)
 double wss_model_online_predict(const WssModelOnline *o, const WssWorkload *w, int n)
 {
     double z[D];
-    regressors(o, w, n, z);
+    regressors(&o->prior, w, n, z);
     return predict_constants(o, z) * persist_factor(o);
 }
 
@@ -246,7 +229,7 @@ void wss_model_online_update_predicted(WssModelOnline *o, const WssWorkload *w, 
     if (!(measured_ms > 0) || !isfinite(measured_ms))
         return;
     double z[D];
-    regressors(o, w, n, z);
+    regressors(&o->prior, w, n, z);
     double wt = 1.0 / (measured_ms * measured_ms);
     double lam = o->lambda > 0 && o->lambda <= 1 ? o->lambda : 0.98;
     /* the residual of the prediction before the persistence's own factor */
@@ -284,11 +267,8 @@ void wss_model_online_profile(const WssModelOnline *o, WssDeviceProfile *out)
 {
     *out = o->prior;
     out->scale = (o->prior.scale > 0 ? o->prior.scale : 1.0) * persist_factor(o);
-    /* out->scale multiplies every term: Tfixed and TMP carry the inverse of
-     * the scale their regressors were not given */
-    double sc = o->prior.scale > 0 ? o->prior.scale : 1.0;
-    out->tfixed.value *= o->factor[P_TFIXED] * prior_scale(o, P_TFIXED) / sc;
-    out->tmp.value *= o->factor[P_TMP] * prior_scale(o, P_TMP) / sc;
+    out->tfixed.value *= o->factor[P_TFIXED];
+    out->tmp.value *= o->factor[P_TMP];
     out->tvl.value *= o->factor[P_TVL];
     out->tl.value *= o->factor[P_TL];
     out->tvl1.value *= o->factor[P_TVL1];

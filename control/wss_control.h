@@ -205,26 +205,13 @@ typedef struct WssModelOnline {
     int clamped;              /* the last residual's clamp: -1, 0 or +1 */
     double last_r;            /* the last residual, outlier or not */
     double share[5];          /* the last frame's shares of its predicted time */
-    /* The prior's drift scale (prior.scale, set by a drift check) multiplies
-     * every term's regressor except Tfixed's and TMP's: the drift check times
-     * lit meshes whose triangles are drawn, and its ratio on an idle machine
-     * (1.21-1.27 desktop, 1.43-1.45 mobile in twelve player runs) is the
-     * calibration's error on those terms, not a change of speed; the clear
-     * and the transform of clipped vertices are calibrated directly (R^2
-     * 0.999) and the scenes' wholly clipped frames cost 0.97 of calibrated
-     * Tfixed. Scaling them made clip-sweep's mostly clipped near-plane frames
-     * and the Tfixed-only frames after them the worst predicted. 1: every
-     * term scaled, as wss_model_frame_ms scales a profile; default 0. */
-    int scale_all;
 } WssModelOnline;
 
 /* Starts from profile p (copied): every factor 1, so that until the first
- * update wss_model_online_predict equals wss_model_frame_ms(p, ...) with
- * Tfixed and TMP taken without p->scale (see scale_all; with scale_all 1, or
- * p->scale 1, exactly wss_model_frame_ms(p, ...)). The copy's scale stays
- * fixed: the factors and the residual's persistence absorb a change of
- * speed, so a drift check of the caller's profile afterwards does not reach
- * o. */
+ * update wss_model_online_predict equals wss_model_frame_ms(p, ...). The
+ * copy's scale stays fixed: the factors and the residual's persistence
+ * absorb a change of speed, so a drift check of the caller's profile
+ * afterwards does not reach o. */
 void wss_model_online_init(WssModelOnline *o, const WssDeviceProfile *p);
 
 /* The frame time (ms) of n objects with the refined constants, like
@@ -251,9 +238,8 @@ void wss_model_online_update(WssModelOnline *o, const WssWorkload *w, int n, dou
 void wss_model_online_update_predicted(WssModelOnline *o, const WssWorkload *w, int n,
                                        double measured_ms, double predicted_ms);
 
-/* The refined constants as a profile (the prior's values times the factors,
- * Tfixed and TMP also divided by the prior's scale unless scale_all; fit
- * statistics kept from the prior; its scale is the prior's times the
+/* The refined constants as a profile (the prior's values times the factors;
+ * fit statistics kept from the prior; its scale is the prior's times the
  * persisting residual's factor, so that wss_model_frame_ms of it is
  * wss_model_online_predict). */
 void wss_model_online_profile(const WssModelOnline *o, WssDeviceProfile *out);

@@ -114,54 +114,19 @@ static void test_no_update_is_the_model(void)
     WssDeviceProfile p;
     prior_profile(&p);
     p.scale = 1.3;
-    for (int variant = 0; variant < 4; variant++) {
-        if (variant == 2)
+    for (int variant = 0; variant < 2; variant++) {
+        if (variant)
             p.tvl1.value = 0; /* a profile without the fast path's constant */
-        int all = variant & 1;
-        /* the drift scale reaches every term but Tfixed and TMP (scale_all 0),
-         * or every term (1) */
-        WssDeviceProfile q = p;
-        if (!all)
-            q.tfixed.value /= p.scale, q.tmp.value /= p.scale;
         WssModelOnline o;
         wss_model_online_init(&o, &p);
-        o.scale_all = all;
         for (int k = 0; k < 50; k++) {
             WssWorkload w[3];
             for (int i = 0; i < 3; i++)
                 workload(&w[i], urand() < 0.5 ? WSS_MODE_SMOOTH : WSS_MODE_TEX_PERSP, k & 1);
             w[2].rejected = k % 5 == 0;
-            double a = wss_model_online_predict(&o, w, 3), b = wss_model_frame_ms(&q, w, 3);
+            double a = wss_model_online_predict(&o, w, 3), b = wss_model_frame_ms(&p, w, 3);
             CHECK(fabs(a - b) <= 1e-12 * b, "variant %d frame %d: %.15g != %.15g", variant, k, a,
                   b);
-        }
-        /* a frame of Tfixed alone (its one object rejected) costs Tfixed
-         * unscaled by default */
-        WssWorkload r;
-        workload(&r, WSS_MODE_SMOOTH, 0);
-        r.rejected = 1;
-        double t = wss_model_online_predict(&o, &r, 1);
-        double want = p.tfixed.value * (all ? p.scale : 1.0);
-        CHECK(fabs(t - want) <= 1e-12 * want, "variant %d: Tfixed alone %.15g, want %.15g",
-              variant, t, want);
-        /* after updates the refined profile still prices as the online
-         * model predicts, the scale's split included */
-        WssDeviceProfile t0;
-        truth_profile(&p, &t0);
-        for (int k = 0; k < 30; k++) {
-            WssWorkload w;
-            workload(&w, k & 1 ? WSS_MODE_TEX_PERSP : WSS_MODE_SMOOTH, (k / 2) & 1);
-            wss_model_online_update(&o, &w, 1, measured(&t0, &w, 1, 0.02));
-        }
-        WssDeviceProfile out;
-        wss_model_online_profile(&o, &out);
-        for (int k = 0; k < 10; k++) {
-            WssWorkload w[2];
-            workload(&w[0], WSS_MODE_SMOOTH, k & 1);
-            workload(&w[1], WSS_MODE_TEX_PERSP, (k / 2) & 1);
-            double a = wss_model_online_predict(&o, w, 2), b = wss_model_frame_ms(&out, w, 2);
-            CHECK(fabs(a - b) <= 1e-12 * b, "variant %d: refined profile %.15g != %.15g",
-                  variant, b, a);
         }
     }
 }

@@ -11,3 +11,10 @@ bench_nearclip = executable('bench_nearclip', 'bench_nearclip.c',
 benchmark('near-plane-frames', bench_nearclip,
   args : [files('../../scenes/clip-sweep.scene'), '--repeat', '15'],
   suite : ['control'], timeout : 600)
+# a wss-play run's frames recounted at its levels, for control/bench/replay.py
+# (tools/play_objects.c loads the scene's objects as the player does)
+bench_recount = executable('bench_recount', files('bench_recount.c',
+    '../../tools/play_objects.c', '../../tools/common.c'),
+  dependencies : [control_player_dep, md_dep, codec_dep],
+  include_directories : control_test_inc,
+  c_args : ['-DWSS_VERSION="' + meson.project_version() + '"'])

@@ -128,19 +128,75 @@ double wss_knapsack_greedy(const WssOptionList *lists, int n, double capacity_ms
      * leave much of the capacity unused when levels cost 4x each other; pairs
      * of changes (one object down, another up) that fit and raise the quality
      * are then taken, the best first, until none is left. */
+    /* Per object k and round: the most quality any of its options adds to
+     * its current one, and the least cost change; a partner k whose best
+     * cannot lift the pair above the best found so far, or whose cheapest
+     * cannot make it fit, is skipped without visiting its options (exact:
+     * the skipped pairs fail the test below; the slack covers the rounding
+     * of a sum taken in another order). Objects beyond PAIR_BOUND_MAX are
+     * visited in full. */
+    enum { PAIR_BOUND_MAX = 64 };
+    double gain[PAIR_BOUND_MAX], cheap[PAIR_BOUND_MAX];
+    const int bounded = n <= PAIR_BOUND_MAX;
     for (int round = 0; round < 4 * n + 4; round++) {
         int bi = -1, bj = -1, bk = -1, bl = -1;
         double best_dq = 1e-12;
+        for (int k = 0; k < n && bounded; k++) {
+            gain[k] = -INFINITY, cheap[k] = INFINITY;
+            if (choice[k] < 0)
+                continue;
+            const WssOption *ck = &lists[k].opt[choice[k]];
+            for (int l = 0; l < lists[k].n; l++) {
+                const double dq = lists[k].opt[l].quality - ck->quality;
+                const double dc = lists[k].opt[l].cost_ms - ck->cost_ms;
+                gain[k] = dq > gain[k] ? dq : gain[k];
+                cheap[k] = dc < cheap[k] ? dc : cheap[k];
+            }
+        }
+        /* the two largest gains and the two least cost changes over the
+         * objects, for the best partner of i other than i itself */
+        int g1 = -1, c1 = -1;
+        double g2 = -INFINITY, c2 = INFINITY;
+        for (int k = 0; k < n && bounded; k++) {
+            if (choice[k] < 0)
+                continue;
+            if (g1 < 0 || gain[k] > gain[g1]) {
+                g2 = g1 < 0 ? g2 : gain[g1];
+                g1 = k;
+            } else if (gain[k] > g2) {
+                g2 = gain[k];
+            }
+            if (c1 < 0 || cheap[k] < cheap[c1]) {
+                c2 = c1 < 0 ? c2 : cheap[c1];
+                c1 = k;
+            } else if (cheap[k] < c2) {
+                c2 = cheap[k];
+            }
+        }
         for (int i = 0; i < n; i++) {
             if (choice[i] < 0)
                 continue;
             const WssOption *ci = &lists[i].opt[choice[i]];
+            const double gi = bounded ? (i == g1 ? g2 : g1 >= 0 ? gain[g1] : -INFINITY) : 0;
+            const double ki = bounded ? (i == c1 ? c2 : c1 >= 0 ? cheap[c1] : INFINITY) : 0;
             for (int j = 0; j < lists[i].n; j++) {
                 double dqi = lists[i].opt[j].quality - ci->quality;
                 double dci = lists[i].opt[j].cost_ms - ci->cost_ms;
+                if (bounded) {
+                    const double sq = 1e-9 * (fabs(dqi) + fabs(gi) + fabs(best_dq));
+                    const double sc = 1e-9 * (fabs(dci) + fabs(ki) + fabs(left));
+                    if (dqi + gi < best_dq - sq || dci + ki > left + sc)
+                        continue;
+                }
                 for (int k = 0; k < n; k++) {
                     if (k == i || choice[k] < 0)
                         continue;
+                    if (bounded) {
+                        const double sq = 1e-9 * (fabs(dqi) + fabs(gain[k]) + fabs(best_dq));
+                        const double sc = 1e-9 * (fabs(dci) + fabs(cheap[k]) + fabs(left));
+                        if (dqi + gain[k] < best_dq - sq || dci + cheap[k] > left + sc)
+                            continue;
+                    }
                     const WssOption *ck = &lists[k].opt[choice[k]];
                     for (int l = 0; l < lists[k].n; l++) {
                         double dq = dqi + lists[k].opt[l].quality - ck->quality;
@@ -161,16 +217,20 @@ double wss_knapsack_greedy(const WssOptionList *lists, int n, double capacity_ms
     return q;
 }
 
-/* The option of list l closest to `level` from below (eps_t 1 preferred), or 0. */
+/* The option of list l closest to `level` from below (eps_t 1 preferred; of
+ * equals, the first, i.e. the cheapest in a list sorted by cost), or 0 when
+ * none is at or below it. The first option is not taken as the start: in a
+ * non-uniform list it may be a higher level's (the base mesh at level L and
+ * eps_t 0 can price below level 0 itself). */
 static int option_at_level(const WssOptionList *l, int level)
 {
-    int best = 0;
+    int best = -1;
     for (int j = 0; j < l->n; j++)
         if (l->opt[j].level <= level &&
-            (l->opt[j].level > l->opt[best].level ||
+            (best < 0 || l->opt[j].level > l->opt[best].level ||
              (l->opt[j].level == l->opt[best].level && l->opt[j].eps_t > l->opt[best].eps_t)))
             best = j;
-    return best;
+    return best < 0 ? 0 : best;
 }
 
 static void totals(const WssOptionList *lists, int n, const int *choice, double *cost,

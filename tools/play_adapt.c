@@ -58,8 +58,12 @@ int play_adapt_open(PlayAdapt *pa, PlayAdaptMode mode, const PlayObject *po)
     pa->src = malloc((size_t)pa->cap * sizeof *pa->src);
     pa->keep = malloc((size_t)pa->cap * sizeof *pa->keep);
     pa->price = malloc((size_t)pa->cap * sizeof *pa->price);
+    pa->out_src = malloc((size_t)pa->cap * sizeof *pa->out_src);
+    pa->front_src = malloc((size_t)pa->cap * sizeof *pa->front_src);
     pa->price_tol = PLAY_ADAPT_PRICE_TOL;
-    if (!pa->stat || !pa->vd || !pa->in || !pa->priced || !pa->src || !pa->keep || !pa->price) {
+    pa->front_tol = PLAY_ADAPT_FRONT_TOL;
+    if (!pa->stat || !pa->vd || !pa->in || !pa->priced || !pa->src || !pa->keep || !pa->price ||
+        !pa->out_src || !pa->front_src) {
         play_adapt_close(pa);
         return WSS_ERR_NOMEM;
     }
@@ -92,6 +96,13 @@ int play_adapt_open(PlayAdapt *pa, PlayAdaptMode mode, const PlayObject *po)
     }
     memcpy(pa->twins, pa->stat, (size_t)pa->nstat * sizeof *pa->twins);
     qsort(pa->twins, (size_t)pa->nstat, sizeof *pa->twins, cmp_level_eps);
+    /* each uniform level's own entry, which every frame's pricing reads */
+    for (int j = 0; j <= WSS_MAX_LEVELS; j++) {
+        const WssAdaptControlInput tc = {.twins = pa->twins, .ntwins = pa->nstat};
+        const WssAdaptOption key = {.level = j, .eps_t = 1.0};
+        const WssAdaptOption *t = wss_adapt_control_twin(&tc, &key);
+        pa->utwin[j] = t ? (int)(t - pa->twins) : -1;
+    }
     /* The error each static option removes, once (its codes do not depend
      * on the view): per option its codes and a sum over the base triangles. */
     rc = wss_adapt_errors_build(po->sr, &po->lat, po->levels, &pa->err);
@@ -139,7 +150,7 @@ void play_adapt_close(PlayAdapt *pa)
     wss_adapt_lister_close(pa->lister);
     wss_adapt_close(pa->a);
     free(pa->stat), free(pa->vd), free(pa->in), free(pa->priced), free(pa->src), free(pa->keep);
-    free(pa->twins), free(pa->price);
+    free(pa->twins), free(pa->price), free(pa->out_src), free(pa->front_src);
     free(pa->uv), free(pa->xpos);
     wss_adapt_errors_free(&pa->err);
     free(pa->removed);
@@ -375,7 +386,7 @@ static int uses_level(const PlayAdaptPrice *q, int level, const int *bad)
 }
 
 /* The factor by which term k of an option of info f follows the uniform
- * levels' term ratios r (lr: their logarithms). Every term but the spans is
+ * levels' term ratios r. Every term but the spans is
  * one level's term times a constant of the option (wss_adapt_control_workload:
  * V + Vc, (1 - pclipped) V, the set-up triangles and Fd are that level's
  * over its V or F, times the option's), so it follows that level's ratio
@@ -383,8 +394,8 @@ static int uses_level(const PlayAdaptPrice *q, int level, const int *bad)
  * ra^(1 - t) rb^t, its first-order mix (1 - t) ra + t rb when the two ratios
  * differ by at most tol (relative error below tol^2 / 8), else the power
  * itself. */
-static double term_factor(const WssAdaptWorkloadInfo *f, double r[][PLAY_ADAPT_TERMS],
-                          double lr[][PLAY_ADAPT_TERMS], double tol, int k)
+static double term_factor(const WssAdaptWorkloadInfo *f, const double r[][PLAY_ADAPT_TERMS],
+                          double tol, int k)
 {
     switch (k) {
     case 2: return r[f->culled][2];
@@ -395,11 +406,102 @@ static double term_factor(const WssAdaptWorkloadInfo *f, double r[][PLAY_ADAPT_T
             return ra;
         if (fabs(ra - rb) <= tol || !(ra > 0) || !(rb > 0))
             return (1.0 - t) * ra + t * rb;
-        return exp((1.0 - t) * lr[f->span_lo][k] + t * lr[f->span_hi][k]);
+        return exp((1.0 - t) * log(ra) + t * log(rb));
     }
     case 6: return r[f->pixels][6];
     default: return r[f->density][k];
     }
+}
+
+/* What this frame's pricing reads from the uniform levels (level_state). */
+typedef struct LevelState {
+    int L, all, anybad;
+    double scale, tol;
+    double T[WSS_MAX_LEVELS + 1][PLAY_ADAPT_TERMS];
+    double uq[WSS_MAX_LEVELS + 1];
+    int bad[WSS_MAX_LEVELS + 1];
+    double r[WSS_MAX_LEVELS + 1][PLAY_ADAPT_TERMS];
+    double qr[WSS_MAX_LEVELS + 1], coef[WSS_MAX_LEVELS + 1][8], ucost[WSS_MAX_LEVELS + 1];
+} LevelState;
+
+/* The uniform levels' terms, qualities and costs for this frame, and their
+ * ratios to the cache's references; a level whose reference must be made
+ * again (level_moved) gets it now (s->bad). */
+static int level_state(PlayAdapt *pa, const WssAdaptControlInput *ci, int quality_error,
+                       LevelState *s)
+{
+    if (!ci->profile || !ci->uniform || ci->max_level < 0 || ci->max_level > WSS_MAX_LEVELS)
+        return WSS_ERR_INVAL;
+    const int L = ci->max_level;
+    s->L = L;
+    s->scale = ci->scale > 0 ? ci->scale : 1.0;
+    s->tol = pa->price_tol > 0 ? pa->price_tol : 0;
+    for (int j = 0; j <= L; j++)
+        workload_terms(&ci->uniform[j], s->T[j]);
+    /* the uniform levels' own qualities (the quality rule's, whatever it is):
+     * an adapted option's follows its level's */
+    for (int j = 0; j <= L; j++) {
+        const WssAdaptOption key = {.level = j, .eps_t = 1.0};
+        const WssAdaptOption *t = ci->twins == pa->twins && j <= pa->levels && pa->utwin[j] >= 0
+            ? &pa->twins[pa->utwin[j]] : wss_adapt_control_twin(ci, &key);
+        s->uq[j] = option_quality(pa, ci, t && t->eps_t == 1.0 ? t : &key, quality_error);
+    }
+    s->all = !pa->have_ref || pa->ref_levels != L || pa->ref_quality != quality_error;
+    s->anybad = 0;
+    for (int j = 0; j <= L; j++) {
+        s->bad[j] = s->all || level_moved(pa, ci, s->T[j], j, s->tol);
+        s->anybad |= s->bad[j];
+        if (s->bad[j]) {
+            memcpy(pa->ref_T[j], s->T[j], sizeof s->T[j]);
+            pa->ref_q[j] = s->uq[j], pa->ref_rejected[j] = ci->uniform[j].rejected;
+        }
+    }
+    for (int j = 0; j <= L; j++) {
+        level_coefs(ci->profile, &ci->uniform[j], s->coef[j]);
+        s->ucost[j] = wss_model_object_ms(ci->profile, &ci->uniform[j]) * s->scale;
+        for (int k = 0; k < PLAY_ADAPT_TERMS; k++)
+            s->r[j][k] = pa->ref_T[j][k] != 0 ? s->T[j][k] / pa->ref_T[j][k] : 1.0;
+        s->qr[j] = pa->ref_q[j] != 0 ? s->uq[j] / pa->ref_q[j] : 1.0;
+    }
+    return 0;
+}
+
+/* Option i of pa->in priced from its cache entry (it is neither new nor
+ * reads a level in s->bad): its terms times the factors of the levels they
+ * came from, with this frame's profile. */
+static void price_cached(const PlayAdapt *pa, const WssAdaptControlInput *ci, const LevelState *s,
+                         int i, WssOption *out)
+{
+    const WssAdaptOption *o = &pa->in[i];
+    const PlayAdaptPrice *q = &pa->price[i];
+    *out = (WssOption){.level = o->level, .eps_t = o->eps_t, .triangles = (double)o->triangles};
+    if (q->exact) {
+        out->cost_ms = s->ucost[o->level];
+        out->quality = s->uq[o->level];
+        return;
+    }
+    double t[PLAY_ADAPT_TERMS];
+    for (int m = 0; m < PLAY_ADAPT_TERMS; m++)
+        t[m] = q->T[m] * term_factor(&q->info, s->r, s->tol, m);
+    t[5] = t[5] < t[4] ? t[5] : t[4];
+    if (o->view_dependent) {
+        /* the culled triangles from the twin, or pculled_vd
+         * (wss_adapt_control_workload): not one level's term times
+         * a constant, so made again */
+        const WssWorkload *dw = &ci->uniform[q->info.density];
+        const double F = (double)o->triangles;
+        const double Fc = (dw->F > 0 ? dw->Fc / dw->F : 0.0) * F;
+        double pc = ci->pculled_vd >= 0 ? ci->pculled_vd : dw->pculled;
+        if (q->twin_F > 0) {
+            const WssWorkload *tw = &ci->uniform[q->info.culled];
+            const double tc = (tw->F > 0 ? tw->Fc / tw->F : 0.0) * q->twin_F;
+            pc = (tw->pculled * (q->twin_F + tc) - (q->twin_F - F)) / (F + Fc);
+            pc = pc < 0 ? 0 : pc > 1 ? 1 : pc;
+        }
+        t[2] = (1.0 - pc) * (F + Fc);
+    }
+    out->cost_ms = terms_ms(s->coef[o->level], t) * s->scale;
+    out->quality = q->quality * s->qr[o->level];
 }
 
 /*
@@ -417,44 +519,14 @@ static double term_factor(const WssAdaptWorkloadInfo *f, double r[][PLAY_ADAPT_T
  * wss_model_object_ms, as wss_adapt_control_options); the uniform levels
  * always exactly. Unchanged workloads give exactly the prices from scratch.
  */
-static int price_options(PlayAdapt *pa, const WssAdaptControlInput *ci, int quality_error)
+static int price_options(PlayAdapt *pa, const WssAdaptControlInput *ci, int quality_error,
+                         const LevelState *s)
 {
-    if (!ci->profile || !ci->uniform || ci->max_level < 0 || ci->max_level > WSS_MAX_LEVELS)
-        return WSS_ERR_INVAL;
-    const int L = ci->max_level;
-    const double scale = ci->scale > 0 ? ci->scale : 1.0;
-    const double tol = pa->price_tol > 0 ? pa->price_tol : 0;
-    double T[WSS_MAX_LEVELS + 1][PLAY_ADAPT_TERMS];
-    for (int j = 0; j <= L; j++)
-        workload_terms(&ci->uniform[j], T[j]);
-    /* the uniform levels' own qualities (the quality rule's, whatever it is):
-     * an adapted option's follows its level's */
-    double uq[WSS_MAX_LEVELS + 1];
-    for (int j = 0; j <= L; j++) {
-        const WssAdaptOption key = {.level = j, .eps_t = 1.0};
-        const WssAdaptOption *t = wss_adapt_control_twin(ci, &key);
-        uq[j] = option_quality(pa, ci, t && t->eps_t == 1.0 ? t : &key, quality_error);
-    }
-    const int all = !pa->have_ref || pa->ref_levels != L || pa->ref_quality != quality_error;
-    int bad[WSS_MAX_LEVELS + 1];
-    for (int j = 0; j <= L; j++) {
-        bad[j] = all || level_moved(pa, ci, T[j], j, tol);
-        if (bad[j]) {
-            memcpy(pa->ref_T[j], T[j], sizeof T[j]);
-            pa->ref_q[j] = uq[j], pa->ref_rejected[j] = ci->uniform[j].rejected;
-        }
-    }
-    double r[WSS_MAX_LEVELS + 1][PLAY_ADAPT_TERMS], lr[WSS_MAX_LEVELS + 1][PLAY_ADAPT_TERMS];
-    double qr[WSS_MAX_LEVELS + 1], coef[WSS_MAX_LEVELS + 1][8], ucost[WSS_MAX_LEVELS + 1];
-    for (int j = 0; j <= L; j++) {
-        level_coefs(ci->profile, &ci->uniform[j], coef[j]);
-        ucost[j] = wss_model_object_ms(ci->profile, &ci->uniform[j]) * scale;
-        for (int k = 0; k < PLAY_ADAPT_TERMS; k++) {
-            r[j][k] = pa->ref_T[j][k] != 0 ? T[j][k] / pa->ref_T[j][k] : 1.0;
-            lr[j][k] = k >= 4 && k <= 5 && r[j][k] > 0 ? log(r[j][k]) : 0.0;
-        }
-        qr[j] = pa->ref_q[j] != 0 ? uq[j] / pa->ref_q[j] : 1.0;
-    }
+    const int L = s->L, all = s->all;
+    const int *bad = s->bad;
+    const double tol = s->tol;
+    const double (*r)[PLAY_ADAPT_TERMS] = s->r;
+    const double *qr = s->qr;
     int n = pa->nout_priced;
     if (all || !pa->order_valid) {
         /* the list changed: in its own order, sorted below */
@@ -470,35 +542,8 @@ static int price_options(PlayAdapt *pa, const WssAdaptControlInput *ci, int qual
         WssOption *out = &pa->priced[k];
         *out = (WssOption){.level = o->level, .eps_t = o->eps_t,
                            .triangles = (double)o->triangles};
-        if (!all && i < pa->fresh_from && q->exact) {
-            out->cost_ms = ucost[o->level];
-            out->quality = uq[o->level];
-            pa->reuses++;
-            continue;
-        }
-        if (!all && i < pa->fresh_from && !uses_level(q, o->level, bad)) {
-            double t[PLAY_ADAPT_TERMS];
-            for (int m = 0; m < PLAY_ADAPT_TERMS; m++)
-                t[m] = q->T[m] * term_factor(&q->info, r, lr, tol, m);
-            t[5] = t[5] < t[4] ? t[5] : t[4];
-            if (o->view_dependent) {
-                /* the culled triangles from the twin, or pculled_vd
-                 * (wss_adapt_control_workload): not one level's term times
-                 * a constant, so made again */
-                const WssWorkload *dw = &ci->uniform[q->info.density];
-                const double F = (double)o->triangles;
-                const double Fc = (dw->F > 0 ? dw->Fc / dw->F : 0.0) * F;
-                double pc = ci->pculled_vd >= 0 ? ci->pculled_vd : dw->pculled;
-                if (q->twin_F > 0) {
-                    const WssWorkload *tw = &ci->uniform[q->info.culled];
-                    const double tc = (tw->F > 0 ? tw->Fc / tw->F : 0.0) * q->twin_F;
-                    pc = (tw->pculled * (q->twin_F + tc) - (q->twin_F - F)) / (F + Fc);
-                    pc = pc < 0 ? 0 : pc > 1 ? 1 : pc;
-                }
-                t[2] = (1.0 - pc) * (F + Fc);
-            }
-            out->cost_ms = terms_ms(coef[o->level], t) * scale;
-            out->quality = q->quality * qr[o->level];
+        if (!all && i < pa->fresh_from && (q->exact || !uses_level(q, o->level, bad))) {
+            price_cached(pa, ci, s, i, out);
             pa->reuses++;
             continue;
         }
@@ -516,7 +561,7 @@ static int price_options(PlayAdapt *pa, const WssAdaptControlInput *ci, int qual
         /* kept relative to the levels' references (the factor the cache
          * would apply now taken off: 1 for the levels just priced) */
         for (int m = 0; m < PLAY_ADAPT_TERMS; m++) {
-            const double g = term_factor(&q->info, r, lr, tol, m);
+            const double g = term_factor(&q->info, r, tol, m);
             q->T[m] = g > 0 ? t[m] / g : t[m];
         }
         /* the quality of a view-dependent option is its static twin's; the
@@ -527,7 +572,7 @@ static int price_options(PlayAdapt *pa, const WssAdaptControlInput *ci, int qual
                                                                          : o;
         const double quality = option_quality(pa, ci, qo ? qo : o, quality_error);
         q->quality = qr[o->level] > 0 ? quality / qr[o->level] : quality;
-        out->cost_ms = wss_model_object_ms(ci->profile, &w) * scale;
+        out->cost_ms = wss_model_object_ms(ci->profile, &w) * s->scale;
         out->quality = quality;
         pa->pricings++;
     }
@@ -536,6 +581,118 @@ static int price_options(PlayAdapt *pa, const WssAdaptControlInput *ci, int qual
     pa->nout_priced = n;
     pa->fresh_from = pa->nin;
     pa->have_ref = 1, pa->order_valid = 1;
+    return n;
+}
+
+/* ------------------------------------------------------------ frontier */
+
+/* Widens [lo, hi] by now / ref; 0 when one of the two is 0 and the other
+ * not (no ratio: the frontier must be found again). */
+static int widen(double ref, double now, double *lo, double *hi)
+{
+    if (ref == 0 || now == 0)
+        return ref == now;
+    const double x = now / ref;
+    *lo = x < *lo ? x : *lo;
+    *hi = x > *hi ? x : *hi;
+    return 1;
+}
+
+/*
+ * 1 when the options given out last (the pruned and thinned frontier) must
+ * be found again among every option rather than priced alone. Every cost is
+ * a positive sum of the uniform levels' terms times the profile's constants
+ * (price_cached), so when each term of every level moved by a factor within
+ * [a, b] since the frontier was found, and each constant within [c, d],
+ * each option's cost moved by a factor within [ac, bd]: one option's cost
+ * against another's by at most bd / ac. A factor common to every cost (a
+ * drift scale, the object coming closer) and one common to every quality
+ * (pixels per unit) change neither the dominance nor the thinning. So the
+ * frontier stands while bd / ac and the qualities' spread stay within
+ * 1 + front_tol: an option left out is then dearer by at most that share,
+ * for no more quality, than one offered (the thinning to max options
+ * already spaces them (dearest / cheapest)^(1 / (max - 1)) apart). The bound
+ * holds for constants >= 0; a constant fitted below 0 (a term the
+ * calibration cannot tell from 0) loosens it by that term's share of the
+ * cost. Also found again: a new list, a level reference made again,
+ * another quality rule or room, and auto mode's added costs moving by
+ * more than front_tol.
+ */
+static int front_stale(const PlayAdapt *pa, const LevelState *s, int quality_error, int max,
+                       double add_list, double add_tri)
+{
+    const double tol = pa->front_tol;
+    if (!(tol > 0) || !(pa->price_tol > 0) || !pa->front_valid || s->all || s->anybad ||
+        !pa->order_valid || pa->fresh_from < pa->nin || max != pa->front_max ||
+        quality_error != pa->front_quality || s->L != pa->front_levels)
+        return 1;
+    if (fabs(add_list - pa->front_add[0]) > tol * pa->front_add[0] ||
+        fabs(add_tri - pa->front_add[1]) > tol * pa->front_add[1])
+        return 1;
+    double a = INFINITY, b = 0, c = INFINITY, d = 0, qa = INFINITY, qb = 0;
+    for (int j = 0; j <= s->L; j++) {
+        if (s->coef[j][7] != pa->front_coef[j][7])
+            return 1;
+        for (int k = 0; k < PLAY_ADAPT_TERMS; k++)
+            if (!widen(pa->front_T[j][k], s->T[j][k], &a, &b) ||
+                !widen(pa->front_coef[j][k], s->coef[j][k], &c, &d))
+                return 1;
+        if (!widen(pa->front_uq[j], s->uq[j], &qa, &qb))
+            return 1;
+    }
+    const double cost_spread = a <= b && c <= d ? (b * d) / (a * c) : 1.0;
+    const double q_spread = qa <= qb ? qb / qa : 1.0;
+    return cost_spread > 1 + tol || q_spread > 1 + tol;
+}
+
+/* The frontier just given out, and what it was found at (front_stale). */
+static void front_keep(PlayAdapt *pa, const LevelState *s, int quality_error, int max,
+                       double add_list, double add_tri)
+{
+    pa->nfront = pa->nout;
+    memcpy(pa->front_src, pa->out_src, (size_t)pa->nout * sizeof *pa->front_src);
+    memcpy(pa->front_T, s->T, sizeof s->T);
+    memcpy(pa->front_coef, s->coef, sizeof s->coef);
+    memcpy(pa->front_uq, s->uq, sizeof s->uq);
+    pa->front_add[0] = add_list, pa->front_add[1] = add_tri;
+    pa->front_max = max, pa->front_quality = quality_error, pa->front_levels = s->L;
+    pa->front_valid = pa->nout > 0;
+    pa->front_finds++;
+}
+
+/* The standing frontier priced alone (price_cached, the prices the full
+ * list would give them), cheapest first, dominated ones left out. */
+static int price_front(PlayAdapt *pa, const WssAdaptControlInput *ci, const LevelState *s,
+                       double add_list, double add_tri, WssOption *opt)
+{
+    int m = 0;
+    for (int k = 0; k < pa->nfront; k++) {
+        const int i = pa->front_src[k];
+        WssOption o;
+        price_cached(pa, ci, s, i, &o);
+        if (pa->in[i].view_dependent)
+            o.cost_ms += add_list + add_tri * (double)pa->in[i].triangles;
+        /* insertion in the controller's order (priced_before) */
+        int j = m;
+        for (; j > 0 && priced_before(&o, i, &opt[j - 1], pa->out_src[j - 1]); j--)
+            opt[j] = opt[j - 1], pa->out_src[j] = pa->out_src[j - 1];
+        opt[j] = o, pa->out_src[j] = i;
+        m++;
+    }
+    pa->reuses += m;
+    int n = 0;
+    double best = -INFINITY;
+    for (int k = 0; k < m; k++) {
+        if (opt[k].quality <= best)
+            continue;
+        if (n > 0 && opt[k].cost_ms == opt[n - 1].cost_ms)
+            n--;
+        best = opt[k].quality;
+        opt[n] = opt[k], pa->out_src[n] = pa->out_src[k];
+        n++;
+    }
+    pa->nout = n;
+    pa->front_hits++;
     return n;
 }
 
@@ -591,7 +748,16 @@ int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssA
     if (!c2.twins)
         c2.twins = pa->twins, c2.ntwins = pa->nstat;
     ci = &c2;
-    int n = price_options(pa, ci, quality_error);
+    LevelState s;
+    int rc = level_state(pa, ci, quality_error, &s);
+    if (rc)
+        return rc;
+    const double add_list = pa->price_overhead ? pa->vd_list_ms * pa->vd_rate : 0.0;
+    const double add_tri = pa->price_overhead && pa->vd_mesh_tris > 0
+        ? pa->vd_mesh_ms / pa->vd_mesh_tris : 0.0;
+    if (prune && !front_stale(pa, &s, quality_error, max, add_list, add_tri))
+        return price_front(pa, ci, &s, add_list, add_tri, opt);
+    int n = price_options(pa, ci, quality_error, &s);
     if (n < 0)
         return n;
     if (n == 0)
@@ -599,9 +765,7 @@ int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssA
     if (pa->price_overhead) {
         for (int k = 0; k < n; k++)
             if (pa->in[pa->src[k]].view_dependent)
-                pa->priced[k].cost_ms += pa->vd_list_ms * pa->vd_rate +
-                    (pa->vd_mesh_tris > 0 ? pa->vd_mesh_ms / pa->vd_mesh_tris : 0.0) *
-                    (double)pa->in[pa->src[k]].triangles;
+                pa->priced[k].cost_ms += add_list + add_tri * (double)pa->in[pa->src[k]].triangles;
         /* the added cost can reorder the list: cheapest first again */
         sort_priced(pa, n);
     }
@@ -636,9 +800,15 @@ int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssA
         pa->keep[t++] = pa->keep[m - 1];
         m = t;
     }
-    for (int k = 0; k < m; k++)
+    for (int k = 0; k < m; k++) {
         opt[k] = pa->priced[pa->keep[k]];
+        pa->out_src[k] = pa->src[pa->keep[k]];
+    }
     pa->nout = m;
+    if (prune)
+        front_keep(pa, &s, quality_error, max, add_list, add_tri);
+    else
+        pa->front_valid = 0;
     return m;
 }
 
@@ -646,7 +816,7 @@ const WssAdaptOption *play_adapt_source(const PlayAdapt *pa, int k)
 {
     if (!pa->a || k < 0 || k >= pa->nout)
         return NULL;
-    return &pa->in[pa->src[pa->keep[k]]];
+    return &pa->in[pa->out_src[k]];
 }
 
 /* ---------------------------------------------------------------- mesh */

@@ -42,6 +42,13 @@ typedef struct PlayAdaptPrice {
  * play_adapt.c: relative error below tol^2 / 8), else by their power law. */
 #define PLAY_ADAPT_PRICE_TOL 0.05
 
+/* Default tolerance of the standing frontier (PlayAdapt.front_tol): the
+ * options given out last are priced alone, not found again among every
+ * option, while no option's cost can have moved against another's, nor one
+ * quality against another, by more than this share (front_stale in
+ * play_adapt.c). */
+#define PLAY_ADAPT_FRONT_TOL 0.1
+
 typedef struct PlayAdapt {
     PlayAdaptMode mode;
     WssAdapt *a;
@@ -53,6 +60,7 @@ typedef struct PlayAdapt {
                                       view-dependent ones in every mode) */
     int nstat;
     WssAdaptOption *twins;         /* the same by level, then eps_t (the pricing's twins) */
+    int utwin[WSS_MAX_LEVELS + 1]; /* index in twins of each level's eps_t = 1 (-1: none) */
     WssAdaptOption *vd;            /* view-dependent options, listed for vd_view */
     int nvd, have_vd;
     WssAdaptParams vd_view;
@@ -64,6 +72,7 @@ typedef struct PlayAdapt {
     WssOption *priced;             /* ... priced, cheapest first */
     int *src;                      /* index into `in` of each priced option */
     int *keep;                     /* index into `priced` of each option given out */
+    int *out_src;                  /* index into `in` of each option given out */
     int nout;
     int cap;                       /* room of in, priced, src, keep */
     /* the drawn mesh of the last play_adapt_mesh that built one */
@@ -103,6 +112,19 @@ typedef struct PlayAdapt {
     PlayAdaptPrice *price;         /* per option of `in` */
     int nout_priced;               /* options priced (those within max_level) */
     int64_t pricings, reuses;      /* options priced from scratch, and by the cache */
+    /* The standing frontier (with prune): the options last given out, found
+     * among every option, are priced alone on later frames while the
+     * uniform levels' terms, the profile's constants and the qualities
+     * moved against each other by at most front_tol since (front_stale in
+     * play_adapt.c); front_tol 0 or price_tol 0: every frame finds it. */
+    double front_tol;              /* PLAY_ADAPT_FRONT_TOL after play_adapt_open */
+    int front_valid, nfront, front_max, front_quality, front_levels;
+    int *front_src;                /* index into `in` of each option of the frontier */
+    double front_T[WSS_MAX_LEVELS + 1][PLAY_ADAPT_TERMS];
+    double front_coef[WSS_MAX_LEVELS + 1][8];
+    double front_uq[WSS_MAX_LEVELS + 1];
+    double front_add[2];           /* auto mode's added costs then (listing, per triangle) */
+    int64_t front_finds, front_hits; /* frames that found the frontier, and that priced it alone */
     /* --quality detail: the error each static option removes (world units^3,
      * wss_adapt_errors_removed), parallel to twins, and this frame's screen
      * scale (pixels per object unit, set by the player before each
@@ -167,7 +189,12 @@ void play_adapt_view(const WssCamera *cam, const float model[16], WssAdaptParams
  * (rebuilds and lag checks of view-dependent meshes so far, per triangle,
  * times its triangles), and while the object has been drawn without view
  * dependence for 8 frames the counts are listed at most every 8th frame (so
- * choosing static saves the listing too). Returns the count written
+ * choosing static saves the listing too). With prune, the options given
+ * out stand as the frontier on later frames, priced alone (by the cache, as
+ * the whole list would price them), while the uniform levels' terms, the
+ * profile's constants and the qualities move against each other by at most
+ * front_tol (a factor common to all of them changes no choice); else every
+ * option is priced and the frontier found again. Returns the count written
  * (at most max) or a negative code; play_adapt_source maps them back.
  */
 int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssAdaptParams *view,

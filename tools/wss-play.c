@@ -128,6 +128,8 @@ typedef struct Player {
     WssAdaptControlInput *aci;
     WssAdaptParams *view;
     int adapt_on;
+    int view_needed;              /* 1: view-dependent options (silhouette, auto): the view
+                                     made every frame */
     float *(*offset)[WSS_MAX_LEVELS + 1]; /* per object and level j >= 1: how far the level
                                      strays from each base triangle
                                      (wss_estimate_surface_offsets), the margin of the
@@ -313,7 +315,7 @@ static void frame_setup(Player *pl, int f)
     for (int i = 0; i < sc->nobj; i++) {
         pl->present[i] = wss_scene_object_present(&sc->obj[i], f);
         wss_scene_object_model(&sc->obj[i], f, pl->model[i]);
-        if (pl->view)
+        if (pl->view && pl->view_needed)
             play_adapt_view(&pl->cam, pl->model[i], &pl->view[i]);
     }
 }
@@ -665,6 +667,7 @@ int main(int argc, char **argv)
                               sc.obj[i].name, play_adapt_mode_name((PlayAdaptMode)op.adapt),
                               wss_strerror(rc));
         pl.adapt_on = 1;
+        pl.view_needed = op.adapt == PLAY_ADAPT_SILHOUETTE || op.adapt == PLAY_ADAPT_AUTO;
         for (int i = 0; i < nobj; i++)
             pl.ad[i].price_overhead = op.adapt == PLAY_ADAPT_AUTO;
         pl.prune = op.kind == WSS_CONTROL_PREDICTIVE;
@@ -1030,11 +1033,14 @@ int main(int argc, char **argv)
                     ad_frames ? 100.0 * ad_within / ad_frames : 0,
                     ad_frames ? 100 * ad_err / ad_frames : 0);
         if (op.adapt != PLAY_ADAPT_UNIFORM) {
-            int64_t pr = 0, re = 0;
-            for (int i = 0; i < nobj; i++)
+            int64_t pr = 0, re = 0, ff = 0, fh = 0;
+            for (int i = 0; i < nobj; i++) {
                 pr += pl.ad[i].pricings, re += pl.ad[i].reuses;
-            fprintf(sum, "%s: options priced from scratch %lld times, from the cache %lld times\n",
-                    tool, (long long)pr, (long long)re);
+                ff += pl.ad[i].front_finds, fh += pl.ad[i].front_hits;
+            }
+            fprintf(sum, "%s: options priced from scratch %lld times, from the cache %lld times; "
+                         "the frontier found %lld times, priced alone %lld times\n",
+                    tool, (long long)pr, (long long)re, (long long)ff, (long long)fh);
         }
         if (op.adapt != PLAY_ADAPT_UNIFORM) {
             int64_t lists = 0, builds = 0, rebuilds = 0;

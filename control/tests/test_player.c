@@ -259,6 +259,107 @@ static void test_knapsack(void)
     }
 }
 
+/* The knapsack as a plain reference: the same greedy walk and pairwise
+ * exchanges, every pair of options visited (wss_knapsack_greedy skips the
+ * partners whose best gain or least cost change cannot beat the best pair
+ * found; it must choose exactly the same). */
+static double knapsack_reference(const WssOptionList *lists, int n, double capacity_ms, int *choice)
+{
+    double q = 0, left = capacity_ms;
+    for (int i = 0; i < n; i++) {
+        choice[i] = lists[i].n > 0 ? 0 : -1;
+        if (lists[i].n > 0)
+            q += lists[i].opt[0].quality, left -= lists[i].opt[0].cost_ms;
+    }
+    for (;;) {
+        int bi = -1, bj = -1;
+        double best = 0, best_dq = 0;
+        for (int i = 0; i < n; i++) {
+            if (choice[i] < 0)
+                continue;
+            const WssOption *cur = &lists[i].opt[choice[i]];
+            for (int j = choice[i] + 1; j < lists[i].n; j++) {
+                const WssOption *o = &lists[i].opt[j];
+                double dq = o->quality - cur->quality, dc = o->cost_ms - cur->cost_ms;
+                if (dq <= 0 || dc > left)
+                    continue;
+                double ratio = dc > 0 ? dq / dc : INFINITY;
+                if (bi < 0 || ratio > best || (ratio == best && dq > best_dq))
+                    bi = i, bj = j, best = ratio, best_dq = dq;
+            }
+        }
+        if (bi < 0)
+            break;
+        left -= lists[bi].opt[bj].cost_ms - lists[bi].opt[choice[bi]].cost_ms;
+        q += best_dq;
+        choice[bi] = bj;
+    }
+    for (int round = 0; round < 4 * n + 4; round++) {
+        int bi = -1, bj = -1, bk = -1, bl = -1;
+        double best_dq = 1e-12;
+        for (int i = 0; i < n; i++) {
+            if (choice[i] < 0)
+                continue;
+            const WssOption *ci = &lists[i].opt[choice[i]];
+            for (int j = 0; j < lists[i].n; j++) {
+                double dqi = lists[i].opt[j].quality - ci->quality;
+                double dci = lists[i].opt[j].cost_ms - ci->cost_ms;
+                for (int k = 0; k < n; k++) {
+                    if (k == i || choice[k] < 0)
+                        continue;
+                    const WssOption *ck = &lists[k].opt[choice[k]];
+                    for (int l = 0; l < lists[k].n; l++) {
+                        double dq = dqi + lists[k].opt[l].quality - ck->quality;
+                        double dc = dci + lists[k].opt[l].cost_ms - ck->cost_ms;
+                        if (dq > best_dq && dc <= left)
+                            bi = i, bj = j, bk = k, bl = l, best_dq = dq;
+                    }
+                }
+            }
+        }
+        if (bi < 0)
+            break;
+        left -= lists[bi].opt[bj].cost_ms - lists[bi].opt[choice[bi]].cost_ms;
+        left -= lists[bk].opt[bl].cost_ms - lists[bk].opt[choice[bk]].cost_ms;
+        q += best_dq;
+        choice[bi] = bj, choice[bk] = bl;
+    }
+    return q;
+}
+
+/* Random lists like the player's (cheapest first; qualities mostly rising,
+ * some falling, some equal), up to 16 objects of up to 12 options, and
+ * lists with equal costs: the same choice and quality as the reference. */
+static void test_knapsack_reference(void)
+{
+    static WssOption opt[16][12];
+    WssOptionList ll[16];
+    int differ = 0;
+    for (int it = 0; it < 3000; it++) {
+        const int n = 1 + (int)(16 * uniform());
+        for (int i = 0; i < n; i++) {
+            const int m = 1 + (int)(12 * uniform());
+            double cost = 0.01 + 0.5 * uniform(), qual = 100 * uniform();
+            ll[i].n = m, ll[i].opt = opt[i];
+            for (int j = 0; j < m; j++) {
+                opt[i][j] = (WssOption){ j, 1.0, cost, qual, 0 };
+                cost *= it % 7 == 0 && uniform() < 0.3 ? 1.0 : 1 + 2.5 * uniform();
+                const double u = uniform();
+                qual += u < 0.2 ? -20 * uniform() : u < 0.3 ? 0 : 500 * uniform();
+            }
+        }
+        const double cap = 8 * uniform();
+        int a[16], b[16];
+        const double qa = wss_knapsack_greedy(ll, n, cap, a);
+        const double qb = knapsack_reference(ll, n, cap, b);
+        int same = qa == qb;
+        for (int i = 0; i < n; i++)
+            same &= a[i] == b[i];
+        differ += !same;
+    }
+    CHECK(differ == 0);
+}
+
 /* ---------------------------------------------------------- controllers */
 
 typedef struct Synth {
@@ -340,6 +441,19 @@ static void test_hysteresis(void)
     }
 }
 
+/* One object: (level, eps_t) = (3, 0), (0, 1), (2, 0.5), (2, 1), (2, 1),
+ * (3, 1), cheapest first. */
+static int mixed_options(void *user, int i, WssOption *opt, int max)
+{
+    (void)user, (void)i;
+    static const WssOption o[6] = { { 3, 0.0, 0.9, 0, 0 }, { 0, 1.0, 1.0, 0, 0 },
+                                    { 2, 0.5, 2.0, 1, 0 }, { 2, 1.0, 3.0, 2, 0 },
+                                    { 2, 1.0, 3.5, 2, 0 }, { 3, 1.0, 5.0, 3, 0 } };
+    const int n = max < 6 ? max : 6;
+    memcpy(opt, o, (size_t)n * sizeof *opt);
+    return n;
+}
+
 static void test_reactive_fixed(void)
 {
     WssControlSettings s;
@@ -399,6 +513,15 @@ static void test_reactive_fixed(void)
     CHECK(wss_controller_choose(c, synth_options, &sy, present, 0.5, 0, ch, &ci) == 0);
     CHECK(ch[0] == 1 && ch[1] == 2);
     wss_controller_close(c);
+    s.fixed_levels = NULL;
+    /* a non-uniform list whose cheapest option is a higher level's (the base
+     * mesh at level 3, eps_t 0): the fixed controller still takes the level
+     * asked for, at its highest eps_t, the cheaper of equals */
+    s.fixed_level = 2;
+    CHECK(wss_controller_open(&c, &s, 1) == 0);
+    CHECK(wss_controller_choose(c, mixed_options, NULL, NULL, 0.5, 0, ch, &ci) == 0);
+    CHECK(ch[0] == 3);
+    wss_controller_close(c);
     s.budget_ms = -1;
     CHECK(wss_controller_open(&c, &s, 2) == WSS_ERR_INVAL);
 }
@@ -453,6 +576,7 @@ int main(void)
     test_parse_bad();
     test_interpolation();
     test_knapsack();
+    test_knapsack_reference();
     test_hysteresis();
     test_margin();
     test_reactive_fixed();

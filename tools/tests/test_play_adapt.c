@@ -353,6 +353,158 @@ static void check_cache(PlayAdaptMode mode, const PlayObject *po, const WssCamer
     play_adapt_close(&ref);
 }
 
+/* The standing frontier (front_stale, price_front) against the lists found
+ * from scratch, pruned as the predictive controller takes them, over frames
+ * whose workloads, profile and pixel scale move: (a) every option given out
+ * is priced as from scratch (within the cache's tolerance, the uniform
+ * levels exactly), cheapest first with rising quality; (b) a factor common
+ * to every term of every level, to the profile and to the qualities keeps
+ * the frontier, and it is then exactly the list from scratch; (c) moves
+ * within front_tol keep it (priced alone), a move beyond finds it again, and
+ * the list is then the list from scratch option for option; (d) front_tol 0
+ * with price_tol 0 gives the lists from scratch bit for bit. */
+static int find_option(const PlayAdapt *pa, int n, const WssAdaptOption *o)
+{
+    for (int i = 0; i < n; i++) {
+        const WssAdaptOption *p = play_adapt_source(pa, i);
+        if (p && p->level == o->level && p->eps_t == o->eps_t &&
+            p->view_dependent == o->view_dependent && p->triangles == o->triangles)
+            return i;
+    }
+    return -1;
+}
+
+static void check_front(PlayAdaptMode mode, const PlayObject *po, const WssCamera *cam,
+                        const WssWorkload *uni0)
+{
+    const char *name = play_adapt_mode_name(mode);
+    PlayAdapt pa, ref, zero;
+    CHECK(play_adapt_open(&pa, mode, po) == 0 && play_adapt_open(&ref, mode, po) == 0 &&
+              play_adapt_open(&zero, mode, po) == 0, "open");
+    zero.front_tol = 0, zero.price_tol = 0;
+    WssAdaptParams view;
+    play_adapt_view(cam, NULL, &view);
+    WssDeviceProfile prof;
+    make_profile(&prof);
+    WssWorkload uni[LEVELS + 1];
+    memcpy(uni, uni0, sizeof uni);
+    WssAdaptControlInput ci;
+    wss_adapt_control_default_input(&ci);
+    ci.profile = &prof, ci.uniform = uni, ci.max_level = LEVELS;
+    static WssOption a[64], b[64], z[64], zr[64];
+    const double px0 = play_pixels_per_unit(cam, 480, NULL, po->lv[0].bounds);
+    uint32_t seed = 777;
+    int held_common = 0, held_small = 0, found_big = 0;
+    for (int j = 0; j <= LEVELS; j++)
+        uni[j].Vc = 0.3 * uni[j].V;
+    double px = px0;
+    for (int f = 0; f < 24; f++) {
+        /* from the last frame's: f % 3 == 0, one factor on everything (up and
+         * down in turn); 1, each term of each level its own, within 0.4%;
+         * 2, one level's pixels by 30% */
+        const int kind = f % 3;
+        const double g = (f / 3) % 2 ? 1 / 1.06 : 1.06;
+        if (kind == 0 && f > 0) {
+            /* every term times g: the meshes' V and F stay, so V + Vc,
+             * (1 - pclipped) V and the set-up triangles are scaled through
+             * Vc, pclipped and pculled */
+            for (int j = 0; j <= LEVELS; j++) {
+                WssWorkload *w = &uni[j];
+                w->Vc = g * (w->V + w->Vc) - w->V;
+                w->pclipped = 1 - g * (1 - w->pclipped);
+                w->pculled = 1 - g * (1 - w->pculled);
+                w->Fd *= g, w->S *= g, w->Sd *= g, w->P *= g;
+            }
+            prof.tmp.value *= g, prof.tvl.value *= g, prof.tl.value *= g;
+            prof.trf[WSS_MODE_SMOOTH].value *= g, prof.trd[WSS_MODE_SMOOTH].value *= g;
+            prof.trs[WSS_MODE_SMOOTH].value *= g, prof.trn[WSS_MODE_SMOOTH].value *= g;
+            prof.trp[WSS_MODE_SMOOTH].value *= g;
+            px *= g;
+        } else if (f > 0) {
+            for (int j = 0; j <= LEVELS; j++) {
+                double h[6];
+                for (int k = 0; k < 6; k++) {
+                    seed = seed * 1103515245u + 12345u;
+                    h[k] = 1 + 0.004 * ((double)(seed >> 16) / 32768.0 - 1);
+                }
+                uni[j].Vc *= h[0], uni[j].Fc *= h[1], uni[j].Fd *= h[2];
+                uni[j].S *= h[3], uni[j].Sd *= h[4], uni[j].P *= h[5];
+            }
+            if (kind == 2)
+                uni[f % (LEVELS + 1)].P *= 1.3;
+        }
+        pa.px_per_unit = ref.px_per_unit = zero.px_per_unit = px;
+        const int64_t finds = pa.front_finds, hits = pa.front_hits;
+        const int na = play_adapt_options(&pa, &ci, &view, PLAY_QUALITY_DETAIL, 1, a, 8);
+        ref.have_ref = 0;
+        const int nb = play_adapt_options(&ref, &ci, &view, PLAY_QUALITY_DETAIL, 1, b, 8);
+        CHECK(na > 1 && nb > 1, "%s: frame %d: %d and %d options", name, f, na, nb);
+        /* (a) */
+        static WssOption all[2048];
+        ref.have_ref = 0;
+        const int nall = play_adapt_options(&ref, &ci, &view, PLAY_QUALITY_DETAIL, 0, all, 2048);
+        for (int k = 0; k < na; k++) {
+            if (k > 0)
+                CHECK(a[k].cost_ms > a[k - 1].cost_ms && a[k].quality > a[k - 1].quality,
+                      "%s: frame %d: not cheapest first with rising quality at %d", name, f, k);
+            const WssAdaptOption *o = play_adapt_source(&pa, k);
+            const int m = o ? find_option(&ref, nall, o) : -1;
+            CHECK(m >= 0, "%s: frame %d: option %d not in the list from scratch", name, f, k);
+            if (m < 0)
+                continue;
+            const double e = fabs(a[k].cost_ms - all[m].cost_ms) / all[m].cost_ms;
+            const double eq = fabs(a[k].quality - all[m].quality) / (fabs(all[m].quality) + 1e-300);
+            CHECK(e <= 1e-3 && eq <= 1e-9, "%s: frame %d: option %d priced %.3g (quality %.3g) "
+                  "off", name, f, k, e, eq);
+            if (o->eps_t == 1.0 && !o->view_dependent)
+                CHECK(a[k].cost_ms == all[m].cost_ms, "%s: uniform level %d not exact", name,
+                      o->level);
+        }
+        /* the options of the pruned list from scratch, in its order */
+        ref.have_ref = 0;
+        play_adapt_options(&ref, &ci, &view, PLAY_QUALITY_DETAIL, 1, b, 8);
+        int same = na == nb;
+        for (int k = 0; k < na && same; k++) {
+            const WssAdaptOption *o = play_adapt_source(&pa, k), *p = play_adapt_source(&ref, k);
+            same = o->level == p->level && o->eps_t == p->eps_t &&
+                   o->view_dependent == p->view_dependent && o->triangles == p->triangles &&
+                   fabs(a[k].cost_ms - b[k].cost_ms) <= 1e-3 * b[k].cost_ms;
+        }
+        const int held = pa.front_hits > hits, found = pa.front_finds > finds;
+        CHECK(held + found == 1, "%s: frame %d: held %d found %d", name, f, held, found);
+        if (kind == 1 && f > 3)
+            CHECK(held, "%s: frame %d: moves within 0.4%% found the frontier again", name, f);
+        if (f > 0 && kind == 0) {
+            /* (b); a view-dependent option's set-up triangles mix its
+             * twin's culling with the triangles it drops, so for those the
+             * factor is not common and only the rule is asked */
+            CHECK(held && (same || mode != PLAY_ADAPT_CURVATURE), "%s: frame %d: a common factor: "
+                  "held %d, same %d", name, f, held, same);
+            held_common += held;
+        }
+        if (kind == 1 && f > 3)
+            held_small += held;
+        if (kind == 2) {
+            /* (c): a level's pixels against the others' by 30% */
+            CHECK(found && same, "%s: frame %d: a 30%% move: found %d, same %d", name, f, found,
+                  same);
+            found_big += found;
+        }
+        /* (d) */
+        const int nz = play_adapt_options(&zero, &ci, &view, PLAY_QUALITY_DETAIL, 1, z, 8);
+        ref.have_ref = 0;
+        const int nzr = play_adapt_options(&ref, &ci, &view, PLAY_QUALITY_DETAIL, 1, zr, 8);
+        CHECK(same_list(z, nz, zr, nzr), "%s: frame %d: front_tol 0 differs from scratch", name,
+              f);
+    }
+    CHECK(held_common > 0 && held_small > 0 && found_big > 0 && zero.front_hits == 0,
+          "%s: held %d (common) %d (small), found %d, zero tolerance held %lld", name,
+          held_common, held_small, found_big, (long long)zero.front_hits);
+    play_adapt_close(&pa);
+    play_adapt_close(&ref);
+    play_adapt_close(&zero);
+}
+
 int main(void)
 {
     WssMesh m = {0};
@@ -433,6 +585,8 @@ int main(void)
     check_cache(PLAY_ADAPT_CURVATURE, &po, &cam, uni);
     check_cache(PLAY_ADAPT_SILHOUETTE, &po, &cam, uni);
     check_cache(PLAY_ADAPT_AUTO, &po, &cam, uni);
+    check_front(PLAY_ADAPT_CURVATURE, &po, &cam, uni);
+    check_front(PLAY_ADAPT_SILHOUETTE, &po, &cam, uni);
     for (int i = 0; i <= LEVELS; i++)
         uni[i].Vc = 0, uni[i].Fc = 0, uni[i].pclipped = 0;
     const int64_t far_vd = check_mode(PLAY_ADAPT_SILHOUETTE, &po, &cam, &ci);

@@ -144,6 +144,20 @@ int wss_adapt_control_workload_info(const WssAdaptControlInput *ci, const WssAda
         const double culled = tw->pculled * (tF + tc) - (tF - F);
         const double pc = culled / (F + w->Fc);
         w->pculled = pc < 0 ? 0 : pc > 1 ? 1 : pc;
+        /* Likewise the vertices outside the frustum, which are not lit: the
+         * twin's at that level's fraction, less those dropped. A patch is
+         * dropped when it lies outside the frustum or faces away, so the
+         * kept vertices are mostly inside; the uniform fraction priced the
+         * near view of Table 1 (bunny00, level 3) at 90% clipped against
+         * 45% counted, a fifth of the lit vertices. Exact where nothing
+         * outside is dropped (the whole object in view: both 0), low where
+         * back-facing patches inside the frustum are dropped too. */
+        const double tV = (double)twin->vertices;
+        if (tV >= V && V > 0) {
+            const double clipped = tw->pclipped * tV - (tV - V);
+            const double pv = clipped / V;
+            w->pclipped = pv < 0 ? 0 : pv > 1 ? 1 : pv;
+        }
     }
     w->S = S, w->P = P, w->Sd = Sd < S ? Sd : S;
     return 0;

@@ -52,9 +52,10 @@ typedef struct WssAdaptControlInput {
                                         highest eps_t not above its own) instead of
                                         pculled_vd: the triangles it drops are back-facing or
                                         outside the view, which the twin would have culled,
-                                        so culled = max(0, twin culled - dropped); and its
-                                        spans and pixels are the twin's (what is seen is
-                                        refined alike) */
+                                        so culled = max(0, twin culled - dropped), and
+                                        likewise its vertices outside the frustum
+                                        (pclipped); and its spans and pixels are the twin's
+                                        (what is seen is refined alike) */
     int ntwins;
 } WssAdaptControlInput;
 
@@ -85,7 +86,8 @@ typedef struct WssAdaptWorkloadInfo {
     int span_lo, span_hi;/* S and Sd: between these two levels ... */
     double span_t;       /* ... at this power-law weight (0: span_lo's) */
     int pixels;          /* P: the option's level, or the base mesh's (eps' rule) */
-    int culled;          /* pculled: density, or the level of the static twin's density */
+    int culled;          /* pculled (and, view-dependent, pclipped): density, or the level
+                            of the static twin's density */
 } WssAdaptWorkloadInfo;
 
 /* wss_adapt_control_workload, also saying in *info (if not NULL) which

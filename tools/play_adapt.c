@@ -497,6 +497,13 @@ static void price_cached(const PlayAdapt *pa, const WssAdaptControlInput *ci, co
             const double tc = (tw->F > 0 ? tw->Fc / tw->F : 0.0) * q->twin_F;
             pc = (tw->pculled * (q->twin_F + tc) - (q->twin_F - F)) / (F + Fc);
             pc = pc < 0 ? 0 : pc > 1 ? 1 : pc;
+            /* and the lit vertices: the twin's clipped ones less those dropped */
+            const double V = (double)o->vertices;
+            if (q->twin_V >= V && V > 0) {
+                double pv = (tw->pclipped * q->twin_V - (q->twin_V - V)) / V;
+                pv = pv < 0 ? 0 : pv > 1 ? 1 : pv;
+                t[1] = (1.0 - pv) * V;
+            }
         }
         t[2] = (1.0 - pc) * (F + Fc);
     }
@@ -558,6 +565,7 @@ static int price_options(PlayAdapt *pa, const WssAdaptControlInput *ci, int qual
         const WssAdaptOption *tw = o->view_dependent ? wss_adapt_control_twin(ci, o) : NULL;
         q->twin_F = tw && tw->triangles >= o->triangles && o->triangles > 0 ? (double)tw->triangles
                                                                              : 0;
+        q->twin_V = q->twin_F > 0 ? (double)tw->vertices : 0;
         /* kept relative to the levels' references (the factor the cache
          * would apply now taken off: 1 for the levels just priced) */
         for (int m = 0; m < PLAY_ADAPT_TERMS; m++) {
@@ -731,6 +739,12 @@ int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssA
     }
     if (want_vd)
         pa->vd_rate = 0.9 * pa->vd_rate + 0.1 * listed;
+    if (want_vd && view && pa->price_overhead) {
+        const int moved = pa->have_move && view_moved(&pa->move_view, view, pa->centre, pa->radius);
+        if (moved || !pa->have_move)
+            pa->move_view = *view, pa->have_move = 1;
+        pa->move_rate = 0.9 * pa->move_rate + 0.1 * moved;
+    }
     if (listed || !pa->in_valid) {
         pa->nin = 0;
         for (int i = 0; i < pa->nstat && pa->mode != PLAY_ADAPT_SILHOUETTE; i++)
@@ -752,9 +766,19 @@ int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssA
     int rc = level_state(pa, ci, quality_error, &s);
     if (rc)
         return rc;
-    const double add_list = pa->price_overhead ? pa->vd_list_ms * pa->vd_rate : 0.0;
-    const double add_tri = pa->price_overhead && pa->vd_mesh_tris > 0
-        ? pa->vd_mesh_ms / pa->vd_mesh_tris : 0.0;
+    /* auto mode: a view-dependent option's own cost a frame, add_list +
+     * add_tri x its triangles: listed and rebuilt at the rate the view
+     * moves, kept (lag check) otherwise. Measured on the frames that drew
+     * view dependence, the rate on every frame: before, the mean time of
+     * the frames that drew it per triangle was charged to every frame, so
+     * one rebuild in Table 1's near view (0.32 ms for 3,968 triangles, the
+     * view then still for 20 frames) priced it out for the rest of the run. */
+    const double rate = pa->move_rate;
+    const double add_list = pa->price_overhead
+        ? pa->vd_list_ms * rate + (pa->vd_checks ? pa->vd_check_ms / (double)pa->vd_checks : 0.0)
+        : 0.0;
+    const double add_tri = pa->price_overhead && pa->vd_build_tris > 0
+        ? pa->vd_build_ms / pa->vd_build_tris * rate : 0.0;
     if (prune && !front_stale(pa, &s, quality_error, max, add_list, add_tri))
         return price_front(pa, ci, &s, add_list, add_tri, opt);
     int n = price_options(pa, ci, quality_error, &s);
@@ -838,12 +862,18 @@ int play_adapt_mesh(PlayAdapt *pa, const PlayObject *po, const WssAdaptOption *o
 {
     if (!(pa->price_overhead && o && o->view_dependent))
         return adapt_mesh(pa, po, o, view, textured, mobile, m, rebuilt);
-    /* auto mode: what a view-dependent mesh costs a frame, rebuilds and lag
-     * checks included, per triangle drawn (play_adapt_options prices it) */
+    /* auto mode: what a view-dependent mesh costs, a rebuild per triangle
+     * and a frame that keeps it (play_adapt_options prices them) */
     const double t0 = thread_ms();
     const int rc = adapt_mesh(pa, po, o, view, textured, mobile, m, rebuilt);
-    pa->vd_mesh_ms += thread_ms() - t0;
-    pa->vd_mesh_tris += (double)(o->triangles > 0 ? o->triangles : 1);
+    const double ms = thread_ms() - t0;
+    if (*rebuilt) {
+        pa->vd_build_ms += ms;
+        pa->vd_build_tris += (double)(o->triangles > 0 ? o->triangles : 1);
+    } else {
+        pa->vd_check_ms += ms;
+        pa->vd_checks++;
+    }
     return rc;
 }
 

@@ -34,6 +34,7 @@ typedef struct PlayAdaptPrice {
     WssAdaptWorkloadInfo info;     /* the levels its terms came from */
     double twin_F;                 /* > 0: view-dependent, culling as its static twin of
                                       this many triangles */
+    double twin_V;                 /* ... and clipping as the twin's vertices (its count) */
     int exact;                     /* 1: a uniform level (eps_t 1, static): priced exactly */
 } PlayAdaptPrice;
 
@@ -83,14 +84,22 @@ typedef struct PlayAdapt {
     int32_t buf_nv;
     int64_t builds, rebuilds;      /* meshes asked for, and those rebuilt */
     /* auto mode's price of view dependence itself (price_overhead 1, set by the
-     * player; 0 by default, which keeps the lists deterministic): the
-     * measured cost of listing the view-dependent counts, per frame */
+     * player; 0 by default, which keeps the lists deterministic): what
+     * listing the counts and keeping a view-dependent mesh cost a frame,
+     * from measured times and the rate at which the view moves */
     int price_overhead;
     double vd_list_ms;             /* running mean of one listing's time */
     double vd_rate;                /* running mean of listings per frame */
-    double vd_mesh_ms, vd_mesh_tris; /* time of play_adapt_mesh on view-dependent options
-                                      (rebuilds and lag checks) and their triangles, summed
-                                      (price_overhead only) */
+    double vd_build_ms, vd_build_tris; /* view-dependent meshes rebuilt: time and
+                                      triangles, summed (price_overhead only) */
+    double vd_check_ms;            /* ... and kept: time summed over vd_checks frames */
+    int64_t vd_checks;
+    WssAdaptParams move_view;      /* the view at the last move (view_moved) */
+    int have_move;
+    double move_rate;              /* running mean of frames whose view moved by more than
+                                      half WSS_ADAPT_LAG_ANGLE since the last such frame:
+                                      the rate a view-dependent mesh is listed and rebuilt
+                                      at, whatever is drawn */
     int static_streak;             /* frames drawn in a row without view dependence */
     int since_list;                /* frames since the last listing */
     /* The pricing cache (play_adapt_options, price_options in play_adapt.c):
@@ -184,10 +193,12 @@ void play_adapt_view(const WssCamera *cam, const float model[16], WssAdaptParams
  * view-dependent option gets the quality of the static option it refines the
  * visible surface like (same level, highest eps_t not above its own): it
  * draws the same triangles where they are seen. With price_overhead, each
- * view-dependent option also costs the expected listing time per frame
- * (vd_list_ms x vd_rate) and the measured cost of its mesh a frame
- * (rebuilds and lag checks of view-dependent meshes so far, per triangle,
- * times its triangles), and while the object has been drawn without view
+ * view-dependent option also costs what keeping it costs a frame: the
+ * listing and a rebuild of its triangles (the measured time of one listing,
+ * and of a rebuild per triangle) at the rate the view moves (move_rate,
+ * counted every frame whatever is drawn, so a cost learned from one frame's
+ * rebuild is not charged to every frame), and the measured time of a frame
+ * that keeps the mesh (its lag check); and while the object has been drawn without view
  * dependence for 8 frames the counts are listed at most every 8th frame (so
  * choosing static saves the listing too). With prune, the options given
  * out stand as the frontier on later frames, priced alone (by the cache, as

@@ -116,6 +116,46 @@ int main(void)
         vd++;
     }
     CHECK(vd > 0, "no view-dependent option");
+    /* With the static twins: a view-dependent option's culled triangles and
+     * clipped vertices are the twin's (at its density level's fractions)
+     * less those it drops, never below 0; in full view (no vertex clipped)
+     * none is clipped. */
+    WssAdaptOption twins[1024];
+    const int nt = wss_adapt_options(a, NULL, LEVELS, twins, 1024);
+    for (int i = 1; i < nt; i++)
+        for (int j = i; j > 0 && (twins[j].level < twins[j - 1].level ||
+                                  (twins[j].level == twins[j - 1].level &&
+                                   twins[j].eps_t < twins[j - 1].eps_t)); j--) {
+            const WssAdaptOption t = twins[j];
+            twins[j] = twins[j - 1], twins[j - 1] = t;
+        }
+    WssAdaptControlInput tci = by_tri;
+    tci.twins = twins, tci.ntwins = nt;
+    int checked = 0;
+    for (int pass = 0; pass < 2; pass++) {
+        for (int j = 0; j <= LEVELS; j++)
+            uni[j].pclipped = pass ? 0.8 : 0.0;
+        for (int i = 0; i < n; i++) {
+            if (!in[i].view_dependent)
+                continue;
+            const WssAdaptOption *t = wss_adapt_control_twin(&tci, &in[i]);
+            WssWorkload w, tw;
+            WssAdaptWorkloadInfo info;
+            CHECK(t && wss_adapt_control_workload_info(&tci, &in[i], &w, &info) == 0, "twin");
+            if (!t || t->triangles < in[i].triangles || t->vertices < in[i].vertices)
+                continue;
+            CHECK(wss_adapt_control_workload(&tci, t, &tw) == 0, "twin workload");
+            const double clipped = uni[info.culled].pclipped * (double)t->vertices -
+                                   (double)(t->vertices - in[i].vertices);
+            const double want = clipped > 0 ? clipped / (double)in[i].vertices : 0.0;
+            CHECK(fabs(w.pclipped - want) < 1e-12 && (pass || w.pclipped == 0),
+                  "view-dependent pclipped %g, want %g", w.pclipped, want);
+            checked++;
+        }
+    }
+    for (int j = 0; j <= LEVELS; j++)
+        uni[j].pclipped = 0;
+    CHECK(checked > 0, "no view-dependent option with a twin");
     /* Spans by the triangle count (the default rule): within the uniform
      * levels' range, never fewer for more triangles at the same level. */
     for (int i = 0; i < n; i++)

@@ -505,6 +505,52 @@ static void check_front(PlayAdaptMode mode, const PlayObject *po, const WssCamer
     play_adapt_close(&zero);
 }
 
+/* Auto mode's price of view dependence (price_overhead): a view-dependent
+ * option costs, over its price without it, the listing and a rebuild of its
+ * triangles at the rate the view moves, plus a kept frame's check; a view
+ * that does not move charges the check alone (a rebuild measured once is not
+ * charged to every frame). Static options cost the same either way. */
+static void check_overhead_price(const PlayObject *po, const WssCamera *cam,
+                                 const WssAdaptControlInput *ci)
+{
+    PlayAdapt pa, plain;
+    CHECK(play_adapt_open(&pa, PLAY_ADAPT_AUTO, po) == 0 &&
+              play_adapt_open(&plain, PLAY_ADAPT_AUTO, po) == 0, "open");
+    WssAdaptParams view;
+    play_adapt_view(cam, NULL, &view);
+    pa.price_overhead = 1;
+    pa.vd_build_ms = 1.0, pa.vd_build_tris = 1000;
+    pa.vd_check_ms = 0.06, pa.vd_checks = 3;
+    static WssOption a[2048], b[2048];
+    for (int f = 0; f < 3; f++) {
+        if (f == 2) /* as after frames that moved; the first frame's listing was timed */
+            pa.move_rate = 0.5, pa.vd_list_ms = 0.1;
+        const int na = play_adapt_options(&pa, ci, &view, 0, 0, a, 2048);
+        const int nb = play_adapt_options(&plain, ci, &view, 0, 0, b, 2048);
+        CHECK(na == nb && na > 0, "frame %d: %d and %d options", f, na, nb);
+        /* the view did not move: the rate decays by 0.9 a frame */
+        const double rate = f == 2 ? 0.45 : 0.0;
+        int seen = 0;
+        for (int k = 0; k < na && na == nb; k++) {
+            const WssAdaptOption *o = play_adapt_source(&pa, k);
+            const int m = find_option(&plain, nb, o);
+            CHECK(m >= 0, "frame %d: option %d missing", f, k);
+            if (m < 0)
+                continue;
+            const double add = o->view_dependent
+                ? 0.1 * rate + 0.02 + 1e-3 * rate * (double)o->triangles : 0.0;
+            CHECK(fabs(a[k].cost_ms - b[m].cost_ms - add) <= 1e-9 * (1 + b[m].cost_ms),
+                  "frame %d: option %d (vd %d, %lld triangles): %.9g against %.9g + %.9g", f, k,
+                  o->view_dependent, (long long)o->triangles, a[k].cost_ms, b[m].cost_ms, add);
+            seen += o->view_dependent;
+        }
+        CHECK(seen > 0 && fabs(pa.move_rate - rate) < 1e-12, "frame %d: %d view-dependent, "
+              "rate %g", f, seen, pa.move_rate);
+    }
+    play_adapt_close(&pa);
+    play_adapt_close(&plain);
+}
+
 int main(void)
 {
     WssMesh m = {0};
@@ -587,6 +633,7 @@ int main(void)
     check_cache(PLAY_ADAPT_AUTO, &po, &cam, uni);
     check_front(PLAY_ADAPT_CURVATURE, &po, &cam, uni);
     check_front(PLAY_ADAPT_SILHOUETTE, &po, &cam, uni);
+    check_overhead_price(&po, &cam, &ci);
     for (int i = 0; i <= LEVELS; i++)
         uni[i].Vc = 0, uni[i].Fc = 0, uni[i].pclipped = 0;
     const int64_t far_vd = check_mode(PLAY_ADAPT_SILHOUETTE, &po, &cam, &ci);

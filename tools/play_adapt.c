@@ -757,6 +757,31 @@ int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssA
             for (int i = 0; i < pa->nvd && pa->nin < pa->cap; i++)
                 pa->in[pa->nin++] = pa->vd[i];
         pa->in_valid = 1;
+        /* the option an object out of view is given (below): of equal
+         * prices (0) and qualities (0), priced_before's first */
+        pa->off_pick = -1;
+        for (int i = 0; i < pa->nin; i++)
+            if (pa->in[i].level <= pa->levels &&
+                (pa->off_pick < 0 || pa->in[i].eps_t > pa->in[pa->off_pick].eps_t))
+                pa->off_pick = i;
+    }
+    /* An object out of view (every level rejected) costs 0 at every option
+     * and removes nothing: pruned, its list is the one option priced_before
+     * puts first (the highest eps_t, then the first listed), given without
+     * pricing the others (house: a quarter of its objects a frame). Not in
+     * auto mode, whose view-dependent options carry their own costs. */
+    int off = prune && !pa->price_overhead && pa->off_pick >= 0 &&
+              pa->in[pa->off_pick].level <= ci->max_level && ci->uniform;
+    for (int j = 0; off && j <= ci->max_level; j++)
+        off = ci->uniform[j].rejected;
+    if (off) {
+        const WssAdaptOption *o = &pa->in[pa->off_pick];
+        opt[0] = (WssOption){.level = o->level, .eps_t = o->eps_t, .cost_ms = 0.0,
+                             .quality = 0.0, .triangles = (double)o->triangles};
+        pa->out_src[0] = pa->off_pick;
+        pa->nout = 1;
+        pa->off_hits++;
+        return 1;
     }
     WssAdaptControlInput c2 = *ci;
     if (!c2.twins)

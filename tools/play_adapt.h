@@ -134,6 +134,8 @@ typedef struct PlayAdapt {
     double front_uq[WSS_MAX_LEVELS + 1];
     double front_add[2];           /* auto mode's added costs then (listing, per triangle) */
     int64_t front_finds, front_hits; /* frames that found the frontier, and that priced it alone */
+    int off_pick;                  /* index into `in` of the option given out of view */
+    int64_t off_hits;              /* frames given it (every level rejected, pruned) */
     /* --quality detail: the error each static option removes (world units^3,
      * wss_adapt_errors_removed), parallel to twins, and this frame's screen
      * scale (pixels per object unit, set by the player before each

@@ -1033,14 +1033,16 @@ int main(int argc, char **argv)
                     ad_frames ? 100.0 * ad_within / ad_frames : 0,
                     ad_frames ? 100 * ad_err / ad_frames : 0);
         if (op.adapt != PLAY_ADAPT_UNIFORM) {
-            int64_t pr = 0, re = 0, ff = 0, fh = 0;
+            int64_t pr = 0, re = 0, ff = 0, fh = 0, oh = 0;
             for (int i = 0; i < nobj; i++) {
                 pr += pl.ad[i].pricings, re += pl.ad[i].reuses;
-                ff += pl.ad[i].front_finds, fh += pl.ad[i].front_hits;
+                ff += pl.ad[i].front_finds, fh += pl.ad[i].front_hits, oh += pl.ad[i].off_hits;
             }
             fprintf(sum, "%s: options priced from scratch %lld times, from the cache %lld times; "
-                         "the frontier found %lld times, priced alone %lld times\n",
-                    tool, (long long)pr, (long long)re, (long long)ff, (long long)fh);
+                         "the frontier found %lld times, priced alone %lld times; an object out "
+                         "of view given one option %lld times\n",
+                    tool, (long long)pr, (long long)re, (long long)ff, (long long)fh,
+                    (long long)oh);
         }
         if (op.adapt != PLAY_ADAPT_UNIFORM) {
             int64_t lists = 0, builds = 0, rebuilds = 0;

@@ -551,6 +551,57 @@ static void check_overhead_price(const PlayObject *po, const WssCamera *cam,
     play_adapt_close(&plain);
 }
 
+/* An object out of view (every level rejected): pruned, its list is the one
+ * option the whole list puts first (unpruned: every price and quality 0),
+ * given without pricing the others; back in view, the list is again the
+ * one from scratch. */
+static void check_out_of_view(PlayAdaptMode mode, const PlayObject *po, const WssCamera *cam,
+                              const WssWorkload *uni0)
+{
+    const char *name = play_adapt_mode_name(mode);
+    PlayAdapt pa, ref;
+    CHECK(play_adapt_open(&pa, mode, po) == 0 && play_adapt_open(&ref, mode, po) == 0, "open");
+    WssAdaptParams view;
+    play_adapt_view(cam, NULL, &view);
+    WssDeviceProfile prof;
+    make_profile(&prof);
+    WssWorkload uni[LEVELS + 1];
+    memcpy(uni, uni0, sizeof uni);
+    WssAdaptControlInput ci;
+    wss_adapt_control_default_input(&ci);
+    ci.profile = &prof, ci.uniform = uni, ci.max_level = LEVELS;
+    static WssOption a[2048], b[2048];
+    pa.px_per_unit = ref.px_per_unit = play_pixels_per_unit(cam, 480, NULL, po->lv[0].bounds);
+    for (int f = 0; f < 4; f++) {
+        for (int j = 0; j <= LEVELS; j++)
+            uni[j].rejected = f == 1 || f == 2;
+        const int64_t hits = pa.off_hits;
+        const int na = play_adapt_options(&pa, &ci, &view, PLAY_QUALITY_DETAIL, 1, a, 8);
+        if (f == 1 || f == 2) {
+            const int nb = play_adapt_options(&ref, &ci, &view, PLAY_QUALITY_DETAIL, 0, b, 2048);
+            int zero = nb > 0;
+            for (int k = 0; k < nb; k++)
+                zero &= b[k].cost_ms == 0 && b[k].quality == 0;
+            const WssAdaptOption *o = play_adapt_source(&pa, 0), *p = play_adapt_source(&ref, 0);
+            CHECK(na == 1 && zero && pa.off_hits == hits + 1 && o && p && o == &pa.in[pa.off_pick] &&
+                      o->level == p->level && o->eps_t == p->eps_t &&
+                      o->view_dependent == p->view_dependent && same_list(a, 1, b, 1),
+                  "%s: frame %d: out of view: %d options", name, f, na);
+        } else {
+            ref.have_ref = 0;
+            const int nb = play_adapt_options(&ref, &ci, &view, PLAY_QUALITY_DETAIL, 1, b, 8);
+            CHECK(pa.off_hits == hits && na > 1 && na == nb, "%s: frame %d: in view: %d and %d",
+                  name, f, na, nb);
+            for (int k = 0; k < na && na == nb; k++)
+                CHECK(fabs(a[k].cost_ms - b[k].cost_ms) <= 1e-3 * b[k].cost_ms &&
+                          a[k].quality == b[k].quality,
+                      "%s: frame %d: option %d", name, f, k);
+        }
+    }
+    play_adapt_close(&pa);
+    play_adapt_close(&ref);
+}
+
 int main(void)
 {
     WssMesh m = {0};
@@ -634,6 +685,8 @@ int main(void)
     check_front(PLAY_ADAPT_CURVATURE, &po, &cam, uni);
     check_front(PLAY_ADAPT_SILHOUETTE, &po, &cam, uni);
     check_overhead_price(&po, &cam, &ci);
+    check_out_of_view(PLAY_ADAPT_CURVATURE, &po, &cam, uni);
+    check_out_of_view(PLAY_ADAPT_SILHOUETTE, &po, &cam, uni);
     for (int i = 0; i <= LEVELS; i++)
         uni[i].Vc = 0, uni[i].Fc = 0, uni[i].pclipped = 0;
     const int64_t far_vd = check_mode(PLAY_ADAPT_SILHOUETTE, &po, &cam, &ci);

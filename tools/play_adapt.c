@@ -659,9 +659,10 @@ static void front_keep(PlayAdapt *pa, const LevelState *s, int quality_error, in
 {
     pa->nfront = pa->nout;
     memcpy(pa->front_src, pa->out_src, (size_t)pa->nout * sizeof *pa->front_src);
-    memcpy(pa->front_T, s->T, sizeof s->T);
-    memcpy(pa->front_coef, s->coef, sizeof s->coef);
-    memcpy(pa->front_uq, s->uq, sizeof s->uq);
+    const size_t rows = (size_t)s->L + 1; /* the levels level_state filled */
+    memcpy(pa->front_T, s->T, rows * sizeof s->T[0]);
+    memcpy(pa->front_coef, s->coef, rows * sizeof s->coef[0]);
+    memcpy(pa->front_uq, s->uq, rows * sizeof s->uq[0]);
     pa->front_add[0] = add_list, pa->front_add[1] = add_tri;
     pa->front_max = max, pa->front_quality = quality_error, pa->front_levels = s->L;
     pa->front_valid = pa->nout > 0;

@@ -34,6 +34,7 @@ typedef struct PlayAdaptPrice {
     WssAdaptWorkloadInfo info;     /* the levels its terms came from */
     double twin_F;                 /* > 0: view-dependent, culling as its static twin of
                                       this many triangles */
+    double twin_V;                 /* ... and clipping as the twin's vertices (its count) */
     int exact;                     /* 1: a uniform level (eps_t 1, static): priced exactly */
 } PlayAdaptPrice;
 
@@ -41,6 +42,13 @@ typedef struct PlayAdaptPrice {
  * span ratios closer than this are mixed to first order (see term_factor in
  * play_adapt.c: relative error below tol^2 / 8), else by their power law. */
 #define PLAY_ADAPT_PRICE_TOL 0.05
+
+/* Default tolerance of the standing frontier (PlayAdapt.front_tol): the
+ * options given out last are priced alone, not found again among every
+ * option, while no option's cost can have moved against another's, nor one
+ * quality against another, by more than this share (front_stale in
+ * play_adapt.c). */
+#define PLAY_ADAPT_FRONT_TOL 0.1
 
 typedef struct PlayAdapt {
     PlayAdaptMode mode;
@@ -53,6 +61,7 @@ typedef struct PlayAdapt {
                                       view-dependent ones in every mode) */
     int nstat;
     WssAdaptOption *twins;         /* the same by level, then eps_t (the pricing's twins) */
+    int utwin[WSS_MAX_LEVELS + 1]; /* index in twins of each level's eps_t = 1 (-1: none) */
     WssAdaptOption *vd;            /* view-dependent options, listed for vd_view */
     int nvd, have_vd;
     WssAdaptParams vd_view;
@@ -64,6 +73,7 @@ typedef struct PlayAdapt {
     WssOption *priced;             /* ... priced, cheapest first */
     int *src;                      /* index into `in` of each priced option */
     int *keep;                     /* index into `priced` of each option given out */
+    int *out_src;                  /* index into `in` of each option given out */
     int nout;
     int cap;                       /* room of in, priced, src, keep */
     /* the drawn mesh of the last play_adapt_mesh that built one */
@@ -74,14 +84,22 @@ typedef struct PlayAdapt {
     int32_t buf_nv;
     int64_t builds, rebuilds;      /* meshes asked for, and those rebuilt */
     /* auto mode's price of view dependence itself (price_overhead 1, set by the
-     * player; 0 by default, which keeps the lists deterministic): the
-     * measured cost of listing the view-dependent counts, per frame */
+     * player; 0 by default, which keeps the lists deterministic): what
+     * listing the counts and keeping a view-dependent mesh cost a frame,
+     * from measured times and the rate at which the view moves */
     int price_overhead;
     double vd_list_ms;             /* running mean of one listing's time */
     double vd_rate;                /* running mean of listings per frame */
-    double vd_mesh_ms, vd_mesh_tris; /* time of play_adapt_mesh on view-dependent options
-                                      (rebuilds and lag checks) and their triangles, summed
-                                      (price_overhead only) */
+    double vd_build_ms, vd_build_tris; /* view-dependent meshes rebuilt: time and
+                                      triangles, summed (price_overhead only) */
+    double vd_check_ms;            /* ... and kept: time summed over vd_checks frames */
+    int64_t vd_checks;
+    WssAdaptParams move_view;      /* the view at the last move (view_moved) */
+    int have_move;
+    double move_rate;              /* running mean of frames whose view moved by more than
+                                      half WSS_ADAPT_LAG_ANGLE since the last such frame:
+                                      the rate a view-dependent mesh is listed and rebuilt
+                                      at, whatever is drawn */
     int static_streak;             /* frames drawn in a row without view dependence */
     int since_list;                /* frames since the last listing */
     /* The pricing cache (play_adapt_options, price_options in play_adapt.c):
@@ -103,6 +121,21 @@ typedef struct PlayAdapt {
     PlayAdaptPrice *price;         /* per option of `in` */
     int nout_priced;               /* options priced (those within max_level) */
     int64_t pricings, reuses;      /* options priced from scratch, and by the cache */
+    /* The standing frontier (with prune): the options last given out, found
+     * among every option, are priced alone on later frames while the
+     * uniform levels' terms, the profile's constants and the qualities
+     * moved against each other by at most front_tol since (front_stale in
+     * play_adapt.c); front_tol 0 or price_tol 0: every frame finds it. */
+    double front_tol;              /* PLAY_ADAPT_FRONT_TOL after play_adapt_open */
+    int front_valid, nfront, front_max, front_quality, front_levels;
+    int *front_src;                /* index into `in` of each option of the frontier */
+    double front_T[WSS_MAX_LEVELS + 1][PLAY_ADAPT_TERMS];
+    double front_coef[WSS_MAX_LEVELS + 1][8];
+    double front_uq[WSS_MAX_LEVELS + 1];
+    double front_add[2];           /* auto mode's added costs then (listing, per triangle) */
+    int64_t front_finds, front_hits; /* frames that found the frontier, and that priced it alone */
+    int off_pick;                  /* index into `in` of the option given out of view */
+    int64_t off_hits;              /* frames given it (every level rejected, pruned) */
     /* --quality detail: the error each static option removes (world units^3,
      * wss_adapt_errors_removed), parallel to twins, and this frame's screen
      * scale (pixels per object unit, set by the player before each
@@ -162,12 +195,19 @@ void play_adapt_view(const WssCamera *cam, const float model[16], WssAdaptParams
  * view-dependent option gets the quality of the static option it refines the
  * visible surface like (same level, highest eps_t not above its own): it
  * draws the same triangles where they are seen. With price_overhead, each
- * view-dependent option also costs the expected listing time per frame
- * (vd_list_ms x vd_rate) and the measured cost of its mesh a frame
- * (rebuilds and lag checks of view-dependent meshes so far, per triangle,
- * times its triangles), and while the object has been drawn without view
+ * view-dependent option also costs what keeping it costs a frame: the
+ * listing and a rebuild of its triangles (the measured time of one listing,
+ * and of a rebuild per triangle) at the rate the view moves (move_rate,
+ * counted every frame whatever is drawn, so a cost learned from one frame's
+ * rebuild is not charged to every frame), and the measured time of a frame
+ * that keeps the mesh (its lag check); and while the object has been drawn without view
  * dependence for 8 frames the counts are listed at most every 8th frame (so
- * choosing static saves the listing too). Returns the count written
+ * choosing static saves the listing too). With prune, the options given
+ * out stand as the frontier on later frames, priced alone (by the cache, as
+ * the whole list would price them), while the uniform levels' terms, the
+ * profile's constants and the qualities move against each other by at most
+ * front_tol (a factor common to all of them changes no choice); else every
+ * option is priced and the frontier found again. Returns the count written
  * (at most max) or a negative code; play_adapt_source maps them back.
  */
 int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssAdaptParams *view,

@@ -590,6 +590,7 @@ struct Plan {
     int32_t target;  // faces to reach (bounded mode: the fewest faces)
     int32_t ceiling; // bounded mode: the most faces; 0: plain target
     double bound;    // bounded mode: the one-sided distance to hold, share of the diagonal
+    const uint8_t *keep; // original vertices never removed (may be NULL)
 };
 
 double diagonal(const DecMesh &mesh)
@@ -618,6 +619,13 @@ int decimate(const WssMesh *in, const Plan &plan, WssMesh *out, double *held, ch
         return extract(mesh, out);
     mesh.request_face_normals();
     mesh.update_face_normals();
+    // A locked vertex is never the one a halfedge collapse removes
+    // (BaseDecimaterT::is_collapse_legal), and a halfedge collapse keeps the
+    // other vertex where it is: kept vertices stay at their original places.
+    if (plan.keep)
+        for (auto v : mesh.vertices())
+            if (plan.keep[v.idx()])
+                mesh.status(v).set_locked(true);
     const double diag = diagonal(mesh);
     const double scale = diag > 0.0 ? 1.0 / diag : 0.0;
     Decimater dec(mesh);
@@ -719,12 +727,12 @@ extern "C" int wss_decimate(const WssMesh *in, int32_t target_faces, WssMesh *ou
         return WSS_ERR_INVAL;
     }
     double held;
-    return guarded(in, Plan{target_faces, 0, 0.0}, out, &held, err, errlen);
+    return guarded(in, Plan{target_faces, 0, 0.0, nullptr}, out, &held, err, errlen);
 }
 
 extern "C" int wss_decimate_bounded(const WssMesh *in, int32_t min_faces, int32_t max_faces,
-                                    double max_dist, WssMesh *out, double *held, char *err,
-                                    size_t errlen)
+                                    double max_dist, const uint8_t *keep, WssMesh *out,
+                                    double *held, char *err, size_t errlen)
 {
     if (!in || !out || !in->pos || !in->tri || in->nv <= 0 || in->nf <= 0 || min_faces < 1 ||
         max_faces < min_faces || !(max_dist > 0.0)) {
@@ -732,7 +740,7 @@ extern "C" int wss_decimate_bounded(const WssMesh *in, int32_t min_faces, int32_
         return WSS_ERR_INVAL;
     }
     double h;
-    const int ret = guarded(in, Plan{min_faces, max_faces, max_dist}, out, &h, err, errlen);
+    const int ret = guarded(in, Plan{min_faces, max_faces, max_dist, keep}, out, &h, err, errlen);
     if (held)
         *held = h;
     return ret;

@@ -17,11 +17,14 @@ extern "C" {
  * original's vertices is within max_dist, or the max_faces base when that one
  * already exceeds it. *held (may be NULL) receives the result's distance, as
  * a share of the diagonal (an upper bound: each vertex is measured to the
- * face it was handed to, not searched over the whole mesh). in is not
+ * face it was handed to, not searched over the whole mesh). keep (in->nv
+ * bytes, may be NULL): original vertices with keep[v] != 0 are never
+ * collapsed away, so they are vertices of the result at their original
+ * positions (the encoder's floor at tips, SPEC section 9). in is not
  * modified; *out is overwritten. */
 int wss_decimate_bounded(const WssMesh *in, int32_t min_faces, int32_t max_faces,
-                         double max_dist, WssMesh *out, double *held, char *err,
-                         size_t errlen);
+                         double max_dist, const uint8_t *keep, WssMesh *out, double *held,
+                         char *err, size_t errlen);
 
 #ifdef __cplusplus
 }

@@ -36,6 +36,10 @@
  * "Progressive base"). */
 #define WSS_DEFAULT_BASE_SHIFT 9
 
+/* Re-encodes with a base floor at the output's flipped triangles (SPEC
+ * section 9, encode_floored): at most this many. */
+#define WSS_DEFAULT_TIP_ROUNDS 2
+
 void wss_encode_default_settings(WssEncodeSettings *s)
 {
     memset(s, 0, sizeof *s);
@@ -45,6 +49,7 @@ void wss_encode_default_settings(WssEncodeSettings *s)
     s->quant = 1.0;
     s->even_details = 1;
     s->base_shift = WSS_DEFAULT_BASE_SHIFT;
+    s->tip_rounds = WSS_DEFAULT_TIP_ROUNDS;
 }
 
 /* Rounds of the reconstruction check per level (each on the reconstruction
@@ -241,8 +246,63 @@ static void to_world(const WssLattice *lat, const int32_t *q, double *p, int64_t
         wss_lattice_point(lat, q + 3 * i, p + 3 * i);
 }
 
-static int encode_once(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, WssEncodeStats *st,
-                       char *err, size_t errlen)
+/* The tip floor (SPEC section 9): where the output still holds flipped
+ * triangles after the check's repairs, they sit on tips of thin parts (a
+ * cow's ear, horn or hoof, a small bone) whose base triangles are larger
+ * than the tip: the original's normals around one such triangle point three
+ * ways, and no placement of the level's vertices on the surface unfolds it
+ * (RESULTS.md, "Untangling over disks"). What it takes is more base vertices
+ * there: the original vertices near the flipped triangles are kept by the
+ * decimator (locked) and the whole encode runs again, the ball growing by
+ * TIP_GROWTH each round. Only a few flipped triangles are taken this way
+ * (beyond TIP_MAX_FLIPS the cause is not a few tips), never after a work
+ * cap stopped a repair (the re-encodes would cost as much again), and a
+ * round's output is kept only when it has fewer flipped triangles. */
+#define TIP_MAX_FLIPS 64
+#define TIP_RADIUS (1.0 / 128.0)
+#define TIP_GROWTH 2.0
+
+/* What one encode leaves for the tip floor: the output's flipped
+ * triangles (wss_remesh_count_flips on the finest level's reconstruction,
+ * which is the decoder's output), the original vertices near them, and
+ * whether a work cap stopped a repair (then a re-encode is not tried). */
+typedef struct TipReport {
+    int64_t flipped;
+    int capped;
+    uint8_t *near; /* in->nv bytes, caller-owned, may be NULL: set to 1 near a flipped triangle */
+    double radius; /* ball around each flipped triangle's centroid, share of the diagonal */
+} TipReport;
+
+/* Marks the original vertices within r of each flipped triangle's
+ * centroid, and the corners of the original face holding its closest
+ * point (so that a tip smaller than the ball's resolution still gets a
+ * vertex). A brute-force scan per triangle: the floor runs only on a few
+ * flipped triangles (TIP_MAX_FLIPS). */
+static void mark_near(const WssMesh *in, const WssSurface *surf, const int32_t *tri, const uint8_t *flag,
+                      int64_t ntri, const double *pos, double r, uint8_t *near)
+{
+    for (int64_t t = 0; t < ntri; t++) {
+        if (!flag[t])
+            continue;
+        double g[3];
+        for (int k = 0; k < 3; k++)
+            g[k] = (pos[3 * (int64_t)tri[3 * t] + k] + pos[3 * (int64_t)tri[3 * t + 1] + k] +
+                    pos[3 * (int64_t)tri[3 * t + 2] + k]) / 3.0;
+        WssSurfaceHit h;
+        if (wss_surface_closest(surf, g, INFINITY, NULL, &h) == 1)
+            for (int k = 0; k < 3; k++)
+                near[in->tri[3 * (int64_t)h.face + k]] = 1;
+        for (int32_t v = 0; v < in->nv; v++) {
+            const double *p = in->pos + 3 * (int64_t)v;
+            const double x = p[0] - g[0], y = p[1] - g[1], z = p[2] - g[2];
+            if (x * x + y * y + z * z <= r * r)
+                near[v] = 1;
+        }
+    }
+}
+
+static int encode_once(const WssMesh *in, const WssEncodeSettings *s, const uint8_t *keep, WssCoded *out,
+                       WssEncodeStats *st, TipReport *tips, char *err, size_t errlen)
 {
     if (!in || !s || !out)
         return WSS_ERR_INVAL;
@@ -276,8 +336,8 @@ static int encode_once(const WssMesh *in, const WssEncodeSettings *s, WssCoded *
          * original vertex farther than the bound from the base (a thin part
          * lost: cow's ear, the thin bones), as for the default base. */
         const int32_t ceiling = default_base_ceiling(in);
-        rc = wss_decimate_bounded(in, want, want > ceiling ? want : ceiling, WSS_BASE_MAX_DIST, &base, &held,
-                                  err, errlen);
+        rc = wss_decimate_bounded(in, want, want > ceiling ? want : ceiling, WSS_BASE_MAX_DIST, keep, &base,
+                                  &held, err, errlen);
         if (rc != 0)
             goto done;
     } else if ((rc = wss_mesh_copy(&base, in)) != 0 || (rc = wss_mesh_compact(&base)) != 0) {
@@ -392,6 +452,8 @@ static int encode_once(const WssMesh *in, const WssEncodeSettings *s, WssCoded *
         out->quant_step = 1;
     const double unit = lat->step / (1 << WSS_GUARD_BITS); /* world size of one fine unit */
     const double qs = (double)out->quant_step;
+    int64_t last_flips = 0; /* flipped triangles of the last level's reconstruction */
+    int last_known = 0;     /* 1: last_flips was counted after the last move */
     for (int j = 0; j < L; j++) {
         const int64_t nv = sr->nv[j + 1];
         /* 5. Loop prediction from the reconstruction of level j. */
@@ -448,14 +510,18 @@ static int encode_once(const WssMesh *in, const WssEncodeSettings *s, WssCoded *
         int64_t flips = 0;
         int capped = 0;
         QuantCtx qc = {lat, frames, predq, pred, unit, qs, out->quant_step};
+        last_known = 0;
         for (int round = 0; round < UNFLIP_ROUNDS; round++) {
             memset(moved, 0, (size_t)nv);
             const int64_t n = wss_remesh_unflip(surf, sr, j + 1, round, (int32_t)first, rec, pred,
                                                 quantise_vertex, &qc, target, face, moved, &flips, &capped);
             if (n < 0)
                 FAIL((int)n, "checking level %d failed: %s", j + 1, wss_strerror((int)n));
-            if (n == 0)
+            last_flips = flips;
+            if (n == 0) {
+                last_known = 1;
                 break;
+            }
             for (int64_t v = first; v < nv; v++)
                 if (moved[v])
                     analyse(frames + 9 * v, target + 3 * v, pred + 3 * v, unit, qs, c + 3 * v);
@@ -469,6 +535,8 @@ static int encode_once(const WssMesh *in, const WssEncodeSettings *s, WssCoded *
             if (capped)
                 break;
         }
+        if (tips && (capped || rs.repair_capped))
+            tips->capped = 1;
         const int64_t work2 = wss_surface_work(surf);
         memcpy(pred, rec, 3 * (size_t)nv * sizeof *rec);
         double e_all = 0.0, e_even = 0.0;
@@ -499,6 +567,24 @@ static int encode_once(const WssMesh *in, const WssEncodeSettings *s, WssCoded *
         memcpy(prev_target, target, 3 * (size_t)nv * sizeof *target);
         memcpy(prev_face, face, (size_t)nv * sizeof *face);
     }
+    /* The output's flipped triangles, for the tip floor (encode_floored). */
+    if (tips) {
+        tips->flipped = last_flips;
+        if (!last_known || (last_flips > 0 && last_flips <= TIP_MAX_FLIPS && tips->near)) {
+            const int64_t ntri = sr->nf[L];
+            int32_t *tri = malloc(3 * (size_t)ntri * sizeof *tri);
+            uint8_t *flag = malloc((size_t)ntri);
+            if (!tri || !flag) {
+                free(tri), free(flag);
+                FAIL(WSS_ERR_NOMEM, "out of memory");
+            }
+            wss_sr_triangles(sr, L, tri);
+            tips->flipped = wss_remesh_count_flips(surf, tri, ntri, pred, flag);
+            if (tips->near && tips->flipped > 0 && tips->flipped <= TIP_MAX_FLIPS)
+                mark_near(in, surf, tri, flag, ntri, pred, tips->radius * wss_surface_diag(surf), tips->near);
+            free(tri), free(flag);
+        }
+    }
 done:
     st->seconds = now_s() - t_start;
     st->cpu_seconds = (double)(clock() - c_start) / CLOCKS_PER_SEC;
@@ -511,6 +597,76 @@ done:
     free(predq), free(rec), free(moved);
     if (rc)
         wss_coded_free(out);
+    return rc;
+}
+
+/* encode_once, then the tip floor's rounds (above). */
+static int encode_floored(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, WssEncodeStats *st,
+                          char *err, size_t errlen)
+{
+    WssEncodeStats local;
+    if (!st)
+        st = &local;
+    const int rounds = s->tip_rounds < 0 ? 0 : s->tip_rounds;
+    uint8_t *keep = rounds > 0 ? calloc((size_t)in->nv, 1) : NULL;
+    if (rounds > 0 && !keep)
+        return WSS_ERR_NOMEM;
+    TipReport tips = {0, 0, keep, TIP_RADIUS};
+    int rc = encode_once(in, s, NULL, out, st, rounds > 0 ? &tips : NULL, err, errlen);
+    double secs = st->seconds, cpu = st->cpu_seconds;
+    int64_t best = tips.flipped;
+    const int32_t base0 = st->base_faces;
+    int32_t last_kept = 0;
+    for (int r = 0; rc == 0 && r < rounds && best > 0 && best <= TIP_MAX_FLIPS && !tips.capped; r++) {
+        int32_t kept = 0;
+        for (int32_t v = 0; v < in->nv; v++)
+            kept += keep[v] != 0;
+        if (kept == last_kept)
+            break; /* nothing new to keep: the same encode again */
+        last_kept = kept;
+        if (s->verbose)
+            fprintf(stderr, "encode: %lld flipped triangles in the output: again with %d original vertices kept\n",
+                    (long long)best, kept);
+        /* The kept vertices are added to the first base, not traded for
+         * vertices elsewhere: the floor rises by two faces for each (a
+         * vertex added inside a closed mesh adds two faces). */
+        WssEncodeSettings s2 = *s;
+        const int64_t floor = (int64_t)base0 + 2 * (int64_t)kept;
+        s2.base_faces = floor > INT32_MAX ? INT32_MAX : (int32_t)floor;
+        WssCoded alt;
+        WssEncodeStats st2;
+        TipReport t2 = {0, 0, keep, TIP_RADIUS};
+        for (int k = 0; k <= r; k++)
+            t2.radius *= TIP_GROWTH;
+        /* The next round's marks are added to this round's (a round not
+         * kept marks its own flipped triangles too: they are tips as well);
+         * a round that fails ends the floor. */
+        uint8_t *snapshot = malloc((size_t)in->nv);
+        if (!snapshot) {
+            rc = WSS_ERR_NOMEM;
+            break;
+        }
+        memcpy(snapshot, keep, (size_t)in->nv);
+        const int rc2 = encode_once(in, &s2, snapshot, &alt, &st2, &t2, NULL, 0);
+        free(snapshot);
+        if (rc2 != 0)
+            break;
+        secs += st2.seconds, cpu += st2.cpu_seconds;
+        if (s->verbose)
+            fprintf(stderr, "encode: %d base faces, %lld flipped triangles in the output%s\n", st2.base_faces,
+                    (long long)t2.flipped, t2.flipped < best ? "" : ": not kept");
+        tips.capped |= t2.capped;
+        if (t2.flipped >= best) {
+            wss_coded_free(&alt);
+            continue;
+        }
+        wss_coded_free(out);
+        *out = alt;
+        *st = st2;
+        best = t2.flipped;
+    }
+    st->seconds = secs, st->cpu_seconds = cpu;
+    free(keep);
     return rc;
 }
 
@@ -574,17 +730,17 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
     if (!in || !s || !out)
         return WSS_ERR_INVAL;
     if (!s->base_by_rate || s->base_faces > 0 || in->nf <= WSS_BASE_MIN_FACES)
-        return encode_once(in, s, out, st, err, errlen);
+        return encode_floored(in, s, out, st, err, errlen);
     WssEncodeStats st2;
     WssCoded alt;
-    int rc = encode_once(in, s, out, st, err, errlen);
+    int rc = encode_floored(in, s, out, st, err, errlen);
     if (rc)
         return rc;
     WssEncodeSettings s2 = *s;
     s2.base_faces = default_base_ceiling(in);
     if (s2.base_faces <= out->nbf)
         return 0; /* the bounded walk kept the ceiling's base */
-    if (encode_once(in, &s2, &alt, &st2, NULL, 0) != 0)
+    if (encode_floored(in, &s2, &alt, &st2, NULL, 0) != 0)
         return 0;
     const double a = bytes_at_psnr(in, out, WSS_RATE_TARGET_DB);
     const double b = bytes_at_psnr(in, &alt, WSS_RATE_TARGET_DB);

@@ -315,6 +315,9 @@ typedef struct WssEncodeSettings {
                             ceiling (a quarter of the faces within 200..2000) and keep the
                             stream with fewer bytes at 60 dB (SPEC section 9; about twice
                             the encoding time); default 0 */
+    int tip_rounds;      /* re-encodes at most this many times with the original vertices
+                            near the output's flipped triangles kept in the base (thin
+                            parts' tips, SPEC section 9); 0: never; default 2 */
     int verbose;         /* progress lines on stderr; default 0 */
 } WssEncodeSettings;
 

@@ -18,7 +18,7 @@ static void usage(void)
     printf("Usage: %s IN -o OUT.wss [--base-faces N] [--levels L] [--bits B] [--quant Q]\n"
            "                  [--order quality|level] [--regions N] [--level-shift S]\n"
            "                  [--tangent-shift S] [--base-by-rate] [--base-shift K]\n"
-           "                  [--base-layer-offset D]\n"
+           "                  [--base-layer-offset D] [--tip-rounds N]\n"
            "                  [--stream-version 0|1] [--json] [-v]\n"
            "Encodes a triangle mesh as a WSS stream.\n\n"
            "  IN              OFF, OBJ, PLY or STL mesh, or shape:NAME[:FACES]\n"
@@ -44,6 +44,9 @@ static void usage(void)
            "                  (default 9; 0: the base coded whole; version 0 always 0)\n"
            "  --base-layer-offset D  layers by which those planes come later than the\n"
            "                  default rule puts them, -16 to 16 (default 0)\n"
+           "  --tip-rounds N  where the output still has flipped triangles (1 to 64, tips of\n"
+           "                  thin parts), encode again up to N times with the original\n"
+           "                  vertices near them kept in the base, 0 to 8 (default 2; 0: never)\n"
            "  --stream-version V  1 (default): embedded stream; 0: level by level\n"
            "  --json          print a JSON summary on stdout\n"
            "  -v              progress lines on stderr\n"
@@ -94,7 +97,7 @@ static int write_atomic(const char *path, const uint8_t *bytes, size_t len, char
 int main(int argc, char **argv)
 {
     const char *in = NULL, *out = NULL;
-    long base_faces = 0, levels = -1, bits = -1, base_shift = -1;
+    long base_faces = 0, levels = -1, bits = -1, base_shift = -1, tip_rounds = -1;
     double quant = -1.0;
     int json = 0, verbose = 0, by_rate = 0;
     WssWriteOptions wo;
@@ -108,7 +111,8 @@ int main(int argc, char **argv)
                    !strcmp(a, "--bits") || !strcmp(a, "--quant") || !strcmp(a, "--order") ||
                    !strcmp(a, "--regions") || !strcmp(a, "--level-shift") ||
                    !strcmp(a, "--tangent-shift") || !strcmp(a, "--stream-version") ||
-                   !strcmp(a, "--base-shift") || !strcmp(a, "--base-layer-offset")) {
+                   !strcmp(a, "--base-shift") || !strcmp(a, "--base-layer-offset") ||
+                   !strcmp(a, "--tip-rounds")) {
             if (i + 1 >= argc)
                 wss_tool_usage_error(tool, "%s needs a value", a);
             const char *v = argv[++i];
@@ -137,6 +141,9 @@ int main(int argc, char **argv)
             } else if (!strcmp(a, "--base-shift")) {
                 if (wss_tool_parse_long(v, 0, 15, &base_shift))
                     wss_tool_usage_error(tool, "--base-shift must be 0 to 15");
+            } else if (!strcmp(a, "--tip-rounds")) {
+                if (wss_tool_parse_long(v, 0, 8, &tip_rounds))
+                    wss_tool_usage_error(tool, "--tip-rounds must be 0 to 8");
             } else if (!strcmp(a, "--base-layer-offset")) {
                 if (wss_tool_parse_long(v, -16, 16, &x))
                     wss_tool_usage_error(tool, "--base-layer-offset must be -16 to 16");
@@ -203,6 +210,8 @@ int main(int argc, char **argv)
     s.base_by_rate = by_rate;
     if (base_shift >= 0)
         s.base_shift = (int)base_shift;
+    if (tip_rounds >= 0)
+        s.tip_rounds = (int)tip_rounds;
     /* Version 0 and level-major order have no place for the base's planes. */
     if (wo.version == 0 || wo.order == WSS_ORDER_LEVEL)
         s.base_shift = 0;

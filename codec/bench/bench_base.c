@@ -68,7 +68,7 @@ int main(int argc, char **argv)
         const double t0 = cpu_now();
         /* the encoder's default ceiling: a quarter of the faces, within 200..2000 */
         const int32_t ceiling = m.nf / 4 < 200 ? 200 : m.nf / 4 > 2000 ? 2000 : m.nf / 4;
-        if (wss_decimate_bounded(&m, 200, ceiling, bound, &base, &held, err, sizeof err) == 0)
+        if (wss_decimate_bounded(&m, 200, ceiling, bound, NULL, &base, &held, err, sizeof err) == 0)
             report("bounded", &m, &base, held, cpu_now() - t0);
         wss_mesh_free(&base);
         printf("\n");

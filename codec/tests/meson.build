@@ -13,6 +13,7 @@ codec_unit_tests = {
   'decimate': files('test_decimate.c'),
   'metric': files('test_metric.c'),
   'encoder': files('test_encoder.c'),
+  'tipfloor': files('test_tipfloor.c'),
   'remesh': files('test_remesh.c'),
   'entropy': files('test_entropy.c'),
   'stream': files('test_stream.c'),

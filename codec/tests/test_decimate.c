@@ -458,7 +458,7 @@ static void test_separate_parts(void)
     for (int bounded = 0; bounded < 2; bounded++) {
         WssMesh out = {0, 0, NULL, NULL};
         double held = 0.0;
-        int ret = bounded ? wss_decimate_bounded(&both, 100, 1000, 1.0 / 128.0, &out, &held, err, sizeof err)
+        int ret = bounded ? wss_decimate_bounded(&both, 100, 1000, 1.0 / 128.0, NULL, &out, &held, err, sizeof err)
                           : wss_decimate(&both, 100, &out, err, sizeof err);
         CHECK(ret == 0, "two spheres: %s (%s)", wss_strerror(ret), err);
         if (ret)

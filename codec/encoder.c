@@ -256,8 +256,9 @@ static void to_world(const WssLattice *lat, const int32_t *q, double *p, int64_t
  * decimator (locked) and the whole encode runs again, the ball growing by
  * TIP_GROWTH each round. Only a few flipped triangles are taken this way
  * (beyond TIP_MAX_FLIPS the cause is not a few tips), never after a work
- * cap stopped a repair (the re-encodes would cost as much again), and a
- * round's output is kept only when it has fewer flipped triangles. */
+ * cap stopped a repair (the re-encodes would cost as much again); a
+ * round's output is kept only when it has fewer flipped triangles, and the
+ * first such round is the last. */
 #define TIP_MAX_FLIPS 64
 #define TIP_RADIUS (1.0 / 128.0)
 #define TIP_GROWTH 2.0
@@ -271,6 +272,7 @@ typedef struct TipReport {
     int capped;
     uint8_t *near; /* in->nv bytes, caller-owned, may be NULL: set to 1 near a flipped triangle */
     double radius; /* ball around each flipped triangle's centroid, share of the diagonal */
+    int64_t work;  /* surface work of the encode (wss_surface_work) */
 } TipReport;
 
 /* Marks the original vertices within r of each flipped triangle's
@@ -569,6 +571,7 @@ static int encode_once(const WssMesh *in, const WssEncodeSettings *s, const uint
     }
     /* The output's flipped triangles, for the tip floor (encode_floored). */
     if (tips) {
+        tips->work = wss_surface_work(surf);
         tips->flipped = last_flips;
         if (!last_known || (last_flips > 0 && last_flips <= TIP_MAX_FLIPS && tips->near)) {
             const int64_t ntri = sr->nf[L];
@@ -611,7 +614,7 @@ static int encode_floored(const WssMesh *in, const WssEncodeSettings *s, WssCode
     uint8_t *keep = rounds > 0 ? calloc((size_t)in->nv, 1) : NULL;
     if (rounds > 0 && !keep)
         return WSS_ERR_NOMEM;
-    TipReport tips = {0, 0, keep, TIP_RADIUS};
+    TipReport tips = {0, 0, keep, TIP_RADIUS, 0};
     int rc = encode_once(in, s, NULL, out, st, rounds > 0 ? &tips : NULL, err, errlen);
     double secs = st->seconds, cpu = st->cpu_seconds;
     int64_t best = tips.flipped;
@@ -625,8 +628,9 @@ static int encode_floored(const WssMesh *in, const WssEncodeSettings *s, WssCode
             break; /* nothing new to keep: the same encode again */
         last_kept = kept;
         if (s->verbose)
-            fprintf(stderr, "encode: %lld flipped triangles in the output: again with %d original vertices kept\n",
-                    (long long)best, kept);
+            fprintf(stderr, "encode: %lld flipped triangles in the output (surface work %lld, input %d faces, "
+                    "%.2f s CPU): again with %d original vertices kept\n",
+                    (long long)best, (long long)tips.work, in->nf, cpu, kept);
         /* The kept vertices are added to the first base, not traded for
          * vertices elsewhere: the floor rises by two faces for each (a
          * vertex added inside a closed mesh adds two faces). */
@@ -635,7 +639,7 @@ static int encode_floored(const WssMesh *in, const WssEncodeSettings *s, WssCode
         s2.base_faces = floor > INT32_MAX ? INT32_MAX : (int32_t)floor;
         WssCoded alt;
         WssEncodeStats st2;
-        TipReport t2 = {0, 0, keep, TIP_RADIUS};
+        TipReport t2 = {0, 0, keep, TIP_RADIUS, 0};
         for (int k = 0; k <= r; k++)
             t2.radius *= TIP_GROWTH;
         /* The next round's marks are added to this round's (a round not
@@ -664,6 +668,11 @@ static int encode_floored(const WssMesh *in, const WssEncodeSettings *s, WssCode
         *out = alt;
         *st = st2;
         best = t2.flipped;
+        /* The first round that reduces the flips ends the floor: each round
+         * costs a whole encode (ChineseDragon-10kv: about 3 s CPU each at
+         * level 4, 7 -> 5 -> 4 flipped with a second round), and the rounds
+         * after a reduction gained little on the test meshes. */
+        break;
     }
     st->seconds = secs, st->cpu_seconds = cpu;
     free(keep);

@@ -19,6 +19,7 @@ void wss_coded_free(WssCoded *c)
     free(c->face_region);
     free(c->region_decoded);
     free(c->region_levels);
+    free(c->border_levels);
     if (c->cache) {
         wss_sr_free(c->cache->sr);
         free(c->cache);

@@ -95,6 +95,9 @@ int32_t wss_v1_regions(const WssSemiRegular *sr, int32_t size, int32_t *face_reg
 /* The progressive base (stream_base.c, SPEC 10.9): header flag, head bytes
  * after the base chunk, and the reader's state. */
 #define WSS_FLAG_BASE_REFINE 0x01
+/* Border precincts (SPEC 10.3): each region's vertices near another region
+ * coded in packets of their own. */
+#define WSS_FLAG_BORDER 0x02
 #define WSS_BASE_HEAD_BYTES 4
 #define WSS_MAX_BASE_SHIFT 15
 typedef struct WssBaseRefine {

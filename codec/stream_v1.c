@@ -119,6 +119,7 @@ void wss_write_default_options(WssWriteOptions *o)
     o->level_shift = 1;
     o->tangent_shift = 4;
     o->base_layer_offset = 0;
+    o->border = 1;
 }
 
 static int top_plane(const WssCoded *c, const int32_t *nv)
@@ -138,7 +139,8 @@ static int top_plane(const WssCoded *c, const int32_t *nv)
 static void put_header(uint8_t *h, const WssCoded *c, int order, const Layout *lo, int32_t rsize)
 {
     wss_header_put_common(h, c, 1);
-    h[5] = c->base_shift ? WSS_FLAG_BASE_REFINE : 0;
+    h[5] = (uint8_t)((c->base_shift ? WSS_FLAG_BASE_REFINE : 0) |
+                     (lo->parts == 2 ? WSS_FLAG_BORDER : 0));
     h[52] = (uint8_t)order;
     h[53] = (uint8_t)lo->top;
     h[54] = (uint8_t)lo->lshift;
@@ -166,7 +168,7 @@ int wss_stream_write_v1(const WssCoded *c, const WssWriteOptions *o, const uint8
     Buf out = {0};
     WssEcEnc e;
     wss_ec_enc_init(&e);
-    if ((rc = wss_v1_layout_build(sr, c->levels, rsize, &lo)) != 0)
+    if ((rc = wss_v1_layout_build(sr, c->levels, rsize, o->border ? 2 : 1, &lo)) != 0)
         goto done;
     lo.top = top_plane(c, lo.nv);
     if (lo.top > MAX_TOP_PLANE || ((INT64_C(2) << lo.top) - 1) * c->quant_step > INT32_MAX) {
@@ -181,7 +183,7 @@ int wss_stream_write_v1(const WssCoded *c, const WssWriteOptions *o, const uint8
                   WSS_MAX_LAYERS);
         goto done;
     }
-    const size_t nm = (size_t)lo.nregions * (size_t)(c->levels + 1);
+    const size_t nm = (size_t)lo.nprec * (size_t)(c->levels + 1);
     if (!(models = malloc(nm * sizeof *models))) {
         rc = WSS_ERR_NOMEM;
         goto done;
@@ -327,7 +329,7 @@ int wss_v1_parse_header(const uint8_t *b, size_t len, WssStreamInfo *in, char *e
     in->tangent_shift = b[55];
     const uint32_t rsize = get32(b + 56), nreg = get32(b + 60);
     const WssLattice *l = &in->lattice;
-    if (in->flags & ~WSS_FLAG_BASE_REFINE)
+    if (in->flags & ~(WSS_FLAG_BASE_REFINE | WSS_FLAG_BORDER))
         return fail(err, errlen, WSS_ERR_CORRUPT, "unknown header flags 0x%02x", in->flags);
     if ((in->flags & WSS_FLAG_BASE_REFINE) && (in->order != WSS_ORDER_QUALITY || in->levels < 1))
         return fail(err, errlen, WSS_ERR_CORRUPT,
@@ -417,13 +419,18 @@ static int margin_rings(int j, int levels)
     return j <= 1 ? WSS_REGION_MARGIN : j >= levels ? 1 : 2;
 }
 
-/* The finest level decoded of each region (rlev) for the asked regions
- * (want: flags in, and out: set for every region decoded at level 1). */
-static int add_margin(const WssSemiRegular *sr, const int32_t *face_region, int32_t nregions,
-                      int levels, uint8_t *want, uint8_t *rlev, uint8_t *dist)
+/* The finest level decoded of each precinct (rlev) for the asked regions
+ * (want: flags in, and out: set for every region with a precinct decoded at
+ * level 1). A region within a level's margin gives that level its packets;
+ * with border precincts only its border ones, since the vertices of a region
+ * within D_j <= 3 level-j edges of another region's faces are its border
+ * vertices (SPEC 10.3, 10.7); an asked region gives all of its own. */
+static int add_margin(const WssSemiRegular *sr, const Layout *lo, int levels, uint8_t *want,
+                      uint8_t *rlev, uint8_t *dist)
 {
+    const int32_t nregions = lo->nregions;
     for (int32_t f = 0; f < sr->nbf; f++)
-        dist[f] = want[face_region[f]] ? 0 : 255;
+        dist[f] = want[lo->face_region[f]] ? 0 : 255;
     const int rc = face_rings(sr, dist, WSS_REGION_MARGIN);
     if (rc)
         return rc;
@@ -432,14 +439,17 @@ static int add_margin(const WssSemiRegular *sr, const int32_t *face_region, int3
         return WSS_ERR_NOMEM;
     memset(near, 255, (size_t)nregions);
     for (int32_t f = 0; f < sr->nbf; f++)
-        if (dist[f] < near[face_region[f]])
-            near[face_region[f]] = dist[f];
+        if (dist[f] < near[lo->face_region[f]])
+            near[lo->face_region[f]] = dist[f];
     for (int32_t r = 0; r < nregions; r++) {
         int top = 0;
         for (int j = 1; j <= levels; j++)
             if (near[r] <= margin_rings(j, levels))
                 top = j;
-        rlev[r] = (uint8_t)top;
+        if (lo->parts == 2)
+            rlev[2 * r] = want[r] ? (uint8_t)levels : 0, rlev[2 * r + 1] = (uint8_t)top;
+        else
+            rlev[r] = (uint8_t)top;
         want[r] = near[r] <= WSS_REGION_MARGIN;
     }
     free(near);
@@ -504,7 +514,9 @@ static int prefix_scan(const uint8_t *bytes, size_t len, size_t off, const WssSt
 {
     Layout full = {0};
     full.levels = in->levels, full.nregions = in->nregions, full.nlayers = in->nlayers;
-    const size_t nl = (size_t)in->nregions * (size_t)(want_level + 1);
+    full.parts = in->flags & WSS_FLAG_BORDER ? 2 : 1;
+    full.nprec = in->nregions * full.parts;
+    const size_t nl = (size_t)full.nprec * (size_t)(want_level + 1);
     px->ok = 0, px->truncated = 0, px->finest = 0;
     if (!(px->last = malloc((nl ? nl : 1) * sizeof *px->last)))
         return WSS_ERR_NOMEM;
@@ -656,7 +668,8 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         rc = fail(err, errlen, rc == WSS_ERR_NOMEM ? rc : WSS_ERR_CORRUPT, "base mesh: %s", why);
         goto done;
     }
-    if ((rc = wss_v1_layout_build(sr, build_level, in.region_size, &lo)) != 0)
+    const int parts = in.flags & WSS_FLAG_BORDER ? 2 : 1;
+    if ((rc = wss_v1_layout_build(sr, build_level, in.region_size, parts, &lo)) != 0)
         goto done;
     if (lo.nregions != in.nregions) {
         rc = fail(err, errlen, WSS_ERR_CORRUPT, "the header says %d regions, the base makes %d",
@@ -670,10 +683,11 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     /* The sections count levels the header announces, whatever level is asked. */
     Layout full = lo;
     full.levels = in.levels;
-    const size_t nm = (size_t)lo.nregions * (size_t)(want_level + 1);
+    const int32_t nprec = lo.nprec;
+    const size_t nm = (size_t)nprec * (size_t)(want_level + 1);
     models = malloc((nm ? nm : 1) * sizeof *models);
     want = calloc((size_t)lo.nregions, 1);
-    rlev = malloc((size_t)lo.nregions);
+    rlev = malloc((size_t)nprec);
     face_mark = malloc((size_t)c->nbf);
     last_layer = malloc((nm ? nm : 1) * sizeof *last_layer);
     empty_sig = calloc(nm ? nm : 1, sizeof *empty_sig);
@@ -687,14 +701,13 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     if (opt->region_mask) {
         for (int32_t r = 0; r < lo.nregions && r < opt->region_count; r++)
             want[r] = opt->region_mask[r] != 0;
-        for (int32_t r = 0; r < lo.nregions; r++)
-            rlev[r] = want[r] ? (uint8_t)want_level : 0;
-        if (opt->margin && (rc = add_margin(sr, lo.face_region, lo.nregions, want_level, want,
-                                            rlev, face_mark)) != 0)
+        for (int32_t q = 0; q < nprec; q++)
+            rlev[q] = want[q / parts] ? (uint8_t)want_level : 0;
+        if (opt->margin && (rc = add_margin(sr, &lo, want_level, want, rlev, face_mark)) != 0)
             goto done;
     } else {
         memset(want, 1, (size_t)lo.nregions);
-        memset(rlev, want_level, (size_t)lo.nregions);
+        memset(rlev, want_level, (size_t)nprec);
     }
     for (int j = 1; j <= build_level; j++)
         if (!(c->coeff[j] = wss_alloc_large(3 * (size_t)nv[j] * sizeof(int32_t)))) {
@@ -741,7 +754,7 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
      * whole number. */
     if (opt->midpoint && c->levels > 0) {
         int need = 0;
-        for (int32_t r = 0; r < lo.nregions; r++)
+        for (int32_t r = 0; r < nprec; r++)
             for (int j = 1; j <= c->levels; j++)
                 for (int k = 0; k < 3; k++) {
                     const int ll = last_layer[(size_t)r * (size_t)(want_level + 1) + (size_t)j];
@@ -749,13 +762,13 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
                     need |= ll >= 0 && pl >= 1 && pl <= lo.top;
                 }
         const int twice = need && c->quant_step % 2 == 0;
-        int32_t *adds = need ? malloc(3 * (size_t)lo.nregions * sizeof *adds) : NULL;
+        int32_t *adds = need ? malloc(3 * (size_t)nprec * sizeof *adds) : NULL;
         if (need && !adds) {
             rc = WSS_ERR_NOMEM;
             goto done;
         }
         for (int j = 1; j <= c->levels && need; j++) {
-            for (int32_t r = 0; r < lo.nregions; r++) {
+            for (int32_t r = 0; r < nprec; r++) {
                 const int ll = last_layer[(size_t)r * (size_t)(want_level + 1) + (size_t)j];
                 for (int k = 0; k < 3; k++) {
                     const int pl = ll < 0 ? 0 : wss_v1_plane(&lo, ll, j, k);
@@ -772,7 +785,7 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
                 int32_t *x = cf + 3 * (int64_t)v;
                 if (!(x[0] | x[1] | x[2]))
                     continue;
-                const int32_t *add = adds + 3 * (int64_t)lo.owner[v];
+                const int32_t *add = adds + 3 * (int64_t)wss_v1_precinct(&lo, j, v);
                 for (int k = 0; k < 3; k++) {
                     const int32_t m = (int32_t)mag32(x[k]);
                     const int32_t y = (twice ? 2 * m : m) + (m ? add[k] : 0);
@@ -789,13 +802,24 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     c->nregions = lo.nregions;
     c->face_region = lo.face_region;
     lo.face_region = NULL;
-    /* Decoded: at every level of the decode (margins thin out with the level). */
+    /* Decoded: at every level of the decode (margins thin out with the level),
+     * all of its precincts. */
     for (int32_t r = 0; r < lo.nregions; r++)
-        want[r] = want[r] && rlev[r] >= c->levels;
+        want[r] = want[r] && rlev[parts * r] >= c->levels && rlev[parts * r + parts - 1] >= c->levels;
     c->region_decoded = want;
     want = NULL;
-    c->region_levels = rlev;
-    rlev = NULL;
+    if (parts == 2) {
+        if (!(c->region_levels = malloc((size_t)lo.nregions)) ||
+            !(c->border_levels = malloc((size_t)lo.nregions))) {
+            rc = WSS_ERR_NOMEM;
+            goto done;
+        }
+        for (int32_t r = 0; r < lo.nregions; r++)
+            c->region_levels[r] = rlev[2 * r], c->border_levels[r] = rlev[2 * r + 1];
+    } else {
+        c->region_levels = rlev;
+        rlev = NULL;
+    }
     /* The synthesis takes this mesh over (wss_reconstruct) when it runs to
      * the level it was built for. */
     if (sr->levels == c->levels) {
@@ -846,10 +870,16 @@ int wss_region_exact_faces(const WssCoded *c, const uint8_t *decoded, uint8_t *e
     rc = face_rings(sr, dist, WSS_REGION_MARGIN);
     for (int32_t f = 0; f < c->nbf; f++)
         exact[f] = dist[f] > WSS_REGION_MARGIN, lv[f] = c->region_levels != NULL;
-    for (int j = 1; j <= c->levels && c->region_levels && !rc; j++) {
+    /* With border precincts a face's margin lies in its neighbours' border
+     * packets (SPEC 10.3), and its own region's inner ones must be there too. */
+    const uint8_t *ml = c->border_levels ? c->border_levels : c->region_levels;
+    if (c->border_levels && c->region_levels)
+        for (int32_t f = 0; f < c->nbf; f++)
+            lv[f] = c->region_levels[c->face_region[f]] >= c->levels;
+    for (int j = 1; j <= c->levels && ml && !rc; j++) {
         const int m = margin_rings(j, c->levels);
         for (int32_t f = 0; f < c->nbf; f++)
-            dist[f] = c->region_levels[c->face_region[f]] >= j ? 255 : 0;
+            dist[f] = ml[c->face_region[f]] >= j ? 255 : 0;
         rc = face_rings(sr, dist, m);
         for (int32_t f = 0; f < c->nbf; f++)
             lv[f] &= dist[f] > m;
@@ -893,7 +923,9 @@ static int list_packet(void *ctx, const PacketRef *pk)
     const int ok = !pk->n || (uint16_t)wss_crc32(0, lx->bytes + pk->off, pk->n) == pk->check;
     if (*lx->count < lx->max) {
         WssPacketInfo *pi = &lx->packets[*lx->count];
-        pi->level = pk->j, pi->layer = pk->l, pi->region = pk->r;
+        const int parts = lx->info->flags & WSS_FLAG_BORDER ? 2 : 1;
+        pi->level = pk->j, pi->layer = pk->l, pi->region = pk->r / parts;
+        pi->border = pk->r % parts;
         pi->offset = pk->off, pi->length = pk->n, pi->check_ok = ok;
     }
     (*lx->count)++;
@@ -963,6 +995,8 @@ int wss_stream_packets(const uint8_t *bytes, size_t len, WssStreamInfo *info,
     lo.levels = info->levels;
     lo.nregions = info->nregions;
     lo.nlayers = info->nlayers;
+    lo.parts = info->flags & WSS_FLAG_BORDER ? 2 : 1;
+    lo.nprec = lo.nregions * lo.parts;
     const int order = info->order;
     const int32_t ns = wss_v1_section_count(&lo, order);
     const int32_t np = wss_v1_packets_per_section(&lo, order);

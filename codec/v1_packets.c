@@ -39,6 +39,7 @@ void wss_v1_layout_free(Layout *lo)
         free(lo->reg_off[j]);
         free(lo->reg_ids[j]);
         free(lo->parent[j]);
+        free(lo->border[j]);
     }
     memset(lo, 0, sizeof *lo);
 }
@@ -61,9 +62,66 @@ static void parent_in_cell(int a, int b, int *pa, int *pb)
         *pa = a == 3 && b == 3 ? 2 : a == 3 ? 2 : 4, *pb = a == 3 && b == 3 ? 2 : a == 3 ? 4 : 2;
 }
 
-int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int32_t region_size, Layout *lo)
+/* Border vertices of level j (SPEC 10.3): those within WSS_BORDER_EDGES
+ * level-j edges of a seam vertex, one on a base edge whose two faces lie in
+ * different regions (the only vertices on faces of two regions). Distances
+ * by Bellman-Ford rounds over every base face's lattice: every level-j edge
+ * lies in a base face, so WSS_BORDER_EDGES rounds of relaxing each face's
+ * edges give every distance up to that bound exactly. */
+static int border_vertices(const WssSemiRegular *sr, const int32_t *face_region, int j,
+                           int32_t nvj, uint8_t *border)
+{
+    const struct WssSrTopology *tp = sr->topo;
+    const int64_t n = (int64_t)1 << j, nf = (int64_t)1 << tp->finest;
+    const int sh = tp->finest - j;
+    uint8_t *d = border; /* distances, capped, then turned into the flags */
+    memset(d, 255, (size_t)nvj);
+    for (int32_t e = 0; e < sr->nbe; e++) {
+        const int32_t f = sr->edge_face[2 * e], g = sr->edge_face[2 * e + 1];
+        if (f < 0 || g < 0 || face_region[f] == face_region[g])
+            continue;
+        const int k = sr->face_edge[3 * f] == e ? 0 : sr->face_edge[3 * f + 1] == e ? 1 : 2;
+        for (int64_t s = 0; s <= n; s++) {
+            int64_t u, v;
+            wss_edge_frame(k, n, s, 0, &u, &v);
+            d[wss_sr_id(sr, j, f, u, v)] = 0;
+        }
+    }
+    for (int round = 0; round < WSS_BORDER_EDGES; round++)
+        for (int32_t t = 0; t < sr->nbf; t++) {
+            const int32_t *g = tp->grid + (int64_t)t * tp->grid_size;
+            for (int64_t v = 0; v <= n; v++) {
+                const int32_t *r0 = g + wss_grid_index(nf, 0, v << sh);
+                const int32_t *rp = v < n ? g + wss_grid_index(nf, 0, (v + 1) << sh) : NULL;
+                for (int64_t u = 0; u + v <= n; u++) {
+                    /* The edges to (u+1, v), (u, v+1) and (u-1, v+1), both ways. */
+                    const int32_t a = r0[u << sh];
+                    int32_t nb[3];
+                    int m = 0;
+                    if (u + v < n)
+                        nb[m++] = r0[(u + 1) << sh], nb[m++] = rp[u << sh];
+                    if (u > 0 && v < n)
+                        nb[m++] = rp[(u - 1) << sh];
+                    for (int i = 0; i < m; i++) {
+                        const int32_t b = nb[i];
+                        if (d[b] < 255 && d[b] + 1 < d[a])
+                            d[a] = (uint8_t)(d[b] + 1);
+                        if (d[a] < 255 && d[a] + 1 < d[b])
+                            d[b] = (uint8_t)(d[a] + 1);
+                    }
+                }
+            }
+        }
+    for (int32_t v = 0; v < nvj; v++)
+        border[v] = d[v] <= WSS_BORDER_EDGES;
+    return 0;
+}
+
+int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int32_t region_size, int parts,
+                        Layout *lo)
 {
     lo->levels = levels;
+    lo->parts = parts;
     for (int j = 0; j <= levels; j++)
         lo->nv[j] = sr->nv[j];
     if (!(lo->face_region = malloc((size_t)sr->nbf * sizeof(int32_t))))
@@ -72,6 +130,7 @@ int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int32_t region_siz
     if (nr < 0)
         return WSS_ERR_NOMEM;
     lo->nregions = nr;
+    lo->nprec = nr * parts;
     if (levels == 0)
         return 0;
     const int32_t nvl = sr->nv[levels];
@@ -92,22 +151,28 @@ int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int32_t region_siz
             if (lo->owner[g[L]] < 0)
                 lo->owner[g[L]] = fr;
     }
+    const int32_t np = lo->nprec;
     for (int j = 1; j <= levels; j++) {
         const int32_t nvj = sr->nv[j];
-        lo->reg_off[j] = calloc((size_t)nr + 1, sizeof(int32_t));
+        if (parts == 2) {
+            if (!(lo->border[j] = malloc((size_t)nvj)))
+                return WSS_ERR_NOMEM;
+            border_vertices(sr, lo->face_region, j, nvj, lo->border[j]);
+        }
+        lo->reg_off[j] = calloc((size_t)np + 1, sizeof(int32_t));
         lo->reg_ids[j] = malloc((size_t)nvj * sizeof(int32_t));
         if (!lo->reg_off[j] || !lo->reg_ids[j])
             return WSS_ERR_NOMEM;
         for (int32_t v = 0; v < nvj; v++)
-            lo->reg_off[j][lo->owner[v] + 1]++;
-        for (int32_t r = 0; r < nr; r++)
+            lo->reg_off[j][wss_v1_precinct(lo, j, v) + 1]++;
+        for (int32_t r = 0; r < np; r++)
             lo->reg_off[j][r + 1] += lo->reg_off[j][r];
-        int32_t *fill = malloc((size_t)nr * sizeof(int32_t));
+        int32_t *fill = malloc((size_t)np * sizeof(int32_t));
         if (!fill)
             return WSS_ERR_NOMEM;
-        memcpy(fill, lo->reg_off[j], (size_t)nr * sizeof(int32_t));
+        memcpy(fill, lo->reg_off[j], (size_t)np * sizeof(int32_t));
         for (int32_t v = 0; v < nvj; v++)
-            lo->reg_ids[j][fill[lo->owner[v]]++] = v;
+            lo->reg_ids[j][fill[wss_v1_precinct(lo, j, v)]++] = v;
         free(fill);
         /* Parents: an even vertex's is itself at the level before (details of
          * a vertex at later levels hang below the node where it was born); a
@@ -139,8 +204,10 @@ int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int32_t region_siz
                                             ((v & ~INT64_C(3)) + pb) / 2);
                     }
                 }
+            /* A parent in another precinct counts as none (SPEC 10.4). */
             for (int32_t v = 0; v < nvj; v++)
-                if (par[v] >= 0 && lo->owner[par[v]] != lo->owner[v])
+                if (par[v] >= 0 &&
+                    wss_v1_precinct(lo, j - 1, par[v]) != wss_v1_precinct(lo, j, v))
                     par[v] = -1;
         }
     }

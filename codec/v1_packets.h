@@ -13,20 +13,37 @@
 #include "wss_codec.h"
 
 /* Everything both sides derive from the base mesh and the header: which
- * region owns each vertex, each region's vertices per level in id order, and
- * each vertex's parent in its edge tree (-1: a root, or a parent owned by
- * another region, which the packets of this one cannot see). */
+ * region owns each vertex, the precincts (SPEC 10.3: a region's vertices of a
+ * level, or with border precincts its inner and its border vertices), each
+ * precinct's vertices per level in id order, and each vertex's parent in its
+ * edge tree (-1: a root, or a parent in another precinct, which the packets
+ * of this one cannot see). Precinct q of region q / parts; with parts = 2,
+ * q even is the region's inner part and q odd its border. */
 typedef struct Layout {
     int levels, nregions, nlayers, top, lshift, tshift;
+    int parts;                             /* precincts per region: 1, or 2 with border ones */
+    int32_t nprec;                         /* nregions * parts: packets per (level, layer) */
     int32_t nv[WSS_MAX_LEVELS + 1];
     int32_t *face_region;                  /* nbf */
-    int32_t *owner;                        /* nv[levels] */
-    int32_t *reg_off[WSS_MAX_LEVELS + 1];  /* nregions + 1 per level */
+    int32_t *owner;                        /* nv[levels]: the owning region */
+    uint8_t *border[WSS_MAX_LEVELS + 1];   /* nv[j] per level with parts = 2: a border vertex */
+    int32_t *reg_off[WSS_MAX_LEVELS + 1];  /* nprec + 1 per level */
     int32_t *reg_ids[WSS_MAX_LEVELS + 1];  /* nv[j] per level */
     int32_t *parent[WSS_MAX_LEVELS + 1];   /* nv[j] per level j >= 2 */
 } Layout;
 
-int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int32_t region_size, Layout *lo);
+/* Border vertices lie within this many level-j edges of a seam (SPEC 10.3):
+ * the widest margin any level needs (D_j <= 3, SPEC 10.7). */
+#define WSS_BORDER_EDGES 3
+
+int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int32_t region_size, int parts,
+                        Layout *lo);
+
+/* The precinct of vertex v of level j. */
+static inline int32_t wss_v1_precinct(const Layout *lo, int j, int32_t v)
+{
+    return lo->parts == 1 ? lo->owner[v] : 2 * lo->owner[v] + lo->border[j][v];
+}
 void wss_v1_layout_free(Layout *lo);
 
 /* Quality layers of a stream (SPEC 10.1). */
@@ -85,25 +102,25 @@ void wss_v1_decode_packet_empty(const PacketJob *pj, EmptyState *es);
 
 /* ------------------------------------------------------------ order */
 
-/* Packet (level j, layer l, region r) of a section: quality-major sections
- * are layers holding levels then regions; level-major ones are levels
- * holding layers then regions. */
+/* Packet (level j, layer l, precinct r) of a section: quality-major sections
+ * are layers holding levels then precincts; level-major ones are levels
+ * holding layers then precincts. */
 static inline int32_t wss_v1_section_count(const Layout *lo, int order)
 {
     return order == WSS_ORDER_LEVEL ? lo->levels : lo->nlayers;
 }
 static inline int32_t wss_v1_packets_per_section(const Layout *lo, int order)
 {
-    return (order == WSS_ORDER_LEVEL ? lo->nlayers : lo->levels) * lo->nregions;
+    return (order == WSS_ORDER_LEVEL ? lo->nlayers : lo->levels) * lo->nprec;
 }
 static inline void wss_v1_packet_at(const Layout *lo, int order, int32_t s, int32_t i, int *j,
                                     int *l, int *r)
 {
-    *r = (int)(i % lo->nregions);
+    *r = (int)(i % lo->nprec);
     if (order == WSS_ORDER_LEVEL)
-        *j = (int)s + 1, *l = (int)(i / lo->nregions);
+        *j = (int)s + 1, *l = (int)(i / lo->nprec);
     else
-        *l = (int)s, *j = (int)(i / lo->nregions) + 1;
+        *l = (int)s, *j = (int)(i / lo->nprec) + 1;
 }
 
 /* A section's table, parsed: each packet's offset and length inside the
@@ -124,7 +141,7 @@ int wss_v1_read_table(const uint8_t *b, size_t len, size_t off, int32_t np, Sect
 /* One complete packet of a walk over the sections (wss_v1_walk_packets). */
 typedef struct PacketRef {
     int32_t s, i;      /* section, and position in it */
-    int j, l, r;       /* level, layer, region */
+    int j, l, r;       /* level, layer, precinct */
     size_t off, n;     /* where its payload is in the stream, and its length */
     uint16_t check;    /* the table's 16-bit check of a nonempty one */
 } PacketRef;

@@ -288,7 +288,10 @@ typedef struct WssCoded {
     uint8_t *region_decoded;  /* nregions flags: decoded at every level */
     uint8_t *region_levels;   /* nregions: the finest level whose packets of the
                                  region were decoded (0: none); the margin of a
-                                 region decode thins out with the level (SPEC 10.7) */
+                                 region decode thins out with the level (SPEC 10.7);
+                                 with border precincts, those of its inner precinct */
+    uint8_t *border_levels;   /* nregions, with border precincts (NULL without): the
+                                 finest level whose border packets were decoded */
     /* Private: the semi-regular mesh the version-1 reader built (topology
      * only), which wss_reconstruct takes over instead of building it again
      * when asked for the same level; freed by wss_coded_free. */
@@ -448,6 +451,10 @@ typedef struct WssWriteOptions {
                            RESULTS.md) */
     int base_layer_offset; /* layers by which a progressive base's planes come later than the
                               default rule puts them (SPEC 10.9), may be negative; default 0 */
+    int border;         /* 1: border precincts (SPEC 10.3), each region's vertices within
+                           3 edges of another region in packets of their own, so that a
+                           region decode takes only those of its neighbours; 0: one
+                           precinct per region */
 } WssWriteOptions;
 
 void wss_write_default_options(WssWriteOptions *o);
@@ -508,6 +515,7 @@ int wss_region_exact_faces(const WssCoded *c, const uint8_t *decoded, uint8_t *e
 typedef struct WssPacketInfo {
     int level, layer;
     int32_t region;
+    int border;              /* a border precinct's packet (SPEC 10.3) */
     size_t offset, length;
     int check_ok;            /* its 16-bit check holds */
 } WssPacketInfo;

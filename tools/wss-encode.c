@@ -18,7 +18,7 @@ static void usage(void)
     printf("Usage: %s IN -o OUT.wss [--base-faces N] [--levels L] [--bits B] [--quant Q]\n"
            "                  [--order quality|level] [--regions N] [--level-shift S]\n"
            "                  [--tangent-shift S] [--base-by-rate] [--base-shift K]\n"
-           "                  [--base-layer-offset D]\n"
+           "                  [--base-layer-offset D] [--no-border]\n"
            "                  [--stream-version 0|1] [--json] [-v]\n"
            "Encodes a triangle mesh as a WSS stream.\n\n"
            "  IN              OFF, OBJ, PLY or STL mesh, or shape:NAME[:FACES]\n"
@@ -44,6 +44,8 @@ static void usage(void)
            "                  (default 9; 0: the base coded whole; version 0 always 0)\n"
            "  --base-layer-offset D  layers by which those planes come later than the\n"
            "                  default rule puts them, -16 to 16 (default 0)\n"
+           "  --no-border     one precinct per region: no border precincts (SPEC 10.3), so\n"
+           "                  a region decode takes whole neighbouring regions\n"
            "  --stream-version V  1 (default): embedded stream; 0: level by level\n"
            "  --json          print a JSON summary on stdout\n"
            "  -v              progress lines on stderr\n"
@@ -104,6 +106,8 @@ int main(int argc, char **argv)
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
             usage();
             return 0;
+        } else if (!strcmp(a, "--no-border")) {
+            wo.border = 0;
         } else if (!strcmp(a, "-o") || !strcmp(a, "--base-faces") || !strcmp(a, "--levels") ||
                    !strcmp(a, "--bits") || !strcmp(a, "--quant") || !strcmp(a, "--order") ||
                    !strcmp(a, "--regions") || !strcmp(a, "--level-shift") ||

@@ -5,15 +5,23 @@
  * original's diagonal). Prints one JSON object per operating point.
  *   bench_stream ORIGINAL STREAM [--regions N] [--level-shift S]
  *       [--tangent-shift S] [--order quality|level] [--base-layer-offset D] [--no-midpoint]
- *       [--samples N] [--v0] [--write OUT] [--half] B1 B2 ...
+ *       [--samples N] [--v0] [--no-border] [--write OUT] [--half [--repeat N]] B1 B2 ...
  * (byte prefixes; 0 = the whole stream). --write saves the version-1 stream;
  * --half prints a connected half of the regions (grown over shared corners
  * from region 0) and checks that decoding it, with its margin, gives the full
- * decode's positions on every face of the half. */
+ * decode's positions on every face of the half; with --repeat N it then
+ * times N decodes of all regions and N of the half, alternately, each in a
+ * fresh child process (thread CPU time of read + synthesis, and the child's
+ * peak RSS above that of a child that decodes nothing). */
+#define _GNU_SOURCE
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
 
 #include "../../tools/readfile.h"
 #include "wss_codec.h"
@@ -48,8 +56,100 @@ static double psnr_of(const WssMesh *orig, const uint8_t *b, size_t len, int mid
     return psnr;
 }
 
+/* One decode (read and synthesis; mask NULL: all regions) in a child
+ * process, so that each starts from the same cold heap as a one-shot decoder
+ * does: its thread CPU time in ms (-1 on failure) and, in *kb, the child's
+ * peak resident set in KiB (getrusage of the child: the parent's pages at
+ * the fork included, which the caller subtracts as the baseline). */
+static double forked_decode(const uint8_t *b, size_t len, const uint8_t *mask, int32_t nr,
+                            long *kb)
+{
+    int fd[2];
+    if (pipe(fd))
+        return -1.0;
+    const pid_t pid = fork();
+    if (pid == 0) {
+        close(fd[0]);
+        double ms = -1.0;
+        if (b) {
+            struct timespec t0, t1;
+            clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t0);
+            WssReadOptions ro;
+            wss_read_default_options(&ro);
+            ro.region_mask = mask;
+            ro.region_count = mask ? nr : 0;
+            WssCoded d;
+            WssSemiRegular *sp = NULL;
+            char err[256];
+            if (!wss_stream_read_ex(b, len, &ro, &d, NULL, err, sizeof err) &&
+                !wss_reconstruct(&d, d.levels, 1, &sp, err, sizeof err)) {
+                clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t1);
+                ms = 1e3 * (double)(t1.tv_sec - t0.tv_sec) + 1e-6 * (double)(t1.tv_nsec - t0.tv_nsec);
+            }
+        }
+        if (write(fd[1], &ms, sizeof ms) != (ssize_t)sizeof ms)
+            _exit(1);
+        _exit(0);
+    }
+    close(fd[1]);
+    double ms = -1.0;
+    if (pid < 0 || read(fd[0], &ms, sizeof ms) != (ssize_t)sizeof ms)
+        ms = -1.0;
+    close(fd[0]);
+    int status;
+    struct rusage ru;
+    *kb = pid > 0 && wait4(pid, &status, 0, &ru) == pid ? ru.ru_maxrss : -1;
+    return ms;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* Median, low and high of n values (sorted in place). */
+static void spread(double *x, int n, double *med, double *lo, double *hi)
+{
+    qsort(x, (size_t)n, sizeof *x, cmp_double);
+    *med = n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+    *lo = x[0], *hi = x[n - 1];
+}
+
+/* Time and memory of decoding all regions against the half, alternately. */
+static void time_half(const uint8_t *b, size_t len, const uint8_t *take, int32_t nr, int repeat)
+{
+    double *t[2], *m[2];
+    for (int k = 0; k < 2; k++)
+        t[k] = malloc((size_t)repeat * sizeof(double)), m[k] = malloc((size_t)repeat * sizeof(double));
+    long base = 0;
+    double bmin = 1e300;
+    for (int i = 0; i < 3; i++) {
+        forked_decode(NULL, 0, NULL, 0, &base);
+        bmin = (double)base < bmin ? (double)base : bmin;
+    }
+    for (int i = 0; i < repeat; i++)
+        for (int k = 0; k < 2; k++) {
+            long kb = 0;
+            t[k][i] = forked_decode(b, len, k ? take : NULL, nr, &kb);
+            m[k][i] = ((double)kb - bmin) / 1024.0;
+        }
+    double tm[2], tl[2], th[2], mm[2], ml[2], mh[2];
+    for (int k = 0; k < 2; k++) {
+        spread(t[k], repeat, &tm[k], &tl[k], &th[k]);
+        spread(m[k], repeat, &mm[k], &ml[k], &mh[k]);
+    }
+    printf("{\"repeat\": %d, \"baseline_mb\": %.2f, \"all_ms\": %.2f, \"all_ms_range\": [%.2f, %.2f], "
+           "\"half_ms\": %.2f, \"half_ms_range\": [%.2f, %.2f], \"all_mb\": %.2f, \"half_mb\": %.2f, "
+           "\"time_ratio\": %.3f, \"memory_ratio\": %.3f}\n",
+           repeat, bmin / 1024.0, tm[0], tl[0], th[0], tm[1], tl[1], th[1], mm[0], mm[1],
+           tm[1] / tm[0], mm[1] / mm[0]);
+    for (int k = 0; k < 2; k++)
+        free(t[k]), free(m[k]);
+}
+
 /* A connected half of the regions and the check of its decode. */
-static int half_regions(const uint8_t *b, size_t len)
+static int half_regions(const uint8_t *b, size_t len, int repeat)
 {
     char err[512] = "";
     WssCoded full;
@@ -94,8 +194,9 @@ static int half_regions(const uint8_t *b, size_t len)
     ro.region_mask = take;
     ro.region_count = nr;
     WssCoded d;
+    WssReadStatus st;
     WssSemiRegular *sp = NULL;
-    if (wss_stream_read_ex(b, len, &ro, &d, NULL, err, sizeof err) ||
+    if (wss_stream_read_ex(b, len, &ro, &d, &st, err, sizeof err) ||
         wss_reconstruct(&d, d.levels, 1, &sp, err, sizeof err))
         return fprintf(stderr, "%s\n", err), 1;
     int same = 1;
@@ -120,9 +221,21 @@ static int half_regions(const uint8_t *b, size_t len)
     for (int32_t r = 0; r < nr; r++)
         if (take[r])
             printf("%s%d", first ? "" : ",", r), first = 0;
+    int32_t touched = 0, border_only = 0;
+    for (int32_t r = 0; r < nr; r++) {
+        const int any = d.region_levels[r] || (d.border_levels && d.border_levels[r]);
+        touched += any;
+        border_only += any && d.border_levels && !d.region_levels[r];
+    }
     printf("\", \"asked_faces\": %d, \"base_faces\": %d, \"regions_decoded\": %d, "
+           "\"regions_with_packets_decoded\": %d, \"of_them_border_only\": %d, "
+           "\"packets_decoded\": %d, \"packets_skipped\": %d, "
            "\"identical_on_asked_faces\": %s}\n",
-           asked_faces, full.nbf, decoded_regions, same ? "true" : "false");
+           asked_faces, full.nbf, decoded_regions, touched, border_only, st.packets_decoded,
+           st.packets_skipped, same ? "true" : "false");
+    fflush(stdout);
+    if (repeat > 0)
+        time_half(b, len, take, nr, repeat);
     wss_sr_free(sp);
     wss_sr_free(sf);
     wss_coded_free(&d);
@@ -142,7 +255,7 @@ int main(int argc, char **argv)
     int midpoint = 1;
     int64_t samples = 300000;
     size_t cuts[64];
-    int ncuts = 0, half = 0;
+    int ncuts = 0, half = 0, repeat = 0;
     const char *write = NULL;
     for (int i = 3; i < argc; i++) {
         const char *a = argv[i];
@@ -166,6 +279,10 @@ int main(int argc, char **argv)
             write = argv[++i];
         else if (!strcmp(a, "--half"))
             half = 1;
+        else if (!strcmp(a, "--repeat") && i + 1 < argc)
+            repeat = atoi(argv[++i]);
+        else if (!strcmp(a, "--no-border"))
+            wo.border = 0;
         else if (ncuts < 64)
             cuts[ncuts++] = (size_t)atoll(a);
     }
@@ -194,7 +311,7 @@ int main(int argc, char **argv)
             return fprintf(stderr, "cannot write %s\n", write), 1;
     }
     if (half)
-        return half_regions(b, len);
+        return half_regions(b, len, repeat);
     if (!ncuts)
         cuts[ncuts++] = 0;
     for (int k = 0; k < ncuts; k++) {

@@ -72,7 +72,7 @@ static void test_full(void)
     CHECK(wss_stream_write(&c, &b, &len, err, sizeof err) == 0, "%s", err);
     WssStreamInfo in;
     CHECK(wss_stream_info(b, len, &in, err, sizeof err) == 0, "%s", err);
-    CHECK(in.flags == 1 && in.base_shift == c.base_shift, "flags %d, shift %d", in.flags,
+    CHECK((in.flags & 1) && in.base_shift == c.base_shift, "flags %d, shift %d", in.flags,
           in.base_shift);
     CHECK(in.base_refine_bytes == 4 + (size_t)c.base_shift * (2 + (3 * (size_t)c.nbv + 7) / 8),
           "%zu refinement bytes", in.base_refine_bytes);

@@ -123,12 +123,16 @@ static int is_bit_prefix(int32_t dec, int32_t truth)
     return 0;
 }
 
+/* Border precincts (SPEC 10.3) in the streams write_v1 writes. */
+static int g_border = 1;
+
 static int write_v1(const WssCoded *c, int order, int regions, int ls, int ts, uint8_t **b,
                     size_t *len)
 {
     WssWriteOptions o;
     wss_write_default_options(&o);
     o.order = order, o.regions = regions, o.level_shift = ls, o.tangent_shift = ts;
+    o.border = g_border;
     char err[256] = "";
     const int rc = wss_stream_write_ex(c, &o, b, len, err, sizeof err);
     if (rc)
@@ -144,7 +148,10 @@ static void test_round_trips(const WssCoded *c)
                 for (int ts = 0; ts <= 2; ts += 2) {
                     uint8_t *b = NULL;
                     size_t len = 0;
-                    if (write_v1(c, order, regions, ls, ts, &b, &len)) {
+                    g_border = ls == 1 || order == 1; /* both kinds of stream */
+                    const int wrc = write_v1(c, order, regions, ls, ts, &b, &len);
+                    g_border = 1;
+                    if (wrc) {
                         CHECK(0, "write failed");
                         continue;
                     }
@@ -320,11 +327,14 @@ static int exact_faces_match(const WssSemiRegular *full, const WssSemiRegular *p
     return 1;
 }
 
-static void test_regions(const WssCoded *c, int regions)
+static void test_regions(const WssCoded *c, int regions, int border)
 {
     uint8_t *b = NULL;
     size_t len = 0;
-    if (write_v1(c, WSS_ORDER_QUALITY, regions, 1, 1, &b, &len)) {
+    g_border = border;
+    const int wrc = write_v1(c, WSS_ORDER_QUALITY, regions, 1, 1, &b, &len);
+    g_border = 1;
+    if (wrc) {
         CHECK(0, "write failed");
         return;
     }
@@ -372,9 +382,10 @@ static void test_regions(const WssCoded *c, int regions)
             int32_t nd = 0;
             for (int32_t r = 0; r < nr; r++)
                 nd += d.region_decoded[r];
-            printf("regions %d: pass %d margin %d: %d of %d regions decoded, %d of %d faces exact, "
-                   "%d packets skipped\n",
-                   nr, pass, margin, nd, nr, ne, d.nbf, st.packets_skipped);
+            printf("regions %d, border %d: pass %d margin %d: %d of %d regions decoded, %d of %d "
+                   "faces exact, %d packets decoded, %d skipped\n",
+                   nr, border, pass, margin, nd, nr, ne, d.nbf, st.packets_decoded,
+                   st.packets_skipped);
             wss_sr_free(sp);
             wss_coded_free(&d);
         }
@@ -473,7 +484,7 @@ static int test_reject(void)
     t[20] ^= 1;
     expect_reject("stale header checksum", t, len, "checksum");
     free(t);
-    reject_header_field(b, len, 5, 2, 1, "flags", "flags");
+    reject_header_field(b, len, 5, 4, 1, "flags", "flags");
     /* The progressive-base flag on a stream without its head (SPEC 10.9). */
     reject_header_field(b, len, 5, 1, 1, "base refinement flag", "base refinement head");
     reject_header_field(b, len, 6, 30, 1, "lattice bits", "bits");
@@ -582,12 +593,14 @@ int main(int argc, char **argv)
     /* Regions need a base large enough for the margin to leave faces out. */
     if (make_coded(WSS_SHAPE_SPHERE, 1280, 2, 64, &big))
         return 1;
-    test_regions(&big, 16);
+    test_regions(&big, 16, 0);
+    test_regions(&big, 16, 1);
     wss_coded_free(&big);
     /* Three levels: the margin thins out from level 1's to the finest one's. */
     if (make_coded(WSS_SHAPE_SPHERE, 320, 3, 64, &big))
         return 1;
-    test_regions(&big, 24);
+    test_regions(&big, 24, 0);
+    test_regions(&big, 24, 1);
     wss_coded_free(&big);
     printf("%s\n", failures ? "FAILED" : "all version-1 stream checks passed");
     return failures ? 1 : 0;

@@ -7,6 +7,7 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "sr_internal.h"
 
@@ -65,16 +66,36 @@ static int normalise(int64_t v[3], int32_t out[3])
     return 1;
 }
 
+/* Frames into frames[9 v], or (frames NULL) each vertex's new position
+ * into the list out (v and x, y, z: 4 integers), applied after the walk. */
 typedef struct FrameCtx {
     const int32_t *p;
     int32_t *frames;
+    const int32_t *coeff;
+    int32_t step;
+    int32_t *out;
+    int64_t n;
 } FrameCtx;
+
+/* Component k of vertex v's position after its detail c in frame f (SPEC
+ * 6b step 2), from its predicted position pv. */
+static inline int32_t detail_position(const int32_t *pv, const int32_t *f, const int32_t *c,
+                                      int32_t step, int k)
+{
+    const int64_t x = (int64_t)c[0] * f[k] + (int64_t)c[1] * f[3 + k] + (int64_t)c[2] * f[6 + k];
+    /* Clamped to +-2^30, so no stream can make a coordinate wrap. */
+    int64_t y = pv[k] + wss_round_shift(x * step, WSS_FRAME_BITS);
+    y = y < -(INT64_C(1) << 30) ? -(INT64_C(1) << 30) : y;
+    y = y > (INT64_C(1) << 30) ? (INT64_C(1) << 30) : y;
+    return (int32_t)y;
+}
 
 static void frame_vertex(void *ctx, int32_t v, const int32_t *ring, int m, int boundary)
 {
-    const FrameCtx *c = ctx;
+    FrameCtx *c = ctx;
     const int32_t *pv = c->p + 3 * (int64_t)v;
-    int32_t *f = c->frames + 9 * (int64_t)v;
+    int32_t local[9];
+    int32_t *f = c->frames ? c->frames + 9 * (int64_t)v : local;
     /* Ring differences, scaled to 24 bits so the cross products fit. */
     int64_t d[WSS_MAX_VALENCE + 1][3];
     int64_t big = 0;
@@ -113,13 +134,19 @@ static void frame_vertex(void *ctx, int32_t v, const int32_t *ring, int m, int b
     f[6] = (int32_t)wss_round_shift(n1 * u2 - n2 * u1, WSS_FRAME_BITS);
     f[7] = (int32_t)wss_round_shift(n2 * u0 - n0 * u2, WSS_FRAME_BITS);
     f[8] = (int32_t)wss_round_shift(n0 * u1 - n1 * u0, WSS_FRAME_BITS);
+    if (!c->frames) {
+        int32_t *o = c->out + 4 * c->n++;
+        o[0] = v;
+        for (int i = 0; i < 3; i++)
+            o[1 + i] = detail_position(pv, f, c->coeff + 3 * (int64_t)v, c->step, i);
+    }
 }
 
 int wss_frames_where(const WssSemiRegular *sr, int j, int32_t *frames, const int32_t *coeff)
 {
     if (!sr || !frames || j < 0 || j > sr->levels || !sr->pos[j])
         return WSS_ERR_INVAL;
-    FrameCtx c = {sr->pos[j], frames};
+    FrameCtx c = {sr->pos[j], frames, NULL, 0, NULL, 0};
     /* A zero detail needs no frame, nor the walk round its ring. */
     wss_sr_for_each_ring_where(sr, j, coeff, frame_vertex, &c);
     return 0;
@@ -138,13 +165,34 @@ void wss_apply_details(WssSemiRegular *sr, int j, const int32_t *frames, const i
         const int32_t *f = frames + 9 * v, *c = coeff + 3 * v;
         if (!(c[0] | c[1] | c[2]))
             continue;
-        for (int k = 0; k < 3; k++) {
-            const int64_t x = (int64_t)c[0] * f[k] + (int64_t)c[1] * f[3 + k] + (int64_t)c[2] * f[6 + k];
-            /* Clamped to +-2^30, so no stream can make a coordinate wrap. */
-            int64_t y = p[3 * v + k] + wss_round_shift(x * step, WSS_FRAME_BITS);
-            y = y < -(INT64_C(1) << 30) ? -(INT64_C(1) << 30) : y;
-            y = y > (INT64_C(1) << 30) ? (INT64_C(1) << 30) : y;
-            p[3 * v + k] = (int32_t)y;
-        }
+        int32_t y[3];
+        for (int k = 0; k < 3; k++)
+            y[k] = detail_position(p + 3 * v, f, c, step, k);
+        for (int k = 0; k < 3; k++)
+            p[3 * v + k] = y[k];
     }
+}
+
+int wss_add_details_sparse(WssSemiRegular *sr, int j, const int32_t *coeff, int32_t step,
+                           const uint8_t *face_mask)
+{
+    if (!sr || !coeff || j < 1 || j > sr->levels || !sr->pos[j])
+        return WSS_ERR_INVAL;
+    const int64_t count = wss_sr_for_each_ring_masked(sr, j, coeff, face_mask, NULL, NULL);
+    if (!count)
+        return 0;
+    int32_t *out = malloc(4 * (size_t)count * sizeof *out);
+    if (!out)
+        return WSS_ERR_NOMEM;
+    /* Every frame is taken from the prediction: positions change only once
+     * all of the level's frames are known (SPEC 6a). */
+    FrameCtx c = {sr->pos[j], NULL, coeff, step, out, 0};
+    wss_sr_for_each_ring_masked(sr, j, coeff, face_mask, frame_vertex, &c);
+    int32_t *p = sr->pos[j];
+    for (int64_t i = 0; i < c.n; i++) {
+        const int32_t *o = out + 4 * i;
+        memcpy(p + 3 * (int64_t)o[0], o + 1, 3 * sizeof(int32_t));
+    }
+    free(out);
+    return 0;
 }

@@ -28,6 +28,15 @@ int wss_frames_where(const WssSemiRegular *sr, int j, int32_t *frames, const int
 void wss_apply_details(WssSemiRegular *sr, int j, const int32_t *frames, const int32_t *coeff,
                        int32_t step);
 
+/* Adds level j's details as wss_frames_where and wss_apply_details do,
+ * bit for bit, holding a frame only while its vertex's new position is
+ * computed: 16 bytes per vertex with a nonzero detail instead of 36 per
+ * vertex of the level (what a region decode saves, SPEC 10.7); with
+ * face_mask, on the vertices of the marked base faces only (a base vertex or
+ * edge when one of its faces is marked). */
+int wss_add_details_sparse(WssSemiRegular *sr, int j, const int32_t *coeff, int32_t step,
+                           const uint8_t *face_mask);
+
 /* Integer square root: floor(sqrt(x)) for x >= 0. */
 uint64_t wss_isqrt64(uint64_t x);
 

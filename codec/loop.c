@@ -32,10 +32,19 @@ static int base_ring(const WssSemiRegular *sr, int j, int32_t v, int32_t *ring)
 
 /* Even rule at a base vertex: interior v + beta(n) (sum - n v) in Q30; a
  * boundary vertex takes the crease rule v + (a + b - 2 v) / 8. */
-static void even_base(const WssSemiRegular *sr, int j, const int32_t *p, int32_t *q)
+static void even_base(const WssSemiRegular *sr, int j, const int32_t *p, int32_t *q,
+                      const uint8_t *mask)
 {
     int32_t ring[WSS_MAX_VALENCE + 1];
+    const struct WssSrTopology *tp = sr->topo;
     for (int32_t v = 0; v < sr->nbv; v++) {
+        if (mask) {
+            int in = 0;
+            for (int32_t i = tp->fan_off[v]; i < tp->fan_off[v + 1]; i++)
+                in |= mask[tp->fan_face[i]];
+            if (!in)
+                continue;
+        }
         const int n = base_ring(sr, j, v, ring);
         const int32_t *pv = p + 3 * (int64_t)v;
         for (int c = 0; c < 3; c++) {
@@ -111,13 +120,16 @@ static inline void odd4(const int32_t *restrict p, int32_t *restrict q, int64_t 
 }
 
 /* Vertices on base edges: the even ones of level j and the new ones. */
-static void predict_edges(const WssSemiRegular *sr, int j, const int32_t *p, int32_t *q)
+static void predict_edges(const WssSemiRegular *sr, int j, const int32_t *p, int32_t *q,
+                          const uint8_t *mask)
 {
     const int64_t n = (int64_t)1 << j;
     int32_t r[6];
     for (int32_t e = 0; e < sr->nbe; e++) {
         const int32_t f = primary_face(sr, e);
         const int32_t g = sr->edge_face[2 * e] == f ? sr->edge_face[2 * e + 1] : sr->edge_face[2 * e];
+        if (mask && !mask[f] && !(g >= 0 && mask[g]))
+            continue;
         const int k = local_edge(sr, f, e), kg = g >= 0 ? local_edge(sr, g, e) : 0;
         for (int64_t s = 1; s < n; s++) {
             const int32_t id = frame_id(sr, j, f, k, s, 0);
@@ -150,12 +162,14 @@ static void predict_edges(const WssSemiRegular *sr, int j, const int32_t *p, int
 /* Vertices strictly inside base triangles, row by row over the lattice. A
  * row of level j is a stride-2^(J-j) walk through the finest map. */
 static void predict_faces(const WssSemiRegular *sr, int j, const int32_t *restrict p,
-                          int32_t *restrict q)
+                          int32_t *restrict q, const uint8_t *mask)
 {
     const struct WssSrTopology *tp = sr->topo;
     const int sh = tp->finest - j, h = sh - 1; /* strides of level j and j + 1 */
     const int64_t n = (int64_t)1 << j, nJ = (int64_t)1 << tp->finest;
     for (int64_t t = 0; t < sr->nbf; t++) {
+        if (mask && !mask[t])
+            continue;
         const int32_t *g = tp->grid + t * tp->grid_size;
         for (int64_t v = 0; v < n; v++) {
             const int32_t *rm = v > 0 ? g + wss_grid_index(nJ, 0, (v - 1) << sh) : NULL;
@@ -180,17 +194,22 @@ static void predict_faces(const WssSemiRegular *sr, int j, const int32_t *restri
     }
 }
 
-int wss_loop_predict(WssSemiRegular *sr, int j)
+int wss_loop_predict_where(WssSemiRegular *sr, int j, const uint8_t *face_mask)
 {
     if (!sr || j < 0 || j >= sr->levels || !sr->pos[j])
         return WSS_ERR_INVAL;
     sr->pos[j + 1] = sr->topo->pos_arena + sr->topo->pos_offset[j + 1];
     const int32_t *p = sr->pos[j];
     int32_t *q = sr->pos[j + 1];
-    even_base(sr, j, p, q);
-    predict_edges(sr, j, p, q);
-    predict_faces(sr, j, p, q);
+    even_base(sr, j, p, q, face_mask);
+    predict_edges(sr, j, p, q, face_mask);
+    predict_faces(sr, j, p, q, face_mask);
     return 0;
+}
+
+int wss_loop_predict(WssSemiRegular *sr, int j)
+{
+    return wss_loop_predict_where(sr, j, NULL);
 }
 
 /* cos and sin of 2 pi i / N for i = 0..count-1 in Q30, by rotating with the
@@ -271,6 +290,68 @@ static void limit_normal(const int32_t *p, int32_t v, const int32_t *ring, int n
 static inline int ring_skipped(const int32_t *coeff, int32_t v)
 {
     return coeff && !(coeff[3 * (int64_t)v] | coeff[3 * (int64_t)v + 1] | coeff[3 * (int64_t)v + 2]);
+}
+
+int64_t wss_sr_for_each_ring_masked(const WssSemiRegular *sr, int j, const int32_t *coeff,
+                                    const uint8_t *face_mask, WssRingFn fn, void *ctx)
+{
+    int32_t ring[WSS_MAX_VALENCE + 1];
+    const struct WssSrTopology *tp = sr->topo;
+    int64_t count = 0;
+    for (int32_t v = 0; v < sr->nbv; v++) {
+        if (ring_skipped(coeff, v))
+            continue;
+        if (face_mask) {
+            int in = 0;
+            for (int32_t i = tp->fan_off[v]; i < tp->fan_off[v + 1]; i++)
+                in |= face_mask[tp->fan_face[i]];
+            if (!in)
+                continue;
+        }
+        count++;
+        if (fn)
+            fn(ctx, v, ring, base_ring(sr, j, v, ring), tp->boundary_vertex[v]);
+    }
+    /* Regular vertices: on base edges, then inside base triangles. */
+    const int64_t n = (int64_t)1 << j;
+    for (int32_t e = 0; e < sr->nbe; e++) {
+        const int32_t f = primary_face(sr, e);
+        const int32_t g = sr->edge_face[2 * e] == f ? sr->edge_face[2 * e + 1] : sr->edge_face[2 * e];
+        if (face_mask && !face_mask[f] && !(g >= 0 && face_mask[g]))
+            continue;
+        const int k = local_edge(sr, f, e), kg = g >= 0 ? local_edge(sr, g, e) : 0;
+        for (int64_t s = 1; s < n; s++) {
+            const int32_t id = frame_id(sr, j, f, k, s, 0);
+            if (ring_skipped(coeff, id))
+                continue;
+            count++;
+            if (!fn)
+                continue;
+            const int m = edge_ring(sr, j, f, k, g, kg, s, ring);
+            fn(ctx, id, ring, m, m == 4);
+        }
+    }
+    for (int32_t t = 0; t < sr->nbf; t++) {
+        if (face_mask && !face_mask[t])
+            continue;
+        for (int64_t v = 1; v < n; v++)
+            for (int64_t u = 1; u < n - v; u++) {
+                const int32_t id = wss_sr_id(sr, j, t, u, v);
+                if (ring_skipped(coeff, id))
+                    continue;
+                count++;
+                if (!fn)
+                    continue;
+                ring[0] = wss_sr_id(sr, j, t, u + 1, v);
+                ring[1] = wss_sr_id(sr, j, t, u, v + 1);
+                ring[2] = wss_sr_id(sr, j, t, u - 1, v + 1);
+                ring[3] = wss_sr_id(sr, j, t, u - 1, v);
+                ring[4] = wss_sr_id(sr, j, t, u, v - 1);
+                ring[5] = wss_sr_id(sr, j, t, u + 1, v - 1);
+                fn(ctx, id, ring, 6, 0);
+            }
+    }
+    return count;
 }
 
 void wss_sr_for_each_ring_where(const WssSemiRegular *sr, int j, const int32_t *coeff,

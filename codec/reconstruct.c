@@ -20,6 +20,7 @@ void wss_coded_free(WssCoded *c)
     free(c->region_decoded);
     free(c->region_levels);
     free(c->border_levels);
+    free(c->face_levels);
     if (c->cache) {
         wss_sr_free(c->cache->sr);
         free(c->cache);
@@ -43,23 +44,44 @@ int wss_reconstruct(const WssCoded *c, int level, int details, WssSemiRegular **
     } else if ((rc = wss_sr_create(c->base_tri, c->nbf, c->nbv, level, &sr, err, errlen)) != 0) {
         return rc;
     }
-    if ((rc = wss_sr_set_base(sr, c->base_q)) != 0)
+    /* A restricted synthesis (a region decode, SPEC 10.7) works and keeps
+     * pages only where the asked faces need it: positions allocated zeroed
+     * and untouched elsewhere, frames held one vertex at a time. */
+    const int restricted = c->face_levels != NULL;
+    uint8_t *mask = NULL;
+    if (restricted && (!(mask = malloc((size_t)c->nbf)) ||
+                       (rc = wss_sr_alloc_positions_zeroed(sr)) != 0)) {
+        rc = rc ? rc : WSS_ERR_NOMEM;
+        free(mask);
         goto fail;
+    }
+    if ((rc = wss_sr_set_base(sr, c->base_q)) != 0) {
+        free(mask);
+        goto fail;
+    }
     int32_t *frames = NULL;
-    if (details && level > 0 &&
+    if (!restricted && details && level > 0 &&
         !(frames = wss_alloc_large(9 * (size_t)sr->nv[level] * sizeof(int32_t)))) {
         rc = WSS_ERR_NOMEM;
         goto fail;
     }
     for (int j = 0; j < level && !rc; j++) {
-        rc = wss_loop_predict(sr, j);
+        if (restricted)
+            for (int32_t t = 0; t < c->nbf; t++)
+                mask[t] = c->face_levels[t] >= j + 1;
+        rc = wss_loop_predict_where(sr, j, mask);
         if (!rc && details && c->coeff[j + 1]) {
-            rc = wss_frames_where(sr, j + 1, frames, c->coeff[j + 1]);
-            if (!rc)
-                wss_apply_details(sr, j + 1, frames, c->coeff[j + 1], c->quant_step);
+            if (restricted) {
+                rc = wss_add_details_sparse(sr, j + 1, c->coeff[j + 1], c->quant_step, mask);
+            } else {
+                rc = wss_frames_where(sr, j + 1, frames, c->coeff[j + 1]);
+                if (!rc)
+                    wss_apply_details(sr, j + 1, frames, c->coeff[j + 1], c->quant_step);
+            }
         }
     }
     free(frames);
+    free(mask);
     if (rc)
         goto fail;
     *out = sr;

@@ -350,17 +350,35 @@ void wss_sr_free(WssSemiRegular *sr)
     free(sr);
 }
 
+static int64_t positions_layout(WssSemiRegular *sr)
+{
+    int64_t total = 0;
+    for (int j = 0; j <= sr->levels; j++) {
+        sr->topo->pos_offset[j] = total;
+        total += 3 * (int64_t)sr->nv[j];
+    }
+    return total;
+}
+
+int wss_sr_alloc_positions_zeroed(WssSemiRegular *sr)
+{
+    struct WssSrTopology *tp = sr->topo;
+    if (tp->pos_arena)
+        return 0;
+    /* calloc: fresh zero pages from the system for a large block, without a
+     * pass that would touch them all. */
+    if (!(tp->pos_arena = calloc((size_t)positions_layout(sr), sizeof(int32_t))))
+        return WSS_ERR_NOMEM;
+    return 0;
+}
+
 int wss_sr_set_base(WssSemiRegular *sr, const int32_t *q)
 {
     if (!sr || !q)
         return WSS_ERR_INVAL;
     struct WssSrTopology *tp = sr->topo;
     if (!tp->pos_arena) {
-        int64_t total = 0;
-        for (int j = 0; j <= sr->levels; j++) {
-            tp->pos_offset[j] = total;
-            total += 3 * (int64_t)sr->nv[j];
-        }
+        const int64_t total = positions_layout(sr);
         if (!(tp->pos_arena = wss_alloc_large((size_t)total * sizeof(int32_t))))
             return WSS_ERR_NOMEM;
     }

@@ -78,6 +78,16 @@ static inline int64_t wss_fresh_per_face(int b)
     return (h - 1) * 3 * h / 2;
 }
 
+/* Loop prediction of level j + 1 on the vertices of the base faces with
+ * face_mask[t] != 0 only (NULL: all): a base vertex or edge when one of its
+ * faces is marked. The others keep what the positions held (a region
+ * decode's synthesis, SPEC 10.7). */
+int wss_loop_predict_where(WssSemiRegular *sr, int j, const uint8_t *face_mask);
+/* Allocates the positions of every level zeroed and lazily (pages a
+ * restricted synthesis never writes are never touched), before
+ * wss_sr_set_base. */
+int wss_sr_alloc_positions_zeroed(WssSemiRegular *sr);
+
 /* Large arrays (huge pages where the system has them: first touch of 4 KiB
  * pages is a large part of the cost of a fresh level). Free with free(). */
 void *wss_alloc_large(size_t bytes);
@@ -91,6 +101,11 @@ void wss_sr_for_each_ring(const WssSemiRegular *sr, int j, WssRingFn fn, void *c
  * vertex of level j) are zero; coeff NULL: every vertex. */
 void wss_sr_for_each_ring_where(const WssSemiRegular *sr, int j, const int32_t *coeff,
                                 WssRingFn fn, void *ctx);
+/* The same over the vertices of the base faces with face_mask[t] != 0 (a
+ * base vertex or edge when one of its faces is marked; NULL: all); fn NULL
+ * only counts. Returns the vertices visited. */
+int64_t wss_sr_for_each_ring_masked(const WssSemiRegular *sr, int j, const int32_t *coeff,
+                                    const uint8_t *face_mask, WssRingFn fn, void *ctx);
 
 /* Vertex id of (t, u, v) at level j, read from the finest grid. */
 static inline int32_t wss_sr_id(const WssSemiRegular *sr, int j, int64_t t, int64_t u, int64_t v)

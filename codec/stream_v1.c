@@ -168,7 +168,7 @@ int wss_stream_write_v1(const WssCoded *c, const WssWriteOptions *o, const uint8
     Buf out = {0};
     WssEcEnc e;
     wss_ec_enc_init(&e);
-    if ((rc = wss_v1_layout_build(sr, c->levels, rsize, o->border ? 2 : 1, &lo)) != 0)
+    if ((rc = wss_v1_layout_build(sr, c->levels, c->levels, rsize, o->border ? 2 : 1, &lo)) != 0)
         goto done;
     lo.top = top_plane(c, lo.nv);
     if (lo.top > MAX_TOP_PLANE || ((INT64_C(2) << lo.top) - 1) * c->quant_step > INT32_MAX) {
@@ -379,6 +379,7 @@ void wss_read_default_options(WssReadOptions *o)
     o->midpoint = 1;
     o->reference = 0;
     o->stop_level = 1;
+    o->whole_synthesis = 1;
 }
 
 /* Vertex rings of the base faces around a set (SPEC 10.7): dist[f] holds 0
@@ -454,6 +455,12 @@ static int add_margin(const WssSemiRegular *sr, const Layout *lo, int levels, ui
     }
     free(near);
     return 0;
+}
+
+/* Region r asked in opt->region_mask. */
+static int want_asked(const WssReadOptions *opt, int32_t r)
+{
+    return r < opt->region_count && opt->region_mask[r] != 0;
 }
 
 /* What a prefix holds, from its section tables alone, before any packet is
@@ -616,6 +623,7 @@ static int read_packet(void *ctx, const PacketRef *pk)
     rx->last_layer[mi] = l;
     rx->max_decoded = j > rx->max_decoded ? j : rx->max_decoded;
     rx->st->packets_decoded++;
+    rx->st->packet_bytes += n;
     rx->st->bytes_used = pk->off + n;
     return 0;
 }
@@ -669,7 +677,7 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         goto done;
     }
     const int parts = in.flags & WSS_FLAG_BORDER ? 2 : 1;
-    if ((rc = wss_v1_layout_build(sr, build_level, in.region_size, parts, &lo)) != 0)
+    if ((rc = wss_v1_layout_build(sr, build_level, in.levels, in.region_size, parts, &lo)) != 0)
         goto done;
     if (lo.nregions != in.nregions) {
         rc = fail(err, errlen, WSS_ERR_CORRUPT, "the header says %d regions, the base makes %d",
@@ -709,13 +717,39 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         memset(want, 1, (size_t)lo.nregions);
         memset(rlev, want_level, (size_t)nprec);
     }
-    for (int j = 1; j <= build_level; j++)
-        if (!(c->coeff[j] = wss_alloc_large(3 * (size_t)nv[j] * sizeof(int32_t)))) {
+    /* A region decode with a restricted synthesis: the faces each level
+     * synthesises (SPEC 10.7), the rings of the margin around the asked
+     * faces; coefficients allocated zeroed and lazily, so that the pages of
+     * the precincts not decoded are never touched. */
+    const int restricted = opt->region_mask && !opt->whole_synthesis;
+    if (restricted) {
+        if (!(c->face_levels = malloc((size_t)c->nbf))) {
             rc = WSS_ERR_NOMEM;
             goto done;
-        } else {
-            memset(c->coeff[j], 0, 3 * (size_t)nv[j] * sizeof(int32_t));
         }
+        for (int32_t f = 0; f < c->nbf; f++)
+            face_mark[f] = want_asked(opt, lo.face_region[f]) ? 0 : 255;
+        if ((rc = face_rings(sr, face_mark, WSS_REGION_MARGIN)) != 0)
+            goto done;
+        for (int32_t f = 0; f < c->nbf; f++) {
+            int top = 0;
+            for (int j = 1; j <= want_level; j++)
+                if (face_mark[f] <= margin_rings(j, want_level))
+                    top = j;
+            c->face_levels[f] = (uint8_t)top;
+        }
+    }
+    for (int j = 1; j <= build_level; j++) {
+        const size_t bytes = 3 * (size_t)nv[j] * sizeof(int32_t);
+        if (restricted)
+            c->coeff[j] = calloc(1, bytes);
+        else if ((c->coeff[j] = wss_alloc_large(bytes)) != NULL)
+            memset(c->coeff[j], 0, bytes);
+        if (!c->coeff[j]) {
+            rc = WSS_ERR_NOMEM;
+            goto done;
+        }
+    }
     const int order = in.order;
     const int32_t ns = wss_v1_section_count(&full, order);
     ReadCtx rx = {bytes, opt, c, st, &lo, &px, models, rlev, last_layer, empty_cls, empty_sig,
@@ -886,6 +920,16 @@ int wss_region_exact_faces(const WssCoded *c, const uint8_t *decoded, uint8_t *e
     }
     for (int32_t f = 0; f < c->nbf; f++)
         exact[f] |= lv[f];
+    /* A restricted synthesis: the faces of each level's margin synthesised
+     * at that level too. */
+    for (int j = 1; j <= c->levels && c->face_levels && !rc; j++) {
+        const int m = margin_rings(j, c->levels);
+        for (int32_t f = 0; f < c->nbf; f++)
+            dist[f] = c->face_levels[f] >= j ? 255 : 0;
+        rc = face_rings(sr, dist, m);
+        for (int32_t f = 0; f < c->nbf; f++)
+            exact[f] &= dist[f] > m;
+    }
     free(dist);
     free(lv);
     wss_sr_free(sr);

@@ -62,13 +62,13 @@ static void parent_in_cell(int a, int b, int *pa, int *pb)
         *pa = a == 3 && b == 3 ? 2 : a == 3 ? 2 : 4, *pb = a == 3 && b == 3 ? 2 : a == 3 ? 4 : 2;
 }
 
-/* Border vertices of level j (SPEC 10.3): those within WSS_BORDER_EDGES
+/* Border vertices of level j (SPEC 10.3): those within w = wss_v1_border_width
  * level-j edges of a seam vertex, one on a base edge whose two faces lie in
  * different regions (the only vertices on faces of two regions). Distances
  * by Bellman-Ford rounds over every base face's lattice: every level-j edge
- * lies in a base face, so WSS_BORDER_EDGES rounds of relaxing each face's
- * edges give every distance up to that bound exactly. */
-static int border_vertices(const WssSemiRegular *sr, const int32_t *face_region, int j,
+ * lies in a base face, so w rounds of relaxing each face's edges give every
+ * distance up to w exactly. */
+static int border_vertices(const WssSemiRegular *sr, const int32_t *face_region, int j, int w,
                            int32_t nvj, uint8_t *border)
 {
     const struct WssSrTopology *tp = sr->topo;
@@ -87,7 +87,7 @@ static int border_vertices(const WssSemiRegular *sr, const int32_t *face_region,
             d[wss_sr_id(sr, j, f, u, v)] = 0;
         }
     }
-    for (int round = 0; round < WSS_BORDER_EDGES; round++)
+    for (int round = 0; round < w; round++)
         for (int32_t t = 0; t < sr->nbf; t++) {
             const int32_t *g = tp->grid + (int64_t)t * tp->grid_size;
             for (int64_t v = 0; v <= n; v++) {
@@ -113,12 +113,12 @@ static int border_vertices(const WssSemiRegular *sr, const int32_t *face_region,
             }
         }
     for (int32_t v = 0; v < nvj; v++)
-        border[v] = d[v] <= WSS_BORDER_EDGES;
+        border[v] = d[v] <= w;
     return 0;
 }
 
-int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int32_t region_size, int parts,
-                        Layout *lo)
+int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int stream_levels,
+                        int32_t region_size, int parts, Layout *lo)
 {
     lo->levels = levels;
     lo->parts = parts;
@@ -157,7 +157,8 @@ int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int32_t region_siz
         if (parts == 2) {
             if (!(lo->border[j] = malloc((size_t)nvj)))
                 return WSS_ERR_NOMEM;
-            border_vertices(sr, lo->face_region, j, nvj, lo->border[j]);
+            border_vertices(sr, lo->face_region, j, wss_v1_border_width(j, stream_levels), nvj,
+                            lo->border[j]);
         }
         lo->reg_off[j] = calloc((size_t)np + 1, sizeof(int32_t));
         lo->reg_ids[j] = malloc((size_t)nvj * sizeof(int32_t));

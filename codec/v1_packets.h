@@ -32,12 +32,18 @@ typedef struct Layout {
     int32_t *parent[WSS_MAX_LEVELS + 1];   /* nv[j] per level j >= 2 */
 } Layout;
 
-/* Border vertices lie within this many level-j edges of a seam (SPEC 10.3):
- * the widest margin any level needs (D_j <= 3, SPEC 10.7). */
-#define WSS_BORDER_EDGES 3
+/* Border vertices of level j lie within this many level-j edges of a seam
+ * (SPEC 10.3) in a stream of L levels: the margin D_j that level j needs in a
+ * decode to level L (SPEC 10.7: D_L = 0, D_(L-1) = 2, else 3); a decode to a
+ * coarser level needs less at every level. */
+static inline int wss_v1_border_width(int j, int levels)
+{
+    return j >= levels ? 0 : j == levels - 1 ? 2 : 3;
+}
 
-int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int32_t region_size, int parts,
-                        Layout *lo);
+/* The layout of levels 1..levels of a stream of stream_levels levels. */
+int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int stream_levels,
+                        int32_t region_size, int parts, Layout *lo);
 
 /* The precinct of vertex v of level j. */
 static inline int32_t wss_v1_precinct(const Layout *lo, int j, int32_t v)

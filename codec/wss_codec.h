@@ -292,6 +292,10 @@ typedef struct WssCoded {
                                  with border precincts, those of its inner precinct */
     uint8_t *border_levels;   /* nregions, with border precincts (NULL without): the
                                  finest level whose border packets were decoded */
+    uint8_t *face_levels;     /* nbf, from a region decode with a restricted synthesis
+                                 (NULL: every face at every level): the finest level at
+                                 which wss_reconstruct synthesises each base face; the
+                                 vertices of no such face keep zero positions */
     /* Private: the semi-regular mesh the version-1 reader built (topology
      * only), which wss_reconstruct takes over instead of building it again
      * when asked for the same level; freed by wss_coded_free. */
@@ -482,6 +486,11 @@ typedef struct WssReadOptions {
                                    coefficient; 0: up to the finest level with a
                                    decoded packet, even if its details are all zero
                                    (version 1; SPEC 10.6 step 6) */
+    int whole_synthesis;        /* with region_mask: 1 (default): the synthesis runs on
+                                   every base face; 0: only on the faces an asked face
+                                   depends on at each level (SPEC 10.7: the faces within
+                                   M_j vertex rings of them at level j), the others
+                                   keeping zero positions; c->face_levels says which */
 } WssReadOptions;
 
 void wss_read_default_options(WssReadOptions *o);
@@ -492,6 +501,7 @@ typedef struct WssReadStatus {
     size_t bytes_used;       /* up to the end of the last complete packet or table read */
     int32_t packets_decoded; /* packets decoded (empty ones included) */
     int32_t packets_skipped; /* complete packets not asked for (level, layer or region) */
+    size_t packet_bytes;     /* bytes of the packets decoded */
     int layers_complete;     /* layers wholly read (of the levels and regions asked) */
 } WssReadStatus;
 

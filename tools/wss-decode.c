@@ -39,7 +39,8 @@ static void usage(void)
 {
     printf("Usage: %s IN.wss -o OUT.{off,obj,ply,stl} [--level L] [--bytes B] [--no-details]\n"
            "                  [--md5] [--limit] [--layer N] [--regions R,R,...] [--no-margin]\n"
-           "                  [--no-midpoint] [--all-levels] [--json]\n"
+           "                  [--no-midpoint] [--all-levels] [--whole-synthesis]\n"
+           "                  [--restricted-synthesis] [--json]\n"
            "Decodes a WSS stream to a mesh.\n\n"
            "  -o OUT         output mesh; the format follows the extension\n"
            "  --level L      the level to decode (default: the finest in the stream)\n"
@@ -54,6 +55,10 @@ static void usage(void)
            "  --regions LIST decode only these regions (comma-separated numbers, version 1),\n"
            "                 with the margin that makes their faces exact\n"
            "  --no-margin    with --regions: decode the regions listed and nothing else\n"
+           "  --whole-synthesis  with --regions: synthesise every base face (the faces\n"
+           "                 outside the regions and their margin get Loop's prediction)\n"
+           "  --restricted-synthesis  with --regions: synthesise only the faces the listed\n"
+           "                 regions need (SPEC 10.7), the others keep zero positions\n"
            "  --all-levels   with --bytes: go on to the finest level with a decoded packet,\n"
            "                 even when its details are all zero (Loop's prediction)\n"
            "  --no-midpoint  bit planes not received count as zero, not as the middle of\n"
@@ -106,6 +111,10 @@ int main(int argc, char **argv)
             json = 1;
         } else if (!strcmp(a, "--no-margin")) {
             ro.margin = 0;
+        } else if (!strcmp(a, "--whole-synthesis")) {
+            ro.whole_synthesis = 1;
+        } else if (!strcmp(a, "--restricted-synthesis")) {
+            ro.whole_synthesis = 0;
         } else if (!strcmp(a, "--no-midpoint")) {
             ro.midpoint = 0;
         } else if (!strcmp(a, "--all-levels")) {

@@ -5,7 +5,8 @@
  * original's diagonal). Prints one JSON object per operating point.
  *   bench_stream ORIGINAL STREAM [--regions N] [--level-shift S]
  *       [--tangent-shift S] [--order quality|level] [--base-layer-offset D] [--no-midpoint]
- *       [--samples N] [--v0] [--no-border] [--write OUT] [--half [--repeat N]] B1 B2 ...
+ *       [--samples N] [--v0] [--no-border] [--write OUT] [--half [--repeat N]
+ *       [--whole-synthesis | --restricted-synthesis]] B1 B2 ...
  * (byte prefixes; 0 = the whole stream). --write saves the version-1 stream;
  * --half prints a connected half of the regions (grown over shared corners
  * from region 0) and checks that decoding it, with its margin, gives the full
@@ -25,6 +26,9 @@
 
 #include "../../tools/readfile.h"
 #include "wss_codec.h"
+
+/* whole_synthesis of the region decodes: -1 the library's default. */
+static int g_whole = -1;
 
 static double psnr_of(const WssMesh *orig, const uint8_t *b, size_t len, int midpoint,
                       int64_t samples, int *level, size_t *used)
@@ -78,6 +82,8 @@ static double forked_decode(const uint8_t *b, size_t len, const uint8_t *mask, i
             wss_read_default_options(&ro);
             ro.region_mask = mask;
             ro.region_count = mask ? nr : 0;
+            if (g_whole >= 0)
+                ro.whole_synthesis = g_whole;
             WssCoded d;
             WssSemiRegular *sp = NULL;
             char err[256];
@@ -154,7 +160,8 @@ static int half_regions(const uint8_t *b, size_t len, int repeat)
     char err[512] = "";
     WssCoded full;
     WssSemiRegular *sf = NULL;
-    if (wss_stream_read_ex(b, len, NULL, &full, NULL, err, sizeof err) ||
+    WssReadStatus st_all;
+    if (wss_stream_read_ex(b, len, NULL, &full, &st_all, err, sizeof err) ||
         wss_reconstruct(&full, full.levels, 1, &sf, err, sizeof err))
         return fprintf(stderr, "%s\n", err), 1;
     const int32_t nr = full.nregions;
@@ -193,6 +200,8 @@ static int half_regions(const uint8_t *b, size_t len, int repeat)
     wss_read_default_options(&ro);
     ro.region_mask = take;
     ro.region_count = nr;
+    if (g_whole >= 0)
+        ro.whole_synthesis = g_whole;
     WssCoded d;
     WssReadStatus st;
     WssSemiRegular *sp = NULL;
@@ -229,10 +238,11 @@ static int half_regions(const uint8_t *b, size_t len, int repeat)
     }
     printf("\", \"asked_faces\": %d, \"base_faces\": %d, \"regions_decoded\": %d, "
            "\"regions_with_packets_decoded\": %d, \"of_them_border_only\": %d, "
-           "\"packets_decoded\": %d, \"packets_skipped\": %d, "
+           "\"packets_decoded\": %d, \"packets_skipped\": %d, \"packet_bytes_half\": %zu, "
+           "\"packet_bytes_all\": %zu, "
            "\"identical_on_asked_faces\": %s}\n",
            asked_faces, full.nbf, decoded_regions, touched, border_only, st.packets_decoded,
-           st.packets_skipped, same ? "true" : "false");
+           st.packets_skipped, st.packet_bytes, st_all.packet_bytes, same ? "true" : "false");
     fflush(stdout);
     if (repeat > 0)
         time_half(b, len, take, nr, repeat);
@@ -281,6 +291,10 @@ int main(int argc, char **argv)
             half = 1;
         else if (!strcmp(a, "--repeat") && i + 1 < argc)
             repeat = atoi(argv[++i]);
+        else if (!strcmp(a, "--whole-synthesis"))
+            g_whole = 1;
+        else if (!strcmp(a, "--restricted-synthesis"))
+            g_whole = 0;
         else if (!strcmp(a, "--no-border"))
             wo.border = 0;
         else if (ncuts < 64)

@@ -350,12 +350,16 @@ static void test_regions(const WssCoded *c, int regions, int border)
         /* One region, the first half, every other region. */
         for (int32_t r = 0; r < nr; r++)
             mask[r] = pass == 0 ? r == nr / 2 : pass == 1 ? r < nr / 2 : r % 2;
-        for (int margin = 0; margin < 2; margin++) {
+        for (int mode = 0; mode < 4; mode++) {
+            /* With and without the margin; the synthesis on every face, or
+             * restricted to what the asked faces need (SPEC 10.7). */
+            const int margin = mode & 1, whole = !(mode & 2);
             WssReadOptions ro;
             wss_read_default_options(&ro);
             ro.region_mask = mask;
             ro.region_count = nr;
             ro.margin = margin;
+            ro.whole_synthesis = whole;
             WssCoded d;
             WssReadStatus st;
             WssSemiRegular *sp = NULL;
@@ -371,20 +375,22 @@ static void test_regions(const WssCoded *c, int regions, int border)
             wss_region_exact_faces(&d, d.region_decoded, exact);
             int32_t ne = 0;
             CHECK(exact_faces_match(sf, sp, exact, d.levels, &ne),
-                  "pass %d margin %d: an exact face differs from the full decode", pass, margin);
+                  "pass %d margin %d whole %d: an exact face differs from the full decode", pass,
+                  margin, whole);
+            CHECK(whole == !d.face_levels, "face_levels set with whole synthesis %d", whole);
             if (margin) {
                 /* With the margin, every face of an asked region is exact. */
                 int all = 1;
                 for (int32_t t = 0; t < d.nbf; t++)
                     all &= !mask[d.face_region[t]] || exact[t];
-                CHECK(all, "pass %d: a face of an asked region is not exact", pass);
+                CHECK(all, "pass %d whole %d: a face of an asked region is not exact", pass, whole);
             }
             int32_t nd = 0;
             for (int32_t r = 0; r < nr; r++)
                 nd += d.region_decoded[r];
-            printf("regions %d, border %d: pass %d margin %d: %d of %d regions decoded, %d of %d "
-                   "faces exact, %d packets decoded, %d skipped\n",
-                   nr, border, pass, margin, nd, nr, ne, d.nbf, st.packets_decoded,
+            printf("regions %d, border %d: pass %d margin %d whole %d: %d of %d regions decoded, "
+                   "%d of %d faces exact, %d packets decoded, %d skipped\n",
+                   nr, border, pass, margin, whole, nd, nr, ne, d.nbf, st.packets_decoded,
                    st.packets_skipped);
             wss_sr_free(sp);
             wss_coded_free(&d);

@@ -426,8 +426,8 @@ static int margin_rings(int j, int levels)
  * with border precincts only its border ones, since the vertices of a region
  * within D_j <= 3 level-j edges of another region's faces are its border
  * vertices (SPEC 10.3, 10.7); an asked region gives all of its own. */
-static int add_margin(const WssSemiRegular *sr, const Layout *lo, int levels, uint8_t *want,
-                      uint8_t *rlev, uint8_t *dist)
+static int add_margin(const WssSemiRegular *sr, const Layout *lo, int levels, int border_level,
+                      uint8_t *want, uint8_t *rlev, uint8_t *dist)
 {
     const int32_t nregions = lo->nregions;
     for (int32_t f = 0; f < sr->nbf; f++)
@@ -447,8 +447,11 @@ static int add_margin(const WssSemiRegular *sr, const Layout *lo, int levels, ui
         for (int j = 1; j <= levels; j++)
             if (near[r] <= margin_rings(j, levels))
                 top = j;
+        /* The levels below border_level have no border precincts: there a
+         * margin region gives its inner ones, which hold all its vertices. */
+        const int inner = top < border_level - 1 ? top : border_level - 1;
         if (lo->parts == 2)
-            rlev[2 * r] = want[r] ? (uint8_t)levels : 0, rlev[2 * r + 1] = (uint8_t)top;
+            rlev[2 * r] = (uint8_t)(want[r] ? levels : inner), rlev[2 * r + 1] = (uint8_t)top;
         else
             rlev[r] = (uint8_t)top;
         want[r] = near[r] <= WSS_REGION_MARGIN;
@@ -711,7 +714,8 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
             want[r] = opt->region_mask[r] != 0;
         for (int32_t q = 0; q < nprec; q++)
             rlev[q] = want[q / parts] ? (uint8_t)want_level : 0;
-        if (opt->margin && (rc = add_margin(sr, &lo, want_level, want, rlev, face_mark)) != 0)
+        if (opt->margin && (rc = add_margin(sr, &lo, want_level, wss_v1_border_level(in.levels),
+                                            want, rlev, face_mark)) != 0)
             goto done;
     } else {
         memset(want, 1, (size_t)lo.nregions);
@@ -850,6 +854,7 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         }
         for (int32_t r = 0; r < lo.nregions; r++)
             c->region_levels[r] = rlev[2 * r], c->border_levels[r] = rlev[2 * r + 1];
+        c->border_level = wss_v1_border_level(in.levels);
     } else {
         c->region_levels = rlev;
         rlev = NULL;
@@ -906,11 +911,14 @@ int wss_region_exact_faces(const WssCoded *c, const uint8_t *decoded, uint8_t *e
         exact[f] = dist[f] > WSS_REGION_MARGIN, lv[f] = c->region_levels != NULL;
     /* With border precincts a face's margin lies in its neighbours' border
      * packets (SPEC 10.3), and its own region's inner ones must be there too. */
-    const uint8_t *ml = c->border_levels ? c->border_levels : c->region_levels;
     if (c->border_levels && c->region_levels)
         for (int32_t f = 0; f < c->nbf; f++)
             lv[f] = c->region_levels[c->face_region[f]] >= c->levels;
-    for (int j = 1; j <= c->levels && ml && !rc; j++) {
+    for (int j = 1; j <= c->levels && c->region_levels && !rc; j++) {
+        /* Below the first level with border precincts, the inner ones hold
+         * every vertex of a region. */
+        const uint8_t *ml =
+            c->border_levels && j >= c->border_level ? c->border_levels : c->region_levels;
         const int m = margin_rings(j, c->levels);
         for (int32_t f = 0; f < c->nbf; f++)
             dist[f] = ml[c->face_region[f]] >= j ? 255 : 0;

@@ -155,10 +155,11 @@ int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int stream_levels,
     for (int j = 1; j <= levels; j++) {
         const int32_t nvj = sr->nv[j];
         if (parts == 2) {
-            if (!(lo->border[j] = malloc((size_t)nvj)))
+            if (!(lo->border[j] = calloc((size_t)nvj, 1)))
                 return WSS_ERR_NOMEM;
-            border_vertices(sr, lo->face_region, j, wss_v1_border_width(j, stream_levels), nvj,
-                            lo->border[j]);
+            if (j >= wss_v1_border_level(stream_levels))
+                border_vertices(sr, lo->face_region, j, wss_v1_border_width(j, stream_levels),
+                                nvj, lo->border[j]);
         }
         lo->reg_off[j] = calloc((size_t)np + 1, sizeof(int32_t));
         lo->reg_ids[j] = malloc((size_t)nvj * sizeof(int32_t));

@@ -41,6 +41,19 @@ static inline int wss_v1_border_width(int j, int levels)
     return j >= levels ? 0 : j == levels - 1 ? 2 : 3;
 }
 
+/* Level j has border precincts when its band is narrower than a base face
+ * (2 W_j < 2^j): at the coarse levels the band would hold most of a
+ * region's vertices, so a region decode gains little there, and splitting
+ * the few vertices of those levels costs contexts and table entries. The
+ * levels with them are j >= this level (SPEC 10.3). */
+static inline int wss_v1_border_level(int levels)
+{
+    int j = 1;
+    while (j < levels && 2 * wss_v1_border_width(j, levels) >= (1 << j))
+        j++;
+    return j;
+}
+
 /* The layout of levels 1..levels of a stream of stream_levels levels. */
 int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int stream_levels,
                         int32_t region_size, int parts, Layout *lo);

@@ -292,6 +292,9 @@ typedef struct WssCoded {
                                  with border precincts, those of its inner precinct */
     uint8_t *border_levels;   /* nregions, with border precincts (NULL without): the
                                  finest level whose border packets were decoded */
+    int border_level;         /* with border precincts: the coarsest level that has
+                                 them (the inner precincts of the levels below hold
+                                 every vertex of their region, SPEC 10.3) */
     uint8_t *face_levels;     /* nbf, from a region decode with a restricted synthesis
                                  (NULL: every face at every level): the finest level at
                                  which wss_reconstruct synthesises each base face; the

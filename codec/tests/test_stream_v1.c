@@ -608,6 +608,11 @@ int main(int argc, char **argv)
     test_regions(&big, 24, 0);
     test_regions(&big, 24, 1);
     wss_coded_free(&big);
+    /* Four levels: border precincts at levels 3 (W = 2) and 4 (W = 0) only. */
+    if (make_coded(WSS_SHAPE_SPHERE, 320, 4, 64, &big))
+        return 1;
+    test_regions(&big, 24, 1);
+    wss_coded_free(&big);
     printf("%s\n", failures ? "FAILED" : "all version-1 stream checks passed");
     return failures ? 1 : 0;
 }

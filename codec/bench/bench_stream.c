@@ -10,10 +10,11 @@
  * (byte prefixes; 0 = the whole stream). --write saves the version-1 stream;
  * --half prints a connected half of the regions (grown over shared corners
  * from region 0) and checks that decoding it, with its margin, gives the full
- * decode's positions on every face of the half; with --repeat N it then
- * times N decodes of all regions and N of the half, alternately, each in a
- * fresh child process (thread CPU time of read + synthesis, and the child's
- * peak RSS above that of a child that decodes nothing). */
+ * decode's positions on every face of the half; with --repeat N (and
+ * --write) it then times N decodes of all regions and N of the half,
+ * alternately, each in a fresh process reading the written stream (thread
+ * CPU time of read + synthesis, and what the decode adds to the process's
+ * peak resident set). */
 #define _GNU_SOURCE
 #include <math.h>
 #include <stdio.h>
@@ -60,51 +61,77 @@ static double psnr_of(const WssMesh *orig, const uint8_t *b, size_t len, int mid
     return psnr;
 }
 
-/* One decode (read and synthesis; mask NULL: all regions) in a child
- * process, so that each starts from the same cold heap as a one-shot decoder
- * does: its thread CPU time in ms (-1 on failure) and, in *kb, the child's
- * peak resident set in KiB (getrusage of the child: the parent's pages at
- * the fork included, which the caller subtracts as the baseline). */
-static double forked_decode(const uint8_t *b, size_t len, const uint8_t *mask, int32_t nr,
-                            long *kb)
+/* One decode of the stream in file (read and synthesis; mask NULL: all
+ * regions), run by a fresh process (bench_stream --decode-once) so that each
+ * starts from the same clean heap as a one-shot decoder: prints its thread
+ * CPU time in ms and its peak resident set before and after the decode in
+ * KiB (getrusage: the difference is what the decode added). */
+static int decode_once(const char *file, const char *list, int whole)
 {
-    int fd[2];
-    if (pipe(fd))
-        return -1.0;
-    const pid_t pid = fork();
-    if (pid == 0) {
-        close(fd[0]);
-        double ms = -1.0;
-        if (b) {
-            struct timespec t0, t1;
-            clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t0);
-            WssReadOptions ro;
-            wss_read_default_options(&ro);
-            ro.region_mask = mask;
-            ro.region_count = mask ? nr : 0;
-            if (g_whole >= 0)
-                ro.whole_synthesis = g_whole;
-            WssCoded d;
-            WssSemiRegular *sp = NULL;
-            char err[256];
-            if (!wss_stream_read_ex(b, len, &ro, &d, NULL, err, sizeof err) &&
-                !wss_reconstruct(&d, d.levels, 1, &sp, err, sizeof err)) {
-                clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t1);
-                ms = 1e3 * (double)(t1.tv_sec - t0.tv_sec) + 1e-6 * (double)(t1.tv_nsec - t0.tv_nsec);
-            }
+    uint8_t *b;
+    size_t len;
+    char err[256];
+    if (wss_tool_read_file(file, SIZE_MAX, &b, &len, err, sizeof err))
+        return fprintf(stderr, "%s\n", err), 1;
+    uint8_t *mask = NULL;
+    int32_t nr = 0;
+    if (strcmp(list, "-")) {
+        mask = calloc(100000, 1);
+        for (const char *p = list; *p;) {
+            const long r = strtol(p, (char **)&p, 10);
+            if (r >= 0 && r < 100000)
+                mask[r] = 1, nr = (int32_t)r + 1 > nr ? (int32_t)r + 1 : nr;
+            if (*p == ',')
+                p++;
+            else
+                break;
         }
-        if (write(fd[1], &ms, sizeof ms) != (ssize_t)sizeof ms)
-            _exit(1);
-        _exit(0);
     }
-    close(fd[1]);
+    struct rusage r0, r1;
+    getrusage(RUSAGE_SELF, &r0);
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t0);
+    WssReadOptions ro;
+    wss_read_default_options(&ro);
+    ro.region_mask = mask;
+    ro.region_count = nr;
+    if (whole >= 0)
+        ro.whole_synthesis = whole;
+    WssCoded d;
+    WssSemiRegular *sp = NULL;
+    if (wss_stream_read_ex(b, len, &ro, &d, NULL, err, sizeof err) ||
+        wss_reconstruct(&d, d.levels, 1, &sp, err, sizeof err))
+        return fprintf(stderr, "%s\n", err), 1;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t1);
+    getrusage(RUSAGE_SELF, &r1);
+    printf("%.3f %ld %ld\n",
+           1e3 * (double)(t1.tv_sec - t0.tv_sec) + 1e-6 * (double)(t1.tv_nsec - t0.tv_nsec),
+           r0.ru_maxrss, r1.ru_maxrss);
+    wss_sr_free(sp);
+    wss_coded_free(&d);
+    free(mask);
+    free(b);
+    return 0;
+}
+
+/* Runs decode_once in a fresh process of this program: ms, and the KiB the
+ * decode added to the peak resident set; -1 on failure. */
+static double fresh_decode(const char *file, const char *list, double *mb)
+{
+    char exe[4096], cmd[16384];
+    const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (n <= 0)
+        return -1.0;
+    exe[n] = 0;
+    snprintf(cmd, sizeof cmd, "'%s' --decode-once '%s' '%s' %d", exe, file, list, g_whole);
+    FILE *p = popen(cmd, "r");
     double ms = -1.0;
-    if (pid < 0 || read(fd[0], &ms, sizeof ms) != (ssize_t)sizeof ms)
+    long k0 = 0, k1 = 0;
+    if (!p || fscanf(p, "%lf %ld %ld", &ms, &k0, &k1) != 3)
         ms = -1.0;
-    close(fd[0]);
-    int status;
-    struct rusage ru;
-    *kb = pid > 0 && wait4(pid, &status, 0, &ru) == pid ? ru.ru_maxrss : -1;
+    if (p)
+        pclose(p);
+    *mb = (double)(k1 - k0) / 1024.0;
     return ms;
 }
 
@@ -122,24 +149,24 @@ static void spread(double *x, int n, double *med, double *lo, double *hi)
     *lo = x[0], *hi = x[n - 1];
 }
 
-/* Time and memory of decoding all regions against the half, alternately. */
-static void time_half(const uint8_t *b, size_t len, const uint8_t *take, int32_t nr, int repeat)
+/* Time and memory of decoding all regions against the half, alternately,
+ * each in a fresh process reading the stream from file. */
+static void time_half(const char *file, const uint8_t *take, int32_t nr, int repeat)
 {
     double *t[2], *m[2];
     for (int k = 0; k < 2; k++)
         t[k] = malloc((size_t)repeat * sizeof(double)), m[k] = malloc((size_t)repeat * sizeof(double));
-    long base = 0;
-    double bmin = 1e300;
-    for (int i = 0; i < 3; i++) {
-        forked_decode(NULL, 0, NULL, 0, &base);
-        bmin = (double)base < bmin ? (double)base : bmin;
-    }
+    char *list = malloc(8 * (size_t)nr + 2);
+    size_t at = 0;
+    for (int32_t r = 0; r < nr; r++)
+        if (take[r])
+            at += (size_t)sprintf(list + at, "%s%d", at ? "," : "", r);
+    list[at] = 0;
+    const double bmin = 0.0;
     for (int i = 0; i < repeat; i++)
-        for (int k = 0; k < 2; k++) {
-            long kb = 0;
-            t[k][i] = forked_decode(b, len, k ? take : NULL, nr, &kb);
-            m[k][i] = ((double)kb - bmin) / 1024.0;
-        }
+        for (int k = 0; k < 2; k++)
+            t[k][i] = fresh_decode(file, k ? list : "-", &m[k][i]);
+    free(list);
     double tm[2], tl[2], th[2], mm[2], ml[2], mh[2];
     for (int k = 0; k < 2; k++) {
         spread(t[k], repeat, &tm[k], &tl[k], &th[k]);
@@ -155,7 +182,7 @@ static void time_half(const uint8_t *b, size_t len, const uint8_t *take, int32_t
 }
 
 /* A connected half of the regions and the check of its decode. */
-static int half_regions(const uint8_t *b, size_t len, int repeat)
+static int half_regions(const uint8_t *b, size_t len, int repeat, const char *file)
 {
     char err[512] = "";
     WssCoded full;
@@ -244,8 +271,8 @@ static int half_regions(const uint8_t *b, size_t len, int repeat)
            asked_faces, full.nbf, decoded_regions, touched, border_only, st.packets_decoded,
            st.packets_skipped, st.packet_bytes, st_all.packet_bytes, same ? "true" : "false");
     fflush(stdout);
-    if (repeat > 0)
-        time_half(b, len, take, nr, repeat);
+    if (repeat > 0 && file)
+        time_half(file, take, nr, repeat);
     wss_sr_free(sp);
     wss_sr_free(sf);
     wss_coded_free(&d);
@@ -300,6 +327,8 @@ int main(int argc, char **argv)
         else if (ncuts < 64)
             cuts[ncuts++] = (size_t)atoll(a);
     }
+    if (argc >= 5 && !strcmp(argv[1], "--decode-once"))
+        return decode_once(argv[2], argv[3], atoi(argv[4]));
     char err[512] = "";
     WssMesh orig = {0};
     if (wss_mesh_read(argv[1], &orig, err, sizeof err))
@@ -325,7 +354,7 @@ int main(int argc, char **argv)
             return fprintf(stderr, "cannot write %s\n", write), 1;
     }
     if (half)
-        return half_regions(b, len, repeat);
+        return half_regions(b, len, repeat, write);
     if (!ncuts)
         cuts[ncuts++] = 0;
     for (int k = 0; k < ncuts; k++) {

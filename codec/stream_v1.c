@@ -379,7 +379,7 @@ void wss_read_default_options(WssReadOptions *o)
     o->midpoint = 1;
     o->reference = 0;
     o->stop_level = 1;
-    o->whole_synthesis = 1;
+    o->whole_synthesis = 0;
 }
 
 /* Vertex rings of the base faces around a set (SPEC 10.7): dist[f] holds 0

@@ -68,8 +68,8 @@ static void parent_in_cell(int a, int b, int *pa, int *pb)
  * by Bellman-Ford rounds over every base face's lattice: every level-j edge
  * lies in a base face, so w rounds of relaxing each face's edges give every
  * distance up to w exactly. */
-static int border_vertices(const WssSemiRegular *sr, const int32_t *face_region, int j, int w,
-                           int32_t nvj, uint8_t *border)
+static void border_vertices(const WssSemiRegular *sr, const int32_t *face_region, int j, int w,
+                            int32_t nvj, uint8_t *border)
 {
     const struct WssSrTopology *tp = sr->topo;
     const int64_t n = (int64_t)1 << j, nf = (int64_t)1 << tp->finest;
@@ -114,7 +114,6 @@ static int border_vertices(const WssSemiRegular *sr, const int32_t *face_region,
         }
     for (int32_t v = 0; v < nvj; v++)
         border[v] = d[v] <= w;
-    return 0;
 }
 
 int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int stream_levels,

@@ -489,11 +489,11 @@ typedef struct WssReadOptions {
                                    coefficient; 0: up to the finest level with a
                                    decoded packet, even if its details are all zero
                                    (version 1; SPEC 10.6 step 6) */
-    int whole_synthesis;        /* with region_mask: 1 (default): the synthesis runs on
-                                   every base face; 0: only on the faces an asked face
-                                   depends on at each level (SPEC 10.7: the faces within
-                                   M_j vertex rings of them at level j), the others
-                                   keeping zero positions; c->face_levels says which */
+    int whole_synthesis;        /* with region_mask: 0 (default): the synthesis runs only
+                                   on the faces an asked face depends on at each level
+                                   (SPEC 10.7: the faces within M_j vertex rings of them
+                                   at level j), the others keeping zero positions,
+                                   c->face_levels says which; 1: on every base face */
 } WssReadOptions;
 
 void wss_read_default_options(WssReadOptions *o);

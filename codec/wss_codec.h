@@ -288,7 +288,17 @@ typedef struct WssCoded {
     uint8_t *region_decoded;  /* nregions flags: decoded at every level */
     uint8_t *region_levels;   /* nregions: the finest level whose packets of the
                                  region were decoded (0: none); the margin of a
-                                 region decode thins out with the level (SPEC 10.7) */
+                                 region decode thins out with the level (SPEC 10.7);
+                                 with border precincts, those of its inner precinct */
+    uint8_t *border_levels;   /* nregions, with border precincts (NULL without): the
+                                 finest level whose border packets were decoded */
+    int border_level;         /* with border precincts: the coarsest level that has
+                                 them (the inner precincts of the levels below hold
+                                 every vertex of their region, SPEC 10.3) */
+    uint8_t *face_levels;     /* nbf, from a region decode with a restricted synthesis
+                                 (NULL: every face at every level): the finest level at
+                                 which wss_reconstruct synthesises each base face; the
+                                 vertices of no such face keep zero positions */
     /* Private: the semi-regular mesh the version-1 reader built (topology
      * only), which wss_reconstruct takes over instead of building it again
      * when asked for the same level; freed by wss_coded_free. */
@@ -451,6 +461,10 @@ typedef struct WssWriteOptions {
                            RESULTS.md) */
     int base_layer_offset; /* layers by which a progressive base's planes come later than the
                               default rule puts them (SPEC 10.9), may be negative; default 0 */
+    int border;         /* 1: border precincts (SPEC 10.3), each region's vertices within
+                           3 edges of another region in packets of their own, so that a
+                           region decode takes only those of its neighbours; 0: one
+                           precinct per region */
 } WssWriteOptions;
 
 void wss_write_default_options(WssWriteOptions *o);
@@ -478,6 +492,11 @@ typedef struct WssReadOptions {
                                    coefficient; 0: up to the finest level with a
                                    decoded packet, even if its details are all zero
                                    (version 1; SPEC 10.6 step 6) */
+    int whole_synthesis;        /* with region_mask: 0 (default): the synthesis runs only
+                                   on the faces an asked face depends on at each level
+                                   (SPEC 10.7: the faces within M_j vertex rings of them
+                                   at level j), the others keeping zero positions,
+                                   c->face_levels says which; 1: on every base face */
 } WssReadOptions;
 
 void wss_read_default_options(WssReadOptions *o);
@@ -488,6 +507,7 @@ typedef struct WssReadStatus {
     size_t bytes_used;       /* up to the end of the last complete packet or table read */
     int32_t packets_decoded; /* packets decoded (empty ones included) */
     int32_t packets_skipped; /* complete packets not asked for (level, layer or region) */
+    size_t packet_bytes;     /* bytes of the packets decoded */
     int layers_complete;     /* layers wholly read (of the levels and regions asked) */
 } WssReadStatus;
 
@@ -511,6 +531,7 @@ int wss_region_exact_faces(const WssCoded *c, const uint8_t *decoded, uint8_t *e
 typedef struct WssPacketInfo {
     int level, layer;
     int32_t region;
+    int border;              /* a border precinct's packet (SPEC 10.3) */
     size_t offset, length;
     int check_ok;            /* its 16-bit check holds */
 } WssPacketInfo;

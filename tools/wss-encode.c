@@ -18,7 +18,7 @@ static void usage(void)
     printf("Usage: %s IN -o OUT.wss [--base-faces N] [--levels L] [--bits B] [--quant Q]\n"
            "                  [--order quality|level] [--regions N] [--level-shift S]\n"
            "                  [--tangent-shift S] [--base-by-rate] [--base-shift K]\n"
-           "                  [--base-layer-offset D] [--tip-rounds N]\n"
+           "                  [--base-layer-offset D] [--tip-rounds N] [--no-border]\n"
            "                  [--stream-version 0|1] [--json] [-v]\n"
            "Encodes a triangle mesh as a WSS stream.\n\n"
            "  IN              OFF, OBJ, PLY or STL mesh, or shape:NAME[:FACES]\n"
@@ -47,6 +47,8 @@ static void usage(void)
            "  --tip-rounds N  where the output still has flipped triangles (1 to 64, tips of\n"
            "                  thin parts), encode again up to N times with the original\n"
            "                  vertices near them kept in the base, 0 to 8 (default 2; 0: never)\n"
+           "  --no-border     one precinct per region: no border precincts (SPEC 10.3), so\n"
+           "                  a region decode takes whole neighbouring regions\n"
            "  --stream-version V  1 (default): embedded stream; 0: level by level\n"
            "  --json          print a JSON summary on stdout\n"
            "  -v              progress lines on stderr\n"
@@ -107,6 +109,8 @@ int main(int argc, char **argv)
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
             usage();
             return 0;
+        } else if (!strcmp(a, "--no-border")) {
+            wo.border = 0;
         } else if (!strcmp(a, "-o") || !strcmp(a, "--base-faces") || !strcmp(a, "--levels") ||
                    !strcmp(a, "--bits") || !strcmp(a, "--quant") || !strcmp(a, "--order") ||
                    !strcmp(a, "--regions") || !strcmp(a, "--level-shift") ||

@@ -5,18 +5,31 @@
  * original's diagonal). Prints one JSON object per operating point.
  *   bench_stream ORIGINAL STREAM [--regions N] [--level-shift S]
  *       [--tangent-shift S] [--order quality|level] [--base-layer-offset D] [--no-midpoint]
- *       [--samples N] [--v0] [--write OUT] [--half] B1 B2 ...
+ *       [--samples N] [--v0] [--no-border] [--write OUT] [--half [--repeat N]
+ *       [--whole-synthesis | --restricted-synthesis]] B1 B2 ...
  * (byte prefixes; 0 = the whole stream). --write saves the version-1 stream;
  * --half prints a connected half of the regions (grown over shared corners
  * from region 0) and checks that decoding it, with its margin, gives the full
- * decode's positions on every face of the half. */
+ * decode's positions on every face of the half; with --repeat N (and
+ * --write) it then times N decodes of all regions and N of the half,
+ * alternately, each in a fresh process reading the written stream (thread
+ * CPU time of read + synthesis, and what the decode adds to the process's
+ * peak resident set). */
+#define _GNU_SOURCE
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
 
 #include "../../tools/readfile.h"
 #include "wss_codec.h"
+
+/* whole_synthesis of the region decodes: -1 the library's default. */
+static int g_whole = -1;
 
 static double psnr_of(const WssMesh *orig, const uint8_t *b, size_t len, int midpoint,
                       int64_t samples, int *level, size_t *used)
@@ -48,13 +61,134 @@ static double psnr_of(const WssMesh *orig, const uint8_t *b, size_t len, int mid
     return psnr;
 }
 
+/* One decode of the stream in file (read and synthesis; mask NULL: all
+ * regions), run by a fresh process (bench_stream --decode-once) so that each
+ * starts from the same clean heap as a one-shot decoder: prints its thread
+ * CPU time in ms and its peak resident set before and after the decode in
+ * KiB (getrusage: the difference is what the decode added). */
+static int decode_once(const char *file, const char *list, int whole)
+{
+    uint8_t *b;
+    size_t len;
+    char err[256];
+    if (wss_tool_read_file(file, SIZE_MAX, &b, &len, err, sizeof err))
+        return fprintf(stderr, "%s\n", err), 1;
+    uint8_t *mask = NULL;
+    int32_t nr = 0;
+    if (strcmp(list, "-")) {
+        mask = calloc(100000, 1);
+        for (const char *p = list; *p;) {
+            const long r = strtol(p, (char **)&p, 10);
+            if (r >= 0 && r < 100000)
+                mask[r] = 1, nr = (int32_t)r + 1 > nr ? (int32_t)r + 1 : nr;
+            if (*p == ',')
+                p++;
+            else
+                break;
+        }
+    }
+    struct rusage r0, r1;
+    getrusage(RUSAGE_SELF, &r0);
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t0);
+    WssReadOptions ro;
+    wss_read_default_options(&ro);
+    ro.region_mask = mask;
+    ro.region_count = nr;
+    if (whole >= 0)
+        ro.whole_synthesis = whole;
+    WssCoded d;
+    WssSemiRegular *sp = NULL;
+    if (wss_stream_read_ex(b, len, &ro, &d, NULL, err, sizeof err) ||
+        wss_reconstruct(&d, d.levels, 1, &sp, err, sizeof err))
+        return fprintf(stderr, "%s\n", err), 1;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t1);
+    getrusage(RUSAGE_SELF, &r1);
+    printf("%.3f %ld %ld\n",
+           1e3 * (double)(t1.tv_sec - t0.tv_sec) + 1e-6 * (double)(t1.tv_nsec - t0.tv_nsec),
+           r0.ru_maxrss, r1.ru_maxrss);
+    wss_sr_free(sp);
+    wss_coded_free(&d);
+    free(mask);
+    free(b);
+    return 0;
+}
+
+/* Runs decode_once in a fresh process of this program: ms, and the KiB the
+ * decode added to the peak resident set; -1 on failure. */
+static double fresh_decode(const char *file, const char *list, double *mb)
+{
+    char exe[4096], cmd[16384];
+    const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (n <= 0)
+        return -1.0;
+    exe[n] = 0;
+    snprintf(cmd, sizeof cmd, "'%s' --decode-once '%s' '%s' %d", exe, file, list, g_whole);
+    FILE *p = popen(cmd, "r");
+    double ms = -1.0;
+    long k0 = 0, k1 = 0;
+    if (!p || fscanf(p, "%lf %ld %ld", &ms, &k0, &k1) != 3)
+        ms = -1.0;
+    if (p)
+        pclose(p);
+    *mb = (double)(k1 - k0) / 1024.0;
+    return ms;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* Median, low and high of n values (sorted in place). */
+static void spread(double *x, int n, double *med, double *lo, double *hi)
+{
+    qsort(x, (size_t)n, sizeof *x, cmp_double);
+    *med = n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+    *lo = x[0], *hi = x[n - 1];
+}
+
+/* Time and memory of decoding all regions against the half, alternately,
+ * each in a fresh process reading the stream from file. */
+static void time_half(const char *file, const uint8_t *take, int32_t nr, int repeat)
+{
+    double *t[2], *m[2];
+    for (int k = 0; k < 2; k++)
+        t[k] = malloc((size_t)repeat * sizeof(double)), m[k] = malloc((size_t)repeat * sizeof(double));
+    char *list = malloc(8 * (size_t)nr + 2);
+    size_t at = 0;
+    for (int32_t r = 0; r < nr; r++)
+        if (take[r])
+            at += (size_t)sprintf(list + at, "%s%d", at ? "," : "", r);
+    list[at] = 0;
+    const double bmin = 0.0;
+    for (int i = 0; i < repeat; i++)
+        for (int k = 0; k < 2; k++)
+            t[k][i] = fresh_decode(file, k ? list : "-", &m[k][i]);
+    free(list);
+    double tm[2], tl[2], th[2], mm[2], ml[2], mh[2];
+    for (int k = 0; k < 2; k++) {
+        spread(t[k], repeat, &tm[k], &tl[k], &th[k]);
+        spread(m[k], repeat, &mm[k], &ml[k], &mh[k]);
+    }
+    printf("{\"repeat\": %d, \"baseline_mb\": %.2f, \"all_ms\": %.2f, \"all_ms_range\": [%.2f, %.2f], "
+           "\"half_ms\": %.2f, \"half_ms_range\": [%.2f, %.2f], \"all_mb\": %.2f, \"half_mb\": %.2f, "
+           "\"time_ratio\": %.3f, \"memory_ratio\": %.3f}\n",
+           repeat, bmin / 1024.0, tm[0], tl[0], th[0], tm[1], tl[1], th[1], mm[0], mm[1],
+           tm[1] / tm[0], mm[1] / mm[0]);
+    for (int k = 0; k < 2; k++)
+        free(t[k]), free(m[k]);
+}
+
 /* A connected half of the regions and the check of its decode. */
-static int half_regions(const uint8_t *b, size_t len)
+static int half_regions(const uint8_t *b, size_t len, int repeat, const char *file)
 {
     char err[512] = "";
     WssCoded full;
     WssSemiRegular *sf = NULL;
-    if (wss_stream_read_ex(b, len, NULL, &full, NULL, err, sizeof err) ||
+    WssReadStatus st_all;
+    if (wss_stream_read_ex(b, len, NULL, &full, &st_all, err, sizeof err) ||
         wss_reconstruct(&full, full.levels, 1, &sf, err, sizeof err))
         return fprintf(stderr, "%s\n", err), 1;
     const int32_t nr = full.nregions;
@@ -93,9 +227,12 @@ static int half_regions(const uint8_t *b, size_t len)
     wss_read_default_options(&ro);
     ro.region_mask = take;
     ro.region_count = nr;
+    if (g_whole >= 0)
+        ro.whole_synthesis = g_whole;
     WssCoded d;
+    WssReadStatus st;
     WssSemiRegular *sp = NULL;
-    if (wss_stream_read_ex(b, len, &ro, &d, NULL, err, sizeof err) ||
+    if (wss_stream_read_ex(b, len, &ro, &d, &st, err, sizeof err) ||
         wss_reconstruct(&d, d.levels, 1, &sp, err, sizeof err))
         return fprintf(stderr, "%s\n", err), 1;
     int same = 1;
@@ -120,9 +257,22 @@ static int half_regions(const uint8_t *b, size_t len)
     for (int32_t r = 0; r < nr; r++)
         if (take[r])
             printf("%s%d", first ? "" : ",", r), first = 0;
+    int32_t touched = 0, border_only = 0;
+    for (int32_t r = 0; r < nr; r++) {
+        const int any = d.region_levels[r] || (d.border_levels && d.border_levels[r]);
+        touched += any;
+        border_only += any && d.border_levels && !d.region_levels[r];
+    }
     printf("\", \"asked_faces\": %d, \"base_faces\": %d, \"regions_decoded\": %d, "
+           "\"regions_with_packets_decoded\": %d, \"of_them_border_only\": %d, "
+           "\"packets_decoded\": %d, \"packets_skipped\": %d, \"packet_bytes_half\": %zu, "
+           "\"packet_bytes_all\": %zu, "
            "\"identical_on_asked_faces\": %s}\n",
-           asked_faces, full.nbf, decoded_regions, same ? "true" : "false");
+           asked_faces, full.nbf, decoded_regions, touched, border_only, st.packets_decoded,
+           st.packets_skipped, st.packet_bytes, st_all.packet_bytes, same ? "true" : "false");
+    fflush(stdout);
+    if (repeat > 0 && file)
+        time_half(file, take, nr, repeat);
     wss_sr_free(sp);
     wss_sr_free(sf);
     wss_coded_free(&d);
@@ -142,7 +292,7 @@ int main(int argc, char **argv)
     int midpoint = 1;
     int64_t samples = 300000;
     size_t cuts[64];
-    int ncuts = 0, half = 0;
+    int ncuts = 0, half = 0, repeat = 0;
     const char *write = NULL;
     for (int i = 3; i < argc; i++) {
         const char *a = argv[i];
@@ -166,9 +316,19 @@ int main(int argc, char **argv)
             write = argv[++i];
         else if (!strcmp(a, "--half"))
             half = 1;
+        else if (!strcmp(a, "--repeat") && i + 1 < argc)
+            repeat = atoi(argv[++i]);
+        else if (!strcmp(a, "--whole-synthesis"))
+            g_whole = 1;
+        else if (!strcmp(a, "--restricted-synthesis"))
+            g_whole = 0;
+        else if (!strcmp(a, "--no-border"))
+            wo.border = 0;
         else if (ncuts < 64)
             cuts[ncuts++] = (size_t)atoll(a);
     }
+    if (argc >= 5 && !strcmp(argv[1], "--decode-once"))
+        return decode_once(argv[2], argv[3], atoi(argv[4]));
     char err[512] = "";
     WssMesh orig = {0};
     if (wss_mesh_read(argv[1], &orig, err, sizeof err))
@@ -194,7 +354,7 @@ int main(int argc, char **argv)
             return fprintf(stderr, "cannot write %s\n", write), 1;
     }
     if (half)
-        return half_regions(b, len);
+        return half_regions(b, len, repeat, write);
     if (!ncuts)
         cuts[ncuts++] = 0;
     for (int k = 0; k < ncuts; k++) {

@@ -2,8 +2,10 @@
  * 10.5): the coding layout, the bit-plane coding of one packet under the
  * contexts of its (region, level) (significance, sign and refinement
  * decisions as in SPIHT and Shapiro's embedded zerotree coder, with the
- * parent in the edge tree of Khodakovsky, Schroeder and Sweldens 2000), and
- * the section tables with the one walk over them. */
+ * parent in the edge tree of Khodakovsky, Schroeder and Sweldens 2000, and
+ * one decision for a quiet group of coefficients as in the run mode of
+ * EBCOT's cleanup pass), and the section tables with the one walk over
+ * them. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -152,29 +154,80 @@ int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int32_t region_siz
 void wss_v1_models_init(Models *m)
 {
     wss_ec_ctx_init(m->sig, SIG_CTX);
+    wss_ec_ctx_init(m->group, GROUP_CTX);
     wss_ec_ctx_init(m->sign, 2);
     wss_ec_ctx_init(&m->refine[0][0], 4);
 }
 
-/* Significance context of component k of vertex v (level j, plane p), from
- * what a decoder already holds: the component class, whether v is new at
- * this level, the parent's magnitude at this plane and whether the previous
- * vertex of the packet is significant; the caller adds, for tangents, whether
- * this vertex's normal component is. */
-static inline int sig_ctx(int k, int odd, const int32_t *pc, int32_t par, int32_t prev_v,
-                          const int32_t *c, int p)
+/* Significance context of component k of a coefficient at plane p, from what
+ * a decoder already holds (SPEC 10.5): the component class, whether the
+ * vertex is new at this level, the parent's magnitude at this plane (pv: the
+ * parent, -1 none), whether the previous vertex of the packet is significant
+ * (w) and, for tangents, whether this vertex's normal component is (c0). */
+static inline __attribute__((always_inline)) int sig_ctx(int k, int odd, const int32_t *pc,
+                                                         int32_t pv, int w, int32_t c0, int p)
 {
-    int pctx = 0;
-    if (par >= 0) {
-        const uint32_t pm = mag32(pc[3 * (int64_t)par + k]) >> p;
-        pctx = 1 + (pm >= 2 ? 2 : (int)pm);
+    int q = 0;
+    if (pv >= 0) {
+        const uint32_t pm = mag32(pc[3 * (int64_t)pv + k]) >> p;
+        q = 1 + (pm >= 2 ? 2 : (int)pm);
     }
-    const int prev = prev_v >= 0 && (mag32(c[3 * (int64_t)prev_v + k]) >> p) != 0;
-    return ((((k > 0) * 2 + odd) * 4 + pctx) * 2 + prev) * 2;
+    return ((((k > 0) * 2 + odd) * 4 + q) * 2 + w) * 2 + (k > 0 && (mag32(c0) >> p) != 0);
+}
+
+/* A group of GROUP_SIZE consecutive vertices of the packet is quiet for
+ * component k at plane p when none of its coefficients is significant yet,
+ * none of their parents is significant at p and, for a tangent, none of
+ * their normal components is (SPEC 10.5): the neighbourhood in which a
+ * coefficient rarely becomes significant, where EBCOT's cleanup pass (Taubman
+ * 2000, JPEG 2000's run mode) codes one decision for a run of coefficients
+ * instead of one each. *anypar: some vertex of the group has a parent. */
+static inline __attribute__((always_inline)) int group_quiet(const int32_t *gi, int32_t gn, int k,
+                                                             int p, const int32_t *cf,
+                                                             const int32_t *pc, const int32_t *par,
+                                                             int *anypar)
+{
+    int ap = 0;
+    for (int32_t t = 0; t < gn; t++) {
+        const int32_t v = gi[t];
+        const int32_t *c = cf + 3 * (int64_t)v;
+        const int32_t pv = par ? par[v] : -1;
+        if ((mag32(c[k]) >> (p + 1)) || (k > 0 && (mag32(c[0]) >> p)))
+            return 0;
+        if (pv >= 0) {
+            if (mag32(pc[3 * (int64_t)pv + k]) >> p)
+                return 0;
+            ap = 1;
+        }
+    }
+    *anypar = ap;
+    return 1;
+}
+
+/* The group decision's context: component class, whether the group's first
+ * vertex is new at this level, whether any vertex of the group has a parent,
+ * and w of the group's first vertex. */
+static inline int group_ctx(int k, int odd, int anypar, int w)
+{
+    return (((k > 0) * 2 + odd) * 2 + anypar) * 2 + w;
+}
+
+/* w of the first vertex of the group at gi (SPEC 10.5): the packet's
+ * previous vertex has m_k >> p != 0 (0 for the packet's first). */
+static inline int group_w(const int32_t *gi, int32_t g0, int k, int p, const int32_t *cf)
+{
+    return g0 > 0 && (mag32(cf[3 * (int64_t)gi[-1] + k]) >> p) != 0;
 }
 
 /* ---------------------------------------------------- packet coding */
 
+/* The packet's vertices in groups of GROUP_SIZE, each group component by
+ * component (SPEC 10.5): a quiet group's one decision "some coefficient of the
+ * group becomes significant at this plane", then, for a group that is not
+ * quiet or whose decision is 1, each coefficient's significance (with its
+ * sign) or refinement decision in vertex order; the last coefficient of a
+ * quiet group whose decision is 1 becomes significant without a decision
+ * when all before it stayed 0. */
 void wss_v1_encode_packet(const PacketJob *pj, WssEcEnc *e)
 {
     const Layout *lo = pj->lo;
@@ -186,29 +239,48 @@ void wss_v1_encode_packet(const PacketJob *pj, WssEcEnc *e)
     const int32_t count = lo->reg_off[j][pj->r + 1] - lo->reg_off[j][pj->r];
     const int32_t even = lo->nv[j - 1];
     const int32_t *par = lo->parent[j];
+    const int32_t *cf = pj->c, *pc = pj->pc;
     Models *m = pj->m;
-    int32_t prev = -1;
-    for (int32_t i = 0; i < count; i++) {
-        const int32_t v = ids[i];
-        const int32_t *c = pj->c + 3 * (int64_t)v;
+    for (int32_t g0 = 0; g0 < count; g0 += GROUP_SIZE) {
+        const int32_t gn = count - g0 < GROUP_SIZE ? count - g0 : GROUP_SIZE;
+        const int32_t *gi = ids + g0;
         for (int k = 0; k < 3; k++) {
             const int pk = p[k];
             if (pk < 0 || pk > lo->top)
                 continue;
-            const uint32_t mag = mag32(c[k]);
-            const uint32_t high = mag >> (pk + 1);
-            const int bit = (int)(mag >> pk) & 1;
-            if (!high) {
-                int ctx = sig_ctx(k, v >= even, pj->pc, par ? par[v] : -1, prev, pj->c, pk);
-                ctx += k > 0 && (mag32(c[0]) >> pk) != 0;
-                wss_ec_encode(e, &m->sig[ctx], bit);
-                if (bit)
-                    wss_ec_encode(e, &m->sign[k > 0], c[k] < 0);
-            } else {
-                wss_ec_encode(e, &m->refine[k > 0][high > 1], bit);
+            int w = group_w(gi, g0, k, pk, cf), anypar = 0;
+            const int quiet = group_quiet(gi, gn, k, pk, cf, pc, par, &anypar);
+            if (quiet) {
+                int bit = 0;
+                for (int32_t t = 0; t < gn && !bit; t++)
+                    bit = (int)(mag32(cf[3 * (int64_t)gi[t] + k]) >> pk) != 0;
+                wss_ec_encode(e, &m->group[group_ctx(k, gi[0] >= even, anypar, w)], bit);
+                if (!bit)
+                    continue;
+            }
+            int ones = 0;
+            for (int32_t t = 0; t < gn; t++) {
+                const int32_t v = gi[t];
+                const int32_t *c = cf + 3 * (int64_t)v;
+                const uint32_t mag = mag32(c[k]);
+                const uint32_t high = mag >> (pk + 1);
+                const int bit = (int)(mag >> pk) & 1;
+                if (!high) {
+                    if (!(quiet && t == gn - 1 && !ones))
+                        wss_ec_encode(e,
+                                      &m->sig[sig_ctx(k, v >= even, pc, par ? par[v] : -1, w,
+                                                      c[0], pk)],
+                                      bit);
+                    if (bit)
+                        wss_ec_encode(e, &m->sign[k > 0], c[k] < 0);
+                    ones |= bit;
+                    w = bit;
+                } else {
+                    wss_ec_encode(e, &m->refine[k > 0][high > 1], bit);
+                    w = 1;
+                }
             }
         }
-        prev = v;
     }
 }
 
@@ -216,9 +288,7 @@ void wss_v1_encode_packet(const PacketJob *pj, WssEcEnc *e)
  * range decoder (DEC names its decision function) and for the components a
  * packet codes (components KB..KE-1: a packet codes the normal only, the
  * tangents only, or all three, since p(l, j, 1) = p(l, j, 2)), so the inner
- * loop tests no plane range. c holds the signed magnitudes known so far.
- * Returns the OR of 2^p over the planes p at which a coefficient became
- * significant (0: none did). */
+ * loop has no per-component plane test. */
 #define DECODE_PACKET_BODY(DEC, KB, KE)                                                           \
     const int32_t *ids = lo->reg_ids[j] + lo->reg_off[j][pj->r];                                  \
     const int32_t count = lo->reg_off[j][pj->r + 1] - lo->reg_off[j][pj->r];                      \
@@ -227,41 +297,38 @@ void wss_v1_encode_packet(const PacketJob *pj, WssEcEnc *e)
     const int32_t *pc = pj->pc;                                                                   \
     int32_t *const cf = pj->c;                                                                    \
     Models *m = pj->m;                                                                            \
-    /* Bit k: the previous vertex of the packet has m_k >> p != 0 (w of                           \
-     * 10.5), kept from its own decoding instead of read back. */                                 \
-    unsigned prev_sig = 0;                                                                        \
     int any = 0;                                                                                  \
-    for (int32_t i = 0; i < count; i++) {                                                         \
-        const int32_t v = ids[i];                                                                 \
-        int32_t *c = cf + 3 * (int64_t)v;                                                         \
-        const int32_t pv = par ? par[v] : -1;                                                     \
-        const int odd = v >= even;                                                                \
-        unsigned sig_now = 0;                                                                     \
+    for (int32_t g0 = 0; g0 < count; g0 += GROUP_SIZE) {                                          \
+        const int32_t gn = count - g0 < GROUP_SIZE ? count - g0 : GROUP_SIZE;                     \
+        const int32_t *gi = ids + g0;                                                             \
         for (int k = (KB); k < (KE); k++) {                                                       \
             const int pk = p[k];                                                                  \
-            const uint32_t mag = mag32(c[k]);                                                     \
-            const uint32_t high = mag >> (pk + 1);                                                \
-            if (!high) {                                                                          \
-                int pctx = 0;                                                                     \
-                if (pv >= 0) {                                                                    \
-                    const uint32_t pm = mag32(pc[3 * (int64_t)pv + k]) >> pk;                     \
-                    pctx = 1 + (pm >= 2 ? 2 : (int)pm);                                           \
+            int w = group_w(gi, g0, k, pk, cf), anypar = 0;                                       \
+            const int quiet = group_quiet(gi, gn, k, pk, cf, pc, par, &anypar);                   \
+            if (quiet && !DEC(d, &m->group[group_ctx(k, gi[0] >= even, anypar, w)]))              \
+                continue;                                                                         \
+            int ones = 0;                                                                         \
+            for (int32_t t = 0; t < gn; t++) {                                                    \
+                const int32_t v = gi[t];                                                          \
+                int32_t *c = cf + 3 * (int64_t)v;                                                 \
+                const uint32_t high = mag32(c[k]) >> (pk + 1);                                    \
+                if (!high) {                                                                      \
+                    const int bit =                                                               \
+                        (quiet && t == gn - 1 && !ones) ||                                        \
+                        DEC(d, &m->sig[sig_ctx(k, v >= even, pc, par ? par[v] : -1, w, c[0], pk)]); \
+                    if (bit) {                                                                    \
+                        c[k] = DEC(d, &m->sign[k > 0]) ? -(INT32_C(1) << pk) : (INT32_C(1) << pk); \
+                        any |= INT32_C(1) << pk;                                                  \
+                    }                                                                             \
+                    ones |= bit;                                                                  \
+                    w = bit;                                                                      \
+                } else {                                                                          \
+                    w = 1;                                                                        \
+                    if (DEC(d, &m->refine[k > 0][high > 1]))                                      \
+                        c[k] = c[k] < 0 ? c[k] - (INT32_C(1) << pk) : c[k] + (INT32_C(1) << pk);  \
                 }                                                                                 \
-                const int w = (int)((prev_sig >> k) & 1);                                         \
-                const int ctx = ((((k > 0) * 2 + odd) * 4 + pctx) * 2 + w) * 2 +                  \
-                                (k > 0 && (mag32(c[0]) >> pk) != 0);                              \
-                if (DEC(d, &m->sig[ctx])) {                                                       \
-                    c[k] = DEC(d, &m->sign[k > 0]) ? -(INT32_C(1) << pk) : (INT32_C(1) << pk);    \
-                    any |= INT32_C(1) << pk;                                                      \
-                    sig_now |= 1u << k;                                                           \
-                }                                                                                 \
-            } else {                                                                              \
-                sig_now |= 1u << k;                                                               \
-                if (DEC(d, &m->refine[k > 0][high > 1]))                                          \
-                    c[k] = c[k] < 0 ? c[k] - (INT32_C(1) << pk) : c[k] + (INT32_C(1) << pk);      \
             }                                                                                     \
         }                                                                                         \
-        prev_sig = sig_now;                                                                       \
     }                                                                                             \
     return any;
 
@@ -275,7 +342,7 @@ void wss_v1_encode_packet(const PacketJob *pj, WssEcEnc *e)
  * read-modify-write chain through the contexts), then each context takes its
  * n steps, and stops early at the fixed point of the slowest rate, where a
  * 0 no longer moves p. */
-#define EMPTY_SLOTS (SIG_CTX + 4) /* sig[0..63], then refine[k > 0][h > 1] */
+#define EMPTY_SLOTS (SIG_CTX + 4 + GROUP_CTX) /* sig, refine[k > 0][h > 1], group */
 
 /* n adaptations of c towards 0 (wss_ec_adapt(c, 0) n times). */
 static void adapt_zeros(WssEcCtx *c, uint32_t n)
@@ -299,24 +366,29 @@ static inline __attribute__((always_inline)) void count_empty_body(
     const int32_t *par = lo->parent[j];
     const int32_t *pc = pj->pc;
     const int32_t *const cf = pj->c;
-    int32_t prev = -1;
-    for (int32_t i = 0; i < count; i++) {
-        const int32_t v = ids[i];
-        const int32_t *c = cf + 3 * (int64_t)v;
-        const int32_t pv = par ? par[v] : -1;
-        const int odd = v >= even;
+    for (int32_t g0 = 0; g0 < count; g0 += GROUP_SIZE) {
+        const int32_t gn = count - g0 < GROUP_SIZE ? count - g0 : GROUP_SIZE;
+        const int32_t *gi = ids + g0;
         for (int k = kb; k < ke; k++) {
             const int pk = p[k];
-            const uint32_t high = mag32(c[k]) >> (pk + 1);
-            if (!high) {
-                const int ctx = sig_ctx(k, odd, pc, pv, prev, cf, pk) +
-                                (k > 0 && (mag32(c[0]) >> pk) != 0);
-                cnt[ctx]++;
-            } else {
-                cnt[SIG_CTX + 2 * (k > 0) + (high > 1)]++;
+            int w = group_w(gi, g0, k, pk, cf), anypar = 0;
+            if (group_quiet(gi, gn, k, pk, cf, pc, par, &anypar)) {
+                cnt[SIG_CTX + 4 + group_ctx(k, gi[0] >= even, anypar, w)]++;
+                continue;
+            }
+            for (int32_t t = 0; t < gn; t++) {
+                const int32_t v = gi[t];
+                const int32_t *c = cf + 3 * (int64_t)v;
+                const uint32_t high = mag32(c[k]) >> (pk + 1);
+                if (!high) {
+                    cnt[sig_ctx(k, v >= even, pc, par ? par[v] : -1, w, c[0], pk)]++;
+                    w = 0;
+                } else {
+                    cnt[SIG_CTX + 2 * (k > 0) + (high > 1)]++;
+                    w = 1;
+                }
             }
         }
-        prev = v;
     }
 }
 
@@ -347,9 +419,10 @@ void wss_v1_decode_packet_empty(const PacketJob *pj, EmptyState *es)
     const int pmin = n && t ? (p[0] < p[1] ? p[0] : p[1]) : n ? p[0] : p[1];
     if ((n || t) && !(es->sig >> pmin) && !(es->parent_sig >> pmin)) {
         /* Every magnitude of the region's level and of its parents is below
-         * 2^pmin: each decision is a significance one whose context has q =
-         * (a parent in the region), w = 0 and, for a tangent, n = 0 (10.5),
-         * so the counts per context are the region's class counts. */
+         * 2^pmin: every group is quiet with w = 0 (10.5), so its one decision
+         * has the context of its class (its first vertex new at the level or
+         * not, a parent in the region or not), and the counts per context
+         * are the region's group counts per class. */
         int32_t *cls = es->cls;
         if (cls[0] < 0) {
             const int32_t *ids = lo->reg_ids[j] + lo->reg_off[j][pj->r];
@@ -357,16 +430,21 @@ void wss_v1_decode_packet_empty(const PacketJob *pj, EmptyState *es)
             const int32_t even = lo->nv[j - 1];
             const int32_t *par = lo->parent[j];
             int32_t c4[4] = {0, 0, 0, 0};
-            for (int32_t i = 0; i < count; i++)
-                c4[(ids[i] >= even) * 2 + (par && par[ids[i]] >= 0)]++;
+            for (int32_t g0 = 0; g0 < count; g0 += GROUP_SIZE) {
+                const int32_t gn = count - g0 < GROUP_SIZE ? count - g0 : GROUP_SIZE;
+                int anypar = 0;
+                for (int32_t i = g0; i < g0 + gn && par; i++)
+                    anypar |= par[ids[i]] >= 0;
+                c4[(ids[g0] >= even) * 2 + anypar]++;
+            }
             memcpy(cls, c4, sizeof c4);
         }
         for (int x = 0; x < 4; x++) {
-            const int odd = x >> 1, q = x & 1;
+            const int odd = x >> 1, ap = x & 1;
             if (n && cls[x])
-                adapt_zeros(&m->sig[((odd * 4 + q) * 2) * 2], (uint32_t)cls[x]);
+                adapt_zeros(&m->group[group_ctx(0, odd, ap, 0)], (uint32_t)cls[x]);
             if (t && cls[x])
-                adapt_zeros(&m->sig[(((2 + odd) * 4 + q) * 2) * 2], 2 * (uint32_t)cls[x]);
+                adapt_zeros(&m->group[group_ctx(1, odd, ap, 0)], 2 * (uint32_t)cls[x]);
         }
         return;
     }
@@ -383,6 +461,9 @@ void wss_v1_decode_packet_empty(const PacketJob *pj, EmptyState *es)
     for (int x = 0; x < 4; x++)
         if (cnt[SIG_CTX + x])
             adapt_zeros(&m->refine[x >> 1][x & 1], cnt[SIG_CTX + x]);
+    for (int x = 0; x < GROUP_CTX; x++)
+        if (cnt[SIG_CTX + 4 + x])
+            adapt_zeros(&m->group[x], cnt[SIG_CTX + 4 + x]);
 }
 
 #define DECODE_PACKET_VARIANTS(NAME, DEC, DTYPE)                                                  \

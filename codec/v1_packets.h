@@ -48,8 +48,11 @@ static inline uint32_t mag32(int32_t x)
 
 /* Contexts of one (region, level) (SPEC 10.5). */
 #define SIG_CTX 64
+#define GROUP_CTX 16
+#define GROUP_SIZE 32 /* vertices per group (SPEC 10.5) */
 typedef struct Models {
     WssEcCtx sig[SIG_CTX];
+    WssEcCtx group[GROUP_CTX];
     WssEcCtx sign[2];
     WssEcCtx refine[2][2];
 } Models;

@@ -191,39 +191,83 @@ static int separate_points(int32_t *q, int32_t n, int bits)
     return moved;
 }
 
-/* The decoded coarse base's vertices, each a coarse point of exactly one
- * base vertex, get that vertex's whole coordinates. */
-static int restore_low_bits(const int32_t *coarse, const int32_t *q, int32_t n, int32_t *dec, int32_t ndec)
+/* The key of the canonical order (SPEC 8.2 step 1) of each vertex of a base
+ * with coordinates c: its point, its triangle count and the sums over its
+ * triangles of their two other corners' coordinates, then the vertex (row of
+ * 8: key[7] = v). Draco's renumbering keeps every key, so a key names the
+ * same vertex before and after coding when no two vertices share one. */
+static int64_t *canonical_keys(const int32_t *c, int32_t nv, const int32_t *tri, int32_t nf)
 {
-    if (ndec != n)
-        return WSS_ERR_DEGENERATE;
-    int32_t *s = malloc(4 * (size_t)n * sizeof *s);
-    if (!s)
-        return WSS_ERR_NOMEM;
-    for (int32_t v = 0; v < n; v++)
-        memcpy(s + 4 * (int64_t)v, coarse + 3 * (int64_t)v, 3 * sizeof *s), s[4 * (int64_t)v + 3] = v;
-    qsort(s, (size_t)n, 4 * sizeof *s, cmp_point);
-    int rc = 0;
-    for (int32_t v = 0; v < n && !rc; v++) {
-        int32_t lo = 0, up = n, found = -1;
-        while (lo < up) {
-            const int32_t mid = lo + (up - lo) / 2;
-            const int c = cmp_point(s + 4 * (int64_t)mid, dec + 3 * (int64_t)v);
-            if (c == 0) {
-                found = s[4 * (int64_t)mid + 3];
-                break;
-            }
-            if (c < 0)
-                lo = mid + 1;
-            else
-                up = mid;
+    int64_t *key = calloc(8 * (size_t)nv, sizeof *key);
+    if (!key)
+        return NULL;
+    for (int32_t v = 0; v < nv; v++) {
+        for (int k = 0; k < 3; k++)
+            key[8 * (int64_t)v + k] = c[3 * (int64_t)v + k];
+        key[8 * (int64_t)v + 7] = v;
+    }
+    for (int32_t f = 0; f < nf; f++)
+        for (int k = 0; k < 3; k++) {
+            int64_t *e = key + 8 * (int64_t)tri[3 * (int64_t)f + k];
+            const int32_t b = tri[3 * (int64_t)f + (k + 1) % 3], d = tri[3 * (int64_t)f + (k + 2) % 3];
+            e[3]++;
+            for (int x = 0; x < 3; x++)
+                e[4 + x] += (int64_t)c[3 * (int64_t)b + x] + c[3 * (int64_t)d + x];
         }
-        if (found < 0)
+    return key;
+}
+
+static int cmp_key(const void *pa, const void *pb)
+{
+    const int64_t *a = pa, *b = pb;
+    for (int k = 0; k < 7; k++)
+        if (a[k] != b[k])
+            return a[k] < b[k] ? -1 : 1;
+    return 0;
+}
+
+/* Sorted canonical keys of a base (NULL: out of memory); *dup: whether two
+ * vertices share one, which would leave their canonical order to Draco's. */
+static int64_t *sorted_keys(const int32_t *c, int32_t nv, const int32_t *tri, int32_t nf, int *dup)
+{
+    int64_t *key = canonical_keys(c, nv, tri, nf);
+    if (!key)
+        return NULL;
+    qsort(key, (size_t)nv, 8 * sizeof *key, cmp_key);
+    *dup = 0;
+    for (int32_t v = 1; v < nv && !*dup; v++)
+        *dup = cmp_key(key + 8 * (int64_t)(v - 1), key + 8 * (int64_t)v) == 0;
+    return key;
+}
+
+/* The decoded coarse base (dec, tri2: canonical order) gets the whole
+ * coordinates q of the base vertex with the same canonical key over the
+ * coarse base (coarse, tri: the encoder's order; keys all distinct). Two
+ * vertices may share a coarse point (coincident parts, or points closer
+ * than 2^K units): their triangles tell them apart. */
+static int restore_low_bits(const int32_t *coarse, const int32_t *q, const int32_t *tri, int32_t n,
+                            int32_t nf, int32_t *dec, const int32_t *tri2, int32_t ndec,
+                            int32_t nf2)
+{
+    if (ndec != n || nf2 != nf)
+        return WSS_ERR_DEGENERATE;
+    int dup = 0;
+    int64_t *ks = sorted_keys(coarse, n, tri, nf, &dup);
+    int64_t *kd = ks ? canonical_keys(dec, n, tri2, nf) : NULL;
+    if (!ks || !kd) {
+        free(ks);
+        return WSS_ERR_NOMEM;
+    }
+    int rc = dup ? WSS_ERR_DEGENERATE : 0;
+    for (int32_t v = 0; v < n && !rc; v++) {
+        const int64_t *e = bsearch(kd + 8 * (int64_t)v, ks, (size_t)n, 8 * sizeof *ks, cmp_key);
+        if (!e)
             rc = WSS_ERR_DEGENERATE;
         else
-            memcpy(dec + 3 * (int64_t)v, q + 3 * (int64_t)found, 3 * sizeof *dec);
+            memcpy(dec + 3 * (int64_t)v, q + 3 * e[7], 3 * sizeof *dec);
     }
-    free(s);
+    free(ks);
+    free(kd);
     return rc;
 }
 
@@ -318,8 +362,9 @@ static int encode_once(const WssMesh *in, const WssEncodeSettings *s, WssCoded *
     /* 3. Lossless base coding; everything after continues from its decode.
      * A progressive base (SPEC 10.9) codes the coarse base, whose canonical
      * order numbers the base; its low bits travel as refinement planes. The
-     * shift drops where two coarse points would coincide (their order would
-     * depend on Draco's). */
+     * shift drops where two coarse vertices would share a canonical key
+     * (their order would depend on Draco's); sharing a coarse point only is
+     * fine, the key's triangle sums tell them apart. */
     int shift = s->base_shift < 0 ? 0 : s->base_shift > 15 ? 15 : s->base_shift;
     if (shift >= s->bits)
         shift = s->bits - 1;
@@ -327,9 +372,11 @@ static int encode_once(const WssMesh *in, const WssEncodeSettings *s, WssCoded *
         FAIL(WSS_ERR_NOMEM, "out of memory");
     for (; shift > 0; shift--) {
         wss_base_coarse(q, base.nv, shift, coarse);
-        const int dup = duplicate_points(coarse, base.nv);
-        if (dup < 0)
-            FAIL(dup, "out of memory");
+        int dup = 0;
+        int64_t *keys = sorted_keys(coarse, base.nv, base.tri, base.nf, &dup);
+        if (!keys)
+            FAIL(WSS_ERR_NOMEM, "out of memory");
+        free(keys);
         if (!dup)
             break;
     }
@@ -340,7 +387,8 @@ static int encode_once(const WssMesh *in, const WssEncodeSettings *s, WssCoded *
         if ((rc = wss_base_decode(draco, dlen, &q2, &nv2, &tri2, &nf2, err, errlen)) != 0)
             goto done;
         out->base_q = q2, out->base_tri = tri2, out->nbv = nv2, out->nbf = nf2;
-        if (shift && (rc = restore_low_bits(coarse, q, base.nv, q2, nv2)) != 0)
+        if (shift && (rc = restore_low_bits(coarse, q, base.tri, base.nv, base.nf, q2, tri2, nv2,
+                                            nf2)) != 0)
             FAIL(rc, "the coarse base does not match the base (%s)", wss_strerror(rc));
         out->base_shift = shift;
     } else if (rc == WSS_ERR_UNSUPPORTED) {

@@ -7,7 +7,9 @@
  *    farther from the true ones than the planes not yet received allow;
  *  - a damaged refinement plane or head is rejected, and a prefix ending
  *    inside the head is an error like one ending inside the base;
- *  - the base chosen by rate is one of its two candidates and decodes. */
+ *  - the base chosen by rate is one of its two candidates and decodes;
+ *  - a base with two vertices on one coarse point (coincident parts) still
+ *    gets the default shift, and decodes exactly and at every prefix. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -242,8 +244,83 @@ static void test_by_rate(void)
     wss_mesh_free(&m);
 }
 
+/* Two spheres touching at one vertex (coincident parts): the encoder moves
+ * one of the two shared base vertices a unit away, so they share their
+ * coarse point at any shift. Their canonical keys (SPEC 8.2: triangle
+ * counts and sums) still differ, so the progressive base keeps the default
+ * shift (it used to drop to 0), the whole stream decodes to the encoder's
+ * reconstruction with the encoder's base, and every prefix decodes. */
+static void test_shared_coarse_point(void)
+{
+    WssMesh a = {0}, m = {0};
+    CHECK(wss_shape_make(WSS_SHAPE_SPHERE, 80, &a) == 0 && a.nf <= 100, "sphere");
+    CHECK(wss_mesh_alloc(&m, 2 * a.nv, 2 * a.nf) == 0, "alloc");
+    /* The copy mirrored through the first sphere's vertex 0 (its own vertex 0
+     * lands on it), faces flipped back to keep the orientation. */
+    for (int32_t v = 0; v < a.nv; v++)
+        for (int k = 0; k < 3; k++) {
+            m.pos[3 * v + k] = a.pos[3 * v + k];
+            m.pos[3 * (a.nv + v) + k] = 2.0 * a.pos[k] - a.pos[3 * v + k];
+        }
+    for (int32_t f = 0; f < a.nf; f++)
+        for (int k = 0; k < 3; k++) {
+            m.tri[3 * f + k] = a.tri[3 * f + k];
+            m.tri[3 * (a.nf + f) + k] = a.nv + a.tri[3 * f + (2 - k)];
+        }
+    WssEncodeSettings s;
+    wss_encode_default_settings(&s);
+    s.levels = 2;
+    WssCoded c;
+    WssEncodeStats st;
+    char err[256] = "";
+    CHECK(wss_encode(&m, &s, &c, &st, err, sizeof err) == 0, "%s", err);
+    CHECK(c.base_shift == s.base_shift, "base shift %d, asked %d", c.base_shift, s.base_shift);
+    /* The test means something only if two base vertices share a coarse point. */
+    int shared = 0;
+    for (int32_t v = 0; v < c.nbv && !shared; v++)
+        for (int32_t w = v + 1; w < c.nbv && !shared; w++) {
+            int same = 1;
+            for (int k = 0; k < 3; k++)
+                same &= (c.base_q[3 * v + k] / UNIT) >> c.base_shift ==
+                        (c.base_q[3 * w + k] / UNIT) >> c.base_shift;
+            shared = same;
+        }
+    CHECK(shared, "two base vertices share a coarse point");
+    uint8_t *b = NULL;
+    size_t len = 0;
+    CHECK(wss_stream_write(&c, &b, &len, err, sizeof err) == 0, "%s", err);
+    for (int j = 0; j <= c.levels; j++) {
+        WssCoded d;
+        int trunc = 1;
+        char hex[33] = "";
+        CHECK(decode_md5(b, len, j, hex, &d, &trunc) == 0 && !trunc, "decoding level %d", j);
+        CHECK(strcmp(hex, st.md5[j]) == 0, "level %d: md5 %s, the encoder's %s", j, hex, st.md5[j]);
+        CHECK(d.nbv == c.nbv && !memcmp(d.base_q, c.base_q, 3 * (size_t)c.nbv * sizeof(int32_t)),
+              "the decoded base is the encoder's");
+        wss_coded_free(&d);
+    }
+    /* Prefixes from the end of the base chunk on (the head and beyond). */
+    WssStreamInfo in;
+    CHECK(wss_stream_info(b, len, &in, err, sizeof err) == 0, "%s", err);
+    const size_t first = in.header_bytes + in.part_bytes[0] + 4;
+    int bad = 0;
+    for (size_t n = first; n < len && !bad; n += 37) {
+        WssCoded d;
+        int trunc = 0;
+        char hex[33] = "";
+        bad = decode_md5(b, n, -1, hex, &d, &trunc) != 0;
+        CHECK(!bad, "the %zu-byte prefix decodes", n);
+        wss_coded_free(&d);
+    }
+    free(b);
+    wss_coded_free(&c);
+    wss_mesh_free(&a);
+    wss_mesh_free(&m);
+}
+
 int main(void)
 {
+    test_shared_coarse_point();
     test_by_rate();
     test_full();
     test_prefixes();

@@ -155,6 +155,14 @@ void wss_v1_models_init(Models *m)
 {
     wss_ec_ctx_init(m->sig, SIG_CTX);
     wss_ec_ctx_init(m->group, GROUP_CTX);
+    /* Significance and group decisions are mostly 0, and every (region,
+     * level) starts its contexts afresh: starting them near where they end
+     * saves what each would spend learning it (SPEC 10.5; measured in
+     * RESULTS.md, "Group significance"). */
+    for (int i = 0; i < SIG_CTX; i++)
+        m->sig[i].p = SIG_P0;
+    for (int i = 0; i < GROUP_CTX; i++)
+        m->group[i].p = GROUP_P0;
     wss_ec_ctx_init(m->sign, 2);
     wss_ec_ctx_init(&m->refine[0][0], 4);
 }

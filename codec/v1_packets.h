@@ -79,8 +79,9 @@ int wss_v1_decode_packet_ref(const PacketJob *pj, WssEcDecRef *d);
 /* What the reader knows of a (region, level) for its empty packets: the OR
  * of 2^p over the planes at which its coefficients became significant (so
  * every magnitude is below twice its highest bit), that of its parents'
- * level, and its vertex counts per class (new at the level or not, with a
- * parent in the region or not), counted on first use (-1 before). */
+ * level, and its group counts per class (the group's first vertex new at
+ * the level or not, a vertex of the group with a parent in the region or
+ * not), counted on first use (-1 before). */
 typedef struct EmptyState {
     uint32_t sig, parent_sig;
     int32_t *cls; /* 4: odd * 2 + has_parent */

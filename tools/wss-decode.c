@@ -40,7 +40,7 @@ static void usage(void)
     printf("Usage: %s IN.wss -o OUT.{off,obj,ply,stl} [--level L] [--bytes B] [--no-details]\n"
            "                  [--md5] [--limit] [--layer N] [--regions R,R,...] [--no-margin]\n"
            "                  [--no-midpoint] [--all-levels] [--whole-synthesis]\n"
-           "                  [--restricted-synthesis] [--json]\n"
+           "                  [--restricted-synthesis] [--all-faces] [--json]\n"
            "Decodes a WSS stream to a mesh.\n\n"
            "  -o OUT         output mesh; the format follows the extension\n"
            "  --level L      the level to decode (default: the finest in the stream)\n"
@@ -53,7 +53,10 @@ static void usage(void)
            "  --limit        write Loop limit positions instead of control points\n"
            "  --layer N      decode quality layers 0 to N only (version 1)\n"
            "  --regions LIST decode only these regions (comma-separated numbers, version 1),\n"
-           "                 with the margin that makes their faces exact\n"
+           "                 with the margin that makes their faces exact; the mesh written\n"
+           "                 holds the faces the decode reproduces exactly\n"
+           "  --all-faces    with --regions: write every face (those outside the exact\n"
+           "                 part are not the stream's surface)\n"
            "  --no-margin    with --regions: decode the regions listed and nothing else\n"
            "  --whole-synthesis  with --regions: synthesise every base face (the faces\n"
            "                 outside the regions and their margin get Loop's prediction)\n"
@@ -69,11 +72,65 @@ static void usage(void)
            tool);
 }
 
+/* A region decode reproduces only some base faces exactly (SPEC 10.7); the
+ * others hold Loop's prediction or, with the restricted synthesis, positions
+ * never computed. The mesh written keeps the exact faces' triangles (level j
+ * lists 4^j triangles per base face, SPEC 2) and the vertices they use. */
+static int keep_exact_faces(const WssCoded *c, int level, WssMesh *m)
+{
+    if (!c->face_region || !c->region_decoded)
+        return 0;
+    int all = 1;
+    for (int32_t r = 0; r < c->nregions; r++)
+        all &= c->region_decoded[r] != 0;
+    if (all)
+        return 0;
+    uint8_t *ex = malloc((size_t)c->nbf);
+    int32_t *map = malloc((size_t)m->nv * sizeof *map);
+    if (!ex || !map || wss_region_exact_faces(c, c->region_decoded, ex)) {
+        free(ex);
+        free(map);
+        return -1;
+    }
+    const int64_t per = (int64_t)1 << (2 * level);
+    int32_t nf = 0, nv = 0;
+    for (int32_t v = 0; v < m->nv; v++)
+        map[v] = -1;
+    for (int32_t t = 0; t < m->nf; t++) {
+        if (!ex[t / per])
+            continue;
+        for (int k = 0; k < 3; k++) {
+            const int32_t v = m->tri[3 * (int64_t)t + k];
+            if (map[v] < 0)
+                map[v] = nv++;
+            m->tri[3 * (int64_t)nf + k] = map[v];
+        }
+        nf++;
+    }
+    /* vertices are numbered in order of first use, so they move out of place */
+    double *pos = malloc(((size_t)nv + 1) * 3 * sizeof *pos);
+    if (!pos) {
+        free(ex);
+        free(map);
+        return -1;
+    }
+    for (int32_t v = 0; v < m->nv; v++)
+        if (map[v] >= 0)
+            memcpy(pos + 3 * (int64_t)map[v], m->pos + 3 * (int64_t)v, 3 * sizeof *pos);
+    free(m->pos);
+    m->pos = pos;
+    m->nv = nv;
+    m->nf = nf;
+    free(ex);
+    free(map);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     const char *in = NULL, *out = NULL;
     long level = -1, bytes_limit = -1, layer = -1;
-    int details = 1, md5 = 0, limit = 0, json = 0;
+    int details = 1, md5 = 0, limit = 0, json = 0, all_faces = 0;
     WssReadOptions ro;
     wss_read_default_options(&ro);
     enum { MAX_REGIONS = 1 << 16 };
@@ -109,6 +166,8 @@ int main(int argc, char **argv)
             limit = 1;
         } else if (!strcmp(a, "--json")) {
             json = 1;
+        } else if (!strcmp(a, "--all-faces")) {
+            all_faces = 1;
         } else if (!strcmp(a, "--no-margin")) {
             ro.margin = 0;
         } else if (!strcmp(a, "--whole-synthesis")) {
@@ -204,6 +263,8 @@ int main(int argc, char **argv)
         WssMesh o = {0};
         if ((rc = wss_sr_to_mesh(sr, &c.lattice, (int)level, limit, &o)) != 0)
             wss_tool_fail(tool, "%s: %s", in, wss_strerror(rc));
+        if (!all_faces && keep_exact_faces(&c, (int)level, &o))
+            wss_tool_fail(tool, "%s: out of memory", in);
         if ((rc = wss_mesh_write(out, &o, err, sizeof err)) != 0)
             wss_tool_fail(tool, "%s", err[0] ? err : wss_strerror(rc));
         wss_mesh_free(&o);

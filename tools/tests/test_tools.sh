@@ -147,6 +147,30 @@ else
             <"$T/out" || fail "wss-info --json on v1 is not the expected JSON"
         expect 0 "$DEC" "$T/enc2.wss" --regions 0 --layer 3 --json
         expect 2 "$DEC" "$T/enc2.wss" --regions x --md5
+        # A region decode writes the faces it reproduces exactly: each of its
+        # triangles, by its corners' positions, is one of the full decode's;
+        # --all-faces writes every face.
+        expect 0 "$ENC" shape:sphere:800 -o "$T/reg.wss" --levels 3 --regions 8
+        expect 0 "$DEC" "$T/reg.wss" -o "$T/reg_all.off"
+        expect 0 "$DEC" "$T/reg.wss" --regions 0,1 -o "$T/reg_01.off"
+        expect 0 "$DEC" "$T/reg.wss" --regions 0,1 --all-faces -o "$T/reg_01a.off"
+        python3 - "$T/reg_all.off" "$T/reg_01.off" "$T/reg_01a.off" <<'PY' || fail "region decode: the faces written are not the full decode's"
+import sys
+def tris(path):
+    w = open(path).read().split()
+    nv, nf = int(w[1]), int(w[2])
+    p = [tuple(w[4 + 3 * i:7 + 3 * i]) for i in range(nv)]
+    f = w[4 + 3 * nv:]
+    return nv, [tuple(sorted(p[int(x)] for x in f[4 * i + 1:4 * i + 4])) for i in range(nf)]
+nv_all, full = tris(sys.argv[1])
+nv, part = tris(sys.argv[2])
+nv_a, every = tris(sys.argv[3])
+fs = set(full)
+assert 0 < len(part) < len(full), (len(part), len(full))
+assert all(t in fs for t in part), "a written triangle is not in the full decode"
+assert len(every) == len(full) and nv_a == nv_all, (len(every), nv_a)
+assert len(set(v for t in part for v in t)) == nv, "unused or repeated vertices"
+PY
         expect 2 "$ENC" shape:sphere -o "$T/enc3.wss" --order sideways
     fi
 fi

@@ -496,7 +496,40 @@ int wss_surface_line(const WssSurface *s, const double o[3], const double d[3], 
     return 1;
 }
 
+/* The acceptance measure of a decoded output (RESULTS, "Encoder front end"):
+ * the encoder's own check (wss_remesh_count_flips) also counts zero-area
+ * triangles, which have no orientation to compare. */
+int64_t wss_surface_count_flipped(const WssSurface *s, const WssMesh *m)
+{
+    const double *fn = wss_surface_normals(s);
+    int64_t flips = 0;
+    for (int32_t f = 0; f < m->nf; f++) {
+        const int32_t *t = m->tri + 3 * (int64_t)f;
+        const double *a = m->pos + 3 * (int64_t)t[0], *b = m->pos + 3 * (int64_t)t[1],
+                     *c = m->pos + 3 * (int64_t)t[2];
+        double u[3], w[3], g[3];
+        sub3(u, b, a);
+        sub3(w, c, a);
+        for (int k = 0; k < 3; k++)
+            g[k] = (a[k] + b[k] + c[k]) / 3;
+        const double n[3] = { u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
+                              u[0] * w[1] - u[1] * w[0] };
+        WssSurfaceHit hit;
+        if (wss_surface_closest(s, g, INFINITY, NULL, &hit) != 1)
+            continue;
+        if (dot3(n, fn + 3 * (int64_t)hit.face) < 0)
+            flips++;
+    }
+    return flips;
+}
+
 #else /* !WSS_HAVE_EMBREE */
+
+int64_t wss_surface_count_flipped(const WssSurface *s, const WssMesh *m)
+{
+    (void)s, (void)m;
+    return 0;
+}
 
 struct WssSurface {
     int unused;
@@ -585,3 +618,4 @@ int wss_surface_line(const WssSurface *s, const double o[3], const double d[3], 
 }
 
 #endif
+

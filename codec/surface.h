@@ -39,6 +39,10 @@ void wss_surface_free(WssSurface *s);
 const WssMesh *wss_surface_mesh(const WssSurface *s);
 /* 3 * nf unit normals, counter-clockwise faces facing outward. */
 const double *wss_surface_normals(const WssSurface *s);
+/* Triangles of m (a decoded output) whose normal faces away from the original
+ * face holding the closest point of their centroid; zero-area ones are not
+ * counted. The measure of "no flipped triangles". */
+int64_t wss_surface_count_flipped(const WssSurface *s, const WssMesh *m);
 /* Faces around vertex v: *count of them. */
 const int32_t *wss_surface_vertex_faces(const WssSurface *s, int32_t v, int32_t *count);
 /* Bit k set: edge k of face f (corners k and k + 1 mod 3) has no other face. */

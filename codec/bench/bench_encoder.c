@@ -14,28 +14,6 @@
 #include "surface.h"
 #include "wss_codec.h"
 
-static int64_t count_flips(const WssSurface *surf, const WssMesh *m)
-{
-    const double *fn = wss_surface_normals(surf);
-    int64_t flips = 0;
-    for (int32_t f = 0; f < m->nf; f++) {
-        const double *a = m->pos + 3 * (int64_t)m->tri[3 * f], *b = m->pos + 3 * (int64_t)m->tri[3 * f + 1],
-                     *c = m->pos + 3 * (int64_t)m->tri[3 * f + 2];
-        const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-        const double e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-        const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                             e1[0] * e2[1] - e1[1] * e2[0]};
-        const double g[3] = {(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3};
-        WssSurfaceHit hit;
-        if (wss_surface_closest(surf, g, INFINITY, NULL, &hit) != 1)
-            continue;
-        const double *o = fn + 3 * (int64_t)hit.face;
-        if (n[0] * o[0] + n[1] * o[1] + n[2] * o[2] < 0)
-            flips++;
-    }
-    return flips;
-}
-
 /* Decodes level `level` of a stream and measures it against the original. */
 static void measure(const WssMesh *orig, const WssSurface *surf, const uint8_t *bytes, size_t len,
                     int level, double *psnr, int64_t *flips)
@@ -53,7 +31,7 @@ static void measure(const WssMesh *orig, const WssSurface *surf, const uint8_t *
         WssDistance d;
         if (!wss_distance(orig, &out, 0, &d, err, sizeof err))
             *psnr = d.psnr;
-        *flips = count_flips(surf, &out);
+        *flips = wss_surface_count_flipped(surf, &out);
     }
     wss_mesh_free(&out);
     wss_sr_free(sr);

@@ -33,30 +33,6 @@ static int make_needles(int faces, double height, WssMesh *m)
     return 0;
 }
 
-/* bench_encoder's count: decoded triangles whose normal faces away from the
- * original face holding their centroid's closest point. */
-static int64_t count_flips(const WssSurface *surf, const WssMesh *m)
-{
-    const double *fn = wss_surface_normals(surf);
-    int64_t flips = 0;
-    for (int32_t f = 0; f < m->nf; f++) {
-        const double *a = m->pos + 3 * (int64_t)m->tri[3 * f], *b = m->pos + 3 * (int64_t)m->tri[3 * f + 1],
-                     *c = m->pos + 3 * (int64_t)m->tri[3 * f + 2];
-        const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-        const double e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-        const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                             e1[0] * e2[1] - e1[1] * e2[0]};
-        const double g[3] = {(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3};
-        WssSurfaceHit hit;
-        if (wss_surface_closest(surf, g, INFINITY, NULL, &hit) != 1)
-            continue;
-        const double *o = fn + 3 * (int64_t)hit.face;
-        if (n[0] * o[0] + n[1] * o[1] + n[2] * o[2] < 0)
-            flips++;
-    }
-    return flips;
-}
-
 /* Encodes with `rounds` of the tip floor (-1: the default), decodes the finest level from the
  * written stream and counts its flipped triangles; -1 on a failure. */
 static int64_t flips_after(const WssMesh *m, const WssSurface *surf, int levels, int rounds, int32_t *base)
@@ -92,7 +68,7 @@ static int64_t flips_after(const WssMesh *m, const WssSurface *surf, int levels,
         rc = wss_sr_to_mesh(sr, &back.lattice, levels, 0, &out);
     CHECK(rc == 0, "needles: decode: %s", err);
     if (!rc)
-        flips = count_flips(surf, &out);
+        flips = wss_surface_count_flipped(surf, &out);
     wss_mesh_free(&out);
     wss_sr_free(sr);
     wss_coded_free(&back);

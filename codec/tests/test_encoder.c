@@ -10,6 +10,7 @@
 #include "../../tools/check.h"
 #include "surface.h"
 #include "../../tools/testdata.h"
+#include "touching_spheres.h"
 #include "wss_codec.h"
 
 /* Encodes, writes, reads back and decodes every level; returns the decoded
@@ -116,30 +117,14 @@ static void test_real(const char *file, int levels)
  * stream still decodes to the encoder's reconstruction. */
 static void test_coincident(void)
 {
-    WssMesh a = {0}, m = {0};
-    CHECK(wss_shape_make(WSS_SHAPE_SPHERE, 80, &a) == 0 && a.nf <= 100, "sphere");
-    CHECK(wss_mesh_alloc(&m, 2 * a.nv, 2 * a.nf) == 0, "alloc");
-    /* (2 x 80 faces: below the smallest default base, so both spheres are the
-     * base itself, with the shared point) the copy is mirrored through the first sphere's vertex 0, so that its
-     * own vertex 0 lands exactly on it; mirroring reverses orientation, so
-     * its faces are flipped back */
-    for (int32_t v = 0; v < a.nv; v++)
-        for (int k = 0; k < 3; k++) {
-            m.pos[3 * v + k] = a.pos[3 * v + k];
-            m.pos[3 * (a.nv + v) + k] = 2.0 * a.pos[k] - a.pos[3 * v + k];
-        }
-    for (int32_t f = 0; f < a.nf; f++)
-        for (int k = 0; k < 3; k++) {
-            m.tri[3 * f + k] = a.tri[3 * f + k];
-            m.tri[3 * (a.nf + f) + k] = a.nv + a.tri[3 * f + (2 - k)];
-        }
+    WssMesh m = {0};
+    CHECK(touching_spheres(&m) == 0, "two touching spheres");
     WssCoded coded;
     WssEncodeStats st;
     WssSemiRegular *sr = round_trip("touching", &m, 0, 1, &coded, &st);
     CHECK(sr != NULL, "two spheres touching at a vertex are encoded");
     wss_sr_free(sr);
     wss_coded_free(&coded);
-    wss_mesh_free(&a);
     wss_mesh_free(&m);
 }
 

@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "../../tools/check.h"
+#include "touching_spheres.h"
 #include "wss_codec.h"
 
 #define UNIT (1 << WSS_GUARD_BITS)
@@ -252,21 +253,8 @@ static void test_by_rate(void)
  * reconstruction with the encoder's base, and every prefix decodes. */
 static void test_shared_coarse_point(void)
 {
-    WssMesh a = {0}, m = {0};
-    CHECK(wss_shape_make(WSS_SHAPE_SPHERE, 80, &a) == 0 && a.nf <= 100, "sphere");
-    CHECK(wss_mesh_alloc(&m, 2 * a.nv, 2 * a.nf) == 0, "alloc");
-    /* The copy mirrored through the first sphere's vertex 0 (its own vertex 0
-     * lands on it), faces flipped back to keep the orientation. */
-    for (int32_t v = 0; v < a.nv; v++)
-        for (int k = 0; k < 3; k++) {
-            m.pos[3 * v + k] = a.pos[3 * v + k];
-            m.pos[3 * (a.nv + v) + k] = 2.0 * a.pos[k] - a.pos[3 * v + k];
-        }
-    for (int32_t f = 0; f < a.nf; f++)
-        for (int k = 0; k < 3; k++) {
-            m.tri[3 * f + k] = a.tri[3 * f + k];
-            m.tri[3 * (a.nf + f) + k] = a.nv + a.tri[3 * f + (2 - k)];
-        }
+    WssMesh m = {0};
+    CHECK(touching_spheres(&m) == 0, "two touching spheres");
     WssEncodeSettings s;
     wss_encode_default_settings(&s);
     s.levels = 2;
@@ -314,7 +302,6 @@ static void test_shared_coarse_point(void)
     }
     free(b);
     wss_coded_free(&c);
-    wss_mesh_free(&a);
     wss_mesh_free(&m);
 }
 

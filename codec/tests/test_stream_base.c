@@ -52,6 +52,30 @@ static int decode_md5(const uint8_t *b, size_t len, int level, char hex[33], Wss
     return 0;
 }
 
+/* Every level of the whole stream decodes to the encoder's reconstruction
+ * (its md5s), with the encoder's base (the full-lattice one) and details. */
+static void check_whole_stream(const uint8_t *b, size_t len, const WssCoded *c, const WssEncodeStats *st)
+{
+    for (int j = 0; j <= c->levels; j++) {
+        WssCoded d;
+        int trunc = 1;
+        char hex[33] = "";
+        CHECK(decode_md5(b, len, j, hex, &d, &trunc) == 0 && !trunc, "decoding level %d", j);
+        CHECK(strcmp(hex, st->md5[j]) == 0, "level %d: md5 %s, the encoder's %s", j, hex, st->md5[j]);
+        CHECK(d.nbv == c->nbv && !memcmp(d.base_q, c->base_q, 3 * (size_t)c->nbv * sizeof(int32_t)),
+              "the decoded base is the encoder's full-lattice base");
+        if (j == c->levels) {
+            WssSemiRegular *sr = NULL;
+            CHECK(wss_sr_create(c->base_tri, c->nbf, c->nbv, c->levels, &sr, NULL, 0) == 0, "topology");
+            for (int k = 1; sr && k <= c->levels; k++)
+                CHECK(!memcmp(d.coeff[k], c->coeff[k], 3 * (size_t)sr->nv[k] * sizeof(int32_t)),
+                      "level %d details", k);
+            wss_sr_free(sr);
+        }
+        wss_coded_free(&d);
+    }
+}
+
 /* The offset of the base plane in layer l: the end of layer l-1's last
  * packet (the head's end for l = 0). */
 static size_t plane_offset(const WssPacketInfo *pk, int32_t n, int layer, size_t head_end)
@@ -80,24 +104,7 @@ static void test_full(void)
     CHECK(in.base_refine_bytes == 4 + (size_t)c.base_shift * (2 + (3 * (size_t)c.nbv + 7) / 8),
           "%zu refinement bytes", in.base_refine_bytes);
     /* Whole stream: the encoder's base, details and reconstruction. */
-    for (int j = 0; j <= c.levels; j++) {
-        WssCoded d;
-        int trunc = 1;
-        char hex[33] = "";
-        CHECK(decode_md5(b, len, j, hex, &d, &trunc) == 0 && !trunc, "decoding level %d", j);
-        CHECK(strcmp(hex, st.md5[j]) == 0, "level %d: md5 %s, the encoder's %s", j, hex, st.md5[j]);
-        CHECK(d.nbv == c.nbv && !memcmp(d.base_q, c.base_q, 3 * (size_t)c.nbv * sizeof(int32_t)),
-              "the decoded base is the full-lattice base");
-        if (j == c.levels) {
-            WssSemiRegular *sr = NULL;
-            CHECK(wss_sr_create(c.base_tri, c.nbf, c.nbv, c.levels, &sr, NULL, 0) == 0, "topology");
-            for (int k = 1; sr && k <= c.levels; k++)
-                CHECK(!memcmp(d.coeff[k], c.coeff[k], 3 * (size_t)sr->nv[k] * sizeof(int32_t)),
-                      "level %d details", k);
-            wss_sr_free(sr);
-        }
-        wss_coded_free(&d);
-    }
+    check_whole_stream(b, len, &c, &st);
     /* Rewriting the decoded stream gives the same bytes (the coarse base is
      * a fixed point of coding). */
     {
@@ -277,16 +284,7 @@ static void test_shared_coarse_point(void)
     uint8_t *b = NULL;
     size_t len = 0;
     CHECK(wss_stream_write(&c, &b, &len, err, sizeof err) == 0, "%s", err);
-    for (int j = 0; j <= c.levels; j++) {
-        WssCoded d;
-        int trunc = 1;
-        char hex[33] = "";
-        CHECK(decode_md5(b, len, j, hex, &d, &trunc) == 0 && !trunc, "decoding level %d", j);
-        CHECK(strcmp(hex, st.md5[j]) == 0, "level %d: md5 %s, the encoder's %s", j, hex, st.md5[j]);
-        CHECK(d.nbv == c.nbv && !memcmp(d.base_q, c.base_q, 3 * (size_t)c.nbv * sizeof(int32_t)),
-              "the decoded base is the encoder's");
-        wss_coded_free(&d);
-    }
+    check_whole_stream(b, len, &c, &st);
     /* Prefixes from the end of the base chunk on (the head and beyond). */
     WssStreamInfo in;
     CHECK(wss_stream_info(b, len, &in, err, sizeof err) == 0, "%s", err);

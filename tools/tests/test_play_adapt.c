@@ -215,6 +215,19 @@ static int64_t check_mode(PlayAdaptMode mode, const PlayObject *po, const WssCam
     return top_vd;
 }
 
+/* What the pricing checks start from: the camera's view, the test profile,
+ * a copy of the uniform workloads (the checks change them) and the
+ * controller's input reading both. */
+static void rig(const WssCamera *cam, const WssWorkload *uni0, WssAdaptParams *view,
+                WssDeviceProfile *prof, WssWorkload *uni, WssAdaptControlInput *ci)
+{
+    play_adapt_view(cam, NULL, view);
+    make_profile(prof);
+    memcpy(uni, uni0, (LEVELS + 1) * sizeof *uni);
+    wss_adapt_control_default_input(ci);
+    ci->profile = prof, ci->uniform = uni, ci->max_level = LEVELS;
+}
+
 /* The pricing cache against pricing from scratch, over frames whose uniform
  * workloads and profile change: with tolerance 0 (only unchanged levels
  * reuse) the lists are equal bit for bit, the online model's new constants
@@ -241,14 +254,10 @@ static void check_cache(PlayAdaptMode mode, const PlayObject *po, const WssCamer
     PlayAdapt pa, ref;
     CHECK(play_adapt_open(&pa, mode, po) == 0 && play_adapt_open(&ref, mode, po) == 0, "open");
     WssAdaptParams view;
-    play_adapt_view(cam, NULL, &view);
     WssDeviceProfile prof;
-    make_profile(&prof);
     WssWorkload uni[LEVELS + 1];
-    memcpy(uni, uni0, sizeof uni);
     WssAdaptControlInput ci;
-    wss_adapt_control_default_input(&ci);
-    ci.profile = &prof, ci.uniform = uni, ci.max_level = LEVELS;
+    rig(cam, uni0, &view, &prof, uni, &ci);
     static WssOption a[1024], b[1024];
     uint32_t seed = 12345;
     /* tolerance 0: frames alternate between repeating the workloads (new
@@ -383,14 +392,10 @@ static void check_front(PlayAdaptMode mode, const PlayObject *po, const WssCamer
               play_adapt_open(&zero, mode, po) == 0, "open");
     zero.front_tol = 0, zero.price_tol = 0;
     WssAdaptParams view;
-    play_adapt_view(cam, NULL, &view);
     WssDeviceProfile prof;
-    make_profile(&prof);
     WssWorkload uni[LEVELS + 1];
-    memcpy(uni, uni0, sizeof uni);
     WssAdaptControlInput ci;
-    wss_adapt_control_default_input(&ci);
-    ci.profile = &prof, ci.uniform = uni, ci.max_level = LEVELS;
+    rig(cam, uni0, &view, &prof, uni, &ci);
     static WssOption a[64], b[64], z[64], zr[64];
     const double px0 = play_pixels_per_unit(cam, 480, NULL, po->lv[0].bounds);
     uint32_t seed = 777;
@@ -562,14 +567,10 @@ static void check_out_of_view(PlayAdaptMode mode, const PlayObject *po, const Ws
     PlayAdapt pa, ref;
     CHECK(play_adapt_open(&pa, mode, po) == 0 && play_adapt_open(&ref, mode, po) == 0, "open");
     WssAdaptParams view;
-    play_adapt_view(cam, NULL, &view);
     WssDeviceProfile prof;
-    make_profile(&prof);
     WssWorkload uni[LEVELS + 1];
-    memcpy(uni, uni0, sizeof uni);
     WssAdaptControlInput ci;
-    wss_adapt_control_default_input(&ci);
-    ci.profile = &prof, ci.uniform = uni, ci.max_level = LEVELS;
+    rig(cam, uni0, &view, &prof, uni, &ci);
     static WssOption a[2048], b[2048];
     pa.px_per_unit = ref.px_per_unit = play_pixels_per_unit(cam, 480, NULL, po->lv[0].bounds);
     for (int f = 0; f < 4; f++) {

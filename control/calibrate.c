@@ -499,6 +499,24 @@ int wss_calibrate(const WssCalibrateSettings *cs, WssDeviceProfile *out, char *e
     struct tm tmv;
     gmtime_r(&now, &tmv);
     strftime(out->date, sizeof out->date, "%Y-%m-%dT%H:%M:%SZ", &tmv);
+    /* The drift check's own ratio right after the fit, with the clock the
+     * fit was timed by: on the quiet rounds it came out at 1.21-1.27 desktop
+     * and 1.43-1.45 mobile on an idle machine (RESULTS.md, "The worst
+     * frames"), the constants' error on a lit torus and a rectangle rather
+     * than a change of speed; the check divides it out later. The median of
+     * three checks, as the player takes. */
+    double ref[3];
+    out->reference = 0;
+    for (int i = 0; i < 3; i++) {
+        rc = wss_profile_drift_check_clock(out, 300, cs->wall_clock, &ref[i]);
+        if (rc) {
+            say(err, errlen, "calibration: the drift check's reference failed: %s",
+                wss_render_strerror(rc));
+            return rc;
+        }
+    }
+    out->reference = wss_median(ref, 3);
+    out->scale = 1.0;
     out->frames = frames;
     out->seconds = (now_ms() - t_start) / 1000.0;
     warn_constant(cs->log, "Tfixed", &out->tfixed);
@@ -522,7 +540,8 @@ int wss_calibrate(const WssCalibrateSettings *cs, WssDeviceProfile *out, char *e
     return 0;
 }
 
-double wss_drift_scale(const double *measured, const double *predicted, int n)
+double wss_drift_scale(const double *measured, const double *predicted, int n,
+                       double reference)
 {
     double *q = n > 0 ? malloc((size_t)n * sizeof *q) : NULL;
     if (!q)
@@ -533,7 +552,7 @@ double wss_drift_scale(const double *measured, const double *predicted, int n)
             q[m++] = measured[i] / predicted[i];
     double v = m ? wss_median(q, m) : 0.0;
     free(q);
-    return v;
+    return reference > 0 ? v / reference : v;
 }
 
 /* The drift check's reference sequence: a lit torus of 20,480 triangles
@@ -555,7 +574,12 @@ int wss_profile_drift_check_clock(WssDeviceProfile *p, double max_ms, int wall_c
     WssRenderSettings s;
     wss_render_default_settings(&s);
     s.width = p->width, s.height = p->height, s.profile = p->profile;
-    WssModelMode mode = p->have_mode[WSS_MODE_SMOOTH] ? WSS_MODE_SMOOTH : WSS_MODE_FLAT;
+    /* smooth shading, or the first mode the profile has (its constants
+     * price the frames) */
+    WssModelMode mode = WSS_MODE_SMOOTH;
+    for (int m = 0; !p->have_mode[mode] && m < WSS_MODE_COUNT; m++)
+        if (p->have_mode[m])
+            mode = (WssModelMode)m;
     wss_model_mode_apply(mode, &s);
     WssRender *r = NULL;
     int rc = wss_render_open(&r, &s);
@@ -600,7 +624,7 @@ int wss_profile_drift_check_clock(WssDeviceProfile *p, double max_ms, int wall_c
     mesh_free(&c[0]);
     mesh_free(&c[1]);
     wss_render_close(r);
-    double sc = wss_drift_scale(meas, pred, n);
+    double sc = wss_drift_scale(meas, pred, n, p->reference);
     if (!(sc > 0))
         return WSS_ERR_INVAL;
     p->scale = sc;

@@ -188,3 +188,60 @@ int wss_fit_linear(int n, int k, const double *X, const double *y, const double 
     free(w), free(res), free(keep);
     return err;
 }
+
+int wss_fit_nonneg(int n, int k, const double *X, const double *y, const double *ref,
+                   double reject, unsigned nonneg, WssFit *out)
+{
+    int err = wss_fit_linear(n, k, X, y, ref, reject, out);
+    if (err)
+        return err;
+    WssFit full = *out;
+    double *Xr = malloc((size_t)n * (size_t)k * sizeof *Xr);
+    if (!Xr)
+        return WSS_ERR_NOMEM;
+    unsigned zeroed = 0;
+    for (;;) {
+        /* the most negative constrained coefficient of the current fit */
+        int worst = -1;
+        for (int j = 0; j < k; j++)
+            if ((nonneg >> j & 1u) && !(zeroed >> j & 1u) && out->coef[j] < 0 &&
+                (worst < 0 || out->coef[j] < out->coef[worst]))
+                worst = j;
+        if (worst < 0)
+            break;
+        zeroed |= 1u << worst;
+        int col[WSS_FIT_MAX], kr = 0;
+        for (int j = 0; j < k; j++)
+            if (!(zeroed >> j & 1u))
+                col[kr++] = j;
+        WssFit f;
+        if (kr == 0) {
+            /* every coefficient held at 0: the prediction is 0 */
+            memset(out, 0, sizeof *out);
+            out->k = k, out->n = n, out->used = full.used;
+            break;
+        }
+        for (int i = 0; i < n; i++)
+            for (int c = 0; c < kr; c++)
+                Xr[i * kr + c] = X[i * k + col[c]];
+        err = wss_fit_linear(n, kr, Xr, y, ref, reject, &f);
+        if (err)
+            break;
+        memset(out->coef, 0, sizeof out->coef);
+        memset(out->se, 0, sizeof out->se);
+        for (int c = 0; c < kr; c++)
+            out->coef[col[c]] = f.coef[c], out->se[col[c]] = f.se[c];
+        out->k = k, out->n = f.n, out->used = f.used;
+        out->r2 = f.r2, out->resid_rms = f.resid_rms, out->resid_max = f.resid_max;
+    }
+    free(Xr);
+    if (err) {
+        memset(out, 0, sizeof *out);
+        return err;
+    }
+    for (int j = 0; j < k; j++)
+        if (zeroed >> j & 1u)
+            out->coef[j] = 0, out->se[j] = full.se[j];
+    out->zeroed = zeroed;
+    return 0;
+}

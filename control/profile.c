@@ -73,6 +73,7 @@ int wss_profile_write(const char *path, const WssDeviceProfile *p, char *err, si
     fprintf(f, "seconds %.3f\n", p->seconds);
     fprintf(f, "pshaded %.6f\n", p->pshaded);
     fprintf(f, "scale %.6f\n", p->scale);
+    fprintf(f, "reference %.6f\n", p->reference > 0 ? p->reference : 1.0);
     put_const(f, "tfixed", &p->tfixed);
     put_const(f, "tmp", &p->tmp);
     put_const(f, "tvl", &p->tvl);
@@ -176,6 +177,8 @@ int wss_profile_read(const char *path, WssDeviceProfile *p, char *err, size_t er
             bad = sscanf(rest, "%lf", &p->pshaded) != 1;
         } else if (!strcmp(key, "scale")) {
             bad = sscanf(rest, "%lf", &p->scale) != 1 || !(p->scale > 0);
+        } else if (!strcmp(key, "reference")) {
+            bad = sscanf(rest, "%lf", &p->reference) != 1 || !(p->reference > 0), seen |= 16;
         } else if (!strcmp(key, "tfixed")) {
             bad = get_const(rest, &p->tfixed), seen |= 1;
         } else if (!strcmp(key, "tmp")) {
@@ -212,9 +215,9 @@ int wss_profile_read(const char *path, WssDeviceProfile *p, char *err, size_t er
         }
     }
     fclose(f);
-    if (!rc && (seen != 15 || !p->width)) {
-        say(err, errlen, "%s: incomplete device profile (size, tfixed, tmp, tvl, tl needed)",
-            path);
+    if (!rc && (seen != 31 || !p->width)) {
+        say(err, errlen,
+            "%s: incomplete device profile (size, reference, tfixed, tmp, tvl, tl needed)", path);
         rc = WSS_ERR_PARSE;
     }
     int modes = 0;
@@ -260,8 +263,10 @@ int wss_profile_cache_path(WssRenderProfile profile, int width, int height, char
     if (cache_dir(dir, sizeof dir))
         return WSS_ERR_LIMIT;
     wss_profile_host(host, sizeof host);
-    int n = snprintf(buf, len, "%s/device-%s-%08x-%s-%dx%d.profile", dir, host,
-                     fnv1a(wss_profile_build_id()),
+    /* the format's version is in the name: builds that read another version
+     * keep their own caches instead of recalibrating over each other's */
+    int n = snprintf(buf, len, "%s/device%d-%s-%08x-%s-%dx%d.profile", dir,
+                     WSS_DEVICE_PROFILE_VERSION, host, fnv1a(wss_profile_build_id()),
                      profile == WSS_PROFILE_MOBILE ? "mobile" : "desktop", width, height);
     return n < 0 || (size_t)n >= len ? WSS_ERR_LIMIT : 0;
 }

@@ -91,8 +91,9 @@ void wss_workload_from_counters(const WssRenderCounters *k, const WssRenderSetti
 
 /* ------------------------------------------------------ device profiles */
 
-/* 2: the fast lighting path (tvl1), per-mode trd and trn */
-#define WSS_DEVICE_PROFILE_VERSION 2
+/* 2: the fast lighting path (tvl1), per-mode trd and trn; 3: the drift
+ * check's reference ratio (reference), required */
+#define WSS_DEVICE_PROFILE_VERSION 3
 
 /* A fitted constant with its fit statistics. A constant is significant when
  * |value| >= 3 standard errors. */
@@ -126,6 +127,11 @@ typedef struct WssDeviceProfile {
     WssConstant trn[WSS_MODE_COUNT]; /* per span with pixels (Sd): the span kernel's call */
     double scale;                /* speed factor applied to every prediction (drift
                                     check); 1 after calibration */
+    double reference;            /* the drift check's own ratio (measured / predicted)
+                                    right after calibration, on the calibrating machine:
+                                    the model's error on its reference frames, which the
+                                    check divides out so that its scale is a change of
+                                    speed only; 1 when unknown */
 } WssDeviceProfile;
 
 /* 1 when c is significant (|value| >= 3 se). */
@@ -155,7 +161,8 @@ void wss_profile_host(char *buf, size_t len);
 const char *wss_profile_build_id(void);
 
 /* The cached profile's path for this host and build:
- * $XDG_CACHE_HOME/wss/ (or ~/.cache/wss/) device-HOST-BUILDHASH-PROFILE-WxH.profile.
+ * $XDG_CACHE_HOME/wss/ (or ~/.cache/wss/)
+ * deviceVERSION-HOST-BUILDHASH-PROFILE-WxH.profile (VERSION: the format's).
  * Returns 0, or WSS_ERR_LIMIT when it does not fit in len. */
 int wss_profile_cache_path(WssRenderProfile profile, int width, int height, char *buf,
                            size_t len);
@@ -276,6 +283,9 @@ void wss_calibrate_default_settings(WssCalibrateSettings *s);
  * triangle counts, sizes and shapes (TRF, TRS, TRP, fitted together). Each
  * stage is one run: 3 + one per mode. Fits are weighted by 1 / time^2 (they
  * minimise relative error), with outliers beyond 4 robust sigmas rejected.
+ * Last, the drift check's reference sequence is timed against the fitted
+ * constants with the calibration's clock (the median of three checks): its
+ * ratio is stored as out->reference.
  */
 int wss_calibrate(const WssCalibrateSettings *s, WssDeviceProfile *out, char *err,
                   size_t errlen);
@@ -289,8 +299,10 @@ int wss_profile_obtain(const char *device, WssRenderProfile profile, int width, 
 /* The drift check: draws a short reference sequence (frames of a torus and
  * a rectangle of triangles, about max_ms of work, 0: 300, at most 1000) and
  * sets p->scale to the median over its frames of measured / predicted (see
- * wss_drift_scale), so that a device whose speed changed since calibration
- * (load, clocks) is rescaled. *ratio (if not NULL) receives the new scale. */
+ * wss_drift_scale) divided by p->reference (the same ratio measured by the
+ * calibration; none when it is not positive), so that a device whose speed
+ * changed since calibration (load, clocks) is rescaled and one whose speed
+ * did not keeps a scale of 1. *ratio (if not NULL) receives the new scale. */
 int wss_profile_drift_check(WssDeviceProfile *p, double max_ms, double *ratio);
 
 /* The same timed by the thread's CPU clock (wall_clock 0) or the monotonic
@@ -300,8 +312,11 @@ int wss_profile_drift_check_clock(WssDeviceProfile *p, double max_ms, int wall_c
 
 /* The drift check's arithmetic: the median of measured[i] / predicted[i]
  * over the n frames whose prediction is positive (predicted without the
- * profile's scale); 0 when there is none. The arrays are not changed. */
-double wss_drift_scale(const double *measured, const double *predicted, int n);
+ * profile's scale), divided by reference when it is positive (the profile's
+ * own ratio at calibration); 0 when there is no such frame. The arrays are
+ * not changed. */
+double wss_drift_scale(const double *measured, const double *predicted, int n,
+                       double reference);
 
 /* ----------------------------------------------------------- fitting */
 
@@ -313,6 +328,8 @@ typedef struct WssFit {
     double se[WSS_FIT_MAX];       /* standard errors */
     double r2;                    /* weighted R^2 of the kept samples */
     double resid_rms, resid_max;  /* relative residuals (r / y) of the kept samples */
+    unsigned zeroed;              /* wss_fit_nonneg: bit j set when coefficient j was held
+                                     at 0 (its se is then the unconstrained fit's) */
 } WssFit;
 
 /* Least squares y ~ X b over n samples of k regressors (X row-major n x k;
@@ -325,6 +342,16 @@ typedef struct WssFit {
  * regressors are collinear. */
 int wss_fit_linear(int n, int k, const double *X, const double *y, const double *ref,
                    double reject, WssFit *out);
+
+/* The same with the coefficients whose bit is set in nonneg constrained to
+ * be >= 0: while the fit gives one of them a negative value, the most
+ * negative is held at 0 (its column dropped) and the others refitted (the
+ * active-set idea of Lawson and Hanson's NNLS, 1974, chapter 23, without
+ * re-admitting a dropped column: a handful of columns, dropped at most once
+ * each). out->coef[j] is then 0 and bit j of out->zeroed set; the fit
+ * statistics are the final fit's. Errors as wss_fit_linear's. */
+int wss_fit_nonneg(int n, int k, const double *X, const double *y, const double *ref,
+                   double reject, unsigned nonneg, WssFit *out);
 
 /* Median of v[0..n-1] (v is reordered). n > 0. */
 double wss_median(double *v, int n);

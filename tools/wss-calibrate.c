@@ -155,9 +155,9 @@ int main(int argc, char **argv)
         int first = 1;
         printf("{\"profile\":\"%s\",\"size\":[%d,%d],\"host\":\"%s\",\"build\":\"%s\","
                "\"date\":\"%s\",\"runs\":%d,\"frames\":%lld,\"seconds\":%.3f,"
-               "\"pshaded\":%.4f,\"constants\":{",
+               "\"pshaded\":%.4f,\"reference\":%.4f,\"constants\":{",
                p.profile == WSS_PROFILE_MOBILE ? "mobile" : "desktop", p.width, p.height, p.host,
-               p.build, p.date, p.runs, (long long)p.frames, p.seconds, p.pshaded);
+               p.build, p.date, p.runs, (long long)p.frames, p.seconds, p.pshaded, p.reference);
         json_const("tfixed", &p.tfixed, &first);
         json_const("tmp", &p.tmp, &first);
         json_const("tvl", &p.tvl, &first);
@@ -193,6 +193,8 @@ int main(int argc, char **argv)
            (long long)p.frames, p.seconds);
     printf("  constants (ns per unit; Tfixed in ms); pshaded while fitting TL %.3f\n",
            p.pshaded);
+    printf("  the drift check's own ratio (measured / predicted) right after the fit: %.3f\n",
+           p.reference);
     print_const("Tfixed", &p.tfixed, "ms");
     print_const("TMP (per vertex)", &p.tmp, "ns");
     print_const("TVL (per lit vertex)", &p.tvl, "ns");

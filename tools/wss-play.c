@@ -391,74 +391,6 @@ static int warm_up(Player *pl, WssRender *r, WssModelOnline *online, int repeat,
     return 0;
 }
 
-/* The drift check on the processor clock (the library's runs on the wall
- * clock): a procedural torus drawn for about max_ms, its counted workload
- * priced by the model, the median measured / predicted ratio becomes the
- * profile's scale. */
-static int cpu_drift_check(WssDeviceProfile *p, double max_ms, double *ratio)
-{
-    WssMesh m = { 0 };
-    int rc = wss_shape_make(WSS_SHAPE_TORUS, 20000, &m);
-    if (rc)
-        return rc;
-    PlayLevel lv;
-    float *pos = malloc((size_t)m.nv * 3 * sizeof *pos), *nrm = malloc((size_t)m.nv * 3 * sizeof *nrm);
-    if (!pos || !nrm) {
-        free(pos), free(nrm), wss_mesh_free(&m);
-        return WSS_ERR_NOMEM;
-    }
-    for (int32_t i = 0; i < m.nv * 3; i++)
-        pos[i] = (float)m.pos[i];
-    wss_render_vertex_normals(m.nv, pos, m.nf, m.tri, nrm);
-    memset(&lv, 0, sizeof lv);
-    lv.m = (WssRenderMesh){ .nv = m.nv, .nf = m.nf, .pos = pos, .normal = nrm, .tri = m.tri };
-    WssRenderSettings s;
-    wss_render_default_settings(&s);
-    s.width = p->width, s.height = p->height, s.profile = p->profile;
-    int32_t *xpos = NULL;
-    if (p->profile == WSS_PROFILE_MOBILE) {
-        xpos = malloc((size_t)m.nv * 3 * sizeof *xpos);
-        if (!xpos || wss_render_to_fixed(m.nv, pos, xpos)) {
-            free(pos), free(nrm), free(xpos), wss_mesh_free(&m);
-            return WSS_ERR_NOMEM;
-        }
-        lv.m.xpos = xpos;
-    }
-    WssRender *r = NULL;
-    rc = wss_render_open(&r, &s);
-    double lo[3], hi[3];
-    wss_mesh_bounds(&m, lo, hi);
-    WssCamera cam;
-    wss_camera_view(lo, hi, 30, 20, 1.5, s.width, s.height, &cam);
-    double t[64], pred = 0;
-    int n = 0;
-    double start = cpu_ms();
-    while (!rc && n < 64 && (n < 6 || cpu_ms() - start < max_ms)) {
-        WssRenderCounters k;
-        double t0 = cpu_ms();
-        wss_render_begin_frame(r);
-        rc = wss_render_draw(r, &lv.m, NULL, &cam, NULL);
-        wss_render_end_frame(r, &k);
-        t[n++] = cpu_ms() - t0;
-        WssWorkload w;
-        wss_workload_from_counters(&k, &s, &w);
-        double keep = p->scale;
-        p->scale = 1.0;
-        pred = wss_model_frame_ms(p, &w, 1);
-        p->scale = keep;
-    }
-    wss_render_close(r);
-    free(pos), free(nrm), free(xpos);
-    wss_mesh_free(&m);
-    if (rc)
-        return rc;
-    if (!(pred > 0))
-        return WSS_ERR_INVAL;
-    *ratio = quantile(t + 1, n - 1, 0.5) / pred; /* the first frame warms the caches */
-    p->scale = *ratio;
-    return 0;
-}
-
 static void pin_one_core(void)
 {
     cpu_set_t set;
@@ -703,14 +635,15 @@ int main(int argc, char **argv)
         double ratio[3];
         int ok = 1;
         for (int k = 0; k < 3 && ok; k++)
-            ok = (op.cpu_clock ? cpu_drift_check(&pl.prof, 100, &ratio[k])
-                               : wss_profile_drift_check(&pl.prof, 100, &ratio[k])) == 0;
+            /* the library's reference sequence on the run's clock: the
+             * profile's reference ratio was measured on the same frames */
+            ok = wss_profile_drift_check_clock(&pl.prof, 100, !op.cpu_clock, &ratio[k]) == 0;
         if (ok) {
             pl.prof.scale = quantile(ratio, 3, 0.5);
             fprintf(stderr, "%s: drift check (%s clock): predictions scaled by %.3f (checks "
-                            "%.3f %.3f %.3f)\n",
+                            "%.3f %.3f %.3f, the calibration's own ratio %.3f divided out)\n",
                     tool, op.cpu_clock ? "cpu" : "wall", pl.prof.scale, ratio[0], ratio[1],
-                    ratio[2]);
+                    ratio[2], pl.prof.reference);
         } else {
             pl.prof.scale = 1;
             fprintf(stderr, "%s: note: the drift check failed; the profile is used as is\n", tool);

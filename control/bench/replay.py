@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Replays wss-play runs through the online rendering-time model, offline.
 
-  replay.py [--unscaled TERMS] [--no-scale] PROFILE RUN.csv RUN.rc [...]
+  replay.py [--unscaled TERMS] [--no-scale] [--reference R] PROFILE RUN.csv RUN.rc [...]
 
 For each run (a device profile, wss-play's CSV, and its recount by
 bench_recount): every frame's workload from the recount, the online model of
@@ -13,7 +13,10 @@ measured times, each prediction times the run's own estimate / count ratio
 (predicted_ms / exact_ms). So model variants are compared on the same
 measured frames. The drift check's scale is read from RUN.log beside the CSV
 (wss-play's stderr); --no-scale uses 1; --unscaled tfixed,tmp leaves the
-scale off those constants. Prints mean / p95 / max |error| and the frames
+scale off those constants; --reference R divides the logged scale by R (the
+drift check's own ratio at calibration, for runs recorded before the profile
+stored it: R = the profile's reference, or "profile" to read it from each
+PROFILE). Prints mean / p95 / max |error| and the frames
 above 10% per run and pooled. It copies the C arithmetic: change both
 together.
 """
@@ -203,7 +206,7 @@ def summary(e):
 
 def main():
     args = sys.argv[1:]
-    unscaled, noscale = set(), False
+    unscaled, noscale, reference = set(), False, None
     while args and args[0].startswith('--'):
         if args[0] == '--unscaled' and len(args) > 1:
             names = {'tfixed': 0, 'tmp': 1, 'tvl': 2, 'tl': 3, 'tvl1': 4}
@@ -212,6 +215,8 @@ def main():
             except KeyError:
                 sys.exit('replay.py: --unscaled takes tfixed, tmp, tvl, tl, tvl1')
             args = args[2:]
+        elif args[0] == '--reference' and len(args) > 1:
+            reference, args = args[1], args[2:]
         elif args[0] == '--no-scale':
             noscale, args = True, args[1:]
         elif args[0] in ('-h', '--help'):
@@ -232,7 +237,11 @@ def main():
             if not m:
                 sys.exit('replay.py: %s: no drift check line' % log)
             scale = float(m.group(1))
-        e = replay(read_profile(prof), read_run(csv_path, rc_path), scale, unscaled)
+        p = read_profile(prof)
+        if reference is not None:
+            r = p.get('reference', 1.0) if reference == 'profile' else float(reference)
+            scale /= r
+        e = replay(p, read_run(csv_path, rc_path), scale, unscaled)
         pooled += e
         worst = max(range(len(e)), key=lambda k: abs(e[k]))
         print('%s: %s (worst: %+.1f%%)' % (csv_path, summary(e), 100 * e[worst]))

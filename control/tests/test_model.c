@@ -51,6 +51,7 @@ static void make_profile(WssDeviceProfile *p)
     snprintf(p->build, sizeof p->build, "%s", wss_profile_build_id());
     snprintf(p->date, sizeof p->date, "2024-01-01T00:00:00Z");
     p->runs = 4, p->frames = 100, p->seconds = 1.5, p->pshaded = 0.5, p->scale = 1.0;
+    p->reference = 1.234567;
     p->tfixed.value = 0.05, p->tmp.value = 5e-6, p->tvl.value = 15e-6, p->tl.value = 2e-6;
     p->have_mode[WSS_MODE_SMOOTH] = 1;
     p->trf[WSS_MODE_SMOOTH].value = 5e-6;
@@ -133,10 +134,16 @@ static void test_drift(void)
     const double meas[] = { 2.0, 3.0, 1.0, 8.0, 5.0, 1.0 };
     const double pred[] = { 1.0, 2.0, 1.0, 2.0, 0.0, -1.0 };
     /* ratios 2, 1.5, 1, 4 (the last two frames are skipped): median 1.75 */
-    CHECK(fabs(wss_drift_scale(meas, pred, 6) - 1.75) < 1e-15);
-    CHECK(fabs(wss_drift_scale(meas, pred, 3) - 1.5) < 1e-15);
-    CHECK(wss_drift_scale(meas, pred + 4, 2) == 0.0);
-    CHECK(wss_drift_scale(meas, pred, 0) == 0.0);
+    CHECK(fabs(wss_drift_scale(meas, pred, 6, 0) - 1.75) < 1e-15);
+    CHECK(fabs(wss_drift_scale(meas, pred, 3, 0) - 1.5) < 1e-15);
+    CHECK(wss_drift_scale(meas, pred + 4, 2, 0) == 0.0);
+    CHECK(wss_drift_scale(meas, pred, 0, 0) == 0.0);
+    /* the calibration's own ratio is divided out: a machine as fast as when
+     * it was calibrated gets a scale of 1 */
+    CHECK(fabs(wss_drift_scale(meas, pred, 6, 1.75) - 1.0) < 1e-15);
+    CHECK(fabs(wss_drift_scale(meas, pred, 6, 1.25) - 1.4) < 1e-15);
+    CHECK(fabs(wss_drift_scale(meas, pred, 6, -1) - 1.75) < 1e-15);
+    CHECK(wss_drift_scale(meas, pred + 4, 2, 1.25) == 0.0);
     /* the check itself sets the scale it returns (its value is the machine's) */
     WssDeviceProfile p;
     make_profile(&p);
@@ -163,11 +170,31 @@ static void test_profile_file(void)
     CHECK(fabs(q.trd[WSS_MODE_SMOOTH].value - p.trd[WSS_MODE_SMOOTH].value) < 1e-14);
     CHECK(fabs(q.trn[WSS_MODE_SMOOTH].value - p.trn[WSS_MODE_SMOOTH].value) < 1e-14);
     CHECK(fabs(q.tvl1.value - p.tvl1.value) < 1e-14);
-    /* the previous version (no fast-path and drawn terms) is refused */
-    FILE *f0 = fopen(path, "w");
-    fprintf(f0, "wss-device-profile 1\n");
-    fclose(f0);
-    CHECK(wss_profile_read(path, &q, err, sizeof err) == WSS_ERR_UNSUPPORTED);
+    CHECK(q.reference == 1.234567 && q.scale == 1.0);
+    /* a profile without the reference ratio is incomplete */
+    FILE *fr = fopen(path, "r");
+    char text[8192];
+    size_t len = fread(text, 1, sizeof text - 1, fr);
+    fclose(fr);
+    text[len] = '\0';
+    char *ref = strstr(text, "reference ");
+    CHECK(ref != NULL);
+    if (ref) {
+        fr = fopen(path, "w");
+        fwrite(text, 1, (size_t)(ref - text), fr);
+        fputs(strchr(ref, '\n') + 1, fr);
+        fclose(fr);
+        CHECK(wss_profile_read(path, &q, err, sizeof err) == WSS_ERR_PARSE);
+        CHECK(strstr(err, "reference") != NULL);
+    }
+    /* the previous versions (no reference ratio; before that no fast-path
+     * and drawn terms) are refused */
+    for (int v = 1; v <= 2; v++) {
+        FILE *f0 = fopen(path, "w");
+        fprintf(f0, "wss-device-profile %d\n", v);
+        fclose(f0);
+        CHECK(wss_profile_read(path, &q, err, sizeof err) == WSS_ERR_UNSUPPORTED);
+    }
     /* a future version and a damaged file are refused with a message */
     FILE *f = fopen(path, "w");
     fprintf(f, "wss-device-profile 99\n");
@@ -183,6 +210,10 @@ static void test_profile_file(void)
     char cache[4200];
     CHECK(wss_profile_cache_path(WSS_PROFILE_MOBILE, 320, 240, cache, sizeof cache) == 0);
     CHECK(strstr(cache, "mobile-320x240.profile") != NULL);
+    /* the format's version is in the cache's name */
+    char want[32];
+    snprintf(want, sizeof want, "/device%d-", WSS_DEVICE_PROFILE_VERSION);
+    CHECK(strstr(cache, want) != NULL);
 }
 
 /* A small calibration runs through (its constants are this machine's: only
@@ -201,11 +232,14 @@ static void test_calibrate_small(void)
     CHECK(p.runs == 4 && p.have_mode[WSS_MODE_SMOOTH] && !p.have_mode[WSS_MODE_FLAT]);
     CHECK(p.tvl1.n > 0 && p.trd[WSS_MODE_SMOOTH].n > 0 && p.trn[WSS_MODE_SMOOTH].n > 0);
     CHECK(isfinite(p.tmp.value) && isfinite(p.trp[WSS_MODE_SMOOTH].value) && p.scale == 1.0);
+    /* the drift check's own ratio is measured and stored */
+    CHECK(isfinite(p.reference) && p.reference > 0);
     snprintf(path, sizeof path, "/tmp/wss-test-cal-%ld.profile", (long)getpid());
     CHECK(wss_profile_write(path, &p, err, sizeof err) == 0);
     CHECK(wss_profile_read(path, &q, err, sizeof err) == 0);
     CHECK(fabs(q.trd[WSS_MODE_SMOOTH].value - p.trd[WSS_MODE_SMOOTH].value) <=
           1e-8 * fabs(p.trd[WSS_MODE_SMOOTH].value));
+    CHECK(fabs(q.reference - p.reference) <= 1e-6 * p.reference);
     remove(path);
     /* the paper's terms only (the default): the added constants stay 0 */
     wss_calibrate_default_settings(&cs);

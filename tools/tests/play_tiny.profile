@@ -1,4 +1,4 @@
-wss-device-profile 2
+wss-device-profile 3
 # Equation 1 constants (ms per unit); columns: value, standard error, R^2,
 # relative residual rms and max, configurations fitted and kept
 profile desktop
@@ -11,6 +11,7 @@ frames 1632
 seconds 59.931
 pshaded 0.499985
 scale 1.000000
+reference 1.000000
 tfixed 0.0636440093 0.002559 0.995746 0.04198 0.09094 8 8
 tmp 9.57651644e-06 2.555e-07 0.995746 0.04198 0.09094 8 8
 tvl 2.56745502e-05 7.832e-07 0.997361 0.03786 0.06473 8 8

@@ -365,6 +365,106 @@ static int mode_stage(WssRender *r, const WssRenderSettings *s, const WssCalibra
     return wss_fit_linear(n, k, X, y, T, 4.0, fit);
 }
 
+/* The drift check's reference sequence: a lit torus of 20,480 triangles
+ * seen whole, and a jittered rectangle of 5,000 triangles over a quarter of
+ * the image, alternately, timed from the clear to the last pixel as the
+ * player measures its frames. The calibration draws the same frames between
+ * its stages, so that the ratio it stores and the one a later check measures
+ * are of the same frames. */
+typedef struct RefSeq {
+    WssRender *r;
+    WssRenderSettings s;
+    WssCamera cam;
+    CalMesh c[2];
+    int drawn;
+} RefSeq;
+
+/* Smooth shading, or the first mode of have[] (whose constants price the
+ * frames). */
+static WssModelMode ref_mode(const int *have)
+{
+    if (have[WSS_MODE_SMOOTH])
+        return WSS_MODE_SMOOTH;
+    for (int m = 0; m < WSS_MODE_COUNT; m++)
+        if (have[m])
+            return (WssModelMode)m;
+    return WSS_MODE_SMOOTH;
+}
+
+static void ref_close(RefSeq *q)
+{
+    mesh_free(&q->c[0]);
+    mesh_free(&q->c[1]);
+    wss_render_close(q->r);
+    memset(q, 0, sizeof *q);
+}
+
+static int ref_open(RefSeq *q, WssRenderProfile profile, int width, int height,
+                    WssModelMode mode)
+{
+    memset(q, 0, sizeof *q);
+    wss_render_default_settings(&q->s);
+    q->s.width = width, q->s.height = height, q->s.profile = profile;
+    wss_model_mode_apply(mode, &q->s);
+    int rc = wss_render_open(&q->r, &q->s);
+    if (rc)
+        return rc;
+    double hw, hh;
+    cal_camera(width, height, &q->cam, &hw, &hh);
+    rc = make_torus(&q->c[0], 128, 80);
+    if (!rc)
+        rc = make_rect(&q->c[1], 50, 0.1 * hw, 0.0, 0.5 * hw, 0.5 * hh, 0.3, 0.7, 7);
+    if (rc)
+        ref_close(q);
+    return rc;
+}
+
+/* The sequence's next frame: its time on clock id and its workload. The
+ * first frame of each mesh warms the caches: it returns 0 and nothing is
+ * measured; else 1. */
+static int ref_frame(RefSeq *q, clockid_t id, double *ms, WssWorkload *w)
+{
+    WssRenderCounters k;
+    int i = q->drawn++;
+    double t0 = clock_ms(id);
+    wss_render_begin_frame(q->r);
+    wss_render_draw(q->r, &q->c[i % 2].m, NULL, &q->cam, NULL);
+    wss_render_end_frame(q->r, &k);
+    double t1 = clock_ms(id);
+    if (i < 2)
+        return 0;
+    wss_workload_from_counters(&k, &q->s, w);
+    *ms = t1 - t0;
+    return 1;
+}
+
+/* The reference frames the calibration draws between its stages: measured
+ * times and workloads, priced with the fitted constants at its end. */
+enum { REF_PER_STAGE = 8, REF_MAX = 128 };
+typedef struct RefFrames {
+    RefSeq q;
+    int open, n;
+    clockid_t id;
+    double meas[REF_MAX];
+    WssWorkload w[REF_MAX];
+} RefFrames;
+
+static void ref_take(RefFrames *f)
+{
+    for (int i = 0; f->open && i < REF_PER_STAGE + 2 && f->n < REF_MAX; i++)
+        f->n += ref_frame(&f->q, f->id, &f->meas[f->n], &f->w[f->n]);
+}
+
+static double ref_ratio(const RefFrames *f, const WssDeviceProfile *p)
+{
+    double pred[REF_MAX];
+    WssDeviceProfile u = *p;
+    u.scale = 1.0;
+    for (int i = 0; i < f->n; i++)
+        pred[i] = wss_model_frame_ms(&u, &f->w[i], 1);
+    return wss_drift_scale(f->meas, pred, f->n, 0);
+}
+
 /* A line on log for each constant that is not significant (|value| < 3 se). */
 static void warn_constant(FILE *log, const char *name, const WssConstant *c)
 {
@@ -397,6 +497,13 @@ int wss_calibrate(const WssCalibrateSettings *cs, WssDeviceProfile *out, char *e
     WssFit f1, f2, f3;
     int64_t frames = 0;
     unsigned terms = cs->terms;
+    RefFrames ref;
+    int have[WSS_MODE_COUNT];
+    for (int m = 0; m < WSS_MODE_COUNT; m++)
+        have[m] = (cs->modes & (1u << m)) && wss_model_mode_supported(cs->profile, m);
+    ref.open = ref_open(&ref.q, cs->profile, cs->width, cs->height, ref_mode(have)) == 0;
+    ref.n = 0;
+    ref.id = cs->wall_clock ? CLOCK_MONOTONIC : CLOCK_THREAD_CPUTIME_ID;
 
     /* 1: wholly outside the left plane, nothing rejected: Tfixed + V TMP */
     float away[16] = { 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1 };
@@ -404,6 +511,7 @@ int wss_calibrate(const WssCalibrateSettings *cs, WssDeviceProfile *out, char *e
     if (cs->log)
         fprintf(cs->log, "stage 1: clipped mesh, object rejection off (Tfixed, TMP)\n");
     rc = vertex_stage(r, &s, cs, &cam, away, sizes, nsizes, NULL, 0, &f1, NULL, &frames);
+    ref_take(&ref);
     /* 2: inside, both faces culled, lighting on through the general path with
      * 0, 2 and 4 lights: + V TVL + evaluations pshaded TL (the paper's stages 2
      * and 3 in one run) */
@@ -414,6 +522,7 @@ int wss_calibrate(const WssCalibrateSettings *cs, WssDeviceProfile *out, char *e
             fprintf(cs->log, "stage 2: culled mesh, lighting on, 0, 2, 4 lights (TVL, TL)\n");
         rc = vertex_stage(r, &s, cs, &cam, NULL, sizes, nsizes, general_lights, 3, &f2,
                           &out->pshaded, &frames);
+        ref_take(&ref);
     }
     /* 3: the default light, which the renderer lights on its fast path: + V TVL1 */
     if (!rc) {
@@ -423,9 +532,12 @@ int wss_calibrate(const WssCalibrateSettings *cs, WssDeviceProfile *out, char *e
             fprintf(cs->log, "stage 3: culled mesh, the default light's fast path (TVL1)\n");
         if (!rc)
             rc = vertex_stage(r, &s, cs, &cam, NULL, sizes, nsizes, NULL, 0, &f3, NULL, &frames);
+        ref_take(&ref);
     }
     if (rc) {
         wss_render_close(r);
+        if (ref.open)
+            ref_close(&ref.q);
         say(err, errlen, "calibration: a vertex stage failed: %s", wss_render_strerror(rc));
         return rc;
     }
@@ -484,9 +596,12 @@ int wss_calibrate(const WssCalibrateSettings *cs, WssDeviceProfile *out, char *e
             to_constant(&f4, j, dst[col[j]]);
         out->have_mode[m] = 1;
         out->runs++;
+        ref_take(&ref);
     }
     wss_render_close(r);
     if (rc) {
+        if (ref.open)
+            ref_close(&ref.q);
         say(err, errlen, "calibration: a rectangle stage failed: %s", wss_render_strerror(rc));
         return rc;
     }
@@ -499,23 +614,21 @@ int wss_calibrate(const WssCalibrateSettings *cs, WssDeviceProfile *out, char *e
     struct tm tmv;
     gmtime_r(&now, &tmv);
     strftime(out->date, sizeof out->date, "%Y-%m-%dT%H:%M:%SZ", &tmv);
-    /* The drift check's own ratio right after the fit, with the clock the
-     * fit was timed by: on the quiet rounds it came out at 1.21-1.27 desktop
-     * and 1.43-1.45 mobile on an idle machine (RESULTS.md, "The worst
-     * frames"), the constants' error on a lit torus and a rectangle rather
-     * than a change of speed; the check divides it out later. The median of
-     * three checks, as the player takes. */
-    double ref[3];
-    out->reference = 0;
-    for (int i = 0; i < 3; i++) {
-        rc = wss_profile_drift_check_clock(out, 300, cs->wall_clock, &ref[i]);
-        if (rc) {
-            say(err, errlen, "calibration: the drift check's reference failed: %s",
-                wss_render_strerror(rc));
-            return rc;
-        }
+    /* The drift check's own ratio on this calibration: its reference frames,
+     * drawn between the stages with the clock the fit was timed by (so that
+     * they see the machine as the stages did: a load that comes and goes
+     * during a calibration is in both), priced by the fitted constants. On
+     * the quiet rounds the check's ratio was 1.21-1.27 desktop and 1.43-1.45
+     * mobile on an idle machine (RESULTS.md, "The worst frames"): the
+     * constants' error on a lit torus and a rectangle, not a change of speed,
+     * which the check divides out later. */
+    out->reference = ref_ratio(&ref, out);
+    if (ref.open)
+        ref_close(&ref.q);
+    if (!(out->reference > 0)) {
+        say(err, errlen, "calibration: the drift check's reference frames failed");
+        return WSS_ERR_INVAL;
     }
-    out->reference = wss_median(ref, 3);
     out->scale = 1.0;
     out->frames = frames;
     out->seconds = (now_ms() - t_start) / 1000.0;
@@ -555,10 +668,7 @@ double wss_drift_scale(const double *measured, const double *predicted, int n,
     return reference > 0 ? v / reference : v;
 }
 
-/* The drift check's reference sequence: a lit torus of 20,480 triangles
- * seen whole, and a jittered rectangle of 5,000 triangles over a quarter of
- * the image, alternately, wall-clock timed from the clear to the last pixel
- * as the player measures its frames. */
+/* The drift check: the reference sequence for about max_ms. */
 int wss_profile_drift_check(WssDeviceProfile *p, double max_ms, double *ratio)
 {
     return wss_profile_drift_check_clock(p, max_ms, 1, ratio);
@@ -571,59 +681,25 @@ int wss_profile_drift_check_clock(WssDeviceProfile *p, double max_ms, int wall_c
     if (!(max_ms > 0))
         max_ms = 300;
     max_ms = max_ms > 1000 ? 1000 : max_ms;
-    WssRenderSettings s;
-    wss_render_default_settings(&s);
-    s.width = p->width, s.height = p->height, s.profile = p->profile;
-    /* smooth shading, or the first mode the profile has (its constants
-     * price the frames) */
-    WssModelMode mode = WSS_MODE_SMOOTH;
-    for (int m = 0; !p->have_mode[mode] && m < WSS_MODE_COUNT; m++)
-        if (p->have_mode[m])
-            mode = (WssModelMode)m;
-    wss_model_mode_apply(mode, &s);
-    WssRender *r = NULL;
-    int rc = wss_render_open(&r, &s);
+    RefSeq q;
+    int rc = ref_open(&q, p->profile, p->width, p->height, ref_mode(p->have_mode));
     if (rc)
         return rc;
-    WssCamera cam;
-    double hw, hh;
-    cal_camera(p->width, p->height, &cam, &hw, &hh);
-    CalMesh c[2];
-    rc = make_torus(&c[0], 128, 80);
-    if (!rc) {
-        rc = make_rect(&c[1], 50, 0.1 * hw, 0.0, 0.5 * hw, 0.5 * hh, 0.3, 0.7, 7);
-        if (rc)
-            mesh_free(&c[0]);
-    }
-    if (rc) {
-        wss_render_close(r);
-        return rc;
-    }
     enum { MAXF = 128 };
     double meas[MAXF], pred[MAXF];
     int n = 0;
     double keep = p->scale;
     p->scale = 1.0;
     double start = now_ms();
-    for (int i = 0; i < MAXF && (i < 6 || now_ms() - start < max_ms); i++) {
-        WssRenderCounters k;
-        double t0 = clock_ms(id);
-        wss_render_begin_frame(r);
-        wss_render_draw(r, &c[i % 2].m, NULL, &cam, NULL);
-        wss_render_end_frame(r, &k);
-        double t1 = clock_ms(id);
-        if (i < 2)
-            continue; /* the first frame of each mesh warms the caches */
+    while (n < MAXF && (n < 4 || now_ms() - start < max_ms)) {
         WssWorkload w;
-        wss_workload_from_counters(&k, &s, &w);
-        meas[n] = t1 - t0;
+        if (!ref_frame(&q, id, &meas[n], &w))
+            continue;
         pred[n] = wss_model_frame_ms(p, &w, 1);
         n++;
     }
     p->scale = keep;
-    mesh_free(&c[0]);
-    mesh_free(&c[1]);
-    wss_render_close(r);
+    ref_close(&q);
     double sc = wss_drift_scale(meas, pred, n, p->reference);
     if (!(sc > 0))
         return WSS_ERR_INVAL;

@@ -193,7 +193,8 @@ int main(int argc, char **argv)
            (long long)p.frames, p.seconds);
     printf("  constants (ns per unit; Tfixed in ms); pshaded while fitting TL %.3f\n",
            p.pshaded);
-    printf("  the drift check's own ratio (measured / predicted) right after the fit: %.3f\n",
+    printf("  the drift check's own ratio (measured / predicted) on its frames drawn between "
+           "the stages: %.3f\n",
            p.reference);
     print_const("Tfixed", &p.tfixed, "ms");
     print_const("TMP (per vertex)", &p.tmp, "ns");

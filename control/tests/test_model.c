@@ -41,6 +41,58 @@ static void test_fit(void)
     CHECK(wss_median(u, 4) == 2.5);
 }
 
+/* The fit with coefficients held >= 0: a coefficient the data make
+ * negative is held at 0 and the others refitted; one that is positive is
+ * left as the plain fit has it; none of the constrained ones is ever
+ * negative, whatever the data. */
+static void test_fit_nonneg(void)
+{
+    enum { N = 30 };
+    double X[3 * N], y[N], X2[2 * N];
+    for (int i = 0; i < N; i++) {
+        double a = 1 + i, b = 1 + (i * 7) % 13;
+        X[3 * i] = a, X[3 * i + 1] = b, X[3 * i + 2] = a + 0.5 * b + (i % 4);
+        /* y = -1 a + 2 b + 3 c with a small deterministic ripple */
+        y[i] = (-1 * a + 2 * b + 3 * X[3 * i + 2]) * (1 + 0.002 * ((i % 3) - 1));
+        X2[2 * i] = b, X2[2 * i + 1] = X[3 * i + 2];
+    }
+    WssFit u, f, g;
+    CHECK(wss_fit_linear(N, 3, X, y, y, 0, &u) == 0 && u.coef[0] < -0.5 && u.zeroed == 0);
+    /* unconstrained coefficients are left alone */
+    CHECK(wss_fit_nonneg(N, 3, X, y, y, 0, 0u, &f) == 0 && f.zeroed == 0);
+    CHECK(f.coef[0] == u.coef[0] && f.coef[2] == u.coef[2]);
+    /* the first held at 0: the fit of the other two columns alone */
+    CHECK(wss_fit_nonneg(N, 3, X, y, y, 0, 7u, &f) == 0);
+    CHECK(f.zeroed == 1u && f.coef[0] == 0.0 && f.se[0] == u.se[0] && f.k == 3);
+    CHECK(wss_fit_linear(N, 2, X2, y, y, 0, &g) == 0);
+    CHECK(fabs(f.coef[1] - g.coef[0]) <= 1e-12 * fabs(g.coef[0]));
+    CHECK(fabs(f.coef[2] - g.coef[1]) <= 1e-12 * fabs(g.coef[1]));
+    CHECK(f.r2 == g.r2 && f.coef[1] >= 0 && f.coef[2] >= 0);
+    /* positive data: the same as the plain fit */
+    for (int i = 0; i < N; i++)
+        y[i] = 1 * X[3 * i] + 2 * X[3 * i + 1] + 3 * X[3 * i + 2];
+    CHECK(wss_fit_linear(N, 3, X, y, y, 4.0, &u) == 0);
+    CHECK(wss_fit_nonneg(N, 3, X, y, y, 4.0, 7u, &f) == 0 && f.zeroed == 0);
+    CHECK(f.coef[0] == u.coef[0] && f.coef[1] == u.coef[1] && f.coef[2] == u.coef[2]);
+    /* hostile data (pseudo-random signs and sizes): never a negative
+     * constrained coefficient */
+    uint64_t st = 12345;
+    for (int t = 0; t < 200; t++) {
+        for (int i = 0; i < N; i++) {
+            for (int j = 0; j < 3; j++) {
+                st = st * 6364136223846793005ull + 1442695040888963407ull;
+                X[3 * i + j] = 1 + (double)(st >> 40) / (1 << 20);
+            }
+            st = st * 6364136223846793005ull + 1442695040888963407ull;
+            y[i] = 1 + (double)(st >> 40) / (1 << 18);
+        }
+        int rc = wss_fit_nonneg(N, 3, X, y, y, 4.0, 7u, &f);
+        CHECK(rc == 0 || rc == WSS_ERR_INVAL);
+        for (int j = 0; rc == 0 && j < 3; j++)
+            CHECK(f.coef[j] >= 0 && isfinite(f.coef[j]) && (f.coef[j] == 0) == !!(f.zeroed >> j & 1u));
+    }
+}
+
 static void make_profile(WssDeviceProfile *p)
 {
     memset(p, 0, sizeof *p);
@@ -254,6 +306,7 @@ static void test_calibrate_small(void)
 int main(void)
 {
     test_fit();
+    test_fit_nonneg();
     test_model();
     test_model_terms();
     test_drift();

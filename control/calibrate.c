@@ -362,7 +362,29 @@ static int mode_stage(WssRender *r, const WssRenderSettings *s, const WssCalibra
             mesh_free(&c);
         }
     }
-    return wss_fit_linear(n, k, X, y, T, 4.0, fit);
+    /* Every triangle constant is a cost: held >= 0. Unconstrained, the
+     * desktop's TRF came out at -3 to -4 ns (not significant; the rectangles'
+     * set-up triangles and rows grow together), and a negative constant
+     * cannot be refined online into a positive one (a factor >= 0 times a
+     * negative value): mesh frames then put their set-up triangles' cost on
+     * TRS and over-price frames of few tall triangles (RESULTS.md, "The
+     * worst frames", cause (c)). */
+    int rc = wss_fit_nonneg(n, k, X, y, T, 4.0, (1u << k) - 1, fit);
+    if (!rc && fit->zeroed && cs->log) {
+        WssFit u;
+        if (wss_fit_linear(n, k, X, y, T, 4.0, &u) == 0) {
+            static const char *const what[5] = { "TRF", "TRD", "TRS", "TRN", "TRP" };
+            fprintf(cs->log, "  unconstrained fit (R^2 %.5f):", u.r2);
+            for (int j = 0; j < k; j++)
+                fprintf(cs->log, " %s %.6g", what[col[j]], u.coef[j]);
+            fprintf(cs->log, " ms; held at 0:");
+            for (int j = 0; j < k; j++)
+                if (fit->zeroed >> j & 1u)
+                    fprintf(cs->log, " %s", what[col[j]]);
+            fprintf(cs->log, "\n");
+        }
+    }
+    return rc;
 }
 
 /* The drift check's reference sequence: a lit torus of 20,480 triangles

@@ -286,6 +286,10 @@ static void test_calibrate_small(void)
     CHECK(isfinite(p.tmp.value) && isfinite(p.trp[WSS_MODE_SMOOTH].value) && p.scale == 1.0);
     /* the drift check's own ratio is measured and stored */
     CHECK(isfinite(p.reference) && p.reference > 0);
+    /* the triangle constants are costs: never negative */
+    CHECK(p.trf[WSS_MODE_SMOOTH].value >= 0 && p.trd[WSS_MODE_SMOOTH].value >= 0 &&
+          p.trs[WSS_MODE_SMOOTH].value >= 0 && p.trn[WSS_MODE_SMOOTH].value >= 0 &&
+          p.trp[WSS_MODE_SMOOTH].value >= 0);
     snprintf(path, sizeof path, "/tmp/wss-test-cal-%ld.profile", (long)getpid());
     CHECK(wss_profile_write(path, &p, err, sizeof err) == 0);
     CHECK(wss_profile_read(path, &q, err, sizeof err) == 0);

@@ -363,8 +363,8 @@ static int mode_stage(WssRender *r, const WssRenderSettings *s, const WssCalibra
         }
     }
     /* Every triangle constant is a cost: held >= 0. Unconstrained, the
-     * desktop's TRF came out at -3 to -4 ns (not significant; the rectangles'
-     * set-up triangles and rows grow together), and a negative constant
+     * desktop's TRF came out at -3.6 to -10 ns in most calibrations (not
+     * significant; the rectangles' set-up triangles and rows grow together), and a negative constant
      * cannot be refined online into a positive one (a factor >= 0 times a
      * negative value): mesh frames then put their set-up triangles' cost on
      * TRS and over-price frames of few tall triangles (RESULTS.md, "The
@@ -473,6 +473,9 @@ typedef struct RefFrames {
 
 static void ref_take(RefFrames *f)
 {
+    /* the stage before evicted the sequence: each mesh's first frame warms
+     * the caches again, as in a check */
+    f->q.drawn = 0;
     for (int i = 0; f->open && i < REF_PER_STAGE + 2 && f->n < REF_MAX; i++)
         f->n += ref_frame(&f->q, f->id, &f->meas[f->n], &f->w[f->n]);
 }

@@ -7,11 +7,13 @@
  * Packets are cut by (level, quality layer, region of base triangles), as
  * JPEG 2000's are by (resolution, layer, precinct), and every packet's length
  * and checksum sits in a table in front of the packets it lists. */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime */
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "entropy.h"
 #include "sr_internal.h"
@@ -631,9 +633,26 @@ static int read_packet(void *ctx, const PacketRef *pk)
     return 0;
 }
 
+/* Thread CPU time in ms, for the reader's stage profile (WssReadStatus). */
+static double cpu_ms(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return 1e3 * (double)t.tv_sec + 1e-6 * (double)t.tv_nsec;
+}
+
+/* Adds the time since *t to stage k of the profile and restarts *t. */
+static void stage_done(WssReadStatus *st, int k, double *t)
+{
+    const double now = cpu_ms();
+    st->stage_ms[k] += now - *t;
+    *t = now;
+}
+
 int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *opt, WssCoded *c,
                        WssReadStatus *st, char *err, size_t errlen)
 {
+    double tick = cpu_ms();
     WssStreamInfo in;
     memset(&in, 0, sizeof in);
     int rc = wss_v1_parse_header(bytes, len, &in, err, errlen);
@@ -675,12 +694,14 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         goto done;
     const int fast = !opt->reference && px.ok;
     const int build_level = fast && px.truncated && opt->stop_level ? px.finest : want_level;
+    stage_done(st, WSS_STAGE_BASE, &tick);
     if ((rc = wss_sr_create(c->base_tri, c->nbf, c->nbv, build_level, &sr, why, sizeof why)) != 0) {
         rc = fail(err, errlen, rc == WSS_ERR_NOMEM ? rc : WSS_ERR_CORRUPT, "base mesh: %s", why);
         goto done;
     }
+    stage_done(st, WSS_STAGE_MESH, &tick);
     const int parts = in.flags & WSS_FLAG_BORDER ? 2 : 1;
-    if ((rc = wss_v1_layout_build(sr, build_level, in.levels, in.region_size, parts, &lo)) != 0)
+    if ((rc = wss_v1_layout_regions(sr, in.region_size, parts, &lo)) != 0)
         goto done;
     if (lo.nregions != in.nregions) {
         rc = fail(err, errlen, WSS_ERR_CORRUPT, "the header says %d regions, the base makes %d",
@@ -691,9 +712,6 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     lo.lshift = in.level_shift;
     lo.tshift = in.tangent_shift;
     lo.nlayers = in.nlayers;
-    /* The sections count levels the header announces, whatever level is asked. */
-    Layout full = lo;
-    full.levels = in.levels;
     const int32_t nprec = lo.nprec;
     const size_t nm = (size_t)nprec * (size_t)(want_level + 1);
     models = malloc((nm ? nm : 1) * sizeof *models);
@@ -721,6 +739,26 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         memset(want, 1, (size_t)lo.nregions);
         memset(rlev, want_level, (size_t)nprec);
     }
+    /* The owners, precinct lists and parents: a region decode needs those
+     * of the precincts it decodes only, on their regions' faces. With a
+     * restricted synthesis, their arrays live in the block of positions the
+     * synthesis fills next (zeroed when the read is done): on this kind of
+     * machine a first touch of a 4 KiB page costs about as much as decoding
+     * a hundred coefficients, and the synthesis then starts on pages already
+     * mapped. */
+    if (opt->region_mask && !opt->whole_synthesis) {
+        if ((rc = wss_sr_alloc_positions_zeroed(sr)) != 0)
+            goto done;
+        lo.arena = (uint8_t *)sr->topo->pos_arena;
+        for (int j = 0; j <= sr->levels; j++)
+            lo.arena_size += 3 * (size_t)sr->nv[j] * sizeof(int32_t);
+    }
+    if ((rc = wss_v1_layout_levels(sr, build_level, in.levels, opt->region_mask ? rlev : NULL,
+                                   &lo)) != 0)
+        goto done;
+    /* The sections count levels the header announces, whatever level is asked. */
+    Layout full = lo;
+    full.levels = in.levels;
     /* A region decode with a restricted synthesis: the faces each level
      * synthesises (SPEC 10.7), the rings of the margin around the asked
      * faces; coefficients allocated zeroed and lazily, so that the pages of
@@ -760,10 +798,12 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
                   wss_v1_packets_per_section(&full, order), want_level, build_level, fast, 0, 0,
                   err, errlen, len, &br};
     Walk w;
+    stage_done(st, WSS_STAGE_LAYOUT, &tick);
     if ((rc = wss_v1_walk_packets(bytes, len, off, &full, order,
                            sections_wanted(order, want_level, opt->max_layer), read_base_planes,
                            read_packet, &rx, &w, err, errlen)) != 0)
         goto done;
+    stage_done(st, WSS_STAGE_PACKETS, &tick);
     const int truncated = w.truncated, max_decoded = rx.max_decoded,
               max_significant = rx.max_significant;
     const int32_t s = w.tables;
@@ -817,17 +857,25 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
                 }
             }
             /* In id order, each vertex with its owner's offsets: a zero
-             * coefficient stays zero, and at a low rate nearly all are. */
+             * coefficient stays zero, and at a low rate nearly all are. A
+             * region decode's layout has no owners: there, the decoded
+             * precincts' lists (the only nonzero coefficients). */
             int32_t *cf = c->coeff[j];
-            for (int32_t v = 0; v < lo.nv[j]; v++) {
-                int32_t *x = cf + 3 * (int64_t)v;
-                if (!(x[0] | x[1] | x[2]))
-                    continue;
-                const int32_t *add = adds + 3 * (int64_t)wss_v1_precinct(&lo, j, v);
-                for (int k = 0; k < 3; k++) {
-                    const int32_t m = (int32_t)mag32(x[k]);
-                    const int32_t y = (twice ? 2 * m : m) + (m ? add[k] : 0);
-                    x[k] = x[k] < 0 ? -y : y;
+            const int32_t nq = lo.owner ? 1 : nprec;
+            for (int32_t q = 0; q < nq; q++) {
+                const int32_t n = lo.owner ? lo.nv[j] : lo.reg_off[j][q + 1] - lo.reg_off[j][q];
+                const int32_t *ids = lo.owner ? NULL : lo.reg_ids[j] + lo.reg_off[j][q];
+                for (int32_t i = 0; i < n; i++) {
+                    const int32_t v = ids ? ids[i] : i;
+                    int32_t *x = cf + 3 * (int64_t)v;
+                    if (!(x[0] | x[1] | x[2]))
+                        continue;
+                    const int32_t *add = adds + 3 * (int64_t)(ids ? q : wss_v1_precinct(&lo, j, v));
+                    for (int k = 0; k < 3; k++) {
+                        const int32_t m = (int32_t)mag32(x[k]);
+                        const int32_t y = (twice ? 2 * m : m) + (m ? add[k] : 0);
+                        x[k] = x[k] < 0 ? -y : y;
+                    }
                 }
             }
         }
@@ -859,6 +907,10 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         c->region_levels = rlev;
         rlev = NULL;
     }
+    /* The positions start at zero (wss_sr_alloc_positions_zeroed): the
+     * layout's part of them is cleared, the rest was never touched. */
+    if (lo.arena)
+        memset(lo.arena, 0, lo.arena_used);
     /* The synthesis takes this mesh over (wss_reconstruct) when it runs to
      * the level it was built for. */
     if (sr->levels == c->levels) {
@@ -870,6 +922,7 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         sr = NULL;
     }
     rc = 0;
+    stage_done(st, WSS_STAGE_FINISH, &tick);
 done:
     free(models);
     free(want);

@@ -33,15 +33,35 @@ int wss_v1_get_varint(const uint8_t *p, size_t n, size_t *pos, uint32_t *out)
 
 /* ------------------------------------------------------ coding layout */
 
+/* Zeroed memory for a layout array: from lo->arena while it lasts (zero
+ * already: it is handed out once, in order), else from the heap. */
+static void *lo_calloc(Layout *lo, size_t bytes)
+{
+    const size_t n = (bytes + 63) & ~(size_t)63;
+    if (lo->arena && n <= lo->arena_size - lo->arena_used) {
+        void *p = lo->arena + lo->arena_used;
+        lo->arena_used += n;
+        return p;
+    }
+    return calloc(bytes ? bytes : 1, 1);
+}
+
+static void lo_free(const Layout *lo, void *p)
+{
+    const uint8_t *b = p;
+    if (!(lo->arena && b >= lo->arena && b < lo->arena + lo->arena_size))
+        free(p);
+}
+
 void wss_v1_layout_free(Layout *lo)
 {
-    free(lo->face_region);
-    free(lo->owner);
+    lo_free(lo, lo->face_region);
+    lo_free(lo, lo->owner);
     for (int j = 0; j <= WSS_MAX_LEVELS; j++) {
-        free(lo->reg_off[j]);
-        free(lo->reg_ids[j]);
-        free(lo->parent[j]);
-        free(lo->border[j]);
+        lo_free(lo, lo->reg_off[j]);
+        lo_free(lo, lo->reg_ids[j]);
+        lo_free(lo, lo->parent[j]);
+        lo_free(lo, lo->border[j]);
     }
     memset(lo, 0, sizeof *lo);
 }
@@ -118,13 +138,9 @@ static void border_vertices(const WssSemiRegular *sr, const int32_t *face_region
         border[v] = d[v] <= w;
 }
 
-int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int stream_levels,
-                        int32_t region_size, int parts, Layout *lo)
+int wss_v1_layout_regions(const WssSemiRegular *sr, int32_t region_size, int parts, Layout *lo)
 {
-    lo->levels = levels;
     lo->parts = parts;
-    for (int j = 0; j <= levels; j++)
-        lo->nv[j] = sr->nv[j];
     if (!(lo->face_region = malloc((size_t)sr->nbf * sizeof(int32_t))))
         return WSS_ERR_NOMEM;
     const int32_t nr = wss_v1_regions(sr, region_size, lo->face_region);
@@ -132,8 +148,30 @@ int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int stream_levels,
         return WSS_ERR_NOMEM;
     lo->nregions = nr;
     lo->nprec = nr * parts;
+    return 0;
+}
+
+static int layout_levels_some(const WssSemiRegular *sr, int levels, int stream_levels,
+                              const uint8_t *plev, Layout *lo);
+
+int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int stream_levels,
+                        int32_t region_size, int parts, Layout *lo)
+{
+    const int rc = wss_v1_layout_regions(sr, region_size, parts, lo);
+    return rc ? rc : wss_v1_layout_levels(sr, levels, stream_levels, NULL, lo);
+}
+
+int wss_v1_layout_levels(const WssSemiRegular *sr, int levels, int stream_levels,
+                         const uint8_t *plev, Layout *lo)
+{
+    const int parts = lo->parts;
+    lo->levels = levels;
+    for (int j = 0; j <= levels; j++)
+        lo->nv[j] = sr->nv[j];
     if (levels == 0)
         return 0;
+    if (plev)
+        return layout_levels_some(sr, levels, stream_levels, plev, lo);
     const int32_t nvl = sr->nv[levels];
     if (!(lo->owner = malloc((size_t)nvl * sizeof(int32_t))))
         return WSS_ERR_NOMEM;
@@ -215,6 +253,264 @@ int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int stream_levels,
         }
     }
     return 0;
+}
+
+/* Runs the statements that follow (t, j) for every point (u, v) of face
+ * t's level-j lattice, its vertex id in `id`, row by row (one lookup of the
+ * finest map per row). */
+#define FOR_FACE_POINTS(sr, t, j, ...)                                                         \
+    do {                                                                                       \
+        const struct WssSrTopology *tp_ = (sr)->topo;                                          \
+        const int64_t n_ = (int64_t)1 << (j), nf_ = (int64_t)1 << tp_->finest;                 \
+        const int sh_ = tp_->finest - (j);                                                     \
+        for (int64_t v = 0; v <= n_; v++) {                                                    \
+            const int32_t *row_ =                                                              \
+                tp_->grid + (int64_t)(t) * tp_->grid_size + wss_grid_index(nf_, 0, v << sh_);  \
+            for (int64_t u = 0; u + v <= n_; u++) {                                            \
+                const int32_t id = row_[u << sh_];                                             \
+                __VA_ARGS__                                                                    \
+            }                                                                                  \
+        }                                                                                      \
+    } while (0)
+
+/* The face owning lattice point (u, v) of face t at a level of n = 2^j
+ * edges: the lowest-numbered face whose closed triangle holds it (SPEC
+ * 10.3): t inside, the lower face of its base edge on an edge, the lowest
+ * face round its base vertex at a corner (fan_min). */
+static int32_t point_owner_face(const WssSemiRegular *sr, const int32_t *fan_min, int32_t t,
+                                int64_t n, int64_t u, int64_t v)
+{
+    const int k = v == 0 ? (u == 0 ? -1 : u == n ? -2 : 0) : u == 0 ? (v == n ? -3 : 2)
+                                                           : u + v == n ? 1 : 3;
+    if (k == 3)
+        return t;
+    if (k < 0)
+        return fan_min[sr->base_tri[3 * t + (-1 - k)]];
+    const int32_t e = sr->face_edge[3 * t + k];
+    const int32_t f = sr->edge_face[2 * e], g = sr->edge_face[2 * e + 1];
+    return f < 0 ? g : g < 0 ? f : f < g ? f : g;
+}
+
+/* A point of a face's level-j lattice (n = 2^j) within w edges of the
+ * face's sides. */
+static inline int in_band(int64_t n, int64_t u, int64_t v, int w)
+{
+    return u <= w || v <= w || n - u - v <= w;
+}
+
+/* wss_v1_layout_levels for the precincts q of the levels j <= plev[q] only:
+ * a region decode (SPEC 10.7) reads the vertex lists and parents of the
+ * precincts it decodes, and nothing else. A precinct's vertices lie on its
+ * region's faces, so everything is computed on the faces of the regions
+ * with a precinct decoded at level j, and on those whose region gives only
+ * its border precinct there, on the points within W_j edges of the face's
+ * sides (a border vertex is within W_j edges of a seam, and a path to a
+ * seam leaves the face through a side first). The arrays indexed by vertex
+ * are written there only (calloc: the other pages are never touched), and
+ * there is no owner array: a point's precinct comes from its place on its
+ * face (point_owner_face) and its border flag.
+ * - Border flags by the rounds of border_vertices on those points: the
+ *   distance of a vertex of such a region to the nearest seam, if at most
+ *   W_j, is reached inside its region's faces (a path leaving them crosses
+ *   a seam vertex first, SPEC 10.7) and through points within W_j of a
+ *   seam, so it is exact; a point outside the band is no border vertex.
+ * - Lists in increasing id order (a mark per vertex, then one scan).
+ * - Parents of the listed vertices: the parent lies on the same face one
+ *   level coarser, where the region is decoded too (plev does not grow with
+ *   the level). */
+static int layout_levels_some(const WssSemiRegular *sr, int levels, int stream_levels,
+                              const uint8_t *plev, Layout *lo)
+{
+    const struct WssSrTopology *tp = sr->topo;
+    if (tp->finest != levels)
+        return WSS_ERR_INVAL;
+    const int parts = lo->parts;
+    const int32_t np = lo->nprec, nbf = sr->nbf, nvl = sr->nv[levels];
+    /* Per region, the finest level of any of its precincts and of its inner
+     * one (with parts = 1, its only one). */
+    uint8_t *rany = calloc((size_t)lo->nregions, 1), *rin = calloc((size_t)lo->nregions, 1);
+    int32_t *fan_min = malloc((size_t)sr->nbv * sizeof(int32_t));
+    uint8_t *sel = lo_calloc(lo, (size_t)nvl), *dist = lo_calloc(lo, (size_t)nvl);
+    int32_t *fill = malloc(((size_t)np + 1) * sizeof(int32_t));
+    int rc = 0;
+    if (!rany || !rin || !fan_min || !sel || !dist || !fill) {
+        rc = WSS_ERR_NOMEM;
+        goto done;
+    }
+    for (int32_t q = 0; q < np; q++) {
+        const uint8_t l = (uint8_t)(plev[q] < levels ? plev[q] : levels);
+        if (l > rany[q / parts])
+            rany[q / parts] = l;
+        if (q % parts == 0)
+            rin[q / parts] = l;
+    }
+    for (int32_t v = 0; v < sr->nbv; v++)
+        fan_min[v] = INT32_MAX;
+    for (int32_t t = 0; t < nbf; t++)
+        for (int c = 0; c < 3; c++)
+            if (t < fan_min[sr->base_tri[3 * t + c]])
+                fan_min[sr->base_tri[3 * t + c]] = t;
+    const int border_level = wss_v1_border_level(stream_levels);
+    for (int j = 1; j <= levels; j++) {
+        const int32_t nvj = sr->nv[j];
+        const int64_t n = (int64_t)1 << j;
+        /* Face t's points at level j: all of them (w = n), its band of w
+         * edges (a region giving its border precinct only), or none (-1). */
+        const int wj = parts == 2 && j >= border_level ? wss_v1_border_width(j, stream_levels) : 0;
+#define FACE_W(t)                                                                              \
+    (rany[lo->face_region[t]] < j ? -1 : rin[lo->face_region[t]] >= j || parts == 1 ? (int)n : wj)
+        if (!(lo->border[j] = lo_calloc(lo, (size_t)nvj))) {
+            rc = WSS_ERR_NOMEM;
+            goto done;
+        }
+        if (parts == 2 && j >= border_level) {
+            const int w = wj;
+            uint8_t *d = dist; /* distances, capped, then turned into the flags */
+            for (int32_t t = 0; t < nbf; t++) {
+                const int fw = FACE_W(t);
+                if (fw >= 0)
+                    FOR_FACE_POINTS(sr, t, j, {
+                        if (in_band(n, u, v, fw))
+                            d[id] = 255;
+                    });
+            }
+            /* Seams: the base edges between two regions, from a face computed. */
+            for (int32_t e = 0; e < sr->nbe; e++) {
+                const int32_t f = sr->edge_face[2 * e], g = sr->edge_face[2 * e + 1];
+                if (f < 0 || g < 0 || lo->face_region[f] == lo->face_region[g])
+                    continue;
+                const int32_t h = FACE_W(f) >= 0 ? f : FACE_W(g) >= 0 ? g : -1;
+                if (h < 0)
+                    continue;
+                const int k = sr->face_edge[3 * h] == e ? 0 : sr->face_edge[3 * h + 1] == e ? 1 : 2;
+                for (int64_t s = 0; s <= n; s++) {
+                    int64_t u, v;
+                    wss_edge_frame(k, n, s, 0, &u, &v);
+                    d[wss_sr_id(sr, j, h, u, v)] = 0;
+                }
+            }
+            /* w rounds over the level-j edges between points computed, as in
+             * border_vertices. */
+            const int64_t nf = (int64_t)1 << tp->finest;
+            const int sh = tp->finest - j;
+            for (int round = 0; round < w; round++)
+                for (int32_t t = 0; t < nbf; t++) {
+                    const int fw = FACE_W(t);
+                    if (fw < 0)
+                        continue;
+                    const int32_t *g = tp->grid + (int64_t)t * tp->grid_size;
+                    for (int64_t v = 0; v <= n; v++) {
+                        const int32_t *r0 = g + wss_grid_index(nf, 0, v << sh);
+                        const int32_t *rp = v < n ? g + wss_grid_index(nf, 0, (v + 1) << sh) : NULL;
+                        for (int64_t u = 0; u + v <= n; u++) {
+                            if (!in_band(n, u, v, fw))
+                                continue;
+                            const int32_t a = r0[u << sh];
+                            int32_t nb[3];
+                            int m = 0;
+                            if (u + v < n && in_band(n, u + 1, v, fw))
+                                nb[m++] = r0[(u + 1) << sh];
+                            if (u + v < n && in_band(n, u, v + 1, fw))
+                                nb[m++] = rp[u << sh];
+                            if (u > 0 && v < n && in_band(n, u - 1, v + 1, fw))
+                                nb[m++] = rp[(u - 1) << sh];
+                            for (int i = 0; i < m; i++) {
+                                const int32_t b = nb[i];
+                                if (d[b] < 255 && d[b] + 1 < d[a])
+                                    d[a] = (uint8_t)(d[b] + 1);
+                                if (d[a] < 255 && d[a] + 1 < d[b])
+                                    d[b] = (uint8_t)(d[a] + 1);
+                            }
+                        }
+                    }
+                }
+            for (int32_t t = 0; t < nbf; t++) {
+                const int fw = FACE_W(t);
+                if (fw >= 0)
+                    FOR_FACE_POINTS(sr, t, j, {
+                        if (in_band(n, u, v, fw))
+                            lo->border[j][id] = d[id] <= w;
+                    });
+            }
+        }
+        /* The vertices listed at level j: those whose precinct is decoded
+         * there, each taken once (from its owner face); par holds the
+         * precinct until the lists are filled, in id order, by one scan of
+         * the marks. */
+        if (!(lo->reg_off[j] = lo_calloc(lo, ((size_t)np + 1) * sizeof(int32_t))) ||
+            !(lo->parent[j] = lo_calloc(lo, (size_t)nvj * sizeof(int32_t)))) {
+            rc = WSS_ERR_NOMEM;
+            goto done;
+        }
+        int32_t *par = lo->parent[j];
+        memset(fill, 0, ((size_t)np + 1) * sizeof(int32_t));
+        for (int32_t t = 0; t < nbf; t++) {
+            const int fw = FACE_W(t);
+            if (fw < 0)
+                continue;
+            FOR_FACE_POINTS(sr, t, j, {
+                if (!in_band(n, u, v, fw) || point_owner_face(sr, fan_min, t, n, u, v) != t)
+                    continue;
+                const int32_t q = parts * lo->face_region[t] + lo->border[j][id];
+                if (plev[q] >= j) {
+                    sel[id] = (uint8_t)j;
+                    par[id] = q;
+                    fill[q + 1]++;
+                }
+            });
+        }
+        lo->reg_off[j][0] = 0;
+        for (int32_t q = 0; q < np; q++)
+            lo->reg_off[j][q + 1] = lo->reg_off[j][q] + fill[q + 1];
+        if (!(lo->reg_ids[j] = lo_calloc(lo, ((size_t)lo->reg_off[j][np] + 1) * sizeof(int32_t)))) {
+            rc = WSS_ERR_NOMEM;
+            goto done;
+        }
+        memcpy(fill, lo->reg_off[j], (size_t)np * sizeof(int32_t));
+        for (int32_t v = 0; v < nvj; v++)
+            if (sel[v] == j)
+                lo->reg_ids[j][fill[par[v]]++] = v;
+        /* Parents of the listed vertices (the rule of wss_v1_layout_levels):
+         * an even vertex is itself one level coarser, an odd one the
+         * midpoint of parent_in_cell, both on the same face; a parent in
+         * another precinct counts as none (SPEC 10.4). */
+        const int32_t nvp = j >= 2 ? sr->nv[j - 1] : 0;
+        for (int32_t t = 0; t < nbf; t++) {
+            const int fw = FACE_W(t);
+            if (fw < 0)
+                continue;
+            FOR_FACE_POINTS(sr, t, j, {
+                if (sel[id] != j || !in_band(n, u, v, fw) ||
+                    point_owner_face(sr, fan_min, t, n, u, v) != t)
+                    continue;
+                const int32_t q = par[id];
+                int32_t pid = -1;
+                if (j >= 2) {
+                    int64_t pu = u / 2, pv = v / 2;
+                    if (id >= nvp) {
+                        int pa, pb;
+                        parent_in_cell((int)(u & 3), (int)(v & 3), &pa, &pb);
+                        pu = ((u & ~INT64_C(3)) + pa) / 2, pv = ((v & ~INT64_C(3)) + pb) / 2;
+                    }
+                    pid = id < nvp ? id : wss_sr_id(sr, j - 1, t, pu, pv);
+                    const int32_t pr =
+                        lo->face_region[point_owner_face(sr, fan_min, t, n / 2, pu, pv)];
+                    if (parts * pr + lo->border[j - 1][pid] != q)
+                        pid = -1;
+                }
+                par[id] = pid;
+            });
+        }
+#undef FACE_W
+    }
+done:
+    free(rany);
+    free(rin);
+    free(fan_min);
+    lo_free(lo, sel);
+    lo_free(lo, dist);
+    free(fill);
+    return rc;
 }
 
 /* -------------------------------------------------- contexts (SPEC 10.5) */

@@ -25,11 +25,17 @@ typedef struct Layout {
     int32_t nprec;                         /* nregions * parts: packets per (level, layer) */
     int32_t nv[WSS_MAX_LEVELS + 1];
     int32_t *face_region;                  /* nbf */
-    int32_t *owner;                        /* nv[levels]: the owning region */
+    int32_t *owner;                        /* nv[levels]: the owning region (NULL: a region decode) */
     uint8_t *border[WSS_MAX_LEVELS + 1];   /* nv[j] per level with parts = 2: a border vertex */
     int32_t *reg_off[WSS_MAX_LEVELS + 1];  /* nprec + 1 per level */
     int32_t *reg_ids[WSS_MAX_LEVELS + 1];  /* nv[j] per level */
     int32_t *parent[WSS_MAX_LEVELS + 1];   /* nv[j] per level j >= 2 */
+    /* Zeroed memory a region decode's layout takes its arrays from, in
+     * order, before the heap (NULL: the heap only): the block of positions
+     * the restricted synthesis fills next, so that it starts on pages
+     * already mapped; the reader zeroes arena_used bytes when done. */
+    uint8_t *arena;
+    size_t arena_size, arena_used;
 } Layout;
 
 /* Border vertices of level j lie within this many level-j edges of a seam
@@ -54,9 +60,20 @@ static inline int wss_v1_border_level(int levels)
     return j;
 }
 
-/* The layout of levels 1..levels of a stream of stream_levels levels. */
+/* The layout of levels 1..levels of a stream of stream_levels levels:
+ * wss_v1_layout_regions, then wss_v1_layout_levels for every precinct. */
 int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int stream_levels,
                         int32_t region_size, int parts, Layout *lo);
+/* The regions (SPEC 10.3): face_region, nregions, parts and nprec. */
+int wss_v1_layout_regions(const WssSemiRegular *sr, int32_t region_size, int parts, Layout *lo);
+/* Owners, precincts and parents of levels 1..levels, after the regions;
+ * plev NULL: for every vertex; otherwise for the precincts q at the levels
+ * j <= plev[q] only (a region decode): the other precincts' lists are empty,
+ * there is no owner array, and border and parent are set only where those
+ * lists need them (border on their regions' faces, parent of the listed
+ * vertices). */
+int wss_v1_layout_levels(const WssSemiRegular *sr, int levels, int stream_levels,
+                         const uint8_t *plev, Layout *lo);
 
 /* The precinct of vertex v of level j. */
 static inline int32_t wss_v1_precinct(const Layout *lo, int j, int32_t v)

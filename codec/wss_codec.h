@@ -509,7 +509,17 @@ typedef struct WssReadStatus {
     int32_t packets_skipped; /* complete packets not asked for (level, layer or region) */
     size_t packet_bytes;     /* bytes of the packets decoded */
     int layers_complete;     /* layers wholly read (of the levels and regions asked) */
+    /* Thread CPU time of the version-1 reader's stages, in ms (a profile for
+     * the benches; 0 for version 0): WSS_STAGE_*. */
+    double stage_ms[5];
 } WssReadStatus;
+enum {
+    WSS_STAGE_BASE,    /* header, base mesh and the section scan */
+    WSS_STAGE_MESH,    /* the semi-regular mesh's topology and lattice map */
+    WSS_STAGE_LAYOUT,  /* regions, owners, precincts, parents, margins */
+    WSS_STAGE_PACKETS, /* the walk over the sections: the packets decoded */
+    WSS_STAGE_FINISH   /* midpoints, progressive base, bookkeeping */
+};
 
 /* wss_stream_read with options (opt NULL: the defaults) and a status (st may
  * be NULL). Regions not decoded have zero coefficients. Version-0 streams

@@ -14,7 +14,8 @@
  * --write) it then times N decodes of all regions and N of the half,
  * alternately, each in a fresh process reading the written stream (thread
  * CPU time of read + synthesis, and what the decode adds to the process's
- * peak resident set). */
+ * peak resident set), with the medians of its page faults and of the time
+ * of each stage, all regions against the half ("stages_ms": [all, half]). */
 #define _GNU_SOURCE
 #include <math.h>
 #include <stdio.h>
@@ -30,6 +31,20 @@
 
 /* whole_synthesis of the region decodes: -1 the library's default. */
 static int g_whole = -1;
+
+/* The stages a decode is timed in: the reader's (WSS_STAGE_*), then the
+ * synthesis (wss_reconstruct). */
+#define NREAD_STAGES 5
+#define NSTAGES (NREAD_STAGES + 1)
+static const char *const stage_names[NSTAGES] = {"base", "mesh", "layout", "packets",
+                                                 "finish", "synthesis"};
+
+static double thread_ms(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return 1e3 * (double)t.tv_sec + 1e-6 * (double)t.tv_nsec;
+}
 
 static double psnr_of(const WssMesh *orig, const uint8_t *b, size_t len, int midpoint,
                       int64_t samples, int *level, size_t *used)
@@ -89,8 +104,7 @@ static int decode_once(const char *file, const char *list, int whole)
     }
     struct rusage r0, r1;
     getrusage(RUSAGE_SELF, &r0);
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t0);
+    const double t0 = thread_ms();
     WssReadOptions ro;
     wss_read_default_options(&ro);
     ro.region_mask = mask;
@@ -98,15 +112,21 @@ static int decode_once(const char *file, const char *list, int whole)
     if (whole >= 0)
         ro.whole_synthesis = whole;
     WssCoded d;
+    WssReadStatus st;
     WssSemiRegular *sp = NULL;
-    if (wss_stream_read_ex(b, len, &ro, &d, NULL, err, sizeof err) ||
-        wss_reconstruct(&d, d.levels, 1, &sp, err, sizeof err))
+    if (wss_stream_read_ex(b, len, &ro, &d, &st, err, sizeof err))
         return fprintf(stderr, "%s\n", err), 1;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t1);
+    const double t1 = thread_ms();
+    if (wss_reconstruct(&d, d.levels, 1, &sp, err, sizeof err))
+        return fprintf(stderr, "%s\n", err), 1;
+    const double t2 = thread_ms();
     getrusage(RUSAGE_SELF, &r1);
-    printf("%.3f %ld %ld\n",
-           1e3 * (double)(t1.tv_sec - t0.tv_sec) + 1e-6 * (double)(t1.tv_nsec - t0.tv_nsec),
-           r0.ru_maxrss, r1.ru_maxrss);
+    /* ms, peak RSS before and after (KiB), page faults, then the stages:
+     * the reader's (WSS_STAGE_*) and the synthesis. */
+    printf("%.3f %ld %ld %ld", t2 - t0, r0.ru_maxrss, r1.ru_maxrss, r1.ru_minflt - r0.ru_minflt);
+    for (int k = 0; k < NREAD_STAGES; k++)
+        printf(" %.3f", st.stage_ms[k]);
+    printf(" %.3f\n", t2 - t1);
     wss_sr_free(sp);
     wss_coded_free(&d);
     free(mask);
@@ -114,9 +134,11 @@ static int decode_once(const char *file, const char *list, int whole)
     return 0;
 }
 
-/* Runs decode_once in a fresh process of this program: ms, and the KiB the
- * decode added to the peak resident set; -1 on failure. */
-static double fresh_decode(const char *file, const char *list, double *mb)
+/* Runs decode_once in a fresh process of this program: ms, and the MB the
+ * decode added to the peak resident set, its page faults and the ms of each
+ * stage; -1 on failure. */
+static double fresh_decode(const char *file, const char *list, double *mb, double *faults,
+                           double *stage)
 {
     char exe[4096], cmd[16384];
     const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
@@ -126,12 +148,16 @@ static double fresh_decode(const char *file, const char *list, double *mb)
     snprintf(cmd, sizeof cmd, "'%s' --decode-once '%s' '%s' %d", exe, file, list, g_whole);
     FILE *p = popen(cmd, "r");
     double ms = -1.0;
-    long k0 = 0, k1 = 0;
-    if (!p || fscanf(p, "%lf %ld %ld", &ms, &k0, &k1) != 3)
+    long k0 = 0, k1 = 0, flt = 0;
+    if (!p || fscanf(p, "%lf %ld %ld %ld", &ms, &k0, &k1, &flt) != 4)
         ms = -1.0;
+    for (int k = 0; k < NSTAGES && p && ms >= 0; k++)
+        if (fscanf(p, "%lf", &stage[k]) != 1)
+            ms = -1.0;
     if (p)
         pclose(p);
     *mb = (double)(k1 - k0) / 1024.0;
+    *faults = (double)flt;
     return ms;
 }
 
@@ -150,12 +176,17 @@ static void spread(double *x, int n, double *med, double *lo, double *hi)
 }
 
 /* Time and memory of decoding all regions against the half, alternately,
- * each in a fresh process reading the stream from file. */
+ * each in a fresh process reading the stream from file; then the median of
+ * each stage and of the page faults. */
 static void time_half(const char *file, const uint8_t *take, int32_t nr, int repeat)
 {
-    double *t[2], *m[2];
-    for (int k = 0; k < 2; k++)
+    double *t[2], *m[2], *f[2], *sg[2][NSTAGES];
+    for (int k = 0; k < 2; k++) {
         t[k] = malloc((size_t)repeat * sizeof(double)), m[k] = malloc((size_t)repeat * sizeof(double));
+        f[k] = malloc((size_t)repeat * sizeof(double));
+        for (int i = 0; i < NSTAGES; i++)
+            sg[k][i] = malloc((size_t)repeat * sizeof(double));
+    }
     char *list = malloc(8 * (size_t)nr + 2);
     size_t at = 0;
     for (int32_t r = 0; r < nr; r++)
@@ -164,21 +195,37 @@ static void time_half(const char *file, const uint8_t *take, int32_t nr, int rep
     list[at] = 0;
     const double bmin = 0.0;
     for (int i = 0; i < repeat; i++)
-        for (int k = 0; k < 2; k++)
-            t[k][i] = fresh_decode(file, k ? list : "-", &m[k][i]);
+        for (int k = 0; k < 2; k++) {
+            double stage[NSTAGES] = {0};
+            t[k][i] = fresh_decode(file, k ? list : "-", &m[k][i], &f[k][i], stage);
+            for (int s = 0; s < NSTAGES; s++)
+                sg[k][s][i] = stage[s];
+        }
     free(list);
-    double tm[2], tl[2], th[2], mm[2], ml[2], mh[2];
+    double tm[2], tl[2], th[2], mm[2], ml[2], mh[2], fm[2], lo, hi;
     for (int k = 0; k < 2; k++) {
         spread(t[k], repeat, &tm[k], &tl[k], &th[k]);
         spread(m[k], repeat, &mm[k], &ml[k], &mh[k]);
+        spread(f[k], repeat, &fm[k], &lo, &hi);
     }
     printf("{\"repeat\": %d, \"baseline_mb\": %.2f, \"all_ms\": %.2f, \"all_ms_range\": [%.2f, %.2f], "
            "\"half_ms\": %.2f, \"half_ms_range\": [%.2f, %.2f], \"all_mb\": %.2f, \"half_mb\": %.2f, "
-           "\"time_ratio\": %.3f, \"memory_ratio\": %.3f}\n",
+           "\"time_ratio\": %.3f, \"memory_ratio\": %.3f, \"all_faults\": %.0f, "
+           "\"half_faults\": %.0f, \"stages_ms\": {",
            repeat, bmin / 1024.0, tm[0], tl[0], th[0], tm[1], tl[1], th[1], mm[0], mm[1],
-           tm[1] / tm[0], mm[1] / mm[0]);
-    for (int k = 0; k < 2; k++)
-        free(t[k]), free(m[k]);
+           tm[1] / tm[0], mm[1] / mm[0], fm[0], fm[1]);
+    for (int s = 0; s < NSTAGES; s++) {
+        double a, h;
+        spread(sg[0][s], repeat, &a, &lo, &hi);
+        spread(sg[1][s], repeat, &h, &lo, &hi);
+        printf("%s\"%s\": [%.2f, %.2f]", s ? ", " : "", stage_names[s], a, h);
+    }
+    printf("}}\n");
+    for (int k = 0; k < 2; k++) {
+        free(t[k]), free(m[k]), free(f[k]);
+        for (int s = 0; s < NSTAGES; s++)
+            free(sg[k][s]);
+    }
 }
 
 /* A connected half of the regions and the check of its decode. */

@@ -10,6 +10,7 @@ codec_unit_tests = {
   'shapes': files('test_shapes.c'),
   'loop': files('test_loop.c'),
   'frame': files('test_frame.c'),
+  'layout': files('test_layout.c'),
   'decimate': files('test_decimate.c'),
   'metric': files('test_metric.c'),
   'encoder': files('test_encoder.c'),

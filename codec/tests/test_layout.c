@@ -1,0 +1,129 @@
+/* The coding layout of a region decode (v1_packets.c, SPEC 10.3 and 10.4):
+ * built for the decoded precincts only (wss_v1_layout_levels with plev), it
+ * must list exactly the vertices of the full layout for those precincts, in
+ * the same order, with the same parents and border flags, whatever the set
+ * of precincts and their levels. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sr_internal.h"
+#include "v1_packets.h"
+#include "wss_codec.h"
+
+static int failures;
+
+#define CHECK(cond, ...)                                                                           \
+    do {                                                                                           \
+        if (!(cond)) {                                                                             \
+            fprintf(stderr, "FAIL %s:%d: ", __FILE__, __LINE__);                                   \
+            fprintf(stderr, __VA_ARGS__);                                                          \
+            fputc('\n', stderr);                                                                   \
+            failures++;                                                                            \
+        }                                                                                          \
+    } while (0)
+
+static uint32_t g_rnd = 12345;
+static uint32_t rnd(void)
+{
+    g_rnd = g_rnd * 1103515245u + 12345u;
+    return g_rnd >> 8;
+}
+
+/* Compares the restricted layout with the full one on every listed vertex. */
+static void compare(const WssSemiRegular *sr, int levels, int32_t rsize, int parts,
+                    const uint8_t *plev, const Layout *full, const char *what)
+{
+    Layout lo = {0};
+    int rc = wss_v1_layout_regions(sr, rsize, parts, &lo);
+    rc = rc ? rc : wss_v1_layout_levels(sr, levels, levels, plev, &lo);
+    CHECK(rc == 0, "%s: restricted layout failed (%d)", what, rc);
+    if (rc) {
+        wss_v1_layout_free(&lo);
+        return;
+    }
+    CHECK(lo.owner == NULL, "%s: a restricted layout has no owners", what);
+    int64_t listed = 0;
+    for (int j = 1; j <= levels; j++)
+        for (int32_t q = 0; q < lo.nprec; q++) {
+            const int32_t n = lo.reg_off[j][q + 1] - lo.reg_off[j][q];
+            if (plev[q] < j) {
+                CHECK(n == 0, "%s: level %d precinct %d not asked but listed", what, j, q);
+                continue;
+            }
+            const int32_t nf = full->reg_off[j][q + 1] - full->reg_off[j][q];
+            CHECK(n == nf, "%s: level %d precinct %d lists %d vertices, the full layout %d", what,
+                  j, q, n, nf);
+            if (n != nf)
+                continue;
+            const int32_t *a = lo.reg_ids[j] + lo.reg_off[j][q];
+            const int32_t *b = full->reg_ids[j] + full->reg_off[j][q];
+            for (int32_t i = 0; i < n; i++) {
+                CHECK(a[i] == b[i], "%s: level %d precinct %d item %d: vertex %d, full %d", what, j,
+                      q, i, a[i], b[i]);
+                if (a[i] != b[i])
+                    break;
+                CHECK(lo.parent[j][a[i]] == full->parent[j][a[i]],
+                      "%s: level %d vertex %d: parent %d, full %d", what, j, a[i],
+                      lo.parent[j][a[i]], full->parent[j][a[i]]);
+                if (parts == 2)
+                    CHECK(lo.border[j][a[i]] == full->border[j][a[i]],
+                          "%s: level %d vertex %d: border flag differs", what, j, a[i]);
+            }
+            listed += n;
+        }
+    printf("%s: %lld vertices listed, as in the full layout\n", what, (long long)listed);
+    wss_v1_layout_free(&lo);
+}
+
+static void test_base(WssShape shape, int faces, int levels, int32_t rsize)
+{
+    WssMesh m = {0};
+    WssSemiRegular *sr = NULL;
+    char err[256];
+    if (wss_shape_make(shape, faces, &m) ||
+        wss_sr_create(m.tri, m.nf, m.nv, levels, &sr, err, sizeof err)) {
+        CHECK(0, "base of %d faces", faces);
+        wss_mesh_free(&m);
+        return;
+    }
+    for (int parts = 1; parts <= 2; parts++) {
+        Layout full = {0};
+        CHECK(wss_v1_layout_build(sr, levels, levels, rsize, parts, &full) == 0, "full layout");
+        const int32_t np = full.nprec;
+        uint8_t *plev = malloc((size_t)np);
+        for (int set = 0; set < 6; set++) {
+            /* Every precinct at every level, none, one region, a region's
+             * border alone, and random levels per precinct. */
+            for (int32_t q = 0; q < np; q++) {
+                const int32_t r = q / parts;
+                plev[q] = set == 0   ? (uint8_t)levels
+                          : set == 1 ? 0
+                          : set == 2 ? (uint8_t)(r == full.nregions / 2 ? levels : 0)
+                          : set == 3 ? (uint8_t)(q % parts == parts - 1 && r % 3 == 0 ? levels : 0)
+                                     : (uint8_t)(rnd() % (unsigned)(levels + 1));
+            }
+            char what[128];
+            snprintf(what, sizeof what, "%d faces, %d levels, %d regions, parts %d, set %d", m.nf,
+                     levels, full.nregions, parts, set);
+            compare(sr, levels, rsize, parts, plev, &full, what);
+        }
+        free(plev);
+        wss_v1_layout_free(&full);
+    }
+    wss_sr_free(sr);
+    wss_mesh_free(&m);
+}
+
+int main(void)
+{
+    /* A closed base and one with a boundary, two to four levels (border
+     * precincts at levels 2 with two levels, 3 with three and four). */
+    test_base(WSS_SHAPE_SPHERE, 320, 4, 14);
+    test_base(WSS_SHAPE_SPHERE, 200, 3, 9);
+    test_base(WSS_SHAPE_SPHERE, 80, 2, 7);
+    test_base(WSS_SHAPE_DISK, 128, 4, 11);
+    test_base(WSS_SHAPE_TORUS, 256, 4, 13);
+    printf("%s\n", failures ? "FAILED" : "all layout checks passed");
+    return failures ? 1 : 0;
+}

@@ -21,6 +21,7 @@ void wss_coded_free(WssCoded *c)
     free(c->region_levels);
     free(c->border_levels);
     free(c->face_levels);
+    free(c->face_detail_levels);
     if (c->cache) {
         wss_sr_free(c->cache->sr);
         free(c->cache);
@@ -72,6 +73,9 @@ int wss_reconstruct(const WssCoded *c, int level, int details, WssSemiRegular **
         rc = wss_loop_predict_where(sr, j, mask);
         if (!rc && details && c->coeff[j + 1]) {
             if (restricted) {
+                if (c->face_detail_levels)
+                    for (int32_t t = 0; t < c->nbf; t++)
+                        mask[t] = c->face_detail_levels[t] >= j + 1;
                 rc = wss_add_details_sparse(sr, j + 1, c->coeff[j + 1], c->quant_step, mask);
             } else {
                 rc = wss_frames_where(sr, j + 1, frames, c->coeff[j + 1]);

@@ -91,6 +91,12 @@ int wss_sr_alloc_positions_zeroed(WssSemiRegular *sr);
 /* Large arrays (huge pages where the system has them: first touch of 4 KiB
  * pages is a large part of the cost of a fresh level). Free with free(). */
 void *wss_alloc_large(size_t bytes);
+/* Maps the pages of [p, p + bytes) writable in one call (Linux's
+ * MADV_POPULATE_WRITE; elsewhere nothing), contents unchanged: for memory
+ * that is about to be written page by page, one call instead of a fault per
+ * page (a fault costs ~13 us of CPU time on a paravirtualised VM, the call
+ * ~1 us a page and the first write after it ~6 us). */
+void wss_prefault(void *p, size_t bytes);
 
 /* Calls fn for every vertex of level j with its neighbours in counter-
  * clockwise order; a boundary vertex's ring runs from one boundary neighbour

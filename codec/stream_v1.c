@@ -422,6 +422,18 @@ static int margin_rings(int j, int levels)
     return j <= 1 ? WSS_REGION_MARGIN : j >= levels ? 1 : 2;
 }
 
+/* The rings of base faces around the asked ones that the restricted
+ * synthesis predicts (details 0) or gives details to (details 1) at level j
+ * of a decode to level L (SPEC 10.7): the asked faces need the level-j
+ * results within D_j level-j edges (D_L = 0, then at most 3) and the
+ * predictions within D_j + 1 (their frames), which lie on the faces of ring
+ * ceil(d / 2^j) or lower: at level L the details of ring 0 and the
+ * predictions of ring 1, at 1 < j < L ring 1, at level 1 (L > 1) ring 2. */
+static int synthesis_rings(int j, int levels, int details)
+{
+    return j >= levels ? !details : j <= 1 ? 2 : 1;
+}
+
 /* The finest level decoded of each precinct (rlev) for the asked regions
  * (want: flags in, and out: set for every region with a precinct decoded at
  * level 1). A region within a level's margin gives that level its packets;
@@ -742,16 +754,19 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     /* The owners, precinct lists and parents: a region decode needs those
      * of the precincts it decodes only, on their regions' faces. With a
      * restricted synthesis, their arrays live in the block of positions the
-     * synthesis fills next (zeroed when the read is done): on this kind of
-     * machine a first touch of a 4 KiB page costs about as much as decoding
-     * a hundred coefficients, and the synthesis then starts on pages already
-     * mapped. */
+     * synthesis fills next (zeroed when the read is done): on a
+     * paravirtualised machine a first touch of a 4 KiB page costs ~13 us of
+     * CPU time, about as much as decoding a hundred coefficients, and the
+     * synthesis then starts on pages already mapped. */
     if (opt->region_mask && !opt->whole_synthesis) {
         if ((rc = wss_sr_alloc_positions_zeroed(sr)) != 0)
             goto done;
         lo.arena = (uint8_t *)sr->topo->pos_arena;
         for (int j = 0; j <= sr->levels; j++)
             lo.arena_size += 3 * (size_t)sr->nv[j] * sizeof(int32_t);
+        /* Mapped in one call: the layout and then the synthesis write most
+         * of it (the pages of faces not synthesised cost memory, not time). */
+        wss_prefault(lo.arena, lo.arena_size);
     }
     if ((rc = wss_v1_layout_levels(sr, build_level, in.levels, opt->region_mask ? rlev : NULL,
                                    &lo)) != 0)
@@ -765,7 +780,8 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
      * the precincts not decoded are never touched. */
     const int restricted = opt->region_mask && !opt->whole_synthesis;
     if (restricted) {
-        if (!(c->face_levels = malloc((size_t)c->nbf))) {
+        if (!(c->face_levels = malloc((size_t)c->nbf)) ||
+            !(c->face_detail_levels = malloc((size_t)c->nbf))) {
             rc = WSS_ERR_NOMEM;
             goto done;
         }
@@ -774,11 +790,15 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         if ((rc = face_rings(sr, face_mark, WSS_REGION_MARGIN)) != 0)
             goto done;
         for (int32_t f = 0; f < c->nbf; f++) {
-            int top = 0;
-            for (int j = 1; j <= want_level; j++)
-                if (face_mark[f] <= margin_rings(j, want_level))
+            int top = 0, top_details = 0;
+            for (int j = 1; j <= want_level; j++) {
+                if (face_mark[f] <= synthesis_rings(j, want_level, 0))
                     top = j;
+                if (face_mark[f] <= synthesis_rings(j, want_level, 1))
+                    top_details = j;
+            }
             c->face_levels[f] = (uint8_t)top;
+            c->face_detail_levels[f] = (uint8_t)top_details;
         }
     }
     for (int j = 1; j <= build_level; j++) {
@@ -791,6 +811,35 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
             rc = WSS_ERR_NOMEM;
             goto done;
         }
+    }
+    /* A region decode writes the coefficients of its precincts' vertices
+     * only, on pages spread over the arrays (calloc: the others stay
+     * untouched): mapped in runs, in one call each, rather than by a fault
+     * per page during the packets. */
+    for (int j = 1; j <= build_level && restricted; j++) {
+        const size_t bytes = 3 * (size_t)nv[j] * sizeof(int32_t);
+        uint8_t *cb = (uint8_t *)c->coeff[j];
+        const uintptr_t p0 = (uintptr_t)cb >> 12;
+        const size_t npg = (size_t)((((uintptr_t)cb + bytes - 1) >> 12) - p0 + 1);
+        uint8_t *pg = calloc(npg, 1);
+        if (!pg) {
+            rc = WSS_ERR_NOMEM;
+            goto done;
+        }
+        for (int32_t q = 0; q < nprec; q++)
+            for (int32_t i = lo.reg_off[j][q]; i < lo.reg_off[j][q + 1]; i++) {
+                const uintptr_t a = (uintptr_t)(cb + 12 * (size_t)lo.reg_ids[j][i]);
+                pg[(a >> 12) - p0] = pg[((a + 11) >> 12) - p0] = 1;
+            }
+        for (size_t i = 0; i < npg;) {
+            size_t k = i;
+            while (k < npg && pg[k])
+                k++;
+            if (k > i)
+                wss_prefault((void *)((p0 + i) << 12), (k - i) << 12);
+            i = k + 1;
+        }
+        free(pg);
     }
     const int order = in.order;
     const int32_t ns = wss_v1_section_count(&full, order);
@@ -981,16 +1030,19 @@ int wss_region_exact_faces(const WssCoded *c, const uint8_t *decoded, uint8_t *e
     }
     for (int32_t f = 0; f < c->nbf; f++)
         exact[f] |= lv[f];
-    /* A restricted synthesis: the faces of each level's margin synthesised
-     * at that level too. */
-    for (int j = 1; j <= c->levels && c->face_levels && !rc; j++) {
-        const int m = margin_rings(j, c->levels);
-        for (int32_t f = 0; f < c->nbf; f++)
-            dist[f] = c->face_levels[f] >= j ? 255 : 0;
-        rc = face_rings(sr, dist, m);
-        for (int32_t f = 0; f < c->nbf; f++)
-            exact[f] &= dist[f] > m;
-    }
+    /* A restricted synthesis: the faces of each level's rings predicted
+     * (synthesis_rings) and given their details at that level too. */
+    for (int j = 1; j <= c->levels && c->face_levels && !rc; j++)
+        for (int details = 0; details < 2 && !rc; details++) {
+            const uint8_t *fl =
+                details && c->face_detail_levels ? c->face_detail_levels : c->face_levels;
+            const int m = synthesis_rings(j, c->levels, details);
+            for (int32_t f = 0; f < c->nbf; f++)
+                dist[f] = fl[f] >= j ? 255 : 0;
+            rc = face_rings(sr, dist, m);
+            for (int32_t f = 0; f < c->nbf; f++)
+                exact[f] &= dist[f] > m;
+        }
     free(dist);
     free(lv);
     wss_sr_free(sr);

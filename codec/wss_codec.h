@@ -297,8 +297,11 @@ typedef struct WssCoded {
                                  every vertex of their region, SPEC 10.3) */
     uint8_t *face_levels;     /* nbf, from a region decode with a restricted synthesis
                                  (NULL: every face at every level): the finest level at
-                                 which wss_reconstruct synthesises each base face; the
-                                 vertices of no such face keep zero positions */
+                                 which wss_reconstruct synthesises (predicts) each base
+                                 face; the vertices of no such face keep zero positions */
+    uint8_t *face_detail_levels; /* nbf, with face_levels: the finest level at which
+                                 the details are added on each face (SPEC 10.7; NULL:
+                                 those of face_levels) */
     /* Private: the semi-regular mesh the version-1 reader built (topology
      * only), which wss_reconstruct takes over instead of building it again
      * when asked for the same level; freed by wss_coded_free. */
@@ -494,8 +497,10 @@ typedef struct WssReadOptions {
                                    (version 1; SPEC 10.6 step 6) */
     int whole_synthesis;        /* with region_mask: 0 (default): the synthesis runs only
                                    on the faces an asked face depends on at each level
-                                   (SPEC 10.7: the faces within M_j vertex rings of them
-                                   at level j), the others keeping zero positions,
+                                   (SPEC 10.7: at level j the faces within 2 vertex rings
+                                   of them at level 1, 1 ring at the finer levels, the
+                                   asked faces only for the finest level's details), the
+                                   others keeping zero positions,
                                    c->face_levels says which; 1: on every base face */
 } WssReadOptions;
 

@@ -7,11 +7,13 @@
  * Packets are cut by (level, quality layer, region of base triangles), as
  * JPEG 2000's are by (resolution, layer, precinct), and every packet's length
  * and checksum sits in a table in front of the packets it lists. */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime */
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "entropy.h"
 #include "sr_internal.h"
@@ -420,6 +422,18 @@ static int margin_rings(int j, int levels)
     return j <= 1 ? WSS_REGION_MARGIN : j >= levels ? 1 : 2;
 }
 
+/* The rings of base faces around the asked ones that the restricted
+ * synthesis predicts (details 0) or gives details to (details 1) at level j
+ * of a decode to level L (SPEC 10.7): the asked faces need the level-j
+ * results within D_j level-j edges (D_L = 0, then at most 3) and the
+ * predictions within D_j + 1 (their frames), which lie on the faces of ring
+ * ceil(d / 2^j) or lower: at level L the details of ring 0 and the
+ * predictions of ring 1, at 1 < j < L ring 1, at level 1 (L > 1) ring 2. */
+static int synthesis_rings(int j, int levels, int details)
+{
+    return j >= levels ? !details : j <= 1 ? 2 : 1;
+}
+
 /* The finest level decoded of each precinct (rlev) for the asked regions
  * (want: flags in, and out: set for every region with a precinct decoded at
  * level 1). A region within a level's margin gives that level its packets;
@@ -631,9 +645,26 @@ static int read_packet(void *ctx, const PacketRef *pk)
     return 0;
 }
 
+/* Thread CPU time in ms, for the reader's stage profile (WssReadStatus). */
+static double cpu_ms(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return 1e3 * (double)t.tv_sec + 1e-6 * (double)t.tv_nsec;
+}
+
+/* Adds the time since *t to stage k of the profile and restarts *t. */
+static void stage_done(WssReadStatus *st, int k, double *t)
+{
+    const double now = cpu_ms();
+    st->stage_ms[k] += now - *t;
+    *t = now;
+}
+
 int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *opt, WssCoded *c,
                        WssReadStatus *st, char *err, size_t errlen)
 {
+    double tick = cpu_ms();
     WssStreamInfo in;
     memset(&in, 0, sizeof in);
     int rc = wss_v1_parse_header(bytes, len, &in, err, errlen);
@@ -675,12 +706,14 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         goto done;
     const int fast = !opt->reference && px.ok;
     const int build_level = fast && px.truncated && opt->stop_level ? px.finest : want_level;
+    stage_done(st, WSS_STAGE_BASE, &tick);
     if ((rc = wss_sr_create(c->base_tri, c->nbf, c->nbv, build_level, &sr, why, sizeof why)) != 0) {
         rc = fail(err, errlen, rc == WSS_ERR_NOMEM ? rc : WSS_ERR_CORRUPT, "base mesh: %s", why);
         goto done;
     }
+    stage_done(st, WSS_STAGE_MESH, &tick);
     const int parts = in.flags & WSS_FLAG_BORDER ? 2 : 1;
-    if ((rc = wss_v1_layout_build(sr, build_level, in.levels, in.region_size, parts, &lo)) != 0)
+    if ((rc = wss_v1_layout_regions(sr, in.region_size, parts, &lo)) != 0)
         goto done;
     if (lo.nregions != in.nregions) {
         rc = fail(err, errlen, WSS_ERR_CORRUPT, "the header says %d regions, the base makes %d",
@@ -691,9 +724,6 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     lo.lshift = in.level_shift;
     lo.tshift = in.tangent_shift;
     lo.nlayers = in.nlayers;
-    /* The sections count levels the header announces, whatever level is asked. */
-    Layout full = lo;
-    full.levels = in.levels;
     const int32_t nprec = lo.nprec;
     const size_t nm = (size_t)nprec * (size_t)(want_level + 1);
     models = malloc((nm ? nm : 1) * sizeof *models);
@@ -721,13 +751,37 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         memset(want, 1, (size_t)lo.nregions);
         memset(rlev, want_level, (size_t)nprec);
     }
+    /* The owners, precinct lists and parents: a region decode needs those
+     * of the precincts it decodes only, on their regions' faces. With a
+     * restricted synthesis, their arrays live in the block of positions the
+     * synthesis fills next (zeroed when the read is done): on a
+     * paravirtualised machine a first touch of a 4 KiB page costs ~13 us of
+     * CPU time, about as much as decoding a hundred coefficients, and the
+     * synthesis then starts on pages already mapped. */
+    if (opt->region_mask && !opt->whole_synthesis) {
+        if ((rc = wss_sr_alloc_positions_zeroed(sr)) != 0)
+            goto done;
+        lo.arena = (uint8_t *)sr->topo->pos_arena;
+        for (int j = 0; j <= sr->levels; j++)
+            lo.arena_size += 3 * (size_t)sr->nv[j] * sizeof(int32_t);
+        /* Mapped in one call: the layout and then the synthesis write most
+         * of it (the pages of faces not synthesised cost memory, not time). */
+        wss_prefault(lo.arena, lo.arena_size);
+    }
+    if ((rc = wss_v1_layout_levels(sr, build_level, in.levels, opt->region_mask ? rlev : NULL,
+                                   &lo)) != 0)
+        goto done;
+    /* The sections count levels the header announces, whatever level is asked. */
+    Layout full = lo;
+    full.levels = in.levels;
     /* A region decode with a restricted synthesis: the faces each level
      * synthesises (SPEC 10.7), the rings of the margin around the asked
      * faces; coefficients allocated zeroed and lazily, so that the pages of
      * the precincts not decoded are never touched. */
     const int restricted = opt->region_mask && !opt->whole_synthesis;
     if (restricted) {
-        if (!(c->face_levels = malloc((size_t)c->nbf))) {
+        if (!(c->face_levels = malloc((size_t)c->nbf)) ||
+            !(c->face_detail_levels = malloc((size_t)c->nbf))) {
             rc = WSS_ERR_NOMEM;
             goto done;
         }
@@ -736,11 +790,15 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         if ((rc = face_rings(sr, face_mark, WSS_REGION_MARGIN)) != 0)
             goto done;
         for (int32_t f = 0; f < c->nbf; f++) {
-            int top = 0;
-            for (int j = 1; j <= want_level; j++)
-                if (face_mark[f] <= margin_rings(j, want_level))
+            int top = 0, top_details = 0;
+            for (int j = 1; j <= want_level; j++) {
+                if (face_mark[f] <= synthesis_rings(j, want_level, 0))
                     top = j;
+                if (face_mark[f] <= synthesis_rings(j, want_level, 1))
+                    top_details = j;
+            }
             c->face_levels[f] = (uint8_t)top;
+            c->face_detail_levels[f] = (uint8_t)top_details;
         }
     }
     for (int j = 1; j <= build_level; j++) {
@@ -754,16 +812,47 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
             goto done;
         }
     }
+    /* A region decode writes the coefficients of its precincts' vertices
+     * only, on pages spread over the arrays (calloc: the others stay
+     * untouched): mapped in runs, in one call each, rather than by a fault
+     * per page during the packets. */
+    for (int j = 1; j <= build_level && restricted; j++) {
+        const size_t bytes = 3 * (size_t)nv[j] * sizeof(int32_t);
+        uint8_t *cb = (uint8_t *)c->coeff[j];
+        const uintptr_t p0 = (uintptr_t)cb >> 12;
+        const size_t npg = (size_t)((((uintptr_t)cb + bytes - 1) >> 12) - p0 + 1);
+        uint8_t *pg = calloc(npg, 1);
+        if (!pg) {
+            rc = WSS_ERR_NOMEM;
+            goto done;
+        }
+        for (int32_t q = 0; q < nprec; q++)
+            for (int32_t i = lo.reg_off[j][q]; i < lo.reg_off[j][q + 1]; i++) {
+                const uintptr_t a = (uintptr_t)(cb + 12 * (size_t)lo.reg_ids[j][i]);
+                pg[(a >> 12) - p0] = pg[((a + 11) >> 12) - p0] = 1;
+            }
+        for (size_t i = 0; i < npg;) {
+            size_t k = i;
+            while (k < npg && pg[k])
+                k++;
+            if (k > i)
+                wss_prefault((void *)((p0 + i) << 12), (k - i) << 12);
+            i = k + 1;
+        }
+        free(pg);
+    }
     const int order = in.order;
     const int32_t ns = wss_v1_section_count(&full, order);
     ReadCtx rx = {bytes, opt, c, st, &lo, &px, models, rlev, last_layer, empty_cls, empty_sig,
                   wss_v1_packets_per_section(&full, order), want_level, build_level, fast, 0, 0,
                   err, errlen, len, &br};
     Walk w;
+    stage_done(st, WSS_STAGE_LAYOUT, &tick);
     if ((rc = wss_v1_walk_packets(bytes, len, off, &full, order,
                            sections_wanted(order, want_level, opt->max_layer), read_base_planes,
                            read_packet, &rx, &w, err, errlen)) != 0)
         goto done;
+    stage_done(st, WSS_STAGE_PACKETS, &tick);
     const int truncated = w.truncated, max_decoded = rx.max_decoded,
               max_significant = rx.max_significant;
     const int32_t s = w.tables;
@@ -817,17 +906,25 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
                 }
             }
             /* In id order, each vertex with its owner's offsets: a zero
-             * coefficient stays zero, and at a low rate nearly all are. */
+             * coefficient stays zero, and at a low rate nearly all are. A
+             * region decode's layout has no owners: there, the decoded
+             * precincts' lists (the only nonzero coefficients). */
             int32_t *cf = c->coeff[j];
-            for (int32_t v = 0; v < lo.nv[j]; v++) {
-                int32_t *x = cf + 3 * (int64_t)v;
-                if (!(x[0] | x[1] | x[2]))
-                    continue;
-                const int32_t *add = adds + 3 * (int64_t)wss_v1_precinct(&lo, j, v);
-                for (int k = 0; k < 3; k++) {
-                    const int32_t m = (int32_t)mag32(x[k]);
-                    const int32_t y = (twice ? 2 * m : m) + (m ? add[k] : 0);
-                    x[k] = x[k] < 0 ? -y : y;
+            const int32_t nq = lo.owner ? 1 : nprec;
+            for (int32_t q = 0; q < nq; q++) {
+                const int32_t n = lo.owner ? lo.nv[j] : lo.reg_off[j][q + 1] - lo.reg_off[j][q];
+                const int32_t *ids = lo.owner ? NULL : lo.reg_ids[j] + lo.reg_off[j][q];
+                for (int32_t i = 0; i < n; i++) {
+                    const int32_t v = ids ? ids[i] : i;
+                    int32_t *x = cf + 3 * (int64_t)v;
+                    if (!(x[0] | x[1] | x[2]))
+                        continue;
+                    const int32_t *add = adds + 3 * (int64_t)(ids ? q : wss_v1_precinct(&lo, j, v));
+                    for (int k = 0; k < 3; k++) {
+                        const int32_t m = (int32_t)mag32(x[k]);
+                        const int32_t y = (twice ? 2 * m : m) + (m ? add[k] : 0);
+                        x[k] = x[k] < 0 ? -y : y;
+                    }
                 }
             }
         }
@@ -859,6 +956,10 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         c->region_levels = rlev;
         rlev = NULL;
     }
+    /* The positions start at zero (wss_sr_alloc_positions_zeroed): the
+     * layout's part of them is cleared, the rest was never touched. */
+    if (lo.arena)
+        memset(lo.arena, 0, lo.arena_used);
     /* The synthesis takes this mesh over (wss_reconstruct) when it runs to
      * the level it was built for. */
     if (sr->levels == c->levels) {
@@ -870,6 +971,7 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         sr = NULL;
     }
     rc = 0;
+    stage_done(st, WSS_STAGE_FINISH, &tick);
 done:
     free(models);
     free(want);
@@ -928,16 +1030,19 @@ int wss_region_exact_faces(const WssCoded *c, const uint8_t *decoded, uint8_t *e
     }
     for (int32_t f = 0; f < c->nbf; f++)
         exact[f] |= lv[f];
-    /* A restricted synthesis: the faces of each level's margin synthesised
-     * at that level too. */
-    for (int j = 1; j <= c->levels && c->face_levels && !rc; j++) {
-        const int m = margin_rings(j, c->levels);
-        for (int32_t f = 0; f < c->nbf; f++)
-            dist[f] = c->face_levels[f] >= j ? 255 : 0;
-        rc = face_rings(sr, dist, m);
-        for (int32_t f = 0; f < c->nbf; f++)
-            exact[f] &= dist[f] > m;
-    }
+    /* A restricted synthesis: the faces of each level's rings predicted
+     * (synthesis_rings) and given their details at that level too. */
+    for (int j = 1; j <= c->levels && c->face_levels && !rc; j++)
+        for (int details = 0; details < 2 && !rc; details++) {
+            const uint8_t *fl =
+                details && c->face_detail_levels ? c->face_detail_levels : c->face_levels;
+            const int m = synthesis_rings(j, c->levels, details);
+            for (int32_t f = 0; f < c->nbf; f++)
+                dist[f] = fl[f] >= j ? 255 : 0;
+            rc = face_rings(sr, dist, m);
+            for (int32_t f = 0; f < c->nbf; f++)
+                exact[f] &= dist[f] > m;
+        }
     free(dist);
     free(lv);
     wss_sr_free(sr);

@@ -19,7 +19,10 @@ uint64_t wss_isqrt64(uint64_t x)
      * of the floor; the two corrections make it exact for every 64-bit x, the
      * result of the former bit-by-bit loop in a few cycles instead of 32
      * iterations (two roots per frame were most of the synthesis time). */
-    uint64_t r = (uint64_t)sqrt((double)x);
+    /* Below 2^62 (every call from the frames) the signed conversions are
+     * single instructions; the unsigned ones are not on x86-64. */
+    uint64_t r = x < (UINT64_C(1) << 62) ? (uint64_t)(int64_t)sqrt((double)(int64_t)x)
+                                         : (uint64_t)sqrt((double)x);
     if (r > UINT32_MAX)
         r = UINT32_MAX; /* (double)x rounds up to 2^64 near the top */
     while (r * r > x)
@@ -29,15 +32,37 @@ uint64_t wss_isqrt64(uint64_t x)
     return r;
 }
 
-/* a / b rounded to nearest, halves away from zero; b > 0. */
-static int64_t div_round(int64_t a, int64_t b)
-{
-    return a >= 0 ? (a + b / 2) / b : -((-a + b / 2) / b);
-}
-
 static int64_t abs64(int64_t x)
 {
     return x < 0 ? -x : x;
+}
+
+/* div_round(x 2^14, b): x 2^14 / b rounded to nearest, halves away from zero
+ * (SPEC 6a step 3), for |x| <= b < 2^31 and inv = 1 / b, without an integer
+ * division: the quotient of A = |x| 2^14 + floor(b / 2) (below 2^46) by b,
+ * truncated from A * inv, is within one of floor(A / b) (relative error of
+ * a few 2^-53 on a quotient below 2^15 + 1), and the two integer checks make
+ * it exact. */
+static inline int32_t q14_quotient(int64_t x, int64_t b, double inv)
+{
+    const int64_t a = abs64(x) * ONE + b / 2;
+    int64_t q = (int64_t)((double)a * inv);
+    q -= q * b > a;
+    q += (q + 1) * b <= a;
+    return (int32_t)(x < 0 ? -q : q);
+}
+
+int32_t wss_frame_quotient(int64_t x, int64_t len)
+{
+    return q14_quotient(x, len, 1.0 / (double)len);
+}
+
+/* The smallest s with m >> s below 2^bits (m >= 0): the bits of m above
+ * `bits`, in one count instead of a loop. */
+static inline int shift_below(int64_t m, int bits)
+{
+    const int len = m ? 64 - __builtin_clzll((uint64_t)m) : 0;
+    return len > bits ? len - bits : 0;
 }
 
 /* Scales v down by a power of two until every component is below 2^limit_bits. */
@@ -46,9 +71,7 @@ static void fit_bits(int64_t v[3], int limit_bits)
     int64_t m = abs64(v[0]);
     m = abs64(v[1]) > m ? abs64(v[1]) : m;
     m = abs64(v[2]) > m ? abs64(v[2]) : m;
-    int s = 0;
-    while ((m >> s) >= (INT64_C(1) << limit_bits))
-        s++;
+    const int s = shift_below(m, limit_bits);
     for (int k = 0; k < 3; k++)
         v[k] = v[k] >= 0 ? v[k] >> s : -((-v[k]) >> s);
 }
@@ -61,8 +84,11 @@ static int normalise(int64_t v[3], int32_t out[3])
                                      (uint64_t)(v[2] * v[2]));
     if (len == 0)
         return 0;
+    /* One floating division for the three components (q14_quotient); each
+     * |v_k| <= len, the floor of the root of their squares' sum. */
+    const double inv = 1.0 / (double)len;
     for (int k = 0; k < 3; k++)
-        out[k] = (int32_t)div_round(v[k] * ONE, (int64_t)len);
+        out[k] = q14_quotient(v[k], (int64_t)len, inv);
     return 1;
 }
 
@@ -90,32 +116,34 @@ static inline int32_t detail_position(const int32_t *pv, const int32_t *f, const
     return (int32_t)y;
 }
 
-static void frame_vertex(void *ctx, int32_t v, const int32_t *ring, int m, int boundary)
+/* SPEC 6a steps 1-2: the fan's normal sum of vertex v from its ring. */
+static inline void frame_normal_sum(const int32_t *p, int32_t v, const int32_t *ring, int m,
+                                    int boundary, int64_t nrm[3])
 {
-    FrameCtx *c = ctx;
-    const int32_t *pv = c->p + 3 * (int64_t)v;
-    int32_t local[9];
-    int32_t *f = c->frames ? c->frames + 9 * (int64_t)v : local;
+    const int32_t *pv = p + 3 * (int64_t)v;
     /* Ring differences, scaled to 24 bits so the cross products fit. */
     int64_t d[WSS_MAX_VALENCE + 1][3];
     int64_t big = 0;
     for (int i = 0; i < m; i++)
         for (int k = 0; k < 3; k++) {
-            d[i][k] = (int64_t)c->p[3 * (int64_t)ring[i] + k] - pv[k];
+            d[i][k] = (int64_t)p[3 * (int64_t)ring[i] + k] - pv[k];
             big = abs64(d[i][k]) > big ? abs64(d[i][k]) : big;
         }
-    int s = 0;
-    while ((big >> s) >= (INT64_C(1) << 24))
-        s++;
-    int64_t nrm[3] = {0, 0, 0};
+    const int s = shift_below(big, 24);
+    nrm[0] = nrm[1] = nrm[2] = 0;
     for (int i = 0; i + 1 < m + !boundary; i++) {
-        const int64_t *a = d[i], *b = d[(i + 1) % m];
+        const int64_t *a = d[i], *b = d[i + 1 < m ? i + 1 : 0];
         const int64_t ax = a[0] >> s, ay = a[1] >> s, az = a[2] >> s;
         const int64_t bx = b[0] >> s, by = b[1] >> s, bz = b[2] >> s;
         nrm[0] += ay * bz - az * by;
         nrm[1] += az * bx - ax * bz;
         nrm[2] += ax * by - ay * bx;
     }
+}
+
+/* SPEC 6a steps 3-5: the frame f[9] from the normal sum (nrm is changed). */
+static inline void frame_finish(int64_t nrm[3], int32_t *f)
+{
     if (!normalise(nrm, f)) {
         f[0] = f[1] = 0; /* degenerate ring: the spec's fallback normal +z */
         f[2] = (int32_t)ONE;
@@ -134,7 +162,18 @@ static void frame_vertex(void *ctx, int32_t v, const int32_t *ring, int m, int b
     f[6] = (int32_t)wss_round_shift(n1 * u2 - n2 * u1, WSS_FRAME_BITS);
     f[7] = (int32_t)wss_round_shift(n2 * u0 - n0 * u2, WSS_FRAME_BITS);
     f[8] = (int32_t)wss_round_shift(n0 * u1 - n1 * u0, WSS_FRAME_BITS);
+}
+
+static void frame_vertex(void *ctx, int32_t v, const int32_t *ring, int m, int boundary)
+{
+    FrameCtx *c = ctx;
+    int32_t local[9];
+    int32_t *f = c->frames ? c->frames + 9 * (int64_t)v : local;
+    int64_t nrm[3];
+    frame_normal_sum(c->p, v, ring, m, boundary, nrm);
+    frame_finish(nrm, f);
     if (!c->frames) {
+        const int32_t *pv = c->p + 3 * (int64_t)v;
         int32_t *o = c->out + 4 * c->n++;
         o[0] = v;
         for (int i = 0; i < 3; i++)
@@ -147,8 +186,37 @@ int wss_frames_where(const WssSemiRegular *sr, int j, int32_t *frames, const int
     if (!sr || !frames || j < 0 || j > sr->levels || !sr->pos[j])
         return WSS_ERR_INVAL;
     FrameCtx c = {sr->pos[j], frames, NULL, 0, NULL, 0};
-    /* A zero detail needs no frame, nor the walk round its ring. */
-    wss_sr_for_each_ring_where(sr, j, coeff, frame_vertex, &c);
+    if (!coeff) {
+        wss_sr_for_each_ring(sr, j, frame_vertex, &c);
+        return 0;
+    }
+    /* A zero detail needs no frame, nor the walk round its ring: the
+     * coefficients are scanned in id order (one sequential pass, where a
+     * lattice walk would read them scattered) and only a nonzero vertex's
+     * ring is looked up; most of a fine level's details are zero at a
+     * prefix (bunny00's 70 dB prefix: 57 of 76,546 at level 4). */
+    /* In batches: the normal sums (ring gathers) of a batch, then its
+     * normalisations, whose square roots and divisions wait on each other
+     * within a frame but not across frames, so that a short loop over the
+     * batch lets the processor overlap them. */
+    enum { BATCH = 32 };
+    int32_t ring[WSS_MAX_VALENCE + 1], ids[BATCH];
+    int64_t nrm[BATCH][3];
+    int count = 0;
+    for (int32_t v = 0; v <= sr->nv[j]; v++) {
+        if (count == BATCH || (v == sr->nv[j] && count)) {
+            for (int i = 0; i < count; i++)
+                frame_finish(nrm[i], frames + 9 * (int64_t)ids[i]);
+            count = 0;
+        }
+        const int32_t *cv = coeff + 3 * (int64_t)v;
+        if (v == sr->nv[j] || !(cv[0] | cv[1] | cv[2]))
+            continue;
+        int boundary;
+        const int m = wss_sr_ring_of(sr, j, v, ring, &boundary);
+        frame_normal_sum(c.p, v, ring, m, boundary, nrm[count]);
+        ids[count++] = v;
+    }
     return 0;
 }
 

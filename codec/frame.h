@@ -37,6 +37,11 @@ void wss_apply_details(WssSemiRegular *sr, int j, const int32_t *frames, const i
 int wss_add_details_sparse(WssSemiRegular *sr, int j, const int32_t *coeff, int32_t step,
                            const uint8_t *face_mask);
 
+/* x 2^14 / len rounded to nearest, halves away from zero (SPEC 6a's
+ * div_round of a normalisation), for |x| <= len < 2^31: what the frames
+ * compute without an integer division (exposed for its test). */
+int32_t wss_frame_quotient(int64_t x, int64_t len);
+
 /* Integer square root: floor(sqrt(x)) for x >= 0. */
 uint64_t wss_isqrt64(uint64_t x);
 

@@ -119,79 +119,151 @@ static inline void odd4(const int32_t *restrict p, int32_t *restrict q, int64_t 
             3 * ((int64_t)p[3 * a + k] + p[3 * b + k]) + p[3 * c + k] + p[3 * d + k], 3);
 }
 
-/* Vertices on base edges: the even ones of level j and the new ones. */
-static void predict_edges(const WssSemiRegular *sr, int j, const int32_t *p, int32_t *q,
-                          const uint8_t *mask)
+/* Ids of the level-j points at s = 0..count-1 along edge k of face t, r rows
+ * inwards (edge frames as in wss_edge_frame). */
+static void edge_row_ids(const WssSemiRegular *sr, int j, int32_t t, int k, int64_t r,
+                         int64_t count, int32_t *out)
+{
+    for (int64_t s = 0; s < count; s++)
+        out[s] = frame_id(sr, j, t, k, s, r);
+}
+
+/* Vertices on base edges: the even ones of level j and the new ones. The
+ * ids of the edge's row and of the row next to it in each face are looked
+ * up once per edge (each id served up to six rules before). */
+static int predict_edges(const WssSemiRegular *sr, int j, const int32_t *p, int32_t *q,
+                         const uint8_t *mask)
 {
     const int64_t n = (int64_t)1 << j;
-    int32_t r[6];
+    int32_t *ids = malloc((size_t)(4 * n + 1) * sizeof *ids);
+    if (!ids)
+        return WSS_ERR_NOMEM;
+    /* a: the edge, s = 0..n; b: the row inside f, c: inside g, s = 0..n-1;
+     * o: the new points at 2s + 1 of level j + 1. */
+    int32_t *a = ids, *b = a + n + 1, *cg = b + n, *o = cg + n;
     for (int32_t e = 0; e < sr->nbe; e++) {
         const int32_t f = primary_face(sr, e);
         const int32_t g = sr->edge_face[2 * e] == f ? sr->edge_face[2 * e + 1] : sr->edge_face[2 * e];
         if (mask && !mask[f] && !(g >= 0 && mask[g]))
             continue;
         const int k = local_edge(sr, f, e), kg = g >= 0 ? local_edge(sr, g, e) : 0;
-        for (int64_t s = 1; s < n; s++) {
-            const int32_t id = frame_id(sr, j, f, k, s, 0);
-            if (edge_ring(sr, j, f, k, g, kg, s, r) == 6) {
-                even6(p, q, id, r[0], r[1], r[2], r[3], r[4], r[5]);
-            } else {
-                for (int c = 0; c < 3; c++) {
-                    const int64_t pv = p[3 * (int64_t)id + c];
-                    const int64_t x = (int64_t)p[3 * (int64_t)r[0] + c] + p[3 * (int64_t)r[3] + c] - 2 * pv;
-                    q[3 * (int64_t)id + c] = (int32_t)(pv + wss_round_shift(x, 3));
-                }
-            }
-        }
+        edge_row_ids(sr, j, f, k, 0, n + 1, a);
+        edge_row_ids(sr, j, f, k, 1, n, b);
+        if (g >= 0)
+            edge_row_ids(sr, j, g, kg, 1, n, cg);
         for (int64_t s = 0; s < n; s++) {
-            const int32_t a = frame_id(sr, j, f, k, s, 0), b = frame_id(sr, j, f, k, s + 1, 0);
             int64_t u, v;
             wss_edge_frame(k, 2 * n, 2 * s + 1, 0, &u, &v);
-            const int32_t id = wss_sr_id(sr, j + 1, f, u, v);
-            if (g >= 0) {
-                odd4(p, q, id, a, b, frame_id(sr, j, f, k, s, 1), frame_id(sr, j, g, kg, n - 1 - s, 1));
-            } else {
+            o[s] = wss_sr_id(sr, j + 1, f, u, v);
+        }
+        if (g >= 0) {
+            /* Ring of the point at s: a[s+1], b[s], b[s-1], a[s-1], cg[n-s], cg[n-s-1]
+             * (edge_ring's order; the sum does not depend on it). */
+            for (int64_t s = 1; s < n; s++)
+                even6(p, q, a[s], a[s + 1], b[s], b[s - 1], a[s - 1], cg[n - s], cg[n - s - 1]);
+            for (int64_t s = 0; s < n; s++)
+                odd4(p, q, o[s], a[s], a[s + 1], b[s], cg[n - 1 - s]);
+        } else {
+            for (int64_t s = 1; s < n; s++)
+                for (int c = 0; c < 3; c++) {
+                    const int64_t pv = p[3 * (int64_t)a[s] + c];
+                    const int64_t x = (int64_t)p[3 * (int64_t)a[s + 1] + c] + p[3 * (int64_t)a[s - 1] + c] - 2 * pv;
+                    q[3 * (int64_t)a[s] + c] = (int32_t)(pv + wss_round_shift(x, 3));
+                }
+            for (int64_t s = 0; s < n; s++)
                 for (int c = 0; c < 3; c++)
-                    q[3 * (int64_t)id + c] = (int32_t)wss_round_shift(
-                        (int64_t)p[3 * (int64_t)a + c] + p[3 * (int64_t)b + c], 1);
-            }
+                    q[3 * (int64_t)o[s] + c] = (int32_t)wss_round_shift(
+                        (int64_t)p[3 * (int64_t)a[s] + c] + p[3 * (int64_t)a[s + 1] + c], 1);
         }
     }
+    free(ids);
+    return 0;
 }
 
 /* Vertices strictly inside base triangles, row by row over the lattice. A
- * row of level j is a stride-2^(J-j) walk through the finest map. */
-static void predict_faces(const WssSemiRegular *sr, int j, const int32_t *restrict p,
-                          int32_t *restrict q, const uint8_t *mask)
+ * row of level j is a stride-2^(J-j) walk through the finest map. Each row
+ * of level j is gathered once into a contiguous buffer (x, y, z per point),
+ * the rules run over the flattened rows (component k of point u at 3u + k,
+ * a neighbour at +-3: plain loops the compiler vectorises), and the new
+ * row results are scattered to their ids; the former kernel read each
+ * level-j point up to twelve times through the map. */
+static void gather_row(const int32_t *restrict p, const int32_t *restrict ids, int sh, int64_t count,
+                       int32_t *restrict out)
+{
+    for (int64_t u = 0; u < count; u++) {
+        const int32_t *pu = p + 3 * (int64_t)ids[u << sh];
+        out[3 * u] = pu[0], out[3 * u + 1] = pu[1], out[3 * u + 2] = pu[2];
+    }
+}
+
+/* Odd rule over flattened rows: out[i] = round_shift(3 (a[i] + b[i]) + c[i] + d[i], 3). */
+static void odd_rows(int32_t *restrict out, const int32_t *a, const int32_t *b, const int32_t *c,
+                     const int32_t *d, int64_t count)
+{
+    for (int64_t i = 0; i < count; i++)
+        out[i] = (int32_t)((3 * ((int64_t)a[i] + b[i]) + c[i] + d[i] + 4) >> 3);
+}
+
+static void scatter_row(int32_t *restrict q, const int32_t *restrict ids, int h, int64_t first,
+                        int64_t step, int64_t count, const int32_t *restrict vals)
+{
+    for (int64_t i = 0; i < count; i++) {
+        int32_t *qv = q + 3 * (int64_t)ids[(first + step * i) << h];
+        qv[0] = vals[3 * i], qv[1] = vals[3 * i + 1], qv[2] = vals[3 * i + 2];
+    }
+}
+
+static int predict_faces(const WssSemiRegular *sr, int j, const int32_t *restrict p,
+                         int32_t *restrict q, const uint8_t *mask)
 {
     const struct WssSrTopology *tp = sr->topo;
     const int sh = tp->finest - j, h = sh - 1; /* strides of level j and j + 1 */
-    const int64_t n = (int64_t)1 << j, nJ = (int64_t)1 << tp->finest;
+    const int64_t n = (int64_t)1 << j, nJ = (int64_t)1 << tp->finest, w = 3 * (n + 1);
+    if (n < 2)
+        return 0; /* level 0 has no point inside a face, level 1 none from a row pair */
+    int32_t *buf = malloc((size_t)(7 * w) * sizeof *buf);
+    if (!buf)
+        return WSS_ERR_NOMEM;
+    int32_t *rows[3] = {buf, buf + w, buf + 2 * w};
+    int32_t *out = buf + 3 * w, *tmp = buf + 5 * w;
     for (int64_t t = 0; t < sr->nbf; t++) {
         if (mask && !mask[t])
             continue;
         const int32_t *g = tp->grid + t * tp->grid_size;
+        gather_row(p, g, sh, n + 1, rows[1]);
         for (int64_t v = 0; v < n; v++) {
-            const int32_t *rm = v > 0 ? g + wss_grid_index(nJ, 0, (v - 1) << sh) : NULL;
-            const int32_t *r0 = g + wss_grid_index(nJ, 0, v << sh);
-            const int32_t *rp = g + wss_grid_index(nJ, 0, (v + 1) << sh);
+            /* rows: [0] row v - 1, [1] row v, [2] row v + 1 (n - v points in it). */
+            const int32_t *r0g = g + wss_grid_index(nJ, 0, v << sh);
+            const int32_t *rpg = g + wss_grid_index(nJ, 0, (v + 1) << sh);
             const int32_t *o1 = g + wss_grid_index(nJ, 0, (2 * v + 1) << h);
-            for (int64_t u = 0; u < n - v; u++) {
-                const int64_t a = r0[u << sh], b = r0[(u + 1) << sh], c = rp[u << sh];
-                /* Even vertex (u, v) inside the triangle. */
-                if (v > 0 && u > 0)
-                    even6(p, q, a, b, c, rp[(u - 1) << sh], r0[(u - 1) << sh], rm[u << sh],
-                          rm[(u + 1) << sh]);
-                /* Midpoints of the up triangle's edges that are not on a base edge. */
-                if (v > 0)
-                    odd4(p, q, r0[(2 * u + 1) << h], a, b, c, rm[(u + 1) << sh]);
-                if (u > 0)
-                    odd4(p, q, o1[(2 * u) << h], a, c, b, rp[(u - 1) << sh]);
-                if (u + v + 1 < n)
-                    odd4(p, q, o1[(2 * u + 1) << h], b, c, a, rp[(u + 1) << sh]);
+            gather_row(p, rpg, sh, n - v, rows[2]);
+            const int32_t *rm = rows[0], *r0 = rows[1], *rp = rows[2];
+            const int64_t len = n - v; /* points u = 0..len in row v */
+            if (v > 0) {
+                /* Even vertices u = 1..len-1: r0 + round_shift(ring sum - 6 r0, 4). */
+                for (int64_t i = 3; i < 3 * len; i++) {
+                    const int64_t pv = r0[i];
+                    const int64_t x = (int64_t)r0[i + 3] + rp[i] + rp[i - 3] + r0[i - 3] + rm[i] +
+                                      rm[i + 3] - 6 * pv;
+                    out[i] = (int32_t)(pv + ((x + 8) >> 4));
+                }
+                scatter_row(q, r0g, sh, 1, 1, len - 1, out + 3);
+                /* Midpoints of (u, v)-(u+1, v), u = 0..len-1. */
+                odd_rows(tmp, r0, r0 + 3, rp, rm + 3, 3 * len);
+                scatter_row(q, r0g, h, 1, 2, len, tmp);
             }
+            /* Midpoints of (u, v)-(u, v+1), u = 1..len-1. */
+            odd_rows(out, r0 + 3, rp + 3, r0 + 6, rp, 3 * (len - 1));
+            scatter_row(q, o1, h, 2, 2, len - 1, out);
+            /* Midpoints of (u+1, v)-(u, v+1), u = 0..len-2. */
+            odd_rows(tmp, r0 + 3, rp, r0, rp + 3, 3 * (len - 1));
+            scatter_row(q, o1, h, 1, 2, len - 1, tmp);
+            int32_t *const spare = rows[0];
+            rows[0] = rows[1], rows[1] = rows[2], rows[2] = spare;
         }
     }
+    free(buf);
+    return 0;
 }
 
 int wss_loop_predict_where(WssSemiRegular *sr, int j, const uint8_t *face_mask)
@@ -202,9 +274,8 @@ int wss_loop_predict_where(WssSemiRegular *sr, int j, const uint8_t *face_mask)
     const int32_t *p = sr->pos[j];
     int32_t *q = sr->pos[j + 1];
     even_base(sr, j, p, q, face_mask);
-    predict_edges(sr, j, p, q, face_mask);
-    predict_faces(sr, j, p, q, face_mask);
-    return 0;
+    const int rc = predict_edges(sr, j, p, q, face_mask);
+    return rc ? rc : predict_faces(sr, j, p, q, face_mask);
 }
 
 int wss_loop_predict(WssSemiRegular *sr, int j)
@@ -389,6 +460,45 @@ void wss_sr_for_each_ring_where(const WssSemiRegular *sr, int j, const int32_t *
                 ring[5] = wss_sr_id(sr, j, t, u + 1, v - 1);
                 fn(ctx, id, ring, 6, 0);
             }
+}
+
+int wss_sr_ring_of(const WssSemiRegular *sr, int j, int32_t id, int32_t *ring, int *boundary)
+{
+    const struct WssSrTopology *tp = sr->topo;
+    if (id < sr->nbv) {
+        *boundary = tp->boundary_vertex[id];
+        return base_ring(sr, j, id, ring);
+    }
+    /* The level b the vertex is born at, then its place in SPEC 2's
+     * numbering: an edge's odd point, or a face's r-th new point. */
+    int b = 1;
+    while (id >= sr->nv[b])
+        b++;
+    const int64_t h = (int64_t)1 << (b - 1), n = (int64_t)1 << j;
+    const int64_t rel = id - (int64_t)sr->nv[b - 1];
+    if (rel < (int64_t)sr->nbe * h) {
+        const int32_t e = (int32_t)(rel >> (b - 1));
+        const int64_t pos = (2 * (rel & (h - 1)) + 1) << (j - b); /* from the lower endpoint */
+        const int32_t f = primary_face(sr, e);
+        const int32_t g = sr->edge_face[2 * e] == f ? sr->edge_face[2 * e + 1] : sr->edge_face[2 * e];
+        const int k = local_edge(sr, f, e), kg = g >= 0 ? local_edge(sr, g, e) : 0;
+        const int64_t s = sr->base_tri[3 * f + k] == sr->base_edge[2 * e] ? pos : n - pos;
+        const int m = edge_ring(sr, j, f, k, g, kg, s, ring);
+        *boundary = m == 4;
+        return m;
+    }
+    const int64_t fresh = wss_fresh_per_face(b), q = rel - (int64_t)sr->nbe * h;
+    const int64_t t = q / fresh, r = q - t * fresh;
+    const int64_t u = (int64_t)tp->rank_uv[b][2 * r] << (j - b);
+    const int64_t v = (int64_t)tp->rank_uv[b][2 * r + 1] << (j - b);
+    ring[0] = wss_sr_id(sr, j, t, u + 1, v);
+    ring[1] = wss_sr_id(sr, j, t, u, v + 1);
+    ring[2] = wss_sr_id(sr, j, t, u - 1, v + 1);
+    ring[3] = wss_sr_id(sr, j, t, u - 1, v);
+    ring[4] = wss_sr_id(sr, j, t, u, v - 1);
+    ring[5] = wss_sr_id(sr, j, t, u + 1, v - 1);
+    *boundary = 0;
+    return 6;
 }
 
 void wss_sr_for_each_ring(const WssSemiRegular *sr, int j, WssRingFn fn, void *ctx)

@@ -29,6 +29,45 @@ static int cmp_halfedge(const void *pa, const void *pb)
     return (a->he > b->he) - (a->he < b->he);
 }
 
+/* Sorts the half-edge keys as qsort with cmp_halfedge would (the order is
+ * total: no two entries compare equal), by a counting pass on the lower
+ * endpoint and an insertion sort of each endpoint's few entries: the qsort
+ * was most of wss_sr_create, which every decode runs. */
+static int sort_halfedges(HalfEdgeKey *keys, int64_t nh, int32_t nbv)
+{
+    int64_t *start = calloc((size_t)nbv + 1, sizeof *start);
+    HalfEdgeKey *tmp = malloc((size_t)nh * sizeof *tmp);
+    if (!start || !tmp) {
+        free(start);
+        free(tmp);
+        return WSS_ERR_NOMEM;
+    }
+    for (int64_t h = 0; h < nh; h++)
+        start[(keys[h].key >> 32) + 1]++;
+    for (int32_t v = 0; v < nbv; v++)
+        start[v + 1] += start[v];
+    for (int64_t h = 0; h < nh; h++)
+        tmp[start[keys[h].key >> 32]++] = keys[h];
+    /* start[v] is now the end of v's entries. */
+    for (int64_t lo = 0, v = 0; v < nbv; lo = start[v++]) {
+        if (start[v] - lo > 32) { /* a vertex of high valence: bound the work */
+            qsort(tmp + lo, (size_t)(start[v] - lo), sizeof *tmp, cmp_halfedge);
+            continue;
+        }
+        for (int64_t i = lo + 1; i < start[v]; i++) {
+            const HalfEdgeKey x = tmp[i];
+            int64_t k = i;
+            for (; k > lo && cmp_halfedge(&tmp[k - 1], &x) > 0; k--)
+                tmp[k] = tmp[k - 1];
+            tmp[k] = x;
+        }
+    }
+    memcpy(keys, tmp, (size_t)nh * sizeof *keys);
+    free(start);
+    free(tmp);
+    return 0;
+}
+
 static int32_t other_face(const WssSemiRegular *sr, int32_t e, int32_t f)
 {
     return sr->edge_face[2 * e] == f ? sr->edge_face[2 * e + 1] : sr->edge_face[2 * e];
@@ -49,7 +88,10 @@ static int build_edges(WssSemiRegular *sr, char *err, size_t errlen)
         keys[h].key = a < b ? ((uint64_t)a << 32 | b) : ((uint64_t)b << 32 | a);
         keys[h].he = (int32_t)h;
     }
-    qsort(keys, (size_t)nh, sizeof *keys, cmp_halfedge);
+    if (sort_halfedges(keys, nh, sr->nbv)) {
+        free(keys);
+        return WSS_ERR_NOMEM;
+    }
     int32_t ne = 0;
     for (int64_t h = 0; h < nh; h++)
         ne += h == 0 || keys[h].key != keys[h - 1].key;

@@ -101,6 +101,11 @@ void wss_sr_for_each_ring(const WssSemiRegular *sr, int j, WssRingFn fn, void *c
  * vertex of level j) are zero; coeff NULL: every vertex. */
 void wss_sr_for_each_ring_where(const WssSemiRegular *sr, int j, const int32_t *coeff,
                                 WssRingFn fn, void *ctx);
+/* The ring of vertex id (0 <= id < nv[j]) at level j, as the walks above
+ * give it (the same neighbours in the same order), found from the id alone
+ * through SPEC 2's numbering; returns its length, *boundary as they pass it.
+ * For walks in id order over a few vertices (the nonzero details). */
+int wss_sr_ring_of(const WssSemiRegular *sr, int j, int32_t id, int32_t *ring, int *boundary);
 /* The same over the vertices of the base faces with face_mask[t] != 0 (a
  * base vertex or edge when one of its faces is marked; NULL: all); fn NULL
  * only counts. Returns the vertices visited. */

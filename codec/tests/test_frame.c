@@ -57,6 +57,45 @@ static void test_isqrt(void)
     }
 }
 
+/* The normalisation's quotient against SPEC 6a's div_round in integers:
+ * small values exhaustively, exact multiples and halves, the top of the range
+ * and random pairs. */
+static int64_t div_round_ref(int64_t a, int64_t b)
+{
+    return a >= 0 ? (a + b / 2) / b : -((-a + b / 2) / b);
+}
+
+static void check_quotient(int64_t x, int64_t len)
+{
+    const int64_t a = wss_frame_quotient(x, len), b = div_round_ref(x * 16384, len);
+    CHECK(a == b, "quotient(%" PRId64 ", %" PRId64 ") = %" PRId64 ", reference %" PRId64, x, len,
+          a, b);
+}
+
+static void test_quotient(void)
+{
+    for (int64_t len = 1; len < 300; len++)
+        for (int64_t x = -len; x <= len; x++)
+            check_quotient(x, len);
+    const int64_t top = (INT64_C(1) << 31) - 1;
+    for (int64_t len = top; len > top - 2000; len--) {
+        check_quotient(len, len), check_quotient(-len, len);
+        check_quotient(len - 1, len), check_quotient(len / 2, len), check_quotient(-(len / 3), len);
+    }
+    uint64_t state = 0x2545F4914F6CDD1Du;
+    for (int i = 0; i < 400000; i++) {
+        state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+        const int64_t len = 1 + (int64_t)((state >> 20) % (uint64_t)top >> (i % 31));
+        state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+        int64_t x = (int64_t)(state % (uint64_t)(len + 1));
+        /* Points where x 2^14 / len is an integer or a half, where a
+         * truncated product is most likely one off. */
+        if (i % 4 == 1 && len % 2 == 0)
+            x = len / 2;
+        check_quotient(i % 2 ? -x : x, len);
+    }
+}
+
 /* Frames restricted to the nonzero details equal the full ones there. */
 static void test_frames_where(void)
 {
@@ -104,10 +143,59 @@ static void test_frames_where(void)
     wss_mesh_free(&m);
 }
 
+/* The ring of a vertex found from its id equals the one the lattice walk
+ * passes, neighbours, order and boundary flag, at every level of a closed
+ * and of an open mesh (base, edge and face vertices of every birth level). */
+typedef struct RingCheck {
+    const WssSemiRegular *sr;
+    int j;
+    int32_t seen, bad;
+} RingCheck;
+
+static void ring_check(void *ctx, int32_t v, const int32_t *ring, int m, int boundary)
+{
+    RingCheck *c = ctx;
+    int32_t mine[WSS_MAX_VALENCE + 1];
+    int b = -1;
+    const int n = wss_sr_ring_of(c->sr, c->j, v, mine, &b);
+    c->seen++;
+    c->bad += n != m || b != boundary || memcmp(mine, ring, (size_t)m * sizeof *ring) != 0;
+}
+
+static void test_ring_of(void)
+{
+    const int shapes[] = {WSS_SHAPE_SPHERE, WSS_SHAPE_DISK, WSS_SHAPE_TORUS};
+    for (size_t i = 0; i < sizeof shapes / sizeof shapes[0]; i++) {
+        WssMesh m;
+        if (wss_shape_make(shapes[i], 200, &m)) {
+            CHECK(0, "shape %d", shapes[i]);
+            continue;
+        }
+        WssSemiRegular *sr = NULL;
+        char err[256];
+        if (wss_sr_create(m.tri, m.nf, m.nv, 4, &sr, err, sizeof err)) {
+            CHECK(0, "%s", err);
+            wss_mesh_free(&m);
+            continue;
+        }
+        for (int j = 0; j <= 4; j++) {
+            RingCheck c = {sr, j, 0, 0};
+            wss_sr_for_each_ring(sr, j, ring_check, &c);
+            CHECK(c.seen == sr->nv[j], "shape %d level %d: %d of %d vertices walked", shapes[i], j,
+                  (int)c.seen, (int)sr->nv[j]);
+            CHECK(c.bad == 0, "shape %d level %d: %d rings differ", shapes[i], j, (int)c.bad);
+        }
+        wss_sr_free(sr);
+        wss_mesh_free(&m);
+    }
+}
+
 int main(void)
 {
     test_isqrt();
+    test_quotient();
     test_frames_where();
+    test_ring_of();
     printf("%s\n", failures ? "FAILED" : "frame kernels agree with their references");
     return failures ? 1 : 0;
 }

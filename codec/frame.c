@@ -103,9 +103,9 @@ typedef struct FrameCtx {
     int64_t n;
 } FrameCtx;
 
-/* Frames computed together (wss_frames_where, wss_add_details): the normal
- * sums of a batch, then its normalisations, whose square roots and divisions
- * wait on each other within a frame but not across frames. */
+/* Frames computed together by wss_frames_where: the normal sums (ring
+ * gathers) of a batch, then its normalisations, whose square roots and
+ * divisions wait on each other within a frame but not across frames. */
 enum { BATCH = 32 };
 
 /* Bit i set when vertex v0 + i (< nv) has a nonzero detail, i < 64: the
@@ -213,10 +213,7 @@ int wss_frames_where(const WssSemiRegular *sr, int j, int32_t *frames, const int
      * lattice walk would read them scattered) and only a nonzero vertex's
      * ring is looked up; most of a fine level's details are zero at a
      * prefix (bunny00's 70 dB prefix: 57 of 76,546 at level 4). */
-    /* In batches: the normal sums (ring gathers) of a batch, then its
-     * normalisations, whose square roots and divisions wait on each other
-     * within a frame but not across frames, so that a short loop over the
-     * batch lets the processor overlap them. */
+    /* In batches (BATCH), the nonzero details found 64 at a time. */
     int32_t ring[WSS_MAX_VALENCE + 1], ids[BATCH];
     int64_t nrm[BATCH][3];
     int count = 0;
@@ -258,60 +255,6 @@ void wss_apply_details(WssSemiRegular *sr, int j, const int32_t *frames, const i
             for (int k = 0; k < 3; k++)
                 p[3 * v + k] = y[k];
         }
-}
-
-/* Frames of a batch of vertices from their normal sums, and the vertices'
- * new positions (id, x, y, z) into o; returns the end of what it wrote. */
-static int32_t *positions_batch(const int32_t *p, const int32_t *coeff, int32_t step,
-                                int64_t (*nrm)[3], const int32_t *ids, int n, int32_t *o)
-{
-    for (int i = 0; i < n; i++, o += 4) {
-        int32_t f[9];
-        frame_finish(nrm[i], f);
-        const int32_t v = ids[i];
-        o[0] = v;
-        for (int k = 0; k < 3; k++)
-            o[1 + k] = detail_position(p + 3 * (int64_t)v, f, coeff + 3 * (int64_t)v, step, k);
-    }
-    return o;
-}
-
-int wss_add_details(WssSemiRegular *sr, int j, const int32_t *coeff, int32_t step)
-{
-    if (!sr || !coeff || j < 1 || j > sr->levels || !sr->pos[j])
-        return WSS_ERR_INVAL;
-    const int32_t nv = sr->nv[j];
-    int64_t count = 0;
-    for (int32_t v0 = 0; v0 < nv; v0 += 64)
-        count += __builtin_popcountll(nonzero_bits(coeff, v0, nv));
-    if (!count)
-        return 0;
-    /* New positions (id, x, y, z), applied once every frame of the level is
-     * known: the frames are taken from the prediction (SPEC 6b step 2). */
-    int32_t *out = malloc(4 * (size_t)count * sizeof *out);
-    if (!out)
-        return WSS_ERR_NOMEM;
-    const int32_t *p = sr->pos[j];
-    int32_t ring[WSS_MAX_VALENCE + 1], ids[BATCH];
-    int64_t nrm[BATCH][3];
-    int n = 0;
-    int32_t *o = out;
-    for (int32_t v0 = 0; v0 < nv; v0 += 64)
-        for (uint64_t bits = nonzero_bits(coeff, v0, nv); bits; bits &= bits - 1) {
-            const int32_t v = v0 + __builtin_ctzll(bits);
-            int boundary;
-            const int m = wss_sr_ring_of(sr, j, v, ring, &boundary);
-            frame_normal_sum(p, v, ring, m, boundary, nrm[n]);
-            ids[n++] = v;
-            if (n == BATCH)
-                o = positions_batch(p, coeff, step, nrm, ids, n, o), n = 0;
-        }
-    positions_batch(p, coeff, step, nrm, ids, n, o);
-    int32_t *q = sr->pos[j];
-    for (int64_t i = 0; i < count; i++)
-        memcpy(q + 3 * (int64_t)out[4 * i], out + 4 * i + 1, 3 * sizeof(int32_t));
-    free(out);
-    return 0;
 }
 
 int wss_add_details_sparse(WssSemiRegular *sr, int j, const int32_t *coeff, int32_t step,

@@ -28,12 +28,6 @@ int wss_frames_where(const WssSemiRegular *sr, int j, int32_t *frames, const int
 void wss_apply_details(WssSemiRegular *sr, int j, const int32_t *frames, const int32_t *coeff,
                        int32_t step);
 
-/* Adds level j's details as wss_frames_where and wss_apply_details do, bit
- * for bit, without a frame array: the frames of the nonzero details in
- * batches, their new positions in a list (16 bytes per nonzero detail),
- * written once all are known. */
-int wss_add_details(WssSemiRegular *sr, int j, const int32_t *coeff, int32_t step);
-
 /* Adds level j's details as wss_frames_where and wss_apply_details do,
  * bit for bit, holding a frame only while its vertex's new position is
  * computed: 16 bytes per vertex with a nonzero detail instead of 36 per

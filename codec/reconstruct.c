@@ -59,17 +59,28 @@ int wss_reconstruct(const WssCoded *c, int level, int details, WssSemiRegular **
         free(mask);
         goto fail;
     }
+    int32_t *frames = NULL;
+    if (!restricted && details && level > 0 &&
+        !(frames = wss_alloc_large(9 * (size_t)sr->nv[level] * sizeof(int32_t)))) {
+        rc = WSS_ERR_NOMEM;
+        goto fail;
+    }
     for (int j = 0; j < level && !rc; j++) {
         if (restricted)
             for (int32_t t = 0; t < c->nbf; t++)
                 mask[t] = c->face_levels[t] >= j + 1;
         rc = wss_loop_predict_where(sr, j, mask);
         if (!rc && details && c->coeff[j + 1]) {
-            /* Frames only where a detail is nonzero, none kept (SPEC 6b). */
-            rc = restricted ? wss_add_details_sparse(sr, j + 1, c->coeff[j + 1], c->quant_step, mask)
-                            : wss_add_details(sr, j + 1, c->coeff[j + 1], c->quant_step);
+            if (restricted) {
+                rc = wss_add_details_sparse(sr, j + 1, c->coeff[j + 1], c->quant_step, mask);
+            } else {
+                rc = wss_frames_where(sr, j + 1, frames, c->coeff[j + 1]);
+                if (!rc)
+                    wss_apply_details(sr, j + 1, frames, c->coeff[j + 1], c->quant_step);
+            }
         }
     }
+    free(frames);
     free(mask);
     if (rc)
         goto fail;

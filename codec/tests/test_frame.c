@@ -136,19 +136,6 @@ static void test_frames_where(void)
         }
         CHECK(bad == 0, "level %d: %d frames differ", j + 1, (int)bad);
         CHECK(zero == 0, "level %d: %d values written for zero details", j + 1, (int)zero);
-        /* The details added without a frame array, as the decoder does,
-         * against the frames and wss_apply_details. */
-        int32_t *pred = malloc(3 * (size_t)nv * sizeof *pred);
-        memcpy(pred, sr->pos[j + 1], 3 * (size_t)nv * sizeof *pred);
-        wss_apply_details(sr, j + 1, some, coeff, 300);
-        int32_t *want = malloc(3 * (size_t)nv * sizeof *want);
-        memcpy(want, sr->pos[j + 1], 3 * (size_t)nv * sizeof *want);
-        memcpy(sr->pos[j + 1], pred, 3 * (size_t)nv * sizeof *pred);
-        CHECK(!wss_add_details(sr, j + 1, coeff, 300), "add details");
-        CHECK(!memcmp(want, sr->pos[j + 1], 3 * (size_t)nv * sizeof *want),
-              "level %d: wss_add_details differs from frames + wss_apply_details", j + 1);
-        memcpy(sr->pos[j + 1], pred, 3 * (size_t)nv * sizeof *pred);
-        free(pred), free(want);
         free(all), free(some), free(coeff);
     }
     free(q);

@@ -6,8 +6,12 @@
  *   bench_stream ORIGINAL STREAM [--regions N] [--level-shift S]
  *       [--tangent-shift S] [--order quality|level] [--base-layer-offset D] [--no-midpoint]
  *       [--samples N] [--v0] [--no-border] [--write OUT] [--half [--repeat N]
- *       [--whole-synthesis | --restricted-synthesis]] B1 B2 ...
- * (byte prefixes; 0 = the whole stream). --write saves the version-1 stream;
+ *       [--whole-synthesis | --restricted-synthesis]] [--layer-ends] B1 B2 ...
+ * (byte prefixes; 0 = the whole stream). --layer-ends prints, instead of
+ * measuring prefixes, the stream's length up to the end of each quality layer
+ * (quality-major streams): a decode stopping there gives the same mesh
+ * whatever the payload's coding, so these compare codings of the same
+ * coefficients at equal quality. --write saves the version-1 stream;
  * --half prints a connected half of the regions (grown over shared corners
  * from region 0) and checks that decoding it, with its margin, gives the full
  * decode's positions on every face of the half; with --repeat N (and
@@ -281,6 +285,31 @@ static int half_regions(const uint8_t *b, size_t len, int repeat, const char *fi
     return same ? 0 : 1;
 }
 
+/* The stream's length up to the end of each layer's section (--layer-ends). */
+static int print_layer_ends(const uint8_t *b, size_t len)
+{
+    char err[256];
+    WssStreamInfo info;
+    int32_t count = 0, n = 0;
+    if (wss_stream_packets(b, len, &info, NULL, 0, &count, err, sizeof err))
+        return fprintf(stderr, "packets: %s\n", err), 1;
+    WssPacketInfo *pk = malloc(((size_t)count + 1) * sizeof *pk);
+    if (!pk || wss_stream_packets(b, len, &info, pk, count, &n, err, sizeof err))
+        return fprintf(stderr, "packets: %s\n", err), free(pk), 1;
+    size_t end[WSS_MAX_LAYERS] = {0};
+    for (int32_t i = 0; i < n; i++)
+        if (pk[i].layer >= 0 && pk[i].layer < WSS_MAX_LAYERS &&
+            pk[i].offset + pk[i].length > end[pk[i].layer])
+            end[pk[i].layer] = pk[i].offset + pk[i].length;
+    printf("{\"stream_bytes\": %zu, \"index_bytes\": %zu, \"layer_ends\": [", len,
+           info.index_bytes);
+    for (int l = 0; l < info.nlayers && l < WSS_MAX_LAYERS; l++)
+        printf("%s%zu", l ? ", " : "", end[l]);
+    printf("]}\n");
+    free(pk);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 3) {
@@ -292,7 +321,7 @@ int main(int argc, char **argv)
     int midpoint = 1;
     int64_t samples = 300000;
     size_t cuts[64];
-    int ncuts = 0, half = 0, repeat = 0;
+    int ncuts = 0, half = 0, repeat = 0, layer_ends = 0;
     const char *write = NULL;
     for (int i = 3; i < argc; i++) {
         const char *a = argv[i];
@@ -324,6 +353,8 @@ int main(int argc, char **argv)
             g_whole = 0;
         else if (!strcmp(a, "--no-border"))
             wo.border = 0;
+        else if (!strcmp(a, "--layer-ends"))
+            layer_ends = 1;
         else if (ncuts < 64)
             cuts[ncuts++] = (size_t)atoll(a);
     }
@@ -355,6 +386,8 @@ int main(int argc, char **argv)
     }
     if (half)
         return half_regions(b, len, repeat, write);
+    if (layer_ends)
+        return print_layer_ends(b, len);
     if (!ncuts)
         cuts[ncuts++] = 0;
     for (int k = 0; k < ncuts; k++) {

@@ -75,6 +75,11 @@ void wss_ec_encode(WssEcEnc *e, WssEcCtx *c, int bit)
     wss_ec_adapt(c, bit != 0);
 }
 
+void wss_ec_encode_p(WssEcEnc *e, uint32_t p, int bit)
+{
+    encode_bound(e, (e->range >> WSS_EC_PROB_BITS) * p, bit);
+}
+
 void wss_ec_encode_bypass(WssEcEnc *e, int bit)
 {
     encode_bound(e, (e->range >> WSS_EC_PROB_BITS) * WSS_EC_HALF, bit != 0);
@@ -177,6 +182,13 @@ int wss_ec_decode_ref(WssEcDecRef *d, WssEcCtx *c)
 {
     const int bit = decide_ref(d, (d->range >> WSS_EC_PROB_BITS) * c->p);
     wss_ec_adapt(c, bit);
+    return bit;
+}
+
+int wss_ec2_decode_ref(WssEcDecRef *d, WssEcCtx2 *c)
+{
+    const int bit = decide_ref(d, (d->range >> WSS_EC_PROB_BITS) * wss_ec2_p(c));
+    wss_ec2_adapt(c, bit);
     return bit;
 }
 

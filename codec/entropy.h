@@ -68,6 +68,8 @@ typedef struct WssEcEnc {
 
 void wss_ec_enc_init(WssEcEnc *e);
 void wss_ec_encode(WssEcEnc *e, WssEcCtx *c, int bit);
+/* A decision with probability p (Q16) of a 0, given by the caller. */
+void wss_ec_encode_p(WssEcEnc *e, uint32_t p, int bit);
 /* A decision with a fixed probability of one half (no context). */
 void wss_ec_encode_bypass(WssEcEnc *e, int bit);
 /* Flushes and hands the bytes over (*bytes is malloc'ed; the caller frees it,
@@ -189,6 +191,70 @@ static inline size_t wss_ec_dec_consumed(const WssEcDec *d)
 {
     return d->pulled - (size_t)(d->k >> 3);
 }
+
+/* ------------------------------------- two-rate contexts (version 1) */
+
+/* A context of the version-1 stream's packets (SPEC 10.5): two estimates of
+ * the probability of a 0 with one count, the decision coded with their mean.
+ * The fast estimate adapts with shift 3 (a window of about 8 decisions), the
+ * slow one with 8.3's schedule (shift 4, rising to 7 as the context sees
+ * more decisions). This is the two-rate probability estimate of VVC's CABAC
+ * (Bross et al., "Overview of the Versatile Video Coding (VVC) standard and
+ * its applications", IEEE TCSVT 2021, section on entropy coding). A context
+ * of the embedded stream serves every bit plane of a (precinct, level) in
+ * turn, whose statistics change from plane to plane: the fast half follows
+ * such a change within a few decisions while the slow half keeps the
+ * precision of a long window (measured: RESULTS.md, "Two-rate contexts"). */
+typedef struct WssEcCtx2 {
+    uint16_t f, s; /* the fast and the slow estimate, Q16, within [1, 65535] */
+    uint16_t n;    /* decisions seen, up to 56 (the slow rate's schedule) */
+} WssEcCtx2;
+
+#define WSS_EC2_FAST_SHIFT 3
+
+static inline void wss_ec2_init(WssEcCtx2 *c, int count, uint16_t p)
+{
+    for (int i = 0; i < count; i++)
+        c[i].f = c[i].s = p, c[i].n = 0;
+}
+
+/* The probability of a 0 a decision is coded with: within [1, 65535] since
+ * both estimates are. */
+static inline uint32_t wss_ec2_p(const WssEcCtx2 *c)
+{
+    return ((uint32_t)c->f + c->s + 1) >> 1;
+}
+
+/* Both estimates move towards the decision; without branches (a decision
+ * near one half is a branch the processor cannot guess). An estimate in
+ * [1, 65535] stays there: p - (p >> s) >= 1 and p + ((2^16 - p) >> s) <= 65535. */
+static inline void wss_ec2_adapt(WssEcCtx2 *c, int bit)
+{
+    const int ss = 4 + (c->n >= 8) + (c->n >= 24) + (c->n >= 56);
+    const uint32_t f = c->f, s = c->s;
+    const uint32_t fu = f + ((65536u - f) >> WSS_EC2_FAST_SHIFT);
+    const uint32_t fd = f - (f >> WSS_EC2_FAST_SHIFT);
+    const uint32_t su = s + ((65536u - s) >> ss), sd = s - (s >> ss);
+    c->f = (uint16_t)(bit ? fd : fu);
+    c->s = (uint16_t)(bit ? sd : su);
+    c->n = (uint16_t)(c->n + (c->n < 56));
+}
+
+static inline void wss_ec2_encode(WssEcEnc *e, WssEcCtx2 *c, int bit)
+{
+    wss_ec_encode_p(e, wss_ec2_p(c), bit != 0);
+    wss_ec2_adapt(c, bit != 0);
+}
+
+static inline int wss_ec2_decode(WssEcDec *d, WssEcCtx2 *c)
+{
+    const int bit = wss_ec_decide(d, (d->range >> WSS_EC_PROB_BITS) * wss_ec2_p(c));
+    wss_ec2_adapt(c, bit);
+    return bit;
+}
+
+/* The same decision through the reference decoder. */
+int wss_ec2_decode_ref(WssEcDecRef *d, WssEcCtx2 *c);
 
 /* ------------------------------------------ signed integer binarisation */
 

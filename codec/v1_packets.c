@@ -219,20 +219,50 @@ int wss_v1_layout_build(const WssSemiRegular *sr, int levels, int stream_levels,
 
 /* -------------------------------------------------- contexts (SPEC 10.5) */
 
+/* Initial probability of a 0 of each context (Q16; SPEC 10.5 lists them),
+ * indexed as the contexts are. Measured on the first 24 decisions of every
+ * context of every (precinct, level) in the default streams of six meshes
+ * (homer, cow, mushroom, elephant, knot1, bones), as (zeros + 1) / (decisions
+ * + 2), clamped to [1024, 64512]; a context with fewer than 20 such
+ * decisions there keeps the former start (57344 for sig, 63488 for group,
+ * 32768 otherwise). This is CABAC's initialisation of each context from a
+ * table (H.264, 9.3.1.1) with one entry per context instead of a function of
+ * the quantiser. The four dense meshes of RESULTS.md were not used, so their
+ * figures measure the tables on meshes they were not fitted to. */
+static const uint16_t sig_p0[64] = {
+    58704, 57344, 42833, 57344, 64512, 57344, 62457, 57344,
+    64512, 57344, 58999, 57344, 42107, 57344, 27245, 57344,
+    60299, 57344, 44042, 57344, 64512, 57344, 55028, 57344,
+    63362, 57344, 50850, 57344, 52033, 57344, 37546, 57344,
+    61511, 55130, 49136, 41432, 64512, 61657, 61732, 54158,
+    53901, 46002, 44066, 38975, 9923, 12681, 7687, 10420,
+    64512, 64512, 62795, 64061, 64512, 64512, 64297, 63918,
+    62921, 59119, 59230, 53472, 55128, 57141, 52290, 54818,
+};
+static const uint16_t group_p0[16] = {
+    54226, 8456, 64512, 63488, 59998, 9397, 64512, 34028,
+    61014, 63488, 64512, 39322, 64512, 63488, 64512, 56599,
+};
+static const uint16_t sign_p0[6] = {
+    47082, 63966, 8440, 32002, 62292, 2907,
+};
+static const uint16_t refine_p0[4] = {
+    49525, 42304, 43773, 37779,
+};
+
 void wss_v1_models_init(Models *m)
 {
-    wss_ec_ctx_init(m->sig, SIG_CTX);
-    wss_ec_ctx_init(m->group, GROUP_CTX);
-    /* Significance and group decisions are mostly 0, and every (region,
-     * level) starts its contexts afresh: starting them near where they end
-     * saves what each would spend learning it (SPEC 10.5; measured in
-     * RESULTS.md, "Group significance"). */
+    /* Every (precinct, level) starts its contexts afresh, so what each
+     * context spends learning its statistics is paid in every one of them:
+     * each starts at the probability measured for it (the tables above). */
     for (int i = 0; i < SIG_CTX; i++)
-        m->sig[i].p = SIG_P0;
+        wss_ec2_init(&m->sig[i], 1, sig_p0[i]);
     for (int i = 0; i < GROUP_CTX; i++)
-        m->group[i].p = GROUP_P0;
-    wss_ec_ctx_init(m->sign, 2);
-    wss_ec_ctx_init(&m->refine[0][0], 4);
+        wss_ec2_init(&m->group[i], 1, group_p0[i]);
+    for (int i = 0; i < 6; i++)
+        wss_ec2_init(&m->sign[i / 3][i % 3], 1, sign_p0[i]);
+    for (int i = 0; i < 4; i++)
+        wss_ec2_init(&m->refine[i >> 1][i & 1], 1, refine_p0[i]);
 }
 
 /* Significance context of component k of a coefficient at plane p, from what
@@ -249,6 +279,21 @@ static inline __attribute__((always_inline)) int sig_ctx(int k, int odd, const i
         q = 1 + (pm >= 2 ? 2 : (int)pm);
     }
     return ((((k > 0) * 2 + odd) * 4 + q) * 2 + w) * 2 + (k > 0 && (mag32(c0) >> p) != 0);
+}
+
+/* Sign context (SPEC 10.5): the parent's sign where the parent is
+ * significant at plane p (0 none, 1 positive, 2 negative). A detail and its
+ * parent in the edge tree mostly share their sign: the surface bends the same
+ * way over a patch and its sub-patches (measured on bunny00 and diplodocus:
+ * with a positive parent 97% of normal details are positive, with a negative
+ * one 88% are negative; tangents 94% both ways). */
+static inline __attribute__((always_inline)) int sign_ctx(const int32_t *pc, int32_t pv, int k,
+                                                          int p)
+{
+    if (pv < 0)
+        return 0;
+    const int32_t x = pc[3 * (int64_t)pv + k];
+    return (mag32(x) >> p) ? 1 + (x < 0) : 0;
 }
 
 /* A group of GROUP_SIZE consecutive vertices of the packet is quiet for
@@ -330,7 +375,7 @@ void wss_v1_encode_packet(const PacketJob *pj, WssEcEnc *e)
                 int bit = 0;
                 for (int32_t t = 0; t < gn && !bit; t++)
                     bit = (int)(mag32(cf[3 * (int64_t)gi[t] + k]) >> pk) != 0;
-                wss_ec_encode(e, &m->group[group_ctx(k, gi[0] >= even, anypar, w)], bit);
+                wss_ec2_encode(e, &m->group[group_ctx(k, gi[0] >= even, anypar, w)], bit);
                 if (!bit)
                     continue;
             }
@@ -343,16 +388,17 @@ void wss_v1_encode_packet(const PacketJob *pj, WssEcEnc *e)
                 const int bit = (int)(mag >> pk) & 1;
                 if (!high) {
                     if (!(quiet && t == gn - 1 && !ones))
-                        wss_ec_encode(e,
-                                      &m->sig[sig_ctx(k, v >= even, pc, par ? par[v] : -1, w,
-                                                      c[0], pk)],
-                                      bit);
+                        wss_ec2_encode(e,
+                                       &m->sig[sig_ctx(k, v >= even, pc, par ? par[v] : -1, w,
+                                                       c[0], pk)],
+                                       bit);
                     if (bit)
-                        wss_ec_encode(e, &m->sign[k > 0], c[k] < 0);
+                        wss_ec2_encode(e, &m->sign[k > 0][sign_ctx(pc, par ? par[v] : -1, k, pk)],
+                                       c[k] < 0);
                     ones |= bit;
                     w = bit;
                 } else {
-                    wss_ec_encode(e, &m->refine[k > 0][high > 1], bit);
+                    wss_ec2_encode(e, &m->refine[k > 0][high > 1], bit);
                     w = 1;
                 }
             }
@@ -393,7 +439,9 @@ void wss_v1_encode_packet(const PacketJob *pj, WssEcEnc *e)
                         (quiet && t == gn - 1 && !ones) ||                                        \
                         DEC(d, &m->sig[sig_ctx(k, v >= even, pc, par ? par[v] : -1, w, c[0], pk)]); \
                     if (bit) {                                                                    \
-                        c[k] = DEC(d, &m->sign[k > 0]) ? -(INT32_C(1) << pk) : (INT32_C(1) << pk); \
+                        const int u = sign_ctx(pc, par ? par[v] : -1, k, pk);                     \
+                        const int neg = DEC(d, &m->sign[k > 0][u]);                               \
+                        c[k] = neg ? -(INT32_C(1) << pk) : (INT32_C(1) << pk);                    \
                         any |= INT32_C(1) << pk;                                                  \
                     }                                                                             \
                     ones |= bit;                                                                  \
@@ -420,17 +468,17 @@ void wss_v1_encode_packet(const PacketJob *pj, WssEcEnc *e)
  * 0 no longer moves p. */
 #define EMPTY_SLOTS (SIG_CTX + 4 + GROUP_CTX) /* sig, refine[k > 0][h > 1], group */
 
-/* n adaptations of c towards 0 (wss_ec_adapt(c, 0) n times). */
-static void adapt_zeros(WssEcCtx *c, uint32_t n)
+/* n adaptations of c towards 0 (wss_ec2_adapt(c, 0) n times): step by step
+ * until both estimates stop moving at their slowest rates (a 0 no longer
+ * changes them) and the count is at its cap. */
+static void adapt_zeros(WssEcCtx2 *c, uint32_t n)
 {
-    for (; n && c->n < 56; n--)
-        wss_ec_adapt_select(c, 0);
-    /* From 56 decisions on the shift is 7: the gap to 2^16 loses
-     * floor(gap / 128) per step until it is below 128. */
-    uint32_t gap = (1u << WSS_EC_PROB_BITS) - c->p;
-    for (; n && gap >= 128; n--)
-        gap -= gap >> 7;
-    c->p = (uint16_t)((1u << WSS_EC_PROB_BITS) - gap);
+    for (; n; n--) {
+        const WssEcCtx2 before = *c;
+        wss_ec2_adapt(c, 0);
+        if (before.f == c->f && before.s == c->s && before.n == c->n)
+            break;
+    }
 }
 
 static inline __attribute__((always_inline)) void count_empty_body(
@@ -584,8 +632,8 @@ void wss_v1_decode_packet_empty(const PacketJob *pj, EmptyState *es)
                       : 0;                                                                        \
     }
 
-DECODE_PACKET_VARIANTS(wss_v1_decode_packet_fast, wss_ec_decode, WssEcDec)
-DECODE_PACKET_VARIANTS(wss_v1_decode_packet_ref, wss_ec_decode_ref, WssEcDecRef)
+DECODE_PACKET_VARIANTS(wss_v1_decode_packet_fast, wss_ec2_decode, WssEcDec)
+DECODE_PACKET_VARIANTS(wss_v1_decode_packet_ref, wss_ec2_decode_ref, WssEcDecRef)
 
 /* Reads the table at *off: 1 read, 0 the stream ends inside it, or an error. */
 int wss_v1_read_table(const uint8_t *b, size_t len, size_t off, int32_t np, Section *s,

@@ -86,13 +86,11 @@ static inline uint32_t mag32(int32_t x)
 #define SIG_CTX 64
 #define GROUP_CTX 16
 #define GROUP_SIZE 32 /* vertices per group (SPEC 10.5) */
-#define SIG_P0 57344   /* initial probability of a 0: 7/8 (Q16) */
-#define GROUP_P0 63488 /* 31/32 */
 typedef struct Models {
-    WssEcCtx sig[SIG_CTX];
-    WssEcCtx group[GROUP_CTX];
-    WssEcCtx sign[2];
-    WssEcCtx refine[2][2];
+    WssEcCtx2 sig[SIG_CTX];
+    WssEcCtx2 group[GROUP_CTX];
+    WssEcCtx2 sign[2][3];
+    WssEcCtx2 refine[2][2];
 } Models;
 
 void wss_v1_models_init(Models *m);

@@ -343,6 +343,75 @@ static void test_finish_short(void)
     }
 }
 
+/* The version-1 packets' two-rate contexts (wss_ec2_*): both estimates stay
+ * within [1, 65535] under long runs of one value; encoder and both decoders
+ * agree on every decision of sequences whose statistics switch (what the
+ * fast estimate is for), and the code is shorter there than with 8.3's
+ * single-rate contexts. */
+static void test_two_rate(void)
+{
+    WssEcCtx2 c;
+    wss_ec2_init(&c, 1, 32768);
+    for (int i = 0; i < 5000; i++)
+        wss_ec2_adapt(&c, 1);
+    CHECK(c.f >= 1 && c.s >= 1 && wss_ec2_p(&c) >= 1, "estimates below 1 after ones: %u %u", c.f, c.s);
+    for (int i = 0; i < 5000; i++)
+        wss_ec2_adapt(&c, 0);
+    CHECK(c.f <= 65535 && c.s <= 65535 && wss_ec2_p(&c) <= 65535, "estimates above 65535");
+    size_t two_total = 0, one_total = 0;
+    for (int trial = 0; trial < 20; trial++) {
+        const int n = 20000;
+        uint8_t *bit = malloc((size_t)n);
+        int8_t *ctx = malloc((size_t)n);
+        /* Each context switches between a mostly-0 and a mostly-1 phase every
+         * 200 to 2000 of its decisions. */
+        double p1[NCTX];
+        int left[NCTX];
+        for (int k = 0; k < NCTX; k++)
+            p1[k] = 0.03, left[k] = 200 + (int)(rnd() % 1800);
+        for (int i = 0; i < n; i++) {
+            const int k = (int)(rnd() % NCTX);
+            if (--left[k] <= 0)
+                p1[k] = 1.0 - p1[k], left[k] = 200 + (int)(rnd() % 1800);
+            ctx[i] = (int8_t)k;
+            bit[i] = uniform() < p1[k];
+        }
+        WssEcCtx2 m[NCTX], mr[NCTX], mf[NCTX];
+        WssEcCtx m1[NCTX];
+        wss_ec2_init(m, NCTX, 32768);
+        wss_ec_ctx_init(m1, NCTX);
+        WssEcEnc e, e1;
+        wss_ec_enc_init(&e);
+        wss_ec_enc_init(&e1);
+        for (int i = 0; i < n; i++) {
+            wss_ec2_encode(&e, &m[ctx[i]], bit[i]);
+            wss_ec_encode(&e1, &m1[ctx[i]], bit[i]);
+        }
+        uint8_t *buf = NULL, *buf1 = NULL;
+        size_t len = 0, len1 = 0;
+        CHECK(wss_ec_enc_finish_short(&e, &buf, &len) == 0 && wss_ec_enc_finish(&e1, &buf1, &len1) == 0,
+              "finish failed");
+        WssEcDecRef r;
+        WssEcDec f;
+        wss_ec_dec_ref_init(&r, buf, len);
+        wss_ec_dec_init(&f, buf, len);
+        wss_ec2_init(mr, NCTX, 32768);
+        wss_ec2_init(mf, NCTX, 32768);
+        int bad = -1;
+        for (int i = 0; i < n && bad < 0; i++) {
+            const int a = wss_ec2_decode_ref(&r, &mr[ctx[i]]), b = wss_ec2_decode(&f, &mf[ctx[i]]);
+            if (a != bit[i] || b != bit[i])
+                bad = i;
+        }
+        CHECK(bad < 0, "trial %d: decision %d decoded wrongly", trial, bad);
+        two_total += len;
+        one_total += len1;
+        free(buf), free(buf1), free(bit), free(ctx);
+    }
+    CHECK(two_total < one_total, "two-rate contexts %zu bytes, single-rate %zu on switching sources",
+          two_total, one_total);
+}
+
 int main(void)
 {
     rng_state = 12345;
@@ -361,6 +430,7 @@ int main(void)
     test_integers();
     test_empty();
     test_finish_short();
+    test_two_rate();
     if (failures) {
         fprintf(stderr, "%d checks failed\n", failures);
         return 1;

@@ -60,10 +60,12 @@ int play_adapt_open(PlayAdapt *pa, PlayAdaptMode mode, const PlayObject *po)
     pa->price = malloc((size_t)pa->cap * sizeof *pa->price);
     pa->out_src = malloc((size_t)pa->cap * sizeof *pa->out_src);
     pa->front_src = malloc((size_t)pa->cap * sizeof *pa->front_src);
+    pa->front_in = malloc((size_t)pa->cap * sizeof *pa->front_in);
+    pa->front_price = malloc((size_t)pa->cap * sizeof *pa->front_price);
     pa->price_tol = PLAY_ADAPT_PRICE_TOL;
     pa->front_tol = PLAY_ADAPT_FRONT_TOL;
     if (!pa->stat || !pa->vd || !pa->in || !pa->priced || !pa->src || !pa->keep || !pa->price ||
-        !pa->out_src || !pa->front_src) {
+        !pa->out_src || !pa->front_src || !pa->front_in || !pa->front_price) {
         play_adapt_close(pa);
         return WSS_ERR_NOMEM;
     }
@@ -151,6 +153,7 @@ void play_adapt_close(PlayAdapt *pa)
     wss_adapt_close(pa->a);
     free(pa->stat), free(pa->vd), free(pa->in), free(pa->priced), free(pa->src), free(pa->keep);
     free(pa->twins), free(pa->price), free(pa->out_src), free(pa->front_src);
+    free(pa->front_in), free(pa->front_price);
     free(pa->uv), free(pa->xpos);
     wss_adapt_errors_free(&pa->err);
     free(pa->removed);
@@ -395,7 +398,7 @@ static int uses_level(const PlayAdaptPrice *q, int level, const int *bad)
  * differ by at most tol (relative error below tol^2 / 8), else the power
  * itself. */
 static double term_factor(const WssAdaptWorkloadInfo *f, const double r[][PLAY_ADAPT_TERMS],
-                          double tol, int k)
+                          const double lr[][2], double tol, int k)
 {
     switch (k) {
     case 2: return r[f->culled][2];
@@ -406,7 +409,9 @@ static double term_factor(const WssAdaptWorkloadInfo *f, const double r[][PLAY_A
             return ra;
         if (fabs(ra - rb) <= tol || !(ra > 0) || !(rb > 0))
             return (1.0 - t) * ra + t * rb;
-        return exp((1.0 - t) * log(ra) + t * log(rb));
+        /* the levels' logarithms taken once a frame (level_state), not per
+         * option: the same value, bit for bit */
+        return exp((1.0 - t) * lr[f->span_lo][k - 4] + t * lr[f->span_hi][k - 4]);
     }
     case 6: return r[f->pixels][6];
     default: return r[f->density][k];
@@ -421,6 +426,7 @@ typedef struct LevelState {
     double uq[WSS_MAX_LEVELS + 1];
     int bad[WSS_MAX_LEVELS + 1];
     double r[WSS_MAX_LEVELS + 1][PLAY_ADAPT_TERMS];
+    double lr[WSS_MAX_LEVELS + 1][2]; /* log of r's span terms (4, 5) where > 0 */
     double qr[WSS_MAX_LEVELS + 1], coef[WSS_MAX_LEVELS + 1][8], ucost[WSS_MAX_LEVELS + 1];
 } LevelState;
 
@@ -461,19 +467,19 @@ static int level_state(PlayAdapt *pa, const WssAdaptControlInput *ci, int qualit
         s->ucost[j] = wss_model_object_ms(ci->profile, &ci->uniform[j]) * s->scale;
         for (int k = 0; k < PLAY_ADAPT_TERMS; k++)
             s->r[j][k] = pa->ref_T[j][k] != 0 ? s->T[j][k] / pa->ref_T[j][k] : 1.0;
+        for (int k = 0; k < 2; k++)
+            s->lr[j][k] = s->r[j][4 + k] > 0 ? log(s->r[j][4 + k]) : 0.0;
         s->qr[j] = pa->ref_q[j] != 0 ? s->uq[j] / pa->ref_q[j] : 1.0;
     }
     return 0;
 }
 
-/* Option i of pa->in priced from its cache entry (it is neither new nor
- * reads a level in s->bad): its terms times the factors of the levels they
- * came from, with this frame's profile. */
-static void price_cached(const PlayAdapt *pa, const WssAdaptControlInput *ci, const LevelState *s,
-                         int i, WssOption *out)
+/* Option o (of pa->in, or its frontier copy) priced from its cache entry q
+ * (it is neither new nor reads a level in s->bad): its terms times the
+ * factors of the levels they came from, with this frame's profile. */
+static void price_cached(const WssAdaptOption *o, const PlayAdaptPrice *q,
+                         const WssAdaptControlInput *ci, const LevelState *s, WssOption *out)
 {
-    const WssAdaptOption *o = &pa->in[i];
-    const PlayAdaptPrice *q = &pa->price[i];
     *out = (WssOption){.level = o->level, .eps_t = o->eps_t, .triangles = (double)o->triangles};
     if (q->exact) {
         out->cost_ms = s->ucost[o->level];
@@ -482,7 +488,7 @@ static void price_cached(const PlayAdapt *pa, const WssAdaptControlInput *ci, co
     }
     double t[PLAY_ADAPT_TERMS];
     for (int m = 0; m < PLAY_ADAPT_TERMS; m++)
-        t[m] = q->T[m] * term_factor(&q->info, s->r, s->tol, m);
+        t[m] = q->T[m] * term_factor(&q->info, s->r, s->lr, s->tol, m);
     t[5] = t[5] < t[4] ? t[5] : t[4];
     if (o->view_dependent) {
         /* the culled triangles from the twin, or pculled_vd
@@ -550,7 +556,7 @@ static int price_options(PlayAdapt *pa, const WssAdaptControlInput *ci, int qual
         *out = (WssOption){.level = o->level, .eps_t = o->eps_t,
                            .triangles = (double)o->triangles};
         if (!all && i < pa->fresh_from && (q->exact || !uses_level(q, o->level, bad))) {
-            price_cached(pa, ci, s, i, out);
+            price_cached(o, q, ci, s, out);
             pa->reuses++;
             continue;
         }
@@ -569,7 +575,7 @@ static int price_options(PlayAdapt *pa, const WssAdaptControlInput *ci, int qual
         /* kept relative to the levels' references (the factor the cache
          * would apply now taken off: 1 for the levels just priced) */
         for (int m = 0; m < PLAY_ADAPT_TERMS; m++) {
-            const double g = term_factor(&q->info, r, tol, m);
+            const double g = term_factor(&q->info, r, s->lr, tol, m);
             q->T[m] = g > 0 ? t[m] / g : t[m];
         }
         /* the quality of a view-dependent option is its static twin's; the
@@ -659,6 +665,13 @@ static void front_keep(PlayAdapt *pa, const LevelState *s, int quality_error, in
 {
     pa->nfront = pa->nout;
     memcpy(pa->front_src, pa->out_src, (size_t)pa->nout * sizeof *pa->front_src);
+    /* the frontier's options and prices side by side, so that the frames that
+     * price it alone read a few contiguous lines (play_adapt_prefetch), not
+     * entries scattered over the whole list */
+    for (int k = 0; k < pa->nout; k++) {
+        pa->front_in[k] = pa->in[pa->out_src[k]];
+        pa->front_price[k] = pa->price[pa->out_src[k]];
+    }
     const size_t rows = (size_t)s->L + 1; /* the levels level_state filled */
     memcpy(pa->front_T, s->T, rows * sizeof s->T[0]);
     memcpy(pa->front_coef, s->coef, rows * sizeof s->coef[0]);
@@ -677,10 +690,11 @@ static int price_front(PlayAdapt *pa, const WssAdaptControlInput *ci, const Leve
     int m = 0;
     for (int k = 0; k < pa->nfront; k++) {
         const int i = pa->front_src[k];
+        const WssAdaptOption *fo = &pa->front_in[k];
         WssOption o;
-        price_cached(pa, ci, s, i, &o);
-        if (pa->in[i].view_dependent)
-            o.cost_ms += add_list + add_tri * (double)pa->in[i].triangles;
+        price_cached(fo, &pa->front_price[k], ci, s, &o);
+        if (fo->view_dependent)
+            o.cost_ms += add_list + add_tri * (double)fo->triangles;
         /* insertion in the controller's order (priced_before) */
         int j = m;
         for (; j > 0 && priced_before(&o, i, &opt[j - 1], pa->out_src[j - 1]); j--)
@@ -860,6 +874,39 @@ int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssA
     else
         pa->front_valid = 0;
     return m;
+}
+
+/* A hint to the processor: bring in the lines at [p, p + n) (nothing where
+ * the compiler has no prefetch). */
+static void prefetch_range(const void *p, size_t n)
+{
+#if defined(__GNUC__) || defined(__clang__)
+    const char *c = p;
+    for (size_t k = 0; k < n; k += 64)
+        __builtin_prefetch(c + k);
+#else
+    (void)p, (void)n;
+#endif
+}
+
+void play_adapt_prefetch(const PlayAdapt *pa)
+{
+    if (!pa->a)
+        return;
+    prefetch_range(pa, sizeof *pa);
+    if (pa->front_valid) {
+        prefetch_range(pa->front_in, (size_t)pa->nfront * sizeof *pa->front_in);
+        prefetch_range(pa->front_price, (size_t)pa->nfront * sizeof *pa->front_price);
+        prefetch_range(pa->front_src, (size_t)pa->nfront * sizeof *pa->front_src);
+        prefetch_range(pa->out_src, (size_t)pa->nfront * sizeof *pa->out_src);
+    }
+    /* each uniform level's own entry and error removed (level_state) */
+    for (int j = 0; j <= pa->levels && j <= WSS_MAX_LEVELS; j++)
+        if (pa->utwin[j] >= 0) {
+            prefetch_range(&pa->twins[pa->utwin[j]], 1);
+            if (pa->removed)
+                prefetch_range(&pa->removed[pa->utwin[j]], 1);
+        }
 }
 
 const WssAdaptOption *play_adapt_source(const PlayAdapt *pa, int k)

@@ -129,6 +129,8 @@ typedef struct PlayAdapt {
     double front_tol;              /* PLAY_ADAPT_FRONT_TOL after play_adapt_open */
     int front_valid, nfront, front_max, front_quality, front_levels;
     int *front_src;                /* index into `in` of each option of the frontier */
+    WssAdaptOption *front_in;      /* ... its option and price, copied in that order */
+    PlayAdaptPrice *front_price;
     double front_T[WSS_MAX_LEVELS + 1][PLAY_ADAPT_TERMS];
     double front_coef[WSS_MAX_LEVELS + 1][8];
     double front_uq[WSS_MAX_LEVELS + 1];
@@ -212,6 +214,13 @@ void play_adapt_view(const WssCamera *cam, const float model[16], WssAdaptParams
  */
 int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssAdaptParams *view,
                        int quality_error, int prune, WssOption *opt, int max);
+
+/* Asks the processor for the lines the next play_adapt_options of pa reads
+ * when its frontier stands (the context, the frontier's options and prices,
+ * the uniform levels' entries): a player calls it before the object's
+ * uniform estimate, whose time then hides the misses the frame's drawing
+ * left (those, not the arithmetic, were most of the pricing's time). */
+void play_adapt_prefetch(const PlayAdapt *pa);
 
 /* The operating point of option k of the last play_adapt_options. */
 const WssAdaptOption *play_adapt_source(const PlayAdapt *pa, int k);

@@ -212,6 +212,10 @@ static int object_options(void *user, int i, WssOption *opt, int max)
     int n = po->levels + 1 < max ? po->levels + 1 : max;
     int one_pass = pl->kind != WSS_EST_EXACT && !pl->per_level && n > 1;
     WssWorkload *work = &pl->work[i * (WSS_MAX_LEVELS + 1)];
+    /* the lines the object's pricing reads, asked for now: the frame's
+     * drawing evicted them, and the estimate below hides their misses */
+    if (pl->adapt_on)
+        play_adapt_prefetch(&pl->ad[i]);
     int rc = estimate_level(pl, i, n - 1, &work[n - 1]);
     /* the top level counted on its own mesh near the near plane (the base
      * mesh is not the surface drawn there): so is every level, since

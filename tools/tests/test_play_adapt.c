@@ -440,7 +440,26 @@ static void check_front(PlayAdaptMode mode, const PlayObject *po, const WssCamer
         }
         pa.px_per_unit = ref.px_per_unit = zero.px_per_unit = px;
         const int64_t finds = pa.front_finds, hits = pa.front_hits;
+        play_adapt_prefetch(&pa); /* a hint only: must change nothing */
         const int na = play_adapt_options(&pa, &ci, &view, PLAY_QUALITY_DETAIL, 1, a, 8);
+        /* the frontier's contiguous copies (read when it stands) are the
+         * entries of the list they were taken from */
+        CHECK(pa.front_valid && pa.nfront == na, "%s: frame %d: frontier of %d for %d options",
+              name, f, pa.nfront, na);
+        for (int k = 0; k < pa.nfront; k++) {
+            const WssAdaptOption *o = &pa.in[pa.front_src[k]], *c = &pa.front_in[k];
+            const PlayAdaptPrice *q = &pa.price[pa.front_src[k]], *r = &pa.front_price[k];
+            int eq = o->level == c->level && o->eps_t == c->eps_t &&
+                     o->view_dependent == c->view_dependent && o->triangles == c->triangles &&
+                     o->vertices == c->vertices && q->quality == r->quality &&
+                     q->twin_F == r->twin_F && q->twin_V == r->twin_V && q->exact == r->exact &&
+                     q->info.density == r->info.density && q->info.span_lo == r->info.span_lo &&
+                     q->info.span_hi == r->info.span_hi && q->info.span_t == r->info.span_t &&
+                     q->info.pixels == r->info.pixels && q->info.culled == r->info.culled;
+            for (int m = 0; m < PLAY_ADAPT_TERMS; m++)
+                eq = eq && q->T[m] == r->T[m];
+            CHECK(eq, "%s: frame %d: frontier copy %d differs from its entry", name, f, k);
+        }
         ref.have_ref = 0;
         const int nb = play_adapt_options(&ref, &ci, &view, PLAY_QUALITY_DETAIL, 1, b, 8);
         CHECK(na > 1 && nb > 1, "%s: frame %d: %d and %d options", name, f, na, nb);
@@ -705,6 +724,7 @@ int main(void)
 
     PlayAdapt none;
     CHECK(play_adapt_open(&none, PLAY_ADAPT_UNIFORM, &po) == 0 && none.a == NULL, "uniform mode");
+    play_adapt_prefetch(&none); /* no context: nothing to fetch, nothing read */
     play_adapt_close(&none);
     free_object(&po);
     wss_sr_free(sr);

@@ -517,6 +517,21 @@ static void price_cached(const WssAdaptOption *o, const PlayAdaptPrice *q,
     out->quality = q->quality * s->qr[o->level];
 }
 
+/* A hint to the processor: bring in the lines that hold [p, p + n)
+ * (nothing where the compiler has no prefetch). */
+static void prefetch_range(const void *p, size_t n)
+{
+#if defined(__GNUC__) || defined(__clang__)
+    const char *c = p;
+    for (size_t k = 0; k < n; k += 64)
+        __builtin_prefetch(c + k);
+    if (n > 0)
+        __builtin_prefetch(c + n - 1);
+#else
+    (void)p, (void)n;
+#endif
+}
+
 /*
  * Prices pa->in into pa->priced / pa->src, sorted (priced_before). Each
  * option keeps its Equation 1 terms at the uniform levels' reference
@@ -548,8 +563,20 @@ static int price_options(PlayAdapt *pa, const WssAdaptControlInput *ci, int qual
             if (pa->in[i].level <= L)
                 pa->src[n++] = i;
     }
+    /* src follows the last order, not the entries': the entries a few
+     * steps ahead are asked for, or each one is a miss (the frame's drawing
+     * evicted the list) */
+    enum { AHEAD = 6 };
+    for (int k = 0; k < AHEAD && k < n; k++) {
+        prefetch_range(&pa->in[pa->src[k]], sizeof *pa->in);
+        prefetch_range(&pa->price[pa->src[k]], sizeof *pa->price);
+    }
     for (int k = 0; k < n; k++) {
         const int i = pa->src[k];
+        if (k + AHEAD < n) {
+            prefetch_range(&pa->in[pa->src[k + AHEAD]], sizeof *pa->in);
+            prefetch_range(&pa->price[pa->src[k + AHEAD]], sizeof *pa->price);
+        }
         const WssAdaptOption *o = &pa->in[i];
         PlayAdaptPrice *q = &pa->price[i];
         WssOption *out = &pa->priced[k];
@@ -874,19 +901,6 @@ int play_adapt_options(PlayAdapt *pa, const WssAdaptControlInput *ci, const WssA
     else
         pa->front_valid = 0;
     return m;
-}
-
-/* A hint to the processor: bring in the lines at [p, p + n) (nothing where
- * the compiler has no prefetch). */
-static void prefetch_range(const void *p, size_t n)
-{
-#if defined(__GNUC__) || defined(__clang__)
-    const char *c = p;
-    for (size_t k = 0; k < n; k += 64)
-        __builtin_prefetch(c + k);
-#else
-    (void)p, (void)n;
-#endif
 }
 
 void play_adapt_prefetch(const PlayAdapt *pa)

@@ -258,14 +258,14 @@ void wss_apply_details(WssSemiRegular *sr, int j, const int32_t *frames, const i
 }
 
 int wss_add_details_sparse(WssSemiRegular *sr, int j, const int32_t *coeff, int32_t step,
-                           const uint8_t *face_mask)
+                           const uint8_t *face_mask, int32_t *scratch)
 {
     if (!sr || !coeff || j < 1 || j > sr->levels || !sr->pos[j])
         return WSS_ERR_INVAL;
     const int64_t count = wss_sr_for_each_ring_masked(sr, j, coeff, face_mask, NULL, NULL);
     if (!count)
         return 0;
-    int32_t *out = malloc(4 * (size_t)count * sizeof *out);
+    int32_t *out = scratch ? scratch : malloc(4 * (size_t)count * sizeof *out);
     if (!out)
         return WSS_ERR_NOMEM;
     /* Every frame is taken from the prediction: positions change only once
@@ -277,6 +277,7 @@ int wss_add_details_sparse(WssSemiRegular *sr, int j, const int32_t *coeff, int3
         const int32_t *o = out + 4 * i;
         memcpy(p + 3 * (int64_t)o[0], o + 1, 3 * sizeof(int32_t));
     }
-    free(out);
+    if (!scratch)
+        free(out);
     return 0;
 }

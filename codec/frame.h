@@ -33,9 +33,12 @@ void wss_apply_details(WssSemiRegular *sr, int j, const int32_t *frames, const i
  * computed: 16 bytes per vertex with a nonzero detail instead of 36 per
  * vertex of the level (what a region decode saves, SPEC 10.7); with
  * face_mask, on the vertices of the marked base faces only (a base vertex or
- * edge when one of its faces is marked). */
+ * edge when one of its faces is marked). scratch, when not NULL, holds at
+ * least 4 * nv[j] int32 and is used instead of a buffer of its own: one
+ * scratch for every level of a synthesis reuses the pages the coarser levels
+ * touched (a first touch costs more than the arithmetic, alloc.c). */
 int wss_add_details_sparse(WssSemiRegular *sr, int j, const int32_t *coeff, int32_t step,
-                           const uint8_t *face_mask);
+                           const uint8_t *face_mask, int32_t *scratch);
 
 /* x 2^14 / len rounded to nearest, halves away from zero (SPEC 6a's
  * div_round of a normalisation), for |x| <= len < 2^31: what the frames

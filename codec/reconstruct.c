@@ -60,6 +60,16 @@ int wss_reconstruct(const WssCoded *c, int level, int details, WssSemiRegular **
         free(mask);
         goto fail;
     }
+    /* One scratch for the sparse details of every level, sized for the
+     * finest one but touched only as far as a level's nonzero details reach,
+     * so its pages are faulted once, not once per level. */
+    int32_t *scratch = NULL;
+    if (restricted && details && level > 0 &&
+        !(scratch = malloc(4 * (size_t)sr->nv[level] * sizeof(int32_t)))) {
+        free(mask);
+        rc = WSS_ERR_NOMEM;
+        goto fail;
+    }
     int32_t *frames = NULL;
     if (!restricted && details && level > 0 &&
         !(frames = wss_alloc_large(9 * (size_t)sr->nv[level] * sizeof(int32_t)))) {
@@ -76,7 +86,7 @@ int wss_reconstruct(const WssCoded *c, int level, int details, WssSemiRegular **
                 if (c->face_detail_levels)
                     for (int32_t t = 0; t < c->nbf; t++)
                         mask[t] = c->face_detail_levels[t] >= j + 1;
-                rc = wss_add_details_sparse(sr, j + 1, c->coeff[j + 1], c->quant_step, mask);
+                rc = wss_add_details_sparse(sr, j + 1, c->coeff[j + 1], c->quant_step, mask, scratch);
             } else {
                 rc = wss_frames_where(sr, j + 1, frames, c->coeff[j + 1]);
                 if (!rc)
@@ -85,6 +95,7 @@ int wss_reconstruct(const WssCoded *c, int level, int details, WssSemiRegular **
         }
     }
     free(frames);
+    free(scratch);
     free(mask);
     if (rc)
         goto fail;

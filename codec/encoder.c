@@ -38,7 +38,7 @@
 
 /* Re-encodes with a base floor at the output's flipped triangles (SPEC
  * section 9, encode_floored): at most this many. */
-#define WSS_DEFAULT_TIP_ROUNDS 2
+#define WSS_DEFAULT_TIP_ROUNDS 3
 
 void wss_encode_default_settings(WssEncodeSettings *s)
 {
@@ -301,11 +301,13 @@ static void to_world(const WssLattice *lat, const int32_t *q, double *p, int64_t
  * TIP_GROWTH each round. Only a few flipped triangles are taken this way
  * (beyond TIP_MAX_FLIPS the cause is not a few tips), never after a work
  * cap stopped a repair (the re-encodes would cost as much again); a
- * round's output is kept only when it has fewer flipped triangles, and the
- * first such round is the last. */
+ * round's output is kept only when it has fewer flipped triangles than the
+ * best so far, and after such a round more follow only within
+ * TIP_FACE_BUDGET (encode_floored). */
 #define TIP_MAX_FLIPS 64
 #define TIP_RADIUS (1.0 / 128.0)
 #define TIP_GROWTH 2.0
+#define TIP_FACE_BUDGET 32768
 
 /* What one encode leaves for the tip floor: the output's flipped
  * triangles (wss_remesh_count_flips on the finest level's reconstruction,
@@ -585,6 +587,44 @@ static int encode_once(const WssMesh *in, const WssEncodeSettings *s, const uint
             if (capped)
                 break;
         }
+        /* The finest level's last repair (remesh_unflip.c): only where
+         * flipped triangles are left, so outputs without any are unchanged. */
+        if (j == L - 1 && last_flips > 0 && !capped) {
+            /* The tip floor marks the check's flipped triangles as well as
+             * what the repair leaves: the repair may fix a triangle at a tip
+             * by moving the pleat beside it. */
+            if (tips && tips->near && last_flips <= TIP_MAX_FLIPS) {
+                const int64_t ntri = sr->nf[L];
+                int32_t *tri = malloc(3 * (size_t)ntri * sizeof *tri);
+                uint8_t *flag = malloc((size_t)ntri);
+                if (!tri || !flag) {
+                    free(tri), free(flag);
+                    FAIL(WSS_ERR_NOMEM, "out of memory");
+                }
+                wss_sr_triangles(sr, L, tri);
+                if (wss_remesh_count_flips(surf, tri, ntri, rec, flag) <= TIP_MAX_FLIPS)
+                    mark_near(in, surf, tri, flag, ntri, rec, tips->radius * wss_surface_diag(surf), tips->near);
+                free(tri), free(flag);
+            }
+            memset(moved, 0, (size_t)nv);
+            int64_t left = 0;
+            const int64_t n = wss_remesh_unflip_last(surf, sr, j + 1, rec, quantise_vertex, &qc, target, face,
+                                                     moved, &left);
+            if (n < 0)
+                FAIL((int)n, "checking level %d failed: %s", j + 1, wss_strerror((int)n));
+            if (n > 0) {
+                for (int64_t v = first; v < nv; v++)
+                    if (moved[v])
+                        analyse(frames + 9 * v, target + 3 * v, pred + 3 * v, unit, qs, c + 3 * v);
+                memcpy(sr->pos[j + 1], predq, 3 * (size_t)nv * sizeof *predq);
+                wss_apply_details(sr, j + 1, frames, c, out->quant_step);
+                to_world(lat, sr->pos[j + 1], rec, nv);
+                last_known = 0;
+            }
+            if (s->verbose)
+                fprintf(stderr, "encode: level %d: last repair: %lld flipped -> %lld, %lld moved\n", j + 1,
+                        (long long)last_flips, (long long)left, (long long)n);
+        }
         if (tips && (capped || rs.repair_capped))
             tips->capped = 1;
         const int64_t work2 = wss_surface_work(surf);
@@ -716,11 +756,15 @@ static int encode_floored(const WssMesh *in, const WssEncodeSettings *s, WssCode
         *out = alt;
         *st = st2;
         best = t2.flipped;
-        /* The first round that reduces the flips ends the floor: each round
-         * costs a whole encode (ChineseDragon-10kv: about 3 s CPU each at
-         * level 4, 7 -> 5 -> 4 flipped with a second round), and the rounds
-         * after a reduction gained little on the test meshes. */
-        break;
+        /* Each round costs a whole encode, the decimation of the input
+         * first (ChineseDragon-10kv, 19,994 faces: about 3 s CPU each at
+         * level 4, 7 -> 5 -> 4 flipped with a second round): after a round
+         * that reduces the flips, more follow only while the encodes so far
+         * and the next have decimated at most TIP_FACE_BUDGET input faces
+         * (bones, 4,204 faces: up to seven encodes; the dragon: the first
+         * reduction ends the floor). */
+        if ((int64_t)(r + 3) * in->nf > TIP_FACE_BUDGET)
+            break;
     }
     st->seconds = secs, st->cpu_seconds = cpu;
     free(keep);

@@ -937,6 +937,175 @@ done:
     return rc;
 }
 
+/* ------------------------------------------------------ the last level
+ *
+ * What the check leaves at the finest level are triangles that straddle the
+ * two sheets of a thin part (a bone's blade, a knife-edge rim): corners on
+ * original faces whose normals are nearly opposite, within a fraction of
+ * an original edge of each other, so that a plain closest point or a
+ * relaxation step sends a vertex to the wrong sheet. At the finest level a
+ * vertex's detail moves that vertex alone (no finer level is predicted from
+ * it), so each corner of such a triangle may be re-placed on the sheet of
+ * one of its ring neighbours: the closest point, on the faces facing that
+ * neighbour's original normal, of the vertex itself, of points a quarter,
+ * half and three quarters of the way to the neighbour, and of the ring's
+ * centroid, within SURFACE_REACH mean ring edges; the best by the flips
+ * around it is kept, as in greedy_vertex. */
+#define LAST_PASSES 6
+#define LAST_SPLITS 4
+
+static int sheet_vertex(Work *w, int32_t v)
+{
+    int32_t nb[2 * WSS_MAX_VALENCE + 8];
+    int n = 0;
+    double ring[3] = {0, 0, 0};
+    for (int32_t q = w->off[v]; q < w->off[v + 1]; q++) {
+        const int32_t *t = w->tri + 3 * (int64_t)w->vt[q];
+        for (int k = 0; k < 3; k++) {
+            bool dup = t[k] == v;
+            for (int i = 0; i < n && !dup; i++)
+                dup = nb[i] == t[k];
+            if (!dup && n < (int)(sizeof nb / sizeof nb[0]))
+                nb[n++] = t[k];
+        }
+    }
+    if (!n)
+        return 0;
+    for (int i = 0; i < n; i++)
+        for (int d = 0; d < 3; d++)
+            ring[d] += w->p[3 * (int64_t)nb[i] + d] / n;
+    const double sreach2 = SURFACE_REACH * SURFACE_REACH * edge2(w, v, 1);
+    Saved home, keep;
+    save_vertex(w, v, &home);
+    keep = home;
+    Score best = local_flips(w, &v, 1);
+    bool moved = false;
+    /* Sheets: v's own and each neighbour's original normal. */
+    for (int i = -1; i < n && best.flips > 0; i++) {
+        const int32_t u = i < 0 ? v : nb[i];
+        const double *nu = w->fn + 3 * (int64_t)(i < 0 ? home.f : w->pf[u]);
+        if (!(dot3(nu, nu) > 0.0))
+            continue;
+        WssSurfaceFilter flt = {nu, PROJECT_MIN_DOT, NULL, 0, NULL, 0};
+        for (int c = 0; c <= LAST_SPLITS && best.flips > 0; c++) {
+            double q[3];
+            if (c == LAST_SPLITS) {
+                memcpy(q, ring, sizeof q);
+            } else {
+                if (i < 0 && c > 0)
+                    continue;
+                const double lam = (double)c / LAST_SPLITS;
+                for (int d = 0; d < 3; d++)
+                    q[d] = home.t[d] + lam * (w->p[3 * (int64_t)u + d] - home.t[d]);
+            }
+            WssSurfaceHit h;
+            if (wss_surface_closest(w->s, q, sqrt(sreach2), &flt, &h) != 1 || dist2(h.p, home.t) > sreach2)
+                continue;
+            put(w, v, h.p, h.face);
+            const Score sc = local_flips(w, &v, 1);
+            if (better(sc, best))
+                best = sc, save_vertex(w, v, &keep), moved = true;
+        }
+    }
+    restore_vertex(w, v, &keep);
+    return moved;
+}
+
+int64_t wss_remesh_unflip_last(const WssSurface *s, const WssSemiRegular *sr, int level, const double *pos,
+                               WssRemeshQuantise quant, void *qctx, double *target, int32_t *face,
+                               uint8_t *moved, int64_t *flips)
+{
+    if (!s || !sr || level < 1 || level > sr->levels || !pos || !target || !face || !moved)
+        return WSS_ERR_INVAL;
+    const int32_t nv = sr->nv[level];
+    const int64_t ntri = sr->nf[level];
+    Work w = {s, wss_surface_normals(s), NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, quant, qctx};
+    int32_t *tri = malloc(3 * (size_t)ntri * sizeof(int32_t));
+    uint8_t *flag = malloc((size_t)ntri);
+    int64_t rc = WSS_ERR_NOMEM;
+    if (!tri || !flag)
+        goto done;
+    wss_sr_triangles(sr, level, tri);
+    w.tri = tri;
+    int64_t nflip = wss_remesh_count_flips(s, tri, ntri, pos, flag);
+    const int64_t nflip0 = nflip;
+    rc = 0;
+    if (nflip == 0)
+        goto done;
+    rc = WSS_ERR_NOMEM;
+    if (!(w.off = calloc((size_t)nv + 1, sizeof(int32_t))) ||
+        !(w.vt = malloc(3 * (size_t)ntri * sizeof(int32_t))) ||
+        !(w.t = malloc(3 * (size_t)nv * sizeof(double))) || !(w.p = malloc(3 * (size_t)nv * sizeof(double))) ||
+        !(w.pf = malloc((size_t)nv * sizeof(int32_t))) || !(w.vmark = calloc((size_t)nv, 1)) ||
+        !(w.tmark = calloc((size_t)ntri, 1)))
+        goto done;
+    for (int64_t i = 0; i < 3 * ntri; i++)
+        w.off[tri[i] + 1]++;
+    for (int32_t v = 0; v < nv; v++)
+        w.off[v + 1] += w.off[v];
+    {
+        int32_t *fill = malloc((size_t)nv * sizeof(int32_t));
+        if (!fill)
+            goto done;
+        memcpy(fill, w.off, (size_t)nv * sizeof(int32_t));
+        for (int64_t i = 0; i < 3 * ntri; i++)
+            w.vt[fill[tri[i]]++] = (int32_t)(i / 3);
+        free(fill);
+    }
+    memcpy(w.t, target, 3 * (size_t)nv * sizeof(double));
+    memcpy(w.p, pos, 3 * (size_t)nv * sizeof(double));
+    memcpy(w.pf, face, (size_t)nv * sizeof(int32_t));
+    rc = 0;
+    for (int pass = 0; pass < LAST_PASSES && nflip > 0; pass++) {
+        bool any = false;
+        for (int64_t t = 0; t < ntri; t++) {
+            if (!flag[t] || !flipped(s, w.fn, w.p, tri + 3 * t))
+                continue;
+            for (int k = 0; k < 3; k++) {
+                const int32_t v = tri[3 * t + k];
+                if (!on_border(&w, v) && sheet_vertex(&w, v)) {
+                    any = true;
+                    for (int32_t q = w.off[v]; q < w.off[v + 1]; q++)
+                        flag[w.vt[q]] = 1; /* looked at again next pass */
+                }
+            }
+        }
+        if (!any)
+            break;
+        nflip = 0;
+        for (int64_t t = 0; t < ntri; t++)
+            if (flag[t])
+                nflip += flag[t] = flipped(s, w.fn, w.p, tri + 3 * t);
+    }
+    /* Kept only when the level's count falls: a move that only turns a
+     * flipped triangle less far away also moves it, and the tip floor's
+     * marks (encoder.c) would then miss the tip. */
+    for (int32_t v = 0; v < nv && nflip < nflip0; v++) {
+        const double *tv = w.t + 3 * (int64_t)v;
+        if (dist2(tv, target + 3 * (int64_t)v) > 0.0 || w.pf[v] != face[v]) {
+            memcpy(target + 3 * (int64_t)v, tv, 3 * sizeof(double));
+            face[v] = w.pf[v];
+            rc += !moved[v];
+            moved[v] = 1;
+        }
+    }
+    if (nflip >= nflip0)
+        nflip = nflip0;
+done:
+    if (flips)
+        *flips = rc < 0 ? -1 : nflip;
+    free(tri);
+    free(flag);
+    free(w.off);
+    free(w.vt);
+    free(w.t);
+    free(w.p);
+    free(w.pf);
+    free(w.vmark);
+    free(w.tmark);
+    return rc;
+}
+
 #else /* !WSS_HAVE_EMBREE */
 
 int64_t wss_remesh_count_flips(const WssSurface *s, const int32_t *tri, int64_t ntri, const double *pos,
@@ -956,6 +1125,16 @@ int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int lev
         *flips = 0;
     if (capped)
         *capped = 0;
+    return WSS_ERR_UNSUPPORTED;
+}
+
+int64_t wss_remesh_unflip_last(const WssSurface *s, const WssSemiRegular *sr, int level, const double *pos,
+                               WssRemeshQuantise quant, void *qctx, double *target, int32_t *face,
+                               uint8_t *moved, int64_t *flips)
+{
+    (void)s, (void)sr, (void)level, (void)pos, (void)quant, (void)qctx, (void)target, (void)face, (void)moved;
+    if (flips)
+        *flips = 0;
     return WSS_ERR_UNSUPPORTED;
 }
 

@@ -327,7 +327,7 @@ typedef struct WssEncodeSettings {
                             the encoding time); default 0 */
     int tip_rounds;      /* re-encodes at most this many times with the original vertices
                             near the output's flipped triangles kept in the base (thin
-                            parts' tips, SPEC section 9); 0: never; default 2 */
+                            parts' tips, SPEC section 9); 0: never; default 3 */
     int verbose;         /* progress lines on stderr; default 0 */
 } WssEncodeSettings;
 

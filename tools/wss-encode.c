@@ -46,7 +46,7 @@ static void usage(void)
            "                  default rule puts them, -16 to 16 (default 0)\n"
            "  --tip-rounds N  where the output still has flipped triangles (1 to 64, tips of\n"
            "                  thin parts), encode again up to N times with the original\n"
-           "                  vertices near them kept in the base, 0 to 8 (default 2; 0: never)\n"
+           "                  vertices near them kept in the base, 0 to 8 (default 3; 0: never)\n"
            "  --no-border     one precinct per region: no border precincts (SPEC 10.3), so\n"
            "                  a region decode takes whole neighbouring regions\n"
            "  --stream-version V  1 (default): embedded stream; 0: level by level\n"

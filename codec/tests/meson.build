@@ -14,6 +14,7 @@ codec_unit_tests = {
   'metric': files('test_metric.c'),
   'encoder': files('test_encoder.c'),
   'tipfloor': files('test_tipfloor.c'),
+  'unflip_last': files('test_unflip_last.c'),
   'remesh': files('test_remesh.c'),
   'entropy': files('test_entropy.c'),
   'stream': files('test_stream.c'),

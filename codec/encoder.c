@@ -302,8 +302,8 @@ static void to_world(const WssLattice *lat, const int32_t *q, double *p, int64_t
  * (beyond TIP_MAX_FLIPS the cause is not a few tips), never after a work
  * cap stopped a repair (the re-encodes would cost as much again); a
  * round's output is kept only when it has fewer flipped triangles than the
- * best so far, and after such a round more follow only within
- * TIP_FACE_BUDGET (encode_floored). */
+ * best so far; rounds after the first run only within TIP_FACE_BUDGET
+ * (encode_floored). */
 #define TIP_MAX_FLIPS 64
 #define TIP_RADIUS (1.0 / 128.0)
 #define TIP_GROWTH 2.0
@@ -709,6 +709,14 @@ static int encode_floored(const WssMesh *in, const WssEncodeSettings *s, WssCode
     const int32_t base0 = st->base_faces;
     int32_t last_kept = 0;
     for (int r = 0; rc == 0 && r < rounds && best > 0 && best <= TIP_MAX_FLIPS && !tips.capped; r++) {
+        /* Each round costs a whole encode, the decimation of the input
+         * first (ChineseDragon-10kv, 19,994 faces: about 3 s CPU each at
+         * level 4): the first round always runs, later ones only while the
+         * encodes so far and the next decimate at most TIP_FACE_BUDGET input
+         * faces in all (bones, 4,204 faces: up to seven encodes; the dragon
+         * and larger meshes: one round). */
+        if (r > 0 && (int64_t)(r + 2) * in->nf > TIP_FACE_BUDGET)
+            break;
         int32_t kept = 0;
         for (int32_t v = 0; v < in->nv; v++)
             kept += keep[v] != 0;
@@ -756,15 +764,6 @@ static int encode_floored(const WssMesh *in, const WssEncodeSettings *s, WssCode
         *out = alt;
         *st = st2;
         best = t2.flipped;
-        /* Each round costs a whole encode, the decimation of the input
-         * first (ChineseDragon-10kv, 19,994 faces: about 3 s CPU each at
-         * level 4, 7 -> 5 -> 4 flipped with a second round): after a round
-         * that reduces the flips, more follow only while the encodes so far
-         * and the next have decimated at most TIP_FACE_BUDGET input faces
-         * (bones, 4,204 faces: up to seven encodes; the dragon: the first
-         * reduction ends the floor). */
-        if ((int64_t)(r + 3) * in->nf > TIP_FACE_BUDGET)
-            break;
     }
     st->seconds = secs, st->cpu_seconds = cpu;
     free(keep);

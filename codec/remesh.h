@@ -97,12 +97,13 @@ int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int lev
 /* The finest level's last repair (nothing is predicted from it, so a move
  * changes one vertex alone): each corner of a flipped triangle left by the
  * check may move onto the sheet of one of its ring neighbours (closest
- * points on the original faces facing that neighbour's normal, within two
- * mean ring edges), kept when fewer triangles around it are flipped (or as
- * many, facing away less). Arguments as wss_remesh_unflip (every vertex but
- * the mesh boundary may move); *flips (may be NULL) gets the flipped
- * triangles left. Returns the number of vertices newly marked, or a
- * negative WSS_ERR_*. Deterministic. */
+ * points on the original faces facing that neighbour's normal, or on those
+ * faces' feature edges, within two mean ring edges), kept when fewer
+ * triangles around it are flipped (or as many, facing away less); the
+ * moves are written only when the level's count falls. Arguments as
+ * wss_remesh_unflip (every vertex but the mesh boundary may move); *flips
+ * (may be NULL) gets the flipped triangles left. Returns the number of
+ * vertices newly marked, or a negative WSS_ERR_*. Deterministic. */
 int64_t wss_remesh_unflip_last(const WssSurface *s, const WssSemiRegular *sr, int level, const double *pos,
                                WssRemeshQuantise quant, void *qctx, double *target, int32_t *face,
                                uint8_t *moved, int64_t *flips);

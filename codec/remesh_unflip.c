@@ -949,8 +949,10 @@ done:
  * one of its ring neighbours: the closest point, on the faces facing that
  * neighbour's original normal, of the vertex itself, of points a quarter,
  * half and three quarters of the way to the neighbour, and of the ring's
- * centroid, within SURFACE_REACH mean ring edges; the best by the flips
- * around it is kept, as in greedy_vertex. */
+ * centroid, and where that face has feature edges (a crease between two
+ * sheets at an angle) the nearest point of each, within SURFACE_REACH mean
+ * ring edges; the best by the flips around it is kept, as in
+ * greedy_vertex. */
 #define LAST_PASSES 6
 #define LAST_SPLITS 4
 
@@ -1002,9 +1004,25 @@ static int sheet_vertex(Work *w, int32_t v)
             if (wss_surface_closest(w->s, q, sqrt(sreach2), &flt, &h) != 1 || dist2(h.p, home.t) > sreach2)
                 continue;
             put(w, v, h.p, h.face);
-            const Score sc = local_flips(w, &v, 1);
+            Score sc = local_flips(w, &v, 1);
             if (better(sc, best))
                 best = sc, save_vertex(w, v, &keep), moved = true;
+            /* On a crease (two sheets at an angle): the point of the
+             * face's feature edges nearest q, so that the ring's triangles
+             * fold along the crease instead of across it. */
+            const unsigned fe = wss_surface_feature_edges(w->s, h.face);
+            for (int k = 0; k < 3 && best.flips > 0; k++) {
+                double e[3];
+                if (!(fe & (1u << k)))
+                    continue;
+                wss_surface_edge_closest(w->s, h.face, k, q, e);
+                if (dist2(e, home.t) > sreach2)
+                    continue;
+                put(w, v, e, h.face);
+                sc = local_flips(w, &v, 1);
+                if (better(sc, best))
+                    best = sc, save_vertex(w, v, &keep), moved = true;
+            }
         }
     }
     restore_vertex(w, v, &keep);

@@ -7,6 +7,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#if defined(__SSE2__) && defined(__x86_64__)
+#include <emmintrin.h>
+#endif
 
 #include "wss_control.h"
 
@@ -218,14 +221,29 @@ static inline unsigned clip_code(const float q[4])
            (unsigned)(q[2] < -q[3]) << 4 | (unsigned)(q[2] > q[3]) << 5;
 }
 
+/* (int32_t)lrintf(x) without the library call (two per vertex transformed):
+ * glibc's lrintf on x86-64 is the one instruction cvtss2si to a 64-bit
+ * register in the current rounding mode, so this is the same value for every
+ * x, out of range and NaN included (not the renderer's 32-bit conversion,
+ * which differs beyond 2^31: corners far outside the image are rounded here
+ * too). */
+static inline int32_t round_lrintf(float x)
+{
+#if defined(__SSE2__) && defined(__x86_64__)
+    return (int32_t)_mm_cvtss_si64(_mm_set_ss(x));
+#else
+    return (int32_t)lrintf(x);
+#endif
+}
+
 /* Sub-pixel screen position, as the renderer's viewport mapping rounds it. */
 static inline void to_screen(const View *v, const float q[4], int32_t xy[2])
 {
     float iw = 1.0f / q[3];
     float sx = (q[0] * iw + 1.0f) * (0.5f * (float)v->W);
     float sy = (1.0f - q[1] * iw) * (0.5f * (float)v->H);
-    xy[0] = (int32_t)lrintf(sx * (float)SUBPIX);
-    xy[1] = (int32_t)lrintf(sy * (float)SUBPIX);
+    xy[0] = round_lrintf(sx * (float)SUBPIX);
+    xy[1] = round_lrintf(sy * (float)SUBPIX);
 }
 
 /* Vertex p to clip space (q), its clip code with the behind-the-eye bit
@@ -1126,7 +1144,12 @@ int wss_estimate(WssEstimator *e, WssEstimatorKind kind, const WssEstimateObject
             if ((uint32_t)t[0] >= (uint32_t)o->nv || (uint32_t)t[1] >= (uint32_t)o->nv ||
                 (uint32_t)t[2] >= (uint32_t)o->nv)
                 continue;
-            if (near) { /* elsewhere nothing more is read per triangle */
+            /* elsewhere nothing more is read per triangle; nor where the
+             * surface is measured to lie on its base triangle (a flat
+             * interior: near_children's first test refuses it whatever the
+             * edge, which is never negative or NaN), whose edge length is a
+             * square root per triangle over a whole floor */
+            if (near && !(o->tri_offset && o->tri_offset[2 * f] <= 0.0f)) {
                 double edge = longest_edge(o->pos, t);
                 double delta = o->tri_offset ? o->tri_offset[2 * f] : NEAR_MARGIN_EDGES * edge;
                 double normal = o->tri_offset ? o->tri_offset[2 * f + 1] : delta;

@@ -200,6 +200,32 @@ static int estimate_level(Player *pl, int i, int j, WssWorkload *w)
     return wss_estimate(pl->est, pl->kind, &eo, &pl->cam, &pl->objset[i], w);
 }
 
+/* A hint to the processor: bring in object i's base mesh (positions and
+ * triangles, the lines the base estimator reads; nothing where the compiler
+ * has no prefetch). The frame's drawing has evicted them, and asked for while
+ * the object before is estimated they arrive with its arithmetic instead of
+ * one miss after another in the object's own transform. */
+static void prefetch_base(const Player *pl, int i)
+{
+#if defined(__GNUC__) || defined(__clang__)
+    if (i >= pl->sc->nobj || pl->kind == WSS_EST_EXACT)
+        return;
+    const PlayLevel *b = &pl->obj[i].lv[0];
+    const char *p[2] = { (const char *)b->pos, (const char *)b->tri };
+    const size_t n[2] = { (size_t)b->m.nv * 3 * sizeof *b->pos,
+                          (size_t)b->m.nf * 3 * sizeof *b->tri };
+    for (int k = 0; k < 2; k++) {
+        if (!p[k] || !n[k])
+            continue;
+        for (size_t off = 0; off < n[k]; off += 64)
+            __builtin_prefetch(p[k] + off);
+        __builtin_prefetch(p[k] + n[k] - 1);
+    }
+#else
+    (void)pl, (void)i;
+#endif
+}
+
 /* The controller's option list of object i: one option per level, estimated
  * before drawing (WssOptionsFn). The base-mesh and bounds estimators run once,
  * at the top level, and the other levels follow from it (derive_level), unless
@@ -216,6 +242,12 @@ static int object_options(void *user, int i, WssOption *opt, int max)
      * drawing evicted them, and the estimate below hides their misses */
     if (pl->adapt_on)
         play_adapt_prefetch(&pl->ad[i]);
+    /* the next object drawn (the controller asks in order) */
+    for (int k = i + 1; k < pl->sc->nobj; k++)
+        if (pl->present[k]) {
+            prefetch_base(pl, k);
+            break;
+        }
     int rc = estimate_level(pl, i, n - 1, &work[n - 1]);
     /* the top level counted on its own mesh near the near plane (the base
      * mesh is not the surface drawn there): so is every level, since
@@ -322,6 +354,12 @@ static void frame_setup(Player *pl, int f)
         if (pl->view && pl->view_needed)
             play_adapt_view(&pl->cam, pl->model[i], &pl->view[i]);
     }
+    /* the first object's base mesh (object_options asks for the others') */
+    for (int i = 0; i < sc->nobj; i++)
+        if (pl->present[i]) {
+            prefetch_base(pl, i);
+            break;
+        }
 }
 
 /* Draws the frame with the chosen meshes; returns its wall time and, in

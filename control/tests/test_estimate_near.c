@@ -193,8 +193,90 @@ static void run(const ScObject *o, int az_step, int *plain_missed, int *cases)
     wss_render_close(r);
 }
 
+/* A flat surface over its base mesh (a disk's interior: offsets 0) skips the
+ * near-plane test without its per-triangle edge length: its estimate must be
+ * the one the test gives a surface a hair off its base triangles (1e-6 of an
+ * edge, which the test refuses as flat all the same), to the last bit, in
+ * every view of a sweep through the near plane. */
+static void flat_skip(void)
+{
+    ScObject o;
+    if (sc_object_shape(WSS_SHAPE_DISK, 200, 2, &o)) {
+        fprintf(stderr, "cannot make the disk\n");
+        exit(1);
+    }
+    const int L = 2;
+    int32_t nf = o.lv[0].m.nf;
+    float *zero = calloc((size_t)nf * 2, sizeof *zero), *hair = malloc((size_t)nf * 2 * sizeof *hair);
+    if (!zero || !hair)
+        exit(1);
+    for (int32_t f = 0; f < nf; f++) {
+        double e2 = 0;
+        for (int j = 0; j < 3; j++) {
+            const float *a = o.lv[0].pos + 3 * o.lv[0].tri[3 * f + j];
+            const float *b = o.lv[0].pos + 3 * o.lv[0].tri[3 * f + (j + 1) % 3];
+            double d2 = 0;
+            for (int k = 0; k < 3; k++)
+                d2 += ((double)a[k] - b[k]) * ((double)a[k] - b[k]);
+            e2 = d2 > e2 ? d2 : e2;
+        }
+        hair[2 * f] = hair[2 * f + 1] = (float)(1e-6 * sqrt(e2));
+    }
+    WssRenderSettings s;
+    wss_render_default_settings(&s);
+    WssEstimator *est = NULL;
+    if (wss_estimator_open(&est))
+        exit(1);
+    int near_views = 0, drawn = 0;
+    for (int prof = 0; prof < 2; prof++) {
+        s.profile = prof ? WSS_PROFILE_MOBILE : WSS_PROFILE_DESKTOP;
+        for (int az = 0; az < 360; az += 30)
+            for (int di = 0; di <= 15; di++) {
+                WssCamera cam;
+                /* seen from either side at a slant (the floor of a room), moved
+                 * through the near plane */
+                wss_camera_view(o.lo, o.hi, az, az % 60 ? 40 : -40, 1.0, s.width, s.height, &cam);
+                float model[16] = { 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1 };
+                double diag = 0, dist = 0.85 + 0.02 * di;
+                for (int k = 0; k < 3; k++)
+                    diag += (o.hi[k] - o.lo[k]) * (o.hi[k] - o.lo[k]);
+                diag = sqrt(diag);
+                for (int k = 0; k < 3; k++)
+                    model[12 + k] = (float)(dist * diag * cam.view[k * 4 + 2]);
+                WssEstimateObject eo;
+                sc_estimate_object(&o, 0, L, model, WSS_MODE_SMOOTH, &eo);
+                eo.draw_pos = o.lv[L].pos, eo.draw_tri = o.lv[L].tri;
+                near_views += wss_estimate_near_plane(&eo, &cam, &s);
+                WssWorkload wz, wh;
+                eo.tri_offset = zero;
+                if (wss_estimate(est, WSS_EST_BASE, &eo, &cam, &s, &wz))
+                    exit(1);
+                eo.tri_offset = hair;
+                if (wss_estimate(est, WSS_EST_BASE, &eo, &cam, &s, &wh))
+                    exit(1);
+                drawn += !wz.rejected && wz.P > 0;
+                if (memcmp(&wz, &wh, sizeof wz) != 0) {
+                    fprintf(stderr, "FAIL disk %s az %d dist %.2f: the flat skip changed the "
+                                    "estimate (P %.17g against %.17g)\n",
+                            prof ? "mobile" : "desktop", az, dist, wz.P, wh.P);
+                    failures++;
+                }
+            }
+    }
+    printf("disk: flat offsets, %d views across the near plane, %d drawing\n", near_views, drawn);
+    if (near_views < 20 || drawn < 20) {
+        fprintf(stderr, "FAIL: the flat sweep does not reach the near plane (%d views, %d "
+                        "drawing)\n", near_views, drawn);
+        failures++;
+    }
+    free(zero), free(hair);
+    wss_estimator_close(est);
+    sc_object_free(&o);
+}
+
 int main(void)
 {
+    flat_skip();
     /* Not the genus-3 slab: seen edge-on, its base mesh misses S by half
      * wherever the camera is (the extrapolation's own error, which
      * test_estimate bounds), so it would not test the near plane. */

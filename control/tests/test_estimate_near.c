@@ -207,7 +207,8 @@ static void flat_skip(void)
     }
     const int L = 2;
     int32_t nf = o.lv[0].m.nf;
-    float *zero = calloc((size_t)nf * 2, sizeof *zero), *hair = malloc((size_t)nf * 2 * sizeof *hair);
+    float *zero = calloc((size_t)nf * 2, sizeof *zero);
+    float *hair = malloc((size_t)nf * 2 * sizeof *hair);
     if (!zero || !hair)
         exit(1);
     for (int32_t f = 0; f < nf; f++) {

@@ -191,68 +191,117 @@ int wss_v1_layout_levels(const WssSemiRegular *sr, int levels, int stream_levels
                 lo->owner[g[L]] = fr;
     }
     const int32_t np = lo->nprec;
-    for (int j = 1; j <= levels; j++) {
+    /* parent_in_cell by the point's place in its level-(j-2) cell, (v & 3) * 4
+     * + (u & 3): the parent's offset in level-(j-1) units from the cell's
+     * corner, ((u & ~3) + pa) / 2 = (u >> 2) * 2 + pa / 2. */
+    int8_t cell_pa[16], cell_pb[16];
+    for (int c = 0; c < 16; c++) {
+        int pa = 0, pb = 0;
+        if ((c | c >> 2) & 1)
+            parent_in_cell(c & 3, c >> 2, &pa, &pb);
+        cell_pa[c] = (int8_t)(pa / 2), cell_pb[c] = (int8_t)(pb / 2);
+    }
+    /* One counter array for every level's lists (np + 1 entries). */
+    int32_t *fill = malloc((size_t)np * sizeof(int32_t) + sizeof(int32_t));
+    if (!fill)
+        return WSS_ERR_NOMEM;
+    int rc = 0;
+    for (int j = 1; j <= levels && !rc; j++) {
         const int32_t nvj = sr->nv[j];
         if (parts == 2) {
-            if (!(lo->border[j] = calloc((size_t)nvj, 1)))
-                return WSS_ERR_NOMEM;
+            if (!(lo->border[j] = calloc((size_t)nvj, 1))) {
+                rc = WSS_ERR_NOMEM;
+                break;
+            }
             if (j >= wss_v1_border_level(stream_levels))
                 border_vertices(sr, lo->face_region, j, wss_v1_border_width(j, stream_levels),
                                 nvj, lo->border[j]);
         }
         lo->reg_off[j] = calloc((size_t)np + 1, sizeof(int32_t));
         lo->reg_ids[j] = malloc((size_t)nvj * sizeof(int32_t));
-        if (!lo->reg_off[j] || !lo->reg_ids[j])
-            return WSS_ERR_NOMEM;
-        for (int32_t v = 0; v < nvj; v++)
-            lo->reg_off[j][wss_v1_precinct(lo, j, v) + 1]++;
+        lo->parent[j] = malloc((size_t)nvj * sizeof(int32_t));
+        if (!lo->reg_off[j] || !lo->reg_ids[j] || !lo->parent[j]) {
+            rc = WSS_ERR_NOMEM;
+            break;
+        }
+        /* The precincts' lists by a count and a fill over the vertices; the
+         * precinct of v is the owner's region and, with two parts, the
+         * border flag (wss_v1_precinct, with the test on parts taken out). */
+        int32_t *off = lo->reg_off[j];
+        const int32_t *own = lo->owner;
+        const uint8_t *bj = lo->border[j];
+        if (parts == 1) {
+            for (int32_t v = 0; v < nvj; v++)
+                off[own[v] + 1]++;
+        } else {
+            for (int32_t v = 0; v < nvj; v++)
+                off[2 * own[v] + bj[v] + 1]++;
+        }
         for (int32_t r = 0; r < np; r++)
-            lo->reg_off[j][r + 1] += lo->reg_off[j][r];
-        int32_t *fill = malloc((size_t)np * sizeof(int32_t));
-        if (!fill)
-            return WSS_ERR_NOMEM;
-        memcpy(fill, lo->reg_off[j], (size_t)np * sizeof(int32_t));
-        for (int32_t v = 0; v < nvj; v++)
-            lo->reg_ids[j][fill[wss_v1_precinct(lo, j, v)]++] = v;
-        free(fill);
+            off[r + 1] += off[r];
+        memcpy(fill, off, (size_t)np * sizeof(int32_t));
+        int32_t *ids = lo->reg_ids[j];
+        if (parts == 1) {
+            for (int32_t v = 0; v < nvj; v++)
+                ids[fill[own[v]]++] = v;
+        } else {
+            for (int32_t v = 0; v < nvj; v++)
+                ids[fill[2 * own[v] + bj[v]]++] = v;
+        }
         /* Parents: an even vertex's is itself at the level before (details of
          * a vertex at later levels hang below the node where it was born); a
          * vertex born at level 1 (a base edge's midpoint) and a base vertex
-         * at level 1 are roots. */
-        if (!(lo->parent[j] = malloc((size_t)nvj * sizeof(int32_t))))
-            return WSS_ERR_NOMEM;
+         * at level 1 are roots. A parent in another precinct counts as none
+         * (SPEC 10.4): the precincts of an even vertex at levels j - 1 and j
+         * share the owner and differ only by the border flag. -2 marks an odd
+         * vertex not reached yet (one on a base edge is reached from each of
+         * its faces and takes its parent from the first, as in id order of
+         * the faces). */
         int32_t *par = lo->parent[j];
-        for (int32_t v = 0; v < nvj; v++)
-            par[v] = j >= 2 && v < sr->nv[j - 1] ? v : -1;
-        if (j >= 2) {
-            const int64_t nj = (int64_t)1 << j;
-            const int sh = tp->finest - j;
-            const int64_t nf = (int64_t)1 << tp->finest;
-            for (int32_t t = 0; t < sr->nbf; t++)
-                for (int64_t v = 0; v <= nj; v++) {
-                    /* Row v of the face's block (wss_sr_id, one lookup per row). */
-                    const int32_t *row =
-                        tp->grid + t * tp->grid_size + wss_grid_index(nf, 0, v << sh);
-                    for (int64_t u = 0; u + v <= nj; u++) {
-                        if (!((u | v) & 1))
-                            continue;
-                        const int32_t id = row[u << sh];
-                        if (par[id] >= 0)
-                            continue;
-                        int pa, pb;
-                        parent_in_cell((int)(u & 3), (int)(v & 3), &pa, &pb);
-                        par[id] = wss_sr_id(sr, j - 1, t, ((u & ~INT64_C(3)) + pa) / 2,
-                                            ((v & ~INT64_C(3)) + pb) / 2);
-                    }
-                }
-            /* A parent in another precinct counts as none (SPEC 10.4). */
+        if (j == 1) {
             for (int32_t v = 0; v < nvj; v++)
-                if (par[v] >= 0 &&
-                    wss_v1_precinct(lo, j - 1, par[v]) != wss_v1_precinct(lo, j, v))
-                    par[v] = -1;
+                par[v] = -1;
+            continue;
+        }
+        const int32_t ne = sr->nv[j - 1];
+        const uint8_t *bp = lo->border[j - 1];
+        for (int32_t v = 0; v < ne; v++)
+            par[v] = parts == 1 || bp[v] == bj[v] ? v : -1;
+        for (int32_t v = ne; v < nvj; v++)
+            par[v] = -2;
+        const int64_t nj = (int64_t)1 << j;
+        const int sh = tp->finest - j;
+        const int64_t nf = (int64_t)1 << tp->finest;
+        for (int32_t t = 0; t < sr->nbf; t++) {
+            const int32_t *g = tp->grid + (int64_t)t * tp->grid_size;
+            for (int64_t v = 0; v <= nj; v++) {
+                /* Row v of the face's block (wss_sr_id, one lookup per row),
+                 * and the rows of level j - 1 its parents lie on: (v >> 2) * 2
+                 * + 0, 1 or 2, those inside the face. */
+                const int32_t *row = g + wss_grid_index(nf, 0, v << sh);
+                const int32_t *prow[3] = {NULL, NULL, NULL};
+                for (int i = 0; i < 3; i++) {
+                    const int64_t pv = (v >> 2) * 2 + i;
+                    if (pv <= nj / 2)
+                        prow[i] = g + wss_grid_index(nf, 0, pv << (sh + 1));
+                }
+                /* The odd points of the row: every one of an odd row, the
+                 * odd u of an even one. */
+                const int64_t du = (v & 1) ? 1 : 2;
+                for (int64_t u = (v & 1) ? 0 : 1; u + v <= nj; u += du) {
+                    const int32_t id = row[u << sh];
+                    if (par[id] != -2)
+                        continue;
+                    const int c = (int)((v & 3) * 4 + (u & 3));
+                    const int32_t pid =
+                        prow[cell_pb[c]][((u >> 2) * 2 + cell_pa[c]) << (sh + 1)];
+                    par[id] = own[pid] == own[id] && (parts == 1 || bp[pid] == bj[id]) ? pid : -1;
+                }
+            }
         }
     }
-    return 0;
+    free(fill);
+    return rc;
 }
 
 /* Runs the statements that follow (t, j) for every point (u, v) of face

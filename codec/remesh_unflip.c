@@ -108,6 +108,36 @@ typedef struct Work {
     void *qctx;
 } Work;
 
+/* The working copies of a level (targets, decoded positions, faces) and the
+ * triangles around each vertex, from w->tri; false when out of memory (the
+ * caller frees what was allocated). */
+static bool work_init(Work *w, int32_t nv, int64_t ntri, const double *target, const double *pos,
+                      const int32_t *face)
+{
+    if (!(w->off = calloc((size_t)nv + 1, sizeof(int32_t))) ||
+        !(w->vt = malloc(3 * (size_t)ntri * sizeof(int32_t))) ||
+        !(w->t = malloc(3 * (size_t)nv * sizeof(double))) || !(w->p = malloc(3 * (size_t)nv * sizeof(double))) ||
+        !(w->pf = malloc((size_t)nv * sizeof(int32_t))) || !(w->vmark = calloc((size_t)nv, 1)) ||
+        !(w->tmark = calloc((size_t)ntri, 1)))
+        return false;
+    const int32_t *tri = w->tri;
+    for (int64_t i = 0; i < 3 * ntri; i++)
+        w->off[tri[i] + 1]++;
+    for (int32_t v = 0; v < nv; v++)
+        w->off[v + 1] += w->off[v];
+    int32_t *fill = malloc((size_t)nv * sizeof(int32_t));
+    if (!fill)
+        return false;
+    memcpy(fill, w->off, (size_t)nv * sizeof(int32_t));
+    for (int64_t i = 0; i < 3 * ntri; i++)
+        w->vt[fill[tri[i]]++] = (int32_t)(i / 3);
+    free(fill);
+    memcpy(w->t, target, 3 * (size_t)nv * sizeof(double));
+    memcpy(w->p, pos, 3 * (size_t)nv * sizeof(double));
+    memcpy(w->pf, face, (size_t)nv * sizeof(int32_t));
+    return true;
+}
+
 /* Sets the working target of v, and its reconstruction. */
 static void put(Work *w, int32_t v, const double q[3], int32_t f)
 {
@@ -803,28 +833,8 @@ int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int lev
     if (nflip == 0)
         goto done;
     rc = WSS_ERR_NOMEM;
-    if (!(w.off = calloc((size_t)nv + 1, sizeof(int32_t))) ||
-        !(w.vt = malloc(3 * (size_t)ntri * sizeof(int32_t))) ||
-        !(w.t = malloc(3 * (size_t)nv * sizeof(double))) || !(w.p = malloc(3 * (size_t)nv * sizeof(double))) ||
-        !(w.pf = malloc((size_t)nv * sizeof(int32_t))) || !(w.vmark = calloc((size_t)nv, 1)) ||
-        !(w.tmark = calloc((size_t)ntri, 1)) || !(touch = calloc((size_t)nv, 1)))
+    if (!(touch = calloc((size_t)nv, 1)) || !work_init(&w, nv, ntri, target, pos, face))
         goto done;
-    for (int64_t i = 0; i < 3 * ntri; i++)
-        w.off[tri[i] + 1]++;
-    for (int32_t v = 0; v < nv; v++)
-        w.off[v + 1] += w.off[v];
-    {
-        int32_t *fill = malloc((size_t)nv * sizeof(int32_t));
-        if (!fill)
-            goto done;
-        memcpy(fill, w.off, (size_t)nv * sizeof(int32_t));
-        for (int64_t i = 0; i < 3 * ntri; i++)
-            w.vt[fill[tri[i]]++] = (int32_t)(i / 3);
-        free(fill);
-    }
-    memcpy(w.t, target, 3 * (size_t)nv * sizeof(double));
-    memcpy(w.p, pos, 3 * (size_t)nv * sizeof(double));
-    memcpy(w.pf, face, (size_t)nv * sizeof(int32_t));
     rc = 0;
     /* Iterations with growing regions; after each, only the triangles
      * around the vertices it moved are looked at again. */
@@ -1051,28 +1061,8 @@ int64_t wss_remesh_unflip_last(const WssSurface *s, const WssSemiRegular *sr, in
     if (nflip == 0)
         goto done;
     rc = WSS_ERR_NOMEM;
-    if (!(w.off = calloc((size_t)nv + 1, sizeof(int32_t))) ||
-        !(w.vt = malloc(3 * (size_t)ntri * sizeof(int32_t))) ||
-        !(w.t = malloc(3 * (size_t)nv * sizeof(double))) || !(w.p = malloc(3 * (size_t)nv * sizeof(double))) ||
-        !(w.pf = malloc((size_t)nv * sizeof(int32_t))) || !(w.vmark = calloc((size_t)nv, 1)) ||
-        !(w.tmark = calloc((size_t)ntri, 1)))
+    if (!work_init(&w, nv, ntri, target, pos, face))
         goto done;
-    for (int64_t i = 0; i < 3 * ntri; i++)
-        w.off[tri[i] + 1]++;
-    for (int32_t v = 0; v < nv; v++)
-        w.off[v + 1] += w.off[v];
-    {
-        int32_t *fill = malloc((size_t)nv * sizeof(int32_t));
-        if (!fill)
-            goto done;
-        memcpy(fill, w.off, (size_t)nv * sizeof(int32_t));
-        for (int64_t i = 0; i < 3 * ntri; i++)
-            w.vt[fill[tri[i]]++] = (int32_t)(i / 3);
-        free(fill);
-    }
-    memcpy(w.t, target, 3 * (size_t)nv * sizeof(double));
-    memcpy(w.p, pos, 3 * (size_t)nv * sizeof(double));
-    memcpy(w.pf, face, (size_t)nv * sizeof(int32_t));
     rc = 0;
     for (int pass = 0; pass < LAST_PASSES && nflip > 0; pass++) {
         bool any = false;

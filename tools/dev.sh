@@ -57,6 +57,7 @@ configure() {
     local name="$1"
     shift
     local dir="build/$name"
+    mkdir -p build # a fresh clone has none, and the logs go beside the build folders
     if [ ! -f "$dir/build.ninja" ]; then
         say "configuring $dir ($*)"
         meson setup "$dir" "$@" >"build/$name.setup.log" 2>&1 ||

@@ -138,6 +138,34 @@ static bool work_init(Work *w, int32_t nv, int64_t ntri, const double *target, c
     return true;
 }
 
+static void work_free(Work *w)
+{
+    free(w->off);
+    free(w->vt);
+    free(w->t);
+    free(w->p);
+    free(w->pf);
+    free(w->vmark);
+    free(w->tmark);
+}
+
+/* Writes the working targets and faces of vertices from..nv-1 that differ
+ * back to the caller's, marks them moved; the count newly marked. */
+static int64_t work_commit(const Work *w, int32_t from, int32_t nv, double *target, int32_t *face, uint8_t *moved)
+{
+    int64_t n = 0;
+    for (int32_t v = from; v < nv; v++) {
+        const double *tv = w->t + 3 * (int64_t)v;
+        if (dist2(tv, target + 3 * (int64_t)v) > 0.0 || w->pf[v] != face[v]) {
+            memcpy(target + 3 * (int64_t)v, tv, 3 * sizeof(double));
+            face[v] = w->pf[v];
+            n += !moved[v];
+            moved[v] = 1;
+        }
+    }
+    return n;
+}
+
 /* Sets the working target of v, and its reconstruction. */
 static void put(Work *w, int32_t v, const double q[3], int32_t f)
 {
@@ -924,26 +952,12 @@ int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int lev
 #undef OVER
     if (capped)
         *capped = over;
-    for (int32_t v = fixed_below; v < nv; v++) {
-        const double *tv = w.t + 3 * (int64_t)v;
-        if (dist2(tv, target + 3 * (int64_t)v) > 0.0 || w.pf[v] != face[v]) {
-            memcpy(target + 3 * (int64_t)v, tv, 3 * sizeof(double));
-            face[v] = w.pf[v];
-            rc += !moved[v];
-            moved[v] = 1;
-        }
-    }
+    rc += work_commit(&w, fixed_below, nv, target, face, moved);
 done:
     free(tri);
     free(flag);
     free(touch);
-    free(w.off);
-    free(w.vt);
-    free(w.t);
-    free(w.p);
-    free(w.pf);
-    free(w.vmark);
-    free(w.tmark);
+    work_free(&w);
     return rc;
 }
 
@@ -1088,15 +1102,8 @@ int64_t wss_remesh_unflip_last(const WssSurface *s, const WssSemiRegular *sr, in
     /* Kept only when the level's count falls: a move that only turns a
      * flipped triangle less far away also moves it, and the tip floor's
      * marks (encoder.c) would then miss the tip. */
-    for (int32_t v = 0; v < nv && nflip < nflip0; v++) {
-        const double *tv = w.t + 3 * (int64_t)v;
-        if (dist2(tv, target + 3 * (int64_t)v) > 0.0 || w.pf[v] != face[v]) {
-            memcpy(target + 3 * (int64_t)v, tv, 3 * sizeof(double));
-            face[v] = w.pf[v];
-            rc += !moved[v];
-            moved[v] = 1;
-        }
-    }
+    if (nflip < nflip0)
+        rc += work_commit(&w, 0, nv, target, face, moved);
     if (nflip >= nflip0)
         nflip = nflip0;
 done:
@@ -1104,13 +1111,7 @@ done:
         *flips = rc < 0 ? -1 : nflip;
     free(tri);
     free(flag);
-    free(w.off);
-    free(w.vt);
-    free(w.t);
-    free(w.p);
-    free(w.pf);
-    free(w.vmark);
-    free(w.tmark);
+    work_free(&w);
     return rc;
 }
 

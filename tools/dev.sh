@@ -16,7 +16,7 @@ packages=(
     meson ninja-build pkg-config gcc g++ clang
     libosd-dev libopenmesh-dev libdraco-dev draco libembree-dev
     libsdl2-dev libpng-dev libosmesa6-dev libmd-dev
-    python3 gnuplot-nox
+    python3 gnuplot-nox time
 )
 
 say() { printf '%s\n' "== $*" >&2; }

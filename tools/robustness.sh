@@ -2,27 +2,36 @@
 # Runs wss-encode (defaults) and wss-decode over every mesh of the test-mesh
 # folder, each under a time bound, and writes a Markdown table: every mesh
 # either encodes and decodes, or fails with one clear line saying why.
-#   bash tools/robustness.sh BUILD_DIR [OUT.md] [SECONDS]
+#   bash tools/robustness.sh BUILD_DIR [OUT.md] [CPU_SECONDS]
+# The bound is on the encoder's CPU time (ulimit -t), so that a core shared
+# with other work does not turn a slow encode into a false "hang"; a wall
+# bound of ten times as much still catches an encoder that blocks without
+# computing.
 set -uo pipefail
-build="${1:?usage: robustness.sh BUILD_DIR [OUT.md] [SECONDS]}"
+build="${1:?usage: robustness.sh BUILD_DIR [OUT.md] [CPU_SECONDS]}"
 out="${2:-/dev/stdout}"
-limit="${3:-120}"
+limit="${3:-60}"
+wall=$((limit * 10))
 dir="$(bash "$(dirname "$0")/fetch-meshes.sh")" || exit 1
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 enc="$build/tools/wss-encode" dec="$build/tools/wss-decode"
+command -v /usr/bin/time >/dev/null || { echo "robustness.sh: /usr/bin/time missing (Debian package time; tools/dev.sh deps)" >&2; exit 1; }
 ok=0 refused=0 crashed=0 timedout=0
 {
-    echo "| mesh | result | seconds | stream bytes | what it said |"
-    echo "|---|---|---|---|---|"
+    echo "| mesh | result | CPU s | wall s | stream bytes | what it said |"
+    echo "|---|---|---|---|---|---|"
     for f in "$dir"/*.off "$dir"/*.ply "$dir"/*.stl; do
         [ -e "$f" ] || continue
         name="$(basename "$f")"
-        start=$(date +%s%N)
-        timeout "$limit" "$enc" "$f" -o "$work/x.wss" >/dev/null 2>"$work/err"
+        # GNU time reports the encoder's own CPU time even when a bound kills it.
+        /usr/bin/time -f '%U %S %e' -o "$work/time" timeout "$wall" \
+            bash -c 'ulimit -t "$0"; exec "$@"' "$limit" "$enc" "$f" -o "$work/x.wss" \
+            >/dev/null 2>"$work/err"
         rc=$?
-        ms=$((($(date +%s%N) - start) / 1000000))
-        secs="$((ms / 1000)).$(((ms % 1000) / 100))"
+        read -r usr sys real < <(tail -n 1 "$work/time")
+        cpu=$(awk -v u="$usr" -v s="$sys" 'BEGIN { printf "%.1f", u + s }')
+        secs=$(awk -v r="$real" 'BEGIN { printf "%.1f", r }')
         said="$(grep -m 1 '^wss-encode:' "$work/err" | sed "s|$dir/||g; s|$work/||g; s/|/\\\\|/g")"
         bytes=""
         if [ $rc = 0 ]; then
@@ -36,8 +45,9 @@ ok=0 refused=0 crashed=0 timedout=0
                 crashed=$((crashed + 1))
             fi
             said="${said%% (*}"
-        elif [ $rc = 124 ]; then
-            result="TIME OUT (${limit} s)"
+        elif [ $rc = 124 ] || [ $rc = 152 ] || [ $rc = 137 ]; then
+            # 124: the wall bound; 152 (SIGXCPU) / 137 (SIGKILL): the CPU bound
+            result="TIME OUT (${limit} s CPU)"
             timedout=$((timedout + 1))
         elif [ $rc = 1 ]; then
             result="refused"
@@ -46,7 +56,7 @@ ok=0 refused=0 crashed=0 timedout=0
             result="CRASH (exit $rc)"
             crashed=$((crashed + 1))
         fi
-        echo "| $name | $result | $secs | $bytes | $said |"
+        echo "| $name | $result | $cpu | $secs | $bytes | $said |"
         rm -f "$work/x.wss" "$work/x.off"
     done
     echo

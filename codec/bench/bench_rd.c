@@ -10,7 +10,11 @@
  * symmetric RMS, Hausdorff, PSNR over the original's bounding-box diagonal:
  * wss_distance) and its decoding time (median of interleaved repeats: the
  * Draco library's DecodeMeshFromBuffer alone; ours wss_stream_read of the
- * prefix plus wss_reconstruct; no file I/O in either).
+ * prefix plus wss_reconstruct; no file I/O in either). Each budget is also
+ * decoded one and two levels below the finest level its bits reach
+ * (WssReadOptions.max_level: a decoder's parameter set is the pair of bytes
+ * and finest level), and the summary gives, beside the default decode's
+ * figures, the level that reaches each target PSNR fastest (rd_best_levels).
  *
  * Only the stream API is used (wss_stream_read on a prefix, wss_reconstruct,
  * wss_sr_to_mesh), so the harness measures any stream version that keeps it:
@@ -223,14 +227,23 @@ static size_t shortest_prefix(const uint8_t *bytes, size_t len, int level)
     return hi;
 }
 
+/* Reads point p's prefix with its decoder parameters (its finest level). */
+static int read_point(const Point *p, WssCoded *c, char *err, size_t errlen)
+{
+    WssReadOptions ro;
+    wss_read_default_options(&ro);
+    if (p->max_level > 0) ro.max_level = p->max_level;
+    WssReadStatus st;
+    return wss_stream_read_ex(p->data, p->bytes, &ro, c, &st, err, errlen);
+}
+
 /* Decodes point p (untimed): the mesh for the metric and the md5 by which
  * identical outputs share one measurement. */
 static int our_decode(Point *p, WssMesh *out, char md5[33], WssLattice *lat, char *err,
                       size_t errlen)
 {
     WssCoded c;
-    int truncated;
-    int rc = wss_stream_read(p->data, p->bytes, &c, &truncated, err, errlen);
+    int rc = read_point(p, &c, err, errlen);
     if (rc) return rc;
     if (p->level < 0 || p->level > c.levels) p->level = c.levels;
     WssSemiRegular *sr = NULL;
@@ -251,11 +264,10 @@ static int our_decode(Point *p, WssMesh *out, char md5[33], WssLattice *lat, cha
 static double our_decode_ms(const Point *p, double *read_ms)
 {
     WssCoded c;
-    int truncated;
     char err[256];
     WssSemiRegular *sr = NULL;
     const double t0 = decode_clock_ms();
-    const int rc_read = wss_stream_read(p->data, p->bytes, &c, &truncated, err, sizeof err);
+    const int rc_read = read_point(p, &c, err, sizeof err);
     const double t1 = decode_clock_ms();
     const int rc = rc_read ? rc_read : wss_reconstruct(&c, p->level, 1, &sr, err, sizeof err);
     const double t = decode_clock_ms() - t0;
@@ -270,13 +282,6 @@ static double point_decode_ms(const Point *p, double *read_ms)
     *read_ms = NAN;
     return p->kind == 0 ? rd_draco_decode_ms(p->data, p->bytes, thread_clock)
                         : our_decode_ms(p, read_ms);
-}
-
-static int cmp_point_bytes(const void *a, const void *b)
-{
-    const Point *x = *(Point *const *)a, *y = *(Point *const *)b;
-    if (x->bytes != y->bytes) return (x->bytes > y->bytes) - (x->bytes < y->bytes);
-    return (x->kind > y->kind) - (x->kind < y->kind);
 }
 
 /* Checks that the library calls code like the tool: the original written as
@@ -327,6 +332,36 @@ static void draco_measure(const Options *o, const WssMesh *m, Point *p, const ch
     else
         p->psnr = d.psnr, p->rms = d.rms, p->hausdorff = d.hausdorff;
     p->triangles = out.nf;
+    wss_mesh_free(&out);
+}
+
+/* Decodes our point i (untimed) and measures it against the original m;
+ * a point whose output has the md5 of an earlier one takes its figures. */
+static void measure_ours(const Options *o, const WssMesh *m, const char *name, Point *pts,
+                         char (*md5s)[33], int i)
+{
+    char err[512];
+    Point *p = &pts[i];
+    if (p->kind == 0) return; /* measured with Draco's points */
+    p->psnr = p->rms = p->hausdorff = NAN;
+    WssMesh out = {0};
+    WssLattice lat;
+    if (our_decode(p, &out, md5s[i], &lat, err, sizeof err)) {
+        fprintf(stderr, "%s: %s %s: %s\n", tool, name, p->param, err);
+        return;
+    }
+    int j = 0;
+    while (j < i && (pts[j].kind == 0 || strcmp(md5s[j], md5s[i])))
+        j++;
+    if (j < i) {
+        p->psnr = pts[j].psnr, p->rms = pts[j].rms, p->hausdorff = pts[j].hausdorff;
+    } else {
+        WssDistance d;
+        if (wss_distance(m, &out, o->samples, &d, err, sizeof err))
+            fprintf(stderr, "%s: %s %s: metric: %s\n", tool, name, p->param, err);
+        else
+            p->psnr = d.psnr, p->rms = d.rms, p->hausdorff = d.hausdorff;
+    }
     wss_mesh_free(&out);
 }
 
@@ -434,32 +469,26 @@ static int bench_mesh(const Options *o, const char *name, int group, Summary *su
 
     /* Distances, untimed; points that decode to the same mesh (same md5)
      * share one measurement. */
-    char(*md5s)[33] = calloc((size_t)n, sizeof *md5s);
-    for (int i = 0; i < n; i++) {
-        Point *p = &pts[i];
-        WssMesh out = {0};
-        WssLattice lat;
-        if (p->kind != 0) p->psnr = p->rms = p->hausdorff = NAN;
-        int rc;
-        if (p->kind == 0) continue; /* measured above */
-        rc = our_decode(p, &out, md5s[i], &lat, err, sizeof err);
-        if (rc) {
-            fprintf(stderr, "%s: %s %s: %s\n", tool, name, p->param, err);
-            continue;
+    char(*md5s)[33] = calloc(MAX_POINTS, sizeof *md5s);
+    for (int i = 0; i < n; i++)
+        measure_ours(o, &m, name, pts, md5s, i);
+    /* A decoder's parameter set is (bytes, finest level): each byte budget
+     * is also decoded at the one or two levels below the one its bits reach
+     * (WssReadOptions.max_level), which reads and synthesises a quarter of
+     * the vertices per level left out and may reach a target PSNR sooner in
+     * time, if not in bytes. */
+    const int n_budgets = n;
+    for (int i = 0; i < n_budgets && n < MAX_POINTS; i++) {
+        const Point *b = &pts[i];
+        if (b->kind != 1 || isnan(b->psnr)) continue;
+        for (int l = b->level - 1; l >= 1 && l >= b->level - 2 && n < MAX_POINTS; l--) {
+            Point *p = &pts[n];
+            memset(p, 0, sizeof *p);
+            p->codec = "wss", p->kind = 4, p->data = b->data, p->bytes = b->bytes;
+            p->level = -1, p->max_level = l;
+            snprintf(p->param, sizeof p->param, "bytes=%zu;L%d", b->bytes, l);
+            measure_ours(o, &m, name, pts, md5s, n++);
         }
-        int j = 0;
-        while (j < i && (p->kind == 0 || pts[j].kind == 0 || strcmp(md5s[j], md5s[i])))
-            j++;
-        if (j < i) {
-            p->psnr = pts[j].psnr, p->rms = pts[j].rms, p->hausdorff = pts[j].hausdorff;
-        } else {
-            WssDistance d;
-            if (wss_distance(&m, &out, o->samples, &d, err, sizeof err))
-                fprintf(stderr, "%s: %s %s: metric: %s\n", tool, name, p->param, err);
-            else
-                p->psnr = d.psnr, p->rms = d.rms, p->hausdorff = d.hausdorff;
-        }
-        wss_mesh_free(&out);
     }
     free(md5s);
 
@@ -491,7 +520,7 @@ static int bench_mesh(const Options *o, const char *name, int group, Summary *su
     for (int i = 0; i < n_points; i++)
         by[pts[i].kind != 0][nby[pts[i].kind != 0]++] = &pts[i];
     for (int c = 0; c < 2; c++) {
-        qsort(by[c], (size_t)nby[c], sizeof by[c][0], cmp_point_bytes);
+        qsort(by[c], (size_t)nby[c], sizeof by[c][0], rd_cmp_point_bytes);
         sum->max_psnr[c] = -INFINITY;
         for (int i = 0; i < nby[c]; i++)
             if (by[c][i]->psnr > sum->max_psnr[c]) sum->max_psnr[c] = by[c][i]->psnr;
@@ -504,6 +533,7 @@ static int bench_mesh(const Options *o, const char *name, int group, Summary *su
                     sum->reach_bytes[c][t] = (double)by[c][i]->bytes;
         }
     }
+    rd_best_levels(pts, n, sum);
     for (int i = 0; i < n; i++) {
         const Point *p = &pts[i];
         const double tps = p->decode_ms > 0 ? p->triangles / (p->decode_ms * 1e-3) : NAN;
@@ -521,6 +551,8 @@ static int bench_mesh(const Options *o, const char *name, int group, Summary *su
         for (int i = 0; i < nby[c]; i++)
             sorted[k++] = *by[c][i];
     if (tput_idx >= 0) sorted[k++] = pts[tput_idx];
+    for (int i = tput_idx >= 0 ? tput_idx + 1 : n_points; i < n; i++)
+        sorted[k++] = pts[i];
     rd_write_mesh_outputs(o, name, sorted, k);
     if (o->check_cli && check_cli(o, name, &m, sorted, k))
         fprintf(stderr, "%s: %s: the Draco library and draco_encoder disagree\n", tool, name);
@@ -574,6 +606,37 @@ static int self_test(void)
                ms, below, ok ? "ok" : "WRONG");
         bad |= !ok;
     }
+    /* The level chosen per target: a four-level stream, three budgets
+     * decoded at their finest level (4) and one level below (kind 4). At 60
+     * dB the finest series interpolates halfway from (2000, 56, 4 ms) to
+     * (4000, 64, 8 ms): 6 ms, 2828 bytes; level 3's from (2000, 58, 2 ms) to
+     * (4000, 62, 3 ms): 2.5 ms, 2828 bytes, the faster. At 70 dB level 3
+     * never gets there (its best is 66 dB), so the finest series holds both
+     * figures: (4000, 64, 8) to (8000, 76, 14): 11 ms at 5657 bytes. */
+    static Point q[7] = {
+        {.kind = 1, .level = 4, .bytes = 2000, .psnr = 56, .decode_ms = 4},
+        {.kind = 4, .max_level = 3, .bytes = 2000, .psnr = 58, .decode_ms = 2},
+        {.kind = 1, .level = 4, .bytes = 4000, .psnr = 64, .decode_ms = 8},
+        {.kind = 4, .max_level = 3, .bytes = 4000, .psnr = 62, .decode_ms = 3},
+        {.kind = 1, .level = 4, .bytes = 8000, .psnr = 76, .decode_ms = 14},
+        {.kind = 4, .max_level = 3, .bytes = 8000, .psnr = 66, .decode_ms = 4},
+        {.kind = 0, .bytes = 1000, .psnr = 90, .decode_ms = 0.5}, /* Draco's: not ours */
+    };
+    Point *qq[3] = {&q[0], &q[2], &q[4]};
+    Summary s = {.levels = 4};
+    for (int t = 0; t < NTARGETS; t++)
+        s.bytes_at[1][t] = rd_at_target(qq, 3, rd_targets[t], &s.ms_at[1][t], &s.below_at[1][t]);
+    rd_best_levels(q, 7, &s);
+    const double r2 = 2000 * sqrt(2.0);
+    const int ok = fabs(s.best_ms[0] - 2.5) < 1e-12 && s.best_ms_level[0] == 3 &&
+                   fabs(s.best_ms_bytes[0] - r2) < 1e-9 * r2 && s.best_bytes_level[0] == 0 &&
+                   fabs(s.best_bytes[0] - r2) < 1e-9 * r2 && fabs(s.best_ms[1] - 11) < 1e-12 &&
+                   s.best_ms_level[1] == 0 && fabs(s.best_bytes[1] - 2 * r2) < 1e-9 * r2;
+    printf("%s: level per target: 60 dB %.6g ms (L%d, %.6g bytes), 70 dB %.6g ms (L%d, %.6g "
+           "bytes): %s\n",
+           tool, s.best_ms[0], s.best_ms_level[0], s.best_ms_bytes[0], s.best_ms[1],
+           s.best_ms_level[1], s.best_bytes[1], ok ? "ok" : "WRONG");
+    bad |= !ok;
     return bad;
 }
 

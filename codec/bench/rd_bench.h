@@ -38,10 +38,12 @@ typedef struct Options {
 typedef struct Point {
     const char *codec;   /* "draco" or "wss" */
     char param[32];      /* qp=N, bytes=B, level=L */
-    int kind;            /* 0 Draco, 1 our byte budget, 2 our level prefix, 3 our extra stream */
+    int kind;            /* 0 Draco, 1 our byte budget, 2 our level prefix, 3 our extra stream,
+                            4 our byte budget decoded at a coarser level (max_level) */
     const uint8_t *data; /* what the decoder is given */
     size_t bytes;
-    int level; /* ours: level reconstructed */
+    int level;     /* ours: level reconstructed */
+    int max_level; /* ours: the decoder's finest level (WssReadOptions.max_level), 0: all */
     double psnr, rms, hausdorff;
     int64_t triangles;
     double decode_ms, spread; /* median of the repeats, (q3 - q1) / median */
@@ -59,6 +61,11 @@ typedef struct Summary {
     int below_at[2][NTARGETS];    /* 1: the codec's first point is already above */
     double ms_at[2][NTARGETS];
     double reach_bytes[2][NTARGETS]; /* the smallest decodable point at or above the target */
+    /* Ours with the decoder's parameter set (bytes, finest level) chosen per
+     * target: the figures of the level whose points give the shortest decode
+     * time at the target, and that level; the fewest bytes over all levels. */
+    double best_ms[NTARGETS], best_ms_bytes[NTARGETS], best_bytes[NTARGETS];
+    int best_ms_level[NTARGETS], best_bytes_level[NTARGETS];
     double max_psnr[2];
     double tput[3]; /* triangles/s: Draco qp max, ours finest, ours extra level */
     int64_t tput_tri[3];
@@ -77,6 +84,14 @@ int rd_run(char *const argv[], int verbose);
 /* The rate a codec needs for a target PSNR, from its points sorted by bytes
  * (details at the definition); *ms gets the decoding time there. */
 double rd_at_target(Point *const *pts, int n, double target, double *ms, int *below);
+
+/* Orders points by bytes, then by kind (qsort on Point pointers). */
+int rd_cmp_point_bytes(const void *a, const void *b);
+
+/* sum->best_*: ours with the decoder's finest level chosen per target, from
+ * the n points (details at the definition); needs sum->levels, ms_at and
+ * bytes_at filled. */
+void rd_best_levels(Point *pts, int n, Summary *sum);
 
 /* NAME.csv, NAME.dat, NAME.gp in o->out_dir, and NAME.png through gnuplot
  * when o->charts. */

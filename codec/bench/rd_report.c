@@ -57,6 +57,13 @@ int rd_run(char *const argv[], int verbose)
  * linear in PSNR. NAN when the codec never reaches the target; *below = 1
  * when its first point already exceeds it (the figure is then that point's,
  * an upper bound). */
+int rd_cmp_point_bytes(const void *a, const void *b)
+{
+    const Point *x = *(Point *const *)a, *y = *(Point *const *)b;
+    if (x->bytes != y->bytes) return (x->bytes > y->bytes) - (x->bytes < y->bytes);
+    return (x->kind > y->kind) - (x->kind < y->kind);
+}
+
 double rd_at_target(Point *const *pts, int n, double target, double *ms, int *below)
 {
     const Point *env[MAX_POINTS];
@@ -84,6 +91,41 @@ double rd_at_target(Point *const *pts, int n, double target, double *ms, int *be
         return exp(log((double)a->bytes) + s * (log((double)b->bytes) - log((double)a->bytes)));
     }
     return NAN;
+}
+
+/* Ours with the decoder's finest level as a parameter (a decoder's
+ * parameter set is the pair (bytes, finest level)): per level L, the series
+ * of byte budgets decoded up to at most L (kind 1 points whose bits stop at
+ * L or below, which decode the same either way, and kind 4 points with
+ * max_level L); per target, the level whose series reaches it in the
+ * shortest time (interpolated as in rd_at_target), and the fewest bytes over
+ * all levels. The default series (sum->ms_at[1], sum->bytes_at[1]) is a
+ * candidate too, as level 0. */
+void rd_best_levels(Point *pts, int n, Summary *sum)
+{
+    for (int t = 0; t < NTARGETS; t++) {
+        sum->best_ms[t] = sum->ms_at[1][t], sum->best_ms_bytes[t] = sum->bytes_at[1][t];
+        sum->best_bytes[t] = sum->bytes_at[1][t];
+        sum->best_ms_level[t] = sum->best_bytes_level[t] = 0;
+    }
+    for (int l = 1; l <= sum->levels; l++) {
+        Point *ser[MAX_POINTS];
+        int ns = 0;
+        for (int i = 0; i < n && ns < MAX_POINTS; i++)
+            if ((pts[i].kind == 1 && pts[i].level <= l) ||
+                (pts[i].kind == 4 && pts[i].max_level == l))
+                ser[ns++] = &pts[i];
+        qsort(ser, (size_t)ns, sizeof ser[0], rd_cmp_point_bytes);
+        for (int t = 0; t < NTARGETS; t++) {
+            double ms;
+            int below;
+            const double b = rd_at_target(ser, ns, rd_targets[t], &ms, &below);
+            if (isnan(b)) continue;
+            if (!(ms >= sum->best_ms[t]))
+                sum->best_ms[t] = ms, sum->best_ms_bytes[t] = b, sum->best_ms_level[t] = l;
+            if (!(b >= sum->best_bytes[t])) sum->best_bytes[t] = b, sum->best_bytes_level[t] = l;
+        }
+    }
 }
 
 /* ------------------------------------------------------------ output */
@@ -275,6 +317,43 @@ void rd_report(FILE *f, const Options *o, const Summary *s, int n)
                     s[i].name, m[0], m[1], r[0], m[2], m[3], r[1], t[0], t[1], s[i].levels, t[2],
                     lvl, 100 * s[i].spread);
         }
+        /* The decoder's (bytes, finest level) chosen per target (bench_rd.c:
+         * each budget also decoded one and two levels below the level its
+         * bits reach); "finest": the default decode above is the best. */
+        fprintf(f,
+                "\nWSS with the decoder's finest level chosen per target (the fastest level at "
+                "the target, and the fewest bytes over all levels):\n\n"
+                "| mesh | WSS ms @60 (level, bytes) | WSS/Draco @60 | WSS ms @70 (level, bytes) | "
+                "WSS/Draco @70 | fewest bytes @60 (level), ratio | @70 |\n"
+                "|---|---|---|---|---|---|---|\n");
+        for (int i = 0; i < n; i++) {
+            if (s[i].group != g) continue;
+            char c[NTARGETS][64], r[NTARGETS][32], b[NTARGETS][64];
+            for (int k = 0; k < NTARGETS; k++) {
+                char lv[16], lb[16];
+                if (s[i].best_ms_level[k])
+                    snprintf(lv, sizeof lv, "L%d", s[i].best_ms_level[k]);
+                else
+                    snprintf(lv, sizeof lv, "finest");
+                if (s[i].best_bytes_level[k])
+                    snprintf(lb, sizeof lb, "L%d", s[i].best_bytes_level[k]);
+                else
+                    snprintf(lb, sizeof lb, "finest");
+                if (isnan(s[i].best_ms[k]))
+                    snprintf(c[k], sizeof c[k], "—");
+                else
+                    snprintf(c[k], sizeof c[k], "%.2f (%s, %.1f KB)", s[i].best_ms[k], lv,
+                             s[i].best_ms_bytes[k] / 1000);
+                fmt_ms(r[k], sizeof r[k], s[i].best_ms[k] / s[i].ms_at[0][k]);
+                if (isnan(s[i].best_bytes[k]))
+                    snprintf(b[k], sizeof b[k], "—");
+                else
+                    snprintf(b[k], sizeof b[k], "%.1f KB (%s), %.2f", s[i].best_bytes[k] / 1000,
+                             lb, s[i].best_bytes[k] / s[i].bytes_at[0][k]);
+            }
+            fprintf(f, "| %s | %s | %s | %s | %s | %s | %s |\n", s[i].name, c[0], r[0], c[1], r[1],
+                    b[0], b[1]);
+        }
         fprintf(f, "\n");
     }
 }
@@ -289,17 +368,19 @@ void rd_write_summary_csv(const Options *o, const Summary *s, int n)
         f,
         "mesh,group,faces,stream_bytes,levels,draco_bytes_60,wss_bytes_60,ratio_60,draco_bytes_70,"
         "wss_bytes_70,ratio_70,wss_max_psnr,draco_max_psnr,draco_ms_60,wss_ms_60,draco_ms_70,"
-        "wss_ms_70,draco_tri_per_s,wss_tri_per_s,wss_extra_tri_per_s,wss_extra_level,spread\n");
+        "wss_ms_70,draco_tri_per_s,wss_tri_per_s,wss_extra_tri_per_s,wss_extra_level,spread,"
+        "wss_best_ms_60,wss_best_ms_level_60,wss_best_ms_70,wss_best_ms_level_70\n");
     for (int i = 0; i < n; i++)
         fprintf(
             f,
             "%s,%s,%d,%zu,%d,%.0f,%.0f,%.4f,%.0f,%.0f,%.4f,%.3f,%.3f,%.4f,%.4f,%.4f,%.4f,%.0f,%.0f,"
-            "%.0f,%d,%.3f\n",
+            "%.0f,%d,%.3f,%.4f,%d,%.4f,%d\n",
             s[i].name, rd_group_name[s[i].group], s[i].faces, s[i].stream_bytes, s[i].levels,
             s[i].bytes_at[0][0], s[i].bytes_at[1][0], s[i].bytes_at[1][0] / s[i].bytes_at[0][0],
             s[i].bytes_at[0][1], s[i].bytes_at[1][1], s[i].bytes_at[1][1] / s[i].bytes_at[0][1],
             s[i].max_psnr[1], s[i].max_psnr[0], s[i].ms_at[0][0], s[i].ms_at[1][0],
             s[i].ms_at[0][1], s[i].ms_at[1][1], s[i].tput[0], s[i].tput[1], s[i].tput[2],
-            s[i].tput_level, s[i].spread);
+            s[i].tput_level, s[i].spread, s[i].best_ms[0], s[i].best_ms_level[0], s[i].best_ms[1],
+            s[i].best_ms_level[1]);
     fclose(f);
 }

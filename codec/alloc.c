@@ -2,6 +2,7 @@
  * costs more in first-touch page faults than in arithmetic, so big arrays
  * ask for transparent huge pages where Linux offers them. */
 #define _DEFAULT_SOURCE
+#include <stdatomic.h>
 #include <stdint.h>
 #include <stdlib.h>
 #ifdef __linux__
@@ -12,17 +13,138 @@
 
 #define HUGE_PAGE ((size_t)2 << 20)
 
-void *wss_alloc_large(size_t bytes)
+/* Blocks kept between decodes. A decode allocates its per-level arrays and
+ * frees them when the caller is done; glibc returns the larger ones to the
+ * system (munmap above its mmap threshold, trimming of the heap's top), so
+ * every decode pays first-touch page faults afresh, and on this project's
+ * paravirtualised machine a 4 KiB fault costs ~12 us of CPU time: a 70 dB
+ * prefix of bunny00 decoded to level 3 faulted 338 pages (1.35 MiB), ~5 ms
+ * of a 9.5 ms decode (RESULTS.md, "Decoding at 70 dB: ..."). The arrays of
+ * wss_alloc_large are therefore recorded while live, and wss_free_large keeps
+ * up to KEEP_BLOCKS of them (at most KEEP_BYTES together; when the slots are
+ * full, a larger block takes the place of the smallest) for the next request
+ * of a size they can hold (best fit, at most twice the size asked), as video
+ * decoders keep a pool of frame buffers. A pointer wss_free_large
+ * does not know goes to free(). The lock is a spin flag: the critical
+ * sections are a few dozen loads. */
+#define KEEP_MIN    ((size_t)64 << 10)
+#define KEEP_BLOCKS 32
+#define KEEP_BYTES  ((size_t)96 << 20)
+#define LIVE_MAX    128
+
+typedef struct {
+    void *p;
+    size_t size;
+} Block;
+
+static Block live[LIVE_MAX];   /* wss_alloc_large's blocks not yet freed */
+static Block kept[KEEP_BLOCKS]; /* freed blocks kept for reuse */
+static size_t kept_bytes;
+static atomic_flag pool_lock = ATOMIC_FLAG_INIT;
+
+static void pool_enter(void)
 {
-    if (bytes < HUGE_PAGE)
-        return malloc(bytes ? bytes : 1);
-    const size_t size = (bytes + HUGE_PAGE - 1) & ~(HUGE_PAGE - 1);
-    void *p = aligned_alloc(HUGE_PAGE, size);
+    while (atomic_flag_test_and_set_explicit(&pool_lock, memory_order_acquire))
+        ;
+}
+
+static void pool_leave(void)
+{
+    atomic_flag_clear_explicit(&pool_lock, memory_order_release);
+}
+
+/* Records p (size bytes) as live; a full table leaves it unrecorded, and
+ * wss_free_large then hands it to free() like any other pointer. */
+static void live_add(void *p, size_t size)
+{
+    for (int i = 0; i < LIVE_MAX; i++)
+        if (!live[i].p) {
+            live[i].p = p, live[i].size = size;
+            return;
+        }
+}
+
+static void *alloc_new(size_t bytes, size_t *size)
+{
+    if (bytes < HUGE_PAGE) {
+        *size = bytes ? bytes : 1;
+        return malloc(*size);
+    }
+    *size = (bytes + HUGE_PAGE - 1) & ~(HUGE_PAGE - 1);
+    void *p = aligned_alloc(HUGE_PAGE, *size);
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
     if (p)
-        madvise(p, size, MADV_HUGEPAGE);
+        madvise(p, *size, MADV_HUGEPAGE);
 #endif
     return p;
+}
+
+void *wss_alloc_large(size_t bytes)
+{
+    if (bytes < KEEP_MIN)
+        return malloc(bytes ? bytes : 1);
+    pool_enter();
+    int best = -1;
+    for (int i = 0; i < KEEP_BLOCKS; i++)
+        if (kept[i].p && kept[i].size >= bytes && kept[i].size / 2 <= bytes &&
+            (best < 0 || kept[i].size < kept[best].size))
+            best = i;
+    void *p = NULL;
+    size_t size = 0;
+    if (best >= 0) {
+        p = kept[best].p, size = kept[best].size;
+        kept_bytes -= size;
+        kept[best].p = NULL;
+    }
+    pool_leave();
+    if (!p && !(p = alloc_new(bytes, &size)))
+        return NULL;
+    pool_enter();
+    live_add(p, size);
+    pool_leave();
+    return p;
+}
+
+void wss_free_large(void *p)
+{
+    if (!p)
+        return;
+    pool_enter();
+    int i = 0;
+    while (i < LIVE_MAX && live[i].p != p)
+        i++;
+    if (i == LIVE_MAX) {
+        pool_leave();
+        free(p);
+        return;
+    }
+    const size_t size = live[i].size;
+    live[i].p = NULL;
+    int slot = -1;
+    for (int k = 0; k < KEEP_BLOCKS && slot < 0; k++)
+        if (!kept[k].p)
+            slot = k;
+    void *evicted = NULL;
+    if (slot < 0) {
+        slot = 0;
+        for (int k = 1; k < KEEP_BLOCKS; k++)
+            if (kept[k].size < kept[slot].size)
+                slot = k;
+        if (kept[slot].size < size) {
+            evicted = kept[slot].p;
+            kept_bytes -= kept[slot].size;
+            kept[slot].p = NULL;
+        } else {
+            slot = -1;
+        }
+    }
+    const int keep = slot >= 0 && kept_bytes + size <= KEEP_BYTES;
+    if (keep)
+        kept[slot].p = p, kept[slot].size = size, kept_bytes += size;
+    pool_leave();
+    free(evicted);
+    if (!keep)
+        free(p);
 }
 
 void wss_prefault(void *p, size_t bytes)
@@ -39,5 +161,7 @@ void wss_prefault(void *p, size_t bytes)
 
 void *wss_buffer_alloc(size_t bytes)
 {
-    return wss_alloc_large(bytes);
+    /* Freed by the caller with free(): never one of the pool's blocks. */
+    size_t size;
+    return alloc_new(bytes, &size);
 }

@@ -15,7 +15,7 @@ void wss_coded_free(WssCoded *c)
     free(c->base_q);
     free(c->base_tri);
     for (int j = 0; j <= WSS_MAX_LEVELS; j++)
-        free(c->coeff[j]);
+        wss_free_large(c->coeff[j]);
     free(c->face_region);
     free(c->region_decoded);
     free(c->region_levels);
@@ -94,7 +94,7 @@ int wss_reconstruct(const WssCoded *c, int level, int details, WssSemiRegular **
             }
         }
     }
-    free(frames);
+    wss_free_large(frames);
     free(scratch);
     free(mask);
     if (rc)

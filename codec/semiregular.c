@@ -375,14 +375,14 @@ void wss_sr_free(WssSemiRegular *sr)
         return;
     struct WssSrTopology *tp = sr->topo;
     if (tp) {
-        free(tp->grid);
+        wss_free_large(tp->grid);
         free(tp->fan_off);
         free(tp->fan_face);
         free(tp->fan_corner);
         free(tp->boundary_vertex);
         for (int j = 0; j <= WSS_MAX_LEVELS; j++)
             free(tp->rank_uv[j]);
-        free(tp->pos_arena);
+        wss_free_large(tp->pos_arena);
         free(tp);
     }
     free(sr->base_tri);

@@ -89,8 +89,11 @@ int wss_loop_predict_where(WssSemiRegular *sr, int j, const uint8_t *face_mask);
 int wss_sr_alloc_positions_zeroed(WssSemiRegular *sr);
 
 /* Large arrays (huge pages where the system has them: first touch of 4 KiB
- * pages is a large part of the cost of a fresh level). Free with free(). */
+ * pages is a large part of the cost of a fresh level), not zeroed; freed
+ * blocks are kept for the next decode (alloc.c). Free with wss_free_large,
+ * which also takes any other malloc'ed pointer (and NULL) to free(). */
 void *wss_alloc_large(size_t bytes);
+void wss_free_large(void *p);
 /* Maps the pages of [p, p + bytes) writable in one call (Linux's
  * MADV_POPULATE_WRITE; elsewhere nothing), contents unchanged: for memory
  * that is about to be written page by page, one call instead of a fault per

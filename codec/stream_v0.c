@@ -488,7 +488,7 @@ int wss_stream_read_v0(const uint8_t *bytes, size_t len, int max_level, WssCoded
     }
     /* Levels above the one asked were checked; they are dropped here. */
     for (int j = max_level + 1; max_level >= 0 && j <= c->levels; j++) {
-        free(c->coeff[j]);
+        wss_free_large(c->coeff[j]);
         c->coeff[j] = NULL;
     }
     if (max_level >= 0 && max_level < c->levels)

@@ -872,7 +872,7 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
                 : opt->stop_level ? max_significant
                                   : max_decoded;
     for (int j = c->levels + 1; j <= want_level; j++) {
-        free(c->coeff[j]);
+        wss_free_large(c->coeff[j]);
         c->coeff[j] = NULL;
     }
     /* Planes not received: a significant coefficient goes to the middle of

@@ -23,6 +23,7 @@ codec_unit_tests = {
   'base_draco': files('test_base_draco.c'),
   'adapt': files('test_adapt.c'),
   'adapt_quality': files('test_adapt_quality.c'),
+  'alloc': files('test_alloc.c'),
 }
 # The embedded stream: round trips, truncations, regions, damage (unit), and
 # hand-made streams that must be rejected (conformance).

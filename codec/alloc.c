@@ -37,6 +37,51 @@ void wss_prefault(void *p, size_t bytes)
 #endif
 }
 
+void *wss_alloc_pages(size_t bytes, size_t *mapped)
+{
+    *mapped = 0;
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    /* Huge pages on the block's whole 2 MiB chunks, and on a last partial
+     * chunk when it is at least half used: the block is written mostly from
+     * its start, so a huge page costs at most twice the memory of the pages
+     * written, for a fortieth of the time (a 4 KiB page touched first costs
+     * 12-15 us on a paravirtualised VM, a huge page ~0.3 us per 4 KiB). */
+    const size_t page = 4096, full = bytes & ~(HUGE_PAGE - 1);
+    const size_t huge = full + (bytes - full >= HUGE_PAGE / 2 ? HUGE_PAGE : 0);
+    const size_t len = huge >= bytes ? huge : (bytes + page - 1) & ~(page - 1);
+    if (!bytes)
+        return NULL;
+    uint8_t *m = mmap(NULL, len + HUGE_PAGE, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS,
+                      -1, 0);
+    if (m == MAP_FAILED)
+        return NULL;
+    /* Aligned to 2 MiB inside the mapping; the rest given back. */
+    const uintptr_t a = ((uintptr_t)m + HUGE_PAGE - 1) & ~(uintptr_t)(HUGE_PAGE - 1);
+    if (a > (uintptr_t)m)
+        munmap(m, a - (uintptr_t)m);
+    const uintptr_t end = (uintptr_t)m + len + HUGE_PAGE;
+    if (end > a + len)
+        munmap((void *)(a + len), end - (a + len));
+    if (huge)
+        (void)madvise((void *)a, huge, MADV_HUGEPAGE);
+    *mapped = len;
+    return (void *)a;
+#else
+    return calloc(bytes ? bytes : 1, 1);
+#endif
+}
+
+void wss_free_pages(void *p, size_t mapped)
+{
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    if (p && mapped)
+        munmap(p, mapped);
+#else
+    (void)mapped;
+    free(p);
+#endif
+}
+
 void *wss_buffer_alloc(size_t bytes)
 {
     return wss_alloc_large(bytes);

@@ -29,6 +29,20 @@ void wss_coded_free(WssCoded *c)
     memset(c, 0, sizeof *c);
 }
 
+int64_t wss_restricted_details_bound(const WssCoded *c, int level)
+{
+    const uint8_t *fl = c->face_detail_levels ? c->face_detail_levels : c->face_levels;
+    int64_t most = 0;
+    for (int j = 1; j <= level && fl; j++) {
+        int64_t n = 0;
+        for (int32_t t = 0; t < c->nbf; t++)
+            n += fl[t] >= j;
+        n *= wss_grid_points((int64_t)1 << j);
+        most = n > most ? n : most;
+    }
+    return most;
+}
+
 int wss_reconstruct(const WssCoded *c, int level, int details, WssSemiRegular **out, char *err,
                     size_t errlen)
 {
@@ -62,13 +76,20 @@ int wss_reconstruct(const WssCoded *c, int level, int details, WssSemiRegular **
     }
     /* One scratch for the sparse details of every level, sized for the
      * finest one but touched only as far as a level's nonzero details reach,
-     * so its pages are faulted once, not once per level. */
-    int32_t *scratch = NULL;
-    if (restricted && details && level > 0 &&
-        !(scratch = malloc(4 * (size_t)sr->nv[level] * sizeof(int32_t)))) {
-        free(mask);
-        rc = WSS_ERR_NOMEM;
-        goto fail;
+     * so its pages are faulted once, not once per level: the one the reader
+     * left after the positions (wss_sr_alloc_positions_block) when it holds
+     * every level's details. */
+    int32_t *scratch = NULL, *own_scratch = NULL;
+    if (restricted && details && level > 0) {
+        int64_t most = wss_restricted_details_bound(c, level);
+        most = most < sr->nv[level] ? most : sr->nv[level];
+        if (sr->topo->scratch && sr->topo->scratch_bytes >= 4 * (size_t)most * sizeof(int32_t))
+            scratch = (int32_t *)(void *)sr->topo->scratch;
+        else if (!(scratch = own_scratch = malloc(4 * (size_t)sr->nv[level] * sizeof(int32_t)))) {
+            free(mask);
+            rc = WSS_ERR_NOMEM;
+            goto fail;
+        }
     }
     int32_t *frames = NULL;
     if (!restricted && details && level > 0 &&
@@ -95,7 +116,7 @@ int wss_reconstruct(const WssCoded *c, int level, int details, WssSemiRegular **
         }
     }
     free(frames);
-    free(scratch);
+    free(own_scratch);
     free(mask);
     if (rc)
         goto fail;

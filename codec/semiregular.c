@@ -382,7 +382,10 @@ void wss_sr_free(WssSemiRegular *sr)
         free(tp->boundary_vertex);
         for (int j = 0; j <= WSS_MAX_LEVELS; j++)
             free(tp->rank_uv[j]);
-        free(tp->pos_arena);
+        if (tp->pos_mapped)
+            wss_free_pages(tp->pos_arena, tp->pos_mapped);
+        else
+            free(tp->pos_arena);
         free(tp);
     }
     free(sr->base_tri);
@@ -411,6 +414,23 @@ int wss_sr_alloc_positions_zeroed(WssSemiRegular *sr)
      * pass that would touch them all. */
     if (!(tp->pos_arena = calloc((size_t)positions_layout(sr), sizeof(int32_t))))
         return WSS_ERR_NOMEM;
+    return 0;
+}
+
+int wss_sr_alloc_positions_block(WssSemiRegular *sr, size_t scratch_bytes)
+{
+    struct WssSrTopology *tp = sr->topo;
+    if (tp->pos_arena)
+        return 0;
+    const size_t pos = ((size_t)positions_layout(sr) * sizeof(int32_t) + 63) & ~(size_t)63;
+    size_t mapped = 0;
+    uint8_t *b = wss_alloc_pages(pos + scratch_bytes, &mapped);
+    if (!b)
+        return WSS_ERR_NOMEM;
+    tp->pos_arena = (int32_t *)(void *)b;
+    tp->pos_mapped = mapped;
+    tp->scratch = b + pos;
+    tp->scratch_bytes = scratch_bytes;
     return 0;
 }
 

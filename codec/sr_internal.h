@@ -44,6 +44,11 @@ struct WssSrTopology {
      * level j is computed), so a new level costs no fresh page faults. */
     int32_t *pos_arena;
     int64_t pos_offset[WSS_MAX_LEVELS + 1];
+    /* With wss_sr_alloc_positions_block: the bytes mapped for the arena
+     * (0: it came from the heap), and the scratch that follows it. */
+    size_t pos_mapped;
+    uint8_t *scratch;
+    size_t scratch_bytes;
 };
 
 /* Points of a level's triangular grid per base triangle, and the index of
@@ -87,6 +92,11 @@ int wss_loop_predict_where(WssSemiRegular *sr, int j, const uint8_t *face_mask);
  * restricted synthesis never writes are never touched), before
  * wss_sr_set_base. */
 int wss_sr_alloc_positions_zeroed(WssSemiRegular *sr);
+/* The same, with scratch_bytes of scratch after the positions (topo->scratch,
+ * 64-byte aligned, contents undefined) in one block of fresh pages
+ * (wss_alloc_pages): a region decode's positions, the reader's contexts and
+ * the synthesis's sparse details fill whole huge pages together. */
+int wss_sr_alloc_positions_block(WssSemiRegular *sr, size_t scratch_bytes);
 
 /* Large arrays (huge pages where the system has them: first touch of 4 KiB
  * pages is a large part of the cost of a fresh level). Free with free(). */
@@ -97,6 +107,12 @@ void *wss_alloc_large(size_t bytes);
  * page (a fault costs ~13 us of CPU time on a paravirtualised VM, the call
  * ~1 us a page and the first write after it ~6 us). */
 void wss_prefault(void *p, size_t bytes);
+/* Zeroed fresh pages for a block written mostly from its start, 2 MiB
+ * aligned, with huge pages on its whole 2 MiB chunks and on a last partial
+ * chunk at least half as large (Linux; elsewhere calloc); *mapped is what
+ * wss_free_pages needs. NULL when out of memory. */
+void *wss_alloc_pages(size_t bytes, size_t *mapped);
+void wss_free_pages(void *p, size_t mapped);
 
 /* Calls fn for every vertex of level j with its neighbours in counter-
  * clockwise order; a boundary vertex's ring runs from one boundary neighbour
@@ -131,6 +147,13 @@ static inline int32_t wss_sr_id(const WssSemiRegular *sr, int j, int64_t t, int6
  * to lay out the packets, so that wss_reconstruct need not build it again.
  * Reached through a pointer, so that wss_reconstruct can take it from a
  * const WssCoded. */
+/* An upper bound on the vertices of any level 1..level that a restricted
+ * synthesis (WssCoded.face_levels) gives a detail to: the points of the faces
+ * it gives details at that level (a vertex is visited from each face it lies
+ * on, wss_sr_for_each_ring_masked, but counted once). The sparse details
+ * take 16 bytes each (wss_add_details_sparse). */
+int64_t wss_restricted_details_bound(const WssCoded *c, int level);
+
 struct WssCodedCache {
     WssSemiRegular *sr; /* no positions set; NULL once taken */
 };

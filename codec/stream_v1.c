@@ -691,6 +691,7 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     WssSemiRegular *sr = NULL;
     Layout lo = {0};
     Models *models = NULL;
+    int models_owned = 0;
     uint8_t *want = NULL, *face_mark = NULL, *rlev = NULL;
     int32_t *last_layer = NULL, *empty_cls = NULL;
     uint32_t *empty_sig = NULL;
@@ -726,14 +727,62 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     lo.nlayers = in.nlayers;
     const int32_t nprec = lo.nprec;
     const size_t nm = (size_t)nprec * (size_t)(want_level + 1);
-    models = malloc((nm ? nm : 1) * sizeof *models);
+    /* A region decode with a restricted synthesis: the faces each level
+     * synthesises (SPEC 10.7), the rings of the margin around the asked
+     * faces; coefficients allocated zeroed and lazily, so that the pages of
+     * the precincts not decoded are never touched. */
+    const int restricted = opt->region_mask && !opt->whole_synthesis;
+    face_mark = malloc((size_t)c->nbf);
+    if (!face_mark) {
+        rc = WSS_ERR_NOMEM;
+        goto done;
+    }
+    if (restricted) {
+        if (!(c->face_levels = malloc((size_t)c->nbf)) ||
+            !(c->face_detail_levels = malloc((size_t)c->nbf))) {
+            rc = WSS_ERR_NOMEM;
+            goto done;
+        }
+        for (int32_t f = 0; f < c->nbf; f++)
+            face_mark[f] = want_asked(opt, lo.face_region[f]) ? 0 : 255;
+        if ((rc = face_rings(sr, face_mark, WSS_REGION_MARGIN)) != 0)
+            goto done;
+        for (int32_t f = 0; f < c->nbf; f++) {
+            int top = 0, top_details = 0;
+            for (int j = 1; j <= want_level; j++) {
+                if (face_mark[f] <= synthesis_rings(j, want_level, 0))
+                    top = j;
+                if (face_mark[f] <= synthesis_rings(j, want_level, 1))
+                    top_details = j;
+            }
+            c->face_levels[f] = (uint8_t)top;
+            c->face_detail_levels[f] = (uint8_t)top_details;
+        }
+        /* The positions of every level, and after them one scratch: first
+         * the contexts of the packets, then, once they are decoded, the
+         * synthesis's sparse details (wss_reconstruct), in one block of huge
+         * pages. On a paravirtualised machine a first touch of a 4 KiB page
+         * costs ~13 us of CPU time, about as much as decoding a hundred
+         * coefficients, and a huge page ~0.3 us per 4 KiB; the positions
+         * are written whole (the layout's arrays live there too, below) and
+         * the scratch from its start, so the huge pages are mostly used. */
+        int64_t most = wss_restricted_details_bound(c, build_level);
+        most = most < sr->nv[build_level] ? most : sr->nv[build_level];
+        size_t scratch = 4 * (size_t)most * sizeof(int32_t);
+        scratch = scratch > nm * sizeof *models ? scratch : nm * sizeof *models;
+        if ((rc = wss_sr_alloc_positions_block(sr, scratch)) != 0)
+            goto done;
+        models = (Models *)(void *)sr->topo->scratch;
+    } else {
+        models = malloc((nm ? nm : 1) * sizeof *models);
+        models_owned = 1;
+    }
     want = calloc((size_t)lo.nregions, 1);
     rlev = malloc((size_t)nprec);
-    face_mark = malloc((size_t)c->nbf);
     last_layer = malloc((nm ? nm : 1) * sizeof *last_layer);
     empty_sig = calloc(nm ? nm : 1, sizeof *empty_sig);
     empty_cls = malloc(4 * (nm ? nm : 1) * sizeof *empty_cls);
-    if (!models || !want || !rlev || !face_mark || !last_layer || !empty_sig || !empty_cls) {
+    if (!models || !want || !rlev || !last_layer || !empty_sig || !empty_cls) {
         rc = WSS_ERR_NOMEM;
         goto done;
     }
@@ -758,9 +807,7 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
      * paravirtualised machine a first touch of a 4 KiB page costs ~13 us of
      * CPU time, about as much as decoding a hundred coefficients, and the
      * synthesis then starts on pages already mapped. */
-    if (opt->region_mask && !opt->whole_synthesis) {
-        if ((rc = wss_sr_alloc_positions_zeroed(sr)) != 0)
-            goto done;
+    if (restricted) {
         lo.arena = (uint8_t *)sr->topo->pos_arena;
         for (int j = 0; j <= sr->levels; j++)
             lo.arena_size += 3 * (size_t)sr->nv[j] * sizeof(int32_t);
@@ -774,33 +821,6 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     /* The sections count levels the header announces, whatever level is asked. */
     Layout full = lo;
     full.levels = in.levels;
-    /* A region decode with a restricted synthesis: the faces each level
-     * synthesises (SPEC 10.7), the rings of the margin around the asked
-     * faces; coefficients allocated zeroed and lazily, so that the pages of
-     * the precincts not decoded are never touched. */
-    const int restricted = opt->region_mask && !opt->whole_synthesis;
-    if (restricted) {
-        if (!(c->face_levels = malloc((size_t)c->nbf)) ||
-            !(c->face_detail_levels = malloc((size_t)c->nbf))) {
-            rc = WSS_ERR_NOMEM;
-            goto done;
-        }
-        for (int32_t f = 0; f < c->nbf; f++)
-            face_mark[f] = want_asked(opt, lo.face_region[f]) ? 0 : 255;
-        if ((rc = face_rings(sr, face_mark, WSS_REGION_MARGIN)) != 0)
-            goto done;
-        for (int32_t f = 0; f < c->nbf; f++) {
-            int top = 0, top_details = 0;
-            for (int j = 1; j <= want_level; j++) {
-                if (face_mark[f] <= synthesis_rings(j, want_level, 0))
-                    top = j;
-                if (face_mark[f] <= synthesis_rings(j, want_level, 1))
-                    top_details = j;
-            }
-            c->face_levels[f] = (uint8_t)top;
-            c->face_detail_levels[f] = (uint8_t)top_details;
-        }
-    }
     for (int j = 1; j <= build_level; j++) {
         const size_t bytes = 3 * (size_t)nv[j] * sizeof(int32_t);
         if (restricted)
@@ -973,7 +993,8 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     rc = 0;
     stage_done(st, WSS_STAGE_FINISH, &tick);
 done:
-    free(models);
+    if (models_owned)
+        free(models);
     free(want);
     free(rlev);
     free(face_mark);

@@ -2,7 +2,8 @@
  * built for the decoded precincts only (wss_v1_layout_levels with plev), it
  * must list exactly the vertices of the full layout for those precincts, in
  * the same order, with the same parents and border flags, whatever the set
- * of precincts and their levels. */
+ * of precincts and their levels. Also the bound on the sparse details of a
+ * restricted synthesis, and the block of positions and scratch it lives in. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -115,8 +116,70 @@ static void test_base(WssShape shape, int faces, int levels, int32_t rsize)
     wss_mesh_free(&m);
 }
 
+/* The scratch of a restricted synthesis (wss_restricted_details_bound): at
+ * every level, the vertices the sparse details visit on the faces given
+ * details there (every coefficient nonzero, the most there can be) fit in it,
+ * whatever face levels a region decode sets. */
+static void test_details_bound(WssShape shape, int faces, int levels)
+{
+    WssMesh m = {0};
+    WssSemiRegular *sr = NULL;
+    char err[256];
+    if (wss_shape_make(shape, faces, &m) ||
+        wss_sr_create(m.tri, m.nf, m.nv, levels, &sr, err, sizeof err)) {
+        CHECK(0, "base of %d faces", faces);
+        wss_mesh_free(&m);
+        return;
+    }
+    WssCoded c;
+    memset(&c, 0, sizeof c);
+    c.nbf = sr->nbf;
+    uint8_t *fl = malloc((size_t)c.nbf), *fd = malloc((size_t)c.nbf), *mask = malloc((size_t)c.nbf);
+    int32_t *ones = malloc(3 * (size_t)sr->nv[levels] * sizeof(int32_t));
+    for (int64_t i = 0; i < 3 * (int64_t)sr->nv[levels]; i++)
+        ones[i] = 1;
+    for (int set = 0; set < 4; set++) {
+        for (int32_t t = 0; t < c.nbf; t++) {
+            fl[t] = (uint8_t)(set == 0 ? (uint32_t)levels : rnd() % (unsigned)(levels + 1));
+            fd[t] = (uint8_t)(set == 3 ? 0u : rnd() % (unsigned)(fl[t] + 1));
+        }
+        c.face_levels = fl;
+        c.face_detail_levels = set == 1 ? NULL : fd;
+        const int64_t bound = wss_restricted_details_bound(&c, levels);
+        int64_t most = 0;
+        for (int j = 1; j <= levels; j++) {
+            const uint8_t *d = c.face_detail_levels ? c.face_detail_levels : fl;
+            for (int32_t t = 0; t < c.nbf; t++)
+                mask[t] = d[t] >= j;
+            const int64_t n = wss_sr_for_each_ring_masked(sr, j, ones, mask, NULL, NULL);
+            most = n > most ? n : most;
+        }
+        CHECK(most <= bound, "%d faces, set %d: %lld details, bound %lld", m.nf, set,
+              (long long)most, (long long)bound);
+        printf("%d faces, %d levels, set %d: at most %lld sparse details, bound %lld\n", m.nf,
+               levels, set, (long long)most, (long long)bound);
+    }
+    /* The block of positions and scratch: zeroed, every byte writable. */
+    const size_t scratch = 4 * (size_t)wss_restricted_details_bound(&c, levels) * sizeof(int32_t);
+    CHECK(wss_sr_alloc_positions_block(sr, scratch) == 0, "positions block");
+    const struct WssSrTopology *tp = sr->topo;
+    int zero = 1;
+    const uint8_t *pb = (const uint8_t *)tp->pos_arena;
+    for (size_t i = 0; i < (size_t)(tp->scratch - pb); i++)
+        zero &= pb[i] == 0;
+    CHECK(zero, "the positions block is not zeroed");
+    CHECK(tp->scratch_bytes == scratch && ((uintptr_t)tp->scratch & 63) == 0,
+          "scratch of %zu bytes, asked %zu", tp->scratch_bytes, scratch);
+    memset(tp->scratch, 0xA5, tp->scratch_bytes);
+    free(fl), free(fd), free(mask), free(ones);
+    wss_sr_free(sr);
+    wss_mesh_free(&m);
+}
+
 int main(void)
 {
+    test_details_bound(WSS_SHAPE_SPHERE, 320, 4);
+    test_details_bound(WSS_SHAPE_DISK, 128, 3);
     /* A closed base and one with a boundary, two to four levels (border
      * precincts at levels 2 with two levels, 3 with three and four). */
     test_base(WSS_SHAPE_SPHERE, 320, 4, 14);

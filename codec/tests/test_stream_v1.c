@@ -396,6 +396,51 @@ static void test_regions(const WssCoded *c, int regions, int border)
             wss_coded_free(&d);
         }
     }
+    /* Prefixes: the region decode of the first half of the regions against
+     * the full decode of the same bytes, on every face it reports exact (a
+     * prefix may stop below the level its mesh was built for, and the
+     * synthesis then takes a mesh and a scratch of its own). */
+    for (int cut = 0; cut < 3 && !rc; cut++) {
+        const size_t n = len >> (cut == 0 ? 4 : cut == 1 ? 3 : 1); /* 1/16, 1/8, 1/2 */
+        WssCoded pf, d;
+        WssSemiRegular *spf = NULL, *sp = NULL;
+        for (int32_t r = 0; r < nr; r++)
+            mask[r] = r < nr / 2;
+        WssReadOptions ro;
+        wss_read_default_options(&ro);
+        ro.region_mask = mask;
+        ro.region_count = nr;
+        int r2 = wss_stream_read_ex(b, n, NULL, &pf, NULL, err, sizeof err);
+        if (r2) {
+            /* A prefix ending inside the base: both refuse it. */
+            CHECK(wss_stream_read_ex(b, n, &ro, &d, NULL, err, sizeof err) != 0,
+                  "prefix %zu: the region decode reads what the full one refuses", n);
+            continue;
+        }
+        r2 = wss_reconstruct(&pf, pf.levels, 1, &spf, err, sizeof err);
+        CHECK(r2 == 0, "prefix %zu: full decode: %s", n, err);
+        int r3 = r2 ? r2 : wss_stream_read_ex(b, n, &ro, &d, NULL, err, sizeof err);
+        r3 = r3 ? r3 : wss_reconstruct(&d, d.levels, 1, &sp, err, sizeof err);
+        CHECK(r3 == 0, "prefix %zu: region decode: %s", n, err);
+        if (!r3) {
+            CHECK(d.levels == pf.levels, "prefix %zu: %d levels, the full decode %d", n, d.levels,
+                  pf.levels);
+            wss_region_exact_faces(&d, d.region_decoded, exact);
+            int32_t ne = 0;
+            CHECK(d.levels != pf.levels || exact_faces_match(spf, sp, exact, d.levels, &ne),
+                  "prefix %zu: an exact face differs from the full decode", n);
+            int all = 1;
+            for (int32_t t = 0; t < d.nbf; t++)
+                all &= !mask[d.face_region[t]] || exact[t];
+            CHECK(all, "prefix %zu: a face of an asked region is not exact", n);
+            printf("regions %d, border %d: prefix of %zu bytes, level %d: %d of %d faces exact\n",
+                   nr, border, n, d.levels, ne, d.nbf);
+            wss_sr_free(sp);
+            wss_coded_free(&d);
+        }
+        wss_sr_free(spf);
+        wss_coded_free(&pf);
+    }
     free(mask);
     free(exact);
     wss_sr_free(sf);

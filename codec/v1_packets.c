@@ -304,18 +304,30 @@ int wss_v1_layout_levels(const WssSemiRegular *sr, int levels, int stream_levels
     return rc;
 }
 
-/* Runs the statements that follow (t, j) for every point (u, v) of face
- * t's level-j lattice, its vertex id in `id`, row by row (one lookup of the
- * finest map per row). */
-#define FOR_FACE_POINTS(sr, t, j, ...)                                                         \
+/* Runs the statements that follow (t, j, w) for every point (u, v) of face
+ * t's level-j lattice within w edges of the face's sides (in_band below; w >=
+ * 2^j: every point), its vertex id in `id`, row by row (one lookup of the
+ * finest map per row, `row_`; `next_` is row v + 1 when v < 2^j), without
+ * visiting the others: rows v <= w whole, the others' two ends u <= w and
+ * u >= 2^j - v - w, in increasing u. */
+#define FOR_BAND_POINTS(sr, t, j, w, ...)                                                      \
     do {                                                                                       \
         const struct WssSrTopology *tp_ = (sr)->topo;                                          \
         const int64_t n_ = (int64_t)1 << (j), nf_ = (int64_t)1 << tp_->finest;                 \
         const int sh_ = tp_->finest - (j);                                                     \
+        const int64_t w_ = (w);                                                                \
+        const int32_t *g_ = tp_->grid + (int64_t)(t) * tp_->grid_size;                         \
         for (int64_t v = 0; v <= n_; v++) {                                                    \
-            const int32_t *row_ =                                                              \
-                tp_->grid + (int64_t)(t) * tp_->grid_size + wss_grid_index(nf_, 0, v << sh_);  \
-            for (int64_t u = 0; u + v <= n_; u++) {                                            \
+            const int32_t *row_ = g_ + wss_grid_index(nf_, 0, v << sh_);                       \
+            const int32_t *next_ = v < n_ ? g_ + wss_grid_index(nf_, 0, (v + 1) << sh_) : NULL; \
+            (void)next_;                                                                       \
+            const int64_t hi_ = n_ - v;                                                        \
+            const int64_t a_ = v <= w_ || hi_ - w_ <= w_ + 1 ? hi_ : w_;                       \
+            for (int64_t u = 0; u <= a_; u++) {                                                \
+                const int32_t id = row_[u << sh_];                                             \
+                __VA_ARGS__                                                                    \
+            }                                                                                  \
+            for (int64_t u = a_ < hi_ ? hi_ - w_ : hi_ + 1; u <= hi_; u++) {                   \
                 const int32_t id = row_[u << sh_];                                             \
                 __VA_ARGS__                                                                    \
             }                                                                                  \
@@ -326,9 +338,11 @@ int wss_v1_layout_levels(const WssSemiRegular *sr, int levels, int stream_levels
  * edges: the lowest-numbered face whose closed triangle holds it (SPEC
  * 10.3): t inside, the lower face of its base edge on an edge, the lowest
  * face round its base vertex at a corner (fan_min). */
-static int32_t point_owner_face(const WssSemiRegular *sr, const int32_t *fan_min, int32_t t,
-                                int64_t n, int64_t u, int64_t v)
+static inline int32_t point_owner_face(const WssSemiRegular *sr, const int32_t *fan_min,
+                                       int32_t t, int64_t n, int64_t u, int64_t v)
 {
+    if (u > 0 && v > 0 && u + v < n)
+        return t;
     const int k = v == 0 ? (u == 0 ? -1 : u == n ? -2 : 0) : u == 0 ? (v == n ? -3 : 2)
                                                            : u + v == n ? 1 : 3;
     if (k == 3)
@@ -418,10 +432,7 @@ static int layout_levels_some(const WssSemiRegular *sr, int levels, int stream_l
             for (int32_t t = 0; t < nbf; t++) {
                 const int fw = FACE_W(t);
                 if (fw >= 0)
-                    FOR_FACE_POINTS(sr, t, j, {
-                        if (in_band(n, u, v, fw))
-                            d[id] = 255;
-                    });
+                    FOR_BAND_POINTS(sr, t, j, fw, { d[id] = 255; });
             }
             /* Seams: the base edges between two regions, from a face computed. */
             for (int32_t e = 0; e < sr->nbe; e++) {
@@ -440,46 +451,35 @@ static int layout_levels_some(const WssSemiRegular *sr, int levels, int stream_l
             }
             /* w rounds over the level-j edges between points computed, as in
              * border_vertices. */
-            const int64_t nf = (int64_t)1 << tp->finest;
             const int sh = tp->finest - j;
             for (int round = 0; round < w; round++)
                 for (int32_t t = 0; t < nbf; t++) {
                     const int fw = FACE_W(t);
                     if (fw < 0)
                         continue;
-                    const int32_t *g = tp->grid + (int64_t)t * tp->grid_size;
-                    for (int64_t v = 0; v <= n; v++) {
-                        const int32_t *r0 = g + wss_grid_index(nf, 0, v << sh);
-                        const int32_t *rp = v < n ? g + wss_grid_index(nf, 0, (v + 1) << sh) : NULL;
-                        for (int64_t u = 0; u + v <= n; u++) {
-                            if (!in_band(n, u, v, fw))
-                                continue;
-                            const int32_t a = r0[u << sh];
-                            int32_t nb[3];
-                            int m = 0;
-                            if (u + v < n && in_band(n, u + 1, v, fw))
-                                nb[m++] = r0[(u + 1) << sh];
-                            if (u + v < n && in_band(n, u, v + 1, fw))
-                                nb[m++] = rp[u << sh];
-                            if (u > 0 && v < n && in_band(n, u - 1, v + 1, fw))
-                                nb[m++] = rp[(u - 1) << sh];
-                            for (int i = 0; i < m; i++) {
-                                const int32_t b = nb[i];
-                                if (d[b] < 255 && d[b] + 1 < d[a])
-                                    d[a] = (uint8_t)(d[b] + 1);
-                                if (d[a] < 255 && d[a] + 1 < d[b])
-                                    d[b] = (uint8_t)(d[a] + 1);
-                            }
+                    FOR_BAND_POINTS(sr, t, j, fw, {
+                        const int32_t a = id;
+                        int32_t nb[3];
+                        int m = 0;
+                        if (u + v < n && in_band(n, u + 1, v, fw))
+                            nb[m++] = row_[(u + 1) << sh];
+                        if (u + v < n && in_band(n, u, v + 1, fw))
+                            nb[m++] = next_[u << sh];
+                        if (u > 0 && v < n && in_band(n, u - 1, v + 1, fw))
+                            nb[m++] = next_[(u - 1) << sh];
+                        for (int i = 0; i < m; i++) {
+                            const int32_t b = nb[i];
+                            if (d[b] < 255 && d[b] + 1 < d[a])
+                                d[a] = (uint8_t)(d[b] + 1);
+                            if (d[a] < 255 && d[a] + 1 < d[b])
+                                d[b] = (uint8_t)(d[a] + 1);
                         }
-                    }
+                    });
                 }
             for (int32_t t = 0; t < nbf; t++) {
                 const int fw = FACE_W(t);
                 if (fw >= 0)
-                    FOR_FACE_POINTS(sr, t, j, {
-                        if (in_band(n, u, v, fw))
-                            lo->border[j][id] = d[id] <= w;
-                    });
+                    FOR_BAND_POINTS(sr, t, j, fw, { lo->border[j][id] = d[id] <= w; });
             }
         }
         /* The vertices listed at level j: those whose precinct is decoded
@@ -497,8 +497,8 @@ static int layout_levels_some(const WssSemiRegular *sr, int levels, int stream_l
             const int fw = FACE_W(t);
             if (fw < 0)
                 continue;
-            FOR_FACE_POINTS(sr, t, j, {
-                if (!in_band(n, u, v, fw) || point_owner_face(sr, fan_min, t, n, u, v) != t)
+            FOR_BAND_POINTS(sr, t, j, fw, {
+                if (point_owner_face(sr, fan_min, t, n, u, v) != t)
                     continue;
                 const int32_t q = parts * lo->face_region[t] + lo->border[j][id];
                 if (plev[q] >= j) {
@@ -528,9 +528,8 @@ static int layout_levels_some(const WssSemiRegular *sr, int levels, int stream_l
             const int fw = FACE_W(t);
             if (fw < 0)
                 continue;
-            FOR_FACE_POINTS(sr, t, j, {
-                if (sel[id] != j || !in_band(n, u, v, fw) ||
-                    point_owner_face(sr, fan_min, t, n, u, v) != t)
+            FOR_BAND_POINTS(sr, t, j, fw, {
+                if (sel[id] != j || point_owner_face(sr, fan_min, t, n, u, v) != t)
                     continue;
                 const int32_t q = par[id];
                 int32_t pid = -1;

@@ -811,8 +811,10 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         lo.arena = (uint8_t *)sr->topo->pos_arena;
         for (int j = 0; j <= sr->levels; j++)
             lo.arena_size += 3 * (size_t)sr->nv[j] * sizeof(int32_t);
-        /* Mapped in one call: the layout and then the synthesis write most
-         * of it (the pages of faces not synthesised cost memory, not time). */
+        /* Mapped in one call (its huge pages, and the 4 KiB pages of a
+         * short last chunk, wss_alloc_pages): the layout and then the
+         * synthesis write most of it (the pages of faces not synthesised
+         * cost memory, not time). */
         wss_prefault(lo.arena, lo.arena_size);
     }
     if ((rc = wss_v1_layout_levels(sr, build_level, in.levels, opt->region_mask ? rlev : NULL,

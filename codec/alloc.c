@@ -64,17 +64,22 @@ static void live_add(void *p, size_t size)
         }
 }
 
+/* The same rule as wss_alloc_pages for the region decodes' block: huge pages
+ * on the whole 2 MiB chunks and on a last chunk at least half used, so that a
+ * full decode and a region decode pay for their first touches alike. */
 static void *alloc_new(size_t bytes, size_t *size)
 {
-    if (bytes < HUGE_PAGE) {
+    if (bytes < HUGE_PAGE / 2) {
         *size = bytes ? bytes : 1;
         return malloc(*size);
     }
     *size = (bytes + HUGE_PAGE - 1) & ~(HUGE_PAGE - 1);
     void *p = aligned_alloc(HUGE_PAGE, *size);
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
-    if (p)
-        madvise(p, *size, MADV_HUGEPAGE);
+    const size_t full = bytes & ~(HUGE_PAGE - 1);
+    const size_t huge = full + (bytes - full >= HUGE_PAGE / 2 ? HUGE_PAGE : 0);
+    if (p && huge)
+        madvise(p, huge, MADV_HUGEPAGE);
 #endif
     return p;
 }

@@ -19,8 +19,12 @@ static void usage(void)
         "  IN|SCENE               a shipped scene (figure7, house, clip-sweep), a .scene\n"
         "                         file, or one stream/mesh/shape:NAME on an orbit\n"
         "  --budget-ms X          frame budget in ms, control overhead included (default 33.3)\n"
-        "  --budget-fraction F    budget = F x the model's costliest frame of the path with\n"
-        "                         every object at its top level (instead of --budget-ms)\n"
+        "  --budget-fraction F    budget = F x the costliest frame of the path with every\n"
+        "                         object at its top level, measured: the frames of the\n"
+        "                         highest predicted top-level cost drawn at the top levels\n"
+        "                         with the run's clock and --repeat (instead of --budget-ms)\n"
+        "  --budget-predicted     with --budget-fraction: the predicted cost instead (the\n"
+        "                         calibrated constants times the drift check's scale)\n"
         "  --controller C         predictive (default), reactive or fixed\n"
         "  --level L[,L...]       the fixed controller's level (default 0), or one per object\n"
         "  --adapt MODE           the operating points offered per object: uniform levels\n"
@@ -86,6 +90,8 @@ void play_parse_args(int argc, char **argv, Options *o)
             o->pin = 0;
         } else if (!strcmp(a, "--no-drift")) {
             o->drift = 0;
+        } else if (!strcmp(a, "--budget-predicted")) {
+            o->budget_predicted = 1;
         } else if (!strcmp(a, "--per-level")) {
             o->per_level = 1;
         } else if (a[0] == '-' && a[1] == '-') {

@@ -16,6 +16,7 @@ typedef struct Options {
     WssEstimatorKind est;
     WssRenderProfile profile;
     int headless, json, pin, drift, cpu_clock, per_level, quality_error;
+    int budget_predicted; /* 1: --budget-fraction of the predicted top level, not measured */
     int online; /* 1: Equation 1's constants refined online from the frames drawn */
     int adapt;  /* PlayAdaptMode (play_adapt.h): 0 uniform */
 } Options;

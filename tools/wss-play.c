@@ -538,12 +538,36 @@ static void render_settings(const WssScene *sc, WssRenderProfile profile, WssRen
     }
 }
 
-/* The budget as a fraction of the model's costliest frame at the top levels. */
-static double budget_from_path(Player *pl, int frames, double fraction)
+/* The budget of --budget-fraction F: F x the cost of the path's costliest
+ * frame with every object at its top level. That cost is what the frame
+ * takes to draw, so it is measured: the frames of the highest predicted cost
+ * at the top levels (BUDGET_FRAMES of them, the calibrated constants times
+ * the drift check's scale ranking them) are drawn at the top levels, `repeat`
+ * times each after one untimed draw, with the run's clock, and the largest
+ * median is the cost. The prediction alone is not the cost: the drift check
+ * divides out the calibration's own ratio on its reference frames, so the
+ * calibrated constants' error on the scene's meshes is left in it (house on
+ * desktop: predicted 0.6-0.75 of the measured top level), and a budget taken
+ * from it was smaller than the budget's definition, by as much as that error
+ * moves between calibrations. With measure 0 (--budget-predicted) the
+ * prediction is taken, as before. */
+#define BUDGET_FRAMES 8
+
+typedef struct BudgetRef {
+    double predicted_ms, measured_ms; /* of the costliest frame */
+    int frame;                        /* which frame, -1 none */
+} BudgetRef;
+
+static double budget_from_path(Player *pl, WssRender *r, int frames, double fraction,
+                               int measure, int repeat, int cpu_clock, WssRenderCounters *per,
+                               int *choice, const WssRenderMesh **mesh, double *times,
+                               BudgetRef *ref)
 {
     const WssScene *sc = pl->sc;
-    double worst = 0;
     WssOption opt[WSS_MAX_LEVELS + 1];
+    int top[BUDGET_FRAMES];
+    double tpred[BUDGET_FRAMES];
+    int ntop = 0;
     const int adapt_on = pl->adapt_on;
     pl->adapt_on = 0; /* the uniform top levels */
     for (int f = 0; f < frames; f++) {
@@ -555,9 +579,42 @@ static double budget_from_path(Player *pl, int frames, double fraction)
                 if (n > 0)
                     t += opt[n - 1].cost_ms;
             }
-        worst = t > worst ? t : worst;
+        /* kept sorted, costliest first */
+        int k = ntop < BUDGET_FRAMES ? ntop++ : BUDGET_FRAMES;
+        if (k == BUDGET_FRAMES && !(t > tpred[BUDGET_FRAMES - 1]))
+            continue;
+        if (k == BUDGET_FRAMES)
+            k--;
+        for (; k > 0 && tpred[k - 1] < t; k--)
+            tpred[k] = tpred[k - 1], top[k] = top[k - 1];
+        tpred[k] = t, top[k] = f;
     }
     pl->adapt_on = adapt_on;
+    *ref = (BudgetRef){ ntop ? tpred[0] : 0, 0, ntop ? top[0] : -1 };
+    if (!measure || ntop == 0)
+        return fraction * ref->predicted_ms;
+    double worst = 0;
+    for (int k = 0; k < ntop; k++) {
+        frame_setup(pl, top[k]);
+        for (int i = 0; i < sc->nobj; i++) {
+            choice[i] = pl->present[i] ? pl->obj[i].levels : -1;
+            mesh[i] = choice[i] < 0 ? NULL : &pl->obj[i].lv[choice[i]].m;
+        }
+        WssRenderCounters tot;
+        int drc = 0;
+        double cpu;
+        draw_frame(pl, r, choice, mesh, per, &tot, &drc, &cpu); /* caches warm */
+        for (int j = 0; j < repeat; j++) {
+            double wall = draw_frame(pl, r, choice, mesh, per, &tot, &drc, &cpu);
+            times[j] = cpu_clock ? cpu : wall;
+        }
+        if (drc)
+            wss_tool_fail(tool, "%s: frame %d at the top levels: drawing failed: %s", sc->name,
+                          top[k], wss_render_strerror(drc));
+        double m = quantile(times, repeat, 0.5);
+        if (m > worst)
+            worst = m, *ref = (BudgetRef){ tpred[k], m, top[k] };
+    }
     return fraction * worst;
 }
 
@@ -700,8 +757,29 @@ int main(int argc, char **argv)
     WssControlSettings cs;
     wss_control_default_settings(&cs);
     cs.kind = op.kind;
-    cs.budget_ms = op.budget_fraction > 0 ? budget_from_path(&pl, frames, op.budget_fraction)
-                                          : op.budget;
+    WssRender *r = NULL;
+    rc = wss_render_open(&r, &pl.base);
+    if (rc)
+        wss_tool_fail(tool, "cannot create the renderer: %s", wss_render_strerror(rc));
+    double *times = malloc((size_t)op.repeat * sizeof *times);
+    if (!times)
+        wss_tool_fail(tool, "out of memory");
+    cs.budget_ms = op.budget;
+    if (op.budget_fraction > 0) {
+        BudgetRef br;
+        cs.budget_ms = budget_from_path(&pl, r, frames, op.budget_fraction, !op.budget_predicted,
+                                        (int)op.repeat, op.cpu_clock, per, choice, mesh, times,
+                                        &br);
+        if (op.budget_predicted)
+            fprintf(stderr, "%s: budget %.3f ms = %g x the predicted top-level cost of frame %d "
+                            "(%.3f ms)\n",
+                    tool, cs.budget_ms, op.budget_fraction, br.frame, br.predicted_ms);
+        else
+            fprintf(stderr, "%s: budget %.3f ms = %g x the measured top-level cost of frame %d "
+                            "(%.3f ms, %s clock; predicted %.3f ms)\n",
+                    tool, cs.budget_ms, op.budget_fraction, br.frame, br.measured_ms,
+                    op.cpu_clock ? "cpu" : "wall", br.predicted_ms);
+    }
     cs.fixed_level = (int)op.level;
     if (op.nlevels > 1) {
         if (op.nlevels != nobj)
@@ -728,11 +806,6 @@ int main(int argc, char **argv)
     WssController *ctl = NULL;
     if (wss_controller_open(&ctl, &cs, nobj))
         wss_tool_fail(tool, "cannot set up the controller (budget %g ms)", cs.budget_ms);
-
-    WssRender *r = NULL;
-    rc = wss_render_open(&r, &pl.base);
-    if (rc)
-        wss_tool_fail(tool, "cannot create the renderer: %s", wss_render_strerror(rc));
 
 #ifdef WSS_HAVE_SDL2
     SDL_Window *win = NULL;
@@ -770,12 +843,11 @@ int main(int argc, char **argv)
     if (op.png_dir)
         mkdir(op.png_dir, 0755);
 
-    double *times = malloc((size_t)op.repeat * sizeof *times);
     double *walls = malloc((size_t)op.repeat * sizeof *walls);
     double *cpus = malloc((size_t)op.repeat * sizeof *cpus);
     double *errs = malloc((size_t)frames * sizeof *errs);
     double *noises = malloc((size_t)frames * sizeof *noises);
-    if (!times || !walls || !cpus || !errs || !noises)
+    if (!walls || !cpus || !errs || !noises)
         wss_tool_fail(tool, "out of memory");
     double overhead_hist[8] = { 0 }, sum_over = 0, sum_total = 0, sum_tris = 0, sum_meas = 0;
     int ad_frames = 0, ad_within = 0; /* frames drawing an adapted mesh */

@@ -70,6 +70,21 @@ awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "criterion") k = i }
 awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "criterion") k = i }
          NR > 1 && $1 >= 2 && ($8 != "1|1" || $9 != "1|1" || $k != "silhouette|silhouette") { bad = 1 }
          END { exit bad }' "$tmp/fs.csv" || no "fixed silhouette: level 1, eps_t 1, view-dependent"
+# --budget-fraction: F x the measured top-level cost of the frame the log
+# names (the run's own draws, so only the relation is checked, not a time);
+# --budget-predicted: F x the predicted one (the tiny profile, no drift check)
+"$play" "$src/play_tiny.scene" $common --frames 4 --budget-fraction 0.5 --csv "$tmp/b.csv" \
+    >/dev/null 2>"$tmp/blog" || { cat "$tmp/blog" >&2; no "--budget-fraction run"; }
+m=$(sed -n 's/.*measured top-level cost of frame [0-9]* (\([0-9.]*\) ms.*/\1/p' "$tmp/blog")
+[ -n "$m" ] || no "--budget-fraction: the log names the measured top-level cost"
+awk -F, -v m="$m" 'NR == 2 { d = $6 - 0.5 * m; if (d < -0.002 || d > 0.002) bad = 1 } END { exit bad }' \
+    "$tmp/b.csv" || no "--budget-fraction: budget = 0.5 x the measured cost ($m ms)"
+"$play" "$src/play_tiny.scene" $common --frames 4 --budget-fraction 0.5 --budget-predicted \
+    --csv "$tmp/bp.csv" >/dev/null 2>"$tmp/bplog" || no "--budget-predicted run"
+pr=$(sed -n 's/.*predicted top-level cost of frame [0-9]* (\([0-9.]*\) ms.*/\1/p' "$tmp/bplog")
+[ -n "$pr" ] || no "--budget-predicted: the log names the predicted top-level cost"
+awk -F, -v m="$pr" 'NR == 2 { d = $6 - 0.5 * m; if (d < -0.002 || d > 0.002) bad = 1 } END { exit bad }' \
+    "$tmp/bp.csv" || no "--budget-predicted: budget = 0.5 x the predicted cost ($pr ms)"
 # a single shape plays on an orbit; --json gives one object
 "$play" shape:sphere:80 $common --frames 2 --json >"$tmp/j" 2>/dev/null || no "orbit run"
 grep -q '"within_pct"' "$tmp/j" || no "json summary"

@@ -63,6 +63,8 @@ if is_variable('wss_play_exe')
   test('play-adapt', executable('test_play_adapt', files('tests/test_play_adapt.c',
       'play_adapt.c'), dependencies : [control_adapt_dep]),
     suite : 'unit', timeout : 60)
+  test('play-stats', find_program('tests/test_play_stats.sh'),
+    args : [meson.current_source_dir() / 'play-stats.py'], suite : 'unit', timeout : 60)
   test('wss-play', find_program('tests/test_play.sh'),
     args : [wss_play_exe, meson.current_source_dir() / 'tests'],
     suite : 'unit', timeout : 240)

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Replays wss-play runs through the online rendering-time model, offline.
 
-  replay.py [--unscaled TERMS] [--no-scale] [--reference R] PROFILE RUN.csv RUN.rc [...]
+  replay.py [--unscaled TERMS] [--no-scale] [--reference R] [--persist last|confirm|off]
+            PROFILE RUN.csv RUN.rc [...]
 
 For each run (a device profile, wss-play's CSV, and its recount by
 bench_recount): every frame's workload from the recount, the online model of
@@ -16,7 +17,10 @@ measured frames. The drift check's scale is read from RUN.log beside the CSV
 scale off those constants; --reference R divides the logged scale by R (the
 drift check's own ratio at calibration, for runs recorded before the profile
 stored it: R = the profile's reference, or "profile" to read it from each
-PROFILE). Prints mean / p95 / max |error| and the frames
+PROFILE); --persist confirm carries a residual into the next prediction only
+when the last two frames' residuals have the same sign, by the smaller of
+them (the default, last, carries the last one); --persist off carries
+nothing. Prints mean / p95 / max |error| and the frames
 above 10% per run and pooled. It copies the C arithmetic: change both
 together.
 """
@@ -111,17 +115,26 @@ def cholesky_solve(A, b):
 
 class Online:
     lam, rho = 0.98, 0.2
+    confirm = False  # --persist confirm: carry a residual only once two frames agree
+    off = False      # --persist off: nothing carried
 
     def __init__(self):
         self.A = [[0.0] * D for _ in range(D)]
         self.b = [0.0] * D
         self.f = [1.0] * D
-        self.resid = self.rxy = self.rxx = self.gain = self.last_r = 0.0
+        self.resid = self.rxy = self.rxx = self.gain = self.last_r = self.prev = 0.0
         self.n = self.clamped = 0
         self.share = [0.0] * 5
 
+    def carried(self):
+        if not self.confirm:
+            return self.resid
+        if self.resid * self.prev <= 0:
+            return 0.0
+        return math.copysign(min(abs(self.resid), abs(self.prev)), self.resid)
+
     def persist(self):
-        return math.exp(self.gain * self.resid)
+        return 1.0 if self.off else math.exp(self.gain * self.carried())
 
     def constants(self, z):
         return sum(a * b for a, b in zip(z, self.f))
@@ -157,7 +170,7 @@ class Online:
                 if self.n >= 1:
                     self.rxy = self.lam * self.rxy + self.resid * r
                     self.rxx = self.lam * self.rxx + self.resid * self.resid
-                self.resid = r
+                self.prev, self.resid = self.resid, r
                 self.gain = max(0.0, min(1.0, self.rxy / (self.rxx + 4e-4)))
         w = 1.0 / (y * y)
         for a in range(D):
@@ -217,6 +230,8 @@ def main():
             args = args[2:]
         elif args[0] == '--reference' and len(args) > 1:
             reference, args = args[1], args[2:]
+        elif args[0] == '--persist' and len(args) > 1 and args[1] in ('last', 'confirm', 'off'):
+            Online.confirm, Online.off, args = args[1] == 'confirm', args[1] == 'off', args[2:]
         elif args[0] == '--no-scale':
             noscale, args = True, args[1:]
         elif args[0] in ('-h', '--help'):

@@ -21,6 +21,7 @@ codec_sources = files(
   'remesh.c',        # the encoder's semi-regular remesh: normal-line samples, fold repair
   'remesh_sheet.c',  # the remesh's search region: the sheet around a vertex's parents
   'remesh_unflip.c', # the check of a reconstructed level: flipped triangles relaxed on the original
+  'remesh_chart.c',  # a flat chart of the original around one of its vertices (corners)
   'entropy.c',       # adaptive binary range coder and integer binarisation
   'stream_v0.c',     # the version-0 stream: header, base, coefficient chunks
   'stream_v1.c',     # the embedded version-1 stream: header, regions, reader, writer

@@ -6,6 +6,7 @@
  * tangential smoothing step of isotropic remeshing (Botsch and Kobbelt, SGP
  * 2004, section 3). */
 #include "remesh.h"
+#include "remesh_chart.h"
 
 #include <math.h>
 #include <stdbool.h>
@@ -720,6 +721,57 @@ static void disk_samples(const Work *w, Disk *d, const double n[3], const double
     }
 }
 
+/* The rings of the disk's interior vertices, in local ids (d->nbr,
+ * d->noff). */
+static void disk_rings(const Work *w, Disk *d)
+{
+    int nn = 0;
+    for (int i = 0; i < d->ni; i++) {
+        d->noff[i] = nn;
+        const int32_t v = d->vs[i];
+        for (int32_t q = w->off[v]; q < w->off[v + 1]; q++) {
+            const int32_t *tt = w->tri + 3 * (int64_t)w->vt[q];
+            /* the vertex after v in the triangle: each ring neighbour once
+             * in a closed fan */
+            for (int k = 0; k < 3; k++)
+                if (tt[k] == v)
+                    d->nbr[nn++] = d->loc[tt[(k + 1) % 3]];
+        }
+    }
+    d->noff[d->ni] = nn;
+}
+
+/* A disk's buffers for a level of nv vertices and ntri triangles over s;
+ * false when out of memory (disk_free frees what was allocated). */
+static bool disk_alloc(Disk *d, const WssSurface *s, int32_t nv, int64_t ntri)
+{
+    memset(d, 0, sizeof *d);
+    d->vs = malloc(DISK_MAX * sizeof *d->vs);
+    d->tris = malloc(DISK_TRIS * sizeof *d->tris);
+    d->nbr = malloc(3 * DISK_TRIS * sizeof *d->nbr);
+    d->noff = malloc((DISK_MAX + 1) * sizeof *d->noff);
+    d->x = malloc(6 * DISK_MAX * sizeof *d->x);
+    d->save = malloc(DISK_MAX * sizeof *d->save);
+    d->keep = malloc(DISK_MAX * sizeof *d->keep);
+    d->samples = malloc(3 * DISK_SAMPLES * sizeof *d->samples);
+    d->loc = malloc((size_t)nv * sizeof *d->loc);
+    d->fstamp = calloc((size_t)wss_surface_mesh(s)->nf, sizeof *d->fstamp);
+    d->fq = malloc(DISK_SAMPLES * sizeof *d->fq);
+    d->edges = malloc(3 * DISK_TRIS * sizeof *d->edges);
+    d->tstamp = calloc((size_t)ntri, sizeof *d->tstamp);
+    const bool ok = d->vs && d->tris && d->nbr && d->noff && d->x && d->save && d->keep && d->samples &&
+                    d->loc && d->fstamp && d->fq && d->edges && d->tstamp;
+    for (int32_t v = 0; ok && v < nv; v++)
+        d->loc[v] = -1;
+    return ok;
+}
+
+static void disk_free(Disk *d)
+{
+    free(d->vs), free(d->tris), free(d->nbr), free(d->noff), free(d->x), free(d->save), free(d->keep);
+    free(d->samples), free(d->loc), free(d->fstamp), free(d->fq), free(d->edges), free(d->tstamp);
+}
+
 /* Untangles the disk around flipped triangle t, grown `extra` rings past
  * the first clean border; 1 when it moved. The disk stays in d
  * (disk_clear). */
@@ -737,21 +789,7 @@ static int untangle(Work *w, Disk *d, const int32_t *t, int32_t fixed_below, con
     double radius = 0.0;
     for (int i = d->ni; i < d->nv; i++)
         radius = fmax(radius, sqrt(dist2(c, w->t + 3 * (int64_t)d->vs[i])));
-    /* Rings of the interior vertices, local ids. */
-    int nn = 0;
-    for (int i = 0; i < d->ni; i++) {
-        d->noff[i] = nn;
-        const int32_t v = d->vs[i];
-        for (int32_t q = w->off[v]; q < w->off[v + 1]; q++) {
-            const int32_t *tt = w->tri + 3 * (int64_t)w->vt[q];
-            /* the vertex after v in the triangle: each ring neighbour once
-             * in a closed fan */
-            for (int k = 0; k < 3; k++)
-                if (tt[k] == v)
-                    d->nbr[nn++] = d->loc[tt[(k + 1) % 3]];
-        }
-    }
-    d->noff[d->ni] = nn;
+    disk_rings(w, d);
     for (int i = 0; i < d->nv; i++) {
         memcpy(d->x + 3 * i, w->t + 3 * (int64_t)d->vs[i], 3 * sizeof(double));
         save_vertex(w, d->vs[i], &d->save[i]);
@@ -906,26 +944,11 @@ int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int lev
     /* The disks around what is left (untangle), each flipped triangle's
      * disk tried once per call. */
     if (nleft > 0 && !OVER()) {
-        Disk d = {0};
-        d.vs = malloc(DISK_MAX * sizeof *d.vs);
-        d.tris = malloc(DISK_TRIS * sizeof *d.tris);
-        d.nbr = malloc(3 * DISK_TRIS * sizeof *d.nbr);
-        d.noff = malloc((DISK_MAX + 1) * sizeof *d.noff);
-        d.x = malloc(6 * DISK_MAX * sizeof *d.x);
-        d.save = malloc(DISK_MAX * sizeof *d.save);
-        d.keep = malloc(DISK_MAX * sizeof *d.keep);
-        d.samples = malloc(3 * DISK_SAMPLES * sizeof *d.samples);
-        d.loc = malloc((size_t)nv * sizeof *d.loc);
-        d.fstamp = calloc((size_t)wss_surface_mesh(s)->nf, sizeof *d.fstamp);
-        d.fq = malloc(DISK_SAMPLES * sizeof *d.fq);
-        d.edges = malloc(3 * DISK_TRIS * sizeof *d.edges);
-        d.tstamp = calloc((size_t)ntri, sizeof *d.tstamp);
+        Disk d;
+        const bool dok = disk_alloc(&d, s, nv, ntri);
         uint8_t *tried = calloc((size_t)ntri, 1);
-        const bool ok = d.vs && d.tris && d.nbr && d.noff && d.x && d.save && d.keep && d.samples && d.loc &&
-                        d.fstamp && d.fq && d.edges && d.tstamp && tried;
+        const bool ok = dok && tried;
         if (ok) {
-            for (int32_t v = 0; v < nv; v++)
-                d.loc[v] = -1;
             for (int64_t t = 0; t < ntri && !OVER(); t++) {
                 if (!flag[t] || tried[t] || !flipped(s, w.fn, w.p, tri + 3 * t))
                     continue;
@@ -942,8 +965,8 @@ int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int lev
                 }
             }
         }
-        free(d.vs), free(d.tris), free(d.nbr), free(d.noff), free(d.x), free(d.save), free(d.keep);
-        free(d.samples), free(d.loc), free(d.fstamp), free(d.fq), free(d.edges), free(d.tstamp), free(tried);
+        disk_free(&d);
+        free(tried);
         if (!ok) {
             rc = WSS_ERR_NOMEM;
             goto done;
@@ -1053,6 +1076,225 @@ static int sheet_vertex(Work *w, int32_t v)
     return moved;
 }
 
+/* The flipped triangles around v and the least facing among its
+ * triangles (facing). */
+static Score ring_score(const Work *w, int32_t v, double *least)
+{
+    Score sc = {0, 0.0};
+    *least = INFINITY;
+    for (int32_t q = w->off[v]; q < w->off[v + 1]; q++) {
+        const double f = facing(w->s, w->fn, w->p, w->tri + 3 * (int64_t)w->vt[q]);
+        *least = fmin(*least, f);
+        if (!(f > 0.0))
+            sc.flips++, sc.deficit += f;
+    }
+    return sc;
+}
+
+/* A vertex of a flipped triangle near a corner of the original, placed
+ * anywhere on the corner's flat chart (remesh_chart.c) within its ring's
+ * reach: the chart points of a (2 CHART_GRID + 1)^2 grid over the disk
+ * around the vertex's own chart point reaching its farthest ring
+ * neighbour. Where the original's sheets meet at a corner, the place that
+ * unfolds the vertex's ring (the kernel of its ring's polygon on the
+ * chart) can lie past a neighbour, on a third sheet, or beside the corner:
+ * none of sheet_vertex's points, which follow one sheet's normal, reaches
+ * it (bones: one level-5 vertex at the corner of faces 106, 108 and 116).
+ * The chart is that of the corner of the vertex's face nearest it whose
+ * fan holds the vertex and its ring. Kept: fewer flipped triangles around
+ * the vertex, then the greatest least facing among them. */
+#define CHART_GRID 8
+static int chart_vertex(Work *w, int32_t v)
+{
+    double least0;
+    const Score s0 = ring_score(w, v, &least0);
+    if (s0.flips == 0)
+        return 0;
+    const WssMesh *m = wss_surface_mesh(w->s);
+    const double *tv = w->t + 3 * (int64_t)v;
+    int32_t cv[3];
+    double cd[3];
+    for (int k = 0; k < 3; k++) {
+        cv[k] = m->tri[3 * (int64_t)w->pf[v] + k];
+        cd[k] = dist2(m->pos + 3 * (int64_t)cv[k], tv);
+        for (int i = k; i > 0 && cd[i] < cd[i - 1]; i--) {
+            const double x = cd[i];
+            const int32_t y = cv[i];
+            cd[i] = cd[i - 1], cv[i] = cv[i - 1], cd[i - 1] = x, cv[i - 1] = y;
+        }
+    }
+    const double tol = 1e-6 * wss_surface_diag(w->s);
+    WssCornerChart ch;
+    double uv[2], reach2 = 0.0;
+    int k = 0;
+    for (; k < 3; k++) {
+        if (!wss_chart_init(w->s, cv[k], &ch) || !wss_chart_map(&ch, tv, tol, uv))
+            continue;
+        bool all = true;
+        reach2 = 0.0;
+        for (int32_t q = w->off[v]; q < w->off[v + 1] && all; q++) {
+            const int32_t *t = w->tri + 3 * (int64_t)w->vt[q];
+            for (int j = 0; j < 3 && all; j++) {
+                double x[2];
+                if (t[j] == v)
+                    continue;
+                all = wss_chart_map(&ch, w->t + 3 * (int64_t)t[j], tol, x) == 1;
+                reach2 = fmax(reach2, (x[0] - uv[0]) * (x[0] - uv[0]) + (x[1] - uv[1]) * (x[1] - uv[1]));
+            }
+        }
+        if (all)
+            break;
+    }
+    if (k == 3 || !(reach2 > 0.0))
+        return 0;
+    const double reach = sqrt(reach2);
+    Saved home, keep;
+    save_vertex(w, v, &home);
+    keep = home;
+    Score best = s0;
+    double best_least = least0;
+    bool moved = false;
+    for (int i = -CHART_GRID; i <= CHART_GRID; i++)
+        for (int j = -CHART_GRID; j <= CHART_GRID; j++) {
+            if (i * i + j * j > CHART_GRID * CHART_GRID || (i == 0 && j == 0))
+                continue;
+            const double q[2] = {uv[0] + reach * i / CHART_GRID, uv[1] + reach * j / CHART_GRID};
+            double p[3], least;
+            int32_t f;
+            wss_chart_unmap(&ch, q, p, &f);
+            put(w, v, p, f);
+            const Score sc = ring_score(w, v, &least);
+            if (sc.flips < best.flips || (sc.flips == best.flips && least > best_least))
+                best = sc, best_least = least, save_vertex(w, v, &keep), moved = true;
+        }
+    /* Then a finer grid around the best point, one step across. */
+    if (moved && best.flips < s0.flips) {
+        double c[2];
+        wss_chart_map(&ch, keep.t, tol, c);
+        for (int i = -CHART_GRID; i <= CHART_GRID; i++)
+            for (int j = -CHART_GRID; j <= CHART_GRID; j++) {
+                if (i * i + j * j > CHART_GRID * CHART_GRID || (i == 0 && j == 0))
+                    continue;
+                const double q[2] = {c[0] + reach * i / (CHART_GRID * CHART_GRID),
+                                     c[1] + reach * j / (CHART_GRID * CHART_GRID)};
+                double p[3], least;
+                int32_t f;
+                wss_chart_unmap(&ch, q, p, &f);
+                put(w, v, p, f);
+                const Score sc = ring_score(w, v, &least);
+                if (sc.flips < best.flips || (sc.flips == best.flips && least > best_least))
+                    best = sc, best_least = least, save_vertex(w, v, &keep);
+            }
+    }
+    /* Only a move that lowers the flips is kept (see the last repair's
+     * commit below). */
+    moved = moved && best.flips < s0.flips;
+    restore_vertex(w, v, moved ? &keep : &home);
+    return moved;
+}
+
+/* What the sheet moves leave sits at a corner where three or more sheets
+ * meet (bones: faces 106, 108 and 116 around one original vertex, at 77, 94
+ * and 146 degrees): the level's triangles there fold over one another in
+ * any one sheet's plane, and moving one vertex, or two, onto another sheet
+ * only moves the fold. The disk around such a triangle (disk_grow, grown
+ * `extra` rings past its first clean border) is laid out again in the flat
+ * chart of the original around the corner (remesh_chart.c): its border's
+ * chart points fixed, each interior vertex at its ring's centroid (Tutte's
+ * barycentric embedding, by Gauss-Seidel; Floater 1997, section 3), then
+ * mapped back onto the fan's faces. The corners of the original face
+ * holding the triangle's centroid's closest point are tried nearest
+ * first; a chart is used only when every vertex of the disk lies on its
+ * fan. Kept as the membrane's untangle is: when the disk's flips fall and
+ * its distance to the original does not grow. 1 when it moved. */
+static int corner_untangle(Work *w, Disk *d, const int32_t *t, const uint8_t *flag, int extra)
+{
+    if (!disk_grow(w, d, t, 0, flag, extra))
+        return 0;
+    double g[3];
+    for (int k = 0; k < 3; k++)
+        g[k] = (w->p[3 * (int64_t)t[0] + k] + w->p[3 * (int64_t)t[1] + k] + w->p[3 * (int64_t)t[2] + k]) / 3.0;
+    WssSurfaceHit h;
+    if (wss_surface_closest(w->s, g, INFINITY, NULL, &h) != 1)
+        return 0;
+    const WssMesh *m = wss_surface_mesh(w->s);
+    int32_t cv[3];
+    double cd[3];
+    for (int k = 0; k < 3; k++) {
+        cv[k] = m->tri[3 * (int64_t)h.face + k];
+        cd[k] = dist2(m->pos + 3 * (int64_t)cv[k], h.p);
+        for (int i = k; i > 0 && cd[i] < cd[i - 1]; i--) {
+            const double x = cd[i];
+            const int32_t y = cv[i];
+            cd[i] = cd[i - 1], cv[i] = cv[i - 1], cd[i - 1] = x, cv[i - 1] = y;
+        }
+    }
+    /* A target is on the fan when within a millionth of the diagonal of it
+     * (targets on a fan's edge or vertex belong to either face). */
+    const double tol = 1e-6 * wss_surface_diag(w->s);
+    WssCornerChart ch;
+    int k = 0;
+    for (; k < 3; k++) {
+        if (!wss_chart_init(w->s, cv[k], &ch))
+            continue;
+        int i = 0;
+        while (i < d->nv && wss_chart_map(&ch, w->t + 3 * (int64_t)d->vs[i], tol, d->x + 2 * i))
+            i++;
+        if (i == d->nv)
+            break;
+    }
+    if (k == 3)
+        return 0;
+    disk_rings(w, d);
+    for (int i = 0; i < d->nv; i++)
+        save_vertex(w, d->vs[i], &d->save[i]);
+    double r2 = 0.0;
+    for (int i = d->ni; i < d->nv; i++)
+        r2 = fmax(r2, d->x[2 * i] * d->x[2 * i] + d->x[2 * i + 1] * d->x[2 * i + 1]);
+    const double tol2 = 1e-18 * r2;
+    for (int sweep = 0; sweep < DISK_SWEEPS; sweep++) {
+        double change = 0.0;
+        for (int i = 0; i < d->ni; i++) {
+            double sum[2] = {0, 0};
+            const int deg = d->noff[i + 1] - d->noff[i];
+            for (int q = d->noff[i]; q < d->noff[i + 1]; q++)
+                sum[0] += d->x[2 * d->nbr[q]], sum[1] += d->x[2 * d->nbr[q] + 1];
+            for (int c = 0; c < 2; c++) {
+                sum[c] /= deg;
+                change = fmax(change, (sum[c] - d->x[2 * i + c]) * (sum[c] - d->x[2 * i + c]));
+                d->x[2 * i + c] = sum[c];
+            }
+        }
+        if (change <= tol2)
+            break;
+    }
+    /* The original points near the disk (for its distance): on the faces
+     * facing the border's mean normal, within the border's ball. */
+    double n[3] = {0, 0, 0}, c[3] = {0, 0, 0};
+    const int nb = d->nv - d->ni;
+    for (int i = d->ni; i < d->nv; i++)
+        for (int q = 0; q < 3; q++)
+            n[q] += w->fn[3 * (int64_t)w->pf[d->vs[i]] + q], c[q] += w->t[3 * (int64_t)d->vs[i] + q] / nb;
+    double radius = 0.0;
+    for (int i = d->ni; i < d->nv; i++)
+        radius = fmax(radius, sqrt(dist2(c, w->t + 3 * (int64_t)d->vs[i])));
+    disk_samples(w, d, n, c, 1.25 * radius);
+    const Score before = disk_flips(w, d);
+    const double err0 = disk_error(w, d);
+    for (int i = 0; i < d->ni; i++) {
+        double p[3];
+        int32_t f;
+        wss_chart_unmap(&ch, d->x + 2 * i, p, &f);
+        put(w, d->vs[i], p, f);
+    }
+    const Score now = disk_flips(w, d);
+    if (better(now, before) && disk_error(w, d) <= err0)
+        return 1;
+    for (int i = 0; i < d->ni; i++)
+        restore_vertex(w, d->vs[i], &d->save[i]);
+    return 0;
+}
+
 int64_t wss_remesh_unflip_last(const WssSurface *s, const WssSemiRegular *sr, int level, const double *pos,
                                WssRemeshQuantise quant, void *qctx, double *target, int32_t *face,
                                uint8_t *moved, int64_t *flips)
@@ -1098,6 +1340,68 @@ int64_t wss_remesh_unflip_last(const WssSurface *s, const WssSemiRegular *sr, in
         for (int64_t t = 0; t < ntri; t++)
             if (flag[t])
                 nflip += flag[t] = flipped(s, w.fn, w.p, tri + 3 * t);
+    }
+    /* What the sheet moves leave, vertex by vertex on a corner's chart. */
+    if (nflip > 0) {
+        bool any = false;
+        for (int64_t t = 0; t < ntri; t++) {
+            if (!flag[t] || !flipped(s, w.fn, w.p, tri + 3 * t))
+                continue;
+            for (int k = 0; k < 3; k++) {
+                const int32_t v = tri[3 * t + k];
+                if (!on_border(&w, v) && chart_vertex(&w, v)) {
+                    any = true;
+                    for (int32_t q = w.off[v]; q < w.off[v + 1]; q++)
+                        flag[w.vt[q]] = 1;
+                    break;
+                }
+            }
+        }
+        if (any) {
+            nflip = 0;
+            for (int64_t t = 0; t < ntri; t++)
+                if (flag[t])
+                    nflip += flag[t] = flipped(s, w.fn, w.p, tri + 3 * t);
+        }
+    }
+    /* What the sheet moves leave: the disks around it laid out in a
+     * corner's chart (corner_untangle), each flipped triangle's disk tried
+     * once, as first found and two rings wider. */
+    if (nflip > 0) {
+        Disk d;
+        uint8_t *tried = calloc((size_t)ntri, 1);
+        if (!disk_alloc(&d, s, nv, ntri) || !tried) {
+            disk_free(&d);
+            free(tried);
+            rc = WSS_ERR_NOMEM;
+            goto done;
+        }
+        bool any = false;
+        for (int64_t t = 0; t < ntri; t++) {
+            if (!flag[t] || tried[t] || !flipped(s, w.fn, w.p, tri + 3 * t))
+                continue;
+            for (int extra = 0; extra <= 2; extra += 2) {
+                const int got = corner_untangle(&w, &d, tri + 3 * t, flag, extra);
+                for (int i = 0; i < d.nt; i++)
+                    tried[d.tris[i]] = 1;
+                tried[t] = 1;
+                for (int i = 0; got && i < d.nv; i++)
+                    for (int32_t q = w.off[d.vs[i]]; q < w.off[d.vs[i] + 1]; q++)
+                        flag[w.vt[q]] = 1;
+                any |= got;
+                disk_clear(&d);
+                if (got)
+                    break;
+            }
+        }
+        disk_free(&d);
+        free(tried);
+        if (any) {
+            nflip = 0;
+            for (int64_t t = 0; t < ntri; t++)
+                if (flag[t])
+                    nflip += flag[t] = flipped(s, w.fn, w.p, tri + 3 * t);
+        }
     }
     /* Kept only when the level's count falls: a move that only turns a
      * flipped triangle less far away also moves it, and the tip floor's

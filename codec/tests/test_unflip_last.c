@@ -1,12 +1,14 @@
-/* The finest level's last repair (wss_remesh_unflip_last, remesh_unflip.c)
- * on a thin part: a flattened icosphere (two sheets 1/10 of its radius
+/* The finest level's last repair (wss_remesh_unflip_last, remesh_unflip.c).
+ * First on a thin part: a flattened icosphere (two sheets 1/10 of its radius
  * apart at the middle) remeshed over a flattened icosahedron at level 2, all
  * targets on the original. Checked: a clean level is left as it is (nothing
  * moved, the targets unchanged); one vertex of the top sheet planted on the
  * bottom sheet, beyond a neighbour, folds its ring, and the repair takes
  * every flipped triangle away, moving only that vertex and its ring and
  * keeping every target on the original; a second run gives the same
- * targets. */
+ * targets. Then at a corner where three sheets meet (corner_case below): the
+ * flat chart of the original there (remesh_chart.c) and a fold no vertex
+ * alone can undo, which the chart's layout of the disk around it does. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,6 +16,7 @@
 
 #include "../../tools/check.h"
 #include "../remesh.h"
+#include "../remesh_chart.h"
 #include "../surface.h"
 #include "wss_codec.h"
 
@@ -37,6 +40,154 @@ static int place(const WssSurface *s, const double *p, double *out, int32_t *fac
     memcpy(out, h.p, sizeof h.p);
     *face = h.face;
     return 1;
+}
+
+/* A cube (12 faces) remeshed at level 3 over itself, every target on the
+ * original. The chart around a corner of the cube spans three right angles
+ * and maps points of its faces there and back. The first two rings of that
+ * corner at level 3 reflected in the chart (each vertex at the mirror image
+ * of its place across the chart's first axis) reverse the fan around the
+ * corner: its triangles face inwards, and no vertex moved alone
+ * turns a reversed fan back (without the chart's layout one flipped
+ * triangle is left). The last repair must leave no flipped triangle, with
+ * every target on the original, moving only vertices within a few ring
+ * steps of the corner. */
+#define CORNER_LEVELS 3
+#define CORNER_RINGS 2
+static void corner_case(void)
+{
+    WssMesh cube = {0};
+    WssSurface *s = NULL;
+    WssSemiRegular *sr = NULL;
+    char err[256] = "";
+    CHECK(wss_shape_make(WSS_SHAPE_BOX, 12, &cube) == 0 && cube.nf == 12, "cube");
+    CHECK(failures || wss_surface_create(&cube, &s) == 0, "cube surface");
+    CHECK(failures || wss_sr_create(cube.tri, cube.nf, cube.nv, CORNER_LEVELS, &sr, err, sizeof err) == 0,
+          "cube sr: %s", err);
+    if (failures)
+        return;
+    const int32_t c = 0; /* a corner of the cube, and of the base */
+    WssCornerChart ch;
+    CHECK(wss_chart_init(s, c, &ch) == 1, "a chart at the corner");
+    CHECK(fabs(ch.total - 1.5 * 3.14159265358979323846) < 1e-12, "three right angles at the corner (%.15g)",
+          ch.total);
+    for (int i = 0; i < ch.n; i++) {
+        /* A point inside each face of the fan, there and back. */
+        const int32_t *t = cube.tri + 3 * (int64_t)ch.face[i];
+        double p[3], uv[2], back[3];
+        int32_t f = -1;
+        for (int k = 0; k < 3; k++)
+            p[k] = 0.6 * cube.pos[3 * (int64_t)t[0] + k] + 0.25 * cube.pos[3 * (int64_t)t[1] + k] +
+                   0.15 * cube.pos[3 * (int64_t)t[2] + k];
+        CHECK(wss_chart_map(&ch, p, 1e-12, uv) == 1, "face %d's point on the chart", ch.face[i]);
+        wss_chart_unmap(&ch, uv, back, &f);
+        CHECK(f == ch.face[i] && sqrt((back[0] - p[0]) * (back[0] - p[0]) + (back[1] - p[1]) * (back[1] - p[1]) +
+                                      (back[2] - p[2]) * (back[2] - p[2])) < 1e-12,
+              "face %d's point back from the chart (face %d)", ch.face[i], f);
+    }
+    const double far[3] = {5.0, 5.0, 5.0};
+    double uv0[2];
+    CHECK(wss_chart_map(&ch, far, 1e-6, uv0) == 0, "a point off the fan is not on the chart");
+
+    const int32_t nv = sr->nv[CORNER_LEVELS];
+    const int64_t ntri = sr->nf[CORNER_LEVELS];
+    double *target = malloc(3 * (size_t)nv * sizeof *target), *again = malloc(3 * (size_t)nv * sizeof *again);
+    double *start = malloc(3 * (size_t)nv * sizeof *start);
+    int32_t *face = malloc((size_t)nv * sizeof *face), *face2 = malloc((size_t)nv * sizeof *face2);
+    int32_t *tri = malloc(3 * (size_t)ntri * sizeof *tri);
+    uint8_t *moved = calloc((size_t)nv, 1);
+    if (!target || !again || !start || !face || !face2 || !tri || !moved) {
+        CHECK(0, "memory");
+        return;
+    }
+    /* Level by level: each new vertex at its parent edge's midpoint (on a
+     * face of the cube: every edge of the levels lies in one base face). */
+    memcpy(target, cube.pos, 3 * (size_t)cube.nv * sizeof *target);
+    for (int j = 0; j < CORNER_LEVELS; j++)
+        for (int32_t id = sr->nv[j]; id < sr->nv[j + 1]; id++) {
+            int32_t ab[2];
+            CHECK(wss_sr_parent_edge(sr, j, id, ab) == 0, "parent edge of %d", id);
+            for (int k = 0; k < 3; k++)
+                target[3 * (int64_t)id + k] = 0.5 * (target[3 * (int64_t)ab[0] + k] + target[3 * (int64_t)ab[1] + k]);
+        }
+    for (int32_t v = 0; v < nv; v++) {
+        WssSurfaceHit h;
+        CHECK(wss_surface_closest(s, target + 3 * (int64_t)v, INFINITY, NULL, &h) == 1 && h.dist < 1e-12,
+              "vertex %d on the cube", v);
+        face[v] = h.face;
+    }
+    wss_sr_triangles(sr, CORNER_LEVELS, tri);
+    CHECK(wss_remesh_count_flips(s, tri, ntri, target, NULL) == 0, "the remeshed cube has no flip");
+    memcpy(start, target, 3 * (size_t)nv * sizeof *start);
+
+    /* The corner's first two rings, reflected in the chart. */
+    uint8_t *ring = calloc((size_t)nv, 1);
+    if (!ring) {
+        CHECK(0, "memory");
+        return;
+    }
+    ring[c] = 1;
+    for (int r = 1; r <= CORNER_RINGS; r++)
+        for (int64_t t = 0; t < ntri; t++) {
+            int in = 0;
+            for (int k = 0; k < 3; k++)
+                in |= ring[tri[3 * t + k]] == r;
+            for (int k = 0; k < 3 && in; k++)
+                if (!ring[tri[3 * t + k]])
+                    ring[tri[3 * t + k]] = (uint8_t)(r + 1);
+        }
+    int nring = 0;
+    for (int32_t v = 0; v < nv; v++) {
+        if (ring[v] < 2)
+            continue;
+        double uv[2], p[3];
+        CHECK(wss_chart_map(&ch, target + 3 * (int64_t)v, 1e-12, uv) == 1, "ring vertex %d on the chart", v);
+        uv[1] = -uv[1];
+        wss_chart_unmap(&ch, uv, p, &face[v]);
+        memcpy(target + 3 * (int64_t)v, p, sizeof p);
+        nring++;
+    }
+    free(ring);
+    const int64_t folded = wss_remesh_count_flips(s, tri, ntri, target, NULL);
+    CHECK(nring >= 3 && folded >= 3, "the reflected ring (%d vertices) reverses the fan (%lld flipped)", nring,
+          (long long)folded);
+
+    memcpy(again, target, 3 * (size_t)nv * sizeof *again);
+    memcpy(face2, face, (size_t)nv * sizeof *face2);
+    int64_t left = -1;
+    const int64_t n = wss_remesh_unflip_last(s, sr, CORNER_LEVELS, target, NULL, NULL, target, face, moved, &left);
+    const int64_t after = wss_remesh_count_flips(s, tri, ntri, target, NULL);
+    printf("cube corner, level %d: reflected ring of %d: %lld flipped, after the last repair %lld (%lld moved)\n",
+           CORNER_LEVELS, nring, (long long)folded, (long long)after, (long long)n);
+    CHECK(after == 0 && left == 0, "%lld flipped triangles left at the corner (reported %lld)", (long long)after,
+          (long long)left);
+    /* Near the corner only: a ring step is 2 / 2^levels. */
+    const double step = 2.0 / (1 << CORNER_LEVELS);
+    double farthest = 0.0, off = 0.0;
+    for (int32_t v = 0; v < nv; v++) {
+        const double *p = start + 3 * (int64_t)v, *q = target + 3 * (int64_t)v;
+        if (moved[v]) {
+            const double *o = cube.pos + 3 * (int64_t)c;
+            farthest = fmax(farthest, sqrt((p[0] - o[0]) * (p[0] - o[0]) + (p[1] - o[1]) * (p[1] - o[1]) +
+                                           (p[2] - o[2]) * (p[2] - o[2])));
+        }
+        WssSurfaceHit h;
+        if (wss_surface_closest(s, q, INFINITY, NULL, &h) == 1)
+            off = fmax(off, h.dist);
+    }
+    CHECK(farthest <= (CORNER_RINGS + 4) * step * sqrt(2.0) + 1e-12, "the moved vertices stay near the corner (%g)",
+          farthest);
+    CHECK(off < 1e-9, "every target on the cube (farthest %g)", off);
+    /* Deterministic. */
+    memset(moved, 0, (size_t)nv);
+    int64_t left2 = -1;
+    wss_remesh_unflip_last(s, sr, CORNER_LEVELS, again, NULL, NULL, again, face2, moved, &left2);
+    CHECK(!memcmp(again, target, 3 * (size_t)nv * sizeof *again) && !memcmp(face2, face, (size_t)nv * sizeof *face2),
+          "a second run at the corner gives the same targets");
+    free(target), free(again), free(start), free(face), free(face2), free(tri), free(moved);
+    wss_sr_free(sr);
+    wss_surface_free(s);
+    wss_mesh_free(&cube);
 }
 
 int main(void)
@@ -164,6 +315,7 @@ int main(void)
     wss_surface_free(s);
     wss_mesh_free(&orig);
     wss_mesh_free(&base);
+    corner_case();
     if (failures)
         fprintf(stderr, "%d failures\n", failures);
     else

@@ -1168,9 +1168,8 @@ static int chart_vertex(Work *w, int32_t v)
                 best = sc, best_least = least, save_vertex(w, v, &keep), moved = true;
         }
     /* Then a finer grid around the best point, one step across. */
-    if (moved && best.flips < s0.flips) {
-        double c[2];
-        wss_chart_map(&ch, keep.t, tol, c);
+    double c[2];
+    if (moved && best.flips < s0.flips && wss_chart_map(&ch, keep.t, tol, c)) {
         for (int i = -CHART_GRID; i <= CHART_GRID; i++)
             for (int j = -CHART_GRID; j <= CHART_GRID; j++) {
                 if (i * i + j * j > CHART_GRID * CHART_GRID || (i == 0 && j == 0))

@@ -1018,6 +1018,77 @@ static int adapt_mesh(PlayAdapt *pa, const PlayObject *po, const WssAdaptOption 
                                  .uv = textured ? pa->uv : NULL, .tri = d.tri,
                                  .bounds = pa->bounds };
     }
+    pa->have_built = !o->view_dependent;
+    if (pa->have_built)
+        pa->built = *o;
     *m = &pa->m;
     return 0;
+}
+
+int play_adapt_needs_rebuild(const PlayAdapt *pa, const WssAdaptOption *o)
+{
+    if (!pa || !o || o->view_dependent || o->eps_t >= 1.0)
+        return 0;
+    return !(pa->have_built && pa->built.level == o->level && pa->built.eps_t == o->eps_t);
+}
+
+int play_adapt_plan_rebuilds(int n, const int *need, const double *cost, const int *wait,
+                             double slack_ms, int max_rebuilds, int *defer)
+{
+    int made = 0;
+    double spent = 0;
+    for (int i = 0; i < n; i++)
+        defer[i] = need[i] != 0;
+    /* the longest waiting first, then object order: a wait is bounded by the
+     * objects ahead of it (each frame makes at least one rebuild) */
+    while (made < max_rebuilds) {
+        int best = -1;
+        for (int i = 0; i < n; i++)
+            if (defer[i] && (best < 0 || wait[i] > wait[best]))
+                best = i;
+        if (best < 0)
+            break;
+        if (made > 0 && !(spent + cost[best] <= slack_ms))
+            break;
+        defer[best] = 0;
+        spent += cost[best];
+        made++;
+    }
+    return made;
+}
+
+int play_adapt_substitute(const PlayAdapt *pa, const double *cost, int levels, double built_cost,
+                          double chosen_cost, WssAdaptOption *o, double *o_cost)
+{
+    int best = -2; /* -1: the built mesh; j >= 0: uniform level j */
+    double best_cost = 0;
+    const int have = pa && pa->have_built;
+    /* the dearest that fits in the chosen option's cost: the frame then
+     * stays within what the controller planned */
+    for (int j = -1; j <= levels; j++) {
+        if (j < 0 && !have)
+            continue;
+        const double c = j < 0 ? built_cost : cost[j];
+        if (c <= chosen_cost && (best == -2 || c > best_cost))
+            best = j, best_cost = c;
+    }
+    if (best == -2)
+        for (int j = -1; j <= levels; j++) {
+            if (j < 0 && !have)
+                continue;
+            const double c = j < 0 ? built_cost : cost[j];
+            if (best == -2 || c < best_cost)
+                best = j, best_cost = c;
+        }
+    if (best == -1) {
+        *o = pa->built;
+    } else {
+        *o = (WssAdaptOption){ .level = best, .eps_t = 1.0 };
+        if (pa && best <= pa->levels && pa->utwin[best] >= 0) {
+            o->triangles = pa->twins[pa->utwin[best]].triangles;
+            o->vertices = pa->twins[pa->utwin[best]].vertices;
+        }
+    }
+    *o_cost = best_cost;
+    return best == -1;
 }

@@ -83,6 +83,8 @@ typedef struct PlayAdapt {
     int32_t *xpos;
     int32_t buf_nv;
     int64_t builds, rebuilds;      /* meshes asked for, and those rebuilt */
+    WssAdaptOption built;          /* the static option pa->m was last built for */
+    int have_built;                /* 1: pa->m holds it (a static adapted mesh) */
     /* auto mode's price of view dependence itself (price_overhead 1, set by the
      * player; 0 by default, which keeps the lists deterministic): what
      * listing the counts and keeping a view-dependent mesh cost a frame,
@@ -233,5 +235,37 @@ const WssAdaptOption *play_adapt_source(const PlayAdapt *pa, int k);
 int play_adapt_mesh(PlayAdapt *pa, const PlayObject *po, const WssAdaptOption *o,
                     const WssAdaptParams *view, int textured, int mobile,
                     const WssRenderMesh **m, int *rebuilt);
+
+/*
+ * Rebuilds spread over frames. A budget step can switch many objects to
+ * adapted options in one frame, and each switch rebuilds a mesh (about 0.2 ms
+ * with cold caches) that the controller's expected overhead, the median of
+ * the last frames', does not know of. So a frame makes the rebuilds its
+ * choice asks for only while their expected time fits in the frame's slack
+ * (the controller's capacity less the chosen options' cost), the objects that
+ * have waited longest first (then in object order), at least one a frame and
+ * at most PLAY_ADAPT_REBUILDS_MAX; an object whose turn has not come keeps a
+ * mesh it has (play_adapt_substitute) and waits. need[i]: 1 when object i's
+ * choice needs a rebuild; cost[i] its expected time (ms; may be infinite);
+ * wait[i] the frames it has waited (the caller's: reset when it is rebuilt,
+ * raised when deferred). defer[i] receives 1 for each rebuild left for a later
+ * frame. Returns the rebuilds made now.
+ */
+#define PLAY_ADAPT_REBUILDS_MAX 4
+int play_adapt_plan_rebuilds(int n, const int *need, const double *cost, const int *wait,
+                             double slack_ms, int max_rebuilds, int *defer);
+
+/* Whether option o needs pa to build a new mesh: a static adapted option
+ * (eps_t < 1) other than the one pa->m holds. View-dependent options are not
+ * spread (their meshes follow the view, wss_adapt_build's lag). */
+int play_adapt_needs_rebuild(const PlayAdapt *pa, const WssAdaptOption *o);
+
+/* What an object whose rebuild waits draws instead: among the mesh pa holds
+ * (pa->built, when it has one) and the uniform levels 0..levels, the dearest
+ * whose cost (cost[] of the uniform levels, built_cost of the built option)
+ * is at most the chosen option's chosen_cost, else the cheapest; writes it
+ * to *o and its cost to *o_cost. Returns 1 when it is the built mesh. */
+int play_adapt_substitute(const PlayAdapt *pa, const double *cost, int levels, double built_cost,
+                          double chosen_cost, WssAdaptOption *o, double *o_cost);
 
 #endif

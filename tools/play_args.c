@@ -42,6 +42,10 @@ static void usage(void)
         "                         on screen: per patch and level the decoded details'\n"
         "                         distance from the coarser surface, x pixels x pixels per\n"
         "                         object unit; default with --adapt, any mode)\n"
+        "  --max-rebuilds N       with --adapt: adapted meshes rebuilt a frame at most, and\n"
+        "                         beyond the first only while their expected time fits in\n"
+        "                         the frame's slack; a waiting object draws a mesh it has\n"
+        "                         (default %d; 0: every rebuild in the frame that asks)\n"
         "  --per-level            estimate every level on its own (default: the base and\n"
         "                         bounds estimators run once, at the top level, and the\n"
         "                         lower levels are derived from it)\n"
@@ -62,7 +66,7 @@ static void usage(void)
         "                         calibration's clock; the drift check then uses it too)\n"
         "  --json                 the summary as one JSON object on stdout\n"
         "  -h, --help             this text\n",
-        tool);
+        tool, PLAY_ADAPT_REBUILDS_MAX);
 }
 
 void play_parse_args(int argc, char **argv, Options *o)
@@ -71,7 +75,7 @@ void play_parse_args(int argc, char **argv, Options *o)
     o->quality_error = -1; /* not given: the player's default */
     o->budget = 1000.0 / 30.0, o->kind = WSS_CONTROL_PREDICTIVE, o->repeat = -1;
     o->est = WSS_EST_BASE, o->profile = WSS_PROFILE_DESKTOP, o->pin = 1, o->drift = 1;
-    o->frames = -1, o->online = 1;
+    o->frames = -1, o->online = 1, o->max_rebuilds = PLAY_ADAPT_REBUILDS_MAX;
     int adapt_given = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -92,7 +96,7 @@ void play_parse_args(int argc, char **argv, Options *o)
             static const char *const valued[] = {
                 "--budget-ms", "--budget-fraction", "--controller", "--level", "--adapt",
                 "--estimator", "--profile", "--device", "--frames", "--csv", "--repeat",
-                "--png-dir", "--clock", "--quality", "--model" };
+                "--png-dir", "--clock", "--quality", "--model", "--max-rebuilds" };
             int known = 0;
             for (size_t k = 0; k < sizeof valued / sizeof *valued; k++)
                 known |= !strcmp(a, valued[k]);
@@ -193,6 +197,9 @@ void play_parse_args(int argc, char **argv, Options *o)
                     wss_tool_usage_error(tool, "--frames must be 1 to 10000000");
             } else if (!strcmp(a, "--csv")) {
                 o->csv = v;
+            } else if (!strcmp(a, "--max-rebuilds")) {
+                if (wss_tool_parse_long(v, 0, 1000000, &o->max_rebuilds))
+                    wss_tool_usage_error(tool, "--max-rebuilds must be 0 to 1000000");
             } else if (!strcmp(a, "--repeat")) {
                 if (wss_tool_parse_long(v, 1, 1000, &o->repeat))
                     wss_tool_usage_error(tool, "--repeat must be 1 to 1000");

@@ -12,6 +12,7 @@ typedef struct Options {
     double budget, budget_fraction;
     WssControllerKind kind;
     long level, frames, repeat;
+    long max_rebuilds; /* --max-rebuilds: adapted meshes rebuilt a frame at most (0: no limit) */
     int nlevels, levels[WSS_SCENE_MAX_OBJECTS]; /* --level L,L,... per object */
     WssEstimatorKind est;
     WssRenderProfile profile;

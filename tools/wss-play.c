@@ -782,7 +782,16 @@ int main(int argc, char **argv)
     double ad_err = 0;
     const WssAdaptOption **src = calloc((size_t)nobj, sizeof *src);
     int *rebuilt = calloc((size_t)nobj, sizeof *rebuilt);
-    if (!src || !rebuilt)
+    /* rebuilds spread over frames (play_adapt_plan_rebuilds): per object
+     * whether its choice needs one, its expected time, the frames it has
+     * waited, whether it waits this frame, and what it draws meanwhile */
+    int *need = calloc((size_t)nobj, sizeof *need), *wait = calloc((size_t)nobj, sizeof *wait);
+    int *defer = calloc((size_t)nobj, sizeof *defer);
+    double *rcost = calloc((size_t)nobj, sizeof *rcost);
+    WssAdaptOption *subst = calloc((size_t)nobj, sizeof *subst);
+    double rebuild_ms = 0, rebuild_tris = 0; /* measured rebuilds, summed */
+    long long deferred = 0, rebuilds_made = 0;
+    if (!src || !rebuilt || !need || !wait || !defer || !rcost || !subst)
         wss_tool_fail(tool, "out of memory");
     int within = 0, done = 0, quit = 0;
     if (online && frames > 0) {
@@ -810,6 +819,22 @@ int main(int argc, char **argv)
         /* the chosen meshes: a uniform level's own, or the adapted selection
          * (built here, so its cost counts in the overhead) */
         int adapted = 0;
+        if (pl.adapt_on && op.max_rebuilds > 0) {
+            /* the rebuilds this frame makes: those that fit in its slack,
+             * the longest waiting first (the rest keep a mesh they have) */
+            for (int i = 0; i < nobj; i++) {
+                need[i] = 0, defer[i] = 0;
+                if (choice[i] < 0)
+                    continue;
+                const WssAdaptOption *o = play_adapt_source(&pl.ad[i], choice[i]);
+                need[i] = play_adapt_needs_rebuild(&pl.ad[i], o);
+                rcost[i] = rebuild_tris > 0 ? rebuild_ms / rebuild_tris * (double)o->triangles
+                                            : INFINITY;
+            }
+            double slack = ci.capacity_ms - (ci.predicted_ms - tfixed);
+            play_adapt_plan_rebuilds(nobj, need, rcost, wait, slack, (int)op.max_rebuilds, defer);
+        }
+        double scale = pl.prof.scale > 0 ? pl.prof.scale : 1.0;
         for (int i = 0; i < nobj; i++) {
             mesh[i] = NULL, src[i] = NULL, rebuilt[i] = 0;
             if (choice[i] < 0)
@@ -819,11 +844,38 @@ int main(int argc, char **argv)
                 continue;
             }
             src[i] = play_adapt_source(&pl.ad[i], choice[i]);
+            if (op.max_rebuilds > 0 && defer[i]) {
+                /* its turn has not come: a mesh it has, no dearer than its
+                 * choice, and the frame's prediction with that one's price */
+                const WssWorkload *wk = &pl.work[i * (WSS_MAX_LEVELS + 1)];
+                double ucost[WSS_MAX_LEVELS + 1], bcost = 0;
+                for (int j = 0; j <= pl.obj[i].levels; j++)
+                    ucost[j] = wss_model_object_ms(&pl.prof, &wk[j]) * scale;
+                WssWorkload bw;
+                if (pl.ad[i].have_built &&
+                    wss_adapt_control_workload(&pl.aci[i], &pl.ad[i].built, &bw) == 0)
+                    bcost = wss_model_object_ms(&pl.prof, &bw) * scale;
+                const double chosen = wss_controller_options(ctl, i).opt[choice[i]].cost_ms;
+                double scost;
+                play_adapt_substitute(&pl.ad[i], ucost, pl.obj[i].levels, bcost, chosen,
+                                      &subst[i], &scost);
+                ci.predicted_ms += scost - chosen;
+                src[i] = &subst[i];
+                wait[i]++, deferred++;
+            } else if (need[i]) {
+                wait[i] = 0;
+            }
+            const double tb = clock_ms();
             rc = play_adapt_mesh(&pl.ad[i], &pl.obj[i], src[i], &pl.view[i], sc.obj[i].textured,
                                  op.profile == WSS_PROFILE_MOBILE, &mesh[i], &rebuilt[i]);
             if (rc)
                 wss_tool_fail(tool, "%s: frame %d: object %s: adapted mesh: %s", sc.name, f,
                               sc.obj[i].name, wss_strerror(rc));
+            if (rebuilt[i] && !src[i]->view_dependent) {
+                rebuild_ms += clock_ms() - tb;
+                rebuild_tris += (double)(src[i]->triangles > 0 ? src[i]->triangles : 1);
+                rebuilds_made++;
+            }
             adapted |= src[i]->eps_t < 1.0 || src[i]->view_dependent;
         }
         double overhead = clock_ms() - t0;
@@ -851,7 +903,7 @@ int main(int argc, char **argv)
             lvl[i] = -1;
             if (choice[i] < 0)
                 continue;
-            lvl[i] = wss_controller_options(ctl, i).opt[choice[i]].level;
+            lvl[i] = src[i] ? src[i]->level : wss_controller_options(ctl, i).opt[choice[i]].level;
             priced[i] = pl.work[i * (WSS_MAX_LEVELS + 1) + lvl[i]];
             WssWorkload aw;
             if (src[i] && wss_adapt_control_workload(&pl.aci[i], src[i], &aw) == 0)
@@ -901,7 +953,8 @@ int main(int argc, char **argv)
                     fprintf(csv, "%s-", i ? "|" : "");
                 else
                     fprintf(csv, "%s%.5g", i ? "|" : "",
-                            wss_controller_options(ctl, i).opt[choice[i]].eps_t);
+                            src[i] ? src[i]->eps_t
+                                   : wss_controller_options(ctl, i).opt[choice[i]].eps_t);
             }
             fprintf(csv, ",%lld,%lld,%lld,%lld,%lld,", (long long)tot.setup, (long long)tot.V,
                     (long long)tot.F, (long long)tot.S, (long long)tot.P);
@@ -980,7 +1033,8 @@ int main(int argc, char **argv)
                      "\"mean_overhead_ms\": %.4f, \"overhead_pct\": %.3f, "
                      "\"mean_triangles\": %.1f, \"scale\": %.4f, \"clock\": \"%s\", \"model\": \"%s\", "
                      "\"adapt\": \"%s\", \"adapted_frames\": %d, \"adapted_within_pct\": %.2f, "
-                     "\"adapted_mean_abs_err_pct\": %.3f}\n",
+                     "\"adapted_mean_abs_err_pct\": %.3f, \"rebuilds\": %lld, "
+                     "\"rebuilds_deferred\": %lld, \"max_rebuilds\": %ld}\n",
                 cname, wss_estimator_name(op.est), done, cs.budget_ms, within,
                 done ? 100.0 * within / done : 0, 100 * mean_err, 100 * p95, 100 * emax,
                 100 * noise_med, done ? sum_total / done : 0, done ? sum_meas / done : 0,
@@ -988,7 +1042,8 @@ int main(int argc, char **argv)
                 done ? sum_tris / done : 0, pl.prof.scale, op.cpu_clock ? "cpu" : "wall",
                 online ? "online" : "calibrated", play_adapt_mode_name((PlayAdaptMode)op.adapt),
                 ad_frames, ad_frames ? 100.0 * ad_within / ad_frames : 0,
-                ad_frames ? 100 * ad_err / ad_frames : 0);
+                ad_frames ? 100 * ad_err / ad_frames : 0, rebuilds_made, deferred,
+                op.max_rebuilds);
     } else {
         fprintf(sum,
                 "%s: %s, %s controller, %s estimator, %s model, %s clock, budget %.2f ms: %d of %d frames within "

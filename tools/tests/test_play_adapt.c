@@ -622,6 +622,104 @@ static void check_out_of_view(PlayAdaptMode mode, const PlayObject *po, const Ws
     play_adapt_close(&ref);
 }
 
+/* Rebuilds spread over frames: the plan (longest waiting first, at least one
+ * a frame, then only within the slack and the cap), whether an option needs
+ * a rebuild, and what a waiting object draws instead. */
+static void check_rebuilds(const PlayObject *po, const WssAdaptControlInput *ci)
+{
+    const int need[5] = {1, 0, 1, 1, 1}, wait[5] = {0, 0, 2, 0, 1};
+    const double cost[5] = {0.1, 0.1, 0.1, 0.1, 0.1};
+    int defer[5];
+    CHECK(play_adapt_plan_rebuilds(5, need, cost, wait, 0.25, 4, defer) == 2 && defer[0] &&
+              !defer[1] && !defer[2] && defer[3] && !defer[4],
+          "plan: slack for two: %d %d %d %d %d", defer[0], defer[1], defer[2], defer[3], defer[4]);
+    CHECK(play_adapt_plan_rebuilds(5, need, cost, wait, 0, 4, defer) == 1 && !defer[2] &&
+              defer[0] && defer[3] && defer[4],
+          "plan: no slack: not the longest waiting alone");
+    CHECK(play_adapt_plan_rebuilds(5, need, cost, wait, 100, 2, defer) == 2 && !defer[2] &&
+              !defer[4] && defer[0] && defer[3],
+          "plan: the cap");
+    CHECK(play_adapt_plan_rebuilds(5, need, cost, wait, 100, 100, defer) == 4 &&
+              !defer[0] && !defer[1] && !defer[2] && !defer[3] && !defer[4],
+          "plan: room for all");
+    const double inf[5] = {INFINITY, INFINITY, INFINITY, INFINITY, INFINITY};
+    CHECK(play_adapt_plan_rebuilds(5, need, inf, wait, 100, 100, defer) == 1 && !defer[2],
+          "plan: an unknown cost makes one");
+    const int none[5] = {0};
+    CHECK(play_adapt_plan_rebuilds(5, none, cost, wait, 100, 100, defer) == 0 && !defer[0] &&
+              !defer[2],
+          "plan: nothing to make");
+    /* every object asking every frame, no slack: each gets its turn within
+     * five frames, as the caller keeps the waits */
+    int w[5] = {0}, turns[5] = {0};
+    const int all[5] = {1, 1, 1, 1, 1};
+    for (int f = 0; f < 5; f++) {
+        CHECK(play_adapt_plan_rebuilds(5, all, cost, w, 0, 4, defer) == 1, "plan: frame %d", f);
+        for (int i = 0; i < 5; i++)
+            defer[i] ? w[i]++ : (w[i] = 0, turns[i]++);
+    }
+    for (int i = 0; i < 5; i++)
+        CHECK(turns[i] == 1, "plan: object %d had %d turns in five frames", i, turns[i]);
+
+    PlayAdapt pa;
+    CHECK(play_adapt_open(&pa, PLAY_ADAPT_CURVATURE, po) == 0, "open");
+    WssOption opt[256];
+    WssAdaptParams view = {0};
+    const int n = play_adapt_options(&pa, ci, &view, PLAY_QUALITY_TRIANGLES, 0, opt, 256);
+    CHECK(n > 2, "%d options", n);
+    const WssAdaptOption *a = NULL, *b = NULL, *u = NULL;
+    for (int k = 0; k < n; k++) {
+        const WssAdaptOption *o = play_adapt_source(&pa, k);
+        if (o->eps_t < 1 && o->level == LEVELS && o->triangles > po->lv[0].m.nf) {
+            if (!a)
+                a = o;
+            else if (!b && o->triangles != a->triangles)
+                b = o;
+        }
+        if (o->eps_t == 1 && o->level == 1)
+            u = o;
+    }
+    CHECK(a && b && u, "no two adapted options at the top level and uniform level 1");
+    if (!a || !b || !u) {
+        play_adapt_close(&pa);
+        return;
+    }
+    const WssAdaptOption oa = *a, ob = *b, ou = *u;
+    CHECK(play_adapt_needs_rebuild(&pa, &oa) && !play_adapt_needs_rebuild(&pa, &ou),
+          "before any build: adapted %d, uniform %d", play_adapt_needs_rebuild(&pa, &oa),
+          play_adapt_needs_rebuild(&pa, &ou));
+    const WssRenderMesh *m = NULL;
+    int rebuilt = 0;
+    CHECK(play_adapt_mesh(&pa, po, &oa, &view, 0, 0, &m, &rebuilt) == 0 && rebuilt, "build a");
+    CHECK(!play_adapt_needs_rebuild(&pa, &oa) && play_adapt_needs_rebuild(&pa, &ob),
+          "after a: a %d, b %d", play_adapt_needs_rebuild(&pa, &oa),
+          play_adapt_needs_rebuild(&pa, &ob));
+    CHECK(play_adapt_mesh(&pa, po, &ou, &view, 0, 0, &m, &rebuilt) == 0 && !rebuilt &&
+              m == &po->lv[1].m, "uniform level 1 drawn from its own mesh");
+    CHECK(!play_adapt_needs_rebuild(&pa, &oa), "a's mesh not kept while uniform is drawn");
+    /* the substitute: the dearest of the built mesh and the uniform levels
+     * within the chosen option's cost, else the cheapest */
+    const double ucost[LEVELS + 1] = {1, 2, 4, 8};
+    WssAdaptOption s;
+    double sc = 0;
+    CHECK(play_adapt_substitute(&pa, ucost, LEVELS, 3, 3.5, &s, &sc) == 1 && sc == 3 &&
+              s.level == oa.level && s.eps_t == oa.eps_t,
+          "substitute within 3.5: level %d eps %g cost %g", s.level, s.eps_t, sc);
+    CHECK(play_adapt_mesh(&pa, po, &s, &view, 0, 0, &m, &rebuilt) == 0 && !rebuilt &&
+              m->nf == oa.triangles, "the built mesh drawn again: rebuilt %d, %d triangles",
+          rebuilt, m ? (int)m->nf : -1);
+    CHECK(play_adapt_substitute(&pa, ucost, LEVELS, 3, 5, &s, &sc) == 0 && sc == 4 &&
+              s.level == 2 && s.eps_t == 1 && s.triangles == po->lv[2].m.nf,
+          "substitute within 5: level %d cost %g triangles %lld", s.level, sc,
+          (long long)s.triangles);
+    CHECK(play_adapt_substitute(&pa, ucost, LEVELS, 3, 0.5, &s, &sc) == 0 && sc == 1 &&
+              s.level == 0, "substitute below every cost: level %d cost %g", s.level, sc);
+    pa.have_built = 0;
+    CHECK(play_adapt_substitute(&pa, ucost, LEVELS, 3, 3.5, &s, &sc) == 0 && sc == 2 &&
+              s.level == 1, "no built mesh: level %d cost %g", s.level, sc);
+    play_adapt_close(&pa);
+}
+
 int main(void)
 {
     WssMesh m = {0};
@@ -697,6 +795,7 @@ int main(void)
     ci.profile = &prof, ci.uniform = uni, ci.max_level = LEVELS;
 
     check_mode(PLAY_ADAPT_CURVATURE, &po, &cam, &ci);
+    check_rebuilds(&po, &ci);
     for (int i = 0; i <= LEVELS; i++)
         uni[i].Vc = 0.05 * uni[i].V, uni[i].Fc = 0.04 * uni[i].F, uni[i].pclipped = 0.1;
     check_cache(PLAY_ADAPT_CURVATURE, &po, &cam, uni);

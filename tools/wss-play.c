@@ -865,13 +865,17 @@ int main(int argc, char **argv)
             } else if (need[i]) {
                 wait[i] = 0;
             }
-            const double tb = clock_ms();
+            /* a rebuild's time, for the plan's expected costs (the clock
+             * read only around the meshes that rebuild: a thread-clock read
+             * is a system call) */
+            const int timed = play_adapt_needs_rebuild(&pl.ad[i], src[i]);
+            const double tb = timed ? clock_ms() : 0;
             rc = play_adapt_mesh(&pl.ad[i], &pl.obj[i], src[i], &pl.view[i], sc.obj[i].textured,
                                  op.profile == WSS_PROFILE_MOBILE, &mesh[i], &rebuilt[i]);
             if (rc)
                 wss_tool_fail(tool, "%s: frame %d: object %s: adapted mesh: %s", sc.name, f,
                               sc.obj[i].name, wss_strerror(rc));
-            if (rebuilt[i] && !src[i]->view_dependent) {
+            if (timed && rebuilt[i]) {
                 rebuild_ms += clock_ms() - tb;
                 rebuild_tris += (double)(src[i]->triangles > 0 ? src[i]->triangles : 1);
                 rebuilds_made++;

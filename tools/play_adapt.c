@@ -119,6 +119,32 @@ int play_adapt_open(PlayAdapt *pa, PlayAdaptMode mode, const PlayObject *po)
             pa->removed[i] = wss_adapt_errors_removed(&pa->err, p.level, codes);
     }
     free(codes);
+    /* The largest adapted selection built once now: its buffers (the
+     * context's and the texture and fixed-point copies) are allocated and
+     * their pages touched at load. Built first inside a frame, a level-4
+     * figure7 head of 100,000 triangles took 8-10 ms there against 1.2 ms
+     * for the same rebuild later: the page faults of about 5 MB of new
+     * buffers, not the selection. */
+    int big = -1;
+    for (int i = 0; i < pa->nstat; i++)
+        if (pa->stat[i].eps_t < 1.0 && (big < 0 || pa->stat[i].triangles > pa->stat[big].triangles))
+            big = i;
+    if (!rc && big >= 0) {
+        const WssAdaptParams p = {.level = pa->stat[big].level, .eps_t = pa->stat[big].eps_t};
+        WssAdaptDrawn d;
+        rc = wss_adapt_build(pa->a, &p, &d);
+        if (!rc && d.nv > 0) {
+            pa->uv = malloc(2 * (size_t)d.nv * sizeof *pa->uv);
+            pa->xpos = malloc(3 * (size_t)d.nv * sizeof *pa->xpos);
+            if (!pa->uv || !pa->xpos)
+                rc = WSS_ERR_NOMEM;
+            else {
+                memset(pa->uv, 0, 2 * (size_t)d.nv * sizeof *pa->uv);
+                memset(pa->xpos, 0, 3 * (size_t)d.nv * sizeof *pa->xpos);
+                pa->buf_nv = d.nv;
+            }
+        }
+    }
     if (rc)
         play_adapt_close(pa);
     return rc;
@@ -1091,4 +1117,52 @@ int play_adapt_substitute(const PlayAdapt *pa, const double *cost, int levels, d
     }
     *o_cost = best_cost;
     return best == -1;
+}
+
+double play_adapt_rebuild_charge(const PlayAdapt *pa, const WssAdaptOption *o, double ms_per_tri)
+{
+    if (!(ms_per_tri > 0) || !play_adapt_needs_rebuild(pa, o))
+        return 0.0;
+    return ms_per_tri * (double)(o->triangles > 0 ? o->triangles : 1);
+}
+
+int play_adapt_charge_rebuilds(PlayAdapt *pa, WssOption *opt, int n, double ms_per_tri, int prune)
+{
+    if (!pa || !pa->a || n <= 0 || n > pa->nout || !(ms_per_tri > 0))
+        return n;
+    int charged = 0;
+    for (int k = 0; k < n; k++) {
+        const double c = play_adapt_rebuild_charge(pa, &pa->in[pa->out_src[k]], ms_per_tri);
+        opt[k].cost_ms += c;
+        charged |= c > 0;
+    }
+    if (!charged)
+        return n;
+    /* cheapest first again (the controller's order), with the sources */
+    for (int k = 1; k < n; k++) {
+        const WssOption o = opt[k];
+        const int i = pa->out_src[k];
+        int j = k;
+        for (; j > 0 && priced_before(&o, i, &opt[j - 1], pa->out_src[j - 1]); j--)
+            opt[j] = opt[j - 1], pa->out_src[j] = pa->out_src[j - 1];
+        opt[j] = o, pa->out_src[j] = i;
+    }
+    int m = n;
+    if (prune) {
+        /* an option that now costs more than a cheaper one for no more
+         * quality is never the predictive controller's choice */
+        m = 0;
+        double best = -INFINITY;
+        for (int k = 0; k < n; k++) {
+            if (opt[k].quality <= best)
+                continue;
+            if (m > 0 && opt[k].cost_ms == opt[m - 1].cost_ms)
+                m--;
+            best = opt[k].quality;
+            opt[m] = opt[k], pa->out_src[m] = pa->out_src[k];
+            m++;
+        }
+    }
+    pa->nout = m;
+    return m;
 }

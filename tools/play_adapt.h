@@ -268,4 +268,22 @@ int play_adapt_needs_rebuild(const PlayAdapt *pa, const WssAdaptOption *o);
 int play_adapt_substitute(const PlayAdapt *pa, const double *cost, int levels, double built_cost,
                           double chosen_cost, WssAdaptOption *o, double *o_cost);
 
+/*
+ * Rebuilds priced into the frame that makes them: each of the n options of
+ * the last play_adapt_options (opt, in its order) that needs a rebuild
+ * (play_adapt_needs_rebuild) costs ms_per_tri x its triangles more (the
+ * measured time of a rebuild per triangle: a level-4 figure7 head of 90,000
+ * triangles rebuilds in about 1.2 ms, a quarter of a 5 ms frame), so the
+ * controller steps to another adapted mesh only when what it gains is worth
+ * the rebuild within the budget, and keeps the mesh it has otherwise. The
+ * list is then put cheapest first again and, with prune, options no better
+ * than a cheaper one are left out; play_adapt_source follows. Returns the
+ * new count. ms_per_tri <= 0: nothing changes.
+ */
+int play_adapt_charge_rebuilds(PlayAdapt *pa, WssOption *opt, int n, double ms_per_tri, int prune);
+
+/* What play_adapt_charge_rebuilds adds to option o's cost (0 when it needs no
+ * rebuild). */
+double play_adapt_rebuild_charge(const PlayAdapt *pa, const WssAdaptOption *o, double ms_per_tri);
+
 #endif

@@ -135,6 +135,11 @@ typedef struct Player {
                                      (wss_estimate_surface_offsets), the margin of the
                                      near-plane estimate; NULL: the estimator's default */
     int prune;                    /* 1: dominated options left out (predictive controller) */
+    /* rebuilds priced into the frame that makes them (play_adapt_charge_rebuilds):
+     * per object the measured rebuilds' time and triangles, summed, and the
+     * same over every object (the rate of an object not yet rebuilt) */
+    int charge;                   /* 1: on (predictive, --max-rebuilds > 0) */
+    double *rb_ms, *rb_tris, rb_all_ms, rb_all_tris;
     int opt_cap;                  /* options per object given to the predictive controller:
                                      128 shared by the objects, at least 8 each (its
                                      knapsack's time grows with the options it weighs) */
@@ -226,6 +231,15 @@ static void prefetch_base(const Player *pl, int i)
 #endif
 }
 
+/* Object i's measured rebuild time per triangle (ms), or every object's
+ * while it has none; 0 before any rebuild was timed. */
+static double rebuild_rate(const Player *pl, int i)
+{
+    if (pl->rb_tris && pl->rb_tris[i] > 0)
+        return pl->rb_ms[i] / pl->rb_tris[i];
+    return pl->rb_all_tris > 0 ? pl->rb_all_ms / pl->rb_all_tris : 0.0;
+}
+
 /* The controller's option list of object i: one option per level, estimated
  * before drawing (WssOptionsFn). The base-mesh and bounds estimators run once,
  * at the top level, and the other levels follow from it (derive_level), unless
@@ -273,8 +287,11 @@ static int object_options(void *user, int i, WssOption *opt, int max)
         ci->twins = pl->ad[i].twins, ci->ntwins = pl->ad[i].nstat;
         pl->ad[i].px_per_unit = play_pixels_per_unit(&pl->cam, pl->sc->height, pl->model[i],
                                                      po->lv[0].bounds);
-        return play_adapt_options(&pl->ad[i], ci, &pl->view[i], pl->quality_error,
-                                  pl->prune, opt, pl->opt_cap < max ? pl->opt_cap : max);
+        int no = play_adapt_options(&pl->ad[i], ci, &pl->view[i], pl->quality_error,
+                                    pl->prune, opt, pl->opt_cap < max ? pl->opt_cap : max);
+        if (no > 0 && pl->charge)
+            no = play_adapt_charge_rebuilds(&pl->ad[i], opt, no, rebuild_rate(pl, i), pl->prune);
+        return no;
     }
     const double px = pl->quality_error == PLAY_QUALITY_DETAIL
         ? play_pixels_per_unit(&pl->cam, pl->sc->height, pl->model[i], po->lv[0].bounds) : 0.0;
@@ -645,6 +662,11 @@ int main(int argc, char **argv)
         for (int i = 0; i < nobj; i++)
             pl.ad[i].price_overhead = op.adapt == PLAY_ADAPT_AUTO;
         pl.prune = op.kind == WSS_CONTROL_PREDICTIVE;
+        pl.charge = pl.prune && op.max_rebuilds > 0;
+        pl.rb_ms = calloc((size_t)nobj, sizeof *pl.rb_ms);
+        pl.rb_tris = calloc((size_t)nobj, sizeof *pl.rb_tris);
+        if (!pl.rb_ms || !pl.rb_tris)
+            wss_tool_fail(tool, "out of memory");
         pl.opt_cap = pl.prune ? (128 / nobj > 8 ? 128 / nobj : 8) : INT32_MAX;
     }
     for (int i = 0; i < nobj; i++) {
@@ -787,11 +809,10 @@ int main(int argc, char **argv)
      * waited, whether it waits this frame, and what it draws meanwhile */
     int *need = calloc((size_t)nobj, sizeof *need), *wait = calloc((size_t)nobj, sizeof *wait);
     int *defer = calloc((size_t)nobj, sizeof *defer);
-    double *rcost = calloc((size_t)nobj, sizeof *rcost);
+    double *rcost = calloc((size_t)nobj, sizeof *rcost), *rchg = calloc((size_t)nobj, sizeof *rchg);
     WssAdaptOption *subst = calloc((size_t)nobj, sizeof *subst);
-    double rebuild_ms = 0, rebuild_tris = 0; /* measured rebuilds, summed */
     long long deferred = 0, rebuilds_made = 0;
-    if (!src || !rebuilt || !need || !wait || !defer || !rcost || !subst)
+    if (!src || !rebuilt || !need || !wait || !defer || !rcost || !rchg || !subst)
         wss_tool_fail(tool, "out of memory");
     int within = 0, done = 0, quit = 0;
     if (online && frames > 0) {
@@ -819,19 +840,24 @@ int main(int argc, char **argv)
         /* the chosen meshes: a uniform level's own, or the adapted selection
          * (built here, so its cost counts in the overhead) */
         int adapted = 0;
+        double slack_back = 0, charged = 0; /* rebuild charges: in the chosen costs, of rebuilds made */
         if (pl.adapt_on && op.max_rebuilds > 0) {
             /* the rebuilds this frame makes: those that fit in its slack,
              * the longest waiting first (the rest keep a mesh they have) */
             for (int i = 0; i < nobj; i++) {
-                need[i] = 0, defer[i] = 0;
+                need[i] = 0, defer[i] = 0, rchg[i] = 0;
                 if (choice[i] < 0)
                     continue;
                 const WssAdaptOption *o = play_adapt_source(&pl.ad[i], choice[i]);
                 need[i] = play_adapt_needs_rebuild(&pl.ad[i], o);
-                rcost[i] = rebuild_tris > 0 ? rebuild_ms / rebuild_tris * (double)o->triangles
-                                            : INFINITY;
+                const double rate = rebuild_rate(&pl, i);
+                rcost[i] = rate > 0 ? rate * (double)o->triangles : INFINITY;
+                /* a rebuild already priced into its option is in the chosen
+                 * cost: it counts as slack here, not twice */
+                rchg[i] = need[i] && pl.charge ? play_adapt_rebuild_charge(&pl.ad[i], o, rate) : 0;
+                slack_back += rchg[i];
             }
-            double slack = ci.capacity_ms - (ci.predicted_ms - tfixed);
+            double slack = ci.capacity_ms - (ci.predicted_ms - tfixed) + slack_back;
             play_adapt_plan_rebuilds(nobj, need, rcost, wait, slack, (int)op.max_rebuilds, defer);
         }
         double scale = pl.prof.scale > 0 ? pl.prof.scale : 1.0;
@@ -864,6 +890,7 @@ int main(int argc, char **argv)
                 wait[i]++, deferred++;
             } else if (need[i]) {
                 wait[i] = 0;
+                charged += rchg[i];
             }
             /* a rebuild's time, for the plan's expected costs (the clock
              * read only around the meshes that rebuild: a thread-clock read
@@ -876,12 +903,18 @@ int main(int argc, char **argv)
                 wss_tool_fail(tool, "%s: frame %d: object %s: adapted mesh: %s", sc.name, f,
                               sc.obj[i].name, wss_strerror(rc));
             if (timed && rebuilt[i]) {
-                rebuild_ms += clock_ms() - tb;
-                rebuild_tris += (double)(src[i]->triangles > 0 ? src[i]->triangles : 1);
+                const double ms = clock_ms() - tb;
+                const double tris = (double)(src[i]->triangles > 0 ? src[i]->triangles : 1);
+                pl.rb_ms[i] += ms, pl.rb_tris[i] += tris;
+                pl.rb_all_ms += ms, pl.rb_all_tris += tris;
                 rebuilds_made++;
             }
             adapted |= src[i]->eps_t < 1.0 || src[i]->view_dependent;
         }
+        /* the rebuilds made were priced into their options (so the frame's
+         * total fits the budget); the prediction of the drawing leaves them
+         * out: they are overhead, timed as such */
+        ci.predicted_ms -= charged;
         double overhead = clock_ms() - t0;
         overhead_hist[f % 8] = overhead;
 

@@ -718,6 +718,64 @@ static void check_rebuilds(const PlayObject *po, const WssAdaptControlInput *ci)
     CHECK(play_adapt_substitute(&pa, ucost, LEVELS, 3, 3.5, &s, &sc) == 0 && sc == 2 &&
               s.level == 1, "no built mesh: level %d cost %g", s.level, sc);
     play_adapt_close(&pa);
+
+    /* Rebuilds priced into their options: with a's mesh built, every other
+     * adapted option costs rate x its triangles more, a and the uniform
+     * levels nothing; the list stays cheapest first with rising quality, its
+     * sources follow, and a charge large enough leaves only what needs no
+     * rebuild. */
+    CHECK(play_adapt_open(&pa, PLAY_ADAPT_CURVATURE, po) == 0, "open");
+    const int np = play_adapt_options(&pa, ci, &view, PLAY_QUALITY_TRIANGLES, 1, opt, 256);
+    CHECK(np > 2, "%d pruned options", np);
+    const WssAdaptOption *first = NULL;
+    for (int k = 0; k < np && !first; k++)
+        if (play_adapt_source(&pa, k)->eps_t < 1)
+            first = play_adapt_source(&pa, k);
+    CHECK(first != NULL, "no adapted option in the pruned list");
+    if (!first) {
+        play_adapt_close(&pa);
+        return;
+    }
+    const WssAdaptOption built = *first;
+    CHECK(play_adapt_mesh(&pa, po, &built, &view, 0, 0, &m, &rebuilt) == 0, "build");
+    WssOption before[256];
+    WssAdaptOption srcs[256];
+    memcpy(before, opt, (size_t)np * sizeof *opt);
+    for (int k = 0; k < np; k++)
+        srcs[k] = *play_adapt_source(&pa, k);
+    const double rate = 1e-5;
+    const int nc = play_adapt_charge_rebuilds(&pa, opt, np, rate, 1);
+    CHECK(nc >= 1 && nc <= np, "charged: %d of %d", nc, np);
+    int unch = 0;
+    for (int k = 0; k < nc; k++) {
+        const WssAdaptOption *o = play_adapt_source(&pa, k);
+        CHECK(o && o->level == opt[k].level && o->eps_t == opt[k].eps_t, "charged %d: source", k);
+        if (k > 0)
+            CHECK(opt[k].cost_ms > opt[k - 1].cost_ms && opt[k].quality > opt[k - 1].quality,
+                  "charged %d: not cheapest first with rising quality", k);
+        int was = -1;
+        for (int q = 0; q < np; q++)
+            if (srcs[q].level == o->level && srcs[q].eps_t == o->eps_t)
+                was = q;
+        CHECK(was >= 0, "charged %d: not in the list before", k);
+        if (was < 0)
+            continue;
+        const int needs = o->eps_t < 1 && !(o->level == built.level && o->eps_t == built.eps_t);
+        const double want = before[was].cost_ms + (needs ? rate * (double)o->triangles : 0.0);
+        CHECK(fabs(opt[k].cost_ms - want) <= 1e-12 * (1 + want), "charged %d: cost %.9g, want %.9g",
+              k, opt[k].cost_ms, want);
+        CHECK(fabs(play_adapt_rebuild_charge(&pa, o, rate) - (needs ? rate * (double)o->triangles : 0)) < 1e-15,
+              "charged %d: the charge", k);
+        unch += !needs;
+    }
+    CHECK(unch >= 2, "the built option and a uniform level are kept: %d", unch);
+    const int nb = play_adapt_options(&pa, ci, &view, PLAY_QUALITY_TRIANGLES, 1, opt, 256);
+    const int nh = play_adapt_charge_rebuilds(&pa, opt, nb, 1e3, 1);
+    for (int k = 0; k < nh; k++)
+        CHECK(play_adapt_rebuild_charge(&pa, play_adapt_source(&pa, k), 1e3) == 0,
+              "a huge charge: option %d still needs a rebuild", k);
+    CHECK(play_adapt_charge_rebuilds(&pa, opt, nh, 0, 1) == nh, "no rate: no change");
+    play_adapt_close(&pa);
 }
 
 int main(void)

@@ -1,47 +1,81 @@
 #!/bin/sh
 # Quality against frame time over figure7 with the player's modes: for each
 # budget, wss-play's predictive controller with --adapt uniform, curvature and
-# silhouette writes every frame; quality is the image PSNR (of the mean
-# squared error over every 10th frame, colour channels 0..1) against the same
-# frame drawn from the finest uniform level (the full decoded mesh,
-# --controller fixed at the top level), time the mean measured frame plus the
-# controller's overhead. Output: OUT/play-quality.dat (mode, budget,
-# mean ms, mean dB) and OUT/play-quality.png (gnuplot).
-# Usage: [QUALITY=Q] [MODES="..."] play-quality.sh WSS_PLAY OUT [BUDGET_MS...]
+# silhouette writes every frame; quality is the image PSNR (colour channels
+# 0..1) against the same frame drawn from the finest uniform level (the full
+# decoded mesh, --controller fixed at the top level), time the mean measured
+# frame plus the controller's overhead (thread CPU clock).
+#
+# The per-frame errors are kept (every STEP-th frame, default 2), and ROUNDS
+# rounds (default 3) are run, each round taking every budget and, within a
+# budget, every mode one after the other (so that the modes compared at a
+# budget share the machine's state). play-quality-paired.py turns them into
+# paired per-frame differences at equal time.
+#
+# Output in OUT: play-quality.dat (mode, budget, mean ms over the rounds,
+# PSNR of the mean squared error over every kept frame of every round),
+# play-quality-frames.dat (mode budget round frame mean_total_ms mse),
+# play-quality-runs.dat (mode budget round and the run's summary: within%,
+# overhead%, mean |error|%, adapted frames, their within% and mean |error|%),
+# the runs' CSVs (MODE-BUDGET-rROUND.csv) and play-quality.png (gnuplot).
+# Usage: [QUALITY=Q] [MODES="..."] [STEP=K] [ROUNDS=R] [EXTRA="flags"]
+#        play-quality.sh WSS_PLAY OUT [BUDGET_MS...]
 # QUALITY, when set, is passed as --quality Q to the controlled runs (default:
-# the player's own default); MODES defaults to "uniform curvature silhouette".
+# the player's own default); MODES defaults to "uniform curvature silhouette";
+# EXTRA is added to every controlled run.
 set -eu
 play="$1"; out="$2"; shift 2
 budgets="${*:-3 4 5 6 7 8}"
 modes="${MODES:-uniform curvature silhouette}"
 qual="${QUALITY:+--quality $QUALITY}"
+step="${STEP:-2}"
+rounds="${ROUNDS:-3}"
+extra="${EXTRA:-}"
 mkdir -p "$out"
 common="figure7 --headless --clock cpu --repeat 3"
+rm -rf "$out/ref"
 taskset -c 1 "$play" $common --controller fixed --level 4 --png-dir "$out/ref" --json >"$out/ref.json" 2>/dev/null
-: >"$out/play-quality.dat"
-for mode in $modes; do
+refs=$(ls "$out"/ref/frame_*.png | awk -v s="$step" '{ f = $0; sub(/.*frame_0*/, "", f); sub(/\.png$/, "", f); if (f % s == 0) print $0 }')
+: >"$out/play-quality-frames.dat"
+: >"$out/play-quality-runs.dat"
+field() { sed "s/.*\"$1\": \([-0-9.]*\).*/\1/" "$2"; }
+r=1
+while [ "$r" -le "$rounds" ]; do
     for b in $budgets; do
-        d="$out/$mode-$b"
-        rm -rf "$d"
-        taskset -c 1 "$play" $common --budget-ms "$b" --adapt "$mode" $qual --png-dir "$d" --json >"$d.json" 2>/dev/null
-        ms=$(sed 's/.*"mean_total_ms": \([0-9.]*\).*/\1/' "$d.json")
-        # PSNR of the mean squared error over the frames (identical frames
-        # count as error 0, not as an arbitrary finite PSNR)
-        for f in "$out"/ref/frame_*0.png; do
-            e=$(compare -metric MSE "$f" "$d/$(basename "$f")" null: 2>&1 || true)
-            e=${e#*(}; echo "${e%)*}"
-        done | awk -v m="$mode" -v b="$b" -v ms="$ms" '{ s += $1; n++ }
-            END { e = s / n; printf "%s %s %s %.3f\n", m, b, ms, (e > 0 ? 10 * log(1 / e) / log(10) : 99) }' \
-            >>"$out/play-quality.dat"
-        rm -rf "$d"
+        for mode in $modes; do
+            d="$out/$mode-$b"
+            rm -rf "$d"
+            taskset -c 1 "$play" $common --budget-ms "$b" --adapt "$mode" $qual $extra \
+                --png-dir "$d" --csv "$out/$mode-$b-r$r.csv" --json >"$d.json" 2>/dev/null
+            ms=$(field mean_total_ms "$d.json")
+            echo "$mode $b $r $(field within_pct "$d.json") $(field overhead_pct "$d.json")" \
+                "$(field mean_abs_err_pct "$d.json") $(field adapted_frames "$d.json")" \
+                "$(field adapted_within_pct "$d.json") $(field adapted_mean_abs_err_pct "$d.json")" \
+                >>"$out/play-quality-runs.dat"
+            for f in $refs; do
+                n=$(basename "$f" .png); n=${n#frame_}
+                e=$(compare -metric MSE "$f" "$d/$(basename "$f")" null: 2>&1 || true)
+                e=${e#*(}; echo "$mode $b $r $n $ms ${e%)*}"
+            done >>"$out/play-quality-frames.dat"
+            rm -rf "$d"
+        done
     done
+    r=$((r + 1))
 done
+# the pooled points: mean time of the rounds, PSNR of the mean squared error
+# over every kept frame of every round (identical frames count as error 0,
+# not as an arbitrary finite PSNR)
+awk '{ k = $1 " " $2; if (!(k in n)) order[++nk] = k
+       n[k]++; s[k] += $6; if (!((k, $3) in seen)) { seen[k, $3] = 1; t[k] += $5; nr[k]++ } }
+     END { for (i = 1; i <= nk; i++) { k = order[i]; e = s[k] / n[k]
+           printf "%s %.4f %.3f\n", k, t[k] / nr[k], (e > 0 ? 10 * log(1 / e) / log(10) : 99) } }' \
+    "$out/play-quality-frames.dat" | sort -k1,1 -k2g >"$out/play-quality.dat"
 gnuplot <<GP
 set terminal pngcairo size 800,560
 set output "$out/play-quality.png"
 set title "figure7: image PSNR against the finest uniform level, by frame time${QUALITY:+ (--quality $QUALITY)}"
 set xlabel "mean frame time incl. control (ms, thread CPU clock)"
-set ylabel "PSNR (dB) of the mean squared error, every 10th frame"
+set ylabel "PSNR (dB) of the mean squared error, every ${step}th frame, $rounds rounds"
 set key bottom right
 set grid
 # each mode's points in order of time (a larger budget can run faster)

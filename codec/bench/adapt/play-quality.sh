@@ -18,11 +18,11 @@
 # play-quality-runs.dat (mode budget round and the run's summary: within%,
 # overhead%, mean |error|%, adapted frames, their within% and mean |error|%),
 # the runs' CSVs (MODE-BUDGET-rROUND.csv) and play-quality.png (gnuplot).
-# Usage: [QUALITY=Q] [MODES="..."] [STEP=K] [ROUNDS=R] [EXTRA="flags"]
+# Usage: [QUALITY=Q] [MODES="..."] [STEP=K] [ROUNDS=R] [EXTRA="flags"] [JOBS=J]
 #        play-quality.sh WSS_PLAY OUT [BUDGET_MS...]
 # QUALITY, when set, is passed as --quality Q to the controlled runs (default:
 # the player's own default); MODES defaults to "uniform curvature silhouette";
-# EXTRA is added to every controlled run.
+# EXTRA is added to every controlled run; JOBS compares run at once (on core 0).
 set -eu
 play="$1"; out="$2"; shift 2
 budgets="${*:-3 4 5 6 7 8}"
@@ -39,7 +39,7 @@ refs=$(ls "$out"/ref/frame_*.png | awk -v s="$step" '{ f = $0; sub(/.*frame_0*/,
 : >"$out/play-quality-frames.dat"
 : >"$out/play-quality-runs.dat"
 field() { sed "s/.*\"$1\": \([-0-9.]*\).*/\1/" "$2"; }
-r=1
+r=1; k=0
 while [ "$r" -le "$rounds" ]; do
     for b in $budgets; do
         for mode in $modes; do
@@ -52,15 +52,24 @@ while [ "$r" -le "$rounds" ]; do
                 "$(field mean_abs_err_pct "$d.json") $(field adapted_frames "$d.json")" \
                 "$(field adapted_within_pct "$d.json") $(field adapted_mean_abs_err_pct "$d.json")" \
                 >>"$out/play-quality-runs.dat"
-            for f in $refs; do
-                n=$(basename "$f" .png); n=${n#frame_}
-                e=$(compare -metric MSE "$f" "$d/$(basename "$f")" null: 2>&1 || true)
-                e=${e#*(}; echo "$mode $b $r $n $ms ${e%)*}"
-            done >>"$out/play-quality-frames.dat"
-            rm -rf "$d"
+            # the frames compared beside the next runs (each compare is
+            # mostly process start-up), off the timed core
+            k=$((k + 1)); mv "$d" "$out/cmp-$k"
+            (for f in $refs; do echo "$f"; done |
+                taskset -c 0 xargs -P "${JOBS:-6}" -I{} sh -c \
+                    'e=$(compare -metric MSE "$1" "$2/$(basename "$1")" null: 2>&1 || true)
+                     n=$(basename "$1" .png); e=${e#*(}; echo "$3 ${n#frame_} $4 ${e%)*}"' \
+                    sh {} "$out/cmp-$k" "$mode $b $r" "$ms" >"$out/cmp-$k.dat"
+             rm -rf "$out/cmp-$k") &
         done
     done
     r=$((r + 1))
+done
+wait
+i=1
+while [ "$i" -le "$k" ]; do
+    sort -k4n "$out/cmp-$i.dat" >>"$out/play-quality-frames.dat"; rm -f "$out/cmp-$i.dat"
+    i=$((i + 1))
 done
 # the pooled points: mean time of the rounds, PSNR of the mean squared error
 # over every kept frame of every round (identical frames count as error 0,

@@ -97,7 +97,7 @@ def main():
     pooled = {m: points(data, m, rounds, floor) for m in modes}
     if times is None:
         times = [p[0] for p in pooled[base]]
-    print("| time (ms) | mode | mean difference dB | spread (sd) | 95%% of the mean | "
+    print("| time (ms) | mode | mean difference dB | spread (sd) | 95% of the mean | "
           "wins / losses / ties | sign test p | per round |")
     print("|---|---|---|---|---|---|---|---|")
     for t in times:

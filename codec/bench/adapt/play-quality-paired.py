@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Paired per-frame differences at equal time from play-quality.sh's frames.
 
-  play-quality-paired.py [--times "2.5 3 ..."] [--floor MSE] FRAMES_DAT [MODE...]
+  play-quality-paired.py [--at-budget] [--times "2.5 3 ..."] [--floor MSE] FRAMES_DAT [MODE...]
 
 FRAMES_DAT is play-quality-frames.dat (mode budget round frame mean_total_ms
 mse). A frame's quality is its PSNR, 10 log10(1 / max(mse, floor)) (floor
@@ -16,7 +16,9 @@ frames of a path are correlated, so it is optimistic), the frames it wins,
 loses and ties (|difference| <= 0.05 dB) and the two-sided sign test's
 probability of at least that lopsided a split if neither were better. The
 last column is the mean difference computed from each round alone (its own
-points and times): the round-to-round noise of the figure. Markdown on stdout.
+points and times): the round-to-round noise of the figure. --at-budget pairs
+the modes at the same budget and round instead (no interpolation; the times
+differ and are shown). Markdown on stdout.
 """
 import math
 import sys
@@ -74,25 +76,63 @@ def sign_p(wins, losses):
     return min(1.0, 2 * tail)
 
 
+USAGE = "usage: play-quality-paired.py [--at-budget] [--times \"T ...\"] [--floor MSE] FRAMES_DAT [MODE...]"
+
+
+def budget_table(data, modes, rounds, floor):
+    """--at-budget: the modes paired at the same budget and round (no
+    interpolation; their times differ), every round's frames pooled."""
+    base = modes[0]
+    print("| budget (ms) | mode | time ms (uniform, mode) | mean difference dB | spread (sd) | "
+          "wins / losses / ties | sign test p | per round |")
+    print("|---|---|---|---|---|---|---|---|")
+    for b in sorted({b for (m, b, r) in data if m == base}):
+        for m in modes[1:]:
+            d, per, tu, tm = [], [], [], []
+            for r in rounds:
+                if (base, b, r) not in data or (m, b, r) not in data:
+                    continue
+                (t0, u), (t1, x) = data[(base, b, r)], data[(m, b, r)]
+                dd = [10 * math.log10(max(u[fr], floor) / max(x[fr], floor)) for fr in u if fr in x]
+                d += dd
+                tu.append(t0), tm.append(t1)
+                per.append("%+.2f" % (sum(dd) / len(dd)))
+            if not d:
+                continue
+            n = len(d)
+            mean = sum(d) / n
+            sd = math.sqrt(sum((v - mean) ** 2 for v in d) / (n - 1)) if n > 1 else 0.0
+            wins, losses = sum(v > 0.05 for v in d), sum(v < -0.05 for v in d)
+            print("| %g | %s | %.2f, %.2f | %+.2f | %.2f | %d / %d / %d | %.2g | %s |" %
+                  (b, m, sum(tu) / len(tu), sum(tm) / len(tm), mean, sd, wins, losses,
+                   n - wins - losses, sign_p(wins, losses), " / ".join(per)))
+
+
 def main():
     args = sys.argv[1:]
-    times, floor = None, 1e-6
+    times, floor, at_budget = None, 1e-6, False
     while args and args[0].startswith("--"):
-        if args[0] == "--times" and len(args) > 1:
+        if args[0] == "--at-budget":
+            at_budget = True
+            args = args[1:]
+        elif args[0] == "--times" and len(args) > 1:
             times = [float(x) for x in args[1].split()]
             args = args[2:]
         elif args[0] == "--floor" and len(args) > 1:
             floor = float(args[1])
             args = args[2:]
         else:
-            sys.exit("usage: play-quality-paired.py [--times \"T ...\"] [--floor MSE] FRAMES_DAT [MODE...]")
+            sys.exit(USAGE)
     if not args:
-        sys.exit("usage: play-quality-paired.py [--times \"T ...\"] [--floor MSE] FRAMES_DAT [MODE...]")
+        sys.exit(USAGE)
     data = load(args[0])
     if not data:
         sys.exit("play-quality-paired.py: %s: no frames" % args[0])
     modes = args[1:] or ["uniform", "curvature", "silhouette"]
     rounds = sorted({r for (_, _, r) in data})
+    if at_budget:
+        budget_table(data, modes, rounds, floor)
+        return
     base = modes[0]
     pooled = {m: points(data, m, rounds, floor) for m in modes}
     if times is None:

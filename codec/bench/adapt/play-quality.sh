@@ -84,7 +84,7 @@ set terminal pngcairo size 800,560
 set output "$out/play-quality.png"
 set title "figure7: image PSNR against the finest uniform level, by frame time${QUALITY:+ (--quality $QUALITY)}"
 set xlabel "mean frame time incl. control (ms, thread CPU clock)"
-set ylabel "PSNR (dB) of the mean squared error, every ${step}th frame, $rounds rounds"
+set ylabel "PSNR (dB) of the mean squared error, 1 frame in $step, $rounds rounds"
 set key bottom right
 set grid
 # each mode's points in order of time (a larger budget can run faster)

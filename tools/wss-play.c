@@ -1140,6 +1140,8 @@ int main(int argc, char **argv)
         play_object_free(&pl.obj[i]);
     }
     free(pl.ad), free(pl.aci), free(pl.view), free(mesh), free(priced), free(src), free(rebuilt);
+    free(need), free(wait), free(defer), free(rcost), free(rchg), free(subst);
+    free(pl.rb_ms), free(pl.rb_tris);
     for (int i = 0; pl.uerr && i < nobj; i++)
         wss_adapt_errors_free(&pl.uerr[i]);
     free(pl.uerr);

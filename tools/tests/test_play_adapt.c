@@ -622,6 +622,162 @@ static void check_out_of_view(PlayAdaptMode mode, const PlayObject *po, const Ws
     play_adapt_close(&ref);
 }
 
+/* Rebuilds spread over frames: the plan (longest waiting first, at least one
+ * a frame, then only within the slack and the cap), whether an option needs
+ * a rebuild, and what a waiting object draws instead. */
+static void check_rebuilds(const PlayObject *po, const WssAdaptControlInput *ci)
+{
+    const int need[5] = {1, 0, 1, 1, 1}, wait[5] = {0, 0, 2, 0, 1};
+    const double cost[5] = {0.1, 0.1, 0.1, 0.1, 0.1};
+    int defer[5];
+    CHECK(play_adapt_plan_rebuilds(5, need, cost, wait, 0.25, 4, defer) == 2 && defer[0] &&
+              !defer[1] && !defer[2] && defer[3] && !defer[4],
+          "plan: slack for two: %d %d %d %d %d", defer[0], defer[1], defer[2], defer[3], defer[4]);
+    CHECK(play_adapt_plan_rebuilds(5, need, cost, wait, 0, 4, defer) == 1 && !defer[2] &&
+              defer[0] && defer[3] && defer[4],
+          "plan: no slack: not the longest waiting alone");
+    CHECK(play_adapt_plan_rebuilds(5, need, cost, wait, 100, 2, defer) == 2 && !defer[2] &&
+              !defer[4] && defer[0] && defer[3],
+          "plan: the cap");
+    CHECK(play_adapt_plan_rebuilds(5, need, cost, wait, 100, 100, defer) == 4 &&
+              !defer[0] && !defer[1] && !defer[2] && !defer[3] && !defer[4],
+          "plan: room for all");
+    const double inf[5] = {INFINITY, INFINITY, INFINITY, INFINITY, INFINITY};
+    CHECK(play_adapt_plan_rebuilds(5, need, inf, wait, 100, 100, defer) == 1 && !defer[2],
+          "plan: an unknown cost makes one");
+    const int none[5] = {0};
+    CHECK(play_adapt_plan_rebuilds(5, none, cost, wait, 100, 100, defer) == 0 && !defer[0] &&
+              !defer[2],
+          "plan: nothing to make");
+    /* every object asking every frame, no slack: each gets its turn within
+     * five frames, as the caller keeps the waits */
+    int w[5] = {0}, turns[5] = {0};
+    const int all[5] = {1, 1, 1, 1, 1};
+    for (int f = 0; f < 5; f++) {
+        CHECK(play_adapt_plan_rebuilds(5, all, cost, w, 0, 4, defer) == 1, "plan: frame %d", f);
+        for (int i = 0; i < 5; i++)
+            defer[i] ? w[i]++ : (w[i] = 0, turns[i]++);
+    }
+    for (int i = 0; i < 5; i++)
+        CHECK(turns[i] == 1, "plan: object %d had %d turns in five frames", i, turns[i]);
+
+    PlayAdapt pa;
+    CHECK(play_adapt_open(&pa, PLAY_ADAPT_CURVATURE, po) == 0, "open");
+    WssOption opt[256];
+    WssAdaptParams view = {0};
+    const int n = play_adapt_options(&pa, ci, &view, PLAY_QUALITY_TRIANGLES, 0, opt, 256);
+    CHECK(n > 2, "%d options", n);
+    const WssAdaptOption *a = NULL, *b = NULL, *u = NULL;
+    for (int k = 0; k < n; k++) {
+        const WssAdaptOption *o = play_adapt_source(&pa, k);
+        if (o->eps_t < 1 && o->level == LEVELS && o->triangles > po->lv[0].m.nf) {
+            if (!a)
+                a = o;
+            else if (!b && o->triangles != a->triangles)
+                b = o;
+        }
+        if (o->eps_t == 1 && o->level == 1)
+            u = o;
+    }
+    CHECK(a && b && u, "no two adapted options at the top level and uniform level 1");
+    if (!a || !b || !u) {
+        play_adapt_close(&pa);
+        return;
+    }
+    const WssAdaptOption oa = *a, ob = *b, ou = *u;
+    CHECK(play_adapt_needs_rebuild(&pa, &oa) && !play_adapt_needs_rebuild(&pa, &ou),
+          "before any build: adapted %d, uniform %d", play_adapt_needs_rebuild(&pa, &oa),
+          play_adapt_needs_rebuild(&pa, &ou));
+    const WssRenderMesh *m = NULL;
+    int rebuilt = 0;
+    CHECK(play_adapt_mesh(&pa, po, &oa, &view, 0, 0, &m, &rebuilt) == 0 && rebuilt, "build a");
+    CHECK(!play_adapt_needs_rebuild(&pa, &oa) && play_adapt_needs_rebuild(&pa, &ob),
+          "after a: a %d, b %d", play_adapt_needs_rebuild(&pa, &oa),
+          play_adapt_needs_rebuild(&pa, &ob));
+    CHECK(play_adapt_mesh(&pa, po, &ou, &view, 0, 0, &m, &rebuilt) == 0 && !rebuilt &&
+              m == &po->lv[1].m, "uniform level 1 drawn from its own mesh");
+    CHECK(!play_adapt_needs_rebuild(&pa, &oa), "a's mesh not kept while uniform is drawn");
+    /* the substitute: the dearest of the built mesh and the uniform levels
+     * within the chosen option's cost, else the cheapest */
+    const double ucost[LEVELS + 1] = {1, 2, 4, 8};
+    WssAdaptOption s;
+    double sc = 0;
+    CHECK(play_adapt_substitute(&pa, ucost, LEVELS, 3, 3.5, &s, &sc) == 1 && sc == 3 &&
+              s.level == oa.level && s.eps_t == oa.eps_t,
+          "substitute within 3.5: level %d eps %g cost %g", s.level, s.eps_t, sc);
+    CHECK(play_adapt_mesh(&pa, po, &s, &view, 0, 0, &m, &rebuilt) == 0 && !rebuilt &&
+              m->nf == oa.triangles, "the built mesh drawn again: rebuilt %d, %d triangles",
+          rebuilt, m ? (int)m->nf : -1);
+    CHECK(play_adapt_substitute(&pa, ucost, LEVELS, 3, 5, &s, &sc) == 0 && sc == 4 &&
+              s.level == 2 && s.eps_t == 1 && s.triangles == po->lv[2].m.nf,
+          "substitute within 5: level %d cost %g triangles %lld", s.level, sc,
+          (long long)s.triangles);
+    CHECK(play_adapt_substitute(&pa, ucost, LEVELS, 3, 0.5, &s, &sc) == 0 && sc == 1 &&
+              s.level == 0, "substitute below every cost: level %d cost %g", s.level, sc);
+    pa.have_built = 0;
+    CHECK(play_adapt_substitute(&pa, ucost, LEVELS, 3, 3.5, &s, &sc) == 0 && sc == 2 &&
+              s.level == 1, "no built mesh: level %d cost %g", s.level, sc);
+    play_adapt_close(&pa);
+
+    /* Rebuilds priced into their options: with a's mesh built, every other
+     * adapted option costs rate x its triangles more, a and the uniform
+     * levels nothing; the list stays cheapest first with rising quality, its
+     * sources follow, and a charge large enough leaves only what needs no
+     * rebuild. */
+    CHECK(play_adapt_open(&pa, PLAY_ADAPT_CURVATURE, po) == 0, "open");
+    const int np = play_adapt_options(&pa, ci, &view, PLAY_QUALITY_TRIANGLES, 1, opt, 256);
+    CHECK(np > 2, "%d pruned options", np);
+    const WssAdaptOption *first = NULL;
+    for (int k = 0; k < np && !first; k++)
+        if (play_adapt_source(&pa, k)->eps_t < 1)
+            first = play_adapt_source(&pa, k);
+    CHECK(first != NULL, "no adapted option in the pruned list");
+    if (!first) {
+        play_adapt_close(&pa);
+        return;
+    }
+    const WssAdaptOption built = *first;
+    CHECK(play_adapt_mesh(&pa, po, &built, &view, 0, 0, &m, &rebuilt) == 0, "build");
+    WssOption before[256];
+    WssAdaptOption srcs[256];
+    memcpy(before, opt, (size_t)np * sizeof *opt);
+    for (int k = 0; k < np; k++)
+        srcs[k] = *play_adapt_source(&pa, k);
+    const double rate = 1e-5;
+    const int nc = play_adapt_charge_rebuilds(&pa, opt, np, rate, 1);
+    CHECK(nc >= 1 && nc <= np, "charged: %d of %d", nc, np);
+    int unch = 0;
+    for (int k = 0; k < nc; k++) {
+        const WssAdaptOption *o = play_adapt_source(&pa, k);
+        CHECK(o && o->level == opt[k].level && o->eps_t == opt[k].eps_t, "charged %d: source", k);
+        if (k > 0)
+            CHECK(opt[k].cost_ms > opt[k - 1].cost_ms && opt[k].quality > opt[k - 1].quality,
+                  "charged %d: not cheapest first with rising quality", k);
+        int was = -1;
+        for (int q = 0; q < np; q++)
+            if (srcs[q].level == o->level && srcs[q].eps_t == o->eps_t)
+                was = q;
+        CHECK(was >= 0, "charged %d: not in the list before", k);
+        if (was < 0)
+            continue;
+        const int needs = o->eps_t < 1 && !(o->level == built.level && o->eps_t == built.eps_t);
+        const double want = before[was].cost_ms + (needs ? rate * (double)o->triangles : 0.0);
+        CHECK(fabs(opt[k].cost_ms - want) <= 1e-12 * (1 + want), "charged %d: cost %.9g, want %.9g",
+              k, opt[k].cost_ms, want);
+        CHECK(fabs(play_adapt_rebuild_charge(&pa, o, rate) - (needs ? rate * (double)o->triangles : 0)) < 1e-15,
+              "charged %d: the charge", k);
+        unch += !needs;
+    }
+    CHECK(unch >= 2, "the built option and a uniform level are kept: %d", unch);
+    const int nb = play_adapt_options(&pa, ci, &view, PLAY_QUALITY_TRIANGLES, 1, opt, 256);
+    const int nh = play_adapt_charge_rebuilds(&pa, opt, nb, 1e3, 1);
+    for (int k = 0; k < nh; k++)
+        CHECK(play_adapt_rebuild_charge(&pa, play_adapt_source(&pa, k), 1e3) == 0,
+              "a huge charge: option %d still needs a rebuild", k);
+    CHECK(play_adapt_charge_rebuilds(&pa, opt, nh, 0, 1) == nh, "no rate: no change");
+    play_adapt_close(&pa);
+}
+
 int main(void)
 {
     WssMesh m = {0};
@@ -697,6 +853,7 @@ int main(void)
     ci.profile = &prof, ci.uniform = uni, ci.max_level = LEVELS;
 
     check_mode(PLAY_ADAPT_CURVATURE, &po, &cam, &ci);
+    check_rebuilds(&po, &ci);
     for (int i = 0; i <= LEVELS; i++)
         uni[i].Vc = 0.05 * uni[i].V, uni[i].Fc = 0.04 * uni[i].F, uni[i].pclipped = 0.1;
     check_cache(PLAY_ADAPT_CURVATURE, &po, &cam, uni);

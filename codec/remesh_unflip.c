@@ -1294,6 +1294,42 @@ static int corner_untangle(Work *w, Disk *d, const int32_t *t, const uint8_t *fl
     return 0;
 }
 
+/* The flagged triangles' flips counted again, their flags left on the ones
+ * still flipped. */
+static int64_t recount_flagged(const Work *w, const int32_t *tri, int64_t ntri, uint8_t *flag)
+{
+    int64_t n = 0;
+    for (int64_t t = 0; t < ntri; t++)
+        if (flag[t])
+            n += flag[t] = flipped(w->s, w->fn, w->p, tri + 3 * t);
+    return n;
+}
+
+/* One pass of single-vertex moves over the flagged triangles still flipped:
+ * each corner off the border tried with move (the first that moves ends the
+ * triangle's turn when first_only), the ring of a moved vertex flagged to be
+ * looked at again. Whether any vertex moved. */
+static bool move_flipped_corners(Work *w, const int32_t *tri, int64_t ntri, uint8_t *flag,
+                                 int (*move)(Work *, int32_t), bool first_only)
+{
+    bool any = false;
+    for (int64_t t = 0; t < ntri; t++) {
+        if (!flag[t] || !flipped(w->s, w->fn, w->p, tri + 3 * t))
+            continue;
+        for (int k = 0; k < 3; k++) {
+            const int32_t v = tri[3 * t + k];
+            if (!on_border(w, v) && move(w, v)) {
+                any = true;
+                for (int32_t q = w->off[v]; q < w->off[v + 1]; q++)
+                    flag[w->vt[q]] = 1;
+                if (first_only)
+                    break;
+            }
+        }
+    }
+    return any;
+}
+
 int64_t wss_remesh_unflip_last(const WssSurface *s, const WssSemiRegular *sr, int level, const double *pos,
                                WssRemeshQuantise quant, void *qctx, double *target, int32_t *face,
                                uint8_t *moved, int64_t *flips)
@@ -1320,49 +1356,14 @@ int64_t wss_remesh_unflip_last(const WssSurface *s, const WssSemiRegular *sr, in
         goto done;
     rc = 0;
     for (int pass = 0; pass < LAST_PASSES && nflip > 0; pass++) {
-        bool any = false;
-        for (int64_t t = 0; t < ntri; t++) {
-            if (!flag[t] || !flipped(s, w.fn, w.p, tri + 3 * t))
-                continue;
-            for (int k = 0; k < 3; k++) {
-                const int32_t v = tri[3 * t + k];
-                if (!on_border(&w, v) && sheet_vertex(&w, v)) {
-                    any = true;
-                    for (int32_t q = w.off[v]; q < w.off[v + 1]; q++)
-                        flag[w.vt[q]] = 1; /* looked at again next pass */
-                }
-            }
-        }
-        if (!any)
+        /* a moved vertex's ring is looked at again next pass */
+        if (!move_flipped_corners(&w, tri, ntri, flag, sheet_vertex, false))
             break;
-        nflip = 0;
-        for (int64_t t = 0; t < ntri; t++)
-            if (flag[t])
-                nflip += flag[t] = flipped(s, w.fn, w.p, tri + 3 * t);
+        nflip = recount_flagged(&w, tri, ntri, flag);
     }
     /* What the sheet moves leave, vertex by vertex on a corner's chart. */
-    if (nflip > 0) {
-        bool any = false;
-        for (int64_t t = 0; t < ntri; t++) {
-            if (!flag[t] || !flipped(s, w.fn, w.p, tri + 3 * t))
-                continue;
-            for (int k = 0; k < 3; k++) {
-                const int32_t v = tri[3 * t + k];
-                if (!on_border(&w, v) && chart_vertex(&w, v)) {
-                    any = true;
-                    for (int32_t q = w.off[v]; q < w.off[v + 1]; q++)
-                        flag[w.vt[q]] = 1;
-                    break;
-                }
-            }
-        }
-        if (any) {
-            nflip = 0;
-            for (int64_t t = 0; t < ntri; t++)
-                if (flag[t])
-                    nflip += flag[t] = flipped(s, w.fn, w.p, tri + 3 * t);
-        }
-    }
+    if (nflip > 0 && move_flipped_corners(&w, tri, ntri, flag, chart_vertex, true))
+        nflip = recount_flagged(&w, tri, ntri, flag);
     /* What the sheet moves leave: the disks around it laid out in a
      * corner's chart (corner_untangle), each flipped triangle's disk tried
      * once, as first found and two rings wider. */
@@ -1395,12 +1396,8 @@ int64_t wss_remesh_unflip_last(const WssSurface *s, const WssSemiRegular *sr, in
         }
         disk_free(&d);
         free(tried);
-        if (any) {
-            nflip = 0;
-            for (int64_t t = 0; t < ntri; t++)
-                if (flag[t])
-                    nflip += flag[t] = flipped(s, w.fn, w.p, tri + 3 * t);
-        }
+        if (any)
+            nflip = recount_flagged(&w, tri, ntri, flag);
     }
     /* Kept only when the level's count falls: a move that only turns a
      * flipped triangle less far away also moves it, and the tip floor's

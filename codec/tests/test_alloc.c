@@ -10,6 +10,7 @@
 #include "../../tools/check.h"
 #include "../sr_internal.h"
 #include "wss_codec.h"
+#include "coded_base.h"
 
 static uint64_t rng = 977;
 static uint32_t rnd(void)
@@ -79,24 +80,10 @@ static void test_pool(void)
  * level (as test_stream_v1's). */
 static int make_coded(int faces, int levels, WssCoded *c)
 {
-    memset(c, 0, sizeof *c);
-    WssMesh m = {0};
-    char err[256];
-    if (wss_shape_make(WSS_SHAPE_SPHERE, faces, &m) || wss_lattice_fit(&m, 16, &c->lattice))
-        return -1;
-    int32_t *q = malloc(3 * (size_t)m.nv * sizeof *q);
-    for (int32_t v = 0; v < m.nv; v++)
-        wss_lattice_quantise(&c->lattice, m.pos + 3 * (size_t)v, q + 3 * (size_t)v);
-    uint8_t *b = NULL;
-    size_t len = 0;
-    int rc = wss_base_encode(q, m.nv, m.tri, m.nf, &b, &len, err, sizeof err);
-    if (!rc)
-        rc = wss_base_decode(b, len, &c->base_q, &c->nbv, &c->base_tri, &c->nbf, err, sizeof err);
-    free(b);
-    free(q);
-    wss_mesh_free(&m);
+    int rc = coded_base_make(WSS_SHAPE_SPHERE, faces, c);
     if (rc)
-        return fprintf(stderr, "base coding: %s\n", err), rc;
+        return rc;
+    char err[256];
     WssSemiRegular *sr = NULL;
     if ((rc = wss_sr_create(c->base_tri, c->nbf, c->nbv, levels, &sr, err, sizeof err)) != 0)
         return rc;

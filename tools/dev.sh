@@ -108,7 +108,7 @@ demo() {
     # levels are chosen before drawing so that it fits half the top level's cost
     local scene=figure7
     [ "$have_meshes" = 1 ] || scene=out/demo/demo.wss
-    say "demo: playing $scene headless, predictive controller, budget = half the predicted top-level cost"
+    say "demo: playing $scene headless, predictive controller, budget = half the top-level cost measured at start-up"
     "$bin/wss-play" "$scene" --headless --budget-fraction 0.5 --repeat 5 \
         --csv out/demo/predictive.csv --png-dir out/demo/frames
     local budget

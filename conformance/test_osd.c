@@ -151,7 +151,7 @@ int main(void)
     for (size_t i = 0; i < sizeof real / sizeof real[0]; i++) {
         char path[4096], err[512] = "";
         WssMesh in = {0}, base = {0};
-        if (wss_testdata_mesh(real[i].file, path, sizeof path) != 0)
+        if (wss_testdata_left_out(real[i].file) || wss_testdata_mesh(real[i].file, path, sizeof path) != 0)
             continue;
         have++;
         int rc = wss_mesh_read(path, &in, err, sizeof err);

@@ -136,7 +136,10 @@ test_all() {
     CC=clang CXX=clang++ configure clang-release --buildtype=release -Doptimization=3
     run_suite clang-release
     configure sanitize --buildtype=debug -Db_sanitize=address,undefined -Db_lundef=false
-    ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+    # The sanitizers look for memory and undefined-behaviour errors: the tests
+    # that decimate or remesh whole real meshes leave out the largest one there
+    # (tools/testdata.h, wss_testdata_left_out); the four builds above run all.
+    WSS_TEST_QUICK=1 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
         run_suite sanitize
     echo "tests: $passed passed, $failed failed"
     [ "$failed" = 0 ]

@@ -43,4 +43,20 @@ static inline int wss_testdata_mesh(const char *name, char *buf, size_t len)
     return access(buf, R_OK) == 0 ? 0 : -1;
 }
 
+/* Quick runs (WSS_TEST_QUICK set, as the sanitizer configuration of
+ * tools/dev.sh sets it): tests that decimate or remesh whole real meshes
+ * leave out the largest one, bunny00 (69.5k faces), whose code paths the
+ * smaller meshes take as well. Measured in a sanitizer build (-O1), CPU time
+ * of the decimate, remesh and encoder tests with and without it: 106, 83 and
+ * 85 s against 61, 21 and 30 s. Returns 1, saying so on stdout, when `name` is to be
+ * left out. The other configurations run every mesh. */
+static inline int wss_testdata_left_out(const char *name)
+{
+    const char *q = getenv("WSS_TEST_QUICK");
+    if (!q || !*q || !strcmp(q, "0") || strcmp(name, "bunny00.off"))
+        return 0;
+    printf("WSS_TEST_QUICK: %s left out\n", name);
+    return 1;
+}
+
 #endif /* WSS_TESTDATA_H */

@@ -501,7 +501,7 @@ static int bench_mesh(const Options *o, const char *name, int group, Summary *su
     for (int r = 0; r < o->repeat; r++)
         for (int i = 0; i < n; i++)
             pts[i].times[r] = point_decode_ms(&pts[i], &pts[i].read_times[r]);
-    double *spreads = calloc((size_t)n, sizeof(double));
+    double *spreads = calloc(n > 0 ? (size_t)n : 1, sizeof(double));
     for (int i = 0; i < n; i++) {
         median_spread(pts[i].times, o->repeat, &pts[i].decode_ms, &pts[i].spread);
         spreads[i] = pts[i].spread;

@@ -241,7 +241,7 @@ int main(void)
     int found = 0;
     for (size_t r = 0; r < sizeof real / sizeof real[0]; r++) {
         char path[4096];
-        if (wss_testdata_mesh(real[r], path, sizeof path) != 0)
+        if (wss_testdata_left_out(real[r]) || wss_testdata_mesh(real[r], path, sizeof path) != 0)
             continue;
         WssMesh in = {0};
         if (wss_mesh_read(path, &in, err, sizeof err) || wss_mesh_compact(&in)) {

@@ -532,6 +532,8 @@ static void test_real_meshes(void)
     int found = 0;
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         char path[4096], err[512];
+        if (wss_testdata_left_out(cases[i].file))
+            continue;
         if (wss_testdata_mesh(cases[i].file, path, sizeof path) != 0) {
             printf("skipping %s: not found (%s)\n", cases[i].file, path);
             continue;

@@ -100,6 +100,8 @@ static void test_real(const char *file, int levels)
 {
     char path[4096], err[512];
     WssMesh m = {0};
+    if (wss_testdata_left_out(file))
+        return;
     if (wss_testdata_mesh(file, path, sizeof path) != 0) {
         printf("note: %s absent, skipped\n", file);
         return;

@@ -852,10 +852,12 @@ int main(int argc, char **argv)
     test_icosphere();
     test_shapes();
     char path[4096];
-    if (wss_testdata_mesh("bunny00.off", path, sizeof path) == 0)
-        measure(path, 500, 4, 1, NULL);
-    else
-        printf("bunny00.off not found (run tools/fetch-meshes.sh): real-mesh part skipped\n");
+    if (!wss_testdata_left_out("bunny00.off")) {
+        if (wss_testdata_mesh("bunny00.off", path, sizeof path) == 0)
+            measure(path, 500, 4, 1, NULL);
+        else
+            printf("bunny00.off not found (run tools/fetch-meshes.sh): real-mesh part skipped\n");
+    }
     if (failures)
         fprintf(stderr, "%d failure(s)\n", failures);
     return failures ? 1 : 0;

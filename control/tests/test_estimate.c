@@ -356,6 +356,8 @@ int main(int argc, char **argv)
     static const char *const real[] = { "bunny00.off", "elephant.off", "cow.off" };
     int have_real = 0;
     for (int i = 0; i < 3; i++) {
+        if (wss_testdata_left_out(real[i]))
+            continue;
         if (sc_object_real(real[i], 600, levels, &o) != 0) {
             fprintf(stderr, "%s is not in the mesh cache: skipped\n", real[i]);
             continue;

@@ -21,6 +21,8 @@ codec_sources = files(
   'remesh.c',        # the encoder's semi-regular remesh: normal-line samples, fold repair
   'remesh_sheet.c',  # the remesh's search region: the sheet around a vertex's parents
   'remesh_unflip.c', # the check of a reconstructed level: flipped triangles relaxed on the original
+  'remesh_unflip_disk.c', # the check's untangling: a disk around a pleat laid out again
+  'remesh_unflip_last.c', # the finest level's last repair: a neighbour's sheet, a corner's chart
   'remesh_chart.c',  # a flat chart of the original around one of its vertices (corners)
   'entropy.c',       # adaptive binary range coder and integer binarisation
   'stream_v0.c',     # the version-0 stream: header, base, coefficient chunks

@@ -587,7 +587,7 @@ static int encode_once(const WssMesh *in, const WssEncodeSettings *s, const uint
             if (capped)
                 break;
         }
-        /* The finest level's last repair (remesh_unflip.c): only where
+        /* The finest level's last repair (remesh_unflip_last.c): only where
          * flipped triangles are left, so outputs without any are unchanged. */
         if (j == L - 1 && last_flips > 0 && !capped) {
             /* The tip floor marks the check's flipped triangles as well as

@@ -85,7 +85,7 @@ typedef void (*WssRemeshQuantise)(void *ctx, int32_t v, const double target[3], 
  * new points go into target and face (3 * nv[level], nv[level]: the current
  * targets on entry), and moved[v] is set to 1 for each vertex moved
  * (nv[level] bytes, caller-owned, not cleared). What the moves leave is
- * untangled over disks with a clean border (remesh_unflip.c). The work of
+ * untangled over disks with a clean border (remesh_unflip_disk.c). The work of
  * one call is capped (CHECK_WORK surface queries per triangle); *capped
  * (may be NULL) gets 1 when the cap stopped it. Returns the number of
  * vertices newly marked, or a negative WSS_ERR_*. Deterministic. */

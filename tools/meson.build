@@ -65,6 +65,10 @@ if is_variable('wss_play_exe')
     suite : 'unit', timeout : 60)
   test('play-stats', find_program('tests/test_play_stats.sh'),
     args : [meson.current_source_dir() / 'play-stats.py'], suite : 'unit', timeout : 60)
+  test('play-hindsight', find_program('tests/test_play_hindsight.sh'),
+    args : [meson.current_source_dir() / 'play-hindsight.py',
+            meson.current_source_dir() / 'tests' / 'play_hindsight_stub.py'],
+    suite : 'unit', timeout : 60)
   test('wss-play', find_program('tests/test_play.sh'),
     args : [wss_play_exe, meson.current_source_dir() / 'tests'],
     suite : 'unit', timeout : 240)

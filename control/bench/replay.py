@@ -2,7 +2,7 @@
 """Replays wss-play runs through the online rendering-time model, offline.
 
   replay.py [--unscaled TERMS] [--no-scale] [--reference R] [--persist last|confirm|off]
-            PROFILE RUN.csv RUN.rc [...]
+            [--working-set V0,K] PROFILE RUN.csv RUN.rc [...]
 
 For each run (a device profile, wss-play's CSV, and its recount by
 bench_recount): every frame's workload from the recount, the online model of
@@ -17,7 +17,9 @@ measured frames. The drift check's scale is read from RUN.log beside the CSV
 scale off those constants; --reference R divides the logged scale by R (the
 drift check's own ratio at calibration, for runs recorded before the profile
 stored it: R = the profile's reference, or "profile" to read it from each
-PROFILE); --persist confirm carries a residual into the next prediction only
+PROFILE); --working-set V0,K adds a regressor for the vertex stage's
+working set, K x TMP per vertex beyond V0 of an object, with its own online
+factor (prior 1); --persist confirm carries a residual into the next prediction only
 when the last two frames' residuals have the same sign, by the smaller of
 them (the default, last, carries the last one); --persist off carries
 nothing. Prints mean / p95 / max |error| and the frames
@@ -33,6 +35,7 @@ MODES = ['flat', 'smooth', 'tex-persp', 'tex-affine', 'tex-persp-bilinear', 'tex
 SHARED = 5  # tfixed tmp tvl tl tvl1
 PER = 5     # trf trd trs trn trp
 D = SHARED + PER * len(MODES)
+WS = None  # --working-set V0,K: (V0, K)
 
 
 def read_profile(path):
@@ -68,13 +71,17 @@ def read_run(csv_path, rc_path):
 
 def regressors(p, objs, scale, unscaled):
     """model_online.c's regressors: each constant's time at the prior."""
-    z = [0.0] * D
+    z = [0.0] * (D + (1 if WS else 0))
     z[0] = p['tfixed']
     tvl1 = p.get('tvl1', 0.0)
     for o in objs:
         if o['rej']:
             continue
         z[1] += (o['V'] + o['Vc']) * p['tmp']
+        if WS:
+            # the vertex stage's working set: a surcharge of K x TMP on every
+            # vertex beyond V0 (the transform streams once the mesh leaves the cache)
+            z[D] += max(0.0, o['V'] + o['Vc'] - WS[0]) * WS[1] * p['tmp']
         lf = min(1.0, max(0.0, o['lf']))
         lit = (1 - o['pcl']) * o['V']
         gen = (1 - lf) * lit if tvl1 != 0 else lit
@@ -119,9 +126,10 @@ class Online:
     off = False      # --persist off: nothing carried
 
     def __init__(self):
-        self.A = [[0.0] * D for _ in range(D)]
-        self.b = [0.0] * D
-        self.f = [1.0] * D
+        self.D = D + (1 if WS else 0)
+        self.A = [[0.0] * self.D for _ in range(self.D)]
+        self.b = [0.0] * self.D
+        self.f = [1.0] * self.D
         self.resid = self.rxy = self.rxx = self.gain = self.last_r = self.prev = 0.0
         self.n = self.clamped = 0
         self.share = [0.0] * 5
@@ -144,9 +152,9 @@ class Online:
 
     def shares(self, z):
         sh, t = [0.0] * 5, 0.0
-        for j in range(D):
+        for j in range(self.D):
             c = z[j] * self.f[j]
-            if j < SHARED:
+            if j < SHARED or j >= D:
                 g = 0 if j == 0 else 1
             else:
                 k = (j - SHARED) % PER
@@ -173,6 +181,7 @@ class Online:
                 self.prev, self.resid = self.resid, r
                 self.gain = max(0.0, min(1.0, self.rxy / (self.rxx + 4e-4)))
         w = 1.0 / (y * y)
+        D = self.D
         for a in range(D):
             self.b[a] = self.lam * self.b[a] + w * z[a] * y
             for c in range(D):
@@ -232,6 +241,13 @@ def main():
             reference, args = args[1], args[2:]
         elif args[0] == '--persist' and len(args) > 1 and args[1] in ('last', 'confirm', 'off'):
             Online.confirm, Online.off, args = args[1] == 'confirm', args[1] == 'off', args[2:]
+        elif args[0] == '--working-set' and len(args) > 1:
+            global WS
+            try:
+                v0, k = (float(x) for x in args[1].split(','))
+            except ValueError:
+                sys.exit('replay.py: --working-set takes V0,K')
+            WS, args = (v0, k), args[2:]
         elif args[0] == '--no-scale':
             noscale, args = True, args[1:]
         elif args[0] in ('-h', '--help'):

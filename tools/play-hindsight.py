@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The best fixed choice in hindsight for a scene, searched by measured runs.
 
-  play-hindsight.py [--start L,L,...] [--all | --ascent] [--json]
+  play-hindsight.py [--start L,L,...] [--all | --ascent] [--legs N] [--json]
                     PLAY SCENE BUDGET_MS TOP OUTDIR [wss-play options...]
 
 The controller's quality target compares its mean rendered triangles with "the
@@ -27,7 +27,10 @@ triangles (the most sent now), keep the first raise whose run has >= 95% of
 its frames within, and drop an object from the search once its raise fails
 (raising others only adds time, so it cannot become feasible again); then
 nine exchanges "one object down, another up" of the final choice are tried.
-The ascent's result is a feasible choice found by measurement, a lower bound
+When an exchange beats the climb, the climb starts again from it with every
+object active (the time the exchange freed may let a dropped object rise),
+up to --legs legs (default 10): on house under load a second and a third leg
+found 52,796 triangles where the first stopped at 40,495. The ascent's result is a feasible choice found by measurement, a lower bound
 on the true best: the controller's ratio against it is an upper bound. The
 base mesh is not always the cheapest level (on house, every object at level 0
 took longer than every object at level 1 in the frames made mostly of
@@ -134,11 +137,13 @@ def search_all(s, n, top):
     return best
 
 
-def search_ascent(s, levels, top):
+def climb_and_exchange(s, levels, top):
+    """One leg: the climb from levels, then the exchanges around its end.
+    Returns (best or None, the climb's end and its triangles)."""
     n = len(levels)
     within, tris, sent = s.run(levels)
     if within < FEASIBLE:
-        return None
+        return None, None
     best = (tris, list(levels), within)
     active = set(range(n))
     while active:
@@ -157,6 +162,7 @@ def search_ascent(s, levels, top):
             active.discard(i)
         else:
             break
+    climbed = best[0]
     # exchanges around the final choice: one of the three objects giving up the
     # fewest triangles goes down, one of the three gaining the most goes up
     base = list(levels)
@@ -172,12 +178,29 @@ def search_ascent(s, levels, top):
             w, t, _ = s.run(trial)
             if w >= FEASIBLE and t > best[0]:
                 best = (t, list(trial), w)
+    return best, climbed
+
+
+def search_ascent(s, levels, top, legs):
+    """Legs of climb and exchanges: while an exchange beats its leg's climb,
+    the next leg climbs again from that exchange, every object active again
+    (the exchange freed time an object dropped earlier may now use)."""
+    best = None
+    for _ in range(legs):
+        b, climbed = climb_and_exchange(s, levels, top)
+        if b is None:
+            break
+        if best is None or b[0] > best[0]:
+            best = b
+        if b[0] <= climbed:
+            break
+        levels = list(b[1])
     return best
 
 
 def main():
     args = sys.argv[1:]
-    start, mode, as_json = None, None, False
+    start, mode, as_json, legs = None, None, False, 10
     while args and args[0].startswith("-"):
         a = args.pop(0)
         if a in ("-h", "--help"):
@@ -192,6 +215,13 @@ def main():
                 usage("--start must be levels L,L,...")
         elif a in ("--all", "--ascent"):
             mode = a[2:]
+        elif a == "--legs":
+            try:
+                legs = int(args.pop(0)) if args else 0
+            except ValueError:
+                legs = 0
+            if legs < 1:
+                usage("--legs needs a count >= 1")
         elif a == "--json":
             as_json = True
         else:
@@ -220,7 +250,7 @@ def main():
     if mode == "all":
         best = search_all(s, n, top)
     else:
-        best = search_ascent(s, start if start else [0] * n, top)
+        best = search_ascent(s, start if start else [0] * n, top, legs)
     if as_json:
         print(json.dumps({"search": mode, "best": best[1] if best else None,
                           "triangles": best[0] if best else None,

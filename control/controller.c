@@ -50,7 +50,8 @@ int wss_controller_open(WssController **out, const WssControlSettings *s, int no
     *out = NULL;
     if (!s || nobj < 0 || s->max_options < 1 || s->hysteresis < 0 || s->hysteresis >= 1 ||
         s->react_hold < 1 || !(s->budget_ms > 0) || !(s->margin_quantile >= 0) ||
-        s->margin_quantile > 1 || s->margin_frames < 1 || s->margin_frames > WSS_MARGIN_MAX_FRAMES)
+        s->margin_quantile > 1 || s->margin_frames < 1 || s->margin_frames > WSS_MARGIN_MAX_FRAMES ||
+        !(s->margin_fixed == 0 || (s->margin_fixed >= 1 && isfinite(s->margin_fixed))))
         return WSS_ERR_INVAL;
     WssController *c = calloc(1, sizeof *c);
     if (!c)
@@ -252,6 +253,8 @@ static void totals(const WssOptionList *lists, int n, const int *choice, double 
  * and the machine's noise all count. */
 static double margin(const WssController *c)
 {
+    if (c->s.margin_fixed > 0)
+        return c->s.margin_fixed; /* frozen: the measured ratios are not read */
     if (!(c->s.margin_quantile > 0) || c->nratio < 8)
         return 1.0;
     double v[WSS_MARGIN_MAX_FRAMES];

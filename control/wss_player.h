@@ -178,6 +178,10 @@ typedef struct WssControlSettings {
     int margin_frames;       /* how many recent frames (wss_controller_feedback) the
                                 quantile is taken over, at most WSS_MARGIN_MAX_FRAMES;
                                 the margin starts after 8; default 64 */
+    double margin_fixed;     /* predictive: > 0 holds the margin at this factor (>= 1)
+                                from the first frame on, whatever the measured frames
+                                say, so that the choices do not follow the host's speed
+                                (margin_quantile is then unused); default 0: learned */
 } WssControlSettings;
 
 #define WSS_MARGIN_MAX_FRAMES 256

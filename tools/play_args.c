@@ -50,6 +50,17 @@ static void usage(void)
         "                         beyond the first only while their expected time fits in\n"
         "                         the frame's slack; a waiting object draws a mesh it has\n"
         "                         (default %d; 0: every rebuild in the frame that asks)\n"
+        "  --margin M             the predictive controller's safety factor held at M\n"
+        "                         (>= 1; 1: none) instead of learned from the recent\n"
+        "                         frames' measured / predicted times\n"
+        "  --overhead-ms X        the control overhead every frame's choice expects, held\n"
+        "                         at X ms (default: the median of the last 8 frames' own)\n"
+        "  --rebuild-ns X         with --adapt: a rebuild priced and planned at X ns per\n"
+        "                         triangle (default: this run's rebuilds, measured). With\n"
+        "                         --model calibrated, --no-drift (or --scale), --margin and\n"
+        "                         --overhead-ms the choices use no time measured in the\n"
+        "                         run (auto mode's listing price aside): every run of a\n"
+        "                         budget draws the same meshes, only the times differ\n"
         "  --per-level            estimate every level on its own (default: the base and\n"
         "                         bounds estimators run once, at the top level, and the\n"
         "                         lower levels are derived from it)\n"
@@ -57,6 +68,8 @@ static void usage(void)
         "  --device FILE          device profile (default: cached for this host and build,\n"
         "                         calibrated automatically when missing)\n"
         "  --no-drift             skip the start-up drift check\n"
+        "  --scale S              scale the predictions by S instead of the drift check's\n"
+        "                         measure (implies --no-drift)\n"
         "  --headless             no window: draw, time and log only\n"
         "  --frames N             frames (default: the scene's path length)\n"
         "  --csv FILE             one row per frame (- for stdout)\n"
@@ -80,6 +93,7 @@ void play_parse_args(int argc, char **argv, Options *o)
     o->budget = 1000.0 / 30.0, o->kind = WSS_CONTROL_PREDICTIVE, o->repeat = -1;
     o->est = WSS_EST_BASE, o->profile = WSS_PROFILE_DESKTOP, o->pin = 1, o->drift = 1;
     o->frames = -1, o->online = 1, o->max_rebuilds = PLAY_ADAPT_REBUILDS_MAX;
+    o->margin = 0, o->overhead_ms = -1, o->rebuild_ns = -1; /* measured */
     int adapt_given = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -102,7 +116,8 @@ void play_parse_args(int argc, char **argv, Options *o)
             static const char *const valued[] = {
                 "--budget-ms", "--budget-fraction", "--controller", "--level", "--adapt",
                 "--estimator", "--profile", "--device", "--frames", "--csv", "--repeat",
-                "--png-dir", "--clock", "--quality", "--model", "--max-rebuilds" };
+                "--png-dir", "--clock", "--quality", "--model", "--max-rebuilds", "--margin",
+                "--overhead-ms", "--rebuild-ns", "--scale" };
             int known = 0;
             for (size_t k = 0; k < sizeof valued / sizeof *valued; k++)
                 known |= !strcmp(a, valued[k]);
@@ -120,6 +135,25 @@ void play_parse_args(int argc, char **argv, Options *o)
                     o->budget = x;
                 else
                     o->budget_fraction = x;
+            } else if (!strcmp(a, "--margin")) {
+                double x = strtod(v, &end);
+                if (!*v || *end || !(x >= 1) || !isfinite(x))
+                    wss_tool_usage_error(tool, "--margin must be a number >= 1");
+                o->margin = x;
+            } else if (!strcmp(a, "--scale")) {
+                double x = strtod(v, &end);
+                if (!*v || *end || !(x > 0) || !isfinite(x))
+                    wss_tool_usage_error(tool, "--scale must be a number > 0");
+                o->scale = x, o->drift = 0;
+            } else if (!strcmp(a, "--overhead-ms") || !strcmp(a, "--rebuild-ns")) {
+                double x = strtod(v, &end);
+                const int over = !strcmp(a, "--overhead-ms");
+                if (!*v || *end || !(over ? x >= 0 : x > 0) || !isfinite(x))
+                    wss_tool_usage_error(tool, "%s must be a number %s", a, over ? ">= 0" : "> 0");
+                if (over)
+                    o->overhead_ms = x;
+                else
+                    o->rebuild_ns = x;
             } else if (!strcmp(a, "--controller")) {
                 if (!strcmp(v, "predictive"))
                     o->kind = WSS_CONTROL_PREDICTIVE;

@@ -20,6 +20,14 @@ typedef struct Options {
     int budget_predicted; /* 1: --budget-fraction of the predicted top level, not measured */
     int online; /* 1: Equation 1's constants refined online from the frames drawn */
     int adapt;  /* PlayAdaptMode (play_adapt.h): 0 uniform */
+    /* the host's measurements taken out of the choices (with --model
+     * calibrated --no-drift, each budget then draws the same meshes on any
+     * machine state): --margin, the predictive controller's safety factor
+     * held (0: learned); --overhead-ms, the control overhead each frame's
+     * choice expects (< 0: the last frames' measured median); --rebuild-ns,
+     * an adapted mesh's rebuild priced per triangle (< 0: measured) */
+    double margin, overhead_ms, rebuild_ns;
+    double scale; /* --scale: predictions scaled by it, no drift check (0: not given) */
 } Options;
 
 /* Parses argv into o; --help prints the usage and exits 0, bad usage exits 2

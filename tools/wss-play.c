@@ -139,6 +139,7 @@ typedef struct Player {
      * per object the measured rebuilds' time and triangles, summed, and the
      * same over every object (the rate of an object not yet rebuilt) */
     int charge;                   /* 1: on (predictive, --max-rebuilds > 0) */
+    double rebuild_fixed;         /* --rebuild-ns as ms per triangle (0: measured) */
     double *rb_ms, *rb_tris, rb_all_ms, rb_all_tris;
     int opt_cap;                  /* options per object given to the predictive controller:
                                      128 shared by the objects, at least 8 each (its
@@ -235,6 +236,8 @@ static void prefetch_base(const Player *pl, int i)
  * while it has none; 0 before any rebuild was timed. */
 static double rebuild_rate(const Player *pl, int i)
 {
+    if (pl->rebuild_fixed > 0)
+        return pl->rebuild_fixed; /* --rebuild-ns: no measured time in the choice */
     if (pl->rb_tris && pl->rb_tris[i] > 0)
         return pl->rb_ms[i] / pl->rb_tris[i];
     return pl->rb_all_tris > 0 ? pl->rb_all_ms / pl->rb_all_tris : 0.0;
@@ -720,6 +723,7 @@ int main(int argc, char **argv)
             pl.ad[i].price_overhead = op.adapt == PLAY_ADAPT_AUTO;
         pl.prune = op.kind == WSS_CONTROL_PREDICTIVE;
         pl.charge = pl.prune && op.max_rebuilds > 0;
+        pl.rebuild_fixed = op.rebuild_ns > 0 ? op.rebuild_ns * 1e-6 : 0;
         pl.rb_ms = calloc((size_t)nobj, sizeof *pl.rb_ms);
         pl.rb_tris = calloc((size_t)nobj, sizeof *pl.rb_tris);
         if (!pl.rb_ms || !pl.rb_tris)
@@ -750,6 +754,8 @@ int main(int argc, char **argv)
                            sizeof err))
         wss_tool_fail(tool, "%s", err[0] ? err : "cannot obtain a device profile");
     use_cpu_clock = op.cpu_clock;
+    if (op.scale > 0)
+        pl.prof.scale = op.scale; /* --scale: held, not measured */
     if (op.drift) {
         /* three short checks, the median: one preempted check on a shared
          * machine does not set the scale for the whole run */
@@ -779,6 +785,7 @@ int main(int argc, char **argv)
     WssControlSettings cs;
     wss_control_default_settings(&cs);
     cs.kind = op.kind;
+    cs.margin_fixed = op.margin; /* --margin; 0: learned from the frames */
     WssRender *r = NULL;
     rc = wss_render_open(&r, &pl.base);
     if (rc)
@@ -899,7 +906,8 @@ int main(int argc, char **argv)
         double hist[8];
         int nh = f < 8 ? f : 8;
         memcpy(hist, overhead_hist, sizeof hist);
-        double expect_over = nh ? quantile(hist, nh, 0.5) : 0;
+        double expect_over = op.overhead_ms >= 0 ? op.overhead_ms /* --overhead-ms */
+                           : nh ? quantile(hist, nh, 0.5) : 0;
         double t0 = clock_ms();
         frame_setup(&pl, f);
         WssChoice ci;

@@ -560,10 +560,35 @@ static void test_margin(void)
         CHECK(ci.margin == 1.0);
         wss_controller_close(c);
     }
+    /* a frozen margin: the same factor from the first frame on, whatever
+     * the frames measure (slower, then faster than predicted) */
+    {
+        WssControlSettings s;
+        wss_control_default_settings(&s);
+        s.budget_ms = 30, s.margin_fixed = 1.25;
+        WssController *c = NULL;
+        CHECK(wss_controller_open(&c, &s, 2) == 0);
+        Synth sy = { 1.0, 0 };
+        int ch[2], present[2] = { 1, 1 };
+        WssChoice ci;
+        for (int f = 0; f < 40; f++) {
+            CHECK(wss_controller_choose(c, synth_options, &sy, present, 1.0, 0.5, ch, &ci) == 0);
+            CHECK(ci.margin == 1.25 && fabs(ci.capacity_ms - (30 / 1.25 - 1 - 0.5)) < 1e-12);
+            wss_controller_feedback(c, (f < 20 ? 1.6 : 0.5) * ci.predicted_ms);
+        }
+        wss_controller_close(c);
+    }
     /* invalid settings */
     WssControlSettings s;
     wss_control_default_settings(&s);
     WssController *c = NULL;
+    s.margin_fixed = 0.9; /* a margin below 1 would overfill the budget */
+    CHECK(wss_controller_open(&c, &s, 1) == WSS_ERR_INVAL);
+    s.margin_fixed = INFINITY;
+    CHECK(wss_controller_open(&c, &s, 1) == WSS_ERR_INVAL);
+    s.margin_fixed = NAN;
+    CHECK(wss_controller_open(&c, &s, 1) == WSS_ERR_INVAL);
+    s.margin_fixed = 0;
     s.margin_quantile = 1.5;
     CHECK(wss_controller_open(&c, &s, 1) == WSS_ERR_INVAL);
     s.margin_quantile = 0.9, s.margin_frames = WSS_MARGIN_MAX_FRAMES + 1;

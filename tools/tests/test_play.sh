@@ -85,6 +85,38 @@ pr=$(sed -n 's/.*predicted top-level cost of frame [0-9]* (\([0-9.]*\) ms.*/\1/p
 [ -n "$pr" ] || no "--budget-predicted: the log names the predicted top-level cost"
 awk -F, -v m="$pr" 'NR == 2 { d = $6 - 0.5 * m; if (d < -0.002 || d > 0.002) bad = 1 } END { exit bad }' \
     "$tmp/bp.csv" || no "--budget-predicted: budget = 0.5 x the predicted cost ($pr ms)"
+# the host taken out of the choices: with the calibrated model, no drift
+# check, a frozen margin, a fixed expected overhead and a fixed rebuild
+# price, two runs of one budget choose alike frame for frame (prediction,
+# levels, eps_t, criteria, triangles sent, kept); only the times may differ.
+# The budget is one where the choices change along the path.
+for mode in curvature silhouette; do
+    for k in 1 2; do
+        "$play" "$src/play_tiny.scene" $common --frames 30 --budget-ms 0.17 --adapt $mode \
+            --model calibrated --margin 1.1 --overhead-ms 0.002 --rebuild-ns 10 \
+            --csv "$tmp/fz$k.csv" >/dev/null 2>&1 || no "frozen $mode run $k"
+        awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+                 { print $c["frame"], $c["predicted_ms"], $c["level"], $c["eps_t"], $c["criterion"],
+                         $c["sent"], $c["kept"] }' "$tmp/fz$k.csv" >"$tmp/fz$k.choices"
+    done
+    [ "$(wc -l <"$tmp/fz1.choices")" = 30 ] || no "frozen $mode: 30 frames expected"
+    cmp -s "$tmp/fz1.choices" "$tmp/fz2.choices" || no "frozen $mode: two runs chose differently"
+    [ "$(cut -d' ' -f3,4 "$tmp/fz1.choices" | sort -u | wc -l)" -ge 3 ] ||
+        no "frozen $mode: the budget must make the choices change along the path"
+done
+"$play" "$src/play_tiny.scene" $common --margin 0.9 >/dev/null 2>&1; [ $? = 2 ] || no "--margin < 1 must exit 2"
+"$play" "$src/play_tiny.scene" $common --rebuild-ns 0 >/dev/null 2>&1; [ $? = 2 ] || no "--rebuild-ns 0 must exit 2"
+"$play" "$src/play_tiny.scene" $common --overhead-ms x >/dev/null 2>&1; [ $? = 2 ] || no "--overhead-ms x must exit 2"
+# --scale holds the predictions' scale: at a fixed level the prediction at
+# scale 2 is twice the prediction at scale 1, frame for frame
+for k in 1 2; do
+    "$play" "$src/play_tiny.scene" $common --frames 4 --controller fixed --level 1 --model calibrated \
+        --scale $k --csv "$tmp/sc$k.csv" >/dev/null 2>&1 || no "--scale $k run"
+done
+paste -d, "$tmp/sc1.csv" "$tmp/sc2.csv" | awk -F, -v n="$(head -n 1 "$tmp/sc1.csv" | tr ',' '\n' | wc -l)" \
+    'NR > 1 { d = $(n + 2) - 2 * $2; if (d < -0.0002 || d > 0.0002) bad = 1 } END { exit bad }' ||
+    no "--scale 2 must predict twice --scale 1"
+"$play" "$src/play_tiny.scene" $common --scale 0 >/dev/null 2>&1; [ $? = 2 ] || no "--scale 0 must exit 2"
 # a single shape plays on an orbit; --json gives one object
 "$play" shape:sphere:80 $common --frames 2 --json >"$tmp/j" 2>/dev/null || no "orbit run"
 grep -q '"within_pct"' "$tmp/j" || no "json summary"

@@ -9,3 +9,7 @@ endif
 # the equal-time statistics of play-quality.sh's frames, on made-up data
 test('play-quality-paired', find_program('python3'),
   args : [files('test_play_quality_paired.py')], suite : 'unit')
+
+# the runs' accuracy and repeatability from their CSVs, on made-up runs
+test('play-quality-accuracy', find_program('python3'),
+  args : [files('test_play_quality_accuracy.py')], suite : 'unit')

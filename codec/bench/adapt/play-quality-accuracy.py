@@ -9,10 +9,10 @@ mode and budget, pooled over the rounds: the frames, the share within budget
 prediction error |predicted - measured| / measured (mean and 95th
 percentile), the same for the adapted frames alone (a frame that drew at
 least one object with a criterion other than uniform), and whether every
-round chose alike: the frames whose choice (prediction, levels, eps_t,
-criteria, triangles sent, kept) differs from round 1's, summed over the other
-rounds. With the host taken out of the choices (--model calibrated
---no-drift --margin --overhead-ms --rebuild-ns) that count must be 0.
+round chose alike: the frames whose meshes (levels, eps_t, criteria,
+triangles sent) differ from round 1's, and those whose prediction does,
+summed over the other rounds. With the host taken out of the choices (--model calibrated
+--no-drift or --scale, --margin, --overhead-ms, --rebuild-ns) both must be 0.
 Markdown on stdout.
 """
 import csv
@@ -21,7 +21,7 @@ import os
 import re
 import sys
 
-CHOICE = ("predicted_ms", "level", "eps_t", "criterion", "sent", "kept")
+MESHES = ("level", "eps_t", "criterion", "sent")
 
 
 def quantile(v, q):
@@ -35,15 +35,17 @@ def quantile(v, q):
 
 
 def load(path):
-    """The run's frames: (choice tuple, error, within, adapted) per frame."""
+    """The run's frames: ((meshes, prediction), error, within, adapted)."""
     rows = []
     with open(path, newline="") as f:
         for r in csv.DictReader(f):
+            if r.get("criterion") is None:
+                continue  # a row cut short (a run still writing)
             meas, pred = float(r["measured_ms"]), float(r["predicted_ms"])
             err = abs(pred - meas) / meas if meas > 0 else 0.0
             within = float(r["total_ms"]) <= 1.05 * float(r["budget_ms"])
             adapted = any(c not in ("uniform", "-") for c in r["criterion"].split("|"))
-            rows.append((tuple(r[k] for k in CHOICE), err, within, adapted))
+            rows.append(((tuple(r[k] for k in MESHES), r["predicted_ms"]), err, within, adapted))
     return rows
 
 
@@ -59,12 +61,13 @@ def summary(runs):
     return stats(frames), stats([x for x in frames if x[3]])
 
 
-def differing(runs):
-    """Frames whose choice differs from the first run's, over the other runs."""
+def differing(runs, k):
+    """Frames whose meshes (k = 0) or prediction (k = 1) differ from the
+    first run's, summed over the other runs."""
     first = runs[0]
     n = 0
     for run in runs[1:]:
-        n += sum(a[0] != b[0] for a, b in zip(first, run)) + abs(len(run) - len(first))
+        n += sum(a[0][k] != b[0][k] for a, b in zip(first, run)) + abs(len(run) - len(first))
     return n
 
 
@@ -80,14 +83,14 @@ def main():
         sys.exit("play-quality-accuracy.py: %s: no MODE-BUDGET-rROUND.csv" % sys.argv[1])
     order = {"uniform": 0, "curvature": 1, "silhouette": 2}
     print("| mode | budget (ms) | rounds | within | error mean / p95 | adapted: n, within, "
-          "error mean / p95 | frames chosen otherwise than round 1 |")
+          "error mean / p95 | frames drawing other meshes / predicting otherwise than round 1 |")
     print("|---|---|---|---|---|---|---|")
     for key in sorted(runs, key=lambda k: (order.get(k[0], 9), k[0], k[1])):
         rr = [runs[key][r] for r in sorted(runs[key])]
         a, d = summary(rr)
         ad = "—" if d is None else "%d, %.1f%%, %.1f / %.1f%%" % (d[0], d[1], d[2], d[3])
-        print("| %s | %g | %d | %.1f%% | %.1f / %.1f%% | %s | %d |" %
-              (key[0], key[1], len(rr), a[1], a[2], a[3], ad, differing(rr)))
+        print("| %s | %g | %d | %.1f%% | %.1f / %.1f%% | %s | %d / %d |" %
+              (key[0], key[1], len(rr), a[1], a[2], a[3], ad, differing(rr, 0), differing(rr, 1)))
 
 
 if __name__ == "__main__":

@@ -18,11 +18,17 @@
 # play-quality-runs.dat (mode budget round and the run's summary: within%,
 # overhead%, mean |error|%, adapted frames, their within% and mean |error|%),
 # the runs' CSVs (MODE-BUDGET-rROUND.csv) and play-quality.png (gnuplot).
-# Usage: [QUALITY=Q] [MODES="..."] [STEP=K] [ROUNDS=R] [EXTRA="flags"] [JOBS=J]
-#        play-quality.sh WSS_PLAY OUT [BUDGET_MS...]
+# Usage: [QUALITY=Q] [MODES="..."] [STEP=K] [ROUNDS=R] [FIRST_ROUND=N] [EXTRA="flags"]
+#        [JOBS=J] [CORE=C] [REF=DIR] play-quality.sh WSS_PLAY OUT [BUDGET_MS...]
 # QUALITY, when set, is passed as --quality Q to the controlled runs (default:
 # the player's own default); MODES defaults to "uniform curvature silhouette";
-# EXTRA is added to every controlled run; JOBS compares run at once (on core 0).
+# EXTRA is added to every controlled run (e.g. "--model calibrated --scale S
+# --margin M --overhead-ms X --rebuild-ns R": the host taken out of the
+# choices, so that every round of a budget draws the same frames); JOBS
+# compares run at once, on the other core than CORE (the timed one, default
+# 1); REF, when set, is the reference frames of an earlier run (its ref/
+# folder) instead of drawing them again; FIRST_ROUND numbers the rounds from N
+# (default 1), so that rounds run apart can be pooled.
 set -eu
 play="$1"; out="$2"; shift 2
 budgets="${*:-3 4 5 6 7 8}"
@@ -33,19 +39,23 @@ rounds="${ROUNDS:-3}"
 extra="${EXTRA:-}"
 mkdir -p "$out"
 common="figure7 --headless --clock cpu --repeat 3"
-rm -rf "$out/ref"
-taskset -c 1 "$play" $common --controller fixed --level 4 --png-dir "$out/ref" --json >"$out/ref.json" 2>/dev/null
-refs=$(ls "$out"/ref/frame_*.png | awk -v s="$step" '{ f = $0; sub(/.*frame_0*/, "", f); sub(/\.png$/, "", f); if (f % s == 0) print $0 }')
+core="${CORE:-1}"; cmpcore=$((1 - core))
+refdir="${REF:-$out/ref}"
+if [ -z "${REF:-}" ]; then
+    rm -rf "$out/ref"
+    taskset -c "$core" "$play" $common --controller fixed --level 4 --png-dir "$out/ref" --json >"$out/ref.json" 2>/dev/null
+fi
+refs=$(ls "$refdir"/frame_*.png | awk -v s="$step" '{ f = $0; sub(/.*frame_0*/, "", f); sub(/\.png$/, "", f); if (f % s == 0) print $0 }')
 : >"$out/play-quality-frames.dat"
 : >"$out/play-quality-runs.dat"
 field() { sed "s/.*\"$1\": \([-0-9.]*\).*/\1/" "$2"; }
-r=1; k=0
-while [ "$r" -le "$rounds" ]; do
+r="${FIRST_ROUND:-1}"; k=0
+while [ "$r" -lt "$((${FIRST_ROUND:-1} + rounds))" ]; do
     for b in $budgets; do
         for mode in $modes; do
             d="$out/$mode-$b"
             rm -rf "$d"
-            taskset -c 1 "$play" $common --budget-ms "$b" --adapt "$mode" $qual $extra \
+            taskset -c "$core" "$play" $common --budget-ms "$b" --adapt "$mode" $qual $extra \
                 --png-dir "$d" --csv "$out/$mode-$b-r$r.csv" --json >"$d.json" 2>/dev/null
             ms=$(field mean_total_ms "$d.json")
             echo "$mode $b $r $(field within_pct "$d.json") $(field overhead_pct "$d.json")" \
@@ -56,7 +66,7 @@ while [ "$r" -le "$rounds" ]; do
             # mostly process start-up), off the timed core
             k=$((k + 1)); mv "$d" "$out/cmp-$k"
             (for f in $refs; do echo "$f"; done |
-                taskset -c 0 xargs -P "${JOBS:-6}" -I{} sh -c \
+                taskset -c "$cmpcore" xargs -P "${JOBS:-6}" -I{} sh -c \
                     'e=$(compare -metric MSE "$1" "$2/$(basename "$1")" null: 2>&1 || true)
                      n=$(basename "$1" .png); e=${e#*(}; echo "$3 ${n#frame_} $4 ${e%)*}"' \
                     sh {} "$out/cmp-$k" "$mode $b $r" "$ms" >"$out/cmp-$k.dat"

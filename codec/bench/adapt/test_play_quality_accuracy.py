@@ -58,14 +58,17 @@ check(abs(a[2] - 5.0) < 1e-6, "mean error 5%%: %s" % a[2])
 check(abs(a[3] - 10.0) < 1e-6, "p95 error 10%%: %s" % a[3])
 check(ad[0] == 10 and abs(ad[1] - 90.0) < 1e-9 and ad[2] == 0 and ad[3] == 0, "adapted: %s" % (ad,))
 r2 = acc.load(os.path.join(d, "curvature-4-r2.csv"))
-check(acc.differing([r1, r1]) == 0, "identical rounds")
-check(acc.differing([r1, r2]) == 1, "one frame chose otherwise: %d" % acc.differing([r1, r2]))
+check(acc.differing([r1, r1], 0) == 0 and acc.differing([r1, r1], 1) == 0, "identical rounds")
+check(acc.differing([r1, r2], 0) == 1, "one frame drew other meshes: %d" % acc.differing([r1, r2], 0))
+check(acc.differing([r1, r2], 1) == 0, "the predictions alike: %d" % acc.differing([r1, r2], 1))
+r3 = [((m, "%.4f" % (float(p) + 0.01)), e, w, a) for ((m, p), e, w, a) in r1]
+check(acc.differing([r1, r3], 0) == 0 and acc.differing([r1, r3], 1) == 20, "other predictions")
 check(abs(acc.quantile([1, 2, 3, 4, 5], 0.5) - 3) < 1e-12 and abs(acc.quantile([0, 10], 0.95) - 9.5) < 1e-12,
       "quantile")
 sys.argv = ["play-quality-accuracy.py", d]
 out = io.StringIO()
 with redirect_stdout(out):
     acc.main()
-check("| curvature | 4 | 2 |" in out.getvalue() and out.getvalue().rstrip().endswith("| 1 |"),
+check("| curvature | 4 | 2 |" in out.getvalue() and out.getvalue().rstrip().endswith("| 1 / 0 |"),
       "table row: %s" % out.getvalue())
 sys.exit(1 if failures else 0)

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Paired per-frame differences at equal time from play-quality.sh's frames.
 
-  play-quality-paired.py [--at-budget] [--times "2.5 3 ..."] [--floor MSE] FRAMES_DAT [MODE...]
+  play-quality-paired.py [--at-budget] [--pool-equal] [--times "2.5 3 ..."] [--floor MSE]
+                         FRAMES_DAT [MODE...]
 
 FRAMES_DAT is play-quality-frames.dat (mode budget round frame mean_total_ms
 mse). A frame's quality is its PSNR, 10 log10(1 / max(mse, floor)) (floor
@@ -18,7 +19,9 @@ probability of at least that lopsided a split if neither were better. The
 last column is the mean difference computed from each round alone (its own
 points and times): the round-to-round noise of the figure. --at-budget pairs
 the modes at the same budget and round instead (no interpolation; the times
-differ and are shown). Markdown on stdout.
+differ and are shown). --pool-equal gives the runs of a mode that drew the
+same frames (equal errors on every kept frame) their mean time (pool_equal).
+Markdown on stdout.
 """
 import math
 import sys
@@ -34,6 +37,23 @@ def load(path):
         t, frames = data.setdefault(key, (float(f[4]), {}))
         frames[int(f[3])] = float(f[5])
     return data
+
+
+def pool_equal(data):
+    """--pool-equal: the runs of a mode that drew the same frames (every
+    kept frame's error equal, as when the host is taken out of the choices
+    and two budgets or rounds choose alike) all take the mean time of those
+    runs: the same frames cost the same, and what tells their times apart is
+    the machine's noise, which would otherwise reorder a mode's points."""
+    groups = {}
+    for key, (t, frames) in data.items():
+        groups.setdefault((key[0], tuple(sorted(frames.items()))), []).append(key)
+    out = {}
+    for keys in groups.values():
+        t = sum(data[k][0] for k in keys) / len(keys)
+        for k in keys:
+            out[k] = (t, data[k][1])
+    return out
 
 
 def points(data, mode, rounds, floor):
@@ -76,7 +96,8 @@ def sign_p(wins, losses):
     return min(1.0, 2 * tail)
 
 
-USAGE = "usage: play-quality-paired.py [--at-budget] [--times \"T ...\"] [--floor MSE] FRAMES_DAT [MODE...]"
+USAGE = ("usage: play-quality-paired.py [--at-budget] [--pool-equal] [--times \"T ...\"] "
+         "[--floor MSE] FRAMES_DAT [MODE...]")
 
 
 def budget_table(data, modes, rounds, floor):
@@ -110,10 +131,13 @@ def budget_table(data, modes, rounds, floor):
 
 def main():
     args = sys.argv[1:]
-    times, floor, at_budget = None, 1e-6, False
+    times, floor, at_budget, pool = None, 1e-6, False, False
     while args and args[0].startswith("--"):
         if args[0] == "--at-budget":
             at_budget = True
+            args = args[1:]
+        elif args[0] == "--pool-equal":
+            pool = True
             args = args[1:]
         elif args[0] == "--times" and len(args) > 1:
             times = [float(x) for x in args[1].split()]
@@ -128,6 +152,8 @@ def main():
     data = load(args[0])
     if not data:
         sys.exit("play-quality-paired.py: %s: no frames" % args[0])
+    if pool:
+        data = pool_equal(data)
     modes = args[1:] or ["uniform", "curvature", "silhouette"]
     rounds = sorted({r for (_, _, r) in data})
     if at_budget:

@@ -61,5 +61,13 @@ row = [l for l in out.splitlines() if l.startswith("| 2.50 | curvature")]
 check(len(row) == 1 and "| +3.01 |" in row[0] and "| 20 / 0 / 0 |" in row[0] and "+3.01 / +3.01" in row[0],
       "the table's row: %r" % out)
 os.unlink(path)
+# --pool-equal: two runs of a mode with equal errors on every frame take
+# their mean time; a run with other errors keeps its own
+pe = paired.pool_equal({("uniform", 4.0, 1): (2.0, {0: 1e-3, 2: 2e-3}),
+                        ("uniform", 5.0, 1): (3.0, {0: 1e-3, 2: 2e-3}),
+                        ("uniform", 3.0, 1): (1.0, {0: 1e-3, 2: 3e-3}),
+                        ("curvature", 4.0, 1): (9.0, {0: 1e-3, 2: 2e-3})})
+check(pe[("uniform", 4.0, 1)][0] == 2.5 and pe[("uniform", 5.0, 1)][0] == 2.5, "pooled equal runs")
+check(pe[("uniform", 3.0, 1)][0] == 1.0 and pe[("curvature", 4.0, 1)][0] == 9.0, "other runs, other modes kept")
 if failures:
     sys.exit(1)

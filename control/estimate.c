@@ -267,12 +267,50 @@ static inline int transform_vertex(const View *v, const float *p, float *q, uint
     return is_clipped;
 }
 
+#if defined(__SSE2__) && defined(__x86_64__)
+/* transform_vertex with the four rows of the product in one register: each
+ * lane is summed as transform_vertex sums its row ((M0 x + M4 y) + M8 z) +
+ * M12, in float, without contraction, so q is the same to the last bit; the
+ * six plane tests are two packed comparisons (false on NaN, as the scalar
+ * ones), their lane bits interleaved into clip_code's order. */
+static inline int transform_vertex_sse(const View *v, __m128 c0, __m128 c1, __m128 c2,
+                                       __m128 c3, const float *p, float *q, uint8_t *code,
+                                       int32_t *xy)
+{
+    /* lane bits 0..2 (x, y, z) of a comparison to clip_code's bits 0, 2, 4 */
+    static const uint8_t spread[8] = { 0, 1, 4, 5, 16, 17, 20, 21 };
+    __m128 r = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(c0, _mm_set1_ps(p[0])),
+                                                _mm_mul_ps(c1, _mm_set1_ps(p[1]))),
+                                     _mm_mul_ps(c2, _mm_set1_ps(p[2]))),
+                          c3);
+    _mm_storeu_ps(q, r);
+    __m128 w = _mm_shuffle_ps(r, r, _MM_SHUFFLE(3, 3, 3, 3));
+    __m128 nw = _mm_xor_ps(w, _mm_set1_ps(-0.0f));
+    unsigned lo = (unsigned)_mm_movemask_ps(_mm_cmplt_ps(r, nw)) & 7u;
+    unsigned hi = (unsigned)_mm_movemask_ps(_mm_cmpgt_ps(r, w)) & 7u;
+    unsigned c = spread[lo] | (unsigned)spread[hi] << 1;
+    *code = (uint8_t)(c | (q[3] > 0.0f ? 0u : P_BEHIND));
+    int is_clipped = v->mobile ? (c & P_NEAR) || q[3] <= 0.0f : c != 0;
+    if (!is_clipped)
+        to_screen(v, q, xy);
+    return is_clipped;
+}
+#endif
+
 static void transform(WssEstimator *e, const View *v, int32_t nv, const float *pos,
                       Acc *acc)
 {
     double clipped = 0;
+#if defined(__SSE2__) && defined(__x86_64__)
+    const __m128 c0 = _mm_loadu_ps(v->mvp), c1 = _mm_loadu_ps(v->mvp + 4),
+                 c2 = _mm_loadu_ps(v->mvp + 8), c3 = _mm_loadu_ps(v->mvp + 12);
+    for (int32_t i = 0; i < nv; i++)
+        clipped += transform_vertex_sse(v, c0, c1, c2, c3, pos + 3 * i, e->clip + 4 * i,
+                                        &e->code[i], e->xy + 2 * i);
+#else
     for (int32_t i = 0; i < nv; i++)
         clipped += transform_vertex(v, pos + 3 * i, e->clip + 4 * i, &e->code[i], e->xy + 2 * i);
+#endif
     acc->clipped += clipped;
 }
 
@@ -569,7 +607,33 @@ static void tri_exact(const Verts *e, const View *v, const int32_t *t, Acc *acc)
  * it; it is what keeps the estimate's cost per frame small beside a coarse
  * level's drawing (section 5.1: the estimate must cost much less than the
  * frame). */
-static void tri_inside(const Verts *e, const View *v, const int32_t *t, double n,
+/* The largest image side for which inside_area's shortcut is exact (below). */
+#define INSIDE_EXACT_SIDE 65536
+
+/* The visible area of a triangle whose sub-pixel corners a, b, c and doubled
+ * signed area total are known: screen_area of its corners in pixels, without
+ * the conversions and the comparisons in double when every corner lies in
+ * the image. There the clip to the image changes nothing and screen_area's
+ * one fan term is (the corners are multiples of 1/SUBPIX below 2^16, so
+ * every difference, product and their difference is exact in double) total
+ * / SUBPIX^2 exactly, halved: the same value to the last bit. pt >= 0 and pt
+ * <= W in pixels are the integer tests xy >= 0 and xy <= SUBPIX W (pt is xy /
+ * SUBPIX exactly). */
+static inline double inside_area(const View *v, const int32_t *a, const int32_t *b,
+                                 const int32_t *c, int64_t total)
+{
+    const uint32_t wx = (uint32_t)v->W * SUBPIX, wy = (uint32_t)v->H * SUBPIX;
+    if (v->W <= INSIDE_EXACT_SIDE && v->H <= INSIDE_EXACT_SIDE && (uint32_t)a[0] <= wx &&
+        (uint32_t)b[0] <= wx && (uint32_t)c[0] <= wx && (uint32_t)a[1] <= wy &&
+        (uint32_t)b[1] <= wy && (uint32_t)c[1] <= wy)
+        return fabs((double)total) / (2.0 * SUBPIX * SUBPIX);
+    double pt[3][2] = { { a[0] / (double)SUBPIX, a[1] / (double)SUBPIX },
+                        { b[0] / (double)SUBPIX, b[1] / (double)SUBPIX },
+                        { c[0] / (double)SUBPIX, c[1] / (double)SUBPIX } };
+    return screen_area(v, (const double (*)[2])pt, 3);
+}
+
+static inline void tri_inside(const Verts *e, const View *v, const int32_t *t, double n,
                        Acc *acc)
 {
     double kids = n * n;
@@ -578,10 +642,7 @@ static void tri_inside(const Verts *e, const View *v, const int32_t *t, double n
     if (!keep(v->cull, total))
         return;
     acc->setup += kids;
-    double pt[3][2] = { { a[0] / (double)SUBPIX, a[1] / (double)SUBPIX },
-                        { b[0] / (double)SUBPIX, b[1] / (double)SUBPIX },
-                        { c[0] / (double)SUBPIX, c[1] / (double)SUBPIX } };
-    double A_vis = screen_area(v, (const double (*)[2])pt, 3);
+    double A_vis = inside_area(v, a, b, c, total);
     double A_ref = fabs((double)total) / (2.0 * SUBPIX * SUBPIX);
     int32_t ylo = a[1], yhi = a[1];
     ylo = b[1] < ylo ? b[1] : ylo, yhi = b[1] > yhi ? b[1] : yhi;
@@ -596,21 +657,15 @@ static void tri_inside(const Verts *e, const View *v, const int32_t *t, double n
         acc->Sd += holding(S, A_vis);
 }
 
-static void tri_level(const Verts *e, const View *v, const int32_t *t, double n,
-                      Acc *acc, double *clipped_frac)
+/* tri_level for a base triangle some plane cuts (codes c0..c2, plane bits
+ * only, not all beyond one plane): the clipper's polygon. Out of line, so
+ * that the loop over the base triangles, most of which take tri_inside,
+ * does not pay this path's registers and stack. */
+static void tri_cut(const Verts *e, const View *v, const int32_t *t, double n, unsigned c0,
+                    unsigned c1, unsigned c2, Acc *acc, double *clipped_frac)
 {
-    unsigned c0 = e->code[t[0]], c1 = e->code[t[1]], c2 = e->code[t[2]];
-    if (!(c0 | c1 | c2)) { /* no plane bit, w > 0 at every corner */
-        tri_inside(e, v, t, n, acc);
-        return;
-    }
-    c0 &= PLANES, c1 &= PLANES, c2 &= PLANES;
     unsigned any = c0 | c1 | c2, geo = geo_planes(v);
     double kids = n * n;
-    if (c0 & c1 & c2) {
-        *clipped_frac += (c0 & c1 & c2 & geo) || (!v->mobile) ? 1.0 : 0.0;
-        return;
-    }
     PV poly[MAXPOLY];
     for (int j = 0; j < 3; j++) {
         memcpy(poly[j].p, e->clip + 4 * t[j], sizeof poly[j].p);
@@ -686,6 +741,22 @@ static void tri_level(const Verts *e, const View *v, const int32_t *t, double n,
         acc->Fd += holding(set_t, A_vis);
     if (e->terms & WSS_TERM_SPANS)
         acc->Sd += holding(S, A_vis);
+}
+
+static inline void tri_level(const Verts *e, const View *v, const int32_t *t, double n,
+                             Acc *acc, double *clipped_frac)
+{
+    unsigned c0 = e->code[t[0]], c1 = e->code[t[1]], c2 = e->code[t[2]];
+    if (!(c0 | c1 | c2)) { /* no plane bit, w > 0 at every corner */
+        tri_inside(e, v, t, n, acc);
+        return;
+    }
+    c0 &= PLANES, c1 &= PLANES, c2 &= PLANES;
+    if (c0 & c1 & c2) {
+        *clipped_frac += (c0 & c1 & c2 & geo_planes(v)) || (!v->mobile) ? 1.0 : 0.0;
+        return;
+    }
+    tri_cut(e, v, t, n, c0, c1, c2, acc, clipped_frac);
 }
 
 static void bounds_of(const WssEstimateObject *o, float b[6])
@@ -801,15 +872,15 @@ static double plane_gradient(const View *v, int k)
  * mesh drawn: the surface over it, within delta object units of it, may
  * reach in front of the near plane, and comes within NEAR_DEPTH offsets of
  * it, and is not wholly beyond one side plane (the children there are
- * clipped as their base triangle is: beside or behind the eye). */
-static int near_children(const float *clip, const int32_t *t, double delta, double normal,
-                         double g_near, const double g_side[4], double edge)
+ * clipped as their base triangle is: beside or behind the eye). edge: the
+ * triangle's longest edge, or < 0 to have it measured (from pos) only when
+ * the tests in clip space pass: the tests are a conjunction without side
+ * effects, so their order changes no result, and most base triangles of a
+ * floor the camera stands on fail those first. */
+static double longest_edge(const float *pos, const int32_t *t);
+static int near_children(const float *clip, const float *pos, const int32_t *t, double delta,
+                         double normal, double g_near, const double g_side[4], double edge)
 {
-    /* a surface within a thousandth of an edge of its base triangle (a flat
-     * interior) is the base triangle: its area changes by 2 delta / w, under
-     * 1% even at clip-sweep's near plane */
-    if (delta <= NEAR_FLAT * edge)
-        return 0;
     const float *q[3] = { clip + 4 * t[0], clip + 4 * t[1], clip + 4 * t[2] };
     double d0 = near_dist(q[0]), d1 = near_dist(q[1]), d2 = near_dist(q[2]);
     double lo = fmin(d0, fmin(d1, d2)), hi = fmax(d0, fmax(d1, d2)), m = delta * g_near;
@@ -823,7 +894,12 @@ static int near_children(const float *clip, const int32_t *t, double delta, doub
         if (plane_dist(q[0], k) < -ms && plane_dist(q[1], k) < -ms && plane_dist(q[2], k) < -ms)
             return 0;
     }
-    return 1;
+    /* a surface within a thousandth of an edge of its base triangle (a flat
+     * interior) is the base triangle: its area changes by 2 delta / w, under
+     * 1% even at clip-sweep's near plane */
+    if (edge < 0)
+        edge = longest_edge(pos, t);
+    return !(delta <= NEAR_FLAT * edge);
 }
 
 /* The longest edge of base triangle t (indices checked by the caller). */
@@ -1146,14 +1222,14 @@ int wss_estimate(WssEstimator *e, WssEstimatorKind kind, const WssEstimateObject
                 continue;
             /* elsewhere nothing more is read per triangle; nor where the
              * surface is measured to lie on its base triangle (a flat
-             * interior: near_children's first test refuses it whatever the
+             * interior: near_children's flatness test refuses it whatever the
              * edge, which is never negative or NaN), whose edge length is a
              * square root per triangle over a whole floor */
             if (near && !(o->tri_offset && o->tri_offset[2 * f] <= 0.0f)) {
-                double edge = longest_edge(o->pos, t);
+                double edge = o->tri_offset ? -1.0 : longest_edge(o->pos, t);
                 double delta = o->tri_offset ? o->tri_offset[2 * f] : NEAR_MARGIN_EDGES * edge;
                 double normal = o->tri_offset ? o->tri_offset[2 * f + 1] : delta;
-                if (near_children(e->clip, t, delta, normal, g_near, g_side, edge)) {
+                if (near_children(e->clip, o->pos, t, delta, normal, g_near, g_side, edge)) {
                     tri_drawn(e, &v, o, f, kids, &acc, &clipped_frac);
                     e->near_tris++;
                     continue;

@@ -10,6 +10,10 @@ test('estimate-near', executable('test_control_estimate_near', 'test_estimate_ne
     dependencies : [control_dep], include_directories : control_test_inc),
   suite : ['unit', 'control'], timeout : 60)
 
+test('estimate-inside', executable('test_control_estimate_inside',
+    'test_estimate_inside.c', dependencies : [control_dep]),
+  suite : ['unit', 'control'], timeout : 60)
+
 test('model', executable('test_control_model', 'test_model.c',
     dependencies : [control_dep]),
   suite : ['unit', 'control'], timeout : 60)

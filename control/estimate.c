@@ -877,13 +877,28 @@ static double plane_gradient(const View *v, int k)
  * the tests in clip space pass: the tests are a conjunction without side
  * effects, so their order changes no result, and most base triangles of a
  * floor the camera stands on fail those first. */
+/* fmin and fmax (a NaN argument loses to a number) inline: the library calls
+ * they compile to otherwise were a tenth of a floor's near-plane test. They
+ * may differ from the library only in the sign of a zero result, which the
+ * comparisons they feed cannot see. */
+static inline double min_num(double a, double b)
+{
+    return isnan(a) ? b : isnan(b) ? a : a < b ? a : b;
+}
+
+static inline double max_num(double a, double b)
+{
+    return isnan(a) ? b : isnan(b) ? a : a > b ? a : b;
+}
+
 static double longest_edge(const float *pos, const int32_t *t);
 static int near_children(const float *clip, const float *pos, const int32_t *t, double delta,
                          double normal, double g_near, const double g_side[4], double edge)
 {
     const float *q[3] = { clip + 4 * t[0], clip + 4 * t[1], clip + 4 * t[2] };
     double d0 = near_dist(q[0]), d1 = near_dist(q[1]), d2 = near_dist(q[2]);
-    double lo = fmin(d0, fmin(d1, d2)), hi = fmax(d0, fmax(d1, d2)), m = delta * g_near;
+    double lo = min_num(d0, min_num(d1, d2)), hi = max_num(d0, max_num(d1, d2));
+    double m = delta * g_near;
     /* may cross the plane (the whole offset), or lies where the offset out
      * of its plane is magnified (only that part changes the depth: a flat
      * object's boundary, moved within its plane by Loop smoothing, is not) */

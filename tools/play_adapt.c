@@ -155,16 +155,19 @@ double play_detail_quality(double P, double px_per_unit, double removed, double 
     return area > 0 && P > 0 && px_per_unit > 0 ? P * px_per_unit * removed / area : 0.0;
 }
 
+static void model_view_eye(const WssCamera *cam, const float model[16], double mv[16],
+                           double eye[3]);
+
 double play_pixels_per_unit(const WssCamera *cam, int height, const float model[16],
                             const float bounds[6])
 {
-    WssAdaptParams v;
-    play_adapt_view(cam, model, &v);
+    double mv[16], eye[3];
+    model_view_eye(cam, model, mv, eye);
     double d2 = 0, r2 = 0;
     for (int k = 0; k < 3; k++) {
         const double c = 0.5 * ((double)bounds[k] + bounds[k + 3]);
         const double h = 0.5 * ((double)bounds[k + 3] - bounds[k]);
-        d2 += (v.eye[k] - c) * (v.eye[k] - c);
+        d2 += (eye[k] - c) * (eye[k] - c);
         r2 += h * h;
     }
     /* proj[5] = cot(fovy / 2): the focal length in half picture heights */
@@ -200,16 +203,18 @@ static void mul4(const double *a, const double *b, double *c)
         }
 }
 
-void play_adapt_view(const WssCamera *cam, const float model[16], WssAdaptParams *view)
+/* The model-view matrix of cam and model (mv) and the eye in object
+ * coordinates: the point mv maps to the origin, -A^-1 t for mv = [A t] (A
+ * inverted by its cofactors; placements are rotations and uniform scales,
+ * never singular). play_pixels_per_unit needs only the eye: it takes this
+ * part alone, without the projection's product and the planes. */
+static void model_view_eye(const WssCamera *cam, const float model[16], double mv[16],
+                           double eye[3])
 {
-    double v[16], p[16], m[16], mv[16], pmv[16];
+    double v[16], m[16];
     for (int i = 0; i < 16; i++)
-        v[i] = cam->view[i], p[i] = cam->proj[i], m[i] = model ? model[i] : (i % 5 == 0);
+        v[i] = cam->view[i], m[i] = model ? model[i] : (i % 5 == 0);
     mul4(v, m, mv);
-    mul4(p, mv, pmv);
-    /* The eye: the point mv maps to the origin, -A^-1 t for mv = [A t]
-     * (A inverted by its cofactors; placements are rotations and uniform
-     * scales, never singular). */
     const double a00 = mv[0], a10 = mv[1], a20 = mv[2], a01 = mv[4], a11 = mv[5], a21 = mv[6],
                  a02 = mv[8], a12 = mv[9], a22 = mv[10];
     const double c00 = a11 * a22 - a12 * a21, c01 = a02 * a21 - a01 * a22, c02 = a01 * a12 - a02 * a11;
@@ -218,9 +223,18 @@ void play_adapt_view(const WssCamera *cam, const float model[16], WssAdaptParams
     const double det = a00 * c00 + a01 * c10 + a02 * c20;
     const double t[3] = { mv[12], mv[13], mv[14] };
     const double inv = det != 0 ? 1.0 / det : 0.0;
-    view->eye[0] = -(c00 * t[0] + c01 * t[1] + c02 * t[2]) * inv;
-    view->eye[1] = -(c10 * t[0] + c11 * t[1] + c12 * t[2]) * inv;
-    view->eye[2] = -(c20 * t[0] + c21 * t[1] + c22 * t[2]) * inv;
+    eye[0] = -(c00 * t[0] + c01 * t[1] + c02 * t[2]) * inv;
+    eye[1] = -(c10 * t[0] + c11 * t[1] + c12 * t[2]) * inv;
+    eye[2] = -(c20 * t[0] + c21 * t[1] + c22 * t[2]) * inv;
+}
+
+void play_adapt_view(const WssCamera *cam, const float model[16], WssAdaptParams *view)
+{
+    double p[16], mv[16], pmv[16];
+    model_view_eye(cam, model, mv, view->eye);
+    for (int i = 0; i < 16; i++)
+        p[i] = cam->proj[i];
+    mul4(p, mv, pmv);
     /* The frustum's planes from the rows of proj * view * model (Gribb and
      * Hartmann 2001): row 3 plus or minus rows 0, 1, 2, inside >= 0. */
     view->nplanes = 6;

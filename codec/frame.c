@@ -159,12 +159,24 @@ static inline void frame_normal_sum(const int32_t *p, int32_t v, const int32_t *
     }
 }
 
-/* SPEC 6a steps 3-5: the frame f[9] from the normal sum (nrm is changed). */
-static inline void frame_finish(int64_t nrm[3], int32_t *f)
+/* SPEC 6a steps 3-5: the frame f[9] from the normal sum (nrm is changed).
+ * tangents 0: the normal only, the tangents set to zero. A detail whose
+ * tangential components are both zero adds round_shift(Q a n_k, 14) (SPEC 6b
+ * step 2: b t1_k + c t2_k is 0 whatever the tangents), so its vertex needs
+ * step 3 alone; that is most nonzero details at a prefix (the normal plane
+ * comes first: 5,765 of 5,766 at level 3 of diplodocus's 70 dB prefix, 3,004
+ * of 3,136 at level 2), and the tangent's square root and divisions are
+ * half of a frame's arithmetic. */
+static inline void frame_finish(int64_t nrm[3], int32_t *f, int tangents)
 {
     if (!normalise(nrm, f)) {
         f[0] = f[1] = 0; /* degenerate ring: the spec's fallback normal +z */
         f[2] = (int32_t)ONE;
+    }
+    if (!tangents) {
+        for (int i = 3; i < 9; i++)
+            f[i] = 0;
+        return;
     }
     /* First tangent: the coordinate axis least aligned with n, crossed with n. */
     int k = 0;
@@ -189,7 +201,10 @@ static void frame_vertex(void *ctx, int32_t v, const int32_t *ring, int m, int b
     int32_t *f = c->frames ? c->frames + 9 * (int64_t)v : local;
     int64_t nrm[3];
     frame_normal_sum(c->p, v, ring, m, boundary, nrm);
-    frame_finish(nrm, f);
+    /* The sparse path (no frame array) applies the detail at once: its
+     * tangents only when a tangential component is nonzero. */
+    const int32_t *cv = c->frames ? NULL : c->coeff + 3 * (int64_t)v;
+    frame_finish(nrm, f, !cv || (cv[1] | cv[2]) != 0);
     if (!c->frames) {
         const int32_t *pv = c->p + 3 * (int64_t)v;
         int32_t *o = c->out + 4 * c->n++;
@@ -216,6 +231,7 @@ int wss_frames_where(const WssSemiRegular *sr, int j, int32_t *frames, const int
     /* In batches (BATCH), the nonzero details found 64 at a time. */
     int32_t ring[WSS_MAX_VALENCE + 1], ids[BATCH];
     int64_t nrm[BATCH][3];
+    uint8_t tan[BATCH];
     int count = 0;
     for (int32_t v0 = 0; v0 < sr->nv[j]; v0 += 64) {
         for (uint64_t bits = nonzero_bits(coeff, v0, sr->nv[j]); bits; bits &= bits - 1) {
@@ -223,16 +239,17 @@ int wss_frames_where(const WssSemiRegular *sr, int j, int32_t *frames, const int
             int boundary;
             const int m = wss_sr_ring_of(sr, j, v, ring, &boundary);
             frame_normal_sum(c.p, v, ring, m, boundary, nrm[count]);
+            tan[count] = (coeff[3 * (int64_t)v + 1] | coeff[3 * (int64_t)v + 2]) != 0;
             ids[count++] = v;
             if (count == BATCH) {
                 for (int i = 0; i < count; i++)
-                    frame_finish(nrm[i], frames + 9 * (int64_t)ids[i]);
+                    frame_finish(nrm[i], frames + 9 * (int64_t)ids[i], tan[i]);
                 count = 0;
             }
         }
     }
     for (int i = 0; i < count; i++)
-        frame_finish(nrm[i], frames + 9 * (int64_t)ids[i]);
+        frame_finish(nrm[i], frames + 9 * (int64_t)ids[i], tan[i]);
     return 0;
 }
 

@@ -21,7 +21,9 @@ int wss_frames(const WssSemiRegular *sr, int j, int32_t *frames);
 
 /* The same for the vertices whose detail in coeff (3 per vertex, level j) is
  * nonzero; the other frames are left as they were (wss_apply_details does not
- * read them). coeff NULL: every vertex, as wss_frames. */
+ * read them). A vertex whose tangential components (b, c) are both zero gets
+ * its normal and zero tangents, which wss_apply_details turns into the same
+ * position as the full frame. coeff NULL: every vertex, as wss_frames. */
 int wss_frames_where(const WssSemiRegular *sr, int j, int32_t *frames, const int32_t *coeff);
 
 /* Adds the dequantised details of level j: p += round(step (a n + b t1 + c t2) / 2^14). */

@@ -125,17 +125,38 @@ static void test_frames_where(void)
             coeff[3 * v + (v % 3)] = v % 5 == 0 ? (v % 2 ? -3 : 7) : 0;
         CHECK(!wss_frames(sr, j + 1, all), "frames");
         CHECK(!wss_frames_where(sr, j + 1, some, coeff), "frames where");
-        int32_t bad = 0, zero = 0;
+        int32_t bad = 0, zero = 0, normal_only = 0;
         for (int32_t v = 0; v < nv; v++) {
             const int32_t *c = coeff + 3 * v;
-            if (c[0] | c[1] | c[2])
+            if (c[1] | c[2]) {
                 bad += memcmp(all + 9 * v, some + 9 * v, 9 * sizeof *all) != 0;
-            else
+            } else if (c[0]) {
+                /* Normal only: the normal, and zero tangents. */
+                normal_only++;
+                bad += memcmp(all + 9 * v, some + 9 * v, 3 * sizeof *all) != 0;
+                for (int k = 3; k < 9; k++)
+                    bad += some[9 * v + k] != 0;
+            } else {
                 for (int k = 0; k < 9; k++)
                     zero += some[9 * v + k] != 0;
+            }
         }
+        CHECK(normal_only > 0, "level %d: no normal-only detail tested", j + 1);
         CHECK(bad == 0, "level %d: %d frames differ", j + 1, (int)bad);
         CHECK(zero == 0, "level %d: %d values written for zero details", j + 1, (int)zero);
+        /* The positions the details give are the same with either frames. */
+        int32_t *pred = malloc(3 * (size_t)nv * sizeof *pred);
+        memcpy(pred, sr->pos[j + 1], 3 * (size_t)nv * sizeof *pred);
+        wss_apply_details(sr, j + 1, all, coeff, 37);
+        int32_t *with_all = malloc(3 * (size_t)nv * sizeof *with_all);
+        memcpy(with_all, sr->pos[j + 1], 3 * (size_t)nv * sizeof *with_all);
+        memcpy(sr->pos[j + 1], pred, 3 * (size_t)nv * sizeof *pred);
+        wss_apply_details(sr, j + 1, some, coeff, 37);
+        CHECK(!memcmp(with_all, sr->pos[j + 1], 3 * (size_t)nv * sizeof *with_all),
+              "level %d: positions differ", j + 1);
+        CHECK(memcmp(with_all, pred, 3 * (size_t)nv * sizeof *pred), "level %d: no detail applied",
+              j + 1);
+        free(pred), free(with_all);
         free(all), free(some), free(coeff);
     }
     free(q);

@@ -572,6 +572,8 @@ typedef struct ReadCtx {
     const uint8_t *rlev;
     int32_t *last_layer, *empty_cls;
     uint32_t *empty_sig;
+    uint32_t *gor;       /* the fast decoder's group magnitudes (PacketJob.gor); NULL: none */
+    const int64_t *goff; /* (j, q) -> offset of precinct q's level-j groups in gor */
     int32_t np;
     int want_level, build_level, fast;
     int max_decoded, max_significant;
@@ -629,7 +631,9 @@ static int read_packet(void *ctx, const PacketRef *pk)
     } else if (n) {
         WssEcDec d;
         wss_ec_dec_init(&d, data, n);
-        sig = wss_v1_decode_packet_fast(&pj, &d);
+        sig = wss_v1_decode_packet_fast(
+            &pj, &d,
+            rx->gor ? rx->gor + rx->goff[(size_t)j * (size_t)rx->lo->nprec + (size_t)r] : NULL);
     } else {
         EmptyState es = {rx->empty_sig[mi], j > 1 ? rx->empty_sig[mi - 1] : 0,
                          rx->empty_cls + 4 * mi};
@@ -694,7 +698,8 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     int models_owned = 0;
     uint8_t *want = NULL, *face_mark = NULL, *rlev = NULL;
     int32_t *last_layer = NULL, *empty_cls = NULL;
-    uint32_t *empty_sig = NULL;
+    uint32_t *empty_sig = NULL, *gor = NULL;
+    int64_t *goff = NULL;
     char why[256] = "";
     /* The fast path decodes only what a prefix can change (prefix_scan): a
      * truncated stream that stops at its finest significant level needs the
@@ -863,11 +868,29 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         }
         free(pg);
     }
+    /* The fast decoder's group magnitudes (PacketJob.gor): 3 per group of
+     * each (precinct, level), zero like the coefficients. */
+    if (!opt->reference) {
+        if (!(goff = malloc((size_t)(build_level + 1) * (size_t)nprec * sizeof *goff))) {
+            rc = WSS_ERR_NOMEM;
+            goto done;
+        }
+        int64_t groups = 0;
+        for (int j = 1; j <= build_level; j++)
+            for (int32_t q = 0; q < nprec; q++) {
+                goff[(size_t)j * (size_t)nprec + (size_t)q] = 3 * groups;
+                groups += (lo.reg_off[j][q + 1] - lo.reg_off[j][q] + GROUP_SIZE - 1) / GROUP_SIZE;
+            }
+        if (!(gor = calloc(groups ? 3 * (size_t)groups : 1, sizeof *gor))) {
+            rc = WSS_ERR_NOMEM;
+            goto done;
+        }
+    }
     const int order = in.order;
     const int32_t ns = wss_v1_section_count(&full, order);
     ReadCtx rx = {bytes, opt, c, st, &lo, &px, models, rlev, last_layer, empty_cls, empty_sig,
-                  wss_v1_packets_per_section(&full, order), want_level, build_level, fast, 0, 0,
-                  err, errlen, len, &br};
+                  gor, goff, wss_v1_packets_per_section(&full, order), want_level, build_level,
+                  fast, 0, 0, err, errlen, len, &br};
     Walk w;
     stage_done(st, WSS_STAGE_LAYOUT, &tick);
     if ((rc = wss_v1_walk_packets(bytes, len, off, &full, order,
@@ -1003,6 +1026,8 @@ done:
     free(last_layer);
     free(empty_sig);
     free(empty_cls);
+    free(gor);
+    free(goff);
     free(px.last);
     wss_v1_layout_free(&lo);
     wss_sr_free(sr);

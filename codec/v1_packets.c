@@ -684,6 +684,32 @@ static inline int group_w(const int32_t *gi, int32_t g0, int k, int p, const int
     return g0 > 0 && (mag32(cf[3 * (int64_t)gi[-1] + k]) >> p) != 0;
 }
 
+/* The decoder's quiet-group test without a pass over the group's own
+ * coefficients: go[k] holds the OR of the magnitudes decoded so far for
+ * component k of the group (a packet's decoding ORs in every bit it sets), and
+ * an OR of magnitudes is below 2^s exactly when each of them is, so
+ * group_quiet's tests "m_k >> (p + 1) = 0" and "m_0 >> p = 0" over the group
+ * are one shift each. Only the parents (of level j - 1, which a packet of
+ * level j does not change) are scanned, once per packet for all the
+ * components it codes: por[k] gets the OR of their magnitudes; returns
+ * whether some vertex of the group has a parent (group_quiet's anypar). */
+static inline __attribute__((always_inline)) int group_parent_or(const int32_t *gi, int32_t gn,
+                                                                 const int32_t *par,
+                                                                 const int32_t *pc, int kb,
+                                                                 int ke, uint32_t por[3])
+{
+    int ap = 0;
+    for (int32_t t = 0; t < gn; t++) {
+        const int32_t pv = par[gi[t]];
+        if (pv < 0)
+            continue;
+        ap = 1;
+        for (int k = kb; k < ke; k++)
+            por[k] |= mag32(pc[3 * (int64_t)pv + k]);
+    }
+    return ap;
+}
+
 /* ---------------------------------------------------- packet coding */
 
 /* The packet's vertices in groups of GROUP_SIZE, each group component by
@@ -755,7 +781,7 @@ void wss_v1_encode_packet(const PacketJob *pj, WssEcEnc *e)
  * packet codes (components KB..KE-1: a packet codes the normal only, the
  * tangents only, or all three, since p(l, j, 1) = p(l, j, 2)), so the inner
  * loop has no per-component plane test. */
-#define DECODE_PACKET_BODY(DEC, KB, KE)                                                           \
+#define DECODE_PACKET_BODY(DEC, KB, KE, GOR)                                                      \
     const int32_t *ids = lo->reg_ids[j] + lo->reg_off[j][pj->r];                                  \
     const int32_t count = lo->reg_off[j][pj->r + 1] - lo->reg_off[j][pj->r];                      \
     const int32_t even = lo->nv[j - 1];                                                           \
@@ -763,17 +789,35 @@ void wss_v1_encode_packet(const PacketJob *pj, WssEcEnc *e)
     const int32_t *pc = pj->pc;                                                                   \
     int32_t *const cf = pj->c;                                                                    \
     Models *m = pj->m;                                                                            \
+    uint32_t *const gor = (GOR) ? gor_in : NULL;                                                  \
     int any = 0;                                                                                  \
     for (int32_t g0 = 0; g0 < count; g0 += GROUP_SIZE) {                                          \
         const int32_t gn = count - g0 < GROUP_SIZE ? count - g0 : GROUP_SIZE;                     \
         const int32_t *gi = ids + g0;                                                             \
+        uint32_t *const go = gor ? gor + 3 * (g0 / GROUP_SIZE) : NULL;                            \
+        uint32_t por[3] = {0, 0, 0};                                                              \
+        int pdone = !par, gpar = 0;                                                               \
         for (int k = (KB); k < (KE); k++) {                                                       \
             const int pk = p[k];                                                                  \
-            int w = group_w(gi, g0, k, pk, cf), anypar = 0;                                       \
-            const int quiet = group_quiet(gi, gn, k, pk, cf, pc, par, &anypar);                   \
+            int w = group_w(gi, g0, k, pk, cf), anypar = 0, quiet;                                \
+            if (go) {                                                                             \
+                /* The group's own magnitudes from their OR (group_parent_or);                    \
+                 * its parents scanned once per packet, on the first                              \
+                 * component whose own test passes. */                                            \
+                quiet = !(go[k] >> (pk + 1)) && !((k > 0) && (go[0] >> pk));                      \
+                if (quiet && !pdone) {                                                            \
+                    gpar = group_parent_or(gi, gn, par, pc, KB, KE, por);                         \
+                    pdone = 1;                                                                    \
+                }                                                                                 \
+                quiet = quiet && !(por[k] >> pk);                                                 \
+                anypar = gpar;                                                                    \
+            } else {                                                                              \
+                quiet = group_quiet(gi, gn, k, pk, cf, pc, par, &anypar);                         \
+            }                                                                                     \
             if (quiet && !DEC(d, &m->group[group_ctx(k, gi[0] >= even, anypar, w)]))              \
                 continue;                                                                         \
             int ones = 0;                                                                         \
+            uint32_t grown = 0;                                                                   \
             for (int32_t t = 0; t < gn; t++) {                                                    \
                 const int32_t v = gi[t];                                                          \
                 int32_t *c = cf + 3 * (int64_t)v;                                                 \
@@ -787,15 +831,20 @@ void wss_v1_encode_packet(const PacketJob *pj, WssEcEnc *e)
                         const int neg = DEC(d, &m->sign[k > 0][u]);                               \
                         c[k] = neg ? -(INT32_C(1) << pk) : (INT32_C(1) << pk);                    \
                         any |= INT32_C(1) << pk;                                                  \
+                        grown |= UINT32_C(1) << pk;                                               \
                     }                                                                             \
                     ones |= bit;                                                                  \
                     w = bit;                                                                      \
                 } else {                                                                          \
                     w = 1;                                                                        \
-                    if (DEC(d, &m->refine[k > 0][high > 1]))                                      \
+                    if (DEC(d, &m->refine[k > 0][high > 1])) {                                    \
                         c[k] = c[k] < 0 ? c[k] - (INT32_C(1) << pk) : c[k] + (INT32_C(1) << pk);  \
+                        grown |= mag32(c[k]);                                                     \
+                    }                                                                             \
                 }                                                                                 \
             }                                                                                     \
+            if (go)                                                                               \
+                go[k] |= grown;                                                                   \
         }                                                                                         \
     }                                                                                             \
     return any;
@@ -934,50 +983,66 @@ void wss_v1_decode_packet_empty(const PacketJob *pj, EmptyState *es)
             adapt_zeros(&m->group[x], cnt[SIG_CTX + 4 + x]);
 }
 
-#define DECODE_PACKET_VARIANTS(NAME, DEC, DTYPE)                                                  \
+#define DECODE_PACKET_VARIANTS(NAME, DEC, DTYPE, GOR)                                             \
     static inline __attribute__((always_inline)) int NAME##_body(                                 \
-        const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p, int kb, int ke)     \
+        const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p, int kb, int ke,     \
+            uint32_t *gor_in)                                                                     \
     {                                                                                             \
-        DECODE_PACKET_BODY(DEC, kb, ke)                                                           \
+        DECODE_PACKET_BODY(DEC, kb, ke, GOR)                                                      \
     }                                                                                             \
     /* The decoder is copied to a local whose address does not escape, so                      \
      * its state stays in registers (the coefficient stores could alias it). */                 \
     static inline __attribute__((always_inline)) int NAME##_local(                                \
-        const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p, int kb, int ke)     \
+        const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p, int kb, int ke,     \
+            uint32_t *gor_in)                                                                     \
     {                                                                                             \
         DTYPE dl = *d;                                                                            \
-        const int any = NAME##_body(pj, &dl, lo, j, p, kb, ke);                                   \
+        const int any = NAME##_body(pj, &dl, lo, j, p, kb, ke, gor_in);                           \
         *d = dl;                                                                                  \
         return any;                                                                               \
     }                                                                                             \
-    static int NAME##_n(const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p)     \
+    static int NAME##_n(const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p,     \
+        uint32_t *gor)                                                                            \
     {                                                                                             \
-        return NAME##_local(pj, d, lo, j, p, 0, 1);                                               \
+        return NAME##_local(pj, d, lo, j, p, 0, 1, gor);                                          \
     }                                                                                             \
-    static int NAME##_t(const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p)     \
+    static int NAME##_t(const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p,     \
+        uint32_t *gor)                                                                            \
     {                                                                                             \
-        return NAME##_local(pj, d, lo, j, p, 1, 3);                                               \
+        return NAME##_local(pj, d, lo, j, p, 1, 3, gor);                                          \
     }                                                                                             \
-    static int NAME##_a(const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p)     \
+    static int NAME##_a(const PacketJob *pj, DTYPE *d, const Layout *lo, int j, const int *p,     \
+        uint32_t *gor)                                                                            \
     {                                                                                             \
-        return NAME##_local(pj, d, lo, j, p, 0, 3);                                               \
+        return NAME##_local(pj, d, lo, j, p, 0, 3, gor);                                          \
     }                                                                                             \
-    int NAME(const PacketJob *pj, DTYPE *d)                                                       \
+    static int NAME##_all(const PacketJob *pj, DTYPE *d, uint32_t *gor)                           \
     {                                                                                             \
         const Layout *lo = pj->lo;                                                                \
         const int j = pj->j;                                                                      \
         int p[3];                                                                                 \
         for (int k = 0; k < 3; k++)                                                               \
             p[k] = wss_v1_plane(lo, pj->l, j, k);                                                 \
-        const int n = p[0] >= 0 && p[0] <= lo->top, t = p[1] >= 0 && p[1] <= lo->top;            \
-        return n && t ? NAME##_a(pj, d, lo, j, p)                                                 \
-               : n    ? NAME##_n(pj, d, lo, j, p)                                                 \
-               : t    ? NAME##_t(pj, d, lo, j, p)                                                 \
+        const int n = p[0] >= 0 && p[0] <= lo->top, t = p[1] >= 0 && p[1] <= lo->top;             \
+        return n && t ? NAME##_a(pj, d, lo, j, p, gor)                                            \
+               : n    ? NAME##_n(pj, d, lo, j, p, gor)                                            \
+               : t    ? NAME##_t(pj, d, lo, j, p, gor)                                            \
                       : 0;                                                                        \
     }
 
-DECODE_PACKET_VARIANTS(wss_v1_decode_packet_fast, wss_ec2_decode, WssEcDec)
-DECODE_PACKET_VARIANTS(wss_v1_decode_packet_ref, wss_ec2_decode_ref, WssEcDecRef)
+DECODE_PACKET_VARIANTS(wss_v1_decode_packet_fast, wss_ec2_decode, WssEcDec, 1)
+DECODE_PACKET_VARIANTS(wss_v1_decode_packet_ref, wss_ec2_decode_ref, WssEcDecRef, 0)
+
+int wss_v1_decode_packet_fast(const PacketJob *pj, WssEcDec *d, uint32_t *gor)
+{
+    return wss_v1_decode_packet_fast_all(pj, d, gor);
+}
+
+/* The reference: every group test a pass over the group (group_quiet). */
+int wss_v1_decode_packet_ref(const PacketJob *pj, WssEcDecRef *d)
+{
+    return wss_v1_decode_packet_ref_all(pj, d, NULL);
+}
 
 /* Reads the table at *off: 1 read, 0 the stream ends inside it, or an error. */
 int wss_v1_read_table(const uint8_t *b, size_t len, size_t off, int32_t np, Section *s,

@@ -124,7 +124,12 @@ typedef struct PacketJob {
 void wss_v1_encode_packet(const PacketJob *pj, WssEcEnc *e);
 /* Decode a nonempty packet (fast or reference range decoder); return the OR
  * of 2^p over the planes p at which a coefficient became significant. */
-int wss_v1_decode_packet_fast(const PacketJob *pj, WssEcDec *d);
+/* gor (fast decoder only; NULL: none): the group magnitudes of the packet's
+ * (precinct, level), for group g at gor[3 g + k] the OR of the magnitudes of
+ * component k decoded so far, zero before its first packet and kept by the
+ * decoder, which then tests a group's own coefficients without a pass over
+ * them (group_parent_or); the output is the same with or without. */
+int wss_v1_decode_packet_fast(const PacketJob *pj, WssEcDec *d, uint32_t *gor);
 int wss_v1_decode_packet_ref(const PacketJob *pj, WssEcDecRef *d);
 
 /* What the reader knows of a (region, level) for its empty packets: the OR

@@ -135,7 +135,7 @@ static inline int32_t detail_position(const int32_t *pv, const int32_t *f, const
 }
 
 /* SPEC 6a steps 1-2: the fan's normal sum of vertex v from its ring. */
-static inline void frame_normal_sum(const int32_t *p, int32_t v, const int32_t *ring, int m,
+static inline __attribute__((always_inline)) void frame_normal_sum(const int32_t *p, int32_t v, const int32_t *ring, int m,
                                     int boundary, int64_t nrm[3])
 {
     const int32_t *pv = p + 3 * (int64_t)v;
@@ -238,7 +238,12 @@ int wss_frames_where(const WssSemiRegular *sr, int j, int32_t *frames, const int
             const int32_t v = v0 + __builtin_ctzll(bits);
             int boundary;
             const int m = wss_sr_ring_of(sr, j, v, ring, &boundary);
-            frame_normal_sum(c.p, v, ring, m, boundary, nrm[count]);
+            /* An inner vertex of valence 6 (almost every one from level 2
+             * on) with the ring's length a constant: its loops unrolled. */
+            if (m == 6 && !boundary)
+                frame_normal_sum(c.p, v, ring, 6, 0, nrm[count]);
+            else
+                frame_normal_sum(c.p, v, ring, m, boundary, nrm[count]);
             tan[count] = (coeff[3 * (int64_t)v + 1] | coeff[3 * (int64_t)v + 2]) != 0;
             ids[count++] = v;
             if (count == BATCH) {

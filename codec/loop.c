@@ -487,16 +487,27 @@ int wss_sr_ring_of(const WssSemiRegular *sr, int j, int32_t id, int32_t *ring, i
         *boundary = m == 4;
         return m;
     }
-    const int64_t fresh = wss_fresh_per_face(b), q = rel - (int64_t)sr->nbe * h;
-    const int64_t t = q / fresh, r = q - t * fresh;
+    /* Ids below 2^31: the face and rank by a 32-bit division (a 64-bit
+     * one costs several times as much on x86-64). */
+    const uint32_t fresh = (uint32_t)wss_fresh_per_face(b);
+    const uint32_t q = (uint32_t)(rel - (int64_t)sr->nbe * h);
+    const uint32_t t = q / fresh, r = q - t * fresh;
+    const int sh = tp->finest - j;
     const int64_t u = (int64_t)tp->rank_uv[b][2 * r] << (j - b);
     const int64_t v = (int64_t)tp->rank_uv[b][2 * r + 1] << (j - b);
-    ring[0] = wss_sr_id(sr, j, t, u + 1, v);
-    ring[1] = wss_sr_id(sr, j, t, u, v + 1);
-    ring[2] = wss_sr_id(sr, j, t, u - 1, v + 1);
-    ring[3] = wss_sr_id(sr, j, t, u - 1, v);
-    ring[4] = wss_sr_id(sr, j, t, u, v - 1);
-    ring[5] = wss_sr_id(sr, j, t, u + 1, v - 1);
+    /* The six neighbours of an inner point lie on rows v - 1, v and v + 1
+     * of its face (wss_sr_id, one row lookup each). */
+    const int64_t nf = (int64_t)1 << tp->finest;
+    const int32_t *g = tp->grid + (int64_t)t * tp->grid_size;
+    const int32_t *r0 = g + wss_grid_index(nf, 0, v << sh);
+    const int32_t *rn = g + wss_grid_index(nf, 0, (v + 1) << sh);
+    const int32_t *rp = g + wss_grid_index(nf, 0, (v - 1) << sh);
+    ring[0] = r0[(u + 1) << sh];
+    ring[1] = rn[u << sh];
+    ring[2] = rn[(u - 1) << sh];
+    ring[3] = r0[(u - 1) << sh];
+    ring[4] = rp[u << sh];
+    ring[5] = rp[(u + 1) << sh];
     *boundary = 0;
     return 6;
 }

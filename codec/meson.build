@@ -28,6 +28,7 @@ codec_sources = files(
   'v1_packets.c',    # its packet layer: coding layout, bit-plane coding, section tables
   'stream_base.c',   # the version-1 stream's progressive base: coarse base, low-bit planes
   'stream.c',        # the stream entry points: write options, read by version
+  'schedule.c',      # the version-1 writer's layer schedule chosen by rate
   'adapt.c',         # non-uniform selection: subdivision codes, counts, selected triangles
   'adapt_criteria.c', # curvature and silhouette criteria on the base, back-face cones, options
   'adapt_quality.c', # the geometric error a selection removes, per patch and level

@@ -476,6 +476,30 @@ void wss_write_default_options(WssWriteOptions *o);
 int wss_stream_write_ex(const WssCoded *c, const WssWriteOptions *o, uint8_t **bytes, size_t *len,
                         char *err, size_t errlen);
 
+/* The version-1 layer schedule chosen by rate (codec/schedule.c, SPEC 9 item
+ * 5): writes c with o's shifts and with the npairs other (S_l, S_t) pairs
+ * (pairs NULL: a built-in few around the defaults),
+ * measures each stream's bytes at 60 and 70 dB (the decoder's reconstruction
+ * of byte prefixes against the original `in`, wss_distance) and sets o's
+ * shifts to the pair with the smallest product of the two that is no worse
+ * than o's own at either target (o's own when none is). Deterministic. */
+#define WSS_SCHEDULE_TARGETS 2
+#define WSS_SCHEDULE_MAX 16                  /* pairs measured at most, o's own included */
+typedef struct WssScheduleChoice {
+    int level_shift, tangent_shift;          /* the pair chosen */
+    int candidates;                          /* schedules measured, o's own included */
+    int pair[WSS_SCHEDULE_MAX][2];           /* each one's (S_l, S_t), o's own first */
+    double pair_bytes[WSS_SCHEDULE_MAX][WSS_SCHEDULE_TARGETS]; /* and its bytes at 60, 70 dB */
+    int evals;                               /* prefixes decoded and measured */
+    double bytes[WSS_SCHEDULE_TARGETS];      /* the chosen pair's bytes at 60 and 70 dB
+                                                (NAN: not reached) */
+    double default_bytes[WSS_SCHEDULE_TARGETS]; /* o's own pair's */
+    double cpu_seconds;                      /* processor time of the choice */
+} WssScheduleChoice;
+
+int wss_choose_schedule(const WssMesh *in, const WssCoded *c, const int (*pairs)[2], int npairs,
+                        WssWriteOptions *o, WssScheduleChoice *ch, char *err, size_t errlen);
+
 typedef struct WssReadOptions {
     int max_level;              /* finest level to decode; -1 (default): all */
     int max_layer;              /* last quality layer to decode; -1 (default): all */

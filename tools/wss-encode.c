@@ -19,7 +19,7 @@ static void usage(void)
            "                  [--order quality|level] [--regions N] [--level-shift S]\n"
            "                  [--tangent-shift S] [--base-by-rate] [--base-shift K]\n"
            "                  [--base-layer-offset D] [--tip-rounds N] [--no-border]\n"
-           "                  [--stream-version 0|1] [--json] [-v]\n"
+           "                  [--schedule-by-rate] [--stream-version 0|1] [--json] [-v]\n"
            "Encodes a triangle mesh as a WSS stream.\n\n"
            "  IN              OFF, OBJ, PLY or STL mesh, or shape:NAME[:FACES]\n"
            "  -o OUT.wss      the stream, written to a temporary file and renamed\n"
@@ -36,6 +36,9 @@ static void usage(void)
            "  --level-shift S layers by which each finer level comes later, 0 to 3 (default 1)\n"
            "  --tangent-shift S  layers by which tangent components come later, 0 to 8\n"
            "                  (default 4)\n"
+           "  --schedule-by-rate  instead of those two, the pair with the fewest bytes at 60\n"
+           "                  and 70 dB among a few, measured on the stream's own prefixes\n"
+           "                  (about 2.5 times the encoding time)\n"
            "  --base-by-rate  with the default base size, also encode the ceiling's base (a\n"
            "                  quarter of the faces within 200..2000) and keep the stream with\n"
            "                  fewer bytes at 60 dB (about twice the encoding time)\n"
@@ -101,7 +104,7 @@ int main(int argc, char **argv)
     const char *in = NULL, *out = NULL;
     long base_faces = 0, levels = -1, bits = -1, base_shift = -1, tip_rounds = -1;
     double quant = -1.0;
-    int json = 0, verbose = 0, by_rate = 0;
+    int json = 0, verbose = 0, by_rate = 0, schedule_by_rate = 0;
     WssWriteOptions wo;
     wss_write_default_options(&wo);
     for (int i = 1; i < argc; i++) {
@@ -111,6 +114,8 @@ int main(int argc, char **argv)
             return 0;
         } else if (!strcmp(a, "--no-border")) {
             wo.border = 0;
+        } else if (!strcmp(a, "--schedule-by-rate")) {
+            schedule_by_rate = 1;
         } else if (!strcmp(a, "-o") || !strcmp(a, "--base-faces") || !strcmp(a, "--levels") ||
                    !strcmp(a, "--bits") || !strcmp(a, "--quant") || !strcmp(a, "--order") ||
                    !strcmp(a, "--regions") || !strcmp(a, "--level-shift") ||
@@ -224,6 +229,21 @@ int main(int argc, char **argv)
     err[0] = '\0';
     if ((rc = wss_encode(&m, &s, &c, &st, err, sizeof err)) != 0)
         wss_tool_fail(tool, "%s: %s", in, err[0] ? err : wss_strerror(rc));
+    /* The layer schedule chosen by rate (SPEC 9 item 5) for an embedded
+     * quality-major stream, on request; the given shifts are its first
+     * candidate. */
+    WssScheduleChoice sch;
+    memset(&sch, 0, sizeof sch);
+    sch.level_shift = wo.level_shift, sch.tangent_shift = wo.tangent_shift;
+    if (schedule_by_rate && wo.version == 1 && wo.order == WSS_ORDER_QUALITY) {
+        if ((rc = wss_choose_schedule(&m, &c, NULL, 0, &wo, &sch, err, sizeof err)) != 0)
+            wss_tool_fail(tool, "%s: %s", in, err[0] ? err : wss_strerror(rc));
+        if (verbose)
+            fprintf(stderr, "%s: layer schedule S_l %d, S_t %d of %d measured (bytes at 60 / 70 dB "
+                    "%.0f / %.0f, with 1 and 4 %.0f / %.0f), %.2f s CPU\n",
+                    tool, sch.level_shift, sch.tangent_shift, sch.candidates, sch.bytes[0],
+                    sch.bytes[1], sch.default_bytes[0], sch.default_bytes[1], sch.cpu_seconds);
+    }
     uint8_t *bytes = NULL;
     size_t len = 0;
     if ((rc = wss_stream_write_ex(&c, &wo, &bytes, &len, err, sizeof err)) != 0)
@@ -244,11 +264,13 @@ int main(int argc, char **argv)
                "\"base_faces\": %d, \"levels\": %d, \"bits\": %d, \"quant_step\": %d, "
                "\"bytes\": %zu, \"header_bytes\": %zu, \"base_bytes\": %zu, \"seconds\": %.6f, "
                "\"stream_version\": %d, \"regions\": %d, \"layers\": %d, \"index_bytes\": %zu, "
-               "\"base_shift\": %d, \"base_refine_bytes\": %zu, \"md5\": \"%s\", \"level\": [",
+               "\"base_shift\": %d, \"base_refine_bytes\": %zu, \"level_shift\": %d, "
+               "\"tangent_shift\": %d, \"schedule_candidates\": %d, \"schedule_cpu_seconds\": %.3f, "
+               "\"md5\": \"%s\", \"level\": [",
                m.nv, m.nf, c.nbv, c.nbf, c.levels, c.lattice.bits, c.quant_step, len,
                info.header_bytes, info.part_bytes[0], seconds, info.version, info.nregions,
                info.nlayers, info.index_bytes, info.base_shift, info.base_refine_bytes,
-               st.md5[c.levels]);
+               wo.level_shift, wo.tangent_shift, sch.candidates, sch.cpu_seconds, st.md5[c.levels]);
         for (int j = 1; j <= c.levels; j++)
             printf("%s{\"level\": %d, \"vertices\": %d, \"faces\": %lld, \"bytes\": %zu, "
                    "\"samples\": %lld, \"fallbacks\": %lld, \"repaired\": %lld, "

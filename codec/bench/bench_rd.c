@@ -156,13 +156,13 @@ static int write_all(const char *path, const uint8_t *bytes, size_t len)
  * the md5 of the codec library this program was linked with (its encoder
  * version: any change to the codec gives a new key). */
 static int stream_key(const char *mesh_path, const char *name, int base_faces, int by_rate,
-                      int levels, char *key, size_t len)
+                      int by_rate_schedule, int levels, char *key, size_t len)
 {
     char mesh_md5[33], lib_md5[33];
     if (!MD5File(mesh_path, mesh_md5)) return -1;
     if (!WSS_CODEC_LIB[0] || !MD5File(WSS_CODEC_LIB, lib_md5)) return -1;
-    snprintf(key, len, "%s-%.12s-B%d%s-L%d-%.12s.wss", name, mesh_md5, base_faces, by_rate ? "r" : "",
-             levels, lib_md5);
+    snprintf(key, len, "%s-%.12s-B%d%s-L%d%s-%.12s.wss", name, mesh_md5, base_faces,
+             by_rate ? "r" : "", levels, by_rate_schedule ? "-S" : "", lib_md5);
     return 0;
 }
 
@@ -173,10 +173,13 @@ static int our_stream(const Options *o, const char *name, const char *path, cons
 {
     char key[256], file[4400], err[512];
     *encode_s = 0;
+    /* The schedule is chosen for the measured stream only, not for the
+     * extra throughput stream (its bytes are not measured). */
+    const int choose = o->schedule_by_rate && !levels;
     if (!levels) levels = o->levels;
     const int cached = o->cache &&
-                       !stream_key(path, name, o->base_faces, o->base_by_rate, levels, key,
-                                   sizeof key) &&
+                       !stream_key(path, name, o->base_faces, o->base_by_rate,
+                                   o->schedule_by_rate, levels, key, sizeof key) &&
                        !rd_pathf(file, sizeof file, "%s/%s", o->cache_dir, key);
     if (cached && !read_all(file, bytes, len)) return 0;
     WssEncodeSettings s;
@@ -185,13 +188,20 @@ static int our_stream(const Options *o, const char *name, const char *path, cons
     if (o->base_faces > 0) s.base_faces = o->base_faces;
     s.base_by_rate = o->base_by_rate;
     WssCoded c;
+    WssWriteOptions wo;
+    wss_write_default_options(&wo);
+    WssScheduleChoice ch = {0};
     const double t0 = now_ms();
     if (wss_encode(m, &s, &c, NULL, err, sizeof err) ||
-        wss_stream_write(&c, bytes, len, err, sizeof err)) {
+        (choose && wss_choose_schedule(m, &c, NULL, 0, &wo, &ch, err, sizeof err)) ||
+        wss_stream_write_ex(&c, &wo, bytes, len, err, sizeof err)) {
         fprintf(stderr, "%s: %s: encoding failed: %s\n", tool, path, err);
         return -1;
     }
     *encode_s = (now_ms() - t0) / 1e3;
+    if (choose)
+        fprintf(stderr, "%s: %s: layer schedule S_l %d, S_t %d (%d measured, %.1f s CPU)\n", tool,
+                name, ch.level_shift, ch.tangent_shift, ch.candidates, ch.cpu_seconds);
     wss_coded_free(&c);
     if (cached && (mkdir_p(o->cache_dir) || write_all(file, *bytes, *len)))
         fprintf(stderr, "%s: cannot write the stream cache %s (going on without it)\n", tool, file);
@@ -646,6 +656,7 @@ static void usage(void)
         "Usage: %s [--quick] [--meshes A,B,...] [--out DIR] [--repeat K] [--budgets N]\n"
         "                [--samples N] [--throughput-level L] [--cache DIR | --no-cache]\n"
         "                [--base-faces N] [--base-by-rate] [--levels L] [--no-charts] [--wall]\n"
+        "                [--schedule-by-rate]\n"
         "                [--check-cli]\n"
         "                [--self-test]\n"
         "Rate-distortion and decoding time of WSS stream prefixes against Draco -qp %d..%d -cl %d\n"
@@ -665,6 +676,8 @@ static void usage(void)
         "  --no-cache            always encode\n"
         "  --base-faces N        our encoder's base faces (default: the encoder's choice)\n"
         "  --base-by-rate        our encoder's base size chosen by its bytes at 60 dB\n"
+        "  --schedule-by-rate    the writer's layer shifts chosen by rate (wss-encode\n"
+        "                        --schedule-by-rate), not the defaults S_l 1, S_t 4\n"
         "  --levels L            our encoder's finest level (default: the encoder's, 4)\n"
         "  --self-test           check the summary's interpolation on made-up points, exit\n"
         "  --no-charts           write the gnuplot files but do not run gnuplot\n"
@@ -713,6 +726,8 @@ int main(int argc, char **argv)
             o.check_cli = 1;
         } else if (!strcmp(a, "--base-by-rate")) {
             o.base_by_rate = 1;
+        } else if (!strcmp(a, "--schedule-by-rate")) {
+            o.schedule_by_rate = 1;
         } else if (!has &&
                    (!strcmp(a, "--meshes") || !strcmp(a, "--out") || !strcmp(a, "--repeat") ||
                     !strcmp(a, "--budgets") || !strcmp(a, "--samples") ||

@@ -30,6 +30,8 @@ typedef struct Options {
     int throughput_level;   /* level of the extra stream for the throughput figure (0: none) */
     int base_faces, levels; /* our encoder's settings (0: its defaults) */
     int base_by_rate;       /* the encoder's base size chosen by rate (WssEncodeSettings) */
+    int schedule_by_rate;   /* 1: the writer's layer shifts chosen by rate
+                               (wss_choose_schedule); 0 (default): S_l 1, S_t 4 */
     int charts, cache, check_cli;
     int thread_clock; /* decodes timed by the thread's CPU clock (else wall time) */
     const char *out_dir, *cache_dir, *only;

@@ -20,6 +20,7 @@ codec_unit_tests = {
   'entropy': files('test_entropy.c'),
   'stream': files('test_stream.c'),
   'stream_base': files('test_stream_base.c'),
+  'schedule': files('test_schedule.c'),
   'base_draco': files('test_base_draco.c'),
   'adapt': files('test_adapt.c'),
   'adapt_quality': files('test_adapt_quality.c'),

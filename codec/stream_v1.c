@@ -117,7 +117,12 @@ void wss_write_default_options(WssWriteOptions *o)
 {
     o->version = 1;
     o->order = WSS_ORDER_QUALITY;
-    o->regions = 16;
+    /* 8 regions asked (16 before): every (precinct, level) learns its
+     * contexts afresh and has its entries in each section table, so fewer,
+     * larger regions cost fewer bytes at every rate (about 9% at 70 dB on
+     * the dense meshes, RESULTS.md "The layer schedule and the regions"),
+     * and a region decode's margin is the neighbours' border precincts. */
+    o->regions = 8;
     o->level_shift = 1;
     o->tangent_shift = 4;
     o->base_layer_offset = 0;

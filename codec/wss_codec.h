@@ -455,7 +455,7 @@ typedef struct WssWriteOptions {
     int version;        /* 1 (default): embedded; 0: the level-by-level version 0 */
     int order;          /* WSS_ORDER_QUALITY (default: layer by layer, so a byte prefix
                            gives the best quality for its size) or WSS_ORDER_LEVEL */
-    int regions;        /* regions asked for, >= 1 (default 16); the partition makes
+    int regions;        /* regions asked for, >= 1 (default 8); the partition makes
                            about this many (SPEC 10.3) */
     int level_shift;    /* layers by which each finer level's bit planes come later
                            than the coarser level's, 0..3 (default 1) */

@@ -37,9 +37,7 @@ static double cpu_now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* PSNR of the decoder's reconstruction of the first k bytes; -INFINITY when
- * the prefix does not decode (it ends inside the base). */
-static double prefix_psnr(const WssMesh *in, const uint8_t *b, size_t k)
+double wss_prefix_psnr(const WssMesh *in, const uint8_t *b, size_t k, int64_t samples)
 {
     WssCoded d;
     int trunc = 0;
@@ -51,7 +49,7 @@ static double prefix_psnr(const WssMesh *in, const uint8_t *b, size_t k)
         return p;
     if (!wss_reconstruct(&d, d.levels, 1, &sr, NULL, 0) &&
         !wss_sr_to_mesh(sr, &d.lattice, d.levels, 0, &m) &&
-        !wss_distance(in, &m, SCHEDULE_SAMPLES, &dist, NULL, 0))
+        !wss_distance(in, &m, samples, &dist, NULL, 0))
         p = dist.psnr;
     wss_mesh_free(&m);
     wss_sr_free(sr);
@@ -68,7 +66,7 @@ static double bytes_at(const WssMesh *in, const uint8_t *b, size_t len, size_t l
                        double guess, int *evals)
 {
     double k = guess < (double)lo ? (double)lo : guess > (double)len ? (double)len : guess;
-    double pk = prefix_psnr(in, b, (size_t)k);
+    double pk = wss_prefix_psnr(in, b, (size_t)k, SCHEDULE_SAMPLES);
     ++*evals;
     if (pk >= target) {
         /* Down until below. */
@@ -77,7 +75,7 @@ static double bytes_at(const WssMesh *in, const uint8_t *b, size_t len, size_t l
                 return (double)lo;
             double k2 = floor(k / SCHEDULE_STEP);
             k2 = k2 < (double)lo ? (double)lo : k2;
-            const double p2 = prefix_psnr(in, b, (size_t)k2);
+            const double p2 = wss_prefix_psnr(in, b, (size_t)k2, SCHEDULE_SAMPLES);
             ++*evals;
             if (p2 < target) {
                 if (!isfinite(p2))
@@ -93,7 +91,7 @@ static double bytes_at(const WssMesh *in, const uint8_t *b, size_t len, size_t l
             return NAN;
         double k2 = ceil(k * SCHEDULE_STEP);
         k2 = k2 > (double)len ? (double)len : k2;
-        const double p2 = prefix_psnr(in, b, (size_t)k2);
+        const double p2 = wss_prefix_psnr(in, b, (size_t)k2, SCHEDULE_SAMPLES);
         ++*evals;
         if (p2 >= target) {
             if (!isfinite(pk))

@@ -500,6 +500,12 @@ typedef struct WssScheduleChoice {
 int wss_choose_schedule(const WssMesh *in, const WssCoded *c, const int (*pairs)[2], int npairs,
                         WssWriteOptions *o, WssScheduleChoice *ch, char *err, size_t errlen);
 
+/* The project's PSNR (wss_distance, `samples` per mesh) of the decoder's
+ * reconstruction of the first k bytes of stream b against `in`, every level
+ * of the prefix decoded; -INFINITY when the prefix does not decode (it ends
+ * inside the base) or a step fails. The chooser's measure of a prefix. */
+double wss_prefix_psnr(const WssMesh *in, const uint8_t *b, size_t k, int64_t samples);
+
 typedef struct WssReadOptions {
     int max_level;              /* finest level to decode; -1 (default): all */
     int max_layer;              /* last quality layer to decode; -1 (default): all */

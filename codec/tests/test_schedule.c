@@ -24,26 +24,6 @@ static const double target[WSS_SCHEDULE_TARGETS] = {60.0, 70.0};
  * here has the PSNR it measured. */
 #define SAMPLES 50000
 
-static double prefix_psnr(const WssMesh *in, const uint8_t *b, size_t k)
-{
-    WssCoded d;
-    int trunc = 0;
-    WssSemiRegular *sr = NULL;
-    WssMesh m = {0};
-    WssDistance dist;
-    double p = -INFINITY;
-    if (wss_stream_read(b, k, &d, &trunc, NULL, 0))
-        return p;
-    if (!wss_reconstruct(&d, d.levels, 1, &sr, NULL, 0) &&
-        !wss_sr_to_mesh(sr, &d.lattice, d.levels, 0, &m) &&
-        !wss_distance(in, &m, SAMPLES, &dist, NULL, 0))
-        p = dist.psnr;
-    wss_mesh_free(&m);
-    wss_sr_free(sr);
-    wss_coded_free(&d);
-    return p;
-}
-
 static void write_with(const WssCoded *c, int ls, int ts, uint8_t **b, size_t *len)
 {
     WssWriteOptions o;
@@ -90,10 +70,10 @@ int main(void)
             if (!(isfinite(x) && x > 0 && x <= (double)len))
                 continue;
             const size_t hi = (size_t)ceil(x * 1.08) < len ? (size_t)ceil(x * 1.08) : len;
-            CHECK(prefix_psnr(&m, b, hi) >= target[t], "pair (%d, %d): %zu bytes below %.0f dB",
+            CHECK(wss_prefix_psnr(&m, b, hi, SAMPLES) >= target[t], "pair (%d, %d): %zu bytes below %.0f dB",
                   ch.pair[i][0], ch.pair[i][1], hi, target[t]);
             const size_t lo = (size_t)floor(x / 1.08);
-            CHECK(prefix_psnr(&m, b, lo) < target[t], "pair (%d, %d): %zu bytes already at %.0f dB",
+            CHECK(wss_prefix_psnr(&m, b, lo, SAMPLES) < target[t], "pair (%d, %d): %zu bytes already at %.0f dB",
                   ch.pair[i][0], ch.pair[i][1], lo, target[t]);
         }
         free(b);

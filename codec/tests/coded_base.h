@@ -35,4 +35,28 @@ static inline int coded_base_make(WssShape shape, int faces, WssCoded *c)
     return rc;
 }
 
+/* coded_base_make, then `levels` levels of step quant_step over it with
+ * their coefficient arrays allocated and left for the caller to fill: n[j]
+ * (j = 1..levels) gets each one's length, 3 per vertex of level j. 0 or the
+ * failing call's code. */
+static inline int coded_levels_make(WssShape shape, int faces, int levels, int32_t quant_step, WssCoded *c,
+                                    size_t *n)
+{
+    int rc = coded_base_make(shape, faces, c);
+    if (rc)
+        return rc;
+    char err[256];
+    WssSemiRegular *sr = NULL;
+    if ((rc = wss_sr_create(c->base_tri, c->nbf, c->nbv, levels, &sr, err, sizeof err)) != 0)
+        return rc;
+    c->levels = levels;
+    c->quant_step = quant_step;
+    for (int j = 1; j <= levels; j++) {
+        n[j] = 3 * (size_t)sr->nv[j];
+        c->coeff[j] = malloc(n[j] * sizeof(int32_t));
+    }
+    wss_sr_free(sr);
+    return 0;
+}
+
 #endif

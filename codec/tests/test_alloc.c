@@ -80,19 +80,12 @@ static void test_pool(void)
  * level (as test_stream_v1's). */
 static int make_coded(int faces, int levels, WssCoded *c)
 {
-    int rc = coded_base_make(WSS_SHAPE_SPHERE, faces, c);
+    size_t n[WSS_MAX_LEVELS + 1];
+    const int rc = coded_levels_make(WSS_SHAPE_SPHERE, faces, levels, 2, c, n);
     if (rc)
         return rc;
-    char err[256];
-    WssSemiRegular *sr = NULL;
-    if ((rc = wss_sr_create(c->base_tri, c->nbf, c->nbv, levels, &sr, err, sizeof err)) != 0)
-        return rc;
-    c->levels = levels;
-    c->quant_step = 2;
     for (int j = 1; j <= levels; j++) {
-        const size_t n = 3 * (size_t)sr->nv[j];
-        c->coeff[j] = malloc(n * sizeof(int32_t));
-        for (size_t i = 0; i < n; i++) {
+        for (size_t i = 0; i < n[j]; i++) {
             const int big = (int)(rnd() % 8) < 6 - j;
             int32_t v = (int32_t)(rnd() % (big ? 200u : 5u));
             if (i % 3)
@@ -100,7 +93,6 @@ static int make_coded(int faces, int levels, WssCoded *c)
             c->coeff[j][i] = (rnd() & 1) ? -v : v;
         }
     }
-    wss_sr_free(sr);
     return 0;
 }
 

@@ -68,20 +68,13 @@ static void put32(uint8_t *p, uint32_t v)
  * coefficients (mostly small, some zero runs, a few near the limit). */
 static int make_coded(WssShape shape, int faces, int levels, int32_t quant_step, WssCoded *c)
 {
-    int rc = coded_base_make(shape, faces, c);
+    size_t n[WSS_MAX_LEVELS + 1];
+    const int rc = coded_levels_make(shape, faces, levels, quant_step, c, n);
     if (rc)
         return rc;
-    char err[256];
-    WssSemiRegular *sr = NULL;
-    if ((rc = wss_sr_create(c->base_tri, c->nbf, c->nbv, levels, &sr, err, sizeof err)) != 0)
-        return rc;
-    c->levels = levels;
-    c->quant_step = quant_step;
     const int32_t limit = INT32_MAX / quant_step;
     for (int j = 1; j <= levels; j++) {
-        const size_t n = 3 * (size_t)sr->nv[j];
-        c->coeff[j] = malloc(n * sizeof(int32_t));
-        for (size_t i = 0; i < n; i++) {
+        for (size_t i = 0; i < n[j]; i++) {
             const uint32_t r = rnd();
             int32_t v;
             if (r % 100 < 60u + 5u * (uint32_t)j)
@@ -93,12 +86,11 @@ static int make_coded(WssShape shape, int faces, int levels, int32_t quant_step,
             c->coeff[j][i] = (rnd() & 1) ? -v : v;
         }
         /* A run of zeros and the extremes, at the start of each level. */
-        for (size_t i = 0; i < n && i < 30; i++)
+        for (size_t i = 0; i < n[j] && i < 30; i++)
             c->coeff[j][i] = 0;
-        if (n > 40)
+        if (n[j] > 40)
             c->coeff[j][31] = limit, c->coeff[j][32] = -limit;
     }
-    wss_sr_free(sr);
     return 0;
 }
 

@@ -48,19 +48,12 @@ static void put32(uint8_t *p, uint32_t v)
  * random details whose size falls with the level, like a real encoder's. */
 static int make_coded(WssShape shape, int faces, int levels, int32_t quant_step, WssCoded *c)
 {
-    int rc = coded_base_make(shape, faces, c);
+    size_t n[WSS_MAX_LEVELS + 1];
+    const int rc = coded_levels_make(shape, faces, levels, quant_step, c, n);
     if (rc)
         return rc;
-    char err[256];
-    WssSemiRegular *sr = NULL;
-    if ((rc = wss_sr_create(c->base_tri, c->nbf, c->nbv, levels, &sr, err, sizeof err)) != 0)
-        return rc;
-    c->levels = levels;
-    c->quant_step = quant_step;
     for (int j = 1; j <= levels; j++) {
-        const size_t n = 3 * (size_t)sr->nv[j];
-        c->coeff[j] = malloc(n * sizeof(int32_t));
-        for (size_t i = 0; i < n; i++) {
+        for (size_t i = 0; i < n[j]; i++) {
             const uint32_t r = rnd();
             const int big = (int)(r % 8) < 6 - j; /* fewer large values at fine levels */
             int32_t v = (int32_t)(rnd() % (big ? 200u : 5u));
@@ -69,7 +62,6 @@ static int make_coded(WssShape shape, int faces, int levels, int32_t quant_step,
             c->coeff[j][i] = (rnd() & 1) ? -v : v;
         }
     }
-    wss_sr_free(sr);
     return 0;
 }
 

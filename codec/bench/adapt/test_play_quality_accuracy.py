@@ -3,7 +3,6 @@
 total, the prediction error's mean and 95th percentile, the adapted frames
 apart (any object not uniform), and the frames whose choice differs from
 round 1's. Deterministic; no timing."""
-import importlib.util
 import io
 import os
 import sys
@@ -11,17 +10,11 @@ import tempfile
 from contextlib import redirect_stdout
 
 here = os.path.dirname(os.path.abspath(__file__))
-spec = importlib.util.spec_from_file_location("acc", os.path.join(here, "play-quality-accuracy.py"))
-acc = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(acc)
-failures = 0
+sys.path.insert(0, here)
+from script_check import check, load  # noqa: E402
+import script_check  # noqa: E402
 
-
-def check(ok, what):
-    global failures
-    if not ok:
-        print("FAIL: " + what)
-        failures += 1
+acc = load("play-quality-accuracy.py", "acc")
 
 
 HEAD = "frame,predicted_ms,measured_ms,total_ms,budget_ms,level,eps_t,criterion,sent,kept\n"
@@ -71,4 +64,4 @@ with redirect_stdout(out):
     acc.main()
 check("| curvature | 4 | 2 |" in out.getvalue() and out.getvalue().rstrip().endswith("| 1 / 0 |"),
       "table row: %s" % out.getvalue())
-sys.exit(1 if failures else 0)
+sys.exit(1 if script_check.failures else 0)

@@ -4,24 +4,17 @@ on every frame is +3.01 dB at every time, wins every frame and the sign test
 rejects a tie; interpolation in time between a mode's budgets; frames equal
 to the reference tie at the floor; a mode worse on one frame in ten still
 wins the split but not every frame. Deterministic; no timing."""
-import importlib.util
 import math
 import os
 import sys
 import tempfile
 
 here = os.path.dirname(os.path.abspath(__file__))
-spec = importlib.util.spec_from_file_location("paired", os.path.join(here, "play-quality-paired.py"))
-paired = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(paired)
-failures = 0
+sys.path.insert(0, here)
+from script_check import check, load  # noqa: E402
+import script_check  # noqa: E402
 
-
-def check(ok, what):
-    global failures
-    if not ok:
-        print("FAIL: " + what)
-        failures += 1
+paired = load("play-quality-paired.py", "paired")
 
 
 check(abs(paired.sign_p(10, 0) - 2 / 1024) < 1e-12, "sign test 10-0")
@@ -69,5 +62,5 @@ pe = paired.pool_equal({("uniform", 4.0, 1): (2.0, {0: 1e-3, 2: 2e-3}),
                         ("curvature", 4.0, 1): (9.0, {0: 1e-3, 2: 2e-3})})
 check(pe[("uniform", 4.0, 1)][0] == 2.5 and pe[("uniform", 5.0, 1)][0] == 2.5, "pooled equal runs")
 check(pe[("uniform", 3.0, 1)][0] == 1.0 and pe[("curvature", 4.0, 1)][0] == 9.0, "other runs, other modes kept")
-if failures:
+if script_check.failures:
     sys.exit(1)

@@ -17,7 +17,7 @@
 #define M_PI 3.14159265358979323846
 #endif
 
-#define MAX_CONFIGS 64
+#define MAX_CONFIGS 128
 
 typedef struct CalMesh {
     WssRenderMesh m;
@@ -91,18 +91,34 @@ static int mesh_finish(CalMesh *c)
     return 0;
 }
 
+/* A deterministic uniform variate in [-0.5, 0.5) (xorshift64*). */
+static double jitter(uint64_t *state)
+{
+    uint64_t x = *state;
+    x ^= x >> 12, x ^= x << 25, x ^= x >> 27;
+    *state = x;
+    return (double)((x * 0x2545F4914F6CDD1Dull) >> 11) / 9007199254740992.0 - 0.5;
+}
+
 /* A torus of nu x nv quads (V = nu nv, F = 2 V, as on real closed meshes),
- * radii 1 and 0.4, in the z = 0 plane. */
-static int make_torus(CalMesh *c, int nu, int nv)
+ * radii 1 and 0.4, in the z = 0 plane; jit > 0 moves each vertex by up to
+ * jit / 2 of a quad along both angles and the tube's radius by up to jit / 2
+ * of it, so that triangles have the irregular sizes and slopes of a scan. */
+static int make_torus_jittered(CalMesh *c, int nu, int nv, double jit, uint64_t seed)
 {
     int rc = mesh_alloc(c, nu * nv, 2 * nu * nv);
     if (rc)
         return rc;
+    uint64_t st = 0xA0761D6478BD642Full ^ (seed * 0xE7037ED1A0B428DBull);
     for (int i = 0; i < nu; i++)
         for (int j = 0; j < nv; j++) {
-            double a = 2 * M_PI * i / nu, b = 2 * M_PI * j / nv, r = 1.0 + 0.4 * cos(b);
+            double du = jit > 0 ? jit * jitter(&st) : 0, dv = jit > 0 ? jit * jitter(&st) : 0;
+            double dr = jit > 0 ? 1.0 + jit * jitter(&st) : 1.0;
+            double a = 2 * M_PI * (i + du) / nu, b = 2 * M_PI * (j + dv) / nv;
+            double r = 1.0 + 0.4 * dr * cos(b);
             float *p = c->pos + 3 * (i * nv + j);
-            p[0] = (float)(r * cos(a)), p[1] = (float)(r * sin(a)), p[2] = (float)(0.4 * sin(b));
+            p[0] = (float)(r * cos(a)), p[1] = (float)(r * sin(a));
+            p[2] = (float)(0.4 * dr * sin(b));
         }
     for (int i = 0; i < nu; i++)
         for (int j = 0; j < nv; j++) {
@@ -114,45 +130,42 @@ static int make_torus(CalMesh *c, int nu, int nv)
     return mesh_finish(c);
 }
 
-/* A deterministic uniform variate in [-0.5, 0.5) (xorshift64*). */
-static double jitter(uint64_t *state)
-{
-    uint64_t x = *state;
-    x ^= x >> 12, x ^= x << 25, x ^= x >> 27;
-    *state = x;
-    return (double)((x * 0x2545F4914F6CDD1Dull) >> 11) / 9007199254740992.0 - 0.5;
-}
+static int make_torus(CalMesh *c, int nu, int nv) { return make_torus_jittered(c, nu, nv, 0, 0); }
 
-/* An n x n grid of quads, a rectangle of half-sizes hx, hy about (cx, cy)
- * turned by `angle` radians in the z = 0 plane, facing +z. The inner
- * vertices are moved at random by up to jit / 2 of a cell each way: with
- * triangles of one shape, span lengths repeat and the rasteriser's branches
- * are all predicted, which real meshes never allow (the span cost fitted on
- * a regular grid came out at a third of a real mesh's); the turn and the
- * jitter give the fit the mix of shapes, slopes and sizes that meshes have. */
-static int make_rect(CalMesh *c, int n, double cx, double cy, double hx, double hy,
+/* An nx x ny grid of quads (nx columns, ny rows), a rectangle of half-sizes
+ * hx, hy about (cx, cy) turned by `angle` radians in the z = 0 plane, facing
+ * +z. The inner vertices are moved at random by up to jit / 2 of a cell each
+ * way: with triangles of one shape, span lengths repeat and the rasteriser's
+ * branches are all predicted, which real meshes never allow (the span cost
+ * fitted on a regular grid came out at a third of a real mesh's); the turn
+ * and the jitter give the fit the mix of shapes, slopes and sizes that meshes
+ * have. Unequal nx and ny make cells taller than wide (few set-up triangles of
+ * many rows each) or wider than tall (many of a row or two). */
+static int make_grid(CalMesh *c, int nx, int ny, double cx, double cy, double hx, double hy,
                      double angle, double jit, uint64_t seed)
 {
-    int rc = mesh_alloc(c, (n + 1) * (n + 1), 2 * n * n);
+    int rc = mesh_alloc(c, (nx + 1) * (ny + 1), 2 * nx * ny);
     if (rc)
         return rc;
-    uint64_t st = 0x9E3779B97F4A7C15ull ^ (uint64_t)n ^ (seed * 0xD1B54A32D192ED03ull);
+    /* square grids keep the sequence they always had (the reference frames) */
+    uint64_t st = 0x9E3779B97F4A7C15ull ^ (uint64_t)nx ^ (nx == ny ? 0 : (uint64_t)ny << 20) ^
+                  (seed * 0xD1B54A32D192ED03ull);
     double ca = cos(angle), sa = sin(angle);
-    for (int i = 0; i <= n; i++)
-        for (int j = 0; j <= n; j++) {
-            float *p = c->pos + 3 * (i * (n + 1) + j);
+    for (int i = 0; i <= ny; i++)
+        for (int j = 0; j <= nx; j++) {
+            float *p = c->pos + 3 * (i * (nx + 1) + j);
             double u = j, v = i;
-            if (i > 0 && i < n && j > 0 && j < n)
+            if (i > 0 && i < ny && j > 0 && j < nx)
                 u += jit * jitter(&st), v += jit * jitter(&st);
-            double x = hx * (2.0 * u / n - 1.0), y = hy * (2.0 * v / n - 1.0);
+            double x = hx * (2.0 * u / nx - 1.0), y = hy * (2.0 * v / ny - 1.0);
             p[0] = (float)(cx + ca * x - sa * y);
             p[1] = (float)(cy + sa * x + ca * y);
             p[2] = 0.0f;
         }
-    for (int i = 0; i < n; i++)
-        for (int j = 0; j < n; j++) {
-            int32_t a = i * (n + 1) + j, b = a + 1, d = a + n + 1, e = d + 1;
-            int32_t *t = c->tri + 6 * (i * n + j);
+    for (int i = 0; i < ny; i++)
+        for (int j = 0; j < nx; j++) {
+            int32_t a = i * (nx + 1) + j, b = a + 1, d = a + nx + 1, e = d + 1;
+            int32_t *t = c->tri + 6 * (i * nx + j);
             t[0] = a, t[1] = b, t[2] = e, t[3] = a, t[4] = e, t[5] = d;
         }
     rc = mesh_finish(c);
@@ -160,6 +173,12 @@ static int make_rect(CalMesh *c, int n, double cx, double cy, double hx, double 
         for (int32_t v = 0; v < c->m.nv; v++) /* a flat sheet: the exact normal */
             c->nrm[3 * v] = 0, c->nrm[3 * v + 1] = 0, c->nrm[3 * v + 2] = 1;
     return rc;
+}
+
+static int make_rect(CalMesh *c, int n, double cx, double cy, double hx, double hy,
+                     double angle, double jit, uint64_t seed)
+{
+    return make_grid(c, n, n, cx, cy, hx, hy, angle, jit, seed);
 }
 
 /* The calibration camera: from (0, 0, D) down -z, 45 degrees vertical field. */
@@ -199,6 +218,33 @@ static double time_frames(WssRender *r, const CalMesh *c, const float *model,
     return wss_median(t, repeats);
 }
 
+/* Frames with nothing drawn (the clear and the end of the frame, which every
+ * frame pays): their median, and its standard error from the median absolute
+ * deviation. */
+static void empty_frame(WssRender *r, const WssCalibrateSettings *cs, double *ms, double *se,
+                        int64_t *frames)
+{
+    enum { N = 31 };
+    double t[N], d[N];
+    clockid_t id = cs->wall_clock ? CLOCK_MONOTONIC : CLOCK_THREAD_CPUTIME_ID;
+    WssRenderCounters k;
+    for (int i = -2; i < N; i++) {
+        double t0 = clock_ms(id);
+        wss_render_begin_frame(r);
+        wss_render_end_frame(r, &k);
+        double t1 = clock_ms(id);
+        if (i >= 0)
+            t[i] = t1 - t0;
+    }
+    *frames += N + 2;
+    double m = wss_median(t, N);
+    for (int i = 0; i < N; i++)
+        d[i] = fabs(t[i] - m);
+    /* 1.4826 MAD is sigma for normal noise; the median's error is 1.25 sigma / sqrt(N) */
+    *ms = m;
+    *se = 1.25 * 1.4826 * wss_median(d, N) / sqrt((double)N);
+}
+
 static void to_constant(const WssFit *f, int j, WssConstant *c)
 {
     c->value = f->coef[j];
@@ -225,6 +271,8 @@ void wss_calibrate_default_settings(WssCalibrateSettings *s)
      * rectangles they are fitted on do not carry over to real meshes), so by
      * the rule of modelling no more than a scene needs they are opt-in. */
     s->terms = 0;
+    s->shapes = WSS_SHAPES_ALL;
+    s->tfixed_empty = 1;
 }
 
 /* The torus sizes of the vertex stages: geometric from 2,000 triangles to the
@@ -316,51 +364,180 @@ static const double rects[][6] = {
 };
 static const int grids[] = { 3, 8, 20, 45, 100, 220, 500 };
 
-/* One mode's rectangles: T - Tfixed - (the vertex stages' prediction) =
- * setup TRF [+ Fd TRD] + S TRS [+ Sd TRN] + P TRP. The vertex part comes from
- * the profile so far (p: the triangle constants still 0). */
+/* Grids of unequal cells, as the rectangles above plus columns and rows: on
+ * square cells the set-up triangles and the rows they visit grow together
+ * (rows = set-up triangles x cell height), so the fit could not tell a
+ * triangle's cost from its rows' (the desktop's TRF came out at 0 or below
+ * and TRS took the triangles' cost; clip-sweep's near-plane frames, ~40
+ * set-up triangles of ~70 rows each, were then over-priced by 13-26%,
+ * RESULTS.md "The worst frames"). Tall cells give few triangles of hundreds
+ * of rows and a few pixels each; wide cells many triangles of a row or two
+ * with long spans. */
+static const double grids_aniso[][8] = {
+    { 0.9, 0.9, 0.0, 0.0, 0, 0.5, 64, 2 },     { 0.3, 0.9, -0.2, 0.0, 3, 0.5, 40, 3 },
+    { 0.1, 0.8, 0.3, 0.0, -4, 0.5, 16, 2 },    { 0.05, 0.6, -0.35, 0.0, 2, 0.5, 8, 1 },
+    { 0.6, 0.5, 0.1, 0.1, 8, 0.5, 96, 4 },     { 0.2, 0.9, 0.0, 0.0, -6, 0.5, 24, 1 },
+    { 0.9, 0.4, 0.0, 0.2, 0, 0.5, 180, 6 },    { 0.5, 0.9, 0.0, 0.0, 12, 0.4, 150, 2 },
+    { 0.9, 0.9, 0.0, 0.0, 0, 0.5, 2, 200 },    { 0.5, 0.5, 0.1, -0.1, 4, 0.5, 4, 150 },
+    { 0.9, 0.2, 0.0, 0.3, -3, 0.5, 3, 60 },    { 0.3, 0.3, -0.2, 0.2, 88, 0.5, 40, 3 },
+    { 0.9, 0.9, 0.0, 0.0, 0, 0.5, 8, 400 },    { 0.7, 0.7, 0.0, 0.0, 30, 0.6, 60, 240 },
+    { 0.7, 0.7, 0.0, 0.0, -20, 0.6, 240, 60 },
+};
+
+/* Jittered tori in mesh order, seen whole (back faces culled, silhouettes,
+ * triangles of every slope): quads around the ring x scale. */
+static const int tori_mesh[][2] = { { 40, 20 }, { 100, 50 }, { 240, 120 } };
+static const double tori_scale[] = { 1.0, 0.4, 0.15 };
+
+/* A few large triangles across the near plane: a floor under the eye
+ * (height below it, columns, rows), a wall beside it (negative height: the
+ * distance to its side), both from 20 units ahead to 2 behind; and a coarse
+ * torus around the eye. The clipper makes their triangles, which cover
+ * hundreds of rows each. */
+static const double near_planes[][3] = {
+    { 0.3, 2, 2 }, { 0.3, 4, 4 }, { 0.8, 3, 6 }, { 0.15, 6, 6 }, { 0.5, 8, 8 },
+    { -0.25, 2, 4 }, { -0.6, 4, 4 },
+};
+static const int near_tori[][2] = { { 12, 6 }, { 40, 20 } };
+
+/* The configuration list: kind and index into its table. */
+enum { CFG_RECT, CFG_ANISO, CFG_TORUS, CFG_NEAR_PLANE, CFG_NEAR_TORUS };
+typedef struct TriConfig {
+    int kind, a, b;
+} TriConfig;
+#define COUNT(t) ((int)(sizeof t / sizeof t[0]))
+
+static int list_configs(const WssCalibrateSettings *cs, TriConfig *out, int max)
+{
+    int n = 0;
+    unsigned sh = cs->shapes ? cs->shapes : WSS_SHAPES_ALL;
+    if (sh & WSS_SHAPES_RECT)
+        for (int g = 0; g < COUNT(grids); g++) {
+            int q = grids[g];
+            if (2.0 * q * q > (double)cs->max_triangles * 1.001 && g > 2)
+                break;
+            for (int i = 0; i < COUNT(rects) && n < max; i++)
+                out[n++] = (TriConfig){ CFG_RECT, g, i };
+        }
+    if (sh & WSS_SHAPES_ANISO)
+        for (int i = 0; i < COUNT(grids_aniso) && n < max; i++)
+            if (2.0 * grids_aniso[i][6] * grids_aniso[i][7] <= (double)cs->max_triangles)
+                out[n++] = (TriConfig){ CFG_ANISO, i, 0 };
+    if (sh & WSS_SHAPES_MESH)
+        for (int i = 0; i < COUNT(tori_mesh); i++)
+            for (int j = 0; j < COUNT(tori_scale) && n < max; j++)
+                if (2.0 * tori_mesh[i][0] * tori_mesh[i][1] <= (double)cs->max_triangles)
+                    out[n++] = (TriConfig){ CFG_TORUS, i, j };
+    if (sh & WSS_SHAPES_NEAR) {
+        for (int i = 0; i < COUNT(near_planes) && n < max; i++)
+            out[n++] = (TriConfig){ CFG_NEAR_PLANE, i, 0 };
+        for (int i = 0; i < COUNT(near_tori) && n < max; i++)
+            out[n++] = (TriConfig){ CFG_NEAR_TORUS, i, 0 };
+    }
+    return n;
+}
+
+/* Moves every vertex by x -> R x + t (R: rows of a rotation) and remakes the
+ * normals, the fixed-point copy and the bounds. */
+static int place(CalMesh *c, const double R[9], const double t[3])
+{
+    for (int32_t v = 0; v < c->m.nv; v++) {
+        float *p = c->pos + 3 * v;
+        double x = p[0], y = p[1], z = p[2];
+        for (int k = 0; k < 3; k++)
+            p[k] = (float)(R[3 * k] * x + R[3 * k + 1] * y + R[3 * k + 2] * z + t[k]);
+    }
+    return mesh_finish(c);
+}
+
+/* Configuration f as a mesh in world space (the calibration camera at
+ * z = CAM_D looking down -z). */
+static int make_config(const TriConfig *f, double hw, double hh, CalMesh *c)
+{
+    int rc;
+    if (f->kind == CFG_RECT) {
+        const double *r = rects[f->b];
+        return make_rect(c, grids[f->a], r[2] * 2 * hw, r[3] * 2 * hh, r[0] * hw, r[1] * hh,
+                         r[4] * M_PI / 180.0, r[5], (uint64_t)(f->a * 16 + f->b));
+    }
+    if (f->kind == CFG_ANISO) {
+        const double *r = grids_aniso[f->a];
+        return make_grid(c, (int)r[6], (int)r[7], r[2] * 2 * hw, r[3] * 2 * hh, r[0] * hw,
+                         r[1] * hh, r[4] * M_PI / 180.0, r[5], (uint64_t)(200 + f->a));
+    }
+    if (f->kind == CFG_TORUS || f->kind == CFG_NEAR_TORUS) {
+        const int *q = f->kind == CFG_TORUS ? tori_mesh[f->a] : near_tori[f->a];
+        rc = make_torus_jittered(c, q[0], q[1], 0.6, (uint64_t)(300 + 8 * f->kind + f->a));
+        if (rc)
+            return rc;
+        /* seen whole: tilted 55 degrees about x; around the eye: stood up
+         * (80 degrees) and moved to just in front of it, so that the ring
+         * passes through the near plane */
+        double s = f->kind == CFG_TORUS ? tori_scale[f->b] : 2.5;
+        double ang = (f->kind == CFG_TORUS ? 55.0 : 80.0) * M_PI / 180.0;
+        double ca = cos(ang) * s, sa = sin(ang) * s;
+        double R[9] = { s, 0, 0, 0, ca, -sa, 0, sa, ca };
+        double t[3] = { 0, 0, f->kind == CFG_TORUS ? 0.0 : CAM_D - 1.5 };
+        return place(c, R, t);
+    }
+    /* the floor or the wall: a grid of 2 x 22 units, facing up (or inwards) */
+    const double *r = near_planes[f->a];
+    rc = make_grid(c, (int)r[1], (int)r[2], 0, 0, 1.0, 11.0, 0, 0.5, (uint64_t)(400 + f->a));
+    if (rc)
+        return rc;
+    /* (x, y, 0) -> floor (x, -h, CAM_D - 9 - y): normal +y; wall: (h', x, .)
+     * with the normal towards the eye's side */
+    double zc = CAM_D - 9.0;
+    if (r[0] > 0) {
+        double R[9] = { 1, 0, 0, 0, 0, 1, 0, -1, 0 };
+        double t[3] = { 0, -r[0], zc };
+        return place(c, R, t);
+    }
+    double R[9] = { 0, 0, -1, 1, 0, 0, 0, -1, 0 };
+    double t[3] = { -r[0], 0, zc };
+    return place(c, R, t);
+}
+
+/* One mode's triangle configurations: T - Tfixed - (the vertex stages'
+ * prediction) = setup TRF [+ Fd TRD] + S TRS [+ Sd TRN] + P TRP. The vertex
+ * part comes from the profile so far (p: the triangle constants still 0). */
 static int mode_stage(WssRender *r, const WssRenderSettings *s, const WssCalibrateSettings *cs,
                       const WssCamera *cam, double hw, double hh, const WssDeviceProfile *p,
                       WssModelMode mode, int *col, int k, WssFit *fit, int64_t *frames)
 {
-    const int nrect = (int)(sizeof rects / sizeof rects[0]);
+    TriConfig cfg[MAX_CONFIGS];
+    int ncfg = list_configs(cs, cfg, MAX_CONFIGS);
     double X[WSS_FIT_MAX * MAX_CONFIGS], y[MAX_CONFIGS], T[MAX_CONFIGS];
     int n = 0;
     int textured = mode >= WSS_MODE_TEX_PERSP;
-    for (size_t g = 0; g < sizeof grids / sizeof grids[0]; g++) {
-        int q = grids[g];
-        if (2.0 * q * q > (double)cs->max_triangles * 1.001 && g > 2)
-            break;
-        for (int i = 0; i < nrect && n < MAX_CONFIGS; i++) {
-            const double *rc_ = rects[i];
-            CalMesh c;
-            int rc = make_rect(&c, q, rc_[2] * 2 * hw, rc_[3] * 2 * hh, rc_[0] * hw, rc_[1] * hh,
-                               rc_[4] * M_PI / 180.0, rc_[5], (uint64_t)(g * 16 + i));
-            if (rc)
-                return rc;
-            /* texture coordinates only where the mode uses them, as the tools
-             * draw: they choose the lighting path */
-            if (textured)
-                c.m.uv = c.uv;
-            WssRenderCounters kc;
-            double t = time_frames(r, &c, NULL, cam, cs->repeats, cs->wall_clock, &kc, frames);
-                WssWorkload w;
-            wss_workload_from_counters(&kc, s, &w);
-            w.mode = WSS_MODE_SMOOTH; /* p has no triangle constants: any mode */
-            T[n] = t;
-            y[n] = t - wss_model_frame_ms(p, &w, 1);
-            double all[5] = { (double)kc.setup, (double)kc.drawn, (double)kc.S,
-                              (double)kc.spans_drawn, (double)kc.P };
-            for (int j = 0; j < k; j++)
-                X[k * n + j] = all[col[j]];
-            if (cs->log)
-                fprintf(cs->log, "  F %8lld  setup %8lld  drawn %8lld  S %7lld  Sd %7lld  "
-                        "P %7lld  %8.3f ms\n", (long long)kc.F, (long long)kc.setup,
-                        (long long)kc.drawn, (long long)kc.S, (long long)kc.spans_drawn,
-                        (long long)kc.P, t);
-            n++;
-            mesh_free(&c);
-        }
+    for (int i = 0; i < ncfg; i++) {
+        CalMesh c;
+        int rc = make_config(&cfg[i], hw, hh, &c);
+        if (rc)
+            return rc;
+        /* texture coordinates only where the mode uses them, as the tools
+         * draw: they choose the lighting path */
+        if (textured)
+            c.m.uv = c.uv;
+        WssRenderCounters kc;
+        double t = time_frames(r, &c, NULL, cam, cs->repeats, cs->wall_clock, &kc, frames);
+        WssWorkload w;
+        wss_workload_from_counters(&kc, s, &w);
+        w.mode = WSS_MODE_SMOOTH; /* p has no triangle constants: any mode */
+        T[n] = t;
+        y[n] = t - wss_model_frame_ms(p, &w, 1);
+        double all[5] = { (double)kc.setup, (double)kc.drawn, (double)kc.S,
+                          (double)kc.spans_drawn, (double)kc.P };
+        for (int j = 0; j < k; j++)
+            X[k * n + j] = all[col[j]];
+        if (cs->log)
+            fprintf(cs->log, "  F %8lld  Fc %6lld  setup %8lld  raster %8lld  drawn %8lld  "
+                    "S %7lld  Sd %7lld  P %7lld  %8.3f ms, triangles' part %8.4f ms\n",
+                    (long long)kc.F, (long long)kc.Fc, (long long)kc.setup,
+                    (long long)kc.raster, (long long)kc.drawn, (long long)kc.S,
+                    (long long)kc.spans_drawn, (long long)kc.P, t, y[n]);
+        n++;
+        mesh_free(&c);
     }
     /* Every triangle constant is a cost: held >= 0. Unconstrained, the
      * desktop's TRF came out at -3.6 to -10 ns in most calibrations (not
@@ -385,6 +562,50 @@ static int mode_stage(WssRender *r, const WssRenderSettings *s, const WssCalibra
         }
     }
     return rc;
+}
+
+int wss_calibrate_triangle_counts(const WssCalibrateSettings *cs, WssModelMode mode,
+                                  WssRenderCounters *k, int max)
+{
+    if (!cs || !k || max < 0 || !wss_model_mode_supported(cs->profile, mode))
+        return WSS_ERR_INVAL;
+    WssRenderSettings s;
+    wss_render_default_settings(&s);
+    s.width = cs->width, s.height = cs->height, s.profile = cs->profile;
+    s.object_rejection = 0;
+    s.cull = WSS_CULL_BACK;
+    set_lights(&s, 0, 1);
+    wss_model_mode_apply(mode, &s);
+    WssRender *r = NULL;
+    int rc = wss_render_open(&r, &s);
+    if (rc)
+        return rc;
+    WssTexture tex = { 0 };
+    int tsize = cs->profile == WSS_PROFILE_MOBILE ? WSS_RENDER_MAX_TEXTURE_MOBILE : 256;
+    rc = wss_texture_checker(&tex, tsize, 8, 0xffffffffu, 0xff2040c0u);
+    if (!rc)
+        rc = wss_render_set_texture(r, &tex);
+    wss_texture_free(&tex);
+    WssCamera cam;
+    double hw, hh;
+    cal_camera(cs->width, cs->height, &cam, &hw, &hh);
+    TriConfig cfg[MAX_CONFIGS];
+    int n = list_configs(cs, cfg, MAX_CONFIGS);
+    n = n < max ? n : max;
+    for (int i = 0; !rc && i < n; i++) {
+        CalMesh c;
+        rc = make_config(&cfg[i], hw, hh, &c);
+        if (rc)
+            break;
+        if (mode >= WSS_MODE_TEX_PERSP)
+            c.m.uv = c.uv;
+        wss_render_begin_frame(r);
+        wss_render_draw(r, &c.m, NULL, &cam, NULL);
+        wss_render_end_frame(r, &k[i]);
+        mesh_free(&c);
+    }
+    wss_render_close(r);
+    return rc ? rc : n;
 }
 
 /* The drift check's reference sequence: a lit torus of 20,480 triangles
@@ -536,6 +757,12 @@ int wss_calibrate(const WssCalibrateSettings *cs, WssDeviceProfile *out, char *e
     if (cs->log)
         fprintf(cs->log, "stage 1: clipped mesh, object rejection off (Tfixed, TMP)\n");
     rc = vertex_stage(r, &s, cs, &cam, away, sizes, nsizes, NULL, 0, &f1, NULL, &frames);
+    double empty_ms = 0, empty_se = 0;
+    if (!rc)
+        empty_frame(r, cs, &empty_ms, &empty_se, &frames);
+    if (cs->log && !rc)
+        fprintf(cs->log, "  empty frame %.4f ms (se %.2g); the clipped meshes' intercept "
+                "%.4f ms\n", empty_ms, empty_se, f1.coef[0]);
     ref_take(&ref);
     /* 2: inside, both faces culled, lighting on through the general path with
      * 0, 2 and 4 lights: + V TVL + evaluations pshaded TL (the paper's stages 2
@@ -567,6 +794,10 @@ int wss_calibrate(const WssCalibrateSettings *cs, WssDeviceProfile *out, char *e
         return rc;
     }
     to_constant(&f1, 0, &out->tfixed);
+    if (cs->tfixed_empty) {
+        out->tfixed.value = empty_ms;
+        out->tfixed.se = empty_se;
+    }
     to_constant(&f1, 1, &out->tmp);
     to_constant(&f2, 1, &out->tvl);
     out->tvl.value = f2.coef[1] - f1.coef[1];

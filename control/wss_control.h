@@ -92,8 +92,11 @@ void wss_workload_from_counters(const WssRenderCounters *k, const WssRenderSetti
 /* ------------------------------------------------------ device profiles */
 
 /* 2: the fast lighting path (tvl1), per-mode trd and trn; 3: the drift
- * check's reference ratio (reference), required */
-#define WSS_DEVICE_PROFILE_VERSION 3
+ * check's reference ratio (reference), required; 4: the same keys, Tfixed an
+ * empty frame's time and the triangle constants fitted over tall, wide,
+ * mesh-order and near-plane shapes besides the square grids (a cached
+ * version 3 is calibrated again, not reused) */
+#define WSS_DEVICE_PROFILE_VERSION 4
 
 /* A fitted constant with its fit statistics. A constant is significant when
  * |value| >= 3 standard errors. */
@@ -263,8 +266,21 @@ typedef struct WssCalibrateSettings {
                                    by the thread's CPU time, which other processes sharing
                                    the core do not inflate */
     unsigned terms;             /* WSS_TERM_* fitted beyond Equation 1; default none */
+    unsigned shapes;            /* WSS_SHAPES_* the triangle stages draw; default (and 0)
+                                   all */
+    int tfixed_empty;           /* 1 (default): Tfixed is an empty frame's time, measured;
+                                   0: the clipped meshes' intercept (the paper's stage 1) */
     FILE *log;                  /* progress lines, or NULL (default) */
 } WssCalibrateSettings;
+
+/* The triangle stages' configurations (each mode's fit of TRF, TRS, TRP is
+ * over all those chosen). */
+#define WSS_SHAPES_RECT 1u  /* square jittered grids on rectangles, 3 to 500 cells a side */
+#define WSS_SHAPES_ANISO 2u /* grids of tall or wide cells: few triangles of many rows,
+                               many triangles of a row or two */
+#define WSS_SHAPES_MESH 4u  /* jittered tori in mesh order seen whole at three sizes */
+#define WSS_SHAPES_NEAR 8u  /* a few large triangles across the near plane (clipped) */
+#define WSS_SHAPES_ALL 15u
 
 /* The terms beyond the paper's Equation 1 a calibration may fit (the others
  * stay 0 in the profile, and the model reduces to the paper's). */
@@ -277,10 +293,12 @@ void wss_calibrate_default_settings(WssCalibrateSettings *s);
 
 /*
  * Runs section 4.3's procedure on the built-in renderer: a completely clipped
- * mesh with rejection off (Tfixed, TMP); a mesh inside the view with both
- * faces culled and lighting on without lights (TVL); the same with the
- * default light (TL); then per mode rectangles of triangles of several
- * triangle counts, sizes and shapes (TRF, TRS, TRP, fitted together). Each
+ * mesh with rejection off (TMP), an empty frame (Tfixed); a mesh inside the
+ * view with both faces culled and lighting on without lights (TVL); the same
+ * with the default light (TL); then per mode the triangle configurations of
+ * s->shapes: grids of several triangle counts, sizes and cell shapes, tori in
+ * mesh order, triangles across the near plane (TRF, TRS, TRP, fitted
+ * together). Each
  * stage is one run: 3 + one per mode. Fits are weighted by 1 / time^2 (they
  * minimise relative error), with outliers beyond 4 robust sigmas rejected.
  * Last, the drift check's reference sequence is timed against the fitted
@@ -289,6 +307,13 @@ void wss_calibrate_default_settings(WssCalibrateSettings *s);
  */
 int wss_calibrate(const WssCalibrateSettings *s, WssDeviceProfile *out, char *err,
                   size_t errlen);
+
+/* The renderer's counters of each triangle-stage configuration that
+ * settings s choose, drawn once in mode m (no timing): what a fit of that
+ * mode's constants regresses on. Writes at most max entries to k and returns
+ * their count, or a negative WSS_ERR_* code. For tests and benches. */
+int wss_calibrate_triangle_counts(const WssCalibrateSettings *s, WssModelMode m,
+                                  WssRenderCounters *k, int max);
 
 /* Loads `device` when it is not NULL; else the cached profile for this host
  * and build (profile, size), calibrating and caching one when there is none

@@ -27,6 +27,12 @@ static void usage(void)
            "  --terms LIST         the terms fitted beyond Equation 1, comma-separated:\n"
            "                       light (TVL1), drawn (TRD), spans (TRN), all, none\n"
            "                       (default none)\n"
+           "  --shapes LIST        the triangle stages' configurations, comma-separated:\n"
+           "                       rect (square grids), aniso (tall and wide cells), mesh\n"
+           "                       (tori in mesh order), near (across the near plane), all\n"
+           "                       (default all)\n"
+           "  --tfixed HOW         empty (default: an empty frame measured) or intercept\n"
+           "                       (the clipped meshes' fit, the paper's stage 1)\n"
            "  --verbose            every configuration's counts and time on stderr\n"
            "  --json               the result as one JSON object on stdout\n"
            "  -h, --help           this text\n",
@@ -71,7 +77,8 @@ int main(int argc, char **argv)
             cs.terms = 0;
         } else if (!strcmp(a, "-o") || !strcmp(a, "--profile") || !strcmp(a, "--size") ||
                    !strcmp(a, "--repeat") || !strcmp(a, "--max-triangles") ||
-                   !strcmp(a, "--modes") || !strcmp(a, "--terms")) {
+                   !strcmp(a, "--modes") || !strcmp(a, "--terms") || !strcmp(a, "--shapes") ||
+                   !strcmp(a, "--tfixed")) {
             if (i + 1 >= argc)
                 wss_tool_usage_error(tool, "%s needs a value", a);
             const char *v = argv[++i];
@@ -95,6 +102,34 @@ int main(int argc, char **argv)
                         wss_tool_usage_error(tool, "--terms takes light, drawn, spans, all "
                                                    "or none");
                 }
+            } else if (!strcmp(a, "--shapes")) {
+                char buf[128];
+                snprintf(buf, sizeof buf, "%s", v);
+                cs.shapes = 0;
+                for (char *t = strtok(buf, ","); t; t = strtok(NULL, ",")) {
+                    if (!strcmp(t, "rect"))
+                        cs.shapes |= WSS_SHAPES_RECT;
+                    else if (!strcmp(t, "aniso"))
+                        cs.shapes |= WSS_SHAPES_ANISO;
+                    else if (!strcmp(t, "mesh"))
+                        cs.shapes |= WSS_SHAPES_MESH;
+                    else if (!strcmp(t, "near"))
+                        cs.shapes |= WSS_SHAPES_NEAR;
+                    else if (!strcmp(t, "all"))
+                        cs.shapes |= WSS_SHAPES_ALL;
+                    else
+                        wss_tool_usage_error(tool, "--shapes takes rect, aniso, mesh, near or "
+                                                   "all");
+                }
+                if (!cs.shapes)
+                    wss_tool_usage_error(tool, "--shapes needs at least one shape");
+            } else if (!strcmp(a, "--tfixed")) {
+                if (!strcmp(v, "empty"))
+                    cs.tfixed_empty = 1;
+                else if (!strcmp(v, "intercept"))
+                    cs.tfixed_empty = 0;
+                else
+                    wss_tool_usage_error(tool, "--tfixed must be empty or intercept");
             } else if (!strcmp(a, "--profile")) {
                 if (!strcmp(v, "desktop"))
                     cs.profile = WSS_PROFILE_DESKTOP;

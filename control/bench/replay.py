@@ -2,7 +2,7 @@
 """Replays wss-play runs through the online rendering-time model, offline.
 
   replay.py [--unscaled TERMS] [--no-scale] [--reference R] [--persist last|confirm|off]
-            [--working-set V0,K] PROFILE RUN.csv RUN.rc [...]
+            [--working-set V0,K] [--worst N] PROFILE RUN.csv RUN.rc [...]
 
 For each run (a device profile, wss-play's CSV, and its recount by
 bench_recount): every frame's workload from the recount, the online model of
@@ -23,7 +23,8 @@ factor (prior 1); --persist confirm carries a residual into the next prediction 
 when the last two frames' residuals have the same sign, by the smaller of
 them (the default, last, carries the last one); --persist off carries
 nothing. Prints mean / p95 / max |error| and the frames
-above 10% per run and pooled. It copies the C arithmetic: change both
+above 10% per run and pooled; --worst N also each run's N worst frames (frame,
+error, measured and replayed ms). It copies the C arithmetic: change both
 together.
 """
 import csv
@@ -214,6 +215,7 @@ def replay(p, frames, scale, unscaled):
         t = o.predict(z)
         est = fr['pred'] / fr['exact'] if fr['exact'] > 0 else 1.0
         err.append((t * est - fr['y']) / fr['y'])
+        fr['replayed'] = t * est
         o.update(z, fr['y'], t * est)
     return err
 
@@ -228,7 +230,7 @@ def summary(e):
 
 def main():
     args = sys.argv[1:]
-    unscaled, noscale, reference = set(), False, None
+    unscaled, noscale, reference, worst_n = set(), False, None, 0
     while args and args[0].startswith('--'):
         if args[0] == '--unscaled' and len(args) > 1:
             names = {'tfixed': 0, 'tmp': 1, 'tvl': 2, 'tl': 3, 'tvl1': 4}
@@ -248,6 +250,12 @@ def main():
             except ValueError:
                 sys.exit('replay.py: --working-set takes V0,K')
             WS, args = (v0, k), args[2:]
+        elif args[0] == '--worst' and len(args) > 1:
+            try:
+                worst_n = int(args[1])
+            except ValueError:
+                sys.exit('replay.py: --worst takes a count')
+            args = args[2:]
         elif args[0] == '--no-scale':
             noscale, args = True, args[1:]
         elif args[0] in ('-h', '--help'):
@@ -272,10 +280,15 @@ def main():
         if reference is not None:
             r = p.get('reference', 1.0) if reference == 'profile' else float(reference)
             scale /= r
-        e = replay(p, read_run(csv_path, rc_path), scale, unscaled)
+        frames = read_run(csv_path, rc_path)
+        e = replay(p, frames, scale, unscaled)
         pooled += e
         worst = max(range(len(e)), key=lambda k: abs(e[k]))
         print('%s: %s (worst: %+.1f%%)' % (csv_path, summary(e), 100 * e[worst]))
+        for k in sorted(range(len(e)), key=lambda k: -abs(e[k]))[:worst_n]:
+            fr = frames[k]
+            print('  frame %d: %+.1f%% measured %.4f replayed %.4f ms' % (
+                fr['frame'], 100 * e[k], fr['y'], fr['replayed']))
     print('pooled: %s' % summary(pooled))
 
 

@@ -18,6 +18,10 @@ test('model', executable('test_control_model', 'test_model.c',
     dependencies : [control_dep]),
   suite : ['unit', 'control'], timeout : 60)
 
+test('calibrate-shapes', executable('test_control_calibrate_shapes',
+    'test_calibrate_shapes.c', dependencies : [control_dep]),
+  suite : ['unit', 'control'], timeout : 60)
+
 test('estimator-isolation', find_program('sh'),
   args : [files('estimator_isolation.sh'), control_estimate_lib],
   suite : ['unit', 'control'], timeout : 60)

@@ -1,4 +1,4 @@
-wss-device-profile 3
+wss-device-profile 4
 # Equation 1 constants (ms per unit); columns: value, standard error, R^2,
 # relative residual rms and max, configurations fitted and kept
 profile desktop

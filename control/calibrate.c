@@ -265,12 +265,18 @@ void wss_calibrate_default_settings(WssCalibrateSettings *s)
     s->repeats = 7;
     s->max_triangles = 1000000;
     s->modes = (1u << WSS_MODE_COUNT) - 1;
-    /* Equation 1's own terms by default: over the shipped scenes, played
-     * with online refinement (RESULTS.md, "Which terms"), the profile fitted
-     * with the drawn-triangle, span and fast-light terms predicted worse (the
-     * rectangles they are fitted on do not carry over to real meshes), so by
-     * the rule of modelling no more than a scene needs they are opt-in. */
-    s->terms = 0;
+    /* Equation 1's terms and the drawn triangles' (Fd TRD) by default. The
+     * per-set-up-triangle cost TRF does not describe this renderer: a set-up
+     * triangle that covers no pixel centre (most of a fine mesh's seen from
+     * afar) stops after its box test, one that covers one sets up its edges
+     * and attribute planes. Fitted over the tall, wide, mesh-order and
+     * near-plane shapes, TRF comes out at 0-3 ns and not significant while a
+     * drawn triangle costs ~50 ns, and frames of few tall triangles were
+     * over-priced; replayed on the same recorded frames, the drawn term
+     * lowered the pooled error (RESULTS.md, "The triangle stages calibrated
+     * on shapes that scenes draw"). The span and fast-light terms stay
+     * opt-in: they did not carry over to real meshes ("Which terms"). */
+    s->terms = WSS_TERM_DRAWN;
     s->shapes = WSS_SHAPES_ALL;
     s->tfixed_empty = 1;
 }
@@ -402,6 +408,7 @@ static const int near_tori[][2] = { { 12, 6 }, { 40, 20 } };
 
 /* The configuration list: kind and index into its table. */
 enum { CFG_RECT, CFG_ANISO, CFG_TORUS, CFG_NEAR_PLANE, CFG_NEAR_TORUS };
+static const char *const kind_names[] = { "rect", "aniso", "mesh", "near", "near" };
 typedef struct TriConfig {
     int kind, a, b;
 } TriConfig;
@@ -531,21 +538,23 @@ static int mode_stage(WssRender *r, const WssRenderSettings *s, const WssCalibra
         for (int j = 0; j < k; j++)
             X[k * n + j] = all[col[j]];
         if (cs->log)
-            fprintf(cs->log, "  F %8lld  Fc %6lld  setup %8lld  raster %8lld  drawn %8lld  "
-                    "S %7lld  Sd %7lld  P %7lld  %8.3f ms, triangles' part %8.4f ms\n",
-                    (long long)kc.F, (long long)kc.Fc, (long long)kc.setup,
-                    (long long)kc.raster, (long long)kc.drawn, (long long)kc.S,
-                    (long long)kc.spans_drawn, (long long)kc.P, t, y[n]);
+            fprintf(cs->log, "  %-5s F %8lld  Fc %6lld  setup %8lld  raster %8lld  "
+                    "drawn %8lld  S %7lld  Sd %7lld  P %7lld  %8.3f ms, triangles' part "
+                    "%8.4f ms\n", kind_names[cfg[i].kind], (long long)kc.F, (long long)kc.Fc,
+                    (long long)kc.setup, (long long)kc.raster, (long long)kc.drawn,
+                    (long long)kc.S, (long long)kc.spans_drawn, (long long)kc.P, t, y[n]);
         n++;
         mesh_free(&c);
     }
     /* Every triangle constant is a cost: held >= 0. Unconstrained, the
-     * desktop's TRF came out at -3.6 to -10 ns in most calibrations (not
-     * significant; the rectangles' set-up triangles and rows grow together), and a negative constant
-     * cannot be refined online into a positive one (a factor >= 0 times a
-     * negative value): mesh frames then put their set-up triangles' cost on
-     * TRS and over-price frames of few tall triangles (RESULTS.md, "The
-     * worst frames", cause (c)). */
+     * desktop's TRF came out at -3.6 to -10 ns in most calibrations on the
+     * square grids alone (not significant: their finest grids' set-up
+     * triangles mostly cover no pixel centre and cost little, the coarse
+     * ones' cover many; the drawn count TRD separates the two), and a
+     * negative constant cannot be refined online into a positive one (a
+     * factor >= 0 times a negative value): mesh frames then put their set-up
+     * triangles' cost on TRS and over-price frames of few tall triangles
+     * (RESULTS.md, "The worst frames", cause (c)). */
     int rc = wss_fit_nonneg(n, k, X, y, T, 4.0, (1u << k) - 1, fit);
     if (!rc && fit->zeroed && cs->log) {
         WssFit u;

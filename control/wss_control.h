@@ -93,9 +93,9 @@ void wss_workload_from_counters(const WssRenderCounters *k, const WssRenderSetti
 
 /* 2: the fast lighting path (tvl1), per-mode trd and trn; 3: the drift
  * check's reference ratio (reference), required; 4: the same keys, Tfixed an
- * empty frame's time and the triangle constants fitted over tall, wide,
- * mesh-order and near-plane shapes besides the square grids (a cached
- * version 3 is calibrated again, not reused) */
+ * empty frame's time and the triangle constants (TRD by default) fitted
+ * over tall, wide, mesh-order and near-plane shapes besides the square grids
+ * (a cached version 3 is calibrated again, not reused) */
 #define WSS_DEVICE_PROFILE_VERSION 4
 
 /* A fitted constant with its fit statistics. A constant is significant when
@@ -265,7 +265,8 @@ typedef struct WssCalibrateSettings {
     int wall_clock;             /* 1: frames timed by the monotonic wall clock; 0 (default):
                                    by the thread's CPU time, which other processes sharing
                                    the core do not inflate */
-    unsigned terms;             /* WSS_TERM_* fitted beyond Equation 1; default none */
+    unsigned terms;             /* WSS_TERM_* fitted beyond Equation 1; default
+                                   WSS_TERM_DRAWN */
     unsigned shapes;            /* WSS_SHAPES_* the triangle stages draw; default (and 0)
                                    all */
     int tfixed_empty;           /* 1 (default): Tfixed is an empty frame's time, measured;
@@ -297,8 +298,8 @@ void wss_calibrate_default_settings(WssCalibrateSettings *s);
  * view with both faces culled and lighting on without lights (TVL); the same
  * with the default light (TL); then per mode the triangle configurations of
  * s->shapes: grids of several triangle counts, sizes and cell shapes, tori in
- * mesh order, triangles across the near plane (TRF, TRS, TRP, fitted
- * together). Each
+ * mesh order, triangles across the near plane (TRF, TRS, TRP and the terms
+ * of s->terms, TRD by default, fitted together). Each
  * stage is one run: 3 + one per mode. Fits are weighted by 1 / time^2 (they
  * minimise relative error), with outliers beyond 4 robust sigmas rejected.
  * Last, the drift check's reference sequence is timed against the fitted

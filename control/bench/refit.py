@@ -102,9 +102,12 @@ def rms(v):
 
 
 def main():
-    if len(sys.argv) != 6 or sys.argv[1] in ('-h', '--help'):
+    if len(sys.argv) == 2 and sys.argv[1] in ('-h', '--help'):
         sys.stdout.write(__doc__)
-        sys.exit(0 if len(sys.argv) == 2 else 2)
+        return
+    if len(sys.argv) != 6:
+        sys.stderr.write(__doc__)
+        sys.exit(2)
     log, base, out, terms, shapes = sys.argv[1:]
     terms, shapes = terms.split(','), set(shapes.split(','))
     if any(t not in KEY for t in terms) or any(s not in ('rect', 'aniso', 'mesh', 'near')

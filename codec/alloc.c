@@ -209,6 +209,40 @@ void wss_free_pages(void *p, size_t mapped)
 #endif
 }
 
+WssPageBlock *wss_page_block_new(size_t bytes)
+{
+    WssPageBlock *b = malloc(sizeof *b);
+    if (!b)
+        return NULL;
+    if (!(b->p = wss_alloc_pages(bytes, &b->mapped))) {
+        free(b);
+        return NULL;
+    }
+    b->bytes = bytes;
+    atomic_init(&b->refs, 1);
+    return b;
+}
+
+void wss_page_block_retain(WssPageBlock *b)
+{
+    atomic_fetch_add_explicit(&b->refs, 1, memory_order_relaxed);
+}
+
+void wss_page_block_release(WssPageBlock *b)
+{
+    if (!b || atomic_fetch_sub_explicit(&b->refs, 1, memory_order_acq_rel) != 1)
+        return;
+    wss_free_pages(b->p, b->mapped);
+    free(b);
+}
+
+int wss_page_block_holds(const WssPageBlock *b, const void *p)
+{
+    /* Compared as integers: p may point into another allocation. */
+    const uintptr_t a = (uintptr_t)p, lo = (uintptr_t)(b ? b->p : NULL);
+    return b && p && a >= lo && a < lo + b->bytes;
+}
+
 void *wss_buffer_alloc(size_t bytes)
 {
     /* Freed by the caller with free(): never one of the pool's blocks. */

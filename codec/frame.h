@@ -32,15 +32,21 @@ void wss_apply_details(WssSemiRegular *sr, int j, const int32_t *frames, const i
 
 /* Adds level j's details as wss_frames_where and wss_apply_details do,
  * bit for bit, holding a frame only while its vertex's new position is
- * computed: 16 bytes per vertex with a nonzero detail instead of 36 per
+ * computed, and a new position only until no frame still to come reads the
+ * old one: 16 bytes per held vertex (those with a nonzero detail on base
+ * vertices and edges, and on one face's inside at a time) instead of 36 per
  * vertex of the level (what a region decode saves, SPEC 10.7); with
  * face_mask, on the vertices of the marked base faces only (a base vertex or
  * edge when one of its faces is marked). scratch, when not NULL, holds at
- * least 4 * nv[j] int32 and is used instead of a buffer of its own: one
- * scratch for every level of a synthesis reuses the pages the coarser levels
- * touched (a first touch costs more than the arithmetic, alloc.c). */
+ * least 4 * wss_sparse_details_peak int32 and is used instead of a buffer of
+ * its own: one scratch for every level of a synthesis reuses the pages the
+ * coarser levels touched (a first touch costs more than the arithmetic,
+ * alloc.c). */
 int wss_add_details_sparse(WssSemiRegular *sr, int j, const int32_t *coeff, int32_t step,
                            const uint8_t *face_mask, int32_t *scratch);
+/* The vertices wss_add_details_sparse holds at once for these arguments. */
+int64_t wss_sparse_details_peak(const WssSemiRegular *sr, int j, const int32_t *coeff,
+                                const uint8_t *face_mask);
 
 /* x 2^14 / len rounded to nearest, halves away from zero (SPEC 6a's
  * div_round of a normalisation), for |x| <= len < 2^31: what the frames

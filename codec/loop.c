@@ -364,7 +364,8 @@ static inline int ring_skipped(const int32_t *coeff, int32_t v)
 }
 
 int64_t wss_sr_for_each_ring_masked(const WssSemiRegular *sr, int j, const int32_t *coeff,
-                                    const uint8_t *face_mask, WssRingFn fn, void *ctx)
+                                    const uint8_t *face_mask, WssRingFn fn, WssFaceDoneFn done,
+                                    void *ctx)
 {
     int32_t ring[WSS_MAX_VALENCE + 1];
     const struct WssSrTopology *tp = sr->topo;
@@ -402,6 +403,8 @@ int64_t wss_sr_for_each_ring_masked(const WssSemiRegular *sr, int j, const int32
             fn(ctx, id, ring, m, m == 4);
         }
     }
+    if (done)
+        done(ctx, -1, count);
     for (int32_t t = 0; t < sr->nbf; t++) {
         if (face_mask && !face_mask[t])
             continue;
@@ -421,6 +424,8 @@ int64_t wss_sr_for_each_ring_masked(const WssSemiRegular *sr, int j, const int32
                 ring[5] = wss_sr_id(sr, j, t, u + 1, v - 1);
                 fn(ctx, id, ring, 6, 0);
             }
+        if (done)
+            done(ctx, t, count);
     }
     return count;
 }

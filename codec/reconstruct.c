@@ -14,8 +14,10 @@ void wss_coded_free(WssCoded *c)
         return;
     free(c->base_q);
     free(c->base_tri);
+    const WssPageBlock *block = c->cache ? c->cache->block : NULL;
     for (int j = 0; j <= WSS_MAX_LEVELS; j++)
-        wss_free_large(c->coeff[j]);
+        if (!wss_page_block_holds(block, c->coeff[j]))
+            wss_free_large(c->coeff[j]);
     free(c->face_region);
     free(c->region_decoded);
     free(c->region_levels);
@@ -24,21 +26,29 @@ void wss_coded_free(WssCoded *c)
     free(c->face_detail_levels);
     if (c->cache) {
         wss_sr_free(c->cache->sr);
+        wss_page_block_release(c->cache->block);
         free(c->cache);
     }
     memset(c, 0, sizeof *c);
 }
 
-int64_t wss_restricted_details_bound(const WssCoded *c, int level)
+int64_t wss_restricted_details_bound(const WssSemiRegular *sr, const WssCoded *c, int level)
 {
     const uint8_t *fl = c->face_detail_levels ? c->face_detail_levels : c->face_levels;
     int64_t most = 0;
     for (int j = 1; j <= level && fl; j++) {
-        int64_t n = 0;
+        /* What wss_add_details_sparse holds: the base vertices and edge
+         * points of the faces given details, and one face's inner points. */
+        int64_t faces = 0, edges = 0;
         for (int32_t t = 0; t < c->nbf; t++)
-            n += fl[t] >= j;
-        n *= wss_grid_points((int64_t)1 << j);
-        most = n > most ? n : most;
+            faces += fl[t] >= j;
+        for (int32_t e = 0; e < sr->nbe; e++) {
+            const int32_t f = sr->edge_face[2 * e], g = sr->edge_face[2 * e + 1];
+            edges += (f >= 0 && fl[f] >= j) || (g >= 0 && fl[g] >= j);
+        }
+        const int64_t n = (int64_t)1 << j, corners = 3 * faces < sr->nbv ? 3 * faces : sr->nbv;
+        const int64_t held = faces ? corners + edges * (n - 1) + (n - 1) * (n - 2) / 2 : 0;
+        most = held > most ? held : most;
     }
     return most;
 }
@@ -81,11 +91,10 @@ int wss_reconstruct(const WssCoded *c, int level, int details, WssSemiRegular **
      * every level's details. */
     int32_t *scratch = NULL, *own_scratch = NULL;
     if (restricted && details && level > 0) {
-        int64_t most = wss_restricted_details_bound(c, level);
-        most = most < sr->nv[level] ? most : sr->nv[level];
+        const int64_t most = wss_restricted_details_bound(sr, c, level);
         if (sr->topo->scratch && sr->topo->scratch_bytes >= 4 * (size_t)most * sizeof(int32_t))
             scratch = (int32_t *)(void *)sr->topo->scratch;
-        else if (!(scratch = own_scratch = malloc(4 * (size_t)sr->nv[level] * sizeof(int32_t)))) {
+        else if (!(scratch = own_scratch = malloc(4 * (size_t)(most ? most : 1) * sizeof(int32_t)))) {
             free(mask);
             rc = WSS_ERR_NOMEM;
             goto fail;

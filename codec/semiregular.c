@@ -247,18 +247,24 @@ static int ctz64(int64_t x)
     return z;
 }
 
+static size_t grid_bytes(const WssSemiRegular *sr)
+{
+    return (size_t)sr->nbf * (size_t)wss_grid_points((int64_t)1 << sr->levels) * sizeof(int32_t);
+}
+
 /* The finest lattice map, filled directly: a point inside a triangle born at
  * level b with rank r there has id nv[b-1] + nbe 2^(b-1) + t fresh(b) + r, so
  * one template per grid position serves every triangle; points on base edges
- * are numbered along their edge from its lower endpoint. */
-static int build_grid(WssSemiRegular *sr)
+ * are numbered along their edge from its lower endpoint. Into storage
+ * (grid_bytes(sr) bytes, the caller's), or NULL: allocated. */
+static int build_grid(WssSemiRegular *sr, int32_t *storage)
 {
     struct WssSrTopology *tp = sr->topo;
     const int J = sr->levels;
     const int64_t nJ = (int64_t)1 << J, G = wss_grid_points(nJ);
     int64_t *tbase = malloc((size_t)G * sizeof *tbase);
     int64_t *tmul = malloc((size_t)G * sizeof *tmul);
-    tp->grid = wss_alloc_large((size_t)(sr->nbf * G) * sizeof(int32_t));
+    tp->grid = storage ? storage : wss_alloc_large(grid_bytes(sr));
     if (!tbase || !tmul || !tp->grid) {
         free(tbase);
         free(tmul);
@@ -304,8 +310,8 @@ static int build_grid(WssSemiRegular *sr)
     return 0;
 }
 
-int wss_sr_create(const int32_t *tri, int32_t nbf, int32_t nbv, int levels, WssSemiRegular **out,
-                  char *err, size_t errlen)
+static int create(const int32_t *tri, int32_t nbf, int32_t nbv, int levels, int grid,
+                  WssSemiRegular **out, char *err, size_t errlen)
 {
     if (!out)
         return WSS_ERR_INVAL;
@@ -357,8 +363,8 @@ int wss_sr_create(const int32_t *tri, int32_t nbf, int32_t nbv, int levels, WssS
     }
     if (!rc)
         rc = build_rank_tables(sr);
-    if (!rc)
-        rc = build_grid(sr);
+    if (!rc && grid)
+        rc = build_grid(sr, NULL);
     if (rc) {
         if (rc == WSS_ERR_NOMEM && err && errlen)
             snprintf(err, errlen, "out of memory building the semi-regular mesh");
@@ -369,21 +375,34 @@ int wss_sr_create(const int32_t *tri, int32_t nbf, int32_t nbv, int levels, WssS
     return 0;
 }
 
+int wss_sr_create(const int32_t *tri, int32_t nbf, int32_t nbv, int levels, WssSemiRegular **out,
+                  char *err, size_t errlen)
+{
+    return create(tri, nbf, nbv, levels, 1, out, err, errlen);
+}
+
+int wss_sr_create_topology(const int32_t *tri, int32_t nbf, int32_t nbv, int levels,
+                           WssSemiRegular **out, char *err, size_t errlen)
+{
+    return create(tri, nbf, nbv, levels, 0, out, err, errlen);
+}
+
 void wss_sr_free(WssSemiRegular *sr)
 {
     if (!sr)
         return;
     struct WssSrTopology *tp = sr->topo;
     if (tp) {
-        wss_free_large(tp->grid);
+        if (!wss_page_block_holds(tp->block, tp->grid))
+            wss_free_large(tp->grid);
         free(tp->fan_off);
         free(tp->fan_face);
         free(tp->fan_corner);
         free(tp->boundary_vertex);
         for (int j = 0; j <= WSS_MAX_LEVELS; j++)
             free(tp->rank_uv[j]);
-        if (tp->pos_mapped)
-            wss_free_pages(tp->pos_arena, tp->pos_mapped);
+        if (tp->block)
+            wss_page_block_release(tp->block);
         else
             wss_free_large(tp->pos_arena);
         free(tp);
@@ -417,20 +436,29 @@ int wss_sr_alloc_positions_zeroed(WssSemiRegular *sr)
     return 0;
 }
 
-int wss_sr_alloc_positions_block(WssSemiRegular *sr, size_t scratch_bytes)
+int wss_sr_alloc_positions_block(WssSemiRegular *sr, size_t scratch_bytes, size_t tail_bytes)
 {
     struct WssSrTopology *tp = sr->topo;
     if (tp->pos_arena)
         return 0;
+    const size_t grid = tp->grid ? 0 : (grid_bytes(sr) + 63) & ~(size_t)63;
     const size_t pos = ((size_t)positions_layout(sr) * sizeof(int32_t) + 63) & ~(size_t)63;
-    size_t mapped = 0;
-    uint8_t *b = wss_alloc_pages(pos + scratch_bytes, &mapped);
+    const size_t scr = (scratch_bytes + 63) & ~(size_t)63;
+    WssPageBlock *b = wss_page_block_new(grid + pos + scr + tail_bytes);
     if (!b)
         return WSS_ERR_NOMEM;
-    tp->pos_arena = (int32_t *)(void *)b;
-    tp->pos_mapped = mapped;
-    tp->scratch = b + pos;
+    tp->block = b;
+    if (grid) {
+        /* Written whole, first: its pages, the huge ones, mapped in one call. */
+        wss_prefault(b->p, grid);
+        const int rc = build_grid(sr, (int32_t *)(void *)b->p);
+        if (rc)
+            return rc;
+    }
+    tp->pos_arena = (int32_t *)(void *)(b->p + grid);
+    tp->scratch = b->p + grid + pos;
     tp->scratch_bytes = scratch_bytes;
+    tp->tail = b->p + grid + pos + scr;
     return 0;
 }
 

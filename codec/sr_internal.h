@@ -44,11 +44,13 @@ struct WssSrTopology {
      * level j is computed), so a new level costs no fresh page faults. */
     int32_t *pos_arena;
     int64_t pos_offset[WSS_MAX_LEVELS + 1];
-    /* With wss_sr_alloc_positions_block: the bytes mapped for the arena
-     * (0: it came from the heap), and the scratch that follows it. */
-    size_t pos_mapped;
+    /* With wss_sr_alloc_positions_block: the block the arena starts
+     * (NULL: the arena came from the heap), the scratch that follows it,
+     * and after the scratch the caller's part of the block. */
+    struct WssPageBlock *block;
     uint8_t *scratch;
     size_t scratch_bytes;
+    uint8_t *tail;
 };
 
 /* Points of a level's triangular grid per base triangle, and the index of
@@ -92,11 +94,21 @@ int wss_loop_predict_where(WssSemiRegular *sr, int j, const uint8_t *face_mask);
  * restricted synthesis never writes are never touched), before
  * wss_sr_set_base. */
 int wss_sr_alloc_positions_zeroed(WssSemiRegular *sr);
+/* wss_sr_create without the lattice map (topo->grid), for a decode that
+ * gives it a place in its block (wss_sr_alloc_positions_block) before any
+ * use of it: everything else (edges, fans, counts) is there. */
+int wss_sr_create_topology(const int32_t *tri, int32_t nbf, int32_t nbv, int levels,
+                           WssSemiRegular **out, char *err, size_t errlen);
 /* The same, with scratch_bytes of scratch after the positions (topo->scratch,
- * 64-byte aligned, contents undefined) in one block of fresh pages
- * (wss_alloc_pages): a region decode's positions, the reader's contexts and
- * the synthesis's sparse details fill whole huge pages together. */
-int wss_sr_alloc_positions_block(WssSemiRegular *sr, size_t scratch_bytes);
+ * 64-byte aligned, contents undefined) and then tail_bytes more (topo->tail,
+ * 64-byte aligned, zeroed) in one block of fresh pages (a WssPageBlock,
+ * topo->block): a region decode's positions, the reader's contexts, the
+ * synthesis's sparse details and the coefficients fill huge pages together.
+ * Whoever keeps pointers into the tail past wss_sr_free takes a reference
+ * to topo->block (wss_page_block_retain). */
+int wss_sr_alloc_positions_block(WssSemiRegular *sr, size_t scratch_bytes, size_t tail_bytes);
+/* (A mesh made by wss_sr_create_topology gets its lattice map there too,
+ * built at the block's start, before the positions.) */
 
 /* Large arrays (huge pages where the system has them: first touch of 4 KiB
  * pages is a large part of the cost of a fresh level), not zeroed; freed
@@ -116,6 +128,20 @@ void wss_prefault(void *p, size_t bytes);
  * wss_free_pages needs. NULL when out of memory. */
 void *wss_alloc_pages(size_t bytes, size_t *mapped);
 void wss_free_pages(void *p, size_t mapped);
+/* A block of wss_alloc_pages shared by several owners (a region decode's
+ * positions, which go with the mesh, and its coefficients, which go with
+ * the WssCoded): created with one reference, unmapped when the last one is
+ * released (NULL: nothing). NULL when out of memory. */
+typedef struct WssPageBlock {
+    uint8_t *p;
+    size_t bytes, mapped;
+    _Atomic int refs;
+} WssPageBlock;
+WssPageBlock *wss_page_block_new(size_t bytes);
+void wss_page_block_retain(WssPageBlock *b);
+void wss_page_block_release(WssPageBlock *b);
+/* Whether p points into b's bytes (b or p NULL: no). */
+int wss_page_block_holds(const WssPageBlock *b, const void *p);
 
 /* Calls fn for every vertex of level j with its neighbours in counter-
  * clockwise order; a boundary vertex's ring runs from one boundary neighbour
@@ -133,9 +159,17 @@ void wss_sr_for_each_ring_where(const WssSemiRegular *sr, int j, const int32_t *
 int wss_sr_ring_of(const WssSemiRegular *sr, int j, int32_t id, int32_t *ring, int *boundary);
 /* The same over the vertices of the base faces with face_mask[t] != 0 (a
  * base vertex or edge when one of its faces is marked; NULL: all); fn NULL
- * only counts. Returns the vertices visited. */
+ * only counts. The base vertices and the points on base edges come first,
+ * then each marked face's inner points, face by face; done (NULL: none) is
+ * called with t = -1 after the former and with t after each face's inner
+ * points, count being the vertices visited so far. An inner point's ring
+ * lies in its own face, so a face's inner points are read by that face's
+ * visits only (what lets wss_add_details_sparse write them face by face).
+ * Returns the vertices visited. */
+typedef void (*WssFaceDoneFn)(void *ctx, int32_t t, int64_t count);
 int64_t wss_sr_for_each_ring_masked(const WssSemiRegular *sr, int j, const int32_t *coeff,
-                                    const uint8_t *face_mask, WssRingFn fn, void *ctx);
+                                    const uint8_t *face_mask, WssRingFn fn, WssFaceDoneFn done,
+                                    void *ctx);
 
 /* Vertex id of (t, u, v) at level j, read from the finest grid. */
 static inline int32_t wss_sr_id(const WssSemiRegular *sr, int j, int64_t t, int64_t u, int64_t v)
@@ -150,15 +184,19 @@ static inline int32_t wss_sr_id(const WssSemiRegular *sr, int j, int64_t t, int6
  * to lay out the packets, so that wss_reconstruct need not build it again.
  * Reached through a pointer, so that wss_reconstruct can take it from a
  * const WssCoded. */
-/* An upper bound on the vertices of any level 1..level that a restricted
- * synthesis (WssCoded.face_levels) gives a detail to: the points of the faces
- * it gives details at that level (a vertex is visited from each face it lies
- * on, wss_sr_for_each_ring_masked, but counted once). The sparse details
- * take 16 bytes each (wss_add_details_sparse). */
-int64_t wss_restricted_details_bound(const WssCoded *c, int level);
+/* An upper bound on the vertices of any level 1..level whose new positions
+ * a restricted synthesis (WssCoded.face_levels) holds at once (what
+ * wss_add_details_sparse holds, wss_sparse_details_peak): the base vertices
+ * and edge points of the faces it gives details at that level, and one
+ * base face's inner points. The sparse details take 16 bytes each. */
+int64_t wss_restricted_details_bound(const WssSemiRegular *sr, const WssCoded *c, int level);
 
 struct WssCodedCache {
     WssSemiRegular *sr; /* no positions set; NULL once taken */
+    /* A reference to the block holding coefficients of a region decode
+     * (the reader's mesh's, wss_sr_alloc_positions_block), or NULL: those
+     * coefficients are not freed one by one. */
+    WssPageBlock *block;
 };
 
 #endif /* WSS_SR_INTERNAL_H */

@@ -718,7 +718,12 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     const int fast = !opt->reference && px.ok;
     const int build_level = fast && px.truncated && opt->stop_level ? px.finest : want_level;
     stage_done(st, WSS_STAGE_BASE, &tick);
-    if ((rc = wss_sr_create(c->base_tri, c->nbf, c->nbv, build_level, &sr, why, sizeof why)) != 0) {
+    /* A region decode with a restricted synthesis (below) builds the
+     * lattice map in its block of positions. */
+    const int restricted = opt->region_mask && !opt->whole_synthesis;
+    if ((rc = (restricted ? wss_sr_create_topology : wss_sr_create)(c->base_tri, c->nbf, c->nbv,
+                                                                    build_level, &sr, why,
+                                                                    sizeof why)) != 0) {
         rc = fail(err, errlen, rc == WSS_ERR_NOMEM ? rc : WSS_ERR_CORRUPT, "base mesh: %s", why);
         goto done;
     }
@@ -741,7 +746,6 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
      * synthesises (SPEC 10.7), the rings of the margin around the asked
      * faces; coefficients allocated zeroed and lazily, so that the pages of
      * the precincts not decoded are never touched. */
-    const int restricted = opt->region_mask && !opt->whole_synthesis;
     face_mark = malloc((size_t)c->nbf);
     if (!face_mark) {
         rc = WSS_ERR_NOMEM;
@@ -768,21 +772,35 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
             c->face_levels[f] = (uint8_t)top;
             c->face_detail_levels[f] = (uint8_t)top_details;
         }
-        /* The positions of every level, and after them one scratch: first
+        /* The lattice map, the positions of every level, one scratch (first
          * the contexts of the packets, then, once they are decoded, the
-         * synthesis's sparse details (wss_reconstruct), in one block of huge
-         * pages. On a paravirtualised machine a first touch of a 4 KiB page
-         * costs ~13 us of CPU time, about as much as decoding a hundred
-         * coefficients, and a huge page ~0.3 us per 4 KiB; the positions
-         * are written whole (the layout's arrays live there too, below) and
-         * the scratch from its start, so the huge pages are mostly used. */
-        int64_t most = wss_restricted_details_bound(c, build_level);
-        most = most < sr->nv[build_level] ? most : sr->nv[build_level];
+         * synthesis's sparse details, wss_reconstruct) and the coefficients
+         * of every level, in one block of huge pages. On a paravirtualised
+         * machine a first touch of a 4 KiB page costs ~13 us of CPU time,
+         * about as much as decoding a hundred coefficients, and a huge page
+         * ~0.3 us per 4 KiB; the map and the positions are written whole
+         * (the layout's arrays live there too, below), the scratch from its
+         * start and the coefficients where the decoded precincts lie, so the
+         * huge pages are mostly used. The finest level's coefficients, the
+         * most sparsely written, come last: a part of them past the block's
+         * whole 2 MiB chunks lies in 4 KiB pages (wss_alloc_pages), mapped
+         * only where written. */
+        const int64_t most = wss_restricted_details_bound(sr, c, build_level);
         size_t scratch = 4 * (size_t)most * sizeof(int32_t);
         scratch = scratch > nm * sizeof *models ? scratch : nm * sizeof *models;
-        if ((rc = wss_sr_alloc_positions_block(sr, scratch)) != 0)
+        size_t coeff_bytes = 0;
+        for (int j = 1; j <= build_level; j++)
+            coeff_bytes += (3 * (size_t)nv[j] * sizeof(int32_t) + 63) & ~(size_t)63;
+        if ((rc = wss_sr_alloc_positions_block(sr, scratch, coeff_bytes)) != 0)
             goto done;
         models = (Models *)(void *)sr->topo->scratch;
+        /* The coefficients outlive the mesh when the caller frees it first. */
+        if (!(c->cache = calloc(1, sizeof *c->cache))) {
+            rc = WSS_ERR_NOMEM;
+            goto done;
+        }
+        c->cache->block = sr->topo->block;
+        wss_page_block_retain(c->cache->block);
     } else {
         models = malloc((nm ? nm : 1) * sizeof *models);
         models_owned = 1;
@@ -833,21 +851,24 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     /* The sections count levels the header announces, whatever level is asked. */
     Layout full = lo;
     full.levels = in.levels;
+    size_t at = 0;
     for (int j = 1; j <= build_level; j++) {
         const size_t bytes = 3 * (size_t)nv[j] * sizeof(int32_t);
-        if (restricted)
-            c->coeff[j] = calloc(1, bytes);
-        else if ((c->coeff[j] = wss_alloc_large(bytes)) != NULL)
+        if (restricted) {
+            c->coeff[j] = (int32_t *)(void *)(sr->topo->tail + at); /* zeroed pages */
+            at += (bytes + 63) & ~(size_t)63;
+        } else if ((c->coeff[j] = wss_alloc_large(bytes)) != NULL) {
             memset(c->coeff[j], 0, bytes);
+        }
         if (!c->coeff[j]) {
             rc = WSS_ERR_NOMEM;
             goto done;
         }
     }
     /* A region decode writes the coefficients of its precincts' vertices
-     * only, on pages spread over the arrays (calloc: the others stay
-     * untouched): mapped in runs, in one call each, rather than by a fault
-     * per page during the packets. */
+     * only, on pages spread over the arrays (those in 4 KiB pages past the
+     * block's huge pages stay untouched elsewhere): mapped in runs, in one
+     * call each, rather than by a fault per page during the packets. */
     for (int j = 1; j <= build_level && restricted; j++) {
         const size_t bytes = 3 * (size_t)nv[j] * sizeof(int32_t);
         uint8_t *cb = (uint8_t *)c->coeff[j];
@@ -922,7 +943,8 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
                 : opt->stop_level ? max_significant
                                   : max_decoded;
     for (int j = c->levels + 1; j <= want_level; j++) {
-        wss_free_large(c->coeff[j]);
+        if (!wss_page_block_holds(c->cache ? c->cache->block : NULL, c->coeff[j]))
+            wss_free_large(c->coeff[j]);
         c->coeff[j] = NULL;
     }
     /* Planes not received: a significant coefficient goes to the middle of
@@ -1013,7 +1035,7 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
     /* The synthesis takes this mesh over (wss_reconstruct) when it runs to
      * the level it was built for. */
     if (sr->levels == c->levels) {
-        if (!(c->cache = calloc(1, sizeof *c->cache))) {
+        if (!c->cache && !(c->cache = calloc(1, sizeof *c->cache))) {
             rc = WSS_ERR_NOMEM;
             goto done;
         }

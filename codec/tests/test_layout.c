@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "frame.h"
 #include "sr_internal.h"
 #include "v1_packets.h"
 #include "wss_codec.h"
@@ -117,9 +118,9 @@ static void test_base(WssShape shape, int faces, int levels, int32_t rsize)
 }
 
 /* The scratch of a restricted synthesis (wss_restricted_details_bound): at
- * every level, the vertices the sparse details visit on the faces given
- * details there (every coefficient nonzero, the most there can be) fit in it,
- * whatever face levels a region decode sets. */
+ * every level, the vertices the sparse details hold at once on the faces
+ * given details there (every coefficient nonzero, the most there can be)
+ * fit in it, whatever face levels a region decode sets. */
 static void test_details_bound(WssShape shape, int faces, int levels)
 {
     WssMesh m = {0};
@@ -145,13 +146,13 @@ static void test_details_bound(WssShape shape, int faces, int levels)
         }
         c.face_levels = fl;
         c.face_detail_levels = set == 1 ? NULL : fd;
-        const int64_t bound = wss_restricted_details_bound(&c, levels);
+        const int64_t bound = wss_restricted_details_bound(sr, &c, levels);
         int64_t most = 0;
         for (int j = 1; j <= levels; j++) {
             const uint8_t *d = c.face_detail_levels ? c.face_detail_levels : fl;
             for (int32_t t = 0; t < c.nbf; t++)
                 mask[t] = d[t] >= j;
-            const int64_t n = wss_sr_for_each_ring_masked(sr, j, ones, mask, NULL, NULL);
+            const int64_t n = wss_sparse_details_peak(sr, j, ones, mask);
             most = n > most ? n : most;
         }
         CHECK(most <= bound, "%d faces, set %d: %lld details, bound %lld", m.nf, set,
@@ -159,18 +160,50 @@ static void test_details_bound(WssShape shape, int faces, int levels)
         printf("%d faces, %d levels, set %d: at most %lld sparse details, bound %lld\n", m.nf,
                levels, set, (long long)most, (long long)bound);
     }
-    /* The block of positions and scratch: zeroed, every byte writable. */
-    const size_t scratch = 4 * (size_t)wss_restricted_details_bound(&c, levels) * sizeof(int32_t);
-    CHECK(wss_sr_alloc_positions_block(sr, scratch) == 0, "positions block");
+    /* The block of positions, scratch and tail: the positions and the tail
+     * zeroed, every byte writable; the tail shared with a second owner. */
+    const size_t scratch = 4 * (size_t)wss_restricted_details_bound(sr, &c, levels) * sizeof(int32_t);
+    const size_t tail = 3 * (size_t)sr->nv[levels] * sizeof(int32_t) + 5;
+    CHECK(wss_sr_alloc_positions_block(sr, scratch, tail) == 0, "positions block");
     const struct WssSrTopology *tp = sr->topo;
     int zero = 1;
     const uint8_t *pb = (const uint8_t *)tp->pos_arena;
     for (size_t i = 0; i < (size_t)(tp->scratch - pb); i++)
         zero &= pb[i] == 0;
+    for (size_t i = 0; i < tail; i++)
+        zero &= tp->tail[i] == 0;
     CHECK(zero, "the positions block is not zeroed");
-    CHECK(tp->scratch_bytes == scratch && ((uintptr_t)tp->scratch & 63) == 0,
+    CHECK(tp->scratch_bytes == scratch && ((uintptr_t)tp->scratch & 63) == 0 &&
+              ((uintptr_t)tp->tail & 63) == 0 && tp->tail >= tp->scratch + scratch,
           "scratch of %zu bytes, asked %zu", tp->scratch_bytes, scratch);
     memset(tp->scratch, 0xA5, tp->scratch_bytes);
+    WssPageBlock *b = tp->block;
+    uint8_t *tl = tp->tail;
+    CHECK(wss_page_block_holds(b, tl + tail - 1) && !wss_page_block_holds(b, (const void *)((uintptr_t)tl + tail + 4096)) &&
+              !wss_page_block_holds(b, NULL),
+          "the block's extent");
+    wss_page_block_retain(b);
+    wss_sr_free(sr);
+    sr = NULL;
+    memset(tl, 0x5A, tail); /* still mapped: the second reference holds it */
+    wss_page_block_release(b);
+    /* A mesh made without its lattice map gets it in the block, the same. */
+    WssSemiRegular *whole = NULL, *part = NULL;
+    CHECK(wss_sr_create(m.tri, m.nf, m.nv, levels, &whole, err, sizeof err) == 0 &&
+              wss_sr_create_topology(m.tri, m.nf, m.nv, levels, &part, err, sizeof err) == 0 &&
+              !part->topo->grid && wss_sr_alloc_positions_block(part, 64, 64) == 0,
+          "mesh without its map");
+    if (whole && part && part->topo->grid) {
+        const size_t gb = (size_t)(whole->nbf * whole->topo->grid_size) * sizeof(int32_t);
+        CHECK(wss_page_block_holds(part->topo->block, part->topo->grid) &&
+                  part->topo->grid_size == whole->topo->grid_size &&
+                  part->topo->finest == whole->topo->finest &&
+                  !memcmp(part->topo->grid, whole->topo->grid, gb) &&
+                  (uint8_t *)part->topo->pos_arena >= (uint8_t *)part->topo->grid + gb,
+              "the map built in the block differs from wss_sr_create's");
+    }
+    wss_sr_free(whole);
+    wss_sr_free(part);
     free(fl), free(fd), free(mask), free(ones);
     wss_sr_free(sr);
     wss_mesh_free(&m);

@@ -371,8 +371,30 @@ static void test_regions(const WssCoded *c, int regions, int border)
                    "%d of %d faces exact, %d packets decoded, %d skipped\n",
                    nr, border, pass, margin, whole, nd, nr, ne, d.nbf, st.packets_decoded,
                    st.packets_skipped);
-            wss_sr_free(sp);
-            wss_coded_free(&d);
+            /* A restricted synthesis's coefficients and positions share one
+             * block of pages: each stays mapped and unchanged when the
+             * other's owner is freed first. */
+            const int levels = d.levels;
+            int32_t nvj[WSS_MAX_LEVELS + 1];
+            for (int j = 0; j <= levels; j++)
+                nvj[j] = sp->nv[j];
+            uint64_t before = 0, after = 0;
+            for (int j = 1; j <= levels; j++)
+                for (int64_t i = 0; i < 3 * (int64_t)nvj[j]; i++)
+                    before = before * 31 + (uint32_t)(pass % 2 ? d.coeff[j][i] : sp->pos[j][i]);
+            if (pass % 2)
+                wss_sr_free(sp);
+            else
+                wss_coded_free(&d);
+            for (int j = 1; j <= levels; j++)
+                for (int64_t i = 0; i < 3 * (int64_t)nvj[j]; i++)
+                    after = after * 31 + (uint32_t)(pass % 2 ? d.coeff[j][i] : sp->pos[j][i]);
+            CHECK(before == after, "pass %d margin %d whole %d: values changed when the %s was freed",
+                  pass, margin, whole, pass % 2 ? "mesh" : "coded mesh");
+            if (pass % 2)
+                wss_coded_free(&d);
+            else
+                wss_sr_free(sp);
         }
     }
     /* Prefixes: the region decode of the first half of the regions against

@@ -90,25 +90,25 @@ static inline int64_t wss_fresh_per_face(int b)
  * faces is marked. The others keep what the positions held (a region
  * decode's synthesis, SPEC 10.7). */
 int wss_loop_predict_where(WssSemiRegular *sr, int j, const uint8_t *face_mask);
-/* Allocates the positions of every level zeroed and lazily (pages a
- * restricted synthesis never writes are never touched), before
- * wss_sr_set_base. */
-int wss_sr_alloc_positions_zeroed(WssSemiRegular *sr);
 /* wss_sr_create without the lattice map (topo->grid), for a decode that
  * gives it a place in its block (wss_sr_alloc_positions_block) before any
  * use of it: everything else (edges, fans, counts) is there. */
 int wss_sr_create_topology(const int32_t *tri, int32_t nbf, int32_t nbv, int levels,
                            WssSemiRegular **out, char *err, size_t errlen);
+/* Allocates the positions of every level zeroed and lazily (pages a
+ * restricted synthesis never writes are never touched), before
+ * wss_sr_set_base. */
+int wss_sr_alloc_positions_zeroed(WssSemiRegular *sr);
 /* The same, with scratch_bytes of scratch after the positions (topo->scratch,
  * 64-byte aligned, contents undefined) and then tail_bytes more (topo->tail,
  * 64-byte aligned, zeroed) in one block of fresh pages (a WssPageBlock,
- * topo->block): a region decode's positions, the reader's contexts, the
- * synthesis's sparse details and the coefficients fill huge pages together.
- * Whoever keeps pointers into the tail past wss_sr_free takes a reference
- * to topo->block (wss_page_block_retain). */
+ * topo->block); a mesh made by wss_sr_create_topology gets its lattice map
+ * there too, built at the block's start: a region decode's map, positions,
+ * the reader's contexts, the synthesis's sparse details and the
+ * coefficients fill huge pages together. Whoever keeps pointers into the
+ * tail past wss_sr_free takes a reference to topo->block
+ * (wss_page_block_retain). */
 int wss_sr_alloc_positions_block(WssSemiRegular *sr, size_t scratch_bytes, size_t tail_bytes);
-/* (A mesh made by wss_sr_create_topology gets its lattice map there too,
- * built at the block's start, before the positions.) */
 
 /* Large arrays (huge pages where the system has them: first touch of 4 KiB
  * pages is a large part of the cost of a fresh level), not zeroed; freed

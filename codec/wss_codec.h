@@ -279,7 +279,8 @@ typedef struct WssCoded {
     /* coeff[j] (j = 1..levels): 3 integers per vertex of level j (nv[j] of the
      * semi-regular mesh over the base): the detail's components along the
      * local normal, first and second tangent, in units of quant_step.
-     * coeff[0] is unused (NULL). */
+     * coeff[0] is unused (NULL). Freed by wss_coded_free only: a region
+     * decode's may lie in one block of pages with the mesh's positions. */
     int32_t *coeff[WSS_MAX_LEVELS + 1];
     /* Filled by the version-1 reader (NULL / 0 otherwise): the region of
      * each base face and, per region, whether its packets were decoded. */
@@ -304,7 +305,9 @@ typedef struct WssCoded {
                                  those of face_levels) */
     /* Private: the semi-regular mesh the version-1 reader built (topology
      * only), which wss_reconstruct takes over instead of building it again
-     * when asked for the same level; freed by wss_coded_free. */
+     * when asked for the same level, and the block of pages a region
+     * decode's coefficients lie in (shared with that mesh, so either can be
+     * freed first); freed by wss_coded_free. */
     struct WssCodedCache *cache;
 } WssCoded;
 

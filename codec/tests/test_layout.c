@@ -77,17 +77,27 @@ static void compare(const WssSemiRegular *sr, int levels, int32_t rsize, int par
     wss_v1_layout_free(&lo);
 }
 
+/* The procedural base of `faces` faces in m and its semi-regular mesh of
+ * `levels` levels in *sr; 0, or nonzero with the failure counted and
+ * nothing left to free. */
+static int make_base(WssShape shape, int faces, int levels, WssMesh *m, WssSemiRegular **sr)
+{
+    char err[256];
+    if (wss_shape_make(shape, faces, m) ||
+        wss_sr_create(m->tri, m->nf, m->nv, levels, sr, err, sizeof err)) {
+        CHECK(0, "base of %d faces", faces);
+        wss_mesh_free(m);
+        return 1;
+    }
+    return 0;
+}
+
 static void test_base(WssShape shape, int faces, int levels, int32_t rsize)
 {
     WssMesh m = {0};
     WssSemiRegular *sr = NULL;
-    char err[256];
-    if (wss_shape_make(shape, faces, &m) ||
-        wss_sr_create(m.tri, m.nf, m.nv, levels, &sr, err, sizeof err)) {
-        CHECK(0, "base of %d faces", faces);
-        wss_mesh_free(&m);
+    if (make_base(shape, faces, levels, &m, &sr))
         return;
-    }
     for (int parts = 1; parts <= 2; parts++) {
         Layout full = {0};
         CHECK(wss_v1_layout_build(sr, levels, levels, rsize, parts, &full) == 0, "full layout");
@@ -124,13 +134,8 @@ static void test_details_bound(WssShape shape, int faces, int levels)
 {
     WssMesh m = {0};
     WssSemiRegular *sr = NULL;
-    char err[256];
-    if (wss_shape_make(shape, faces, &m) ||
-        wss_sr_create(m.tri, m.nf, m.nv, levels, &sr, err, sizeof err)) {
-        CHECK(0, "base of %d faces", faces);
-        wss_mesh_free(&m);
+    if (make_base(shape, faces, levels, &m, &sr))
         return;
-    }
     WssCoded c;
     memset(&c, 0, sizeof c);
     c.nbf = sr->nbf;

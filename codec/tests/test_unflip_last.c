@@ -42,6 +42,31 @@ static int place(const WssSurface *s, const double *p, double *out, int32_t *fac
     return 1;
 }
 
+/* The farthest of the nv points pts from the original. */
+static double farthest_off(const WssSurface *s, const double *pts, int32_t nv)
+{
+    double far = 0.0;
+    for (int32_t v = 0; v < nv; v++) {
+        WssSurfaceHit h;
+        if (wss_surface_closest(s, pts + 3 * (int64_t)v, INFINITY, NULL, &h) == 1)
+            far = fmax(far, h.dist);
+    }
+    return far;
+}
+
+/* Deterministic: the last repair run again on again and face2 (copies of
+ * the first run's input) gives the first run's target and face. */
+static void check_rerun(const WssSurface *s, const WssSemiRegular *sr, int levels, double *again, int32_t *face2,
+                        uint8_t *moved, const double *target, const int32_t *face, const char *what)
+{
+    const int32_t nv = sr->nv[levels];
+    memset(moved, 0, (size_t)nv);
+    int64_t left = -1;
+    wss_remesh_unflip_last(s, sr, levels, again, NULL, NULL, again, face2, moved, &left);
+    CHECK(!memcmp(again, target, 3 * (size_t)nv * sizeof *again) && !memcmp(face2, face, (size_t)nv * sizeof *face2),
+          "%s: a second run gives the same targets", what);
+}
+
 /* A cube (12 faces) remeshed at level 3 over itself, every target on the
  * original. The chart around a corner of the cube spans three right angles
  * and maps points of its faces there and back. The first two rings of that
@@ -163,27 +188,18 @@ static void corner_case(void)
           (long long)left);
     /* Near the corner only: a ring step is 2 / 2^levels. */
     const double step = 2.0 / (1 << CORNER_LEVELS);
-    double farthest = 0.0, off = 0.0;
+    double farthest = 0.0;
     for (int32_t v = 0; v < nv; v++) {
-        const double *p = start + 3 * (int64_t)v, *q = target + 3 * (int64_t)v;
-        if (moved[v]) {
-            const double *o = cube.pos + 3 * (int64_t)c;
+        const double *p = start + 3 * (int64_t)v, *o = cube.pos + 3 * (int64_t)c;
+        if (moved[v])
             farthest = fmax(farthest, sqrt((p[0] - o[0]) * (p[0] - o[0]) + (p[1] - o[1]) * (p[1] - o[1]) +
                                            (p[2] - o[2]) * (p[2] - o[2])));
-        }
-        WssSurfaceHit h;
-        if (wss_surface_closest(s, q, INFINITY, NULL, &h) == 1)
-            off = fmax(off, h.dist);
     }
     CHECK(farthest <= (CORNER_RINGS + 4) * step * sqrt(2.0) + 1e-12, "the moved vertices stay near the corner (%g)",
           farthest);
+    const double off = farthest_off(s, target, nv);
     CHECK(off < 1e-9, "every target on the cube (farthest %g)", off);
-    /* Deterministic. */
-    memset(moved, 0, (size_t)nv);
-    int64_t left2 = -1;
-    wss_remesh_unflip_last(s, sr, CORNER_LEVELS, again, NULL, NULL, again, face2, moved, &left2);
-    CHECK(!memcmp(again, target, 3 * (size_t)nv * sizeof *again) && !memcmp(face2, face, (size_t)nv * sizeof *face2),
-          "a second run at the corner gives the same targets");
+    check_rerun(s, sr, CORNER_LEVELS, again, face2, moved, target, face, "cube corner");
     free(target), free(again), free(start), free(face), free(face2), free(tri), free(moved);
     wss_sr_free(sr);
     wss_surface_free(s);
@@ -295,20 +311,9 @@ int main(void)
                    (tri[3 * t] == u || tri[3 * t + 1] == u || tri[3 * t + 2] == u);
         CHECK(!moved[u] || near, "vertex %d moved, away from the fold", u);
     }
-    double far = 0.0;
-    for (int32_t u = 0; u < nv; u++) {
-        WssSurfaceHit h;
-        if (wss_surface_closest(s, target + 3 * (int64_t)u, INFINITY, NULL, &h) == 1)
-            far = fmax(far, h.dist);
-    }
+    const double far = farthest_off(s, target, nv);
     CHECK(far < 1e-9, "every target on the original (farthest %g)", far);
-
-    /* Deterministic: the same input gives the same targets. */
-    memset(moved, 0, (size_t)nv);
-    int64_t left2 = -1;
-    wss_remesh_unflip_last(s, sr, LEVELS, again, NULL, NULL, again, face2, moved, &left2);
-    CHECK(!memcmp(again, target, 3 * (size_t)nv * sizeof *again) && !memcmp(face2, face, (size_t)nv * sizeof *face),
-          "a second run gives the same targets");
+    check_rerun(s, sr, LEVELS, again, face2, moved, target, face, "thin part");
 
     free(unit), free(target), free(again), free(face), free(face2), free(tri), free(moved);
     wss_sr_free(sr);

@@ -84,6 +84,29 @@ static void parent_in_cell(int a, int b, int *pa, int *pb)
         *pa = a == 3 && b == 3 ? 2 : a == 3 ? 2 : 4, *pb = a == 3 && b == 3 ? 2 : a == 3 ? 4 : 2;
 }
 
+/* The level-j points of base edge e, a seam, set to distance 0 in d (the
+ * points taken from face h, one of the edge's two faces). */
+static inline void mark_seam(const WssSemiRegular *sr, int j, int32_t h, int32_t e, uint8_t *d)
+{
+    const int64_t n = (int64_t)1 << j;
+    const int k = sr->face_edge[3 * h] == e ? 0 : sr->face_edge[3 * h + 1] == e ? 1 : 2;
+    for (int64_t s = 0; s <= n; s++) {
+        int64_t u, v;
+        wss_edge_frame(k, n, s, 0, &u, &v);
+        d[wss_sr_id(sr, j, h, u, v)] = 0;
+    }
+}
+
+/* One Bellman-Ford relaxation of the edge a-b, both ways; 255 is a
+ * distance not reached yet. */
+static inline void relax_edge(uint8_t *d, int32_t a, int32_t b)
+{
+    if (d[b] < 255 && d[b] + 1 < d[a])
+        d[a] = (uint8_t)(d[b] + 1);
+    if (d[a] < 255 && d[a] + 1 < d[b])
+        d[b] = (uint8_t)(d[a] + 1);
+}
+
 /* Border vertices of level j (SPEC 10.3): those within w = wss_v1_border_width
  * level-j edges of a seam vertex, one on a base edge whose two faces lie in
  * different regions (the only vertices on faces of two regions). Distances
@@ -100,14 +123,8 @@ static void border_vertices(const WssSemiRegular *sr, const int32_t *face_region
     memset(d, 255, (size_t)nvj);
     for (int32_t e = 0; e < sr->nbe; e++) {
         const int32_t f = sr->edge_face[2 * e], g = sr->edge_face[2 * e + 1];
-        if (f < 0 || g < 0 || face_region[f] == face_region[g])
-            continue;
-        const int k = sr->face_edge[3 * f] == e ? 0 : sr->face_edge[3 * f + 1] == e ? 1 : 2;
-        for (int64_t s = 0; s <= n; s++) {
-            int64_t u, v;
-            wss_edge_frame(k, n, s, 0, &u, &v);
-            d[wss_sr_id(sr, j, f, u, v)] = 0;
-        }
+        if (f >= 0 && g >= 0 && face_region[f] != face_region[g])
+            mark_seam(sr, j, f, e, d);
     }
     for (int round = 0; round < w; round++)
         for (int32_t t = 0; t < sr->nbf; t++) {
@@ -124,13 +141,8 @@ static void border_vertices(const WssSemiRegular *sr, const int32_t *face_region
                         nb[m++] = r0[(u + 1) << sh], nb[m++] = rp[u << sh];
                     if (u > 0 && v < n)
                         nb[m++] = rp[(u - 1) << sh];
-                    for (int i = 0; i < m; i++) {
-                        const int32_t b = nb[i];
-                        if (d[b] < 255 && d[b] + 1 < d[a])
-                            d[a] = (uint8_t)(d[b] + 1);
-                        if (d[a] < 255 && d[a] + 1 < d[b])
-                            d[b] = (uint8_t)(d[a] + 1);
-                    }
+                    for (int i = 0; i < m; i++)
+                        relax_edge(d, a, nb[i]);
                 }
             }
         }
@@ -440,14 +452,8 @@ static int layout_levels_some(const WssSemiRegular *sr, int levels, int stream_l
                 if (f < 0 || g < 0 || lo->face_region[f] == lo->face_region[g])
                     continue;
                 const int32_t h = FACE_W(f) >= 0 ? f : FACE_W(g) >= 0 ? g : -1;
-                if (h < 0)
-                    continue;
-                const int k = sr->face_edge[3 * h] == e ? 0 : sr->face_edge[3 * h + 1] == e ? 1 : 2;
-                for (int64_t s = 0; s <= n; s++) {
-                    int64_t u, v;
-                    wss_edge_frame(k, n, s, 0, &u, &v);
-                    d[wss_sr_id(sr, j, h, u, v)] = 0;
-                }
+                if (h >= 0)
+                    mark_seam(sr, j, h, e, d);
             }
             /* w rounds over the level-j edges between points computed, as in
              * border_vertices. */
@@ -467,13 +473,8 @@ static int layout_levels_some(const WssSemiRegular *sr, int levels, int stream_l
                             nb[m++] = next_[u << sh];
                         if (u > 0 && v < n && in_band(n, u - 1, v + 1, fw))
                             nb[m++] = next_[(u - 1) << sh];
-                        for (int i = 0; i < m; i++) {
-                            const int32_t b = nb[i];
-                            if (d[b] < 255 && d[b] + 1 < d[a])
-                                d[a] = (uint8_t)(d[b] + 1);
-                            if (d[a] < 255 && d[a] + 1 < d[b])
-                                d[b] = (uint8_t)(d[a] + 1);
-                        }
+                        for (int i = 0; i < m; i++)
+                            relax_edge(d, a, nb[i]);
                     });
                 }
             for (int32_t t = 0; t < nbf; t++) {

@@ -30,6 +30,17 @@ static int base_ring(const WssSemiRegular *sr, int j, int32_t v, int32_t *ring)
     return deg + 1;
 }
 
+/* Some face around base vertex v is marked in mask (NULL: all are). */
+static inline int fan_marked(const struct WssSrTopology *tp, const uint8_t *mask, int32_t v)
+{
+    if (!mask)
+        return 1;
+    int in = 0;
+    for (int32_t i = tp->fan_off[v]; i < tp->fan_off[v + 1]; i++)
+        in |= mask[tp->fan_face[i]];
+    return in;
+}
+
 /* Even rule at a base vertex: interior v + beta(n) (sum - n v) in Q30; a
  * boundary vertex takes the crease rule v + (a + b - 2 v) / 8. */
 static void even_base(const WssSemiRegular *sr, int j, const int32_t *p, int32_t *q,
@@ -38,13 +49,8 @@ static void even_base(const WssSemiRegular *sr, int j, const int32_t *p, int32_t
     int32_t ring[WSS_MAX_VALENCE + 1];
     const struct WssSrTopology *tp = sr->topo;
     for (int32_t v = 0; v < sr->nbv; v++) {
-        if (mask) {
-            int in = 0;
-            for (int32_t i = tp->fan_off[v]; i < tp->fan_off[v + 1]; i++)
-                in |= mask[tp->fan_face[i]];
-            if (!in)
-                continue;
-        }
+        if (!fan_marked(tp, mask, v))
+            continue;
         const int n = base_ring(sr, j, v, ring);
         const int32_t *pv = p + 3 * (int64_t)v;
         for (int c = 0; c < 3; c++) {
@@ -370,15 +376,8 @@ int64_t wss_sr_for_each_ring_masked(const WssSemiRegular *sr, int j, const int32
     const struct WssSrTopology *tp = sr->topo;
     int64_t count = 0;
     for (int32_t v = 0; v < sr->nbv; v++) {
-        if (ring_skipped(coeff, v))
+        if (ring_skipped(coeff, v) || !fan_marked(tp, face_mask, v))
             continue;
-        if (face_mask) {
-            int in = 0;
-            for (int32_t i = tp->fan_off[v]; i < tp->fan_off[v + 1]; i++)
-                in |= face_mask[tp->fan_face[i]];
-            if (!in)
-                continue;
-        }
         count++;
         if (fn)
             fn(ctx, v, ring, base_ring(sr, j, v, ring), tp->boundary_vertex[v]);
@@ -425,41 +424,11 @@ int64_t wss_sr_for_each_ring_masked(const WssSemiRegular *sr, int j, const int32
     return count;
 }
 
+/* The masked walk with no mask: the same vertices in the same order. */
 void wss_sr_for_each_ring_where(const WssSemiRegular *sr, int j, const int32_t *coeff,
                                 WssRingFn fn, void *ctx)
 {
-    int32_t ring[WSS_MAX_VALENCE + 1];
-    for (int32_t v = 0; v < sr->nbv; v++)
-        if (!ring_skipped(coeff, v))
-            fn(ctx, v, ring, base_ring(sr, j, v, ring), sr->topo->boundary_vertex[v]);
-    /* Regular vertices: on base edges, then inside base triangles. */
-    const int64_t n = (int64_t)1 << j;
-    for (int32_t e = 0; e < sr->nbe; e++) {
-        const int32_t f = primary_face(sr, e);
-        const int32_t g = sr->edge_face[2 * e] == f ? sr->edge_face[2 * e + 1] : sr->edge_face[2 * e];
-        const int k = local_edge(sr, f, e), kg = g >= 0 ? local_edge(sr, g, e) : 0;
-        for (int64_t s = 1; s < n; s++) {
-            const int32_t id = frame_id(sr, j, f, k, s, 0);
-            if (ring_skipped(coeff, id))
-                continue;
-            const int m = edge_ring(sr, j, f, k, g, kg, s, ring);
-            fn(ctx, id, ring, m, m == 4);
-        }
-    }
-    for (int32_t t = 0; t < sr->nbf; t++)
-        for (int64_t v = 1; v < n; v++)
-            for (int64_t u = 1; u < n - v; u++) {
-                const int32_t id = wss_sr_id(sr, j, t, u, v);
-                if (ring_skipped(coeff, id))
-                    continue;
-                ring[0] = wss_sr_id(sr, j, t, u + 1, v);
-                ring[1] = wss_sr_id(sr, j, t, u, v + 1);
-                ring[2] = wss_sr_id(sr, j, t, u - 1, v + 1);
-                ring[3] = wss_sr_id(sr, j, t, u - 1, v);
-                ring[4] = wss_sr_id(sr, j, t, u, v - 1);
-                ring[5] = wss_sr_id(sr, j, t, u + 1, v - 1);
-                fn(ctx, id, ring, 6, 0);
-            }
+    (void)wss_sr_for_each_ring_masked(sr, j, coeff, NULL, fn, ctx);
 }
 
 int wss_sr_ring_of(const WssSemiRegular *sr, int j, int32_t id, int32_t *ring, int *boundary)

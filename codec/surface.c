@@ -1,6 +1,7 @@
 /* Surface queries over the original mesh: Embree 3 finds candidate faces from
  * its float BVH, every distance and point is then computed in double (closest
- * point on a triangle: Ericson, Real-Time Collision Detection, 5.1.5). */
+ * point on a triangle: Ericson, Real-Time Collision Detection, 5.1.5, in
+ * closest.h). */
 #include "surface.h"
 
 #include <float.h>
@@ -42,88 +43,6 @@ static inline const double *corner(const WssMesh *m, int32_t f, int k)
     return m->pos + 3 * (int64_t)m->tri[3 * (int64_t)f + k];
 }
 
-static void lerp_point(double r[3], const double a[3], const double ab[3], const double ac[3],
-                       double v, double w)
-{
-    for (int k = 0; k < 3; k++)
-        r[k] = a[k] + v * ab[k] + w * ac[k];
-}
-
-static double segment_closest(const double p[3], const double a[3], const double b[3], double r[3])
-{
-    double ab[3], ap[3], d[3];
-    sub3(ab, b, a);
-    sub3(ap, p, a);
-    const double len2 = dot3(ab, ab);
-    double t = len2 > 0.0 ? dot3(ap, ab) / len2 : 0.0;
-    t = t < 0.0 ? 0.0 : t > 1.0 ? 1.0 : t;
-    for (int k = 0; k < 3; k++)
-        r[k] = a[k] + t * ab[k];
-    sub3(d, p, r);
-    return dot3(d, d);
-}
-
-/* Voronoi regions of the vertices, then the edges, then the interior; each
- * test reuses the dot products of the previous ones. */
-double wss_triangle_closest(const double p[3], const double a[3], const double b[3],
-                            const double c[3], double r[3])
-{
-    double ab[3], ac[3], ap[3], bp[3], cp[3], d[3];
-    sub3(ab, b, a);
-    sub3(ac, c, a);
-    sub3(ap, p, a);
-    const double d1 = dot3(ab, ap), d2 = dot3(ac, ap);
-    if (d1 <= 0.0 && d2 <= 0.0) {
-        memcpy(r, a, 3 * sizeof(double));
-        return dot3(ap, ap);
-    }
-    sub3(bp, p, b);
-    const double d3 = dot3(ab, bp), d4 = dot3(ac, bp);
-    if (d3 >= 0.0 && d4 <= d3) {
-        memcpy(r, b, 3 * sizeof(double));
-        return dot3(bp, bp);
-    }
-    const double vc = d1 * d4 - d3 * d2;
-    if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
-        lerp_point(r, a, ab, ac, d1 / (d1 - d3), 0.0);
-        goto done;
-    }
-    sub3(cp, p, c);
-    const double d5 = dot3(ab, cp), d6 = dot3(ac, cp);
-    if (d6 >= 0.0 && d5 <= d6) {
-        memcpy(r, c, 3 * sizeof(double));
-        return dot3(cp, cp);
-    }
-    const double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
-        lerp_point(r, a, ab, ac, 0.0, d2 / (d2 - d6));
-        goto done;
-    }
-    const double va = d3 * d6 - d5 * d4;
-    if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
-        const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        lerp_point(r, a, ab, ac, 1.0 - w, w);
-        goto done;
-    }
-    const double sum = va + vb + vc;
-    if (!(sum > 0.0)) {
-        /* Zero area: no interior region, only the three sides. */
-        double r1[3], r2[3];
-        double e0 = segment_closest(p, a, b, r);
-        const double e1 = segment_closest(p, b, c, r1);
-        const double e2 = segment_closest(p, c, a, r2);
-        if (e1 < e0)
-            e0 = e1, memcpy(r, r1, sizeof r1);
-        if (e2 < e0)
-            e0 = e2, memcpy(r, r2, sizeof r2);
-        return e0;
-    }
-    lerp_point(r, a, ab, ac, vb / sum, vc / sum);
-done:
-    sub3(d, p, r);
-    return dot3(d, d);
-}
-
 int64_t wss_surface_work(const WssSurface *s)
 {
     return s ? *s->work : 0;
@@ -137,7 +56,7 @@ double wss_surface_face_closest(const WssSurface *s, int32_t f, const double q[3
 
 double wss_surface_edge_closest(const WssSurface *s, int32_t f, int k, const double q[3], double p[3])
 {
-    return segment_closest(q, corner(s->m, f, k), corner(s->m, f, (k + 1) % 3), p);
+    return wss_segment_closest(q, corner(s->m, f, k), corner(s->m, f, (k + 1) % 3), p);
 }
 
 const WssMesh *wss_surface_mesh(const WssSurface *s)

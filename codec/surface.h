@@ -9,6 +9,7 @@
 
 #include <stdint.h>
 
+#include "closest.h"
 #include "wss_codec.h"
 
 typedef struct WssSurface WssSurface;
@@ -59,11 +60,7 @@ double wss_surface_diag(const WssSurface *s);
  * that callers can cap their work by it. */
 int64_t wss_surface_work(const WssSurface *s);
 
-/* Closest point r on triangle abc to p (Ericson, Real-Time Collision
- * Detection, 5.1.5; a zero-area triangle by its three sides), in double;
- * returns the squared distance. */
-double wss_triangle_closest(const double p[3], const double a[3], const double b[3],
-                            const double c[3], double r[3]);
+/* Closest point r on triangle abc to p, wss_triangle_closest, is closest.h's. */
 
 /* Closest point on face f to q (Ericson, Real-Time Collision Detection,
  * 5.1.5), in double; returns the squared distance and writes the point. */

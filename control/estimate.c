@@ -11,6 +11,7 @@
 #include <emmintrin.h>
 #endif
 
+#include "closest.h"
 #include "wss_control.h"
 
 #ifndef M_PI
@@ -931,42 +932,6 @@ static double longest_edge(const float *pos, const int32_t *t)
     return sqrt(e2);
 }
 
-/* The point of triangle a, b, c closest to p (the Voronoi-region walk of
- * Ericson, Real-Time Collision Detection, section 5.1.5). */
-static void closest_on_triangle(const double p[3], const double a[3], const double b[3],
-                                const double c[3], double out[3])
-{
-    double ab[3], ac[3], ap[3], bp[3], cp[3];
-    for (int k = 0; k < 3; k++)
-        ab[k] = b[k] - a[k], ac[k] = c[k] - a[k], ap[k] = p[k] - a[k], bp[k] = p[k] - b[k],
-        cp[k] = p[k] - c[k];
-#define DOT(u, w) ((u)[0] * (w)[0] + (u)[1] * (w)[1] + (u)[2] * (w)[2])
-    double d1 = DOT(ab, ap), d2 = DOT(ac, ap), d3 = DOT(ab, bp), d4 = DOT(ac, bp);
-    double d5 = DOT(ab, cp), d6 = DOT(ac, cp);
-#undef DOT
-    double s = 0, t = 0; /* out = a + s ab + t ac */
-    double va = d3 * d6 - d5 * d4, vb = d5 * d2 - d1 * d6, vc = d1 * d4 - d3 * d2;
-    if (d1 <= 0 && d2 <= 0) {
-        s = t = 0;
-    } else if (d3 >= 0 && d4 <= d3) {
-        s = 1, t = 0;
-    } else if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-        s = d1 / (d1 - d3), t = 0;
-    } else if (d6 >= 0 && d5 <= d6) {
-        s = 0, t = 1;
-    } else if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-        s = 0, t = d2 / (d2 - d6);
-    } else if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
-        double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        s = 1 - w, t = w;
-    } else {
-        double den = va + vb + vc;
-        s = den != 0 ? vb / den : 0, t = den != 0 ? vc / den : 0;
-    }
-    for (int k = 0; k < 3; k++)
-        out[k] = a[k] + s * ab[k] + t * ac[k];
-}
-
 /* x as a float not below it. */
 static float round_up(double x)
 {
@@ -1005,7 +970,7 @@ int wss_estimate_surface_offsets(const WssEstimateObject *o, float *offset)
             double p[3], q[3], d2 = 0, dn = 0;
             for (int k = 0; k < 3; k++)
                 p[k] = o->draw_pos[3 * (int64_t)ct[i] + k];
-            closest_on_triangle(p, c[0], c[1], c[2], q);
+            wss_triangle_closest(p, c[0], c[1], c[2], q); /* closest.h: Ericson 5.1.5 */
             for (int k = 0; k < 3; k++) {
                 d2 += (p[k] - q[k]) * (p[k] - q[k]);
                 dn += (p[k] - c[0][k]) * nrm[k];

@@ -115,6 +115,8 @@ Score wss_unflip_disk_flips(Work *w, Disk *d);
 void wss_unflip_disk_free(Disk *d);
 int wss_unflip_disk_grow(Work *w, Disk *d, const int32_t *t, int32_t fixed_below, const uint8_t *flag, int extra);
 void wss_unflip_disk_rings(const Work *w, Disk *d);
+double wss_unflip_disk_ball(const Work *w, const Disk *d, double n[3], double c[3]);
+void wss_unflip_disk_relax(Disk *d, int dim, double tol2);
 void wss_unflip_disk_samples(const Work *w, Disk *d, const double n[3], const double center[3], double radius);
 int wss_unflip_untangle(Work *w, Disk *d, const int32_t *t, int32_t fixed_below, const uint8_t *flag, int extra);
 

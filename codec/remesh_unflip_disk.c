@@ -283,6 +283,50 @@ void wss_unflip_disk_free(Disk *d)
     free(d->samples), free(d->loc), free(d->fstamp), free(d->fq), free(d->edges), free(d->tstamp);
 }
 
+/* The disk's border: the sum of its vertices' original face normals (n),
+ * their centroid (c) and the radius of the ball round c holding them
+ * (returned); what the original points near the disk are sampled in
+ * (wss_unflip_disk_samples). */
+double wss_unflip_disk_ball(const Work *w, const Disk *d, double n[3], double c[3])
+{
+    for (int k = 0; k < 3; k++)
+        n[k] = c[k] = 0.0;
+    const int nb = d->nv - d->ni;
+    for (int i = d->ni; i < d->nv; i++)
+        for (int k = 0; k < 3; k++)
+            n[k] += w->fn[3 * (int64_t)w->pf[d->vs[i]] + k], c[k] += w->t[3 * (int64_t)d->vs[i] + k] / nb;
+    double radius = 0.0;
+    for (int i = d->ni; i < d->nv; i++)
+        radius = fmax(radius, sqrt(dist2(c, w->t + 3 * (int64_t)d->vs[i])));
+    return radius;
+}
+
+/* The disk's interior laid out by Tutte's barycentric embedding with uniform
+ * weights (Gauss-Seidel; Floater 1997, section 3): each interior vertex of
+ * d->x (dim coordinates a vertex, 2 or 3) at its ring's centroid, the border
+ * fixed, until no coordinate moves by more than sqrt(tol2) in a sweep or
+ * after DISK_SWEEPS sweeps. */
+void wss_unflip_disk_relax(Disk *d, int dim, double tol2)
+{
+    for (int sweep = 0; sweep < DISK_SWEEPS; sweep++) {
+        double change = 0.0;
+        for (int i = 0; i < d->ni; i++) {
+            double sum[3] = {0, 0, 0};
+            const int deg = d->noff[i + 1] - d->noff[i];
+            for (int q = d->noff[i]; q < d->noff[i + 1]; q++)
+                for (int k = 0; k < dim; k++)
+                    sum[k] += d->x[dim * d->nbr[q] + k];
+            for (int k = 0; k < dim; k++) {
+                sum[k] /= deg;
+                change = fmax(change, (sum[k] - d->x[dim * i + k]) * (sum[k] - d->x[dim * i + k]));
+                d->x[dim * i + k] = sum[k];
+            }
+        }
+        if (change <= tol2)
+            break;
+    }
+}
+
 /* Untangles the disk around flipped triangle t, grown `extra` rings past
  * the first clean border; 1 when it moved. The disk stays in d
  * (disk_clear). */
@@ -292,38 +336,15 @@ int wss_unflip_untangle(Work *w, Disk *d, const int32_t *t, int32_t fixed_below,
         return 0;
     /* The border's centroid, ball and mean normal on the original (which
      * only picks the original points the disk's distance is sampled at). */
-    double n[3] = {0, 0, 0}, c[3] = {0, 0, 0};
-    const int nb = d->nv - d->ni;
-    for (int i = d->ni; i < d->nv; i++)
-        for (int k = 0; k < 3; k++)
-            n[k] += w->fn[3 * (int64_t)w->pf[d->vs[i]] + k], c[k] += w->t[3 * (int64_t)d->vs[i] + k] / nb;
-    double radius = 0.0;
-    for (int i = d->ni; i < d->nv; i++)
-        radius = fmax(radius, sqrt(dist2(c, w->t + 3 * (int64_t)d->vs[i])));
+    double n[3], c[3];
+    const double radius = wss_unflip_disk_ball(w, d, n, c);
     wss_unflip_disk_rings(w, d);
     for (int i = 0; i < d->nv; i++) {
         memcpy(d->x + 3 * i, w->t + 3 * (int64_t)d->vs[i], 3 * sizeof(double));
         wss_unflip_save(w, d->vs[i], &d->save[i]);
     }
     /* The membrane: each interior vertex at its ring's centroid. */
-    const double tol2 = 1e-18 * radius * radius;
-    for (int sweep = 0; sweep < DISK_SWEEPS; sweep++) {
-        double change = 0.0;
-        for (int i = 0; i < d->ni; i++) {
-            double sum[3] = {0, 0, 0};
-            const int deg = d->noff[i + 1] - d->noff[i];
-            for (int q = d->noff[i]; q < d->noff[i + 1]; q++)
-                for (int k = 0; k < 3; k++)
-                    sum[k] += d->x[3 * d->nbr[q] + k];
-            for (int k = 0; k < 3; k++) {
-                sum[k] /= deg;
-                change = fmax(change, (sum[k] - d->x[3 * i + k]) * (sum[k] - d->x[3 * i + k]));
-                d->x[3 * i + k] = sum[k];
-            }
-        }
-        if (change <= tol2)
-            break;
-    }
+    wss_unflip_disk_relax(d, 3, 1e-18 * radius * radius);
     /* The membrane's normal at each interior vertex (area-weighted, the
      * remesh's own orientation): the side of a thin part a vertex belongs
      * to when the border wraps round it. */

@@ -277,33 +277,11 @@ static int corner_untangle(Work *w, Disk *d, const int32_t *t, const uint8_t *fl
     double r2 = 0.0;
     for (int i = d->ni; i < d->nv; i++)
         r2 = fmax(r2, d->x[2 * i] * d->x[2 * i] + d->x[2 * i + 1] * d->x[2 * i + 1]);
-    const double tol2 = 1e-18 * r2;
-    for (int sweep = 0; sweep < DISK_SWEEPS; sweep++) {
-        double change = 0.0;
-        for (int i = 0; i < d->ni; i++) {
-            double sum[2] = {0, 0};
-            const int deg = d->noff[i + 1] - d->noff[i];
-            for (int q = d->noff[i]; q < d->noff[i + 1]; q++)
-                sum[0] += d->x[2 * d->nbr[q]], sum[1] += d->x[2 * d->nbr[q] + 1];
-            for (int c = 0; c < 2; c++) {
-                sum[c] /= deg;
-                change = fmax(change, (sum[c] - d->x[2 * i + c]) * (sum[c] - d->x[2 * i + c]));
-                d->x[2 * i + c] = sum[c];
-            }
-        }
-        if (change <= tol2)
-            break;
-    }
+    wss_unflip_disk_relax(d, 2, 1e-18 * r2);
     /* The original points near the disk (for its distance): on the faces
      * facing the border's mean normal, within the border's ball. */
-    double n[3] = {0, 0, 0}, c[3] = {0, 0, 0};
-    const int nb = d->nv - d->ni;
-    for (int i = d->ni; i < d->nv; i++)
-        for (int q = 0; q < 3; q++)
-            n[q] += w->fn[3 * (int64_t)w->pf[d->vs[i]] + q], c[q] += w->t[3 * (int64_t)d->vs[i] + q] / nb;
-    double radius = 0.0;
-    for (int i = d->ni; i < d->nv; i++)
-        radius = fmax(radius, sqrt(dist2(c, w->t + 3 * (int64_t)d->vs[i])));
+    double n[3], c[3];
+    const double radius = wss_unflip_disk_ball(w, d, n, c);
     wss_unflip_disk_samples(w, d, n, c, 1.25 * radius);
     const Score before = wss_unflip_disk_flips(w, d);
     const double err0 = wss_unflip_disk_error(w, d);

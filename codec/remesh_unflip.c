@@ -484,34 +484,10 @@ int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int lev
     }
     /* The disks around what is left (untangle), each flipped triangle's
      * disk tried once per call. */
-    if (nleft > 0 && !OVER()) {
-        Disk d;
-        const bool dok = wss_unflip_disk_alloc(&d, s, nv, ntri);
-        uint8_t *tried = calloc((size_t)ntri, 1);
-        const bool ok = dok && tried;
-        if (ok) {
-            for (int64_t t = 0; t < ntri && !OVER(); t++) {
-                if (!flag[t] || tried[t] || !wss_unflip_flipped(s, w.fn, w.p, tri + 3 * t))
-                    continue;
-                for (int extra = 0; extra <= 2; extra += 2) {
-                    const int got = wss_unflip_untangle(&w, &d, tri + 3 * t, fixed_below, flag, extra);
-                    for (int i = 0; i < d.nt; i++)
-                        tried[d.tris[i]] = 1;
-                    tried[t] = 1;
-                    for (int i = 0; got && i < d.nv; i++)
-                        touch[d.vs[i]] = 1;
-                    wss_unflip_disk_clear(&d);
-                    if (got)
-                        break;
-                }
-            }
-        }
-        wss_unflip_disk_free(&d);
-        free(tried);
-        if (!ok) {
-            rc = WSS_ERR_NOMEM;
-            goto done;
-        }
+    if (nleft > 0 && !OVER() &&
+        wss_unflip_disks(&w, nv, ntri, fixed_below, flag, wss_unflip_untangle, false, budget, &over) < 0) {
+        rc = WSS_ERR_NOMEM;
+        goto done;
     }
 #undef OVER
     if (capped)

@@ -114,6 +114,11 @@ double wss_unflip_disk_error(const Work *w, const Disk *d);
 Score wss_unflip_disk_flips(Work *w, Disk *d);
 void wss_unflip_disk_free(Disk *d);
 int wss_unflip_disk_grow(Work *w, Disk *d, const int32_t *t, int32_t fixed_below, const uint8_t *flag, int extra);
+/* A disk's untangling (wss_unflip_untangle, and the last repair's on a
+ * corner's chart); 1 when it moved. */
+typedef int (*UntangleFn)(Work *w, Disk *d, const int32_t *t, int32_t fixed_below, const uint8_t *flag, int extra);
+int wss_unflip_disks(Work *w, int32_t nv, int64_t ntri, int32_t fixed_below, uint8_t *flag,
+                     UntangleFn untangle, bool reflag, int64_t budget, bool *over);
 void wss_unflip_disk_rings(const Work *w, Disk *d);
 double wss_unflip_disk_ball(const Work *w, const Disk *d, double n[3], double c[3]);
 void wss_unflip_disk_relax(Disk *d, int dim, double tol2);

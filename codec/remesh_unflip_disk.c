@@ -406,4 +406,41 @@ int wss_unflip_untangle(Work *w, Disk *d, const int32_t *t, int32_t fixed_below,
     return improved;
 }
 
+/* Each flipped triangle still flagged tries the disk around it once with
+ * untangle, as first found and then two rings wider (extra 0 and 2); the
+ * triangles of a disk tried are not tried again. With reflag, the triangles
+ * round the vertices of a disk that moved are flagged (looked at again).
+ * Stops once wss_surface_work passes budget (*over set; false on entry).
+ * Returns 1 when a disk moved, 0 when none did, or WSS_ERR_NOMEM. */
+int wss_unflip_disks(Work *w, int32_t nv, int64_t ntri, int32_t fixed_below, uint8_t *flag,
+                     UntangleFn untangle, bool reflag, int64_t budget, bool *over)
+{
+    Disk d;
+    const bool dok = wss_unflip_disk_alloc(&d, w->s, nv, ntri);
+    uint8_t *tried = calloc((size_t)ntri, 1);
+    int any = 0;
+    if (dok && tried) {
+        for (int64_t t = 0; t < ntri && !(*over || (*over = wss_surface_work(w->s) > budget)); t++) {
+            if (!flag[t] || tried[t] || !wss_unflip_flipped(w->s, w->fn, w->p, w->tri + 3 * t))
+                continue;
+            for (int extra = 0; extra <= 2; extra += 2) {
+                const int got = untangle(w, &d, w->tri + 3 * t, fixed_below, flag, extra);
+                for (int i = 0; i < d.nt; i++)
+                    tried[d.tris[i]] = 1;
+                tried[t] = 1;
+                for (int i = 0; got && reflag && i < d.nv; i++)
+                    for (int32_t q = w->off[d.vs[i]]; q < w->off[d.vs[i] + 1]; q++)
+                        flag[w->vt[q]] = 1;
+                any |= got;
+                wss_unflip_disk_clear(&d);
+                if (got)
+                    break;
+            }
+        }
+    }
+    wss_unflip_disk_free(&d);
+    free(tried);
+    return dok && tried ? any : WSS_ERR_NOMEM;
+}
+
 #endif

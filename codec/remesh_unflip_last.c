@@ -233,9 +233,9 @@ static int chart_vertex(Work *w, int32_t v)
  * first; a chart is used only when every vertex of the disk lies on its
  * fan. Kept as the membrane's untangle is: when the disk's flips fall and
  * its distance to the original does not grow. 1 when it moved. */
-static int corner_untangle(Work *w, Disk *d, const int32_t *t, const uint8_t *flag, int extra)
+static int corner_untangle(Work *w, Disk *d, const int32_t *t, int32_t fixed_below, const uint8_t *flag, int extra)
 {
-    if (!wss_unflip_disk_grow(w, d, t, 0, flag, extra))
+    if (!wss_unflip_disk_grow(w, d, t, fixed_below, flag, extra))
         return 0;
     double g[3];
     for (int k = 0; k < 3; k++)
@@ -373,34 +373,12 @@ int64_t wss_remesh_unflip_last(const WssSurface *s, const WssSemiRegular *sr, in
      * corner's chart (corner_untangle), each flipped triangle's disk tried
      * once, as first found and two rings wider. */
     if (nflip > 0) {
-        Disk d;
-        uint8_t *tried = calloc((size_t)ntri, 1);
-        if (!wss_unflip_disk_alloc(&d, s, nv, ntri) || !tried) {
-            wss_unflip_disk_free(&d);
-            free(tried);
+        bool over = false;
+        const int any = wss_unflip_disks(&w, nv, ntri, 0, flag, corner_untangle, true, INT64_MAX, &over);
+        if (any < 0) {
             rc = WSS_ERR_NOMEM;
             goto done;
         }
-        bool any = false;
-        for (int64_t t = 0; t < ntri; t++) {
-            if (!flag[t] || tried[t] || !wss_unflip_flipped(s, w.fn, w.p, tri + 3 * t))
-                continue;
-            for (int extra = 0; extra <= 2; extra += 2) {
-                const int got = corner_untangle(&w, &d, tri + 3 * t, flag, extra);
-                for (int i = 0; i < d.nt; i++)
-                    tried[d.tris[i]] = 1;
-                tried[t] = 1;
-                for (int i = 0; got && i < d.nv; i++)
-                    for (int32_t q = w.off[d.vs[i]]; q < w.off[d.vs[i] + 1]; q++)
-                        flag[w.vt[q]] = 1;
-                any |= got;
-                wss_unflip_disk_clear(&d);
-                if (got)
-                    break;
-            }
-        }
-        wss_unflip_disk_free(&d);
-        free(tried);
         if (any)
             nflip = recount_flagged(&w, tri, ntri, flag);
     }

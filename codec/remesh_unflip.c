@@ -503,6 +503,18 @@ done:
 
 #else /* !WSS_HAVE_EMBREE */
 
+/* Without Embree there is no original surface to check a level against:
+ * no triangle counts as flipped, and the check and both repairs (the last
+ * one's too, remesh_unflip_last.c) are unsupported. */
+static int64_t unsupported(int64_t *flips, int *capped)
+{
+    if (flips)
+        *flips = 0;
+    if (capped)
+        *capped = 0;
+    return WSS_ERR_UNSUPPORTED;
+}
+
 int64_t wss_remesh_count_flips(const WssSurface *s, const int32_t *tri, int64_t ntri, const double *pos,
                                uint8_t *flag)
 {
@@ -516,10 +528,14 @@ int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int lev
 {
     (void)s, (void)sr, (void)level, (void)rings, (void)fixed_below, (void)pos, (void)pred, (void)quant;
     (void)qctx, (void)target, (void)face, (void)moved;
-    if (flips)
-        *flips = 0;
-    if (capped)
-        *capped = 0;
-    return WSS_ERR_UNSUPPORTED;
+    return unsupported(flips, capped);
+}
+
+int64_t wss_remesh_unflip_last(const WssSurface *s, const WssSemiRegular *sr, int level, const double *pos,
+                               WssRemeshQuantise quant, void *qctx, double *target, int32_t *face,
+                               uint8_t *moved, int64_t *flips)
+{
+    (void)s, (void)sr, (void)level, (void)pos, (void)quant, (void)qctx, (void)target, (void)face, (void)moved;
+    return unsupported(flips, NULL);
 }
 #endif

@@ -398,16 +398,4 @@ done:
     return rc;
 }
 
-#else /* !WSS_HAVE_EMBREE */
-
-int64_t wss_remesh_unflip_last(const WssSurface *s, const WssSemiRegular *sr, int level, const double *pos,
-                               WssRemeshQuantise quant, void *qctx, double *target, int32_t *face,
-                               uint8_t *moved, int64_t *flips)
-{
-    (void)s, (void)sr, (void)level, (void)pos, (void)quant, (void)qctx, (void)target, (void)face, (void)moved;
-    if (flips)
-        *flips = 0;
-    return WSS_ERR_UNSUPPORTED;
-}
-
-#endif
+#endif /* WSS_HAVE_EMBREE; without it remesh_unflip.c answers for the last repair */

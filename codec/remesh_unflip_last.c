@@ -118,6 +118,50 @@ static Score ring_score(const Work *w, int32_t v, double *least)
     return sc;
 }
 
+/* The corners of original face f, nearest p first (ties in the face's
+ * order). */
+static void nearest_corners(const Work *w, int32_t f, const double p[3], int32_t cv[3])
+{
+    const WssMesh *m = wss_surface_mesh(w->s);
+    double cd[3];
+    for (int k = 0; k < 3; k++) {
+        cv[k] = m->tri[3 * (int64_t)f + k];
+        cd[k] = dist2(m->pos + 3 * (int64_t)cv[k], p);
+        for (int i = k; i > 0 && cd[i] < cd[i - 1]; i--) {
+            const double x = cd[i];
+            const int32_t y = cv[i];
+            cd[i] = cd[i - 1], cv[i] = cv[i - 1], cd[i - 1] = x, cv[i - 1] = y;
+        }
+    }
+}
+
+/* chart_vertex's grid (below): (2 CHART_GRID + 1)^2 points. */
+#define CHART_GRID 8
+
+/* v tried at the chart points of the grid of step reach / div round c
+ * (within CHART_GRID steps, c itself left out); a point better than the best
+ * so far (fewer flips round v, then a greater least facing) becomes the best,
+ * its state saved in keep. Whether any did; v is left at the last point. */
+static bool chart_grid(Work *w, int32_t v, const WssCornerChart *ch, const double c[2], double reach, int div,
+                       Score *best, double *best_least, Saved *keep)
+{
+    bool better = false;
+    for (int i = -CHART_GRID; i <= CHART_GRID; i++)
+        for (int j = -CHART_GRID; j <= CHART_GRID; j++) {
+            if (i * i + j * j > CHART_GRID * CHART_GRID || (i == 0 && j == 0))
+                continue;
+            const double q[2] = {c[0] + reach * i / div, c[1] + reach * j / div};
+            double p[3], least;
+            int32_t f;
+            wss_chart_unmap(ch, q, p, &f);
+            wss_unflip_put(w, v, p, f);
+            const Score sc = ring_score(w, v, &least);
+            if (sc.flips < best->flips || (sc.flips == best->flips && least > *best_least))
+                *best = sc, *best_least = least, wss_unflip_save(w, v, keep), better = true;
+        }
+    return better;
+}
+
 /* A vertex of a flipped triangle near a corner of the original, placed
  * anywhere on the corner's flat chart (remesh_chart.c) within its ring's
  * reach: the chart points of a (2 CHART_GRID + 1)^2 grid over the disk
@@ -130,26 +174,15 @@ static Score ring_score(const Work *w, int32_t v, double *least)
  * The chart is that of the corner of the vertex's face nearest it whose
  * fan holds the vertex and its ring. Kept: fewer flipped triangles around
  * the vertex, then the greatest least facing among them. */
-#define CHART_GRID 8
 static int chart_vertex(Work *w, int32_t v)
 {
     double least0;
     const Score s0 = ring_score(w, v, &least0);
     if (s0.flips == 0)
         return 0;
-    const WssMesh *m = wss_surface_mesh(w->s);
     const double *tv = w->t + 3 * (int64_t)v;
     int32_t cv[3];
-    double cd[3];
-    for (int k = 0; k < 3; k++) {
-        cv[k] = m->tri[3 * (int64_t)w->pf[v] + k];
-        cd[k] = dist2(m->pos + 3 * (int64_t)cv[k], tv);
-        for (int i = k; i > 0 && cd[i] < cd[i - 1]; i--) {
-            const double x = cd[i];
-            const int32_t y = cv[i];
-            cd[i] = cd[i - 1], cv[i] = cv[i - 1], cd[i - 1] = x, cv[i - 1] = y;
-        }
-    }
+    nearest_corners(w, w->pf[v], tv, cv);
     const double tol = 1e-6 * wss_surface_diag(w->s);
     WssCornerChart ch;
     double uv[2], reach2 = 0.0;
@@ -180,38 +213,11 @@ static int chart_vertex(Work *w, int32_t v)
     keep = home;
     Score best = s0;
     double best_least = least0;
-    bool moved = false;
-    for (int i = -CHART_GRID; i <= CHART_GRID; i++)
-        for (int j = -CHART_GRID; j <= CHART_GRID; j++) {
-            if (i * i + j * j > CHART_GRID * CHART_GRID || (i == 0 && j == 0))
-                continue;
-            const double q[2] = {uv[0] + reach * i / CHART_GRID, uv[1] + reach * j / CHART_GRID};
-            double p[3], least;
-            int32_t f;
-            wss_chart_unmap(&ch, q, p, &f);
-            wss_unflip_put(w, v, p, f);
-            const Score sc = ring_score(w, v, &least);
-            if (sc.flips < best.flips || (sc.flips == best.flips && least > best_least))
-                best = sc, best_least = least, wss_unflip_save(w, v, &keep), moved = true;
-        }
+    bool moved = chart_grid(w, v, &ch, uv, reach, CHART_GRID, &best, &best_least, &keep);
     /* Then a finer grid around the best point, one step across. */
     double c[2];
-    if (moved && best.flips < s0.flips && wss_chart_map(&ch, keep.t, tol, c)) {
-        for (int i = -CHART_GRID; i <= CHART_GRID; i++)
-            for (int j = -CHART_GRID; j <= CHART_GRID; j++) {
-                if (i * i + j * j > CHART_GRID * CHART_GRID || (i == 0 && j == 0))
-                    continue;
-                const double q[2] = {c[0] + reach * i / (CHART_GRID * CHART_GRID),
-                                     c[1] + reach * j / (CHART_GRID * CHART_GRID)};
-                double p[3], least;
-                int32_t f;
-                wss_chart_unmap(&ch, q, p, &f);
-                wss_unflip_put(w, v, p, f);
-                const Score sc = ring_score(w, v, &least);
-                if (sc.flips < best.flips || (sc.flips == best.flips && least > best_least))
-                    best = sc, best_least = least, wss_unflip_save(w, v, &keep);
-            }
-    }
+    if (moved && best.flips < s0.flips && wss_chart_map(&ch, keep.t, tol, c))
+        chart_grid(w, v, &ch, c, reach, CHART_GRID * CHART_GRID, &best, &best_least, &keep);
     /* Only a move that lowers the flips is kept (see the last repair's
      * commit below). */
     moved = moved && best.flips < s0.flips;
@@ -243,18 +249,8 @@ static int corner_untangle(Work *w, Disk *d, const int32_t *t, int32_t fixed_bel
     WssSurfaceHit h;
     if (wss_surface_closest(w->s, g, INFINITY, NULL, &h) != 1)
         return 0;
-    const WssMesh *m = wss_surface_mesh(w->s);
     int32_t cv[3];
-    double cd[3];
-    for (int k = 0; k < 3; k++) {
-        cv[k] = m->tri[3 * (int64_t)h.face + k];
-        cd[k] = dist2(m->pos + 3 * (int64_t)cv[k], h.p);
-        for (int i = k; i > 0 && cd[i] < cd[i - 1]; i--) {
-            const double x = cd[i];
-            const int32_t y = cv[i];
-            cd[i] = cd[i - 1], cv[i] = cv[i - 1], cd[i - 1] = x, cv[i - 1] = y;
-        }
-    }
+    nearest_corners(w, h.face, h.p, cv);
     /* A target is on the fan when within a millionth of the diagonal of it
      * (targets on a fan's edge or vertex belong to either face). */
     const double tol = 1e-6 * wss_surface_diag(w->s);

@@ -150,23 +150,30 @@ void wss_unflip_restore(Work *w, int32_t v, const Saved *sv)
     w->pf[v] = sv->f;
 }
 
-/* A vertex is on the mesh boundary when it has more neighbours than
- * triangles (a closed fan has as many of each). */
-bool wss_unflip_on_border(const Work *w, int32_t v)
+/* The neighbours of v in the level's triangles, each once, in the order its
+ * triangles first give them (at most UNFLIP_RING_MAX); returns how many. */
+int wss_unflip_ring(const Work *w, int32_t v, int32_t nb[UNFLIP_RING_MAX])
 {
-    int32_t nb[2 * WSS_MAX_VALENCE + 8];
-    int n = 0, ntri = 0;
-    for (int32_t i = w->off[v]; i < w->off[v + 1]; i++, ntri++) {
+    int n = 0;
+    for (int32_t i = w->off[v]; i < w->off[v + 1]; i++) {
         const int32_t *t = w->tri + 3 * (int64_t)w->vt[i];
         for (int k = 0; k < 3; k++) {
             bool dup = t[k] == v;
             for (int q = 0; q < n && !dup; q++)
                 dup = nb[q] == t[k];
-            if (!dup && n < (int)(sizeof nb / sizeof nb[0]))
+            if (!dup && n < UNFLIP_RING_MAX)
                 nb[n++] = t[k];
         }
     }
-    return n != ntri;
+    return n;
+}
+
+/* A vertex is on the mesh boundary when it has more neighbours than
+ * triangles (a closed fan has as many of each). */
+bool wss_unflip_on_border(const Work *w, int32_t v)
+{
+    int32_t nb[UNFLIP_RING_MAX];
+    return wss_unflip_ring(w, v, nb) != w->off[v + 1] - w->off[v];
 }
 
 /* The squared shortest (mean: 0) or mean (mean: 1) length of v's ring

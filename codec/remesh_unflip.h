@@ -96,6 +96,8 @@ typedef struct Disk {
 } Disk;
 
 /* The helpers the three files share, each described at its definition. */
+#define UNFLIP_RING_MAX (2 * WSS_MAX_VALENCE + 8)
+int wss_unflip_ring(const Work *w, int32_t v, int32_t nb[UNFLIP_RING_MAX]);
 double wss_unflip_facing(const WssSurface *s, const double *fn, const double *pos, const int32_t *t);
 bool wss_unflip_flipped(const WssSurface *s, const double *fn, const double *pos, const int32_t *t);
 bool wss_unflip_work_init(Work *w, int32_t nv, int64_t ntri, const double *target, const double *pos, const int32_t *face);

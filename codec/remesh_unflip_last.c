@@ -32,19 +32,9 @@
 
 static int sheet_vertex(Work *w, int32_t v)
 {
-    int32_t nb[2 * WSS_MAX_VALENCE + 8];
-    int n = 0;
+    int32_t nb[UNFLIP_RING_MAX];
+    const int n = wss_unflip_ring(w, v, nb);
     double ring[3] = {0, 0, 0};
-    for (int32_t q = w->off[v]; q < w->off[v + 1]; q++) {
-        const int32_t *t = w->tri + 3 * (int64_t)w->vt[q];
-        for (int k = 0; k < 3; k++) {
-            bool dup = t[k] == v;
-            for (int i = 0; i < n && !dup; i++)
-                dup = nb[i] == t[k];
-            if (!dup && n < (int)(sizeof nb / sizeof nb[0]))
-                nb[n++] = t[k];
-        }
-    }
     if (!n)
         return 0;
     for (int i = 0; i < n; i++)

@@ -79,6 +79,29 @@ static int local_edge(const WssSemiRegular *sr, int32_t f, int32_t e)
     return sr->face_edge[3 * f] == e ? 0 : sr->face_edge[3 * f + 1] == e ? 1 : 2;
 }
 
+/* Base edge e from its first face f (primary_face) and from the other one, g
+ * (-1 on a boundary), with the edge's place in each (k; kg is 0 without g). */
+typedef struct EdgeFaces {
+    int32_t f, g;
+    int k, kg;
+} EdgeFaces;
+
+static inline EdgeFaces edge_faces(const WssSemiRegular *sr, int32_t e)
+{
+    EdgeFaces x;
+    x.f = primary_face(sr, e);
+    x.g = sr->edge_face[2 * e] == x.f ? sr->edge_face[2 * e + 1] : sr->edge_face[2 * e];
+    x.k = local_edge(sr, x.f, e);
+    x.kg = x.g >= 0 ? local_edge(sr, x.g, e) : 0;
+    return x;
+}
+
+/* Neither face of the edge is marked in mask (NULL: every face is). */
+static inline int edge_unmarked(const uint8_t *mask, EdgeFaces x)
+{
+    return mask && !mask[x.f] && !(x.g >= 0 && mask[x.g]);
+}
+
 static inline int32_t frame_id(const WssSemiRegular *sr, int j, int32_t t, int k, int64_t s,
                                int64_t r)
 {
@@ -148,11 +171,11 @@ static int predict_edges(const WssSemiRegular *sr, int j, const int32_t *p, int3
      * o: the new points at 2s + 1 of level j + 1. */
     int32_t *a = ids, *b = a + n + 1, *cg = b + n, *o = cg + n;
     for (int32_t e = 0; e < sr->nbe; e++) {
-        const int32_t f = primary_face(sr, e);
-        const int32_t g = sr->edge_face[2 * e] == f ? sr->edge_face[2 * e + 1] : sr->edge_face[2 * e];
-        if (mask && !mask[f] && !(g >= 0 && mask[g]))
+        const EdgeFaces x = edge_faces(sr, e);
+        if (edge_unmarked(mask, x))
             continue;
-        const int k = local_edge(sr, f, e), kg = g >= 0 ? local_edge(sr, g, e) : 0;
+        const int32_t f = x.f, g = x.g;
+        const int k = x.k, kg = x.kg;
         edge_row_ids(sr, j, f, k, 0, n + 1, a);
         edge_row_ids(sr, j, f, k, 1, n, b);
         if (g >= 0)
@@ -385,19 +408,17 @@ int64_t wss_sr_for_each_ring_masked(const WssSemiRegular *sr, int j, const int32
     /* Regular vertices: on base edges, then inside base triangles. */
     const int64_t n = (int64_t)1 << j;
     for (int32_t e = 0; e < sr->nbe; e++) {
-        const int32_t f = primary_face(sr, e);
-        const int32_t g = sr->edge_face[2 * e] == f ? sr->edge_face[2 * e + 1] : sr->edge_face[2 * e];
-        if (face_mask && !face_mask[f] && !(g >= 0 && face_mask[g]))
+        const EdgeFaces x = edge_faces(sr, e);
+        if (edge_unmarked(face_mask, x))
             continue;
-        const int k = local_edge(sr, f, e), kg = g >= 0 ? local_edge(sr, g, e) : 0;
         for (int64_t s = 1; s < n; s++) {
-            const int32_t id = frame_id(sr, j, f, k, s, 0);
+            const int32_t id = frame_id(sr, j, x.f, x.k, s, 0);
             if (ring_skipped(coeff, id))
                 continue;
             count++;
             if (!fn)
                 continue;
-            const int m = edge_ring(sr, j, f, k, g, kg, s, ring);
+            const int m = edge_ring(sr, j, x.f, x.k, x.g, x.kg, s, ring);
             fn(ctx, id, ring, m, m == 4);
         }
     }
@@ -448,11 +469,9 @@ int wss_sr_ring_of(const WssSemiRegular *sr, int j, int32_t id, int32_t *ring, i
     if (rel < (int64_t)sr->nbe * h) {
         const int32_t e = (int32_t)(rel >> (b - 1));
         const int64_t pos = (2 * (rel & (h - 1)) + 1) << (j - b); /* from the lower endpoint */
-        const int32_t f = primary_face(sr, e);
-        const int32_t g = sr->edge_face[2 * e] == f ? sr->edge_face[2 * e + 1] : sr->edge_face[2 * e];
-        const int k = local_edge(sr, f, e), kg = g >= 0 ? local_edge(sr, g, e) : 0;
-        const int64_t s = sr->base_tri[3 * f + k] == sr->base_edge[2 * e] ? pos : n - pos;
-        const int m = edge_ring(sr, j, f, k, g, kg, s, ring);
+        const EdgeFaces x = edge_faces(sr, e);
+        const int64_t s = sr->base_tri[3 * x.f + x.k] == sr->base_edge[2 * e] ? pos : n - pos;
+        const int m = edge_ring(sr, j, x.f, x.k, x.g, x.kg, s, ring);
         *boundary = m == 4;
         return m;
     }

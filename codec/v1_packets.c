@@ -713,6 +713,19 @@ static inline __attribute__((always_inline)) int group_parent_or(const int32_t *
 
 /* ---------------------------------------------------- packet coding */
 
+/* The bit plane each component of the packet codes (wss_v1_plane); a plane
+ * outside 0..top codes nothing in this layer. */
+static inline void packet_planes(const PacketJob *pj, int p[3])
+{
+    for (int k = 0; k < 3; k++)
+        p[k] = wss_v1_plane(pj->lo, pj->l, pj->j, k);
+}
+
+static inline int plane_coded(const Layout *lo, int p)
+{
+    return p >= 0 && p <= lo->top;
+}
+
 /* The packet's vertices in groups of GROUP_SIZE, each group component by
  * component (SPEC 10.5): a quiet group's one decision "some coefficient of the
  * group becomes significant at this plane", then, for a group that is not
@@ -725,8 +738,7 @@ void wss_v1_encode_packet(const PacketJob *pj, WssEcEnc *e)
     const Layout *lo = pj->lo;
     const int j = pj->j;
     int p[3];
-    for (int k = 0; k < 3; k++)
-        p[k] = wss_v1_plane(lo, pj->l, j, k);
+    packet_planes(pj, p);
     const int32_t *ids = lo->reg_ids[j] + lo->reg_off[j][pj->r];
     const int32_t count = lo->reg_off[j][pj->r + 1] - lo->reg_off[j][pj->r];
     const int32_t even = lo->nv[j - 1];
@@ -738,7 +750,7 @@ void wss_v1_encode_packet(const PacketJob *pj, WssEcEnc *e)
         const int32_t *gi = ids + g0;
         for (int k = 0; k < 3; k++) {
             const int pk = p[k];
-            if (pk < 0 || pk > lo->top)
+            if (!plane_coded(lo, pk))
                 continue;
             int w = group_w(gi, g0, k, pk, cf), anypar = 0;
             const int quiet = group_quiet(gi, gn, k, pk, cf, pc, par, &anypar);
@@ -930,9 +942,8 @@ void wss_v1_decode_packet_empty(const PacketJob *pj, EmptyState *es)
     const Layout *lo = pj->lo;
     const int j = pj->j;
     int p[3];
-    for (int k = 0; k < 3; k++)
-        p[k] = wss_v1_plane(lo, pj->l, j, k);
-    const int n = p[0] >= 0 && p[0] <= lo->top, t = p[1] >= 0 && p[1] <= lo->top;
+    packet_planes(pj, p);
+    const int n = plane_coded(lo, p[0]), t = plane_coded(lo, p[1]);
     Models *m = pj->m;
     const int pmin = n && t ? (p[0] < p[1] ? p[0] : p[1]) : n ? p[0] : p[1];
     if ((n || t) && !(es->sig >> pmin) && !(es->parent_sig >> pmin)) {
@@ -1022,9 +1033,8 @@ void wss_v1_decode_packet_empty(const PacketJob *pj, EmptyState *es)
         const Layout *lo = pj->lo;                                                                \
         const int j = pj->j;                                                                      \
         int p[3];                                                                                 \
-        for (int k = 0; k < 3; k++)                                                               \
-            p[k] = wss_v1_plane(lo, pj->l, j, k);                                                 \
-        const int n = p[0] >= 0 && p[0] <= lo->top, t = p[1] >= 0 && p[1] <= lo->top;             \
+        packet_planes(pj, p);                                                                     \
+        const int n = plane_coded(lo, p[0]), t = plane_coded(lo, p[1]);                           \
         return n && t ? NAME##_a(pj, d, lo, j, p, gor)                                            \
                : n    ? NAME##_n(pj, d, lo, j, p, gor)                                            \
                : t    ? NAME##_t(pj, d, lo, j, p, gor)                                            \

@@ -392,8 +392,12 @@ static inline int ring_skipped(const int32_t *coeff, int32_t v)
     return coeff && !(coeff[3 * (int64_t)v] | coeff[3 * (int64_t)v + 1] | coeff[3 * (int64_t)v + 2]);
 }
 
-int64_t wss_sr_for_each_ring_masked(const WssSemiRegular *sr, int j, const int32_t *coeff,
-                                    const uint8_t *face_mask, WssRingFn fn, void *ctx)
+/* The one ring walk, inlined into both entry points so that the walk
+ * without a mask tests neither a mask nor fn (call: fn is not NULL). */
+static inline __attribute__((always_inline)) int64_t ring_walk(const WssSemiRegular *sr, int j,
+                                                                const int32_t *coeff,
+                                                                const uint8_t *face_mask, WssRingFn fn,
+                                                                void *ctx, int call)
 {
     int32_t ring[WSS_MAX_VALENCE + 1];
     const struct WssSrTopology *tp = sr->topo;
@@ -402,7 +406,7 @@ int64_t wss_sr_for_each_ring_masked(const WssSemiRegular *sr, int j, const int32
         if (ring_skipped(coeff, v) || !fan_marked(tp, face_mask, v))
             continue;
         count++;
-        if (fn)
+        if (call)
             fn(ctx, v, ring, base_ring(sr, j, v, ring), tp->boundary_vertex[v]);
     }
     /* Regular vertices: on base edges, then inside base triangles. */
@@ -416,7 +420,7 @@ int64_t wss_sr_for_each_ring_masked(const WssSemiRegular *sr, int j, const int32
             if (ring_skipped(coeff, id))
                 continue;
             count++;
-            if (!fn)
+            if (!call)
                 continue;
             const int m = edge_ring(sr, j, x.f, x.k, x.g, x.kg, s, ring);
             fn(ctx, id, ring, m, m == 4);
@@ -431,7 +435,7 @@ int64_t wss_sr_for_each_ring_masked(const WssSemiRegular *sr, int j, const int32
                 if (ring_skipped(coeff, id))
                     continue;
                 count++;
-                if (!fn)
+                if (!call)
                     continue;
                 ring[0] = wss_sr_id(sr, j, t, u + 1, v);
                 ring[1] = wss_sr_id(sr, j, t, u, v + 1);
@@ -445,11 +449,17 @@ int64_t wss_sr_for_each_ring_masked(const WssSemiRegular *sr, int j, const int32
     return count;
 }
 
+int64_t wss_sr_for_each_ring_masked(const WssSemiRegular *sr, int j, const int32_t *coeff,
+                                    const uint8_t *face_mask, WssRingFn fn, void *ctx)
+{
+    return ring_walk(sr, j, coeff, face_mask, fn, ctx, fn != NULL);
+}
+
 /* The masked walk with no mask: the same vertices in the same order. */
 void wss_sr_for_each_ring_where(const WssSemiRegular *sr, int j, const int32_t *coeff,
                                 WssRingFn fn, void *ctx)
 {
-    (void)wss_sr_for_each_ring_masked(sr, j, coeff, NULL, fn, ctx);
+    (void)ring_walk(sr, j, coeff, NULL, fn, ctx, 1);
 }
 
 int wss_sr_ring_of(const WssSemiRegular *sr, int j, int32_t id, int32_t *ring, int *boundary)

@@ -30,6 +30,17 @@ static int base_ring(const WssSemiRegular *sr, int j, int32_t v, int32_t *ring)
     return deg + 1;
 }
 
+/* Some face around base vertex v is marked in mask (NULL: all are). */
+static inline int fan_marked(const struct WssSrTopology *tp, const uint8_t *mask, int32_t v)
+{
+    if (!mask)
+        return 1;
+    int in = 0;
+    for (int32_t i = tp->fan_off[v]; i < tp->fan_off[v + 1]; i++)
+        in |= mask[tp->fan_face[i]];
+    return in;
+}
+
 /* Even rule at a base vertex: interior v + beta(n) (sum - n v) in Q30; a
  * boundary vertex takes the crease rule v + (a + b - 2 v) / 8. */
 static void even_base(const WssSemiRegular *sr, int j, const int32_t *p, int32_t *q,
@@ -38,13 +49,8 @@ static void even_base(const WssSemiRegular *sr, int j, const int32_t *p, int32_t
     int32_t ring[WSS_MAX_VALENCE + 1];
     const struct WssSrTopology *tp = sr->topo;
     for (int32_t v = 0; v < sr->nbv; v++) {
-        if (mask) {
-            int in = 0;
-            for (int32_t i = tp->fan_off[v]; i < tp->fan_off[v + 1]; i++)
-                in |= mask[tp->fan_face[i]];
-            if (!in)
-                continue;
-        }
+        if (!fan_marked(tp, mask, v))
+            continue;
         const int n = base_ring(sr, j, v, ring);
         const int32_t *pv = p + 3 * (int64_t)v;
         for (int c = 0; c < 3; c++) {
@@ -71,6 +77,29 @@ static int32_t primary_face(const WssSemiRegular *sr, int32_t e)
 static int local_edge(const WssSemiRegular *sr, int32_t f, int32_t e)
 {
     return sr->face_edge[3 * f] == e ? 0 : sr->face_edge[3 * f + 1] == e ? 1 : 2;
+}
+
+/* Base edge e from its first face f (primary_face) and from the other one, g
+ * (-1 on a boundary), with the edge's place in each (k; kg is 0 without g). */
+typedef struct EdgeFaces {
+    int32_t f, g;
+    int k, kg;
+} EdgeFaces;
+
+static inline EdgeFaces edge_faces(const WssSemiRegular *sr, int32_t e)
+{
+    EdgeFaces x;
+    x.f = primary_face(sr, e);
+    x.g = sr->edge_face[2 * e] == x.f ? sr->edge_face[2 * e + 1] : sr->edge_face[2 * e];
+    x.k = local_edge(sr, x.f, e);
+    x.kg = x.g >= 0 ? local_edge(sr, x.g, e) : 0;
+    return x;
+}
+
+/* Neither face of the edge is marked in mask (NULL: every face is). */
+static inline int edge_unmarked(const uint8_t *mask, EdgeFaces x)
+{
+    return mask && !mask[x.f] && !(x.g >= 0 && mask[x.g]);
 }
 
 static inline int32_t frame_id(const WssSemiRegular *sr, int j, int32_t t, int k, int64_t s,
@@ -142,11 +171,11 @@ static int predict_edges(const WssSemiRegular *sr, int j, const int32_t *p, int3
      * o: the new points at 2s + 1 of level j + 1. */
     int32_t *a = ids, *b = a + n + 1, *cg = b + n, *o = cg + n;
     for (int32_t e = 0; e < sr->nbe; e++) {
-        const int32_t f = primary_face(sr, e);
-        const int32_t g = sr->edge_face[2 * e] == f ? sr->edge_face[2 * e + 1] : sr->edge_face[2 * e];
-        if (mask && !mask[f] && !(g >= 0 && mask[g]))
+        const EdgeFaces x = edge_faces(sr, e);
+        if (edge_unmarked(mask, x))
             continue;
-        const int k = local_edge(sr, f, e), kg = g >= 0 ? local_edge(sr, g, e) : 0;
+        const int32_t f = x.f, g = x.g;
+        const int k = x.k, kg = x.kg;
         edge_row_ids(sr, j, f, k, 0, n + 1, a);
         edge_row_ids(sr, j, f, k, 1, n, b);
         if (g >= 0)
@@ -363,43 +392,37 @@ static inline int ring_skipped(const int32_t *coeff, int32_t v)
     return coeff && !(coeff[3 * (int64_t)v] | coeff[3 * (int64_t)v + 1] | coeff[3 * (int64_t)v + 2]);
 }
 
-int64_t wss_sr_for_each_ring_masked(const WssSemiRegular *sr, int j, const int32_t *coeff,
-                                    const uint8_t *face_mask, WssRingFn fn, WssFaceDoneFn done,
-                                    void *ctx)
+/* The one ring walk, inlined into both entry points so that the walk
+ * without a mask tests neither a mask nor fn (call: fn is not NULL). */
+static inline __attribute__((always_inline)) int64_t ring_walk(const WssSemiRegular *sr, int j,
+                                                                const int32_t *coeff,
+                                                                const uint8_t *face_mask, WssRingFn fn,
+                                                                WssFaceDoneFn done, void *ctx, int call)
 {
     int32_t ring[WSS_MAX_VALENCE + 1];
     const struct WssSrTopology *tp = sr->topo;
     int64_t count = 0;
     for (int32_t v = 0; v < sr->nbv; v++) {
-        if (ring_skipped(coeff, v))
+        if (ring_skipped(coeff, v) || !fan_marked(tp, face_mask, v))
             continue;
-        if (face_mask) {
-            int in = 0;
-            for (int32_t i = tp->fan_off[v]; i < tp->fan_off[v + 1]; i++)
-                in |= face_mask[tp->fan_face[i]];
-            if (!in)
-                continue;
-        }
         count++;
-        if (fn)
+        if (call)
             fn(ctx, v, ring, base_ring(sr, j, v, ring), tp->boundary_vertex[v]);
     }
     /* Regular vertices: on base edges, then inside base triangles. */
     const int64_t n = (int64_t)1 << j;
     for (int32_t e = 0; e < sr->nbe; e++) {
-        const int32_t f = primary_face(sr, e);
-        const int32_t g = sr->edge_face[2 * e] == f ? sr->edge_face[2 * e + 1] : sr->edge_face[2 * e];
-        if (face_mask && !face_mask[f] && !(g >= 0 && face_mask[g]))
+        const EdgeFaces x = edge_faces(sr, e);
+        if (edge_unmarked(face_mask, x))
             continue;
-        const int k = local_edge(sr, f, e), kg = g >= 0 ? local_edge(sr, g, e) : 0;
         for (int64_t s = 1; s < n; s++) {
-            const int32_t id = frame_id(sr, j, f, k, s, 0);
+            const int32_t id = frame_id(sr, j, x.f, x.k, s, 0);
             if (ring_skipped(coeff, id))
                 continue;
             count++;
-            if (!fn)
+            if (!call)
                 continue;
-            const int m = edge_ring(sr, j, f, k, g, kg, s, ring);
+            const int m = edge_ring(sr, j, x.f, x.k, x.g, x.kg, s, ring);
             fn(ctx, id, ring, m, m == 4);
         }
     }
@@ -414,7 +437,7 @@ int64_t wss_sr_for_each_ring_masked(const WssSemiRegular *sr, int j, const int32
                 if (ring_skipped(coeff, id))
                     continue;
                 count++;
-                if (!fn)
+                if (!call)
                     continue;
                 ring[0] = wss_sr_id(sr, j, t, u + 1, v);
                 ring[1] = wss_sr_id(sr, j, t, u, v + 1);
@@ -430,41 +453,18 @@ int64_t wss_sr_for_each_ring_masked(const WssSemiRegular *sr, int j, const int32
     return count;
 }
 
+int64_t wss_sr_for_each_ring_masked(const WssSemiRegular *sr, int j, const int32_t *coeff,
+                                    const uint8_t *face_mask, WssRingFn fn, WssFaceDoneFn done,
+                                    void *ctx)
+{
+    return ring_walk(sr, j, coeff, face_mask, fn, done, ctx, fn != NULL);
+}
+
+/* The masked walk with no mask: the same vertices in the same order. */
 void wss_sr_for_each_ring_where(const WssSemiRegular *sr, int j, const int32_t *coeff,
                                 WssRingFn fn, void *ctx)
 {
-    int32_t ring[WSS_MAX_VALENCE + 1];
-    for (int32_t v = 0; v < sr->nbv; v++)
-        if (!ring_skipped(coeff, v))
-            fn(ctx, v, ring, base_ring(sr, j, v, ring), sr->topo->boundary_vertex[v]);
-    /* Regular vertices: on base edges, then inside base triangles. */
-    const int64_t n = (int64_t)1 << j;
-    for (int32_t e = 0; e < sr->nbe; e++) {
-        const int32_t f = primary_face(sr, e);
-        const int32_t g = sr->edge_face[2 * e] == f ? sr->edge_face[2 * e + 1] : sr->edge_face[2 * e];
-        const int k = local_edge(sr, f, e), kg = g >= 0 ? local_edge(sr, g, e) : 0;
-        for (int64_t s = 1; s < n; s++) {
-            const int32_t id = frame_id(sr, j, f, k, s, 0);
-            if (ring_skipped(coeff, id))
-                continue;
-            const int m = edge_ring(sr, j, f, k, g, kg, s, ring);
-            fn(ctx, id, ring, m, m == 4);
-        }
-    }
-    for (int32_t t = 0; t < sr->nbf; t++)
-        for (int64_t v = 1; v < n; v++)
-            for (int64_t u = 1; u < n - v; u++) {
-                const int32_t id = wss_sr_id(sr, j, t, u, v);
-                if (ring_skipped(coeff, id))
-                    continue;
-                ring[0] = wss_sr_id(sr, j, t, u + 1, v);
-                ring[1] = wss_sr_id(sr, j, t, u, v + 1);
-                ring[2] = wss_sr_id(sr, j, t, u - 1, v + 1);
-                ring[3] = wss_sr_id(sr, j, t, u - 1, v);
-                ring[4] = wss_sr_id(sr, j, t, u, v - 1);
-                ring[5] = wss_sr_id(sr, j, t, u + 1, v - 1);
-                fn(ctx, id, ring, 6, 0);
-            }
+    (void)ring_walk(sr, j, coeff, NULL, fn, NULL, ctx, 1);
 }
 
 int wss_sr_ring_of(const WssSemiRegular *sr, int j, int32_t id, int32_t *ring, int *boundary)
@@ -484,11 +484,9 @@ int wss_sr_ring_of(const WssSemiRegular *sr, int j, int32_t id, int32_t *ring, i
     if (rel < (int64_t)sr->nbe * h) {
         const int32_t e = (int32_t)(rel >> (b - 1));
         const int64_t pos = (2 * (rel & (h - 1)) + 1) << (j - b); /* from the lower endpoint */
-        const int32_t f = primary_face(sr, e);
-        const int32_t g = sr->edge_face[2 * e] == f ? sr->edge_face[2 * e + 1] : sr->edge_face[2 * e];
-        const int k = local_edge(sr, f, e), kg = g >= 0 ? local_edge(sr, g, e) : 0;
-        const int64_t s = sr->base_tri[3 * f + k] == sr->base_edge[2 * e] ? pos : n - pos;
-        const int m = edge_ring(sr, j, f, k, g, kg, s, ring);
+        const EdgeFaces x = edge_faces(sr, e);
+        const int64_t s = sr->base_tri[3 * x.f + x.k] == sr->base_edge[2 * e] ? pos : n - pos;
+        const int m = edge_ring(sr, j, x.f, x.k, x.g, x.kg, s, ring);
         *boundary = m == 4;
         return m;
     }

@@ -150,23 +150,30 @@ void wss_unflip_restore(Work *w, int32_t v, const Saved *sv)
     w->pf[v] = sv->f;
 }
 
-/* A vertex is on the mesh boundary when it has more neighbours than
- * triangles (a closed fan has as many of each). */
-bool wss_unflip_on_border(const Work *w, int32_t v)
+/* The neighbours of v in the level's triangles, each once, in the order its
+ * triangles first give them (at most UNFLIP_RING_MAX); returns how many. */
+int wss_unflip_ring(const Work *w, int32_t v, int32_t nb[UNFLIP_RING_MAX])
 {
-    int32_t nb[2 * WSS_MAX_VALENCE + 8];
-    int n = 0, ntri = 0;
-    for (int32_t i = w->off[v]; i < w->off[v + 1]; i++, ntri++) {
+    int n = 0;
+    for (int32_t i = w->off[v]; i < w->off[v + 1]; i++) {
         const int32_t *t = w->tri + 3 * (int64_t)w->vt[i];
         for (int k = 0; k < 3; k++) {
             bool dup = t[k] == v;
             for (int q = 0; q < n && !dup; q++)
                 dup = nb[q] == t[k];
-            if (!dup && n < (int)(sizeof nb / sizeof nb[0]))
+            if (!dup && n < UNFLIP_RING_MAX)
                 nb[n++] = t[k];
         }
     }
-    return n != ntri;
+    return n;
+}
+
+/* A vertex is on the mesh boundary when it has more neighbours than
+ * triangles (a closed fan has as many of each). */
+bool wss_unflip_on_border(const Work *w, int32_t v)
+{
+    int32_t nb[UNFLIP_RING_MAX];
+    return wss_unflip_ring(w, v, nb) != w->off[v + 1] - w->off[v];
 }
 
 /* The squared shortest (mean: 0) or mean (mean: 1) length of v's ring
@@ -484,34 +491,10 @@ int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int lev
     }
     /* The disks around what is left (untangle), each flipped triangle's
      * disk tried once per call. */
-    if (nleft > 0 && !OVER()) {
-        Disk d;
-        const bool dok = wss_unflip_disk_alloc(&d, s, nv, ntri);
-        uint8_t *tried = calloc((size_t)ntri, 1);
-        const bool ok = dok && tried;
-        if (ok) {
-            for (int64_t t = 0; t < ntri && !OVER(); t++) {
-                if (!flag[t] || tried[t] || !wss_unflip_flipped(s, w.fn, w.p, tri + 3 * t))
-                    continue;
-                for (int extra = 0; extra <= 2; extra += 2) {
-                    const int got = wss_unflip_untangle(&w, &d, tri + 3 * t, fixed_below, flag, extra);
-                    for (int i = 0; i < d.nt; i++)
-                        tried[d.tris[i]] = 1;
-                    tried[t] = 1;
-                    for (int i = 0; got && i < d.nv; i++)
-                        touch[d.vs[i]] = 1;
-                    wss_unflip_disk_clear(&d);
-                    if (got)
-                        break;
-                }
-            }
-        }
-        wss_unflip_disk_free(&d);
-        free(tried);
-        if (!ok) {
-            rc = WSS_ERR_NOMEM;
-            goto done;
-        }
+    if (nleft > 0 && !OVER() &&
+        wss_unflip_disks(&w, nv, ntri, fixed_below, flag, wss_unflip_untangle, false, budget, &over) < 0) {
+        rc = WSS_ERR_NOMEM;
+        goto done;
     }
 #undef OVER
     if (capped)
@@ -527,6 +510,18 @@ done:
 
 #else /* !WSS_HAVE_EMBREE */
 
+/* Without Embree there is no original surface to check a level against:
+ * no triangle counts as flipped, and the check and both repairs (the last
+ * one's too, remesh_unflip_last.c) are unsupported. */
+static int64_t unsupported(int64_t *flips, int *capped)
+{
+    if (flips)
+        *flips = 0;
+    if (capped)
+        *capped = 0;
+    return WSS_ERR_UNSUPPORTED;
+}
+
 int64_t wss_remesh_count_flips(const WssSurface *s, const int32_t *tri, int64_t ntri, const double *pos,
                                uint8_t *flag)
 {
@@ -540,10 +535,14 @@ int64_t wss_remesh_unflip(const WssSurface *s, const WssSemiRegular *sr, int lev
 {
     (void)s, (void)sr, (void)level, (void)rings, (void)fixed_below, (void)pos, (void)pred, (void)quant;
     (void)qctx, (void)target, (void)face, (void)moved;
-    if (flips)
-        *flips = 0;
-    if (capped)
-        *capped = 0;
-    return WSS_ERR_UNSUPPORTED;
+    return unsupported(flips, capped);
+}
+
+int64_t wss_remesh_unflip_last(const WssSurface *s, const WssSemiRegular *sr, int level, const double *pos,
+                               WssRemeshQuantise quant, void *qctx, double *target, int32_t *face,
+                               uint8_t *moved, int64_t *flips)
+{
+    (void)s, (void)sr, (void)level, (void)pos, (void)quant, (void)qctx, (void)target, (void)face, (void)moved;
+    return unsupported(flips, NULL);
 }
 #endif

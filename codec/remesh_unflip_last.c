@@ -32,19 +32,9 @@
 
 static int sheet_vertex(Work *w, int32_t v)
 {
-    int32_t nb[2 * WSS_MAX_VALENCE + 8];
-    int n = 0;
+    int32_t nb[UNFLIP_RING_MAX];
+    const int n = wss_unflip_ring(w, v, nb);
     double ring[3] = {0, 0, 0};
-    for (int32_t q = w->off[v]; q < w->off[v + 1]; q++) {
-        const int32_t *t = w->tri + 3 * (int64_t)w->vt[q];
-        for (int k = 0; k < 3; k++) {
-            bool dup = t[k] == v;
-            for (int i = 0; i < n && !dup; i++)
-                dup = nb[i] == t[k];
-            if (!dup && n < (int)(sizeof nb / sizeof nb[0]))
-                nb[n++] = t[k];
-        }
-    }
     if (!n)
         return 0;
     for (int i = 0; i < n; i++)
@@ -118,6 +108,50 @@ static Score ring_score(const Work *w, int32_t v, double *least)
     return sc;
 }
 
+/* The corners of original face f, nearest p first (ties in the face's
+ * order). */
+static void nearest_corners(const Work *w, int32_t f, const double p[3], int32_t cv[3])
+{
+    const WssMesh *m = wss_surface_mesh(w->s);
+    double cd[3];
+    for (int k = 0; k < 3; k++) {
+        cv[k] = m->tri[3 * (int64_t)f + k];
+        cd[k] = dist2(m->pos + 3 * (int64_t)cv[k], p);
+        for (int i = k; i > 0 && cd[i] < cd[i - 1]; i--) {
+            const double x = cd[i];
+            const int32_t y = cv[i];
+            cd[i] = cd[i - 1], cv[i] = cv[i - 1], cd[i - 1] = x, cv[i - 1] = y;
+        }
+    }
+}
+
+/* chart_vertex's grid (below): (2 CHART_GRID + 1)^2 points. */
+#define CHART_GRID 8
+
+/* v tried at the chart points of the grid of step reach / div round c
+ * (within CHART_GRID steps, c itself left out); a point better than the best
+ * so far (fewer flips round v, then a greater least facing) becomes the best,
+ * its state saved in keep. Whether any did; v is left at the last point. */
+static bool chart_grid(Work *w, int32_t v, const WssCornerChart *ch, const double c[2], double reach, int div,
+                       Score *best, double *best_least, Saved *keep)
+{
+    bool better = false;
+    for (int i = -CHART_GRID; i <= CHART_GRID; i++)
+        for (int j = -CHART_GRID; j <= CHART_GRID; j++) {
+            if (i * i + j * j > CHART_GRID * CHART_GRID || (i == 0 && j == 0))
+                continue;
+            const double q[2] = {c[0] + reach * i / div, c[1] + reach * j / div};
+            double p[3], least;
+            int32_t f;
+            wss_chart_unmap(ch, q, p, &f);
+            wss_unflip_put(w, v, p, f);
+            const Score sc = ring_score(w, v, &least);
+            if (sc.flips < best->flips || (sc.flips == best->flips && least > *best_least))
+                *best = sc, *best_least = least, wss_unflip_save(w, v, keep), better = true;
+        }
+    return better;
+}
+
 /* A vertex of a flipped triangle near a corner of the original, placed
  * anywhere on the corner's flat chart (remesh_chart.c) within its ring's
  * reach: the chart points of a (2 CHART_GRID + 1)^2 grid over the disk
@@ -130,26 +164,15 @@ static Score ring_score(const Work *w, int32_t v, double *least)
  * The chart is that of the corner of the vertex's face nearest it whose
  * fan holds the vertex and its ring. Kept: fewer flipped triangles around
  * the vertex, then the greatest least facing among them. */
-#define CHART_GRID 8
 static int chart_vertex(Work *w, int32_t v)
 {
     double least0;
     const Score s0 = ring_score(w, v, &least0);
     if (s0.flips == 0)
         return 0;
-    const WssMesh *m = wss_surface_mesh(w->s);
     const double *tv = w->t + 3 * (int64_t)v;
     int32_t cv[3];
-    double cd[3];
-    for (int k = 0; k < 3; k++) {
-        cv[k] = m->tri[3 * (int64_t)w->pf[v] + k];
-        cd[k] = dist2(m->pos + 3 * (int64_t)cv[k], tv);
-        for (int i = k; i > 0 && cd[i] < cd[i - 1]; i--) {
-            const double x = cd[i];
-            const int32_t y = cv[i];
-            cd[i] = cd[i - 1], cv[i] = cv[i - 1], cd[i - 1] = x, cv[i - 1] = y;
-        }
-    }
+    nearest_corners(w, w->pf[v], tv, cv);
     const double tol = 1e-6 * wss_surface_diag(w->s);
     WssCornerChart ch;
     double uv[2], reach2 = 0.0;
@@ -180,38 +203,11 @@ static int chart_vertex(Work *w, int32_t v)
     keep = home;
     Score best = s0;
     double best_least = least0;
-    bool moved = false;
-    for (int i = -CHART_GRID; i <= CHART_GRID; i++)
-        for (int j = -CHART_GRID; j <= CHART_GRID; j++) {
-            if (i * i + j * j > CHART_GRID * CHART_GRID || (i == 0 && j == 0))
-                continue;
-            const double q[2] = {uv[0] + reach * i / CHART_GRID, uv[1] + reach * j / CHART_GRID};
-            double p[3], least;
-            int32_t f;
-            wss_chart_unmap(&ch, q, p, &f);
-            wss_unflip_put(w, v, p, f);
-            const Score sc = ring_score(w, v, &least);
-            if (sc.flips < best.flips || (sc.flips == best.flips && least > best_least))
-                best = sc, best_least = least, wss_unflip_save(w, v, &keep), moved = true;
-        }
+    bool moved = chart_grid(w, v, &ch, uv, reach, CHART_GRID, &best, &best_least, &keep);
     /* Then a finer grid around the best point, one step across. */
     double c[2];
-    if (moved && best.flips < s0.flips && wss_chart_map(&ch, keep.t, tol, c)) {
-        for (int i = -CHART_GRID; i <= CHART_GRID; i++)
-            for (int j = -CHART_GRID; j <= CHART_GRID; j++) {
-                if (i * i + j * j > CHART_GRID * CHART_GRID || (i == 0 && j == 0))
-                    continue;
-                const double q[2] = {c[0] + reach * i / (CHART_GRID * CHART_GRID),
-                                     c[1] + reach * j / (CHART_GRID * CHART_GRID)};
-                double p[3], least;
-                int32_t f;
-                wss_chart_unmap(&ch, q, p, &f);
-                wss_unflip_put(w, v, p, f);
-                const Score sc = ring_score(w, v, &least);
-                if (sc.flips < best.flips || (sc.flips == best.flips && least > best_least))
-                    best = sc, best_least = least, wss_unflip_save(w, v, &keep);
-            }
-    }
+    if (moved && best.flips < s0.flips && wss_chart_map(&ch, keep.t, tol, c))
+        chart_grid(w, v, &ch, c, reach, CHART_GRID * CHART_GRID, &best, &best_least, &keep);
     /* Only a move that lowers the flips is kept (see the last repair's
      * commit below). */
     moved = moved && best.flips < s0.flips;
@@ -233,9 +229,9 @@ static int chart_vertex(Work *w, int32_t v)
  * first; a chart is used only when every vertex of the disk lies on its
  * fan. Kept as the membrane's untangle is: when the disk's flips fall and
  * its distance to the original does not grow. 1 when it moved. */
-static int corner_untangle(Work *w, Disk *d, const int32_t *t, const uint8_t *flag, int extra)
+static int corner_untangle(Work *w, Disk *d, const int32_t *t, int32_t fixed_below, const uint8_t *flag, int extra)
 {
-    if (!wss_unflip_disk_grow(w, d, t, 0, flag, extra))
+    if (!wss_unflip_disk_grow(w, d, t, fixed_below, flag, extra))
         return 0;
     double g[3];
     for (int k = 0; k < 3; k++)
@@ -243,18 +239,8 @@ static int corner_untangle(Work *w, Disk *d, const int32_t *t, const uint8_t *fl
     WssSurfaceHit h;
     if (wss_surface_closest(w->s, g, INFINITY, NULL, &h) != 1)
         return 0;
-    const WssMesh *m = wss_surface_mesh(w->s);
     int32_t cv[3];
-    double cd[3];
-    for (int k = 0; k < 3; k++) {
-        cv[k] = m->tri[3 * (int64_t)h.face + k];
-        cd[k] = dist2(m->pos + 3 * (int64_t)cv[k], h.p);
-        for (int i = k; i > 0 && cd[i] < cd[i - 1]; i--) {
-            const double x = cd[i];
-            const int32_t y = cv[i];
-            cd[i] = cd[i - 1], cv[i] = cv[i - 1], cd[i - 1] = x, cv[i - 1] = y;
-        }
-    }
+    nearest_corners(w, h.face, h.p, cv);
     /* A target is on the fan when within a millionth of the diagonal of it
      * (targets on a fan's edge or vertex belong to either face). */
     const double tol = 1e-6 * wss_surface_diag(w->s);
@@ -277,33 +263,11 @@ static int corner_untangle(Work *w, Disk *d, const int32_t *t, const uint8_t *fl
     double r2 = 0.0;
     for (int i = d->ni; i < d->nv; i++)
         r2 = fmax(r2, d->x[2 * i] * d->x[2 * i] + d->x[2 * i + 1] * d->x[2 * i + 1]);
-    const double tol2 = 1e-18 * r2;
-    for (int sweep = 0; sweep < DISK_SWEEPS; sweep++) {
-        double change = 0.0;
-        for (int i = 0; i < d->ni; i++) {
-            double sum[2] = {0, 0};
-            const int deg = d->noff[i + 1] - d->noff[i];
-            for (int q = d->noff[i]; q < d->noff[i + 1]; q++)
-                sum[0] += d->x[2 * d->nbr[q]], sum[1] += d->x[2 * d->nbr[q] + 1];
-            for (int c = 0; c < 2; c++) {
-                sum[c] /= deg;
-                change = fmax(change, (sum[c] - d->x[2 * i + c]) * (sum[c] - d->x[2 * i + c]));
-                d->x[2 * i + c] = sum[c];
-            }
-        }
-        if (change <= tol2)
-            break;
-    }
+    wss_unflip_disk_relax(d, 2, 1e-18 * r2);
     /* The original points near the disk (for its distance): on the faces
      * facing the border's mean normal, within the border's ball. */
-    double n[3] = {0, 0, 0}, c[3] = {0, 0, 0};
-    const int nb = d->nv - d->ni;
-    for (int i = d->ni; i < d->nv; i++)
-        for (int q = 0; q < 3; q++)
-            n[q] += w->fn[3 * (int64_t)w->pf[d->vs[i]] + q], c[q] += w->t[3 * (int64_t)d->vs[i] + q] / nb;
-    double radius = 0.0;
-    for (int i = d->ni; i < d->nv; i++)
-        radius = fmax(radius, sqrt(dist2(c, w->t + 3 * (int64_t)d->vs[i])));
+    double n[3], c[3];
+    const double radius = wss_unflip_disk_ball(w, d, n, c);
     wss_unflip_disk_samples(w, d, n, c, 1.25 * radius);
     const Score before = wss_unflip_disk_flips(w, d);
     const double err0 = wss_unflip_disk_error(w, d);
@@ -395,34 +359,12 @@ int64_t wss_remesh_unflip_last(const WssSurface *s, const WssSemiRegular *sr, in
      * corner's chart (corner_untangle), each flipped triangle's disk tried
      * once, as first found and two rings wider. */
     if (nflip > 0) {
-        Disk d;
-        uint8_t *tried = calloc((size_t)ntri, 1);
-        if (!wss_unflip_disk_alloc(&d, s, nv, ntri) || !tried) {
-            wss_unflip_disk_free(&d);
-            free(tried);
+        bool over = false;
+        const int any = wss_unflip_disks(&w, nv, ntri, 0, flag, corner_untangle, true, INT64_MAX, &over);
+        if (any < 0) {
             rc = WSS_ERR_NOMEM;
             goto done;
         }
-        bool any = false;
-        for (int64_t t = 0; t < ntri; t++) {
-            if (!flag[t] || tried[t] || !wss_unflip_flipped(s, w.fn, w.p, tri + 3 * t))
-                continue;
-            for (int extra = 0; extra <= 2; extra += 2) {
-                const int got = corner_untangle(&w, &d, tri + 3 * t, flag, extra);
-                for (int i = 0; i < d.nt; i++)
-                    tried[d.tris[i]] = 1;
-                tried[t] = 1;
-                for (int i = 0; got && i < d.nv; i++)
-                    for (int32_t q = w.off[d.vs[i]]; q < w.off[d.vs[i] + 1]; q++)
-                        flag[w.vt[q]] = 1;
-                any |= got;
-                wss_unflip_disk_clear(&d);
-                if (got)
-                    break;
-            }
-        }
-        wss_unflip_disk_free(&d);
-        free(tried);
         if (any)
             nflip = recount_flagged(&w, tri, ntri, flag);
     }
@@ -442,16 +384,4 @@ done:
     return rc;
 }
 
-#else /* !WSS_HAVE_EMBREE */
-
-int64_t wss_remesh_unflip_last(const WssSurface *s, const WssSemiRegular *sr, int level, const double *pos,
-                               WssRemeshQuantise quant, void *qctx, double *target, int32_t *face,
-                               uint8_t *moved, int64_t *flips)
-{
-    (void)s, (void)sr, (void)level, (void)pos, (void)quant, (void)qctx, (void)target, (void)face, (void)moved;
-    if (flips)
-        *flips = 0;
-    return WSS_ERR_UNSUPPORTED;
-}
-
-#endif
+#endif /* WSS_HAVE_EMBREE; without it remesh_unflip.c answers for the last repair */

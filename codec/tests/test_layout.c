@@ -193,6 +193,7 @@ static void test_details_bound(WssShape shape, int faces, int levels)
     memset(tl, 0x5A, tail); /* still mapped: the second reference holds it */
     wss_page_block_release(b);
     /* A mesh made without its lattice map gets it in the block, the same. */
+    char err[256];
     WssSemiRegular *whole = NULL, *part = NULL;
     CHECK(wss_sr_create(m.tri, m.nf, m.nv, levels, &whole, err, sizeof err) == 0 &&
               wss_sr_create_topology(m.tri, m.nf, m.nv, levels, &part, err, sizeof err) == 0 &&

@@ -265,18 +265,20 @@ void wss_calibrate_default_settings(WssCalibrateSettings *s)
     s->repeats = 7;
     s->max_triangles = 1000000;
     s->modes = (1u << WSS_MODE_COUNT) - 1;
-    /* Equation 1's terms and the drawn triangles' (Fd TRD) by default. The
-     * per-set-up-triangle cost TRF does not describe this renderer: a set-up
-     * triangle that covers no pixel centre (most of a fine mesh's seen from
-     * afar) stops after its box test, one that covers one sets up its edges
-     * and attribute planes. Fitted over the tall, wide, mesh-order and
-     * near-plane shapes, TRF comes out at 0-3 ns and not significant while a
-     * drawn triangle costs ~50 ns, and frames of few tall triangles were
-     * over-priced; replayed on the same recorded frames, the drawn term
-     * lowered the pooled error (RESULTS.md, "The triangle stages calibrated
-     * on shapes that scenes draw"). The span and fast-light terms stay
-     * opt-in: they did not carry over to real meshes ("Which terms"). */
-    s->terms = WSS_TERM_DRAWN;
+    /* Equation 1's own terms by default. The drawn triangles' cost (Fd TRD)
+     * describes this renderer better than the per-set-up-triangle TRF (a
+     * set-up triangle that covers no pixel centre stops after its box test;
+     * fitted over the tall, wide, mesh-order and near-plane shapes, TRF comes
+     * out at 0-6 ns and not significant, a drawn triangle at ~50 ns), and
+     * replayed on recorded frames it lowered the pooled error by 0.05-0.4
+     * points; but estimating Fd on the base mesh costs the player 0.2-0.45
+     * points of frame time, which took the curvature adaptation's overhead
+     * on house above 3%, and live rounds of both profiles side by side did
+     * not tell them apart (RESULTS.md, "The triangle stages calibrated on
+     * shapes that scenes draw" and "Equation 1's terms by default again").
+     * By the rule of modelling no more than the scenes need, TRD, the span
+     * and the fast-light terms are opt-in (--terms). */
+    s->terms = 0;
     s->shapes = WSS_SHAPES_ALL;
     s->tfixed_empty = 1;
 }

@@ -25,7 +25,7 @@ static void usage(void)
            "  --paper              fit the paper's Equation 1 only (same as --terms none)\n"
            "  --terms LIST         the terms fitted beyond Equation 1, comma-separated:\n"
            "                       light (TVL1), drawn (TRD), spans (TRN), all, none\n"
-           "                       (default drawn)\n"
+           "                       (default none)\n"
            "  --shapes LIST        the triangle stages' configurations, comma-separated:\n"
            "                       rect (square grids), aniso (tall and wide cells), mesh\n"
            "                       (tori in mesh order), near (across the near plane), all\n"

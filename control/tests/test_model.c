@@ -297,10 +297,9 @@ static void test_calibrate_small(void)
           1e-8 * fabs(p.trd[WSS_MODE_SMOOTH].value));
     CHECK(fabs(q.reference - p.reference) <= 1e-6 * p.reference);
     remove(path);
-    /* the paper's terms only: the added constants stay 0 */
+    /* the paper's terms only (the default): the added constants stay 0 */
     wss_calibrate_default_settings(&cs);
-    CHECK(cs.terms == WSS_TERM_DRAWN);
-    cs.terms = 0;
+    CHECK(cs.terms == 0);
     cs.max_triangles = 10000, cs.repeats = 1;
     cs.modes = 1u << WSS_MODE_SMOOTH;
     cs.width = 160, cs.height = 120;

@@ -181,6 +181,19 @@ static int make_rect(CalMesh *c, int n, double cx, double cy, double hx, double 
     return make_grid(c, n, n, cx, cy, hx, hy, angle, jit, seed);
 }
 
+/* The textured modes' texture: a checker as large as the profile allows
+ * (the mobile pipeline's limit), set on r. */
+static int set_checker(WssRender *r, WssRenderProfile profile)
+{
+    WssTexture tex = { 0 };
+    int tsize = profile == WSS_PROFILE_MOBILE ? WSS_RENDER_MAX_TEXTURE_MOBILE : 256;
+    int rc = wss_texture_checker(&tex, tsize, 8, 0xffffffffu, 0xff2040c0u);
+    if (!rc)
+        rc = wss_render_set_texture(r, &tex);
+    wss_texture_free(&tex);
+    return rc;
+}
+
 /* The calibration camera: from (0, 0, D) down -z, 45 degrees vertical field. */
 #define CAM_D 4.0
 static void cal_camera(int w, int h, WssCamera *cam, double *half_w, double *half_h)
@@ -591,12 +604,7 @@ int wss_calibrate_triangle_counts(const WssCalibrateSettings *cs, WssModelMode m
     int rc = wss_render_open(&r, &s);
     if (rc)
         return rc;
-    WssTexture tex = { 0 };
-    int tsize = cs->profile == WSS_PROFILE_MOBILE ? WSS_RENDER_MAX_TEXTURE_MOBILE : 256;
-    rc = wss_texture_checker(&tex, tsize, 8, 0xffffffffu, 0xff2040c0u);
-    if (!rc)
-        rc = wss_render_set_texture(r, &tex);
-    wss_texture_free(&tex);
+    rc = set_checker(r, cs->profile);
     WssCamera cam;
     double hw, hh;
     cal_camera(cs->width, cs->height, &cam, &hw, &hh);
@@ -829,12 +837,7 @@ int wss_calibrate(const WssCalibrateSettings *cs, WssDeviceProfile *out, char *e
      * part is predicted by the constants so far alone */
     WssDeviceProfile pv = *out;
     s.cull = WSS_CULL_BACK;
-    WssTexture tex = { 0 };
-    int tsize = cs->profile == WSS_PROFILE_MOBILE ? WSS_RENDER_MAX_TEXTURE_MOBILE : 256;
-    rc = wss_texture_checker(&tex, tsize, 8, 0xffffffffu, 0xff2040c0u);
-    if (!rc)
-        rc = wss_render_set_texture(r, &tex);
-    wss_texture_free(&tex);
+    rc = set_checker(r, cs->profile);
     int col[5], k = 0;
     col[k++] = 0;
     if (terms & WSS_TERM_DRAWN)

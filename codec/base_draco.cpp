@@ -151,9 +151,59 @@ try {
     return false;
 }
 
+// Draco's decoder sizes its corner table from the counts at the head of the
+// connectivity, before it has read what they describe (a hostile payload of a
+// few kilobytes asked it for 2.3 GB). So those counts are read here first,
+// from the layout of the bitstream version 2.2 that Draco 1.5 writes (its
+// published bitstream spec: the header, then ParseEdgebreakerConnectivityData),
+// and a payload is refused unless it is that version, an edgebreaker mesh
+// without metadata, whose counts fit the limits. Returns 0 with the counts,
+// or WSS_ERR_CORRUPT.
+int read_varint(const uint8_t *b, size_t len, size_t *off, uint32_t *v)
+{
+    uint64_t x = 0;
+    for (int i = 0; i < 5; i++) {
+        if (*off >= len)
+            return WSS_ERR_CORRUPT;
+        const uint8_t c = b[(*off)++];
+        x |= uint64_t(c & 0x7f) << (7 * i);
+        if (!(c & 0x80)) {
+            if (x > 0xffffffffu)
+                return WSS_ERR_CORRUPT;
+            *v = uint32_t(x);
+            return 0;
+        }
+    }
+    return WSS_ERR_CORRUPT;
+}
+
+int connectivity_counts(const uint8_t *b, size_t len, uint32_t *nverts, uint32_t *nfaces,
+                        uint32_t *nsplit)
+{
+    // "DRACO", major 2, minor 2, encoder type 1 (mesh), method 1 (edgebreaker),
+    // flags (uint16, bit 15: metadata), then the traversal type (uint8)
+    if (len < 12 || std::memcmp(b, "DRACO", 5) != 0 || b[5] != 2 || b[6] != 2 || b[7] != 1 ||
+        b[8] != 1 || (b[10] & 0x80))
+        return WSS_ERR_CORRUPT;
+    size_t off = 12;
+    uint32_t nsym = 0;
+    if (read_varint(b, len, &off, nverts) || read_varint(b, len, &off, nfaces) || off >= len)
+        return WSS_ERR_CORRUPT;
+    off++; // num_attribute_data
+    if (read_varint(b, len, &off, &nsym) || read_varint(b, len, &off, nsplit))
+        return WSS_ERR_CORRUPT;
+    return 0;
+}
+
 int decode(const uint8_t *bytes, size_t len, int32_t **q_out, int32_t *nv_out, int32_t **tri_out,
            int32_t *nf_out, char *err, size_t errlen)
 {
+    uint32_t cv = 0, cf = 0, cs = 0;
+    if (connectivity_counts(bytes, len, &cv, &cf, &cs) != 0)
+        return fail(WSS_ERR_CORRUPT, err, errlen,
+                    "the base mesh is not a Draco 2.2 edgebreaker mesh without metadata");
+    if (cf < 1 || cf > kMaxCount || cv > kMaxCount || cs > cf)
+        return fail(WSS_ERR_CORRUPT, err, errlen, "the base mesh's Draco counts are impossible");
     draco::DecoderBuffer db;
     db.Init(reinterpret_cast<const char *>(bytes), len);
     auto type = draco::Decoder::GetEncodedGeometryType(&db);
@@ -267,6 +317,18 @@ extern "C" int wss_base_encode(const int32_t *q, int32_t nv, const int32_t *tri,
 #else
     return fail(WSS_ERR_UNSUPPORTED, err, errlen, "this build has no Draco: base coding is off");
 #endif
+}
+
+extern "C" int wss_base_counts(const uint8_t *bytes, size_t len, int64_t *nverts, int64_t *nfaces)
+{
+    uint32_t cv = 0, cf = 0, cs = 0;
+    if (!bytes || connectivity_counts(bytes, len, &cv, &cf, &cs) != 0)
+        return WSS_ERR_CORRUPT;
+    // the split symbols add vertex slots of their own (Draco's corner table
+    // holds num_encoded_vertices + num_encoded_split_symbols vertices)
+    *nverts = int64_t(cv) + cs;
+    *nfaces = cf;
+    return 0;
 }
 
 extern "C" int wss_base_decode(const uint8_t *bytes, size_t len, int32_t **q, int32_t *nv,

@@ -417,6 +417,18 @@ int wss_stream_read_base(const uint8_t *b, size_t len, size_t *off, const WssStr
         return fail(err, errlen, WSS_ERR_CORRUPT, "the stream ends inside the base mesh");
     if (!crc_ok)
         return fail(err, errlen, WSS_ERR_CORRUPT, "the base mesh checksum does not match");
+    /* Draco sizes its tables from the counts its payload declares: those
+     * must be the header's (the split symbols' slots beside the vertices)
+     * before it may allocate for them. */
+    int64_t dv = 0, df = 0;
+    if (wss_base_counts(payload, n, &dv, &df) != 0)
+        return fail(err, errlen, WSS_ERR_CORRUPT,
+                    "base mesh: not a Draco 2.2 edgebreaker mesh without metadata");
+    if (df != in->nbf || dv < in->nbv || dv > (int64_t)in->nbv + df)
+        return fail(err, errlen, WSS_ERR_CORRUPT,
+                    "the base mesh's Draco head declares %lld vertex slots and %lld faces, the header "
+                    "says %d vertices and %d faces", (long long)dv, (long long)df, in->nbv,
+                    in->nbf);
     char why[256] = "";
     int rc = wss_base_decode(payload, n, &c->base_q, &c->nbv, &c->base_tri, &c->nbf, why, sizeof why);
     if (rc == WSS_ERR_UNSUPPORTED || rc == WSS_ERR_NOMEM)

@@ -381,6 +381,11 @@ int wss_base_encode(const int32_t *q, int32_t nv, const int32_t *tri, int32_t nf
                     size_t *len, char *err, size_t errlen);
 int wss_base_decode(const uint8_t *bytes, size_t len, int32_t **q, int32_t *nv, int32_t **tri,
                     int32_t *nf, char *err, size_t errlen);
+/* The counts a base payload's Draco connectivity declares (its vertex slots
+ * and faces), read without decoding it: a reader compares them with the
+ * stream header's before letting Draco allocate for them. 0, or
+ * WSS_ERR_CORRUPT when the payload is not a Draco 2.2 edgebreaker mesh. */
+int wss_base_counts(const uint8_t *bytes, size_t len, int64_t *nverts, int64_t *nfaces);
 
 /* ---------------------------------------------------------------- stream */
 

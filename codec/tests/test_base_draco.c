@@ -78,6 +78,34 @@ static size_t check_mesh(const char *name, const WssMesh *m)
     }
     CHECK(nv == m->nv && nf == m->nf, "%s: %d vertices, %d faces back for %d, %d", name, nv, nf,
           m->nv, m->nf);
+    /* the connectivity's declared counts, read without decoding: the faces
+     * exactly, the vertex slots at least the vertices */
+    int64_t cv = 0, cf = 0;
+    CHECK(wss_base_counts(bytes, len, &cv, &cf) == 0 && cf == m->nf && cv >= m->nv &&
+              cv <= (int64_t)m->nv + m->nf,
+          "%s: declared counts %lld / %lld for %d / %d", name, (long long)cv, (long long)cf, m->nv,
+          m->nf);
+    /* a head declaring 2^28 faces (a few bytes changed) is refused before
+     * Draco allocates for it; the payload is copied and patched past the
+     * vertex count's varint */
+    uint8_t *big = malloc(len + 8);
+    size_t o = 12;
+    while (o < len && (bytes[o] & 0x80))
+        o++;
+    o++;
+    size_t f = o;
+    while (f < len && (bytes[f] & 0x80))
+        f++;
+    f++;
+    memcpy(big, bytes, o);
+    const uint8_t faces28[5] = {0x80, 0x80, 0x80, 0x80, 0x01}; /* 2^28 as a varint */
+    memcpy(big + o, faces28, 5);
+    memcpy(big + o + 5, bytes + f, len - f);
+    const size_t blen = o + 5 + (len - f);
+    int32_t *bq = NULL, *bt = NULL, bnv = 0, bnf = 0;
+    CHECK(wss_base_decode(big, blen, &bq, &bnv, &bt, &bnf, err, sizeof err) == WSS_ERR_CORRUPT,
+          "%s: a head of 2^28 faces is decoded", name);
+    free(bq), free(bt), free(big);
     if (nv == m->nv && nf == m->nf) {
         int32_t *a = vertex_set(q, nv), *b = vertex_set(dq, nv);
         CHECK(!memcmp(a, b, 12 * (size_t)nv), "%s: the coordinates differ", name);

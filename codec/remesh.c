@@ -44,17 +44,6 @@
  * corner between two creases puts it at 0.35. */
 #define SNAP_OFF 0.25
 
-static inline double dot3(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-static inline double dist2(const double a[3], const double b[3])
-{
-    const double x = a[0] - b[0], y = a[1] - b[1], z = a[2] - b[2];
-    return x * x + y * y + z * z;
-}
-
 /* The search region of a sample: remesh_sheet.c. */
 typedef WssSheet Ctx;
 

@@ -108,4 +108,16 @@ int64_t wss_remesh_unflip_last(const WssSurface *s, const WssSemiRegular *sr, in
                                WssRemeshQuantise quant, void *qctx, double *target, int32_t *face,
                                uint8_t *moved, int64_t *flips);
 
+/* The remesher's and its check's small vector helpers. */
+static inline double dot3(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static inline double dist2(const double a[3], const double b[3])
+{
+    const double x = a[0] - b[0], y = a[1] - b[1], z = a[2] - b[2];
+    return x * x + y * y + z * z;
+}
+
 #endif /* WSS_REMESH_H */

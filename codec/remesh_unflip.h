@@ -29,17 +29,6 @@
  * 89 / 254 and 10 / 20. */
 #define SURFACE_REACH 2.0
 
-static inline double dot3(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-static inline double dist2(const double a[3], const double b[3])
-{
-    const double x = a[0] - b[0], y = a[1] - b[1], z = a[2] - b[2];
-    return x * x + y * y + z * z;
-}
-
 typedef struct Work {
     const WssSurface *s;
     const double *fn;

@@ -98,6 +98,9 @@ int32_t wss_v1_regions(const WssSemiRegular *sr, int32_t size, int32_t *face_reg
 /* Border precincts (SPEC 10.3): each region's vertices near another region
  * coded in packets of their own. */
 #define WSS_FLAG_BORDER 0x02
+/* The levels below the first with border precincts coded whole, as one
+ * precinct (SPEC 10.3). */
+#define WSS_FLAG_WHOLE 0x04
 #define WSS_BASE_HEAD_BYTES 4
 #define WSS_MAX_BASE_SHIFT 15
 typedef struct WssBaseRefine {

@@ -127,6 +127,7 @@ void wss_write_default_options(WssWriteOptions *o)
     o->tangent_shift = 4;
     o->base_layer_offset = 0;
     o->border = 1;
+    o->whole = 1;
 }
 
 static int top_plane(const WssCoded *c, const int32_t *nv)
@@ -147,7 +148,7 @@ static void put_header(uint8_t *h, const WssCoded *c, int order, const Layout *l
 {
     wss_header_put_common(h, c, 1);
     h[5] = (uint8_t)((c->base_shift ? WSS_FLAG_BASE_REFINE : 0) |
-                     (lo->parts == 2 ? WSS_FLAG_BORDER : 0));
+                     (lo->parts == 2 ? WSS_FLAG_BORDER : 0) | (lo->whole ? WSS_FLAG_WHOLE : 0));
     h[52] = (uint8_t)order;
     h[53] = (uint8_t)lo->top;
     h[54] = (uint8_t)lo->lshift;
@@ -170,6 +171,7 @@ int wss_stream_write_v1(const WssCoded *c, const WssWriteOptions *o, const uint8
     if (rc)
         return rc;
     Layout lo = {0};
+    lo.whole = o->whole && wss_v1_whole_levels(c->levels) > 1 ? wss_v1_whole_levels(c->levels) : 0;
     const int32_t rsize = (c->nbf + o->regions - 1) / o->regions;
     Models *models = NULL;
     Buf out = {0};
@@ -336,7 +338,7 @@ int wss_v1_parse_header(const uint8_t *b, size_t len, WssStreamInfo *in, char *e
     in->tangent_shift = b[55];
     const uint32_t rsize = get32(b + 56), nreg = get32(b + 60);
     const WssLattice *l = &in->lattice;
-    if (in->flags & ~(WSS_FLAG_BASE_REFINE | WSS_FLAG_BORDER))
+    if (in->flags & ~(WSS_FLAG_BASE_REFINE | WSS_FLAG_BORDER | WSS_FLAG_WHOLE))
         return fail(err, errlen, WSS_ERR_CORRUPT, "unknown header flags 0x%02x", in->flags);
     if ((in->flags & WSS_FLAG_BASE_REFINE) && (in->order != WSS_ORDER_QUALITY || in->levels < 1))
         return fail(err, errlen, WSS_ERR_CORRUPT,
@@ -609,7 +611,9 @@ static int read_packet(void *ctx, const PacketRef *pk)
     const int j = pk->j, l = pk->l, r = pk->r;
     const size_t n = pk->n;
     const uint8_t *data = rx->bytes + pk->off;
-    if (!(j <= rx->rlev[r] && (opt->max_layer < 0 || l <= opt->max_layer))) {
+    /* a level coded whole is read by every decode that reaches it */
+    const int lim = j < rx->lo->whole ? rx->want_level : rx->rlev[r];
+    if (!(j <= lim && (opt->max_layer < 0 || l <= opt->max_layer))) {
         rx->st->packets_skipped++;
         rx->st->bytes_used = pk->off + n;
         return 0;
@@ -640,7 +644,9 @@ static int read_packet(void *ctx, const PacketRef *pk)
             &pj, &d,
             rx->gor ? rx->gor + rx->goff[(size_t)j * (size_t)rx->lo->nprec + (size_t)r] : NULL);
     } else {
-        EmptyState es = {rx->empty_sig[mi], j > 1 ? rx->empty_sig[mi - 1] : 0,
+        /* the parents' (precinct, level): precinct 0 at a level coded whole */
+        const size_t pmi = j - 1 < rx->lo->whole ? (size_t)j - 1 : mi - 1;
+        EmptyState es = {rx->empty_sig[mi], j > 1 ? rx->empty_sig[pmi] : 0,
                          rx->empty_cls + 4 * mi};
         wss_v1_decode_packet_empty(&pj, &es);
     }
@@ -736,6 +742,7 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
                   in.nregions, lo.nregions);
         goto done;
     }
+    lo.whole = in.flags & WSS_FLAG_WHOLE ? wss_v1_whole_levels(in.levels) : 0;
     lo.top = in.top_plane;
     lo.lshift = in.level_shift;
     lo.tshift = in.tangent_shift;

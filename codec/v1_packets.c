@@ -242,7 +242,10 @@ int wss_v1_layout_levels(const WssSemiRegular *sr, int levels, int stream_levels
         int32_t *off = lo->reg_off[j];
         const int32_t *own = lo->owner;
         const uint8_t *bj = lo->border[j];
-        if (parts == 1) {
+        const int whole = j < lo->whole;
+        if (whole) {
+            off[1] = nvj;
+        } else if (parts == 1) {
             for (int32_t v = 0; v < nvj; v++)
                 off[own[v] + 1]++;
         } else {
@@ -253,7 +256,10 @@ int wss_v1_layout_levels(const WssSemiRegular *sr, int levels, int stream_levels
             off[r + 1] += off[r];
         memcpy(fill, off, (size_t)np * sizeof(int32_t));
         int32_t *ids = lo->reg_ids[j];
-        if (parts == 1) {
+        if (whole) {
+            for (int32_t v = 0; v < nvj; v++)
+                ids[v] = v;
+        } else if (parts == 1) {
             for (int32_t v = 0; v < nvj; v++)
                 ids[fill[own[v]]++] = v;
         } else {
@@ -264,8 +270,9 @@ int wss_v1_layout_levels(const WssSemiRegular *sr, int levels, int stream_levels
          * a vertex at later levels hang below the node where it was born); a
          * vertex born at level 1 (a base edge's midpoint) and a base vertex
          * at level 1 are roots. A parent in another precinct counts as none
-         * (SPEC 10.4): the precincts of an even vertex at levels j - 1 and j
-         * share the owner and differ only by the border flag. -2 marks an odd
+         * unless its level is coded whole (SPEC 10.4): the precincts of an
+         * even vertex at levels j - 1 and j share the owner and differ only by
+         * the border flag. -2 marks an odd
          * vertex not reached yet (one on a base edge is reached from each of
          * its faces and takes its parent from the first, as in id order of
          * the faces). */
@@ -277,8 +284,9 @@ int wss_v1_layout_levels(const WssSemiRegular *sr, int levels, int stream_levels
         }
         const int32_t ne = sr->nv[j - 1];
         const uint8_t *bp = lo->border[j - 1];
+        const int pwhole = j - 1 < lo->whole;
         for (int32_t v = 0; v < ne; v++)
-            par[v] = parts == 1 || bp[v] == bj[v] ? v : -1;
+            par[v] = pwhole || parts == 1 || bp[v] == bj[v] ? v : -1;
         for (int32_t v = ne; v < nvj; v++)
             par[v] = -2;
         const int64_t nj = (int64_t)1 << j;
@@ -307,7 +315,9 @@ int wss_v1_layout_levels(const WssSemiRegular *sr, int levels, int stream_levels
                     const int c = (int)((v & 3) * 4 + (u & 3));
                     const int32_t pid =
                         prow[cell_pb[c]][((u >> 2) * 2 + cell_pa[c]) << (sh + 1)];
-                    par[id] = own[pid] == own[id] && (parts == 1 || bp[pid] == bj[id]) ? pid : -1;
+                    par[id] = pwhole || (own[pid] == own[id] && (parts == 1 || bp[pid] == bj[id]))
+                                  ? pid
+                                  : -1;
                 }
             }
         }
@@ -432,8 +442,12 @@ static int layout_levels_some(const WssSemiRegular *sr, int levels, int stream_l
         /* Face t's points at level j: all of them (w = n), its band of w
          * edges (a region giving its border precinct only), or none (-1). */
         const int wj = parts == 2 && j >= border_level ? wss_v1_border_width(j, stream_levels) : 0;
+        /* a level coded whole: every face, every point, all in precinct 0 */
+        const int whole = j < lo->whole;
 #define FACE_W(t)                                                                              \
-    (rany[lo->face_region[t]] < j ? -1 : rin[lo->face_region[t]] >= j || parts == 1 ? (int)n : wj)
+    (whole ? (int)n                                                                            \
+     : rany[lo->face_region[t]] < j ? -1                                                       \
+     : rin[lo->face_region[t]] >= j || parts == 1 ? (int)n : wj)
         if (!(lo->border[j] = lo_calloc(lo, (size_t)nvj))) {
             rc = WSS_ERR_NOMEM;
             goto done;
@@ -501,8 +515,8 @@ static int layout_levels_some(const WssSemiRegular *sr, int levels, int stream_l
             FOR_BAND_POINTS(sr, t, j, fw, {
                 if (point_owner_face(sr, fan_min, t, n, u, v) != t)
                     continue;
-                const int32_t q = parts * lo->face_region[t] + lo->border[j][id];
-                if (plev[q] >= j) {
+                const int32_t q = whole ? 0 : parts * lo->face_region[t] + lo->border[j][id];
+                if (whole || plev[q] >= j) {
                     sel[id] = (uint8_t)j;
                     par[id] = q;
                     fill[q + 1]++;
@@ -544,7 +558,7 @@ static int layout_levels_some(const WssSemiRegular *sr, int levels, int stream_l
                     pid = id < nvp ? id : wss_sr_id(sr, j - 1, t, pu, pv);
                     const int32_t pr =
                         lo->face_region[point_owner_face(sr, fan_min, t, n / 2, pu, pv)];
-                    if (parts * pr + lo->border[j - 1][pid] != q)
+                    if (!wss_v1_parent_visible(lo, j, parts * pr + lo->border[j - 1][pid], q))
                         pid = -1;
                 }
                 par[id] = pid;

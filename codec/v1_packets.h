@@ -22,6 +22,8 @@
 typedef struct Layout {
     int levels, nregions, nlayers, top, lshift, tshift;
     int parts;                             /* precincts per region: 1, or 2 with border ones */
+    int whole;                             /* levels j < whole are one precinct, 0 (SPEC 10.3,
+                                              header flag bit 2); 0: none */
     int32_t nprec;                         /* nregions * parts: packets per (level, layer) */
     int32_t nv[WSS_MAX_LEVELS + 1];
     int32_t *face_region;                  /* nbf */
@@ -75,10 +77,30 @@ int wss_v1_layout_regions(const WssSemiRegular *sr, int32_t region_size, int par
 int wss_v1_layout_levels(const WssSemiRegular *sr, int levels, int stream_levels,
                          const uint8_t *plev, Layout *lo);
 
+/* The coarse levels coded whole (header flag bit 2, SPEC 10.3): those below
+ * the first level with border precincts. There a region's precinct would
+ * hold a few dozen vertices, each (precinct, level) pays for learning its
+ * contexts and for its table entries, and a region decode needs most of
+ * those levels anyway (their margins are a face wide): precincts growing
+ * towards the coarse levels, as JPEG 2000's precincts cover more of the
+ * image at its lower resolutions. */
+static inline int wss_v1_whole_levels(int levels)
+{
+    return wss_v1_border_level(levels);
+}
+
 /* The precinct of vertex v of level j. */
 static inline int32_t wss_v1_precinct(const Layout *lo, int j, int32_t v)
 {
-    return lo->parts == 1 ? lo->owner[v] : 2 * lo->owner[v] + lo->border[j][v];
+    return j < lo->whole ? 0 : lo->parts == 1 ? lo->owner[v] : 2 * lo->owner[v] + lo->border[j][v];
+}
+
+/* A level-j vertex's parent (level j - 1) in precinct pq is visible to the
+ * packets of precinct q (SPEC 10.4): in the same precinct, or at a level
+ * coded whole, which every decode of level j has decoded. */
+static inline int wss_v1_parent_visible(const Layout *lo, int j, int32_t pq, int32_t q)
+{
+    return j - 1 < lo->whole || pq == q;
 }
 void wss_v1_layout_free(Layout *lo);
 
@@ -135,7 +157,7 @@ int wss_v1_decode_packet_ref(const PacketJob *pj, WssEcDecRef *d);
 /* What the reader knows of a (region, level) for its empty packets: the OR
  * of 2^p over the planes at which its coefficients became significant (so
  * every magnitude is below twice its highest bit), that of its parents'
- * level, and its group counts per class (the group's first vertex new at
+ * (precinct, level: precinct 0 when the parents' level is coded whole), and its group counts per class (the group's first vertex new at
  * the level or not, a vertex of the group with a parent in the region or
  * not), counted on first use (-1 before). */
 typedef struct EmptyState {

@@ -476,6 +476,9 @@ typedef struct WssWriteOptions {
                            3 edges of another region in packets of their own, so that a
                            region decode takes only those of its neighbours; 0: one
                            precinct per region */
+    int whole;          /* 1 (default): the levels below the first with border precincts
+                           (levels 1 and 2 of a stream of 3 or more) coded whole, as one
+                           precinct (SPEC 10.3), which every decode reads; 0: by region */
 } WssWriteOptions;
 
 void wss_write_default_options(WssWriteOptions *o);

@@ -19,6 +19,7 @@ static void usage(void)
            "                  [--order quality|level] [--regions N] [--level-shift S]\n"
            "                  [--tangent-shift S] [--base-by-rate] [--base-shift K]\n"
            "                  [--base-layer-offset D] [--tip-rounds N] [--no-border]\n"
+           "                  [--regional-coarse]\n"
            "                  [--schedule-by-rate] [--stream-version 0|1] [--json] [-v]\n"
            "Encodes a triangle mesh as a WSS stream.\n\n"
            "  IN              OFF, OBJ, PLY or STL mesh, or shape:NAME[:FACES]\n"
@@ -52,6 +53,8 @@ static void usage(void)
            "                  vertices near them kept in the base, 0 to 8 (default 3; 0: never)\n"
            "  --no-border     one precinct per region: no border precincts (SPEC 10.3), so\n"
            "                  a region decode takes whole neighbouring regions\n"
+           "  --regional-coarse  levels 1 and 2 by region as well (default: coded whole,\n"
+           "                  one precinct each, which every decode reads; SPEC 10.3)\n"
            "  --stream-version V  1 (default): embedded stream; 0: level by level\n"
            "  --json          print a JSON summary on stdout\n"
            "  -v              progress lines on stderr\n"
@@ -114,6 +117,8 @@ int main(int argc, char **argv)
             return 0;
         } else if (!strcmp(a, "--no-border")) {
             wo.border = 0;
+        } else if (!strcmp(a, "--regional-coarse")) {
+            wo.whole = 0;
         } else if (!strcmp(a, "--schedule-by-rate")) {
             schedule_by_rate = 1;
         } else if (!strcmp(a, "-o") || !strcmp(a, "--base-faces") || !strcmp(a, "--levels") ||

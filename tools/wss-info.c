@@ -159,6 +159,12 @@ int main(int argc, char **argv)
                    "non-empty\n",
                    info.nregions, info.region_size, info.index_bytes, info.packets,
                    info.packets_nonempty);
+            /* header flag bits 1 and 2 (SPEC 10.1, 10.3) */
+            printf("  precincts: %s%s\n",
+                   info.flags & 2 ? "regions with border precincts" : "one per region",
+                   info.flags & 4 ? "; the levels below the first with border precincts coded "
+                                    "whole, one precinct each"
+                                  : "");
             if (info.base_shift)
                 printf("  progressive base: %d low bits as planes in layers %d..%d, %zu bytes\n",
                        info.base_shift, info.base_first_layer,

@@ -5,7 +5,7 @@
  * original's diagonal). Prints one JSON object per operating point.
  *   bench_stream ORIGINAL STREAM [--regions N] [--level-shift S]
  *       [--tangent-shift S] [--order quality|level] [--base-layer-offset D] [--no-midpoint]
- *       [--samples N] [--v0] [--no-border] [--write OUT] [--half [--repeat N]
+ *       [--samples N] [--v0] [--no-border] [--regional-coarse] [--write OUT] [--half [--repeat N]
  *       [--whole-synthesis | --restricted-synthesis]] [--layer-ends] B1 B2 ...
  * (byte prefixes; 0 = the whole stream). --layer-ends prints, instead of
  * measuring prefixes, the stream's length up to the end of each quality layer
@@ -400,6 +400,8 @@ int main(int argc, char **argv)
             g_whole = 0;
         else if (!strcmp(a, "--no-border"))
             wo.border = 0;
+        else if (!strcmp(a, "--regional-coarse"))
+            wo.whole = 0;
         else if (!strcmp(a, "--layer-ends"))
             layer_ends = 1;
         else if (ncuts < 64)

@@ -102,8 +102,9 @@ static int is_bit_prefix(int32_t dec, int32_t truth)
     return 0;
 }
 
-/* Border precincts (SPEC 10.3) in the streams write_v1 writes. */
-static int g_border = 1;
+/* Border precincts and the coarse levels coded whole (SPEC 10.3) in the
+ * streams write_v1 writes. */
+static int g_border = 1, g_whole = 1;
 
 static int write_v1(const WssCoded *c, int order, int regions, int ls, int ts, uint8_t **b,
                     size_t *len)
@@ -112,6 +113,7 @@ static int write_v1(const WssCoded *c, int order, int regions, int ls, int ts, u
     wss_write_default_options(&o);
     o.order = order, o.regions = regions, o.level_shift = ls, o.tangent_shift = ts;
     o.border = g_border;
+    o.whole = g_whole;
     char err[256] = "";
     const int rc = wss_stream_write_ex(c, &o, b, len, err, sizeof err);
     if (rc)
@@ -128,8 +130,9 @@ static void test_round_trips(const WssCoded *c)
                     uint8_t *b = NULL;
                     size_t len = 0;
                     g_border = ls == 1 || order == 1; /* both kinds of stream */
+                    g_whole = ts == 0 || regions == 1;
                     const int wrc = write_v1(c, order, regions, ls, ts, &b, &len);
-                    g_border = 1;
+                    g_border = 1, g_whole = 1;
                     if (wrc) {
                         CHECK(0, "write failed");
                         continue;
@@ -306,13 +309,13 @@ static int exact_faces_match(const WssSemiRegular *full, const WssSemiRegular *p
     return 1;
 }
 
-static void test_regions(const WssCoded *c, int regions, int border)
+static void test_regions(const WssCoded *c, int regions, int border, int whole_levels)
 {
     uint8_t *b = NULL;
     size_t len = 0;
-    g_border = border;
+    g_border = border, g_whole = whole_levels;
     const int wrc = write_v1(c, WSS_ORDER_QUALITY, regions, 1, 1, &b, &len);
-    g_border = 1;
+    g_border = 1, g_whole = 1;
     if (wrc) {
         CHECK(0, "write failed");
         return;
@@ -452,6 +455,58 @@ static void test_regions(const WssCoded *c, int regions, int border)
 /* Random bit flips: refused as damaged, or read as a truncated stream (a
  * flip in a table's length can push its end past the stream's). Never a
  * complete decode. */
+/* The coarse levels coded whole (SPEC 10.3, header flag bit 2): below the
+ * first level with border precincts every packet but precinct 0's is empty;
+ * the stream codes the same coefficients as one coded by region (both decode
+ * to them exactly), in fewer nonempty packets. */
+static void test_whole_levels(const WssCoded *c)
+{
+    uint8_t *b[2] = {NULL, NULL};
+    size_t len[2] = {0, 0};
+    int32_t nonempty[2] = {0, 0};
+    const int jb = c->levels >= 3 ? 3 : c->levels; /* the rule of SPEC 10.3 */
+    for (int w = 0; w < 2; w++) {
+        g_whole = w;
+        const int wrc = write_v1(c, WSS_ORDER_QUALITY, 24, 1, 1, &b[w], &len[w]);
+        g_whole = 1;
+        if (wrc) {
+            CHECK(0, "write failed");
+            return;
+        }
+        WssStreamInfo info;
+        char err[256] = "";
+        int32_t count = 0;
+        WssPacketInfo *pk = calloc(100000, sizeof *pk);
+        CHECK(pk && wss_stream_packets(b[w], len[w], &info, pk, 100000, &count, err,
+                                       sizeof err) == 0 && count < 100000,
+              "packets: %s", err);
+        CHECK(((info.flags >> 2) & 1) == w, "whole %d: header flags 0x%02x", w, info.flags);
+        int stray = 0, coarse = 0;
+        for (int32_t i = 0; i < count && pk; i++) {
+            nonempty[w] += pk[i].length > 0;
+            if (pk[i].level < jb && pk[i].length > 0) {
+                coarse++;
+                stray += pk[i].region != 0 || pk[i].border != 0;
+            }
+        }
+        CHECK(coarse > 0 && (w ? stray == 0 : stray > 0),
+              "whole %d: %d nonempty packets below level %d, %d outside precinct 0", w, coarse,
+              jb, stray);
+        WssCoded d;
+        CHECK(wss_stream_read_ex(b[w], len[w], NULL, &d, NULL, err, sizeof err) == 0 &&
+                  same_coeff(c, &d, c->levels),
+              "whole %d: decode: %s", w, err);
+        wss_coded_free(&d);
+        free(pk);
+    }
+    CHECK(nonempty[1] < nonempty[0], "nonempty packets: %d whole, %d by region", nonempty[1],
+          nonempty[0]);
+    printf("coarse levels whole: %zu bytes, %d nonempty packets; by region %zu, %d\n", len[1],
+           nonempty[1], len[0], nonempty[0]);
+    free(b[0]);
+    free(b[1]);
+}
+
 static void test_damage(const WssCoded *c)
 {
     uint8_t *b = NULL;
@@ -536,7 +591,7 @@ static int test_reject(void)
     t[20] ^= 1;
     expect_reject("stale header checksum", t, len, "checksum");
     free(t);
-    reject_header_field(b, len, 5, 4, 1, "flags", "flags");
+    reject_header_field(b, len, 5, 8, 1, "flags", "flags");
     /* The progressive-base flag on a stream without its head (SPEC 10.9). */
     reject_header_field(b, len, 5, 1, 1, "base refinement flag", "base refinement head");
     reject_header_field(b, len, 6, 30, 1, "lattice bits", "bits");
@@ -645,19 +700,24 @@ int main(int argc, char **argv)
     /* Regions need a base large enough for the margin to leave faces out. */
     if (make_coded(WSS_SHAPE_SPHERE, 1280, 2, 64, &big))
         return 1;
-    test_regions(&big, 16, 0);
-    test_regions(&big, 16, 1);
+    test_regions(&big, 16, 0, 1);
+    test_regions(&big, 16, 1, 1);
+    test_regions(&big, 16, 1, 0);
     wss_coded_free(&big);
     /* Three levels: the margin thins out from level 1's to the finest one's. */
     if (make_coded(WSS_SHAPE_SPHERE, 320, 3, 64, &big))
         return 1;
-    test_regions(&big, 24, 0);
-    test_regions(&big, 24, 1);
+    test_regions(&big, 24, 0, 1);
+    test_regions(&big, 24, 1, 1);
+    test_regions(&big, 24, 1, 0);
+    test_whole_levels(&big);
     wss_coded_free(&big);
     /* Four levels: border precincts at levels 3 (W = 2) and 4 (W = 0) only. */
     if (make_coded(WSS_SHAPE_SPHERE, 320, 4, 64, &big))
         return 1;
-    test_regions(&big, 24, 1);
+    test_regions(&big, 24, 1, 1);
+    test_regions(&big, 24, 1, 0);
+    test_whole_levels(&big);
     wss_coded_free(&big);
     printf("%s\n", failures ? "FAILED" : "all version-1 stream checks passed");
     return failures ? 1 : 0;

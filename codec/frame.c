@@ -95,16 +95,14 @@ static int normalise(int64_t v[3], int32_t out[3])
 /* Frames into frames[9 v], or (frames NULL) each vertex's new position
  * into the list out (v and x, y, z: 4 integers), applied after the walk. */
 typedef struct FrameCtx {
-    const int32_t *p;
+    int32_t *p; /* the level's positions (the sparse path writes them at its end) */
     int32_t *frames;
     const int32_t *coeff;
     int32_t step;
     int32_t *out;
     int64_t n;
-    /* The sparse path: entries of out kept to the end of the level, and
-     * the positions they go to (p, written). */
+    /* The sparse path: entries of out kept to the end of the level. */
     int64_t held;
-    int32_t *pos;
 } FrameCtx;
 
 /* Frames computed together by wss_frames_where: the normal sums (ring
@@ -222,7 +220,7 @@ int wss_frames_where(const WssSemiRegular *sr, int j, int32_t *frames, const int
 {
     if (!sr || !frames || j < 0 || j > sr->levels || !sr->pos[j])
         return WSS_ERR_INVAL;
-    FrameCtx c = {sr->pos[j], frames, NULL, 0, NULL, 0, 0, NULL};
+    FrameCtx c = {sr->pos[j], frames, NULL, 0, NULL, 0, 0};
     if (!coeff) {
         wss_sr_for_each_ring(sr, j, frame_vertex, &c);
         return 0;
@@ -332,7 +330,7 @@ static void details_face_done(void *ctx, int32_t t, int64_t count)
         c->held = c->n;
         return;
     }
-    write_details(c->pos, c->out, c->held, c->n);
+    write_details(c->p, c->out, c->held, c->n);
     c->n = c->held;
 }
 
@@ -349,7 +347,7 @@ int wss_add_details_sparse(WssSemiRegular *sr, int j, const int32_t *coeff, int3
         if (!(out = malloc(4 * (size_t)peak * sizeof *out)))
             return WSS_ERR_NOMEM;
     }
-    FrameCtx c = {sr->pos[j], NULL, coeff, step, out, 0, 0, sr->pos[j]};
+    FrameCtx c = {sr->pos[j], NULL, coeff, step, out, 0, 0};
     wss_sr_for_each_ring_masked(sr, j, coeff, face_mask, frame_vertex, details_face_done, &c);
     write_details(sr->pos[j], out, 0, c.n);
     if (!scratch)

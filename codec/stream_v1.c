@@ -130,6 +130,12 @@ void wss_write_default_options(WssWriteOptions *o)
     o->whole = 1;
 }
 
+/* Bytes a level's coefficients take in a region decode's block, 64-byte aligned. */
+static size_t coeff_block_bytes(int32_t nv)
+{
+    return (3 * (size_t)nv * sizeof(int32_t) + 63) & ~(size_t)63;
+}
+
 static int top_plane(const WssCoded *c, const int32_t *nv)
 {
     uint32_t big = 0;
@@ -171,7 +177,7 @@ int wss_stream_write_v1(const WssCoded *c, const WssWriteOptions *o, const uint8
     if (rc)
         return rc;
     Layout lo = {0};
-    lo.whole = o->whole && wss_v1_whole_levels(c->levels) > 1 ? wss_v1_whole_levels(c->levels) : 0;
+    lo.whole = o->whole ? wss_v1_whole_levels(c->levels) : 0;
     const int32_t rsize = (c->nbf + o->regions - 1) / o->regions;
     Models *models = NULL;
     Buf out = {0};
@@ -797,7 +803,7 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         scratch = scratch > nm * sizeof *models ? scratch : nm * sizeof *models;
         size_t coeff_bytes = 0;
         for (int j = 1; j <= build_level; j++)
-            coeff_bytes += (3 * (size_t)nv[j] * sizeof(int32_t) + 63) & ~(size_t)63;
+            coeff_bytes += coeff_block_bytes(nv[j]);
         if ((rc = wss_sr_alloc_positions_block(sr, scratch, coeff_bytes)) != 0)
             goto done;
         models = (Models *)(void *)sr->topo->scratch;
@@ -863,7 +869,7 @@ int wss_stream_read_v1(const uint8_t *bytes, size_t len, const WssReadOptions *o
         const size_t bytes = 3 * (size_t)nv[j] * sizeof(int32_t);
         if (restricted) {
             c->coeff[j] = (int32_t *)(void *)(sr->topo->tail + at); /* zeroed pages */
-            at += (bytes + 63) & ~(size_t)63;
+            at += coeff_block_bytes(nv[j]);
         } else if ((c->coeff[j] = wss_alloc_large(bytes)) != NULL) {
             memset(c->coeff[j], 0, bytes);
         }

@@ -86,7 +86,8 @@ int wss_v1_layout_levels(const WssSemiRegular *sr, int levels, int stream_levels
  * image at its lower resolutions. */
 static inline int wss_v1_whole_levels(int levels)
 {
-    return wss_v1_border_level(levels);
+    const int jb = wss_v1_border_level(levels);
+    return jb > 1 ? jb : 0; /* Layout.whole: 0 when no level is below J_b */
 }
 
 /* The precinct of vertex v of level j. */

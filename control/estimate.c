@@ -967,14 +967,13 @@ int wss_estimate_surface_offsets(const WssEstimateObject *o, float *offset)
         for (int64_t i = 0; i < 3 * kids; i++) {
             if ((uint64_t)ct[i] >= (uint64_t)o->draw_nv)
                 return WSS_ERR_INVAL;
-            double p[3], q[3], d2 = 0, dn = 0;
+            double p[3], q[3], dn = 0;
             for (int k = 0; k < 3; k++)
                 p[k] = o->draw_pos[3 * (int64_t)ct[i] + k];
-            wss_triangle_closest(p, c[0], c[1], c[2], q); /* closest.h: Ericson 5.1.5 */
-            for (int k = 0; k < 3; k++) {
-                d2 += (p[k] - q[k]) * (p[k] - q[k]);
+            /* closest.h: Ericson 5.1.5; the squared distance to q */
+            const double d2 = wss_triangle_closest(p, c[0], c[1], c[2], q);
+            for (int k = 0; k < 3; k++)
                 dn += (p[k] - c[0][k]) * nrm[k];
-            }
             worst = d2 > worst ? d2 : worst;
             dn = len > 0 ? fabs(dn) / len : sqrt(d2);
             normal = dn > normal ? dn : normal;

@@ -40,6 +40,10 @@
  * section 9, encode_floored): at most this many. */
 #define WSS_DEFAULT_TIP_ROUNDS 3
 
+/* Re-encodes with the farthest original vertices kept in the base where
+ * the output lost a part (SPEC section 9, encode_floored): at most this many. */
+#define WSS_DEFAULT_LOST_ROUNDS 2
+
 void wss_encode_default_settings(WssEncodeSettings *s)
 {
     memset(s, 0, sizeof *s);
@@ -50,6 +54,7 @@ void wss_encode_default_settings(WssEncodeSettings *s)
     s->even_details = 1;
     s->base_shift = WSS_DEFAULT_BASE_SHIFT;
     s->tip_rounds = WSS_DEFAULT_TIP_ROUNDS;
+    s->lost_rounds = WSS_DEFAULT_LOST_ROUNDS;
 }
 
 /* Rounds of the reconstruction check per level (each on the reconstruction
@@ -319,7 +324,106 @@ typedef struct TipReport {
     uint8_t *near; /* in->nv bytes, caller-owned, may be NULL: set to 1 near a flipped triangle */
     double radius; /* ball around each flipped triangle's centroid, share of the diagonal */
     int64_t work;  /* surface work of the encode (wss_surface_work) */
+    double *far;   /* in->nv, caller-owned, may be NULL: each original vertex's distance to
+                      the output, as a share of the diagonal (measure_far) */
+    int64_t lost;  /* with far: how many are farther than LOST_DIST */
 } TipReport;
+
+/* The lost-part floor (SPEC section 9): the bounded base keeps every
+ * original vertex within 1/64 of the diagonal of the base, which can still
+ * miss a part thinner than that (man: a Hausdorff distance of 0.9% of the
+ * diagonal from level 1 to level 4, the RMS from the original to the output
+ * three times the other way's; 73 dB at most); the remesh samples the
+ * surface near each vertex's parents and never finds that part again. It
+ * shows as original vertices whose distance to the output does not fall
+ * with the levels. Where some are farther than LOST_DIST from the finest
+ * level's reconstruction, the farthest, at least LOST_RADIUS apart, are
+ * kept by the decimator (a few vertices a part: man 6 of its 96) and the
+ * encode runs again; a round's output is kept only when fewer original
+ * vertices are that far and it has no more flipped triangles. 1/256 is
+ * above every finest-level distance of the meshes whose levels do converge
+ * (bunny00 0.11%, homer 0.34%, refined_elephant 0.37% of the diagonal) and
+ * below man's lost part (0.84%); RESULTS.md, "The lost-part floor". */
+#define LOST_DIST (1.0 / 256.0)
+#define LOST_RADIUS (1.0 / 64.0)
+#define LOST_MAX_KEPT 64
+
+/* Each original vertex's distance to the output (the level's triangles
+ * at pos), as a share of the diagonal, into far; returns how many are
+ * farther than LOST_DIST, or a negative error. One closest-point query a
+ * vertex on a search structure over the output. */
+static int64_t measure_far(const WssMesh *in, const WssSurface *surf, const WssSemiRegular *sr, int j,
+                           const double *pos, double *far)
+{
+    WssMesh m = {0};
+    WssSurface *out = NULL;
+    int rc = wss_mesh_alloc(&m, (int32_t)sr->nv[j], (int32_t)sr->nf[j]);
+    if (!rc) {
+        memcpy(m.pos, pos, 3 * (size_t)sr->nv[j] * sizeof *pos);
+        rc = wss_sr_triangles(sr, j, m.tri);
+    }
+    if (!rc)
+        rc = wss_surface_create(&m, &out);
+    int64_t n = 0;
+    const double diag = wss_surface_diag(surf);
+    for (int32_t v = 0; !rc && v < in->nv; v++) {
+        WssSurfaceHit h;
+        const int hit = wss_surface_closest(out, in->pos + 3 * (int64_t)v, INFINITY, NULL, &h) == 1;
+        far[v] = hit ? h.dist / diag : 0.0;
+        n += far[v] > LOST_DIST;
+    }
+    wss_surface_free(out);
+    wss_mesh_free(&m);
+    return rc ? (rc < 0 ? rc : -rc) : n;
+}
+
+typedef struct FarVertex {
+    double d;
+    int32_t v;
+} FarVertex;
+
+static int cmp_far(const void *pa, const void *pb)
+{
+    const FarVertex *a = pa, *b = pb;
+    if (a->d != b->d)
+        return a->d > b->d ? -1 : 1;
+    return a->v < b->v ? -1 : a->v > b->v;
+}
+
+/* Marks in keep the original vertices farther than LOST_DIST, farthest
+ * first, each at least LOST_RADIUS of the diagonal from those marked
+ * before, at most LOST_MAX_KEPT; returns how many, or a negative error. */
+static int32_t pick_lost(const WssMesh *in, const double *far, double diag, uint8_t *keep)
+{
+    int32_t n = 0;
+    for (int32_t v = 0; v < in->nv; v++)
+        n += far[v] > LOST_DIST;
+    FarVertex *list = malloc((size_t)(n ? n : 1) * sizeof *list);
+    if (!list)
+        return WSS_ERR_NOMEM;
+    n = 0;
+    for (int32_t v = 0; v < in->nv; v++)
+        if (far[v] > LOST_DIST)
+            list[n].d = far[v], list[n++].v = v;
+    qsort(list, (size_t)n, sizeof *list, cmp_far);
+    int32_t picked[LOST_MAX_KEPT], np = 0;
+    const double r2 = LOST_RADIUS * diag * LOST_RADIUS * diag;
+    for (int32_t i = 0; i < n && np < LOST_MAX_KEPT; i++) {
+        const double *p = in->pos + 3 * (int64_t)list[i].v;
+        int near = 0;
+        for (int32_t k = 0; k < np && !near; k++) {
+            const double *q = in->pos + 3 * (int64_t)picked[k];
+            const double x = p[0] - q[0], y = p[1] - q[1], z = p[2] - q[2];
+            near = x * x + y * y + z * z < r2;
+        }
+        if (!near)
+            picked[np++] = list[i].v;
+    }
+    for (int32_t k = 0; k < np; k++)
+        keep[picked[k]] = 1;
+    free(list);
+    return np;
+}
 
 /* Marks the original vertices within r of each flipped triangle's
  * centroid, and the corners of the original face holding its closest
@@ -676,6 +780,13 @@ static int encode_once(const WssMesh *in, const WssEncodeSettings *s, const uint
             free(tri), free(flag);
         }
     }
+    /* The original vertices far from the output, for the lost-part floor. */
+    if (tips && tips->far) {
+        const int64_t n = measure_far(in, surf, sr, L, pred, tips->far);
+        if (n < 0)
+            FAIL((int)n, "cannot measure the output against the original: %s", wss_strerror((int)n));
+        tips->lost = n;
+    }
 done:
     st->seconds = now_s() - t_start;
     st->cpu_seconds = (double)(clock() - c_start) / CLOCKS_PER_SEC;
@@ -691,7 +802,29 @@ done:
     return rc;
 }
 
-/* encode_once, then the tip floor's rounds (above). */
+static double mesh_diagonal(const WssMesh *m)
+{
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (int32_t v = 0; v < m->nv; v++)
+        for (int k = 0; k < 3; k++) {
+            lo[k] = fmin(lo[k], m->pos[3 * (int64_t)v + k]);
+            hi[k] = fmax(hi[k], m->pos[3 * (int64_t)v + k]);
+        }
+    return m->nv ? sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                        (hi[2] - lo[2]) * (hi[2] - lo[2]))
+                 : 0.0;
+}
+
+static double max_of(const double *x, int32_t n)
+{
+    double m = 0.0;
+    for (int32_t i = 0; i < n; i++)
+        m = x[i] > m ? x[i] : m;
+    return m;
+}
+
+/* encode_once, then the tip floor's rounds and the lost-part floor's
+ * (both above). */
 static int encode_floored(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, WssEncodeStats *st,
                           char *err, size_t errlen)
 {
@@ -699,15 +832,28 @@ static int encode_floored(const WssMesh *in, const WssEncodeSettings *s, WssCode
     if (!st)
         st = &local;
     const int rounds = s->tip_rounds < 0 ? 0 : s->tip_rounds;
+    const int lost_rounds = s->lost_rounds < 0 ? 0 : s->lost_rounds;
+    /* keep: the tip floor's marks; used: the kept vertices of the output
+     * chosen so far; far / far2: the chosen output's distances and the
+     * next round's. */
     uint8_t *keep = rounds > 0 ? calloc((size_t)in->nv, 1) : NULL;
-    if (rounds > 0 && !keep)
-        return WSS_ERR_NOMEM;
-    TipReport tips = {0, 0, keep, TIP_RADIUS, 0};
-    int rc = encode_once(in, s, NULL, out, st, rounds > 0 ? &tips : NULL, err, errlen);
+    uint8_t *used = lost_rounds > 0 ? calloc((size_t)in->nv, 1) : NULL;
+    double *far = lost_rounds > 0 ? malloc((size_t)in->nv * sizeof *far) : NULL;
+    double *far2 = lost_rounds > 0 ? malloc((size_t)in->nv * sizeof *far2) : NULL;
+    uint8_t *snapshot = rounds > 0 || lost_rounds > 0 ? malloc((size_t)in->nv) : NULL;
+    int rc = 0;
+    if ((rounds > 0 && !keep) || (lost_rounds > 0 && (!used || !far || !far2)) ||
+        ((rounds || lost_rounds) && !snapshot)) {
+        rc = WSS_ERR_NOMEM;
+        goto done;
+    }
+    TipReport tips = {0, 0, keep, TIP_RADIUS, 0, far, 0};
+    rc = encode_once(in, s, NULL, out, st, rounds > 0 || lost_rounds > 0 ? &tips : NULL, err, errlen);
     double secs = st->seconds, cpu = st->cpu_seconds;
     int64_t best = tips.flipped;
     const int32_t base0 = st->base_faces;
     int32_t last_kept = 0;
+    int64_t encodes = 1;
     for (int r = 0; rc == 0 && r < rounds && best > 0 && best <= TIP_MAX_FLIPS && !tips.capped; r++) {
         /* Each round costs a whole encode, the decimation of the input
          * first (ChineseDragon-10kv, 19,994 faces: about 3 s CPU each at
@@ -735,20 +881,15 @@ static int encode_floored(const WssMesh *in, const WssEncodeSettings *s, WssCode
         s2.base_faces = floor > INT32_MAX ? INT32_MAX : (int32_t)floor;
         WssCoded alt;
         WssEncodeStats st2;
-        TipReport t2 = {0, 0, keep, TIP_RADIUS, 0};
+        TipReport t2 = {0, 0, keep, TIP_RADIUS, 0, far2, 0};
         for (int k = 0; k <= r; k++)
             t2.radius *= TIP_GROWTH;
         /* The next round's marks are added to this round's (a round not
          * kept marks its own flipped triangles too: they are tips as well);
          * a round that fails ends the floor. */
-        uint8_t *snapshot = malloc((size_t)in->nv);
-        if (!snapshot) {
-            rc = WSS_ERR_NOMEM;
-            break;
-        }
         memcpy(snapshot, keep, (size_t)in->nv);
         const int rc2 = encode_once(in, &s2, snapshot, &alt, &st2, &t2, NULL, 0);
-        free(snapshot);
+        encodes++;
         if (rc2 != 0)
             break;
         secs += st2.seconds, cpu += st2.cpu_seconds;
@@ -764,9 +905,60 @@ static int encode_floored(const WssMesh *in, const WssEncodeSettings *s, WssCode
         *out = alt;
         *st = st2;
         best = t2.flipped;
+        if (used) {
+            memcpy(used, snapshot, (size_t)in->nv);
+            double *t = far;
+            far = far2, far2 = t;
+            tips.lost = t2.lost;
+        }
+    }
+    /* The lost-part floor: the chosen output's kept vertices and the
+     * farthest of its lost ones kept in the base, the floor raised by two
+     * faces for each new one; the same budget as the tip floor's rounds. */
+    for (int r = 0; rc == 0 && r < lost_rounds && tips.lost > 0; r++) {
+        if (r > 0 && (encodes + 1) * (int64_t)in->nf > TIP_FACE_BUDGET)
+            break;
+        memcpy(snapshot, used, (size_t)in->nv);
+        const int32_t added = pick_lost(in, far, mesh_diagonal(in), snapshot);
+        if (added < 0) {
+            rc = added;
+            break;
+        }
+        if (s->verbose)
+            fprintf(stderr, "encode: %lld original vertices farther than 1/%.0f of the diagonal from the "
+                    "output (the farthest %.3g%%): again with %d more kept in the base\n",
+                    (long long)tips.lost, 1.0 / LOST_DIST, 100 * max_of(far, in->nv), added);
+        WssEncodeSettings s2 = *s;
+        const int64_t floor = (int64_t)st->base_faces + 2 * (int64_t)added;
+        s2.base_faces = floor > INT32_MAX ? INT32_MAX : (int32_t)floor;
+        WssCoded alt;
+        WssEncodeStats st2;
+        TipReport t2 = {0, 0, NULL, TIP_RADIUS, 0, far2, 0};
+        encodes++;
+        if (encode_once(in, &s2, snapshot, &alt, &st2, &t2, NULL, 0) != 0)
+            break;
+        secs += st2.seconds, cpu += st2.cpu_seconds;
+        const int better = t2.lost < tips.lost && t2.flipped <= best;
+        if (s->verbose)
+            fprintf(stderr,
+                    "encode: %d base faces, %lld original vertices that far, %lld flipped triangles%s\n",
+                    st2.base_faces, (long long)t2.lost, (long long)t2.flipped, better ? "" : ": not kept");
+        if (!better) {
+            wss_coded_free(&alt);
+            break;
+        }
+        wss_coded_free(out);
+        *out = alt;
+        *st = st2;
+        best = t2.flipped;
+        tips.lost = t2.lost;
+        memcpy(used, snapshot, (size_t)in->nv);
+        double *t = far;
+        far = far2, far2 = t;
     }
     st->seconds = secs, st->cpu_seconds = cpu;
-    free(keep);
+done:
+    free(keep), free(used), free(far), free(far2), free(snapshot);
     return rc;
 }
 

@@ -334,6 +334,9 @@ typedef struct WssEncodeSettings {
     int tip_rounds;      /* re-encodes at most this many times with the original vertices
                             near the output's flipped triangles kept in the base (thin
                             parts' tips, SPEC section 9); 0: never; default 3 */
+    int lost_rounds;     /* re-encodes at most this many times with the original vertices
+                            farthest from the output kept in the base (a part the base
+                            lost, SPEC section 9); 0: never; default 2 */
     int verbose;         /* progress lines on stderr; default 0 */
 } WssEncodeSettings;
 

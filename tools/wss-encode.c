@@ -18,7 +18,8 @@ static void usage(void)
     printf("Usage: %s IN -o OUT.wss [--base-faces N] [--levels L] [--bits B] [--quant Q]\n"
            "                  [--order quality|level] [--regions N] [--level-shift S]\n"
            "                  [--tangent-shift S] [--base-by-rate] [--base-shift K]\n"
-           "                  [--base-layer-offset D] [--tip-rounds N] [--no-border]\n"
+           "                  [--base-layer-offset D] [--tip-rounds N] [--lost-rounds N]\n"
+           "                  [--no-border]\n"
            "                  [--regional-coarse]\n"
            "                  [--schedule-by-rate] [--stream-version 0|1] [--json] [-v]\n"
            "Encodes a triangle mesh as a WSS stream.\n\n"
@@ -51,6 +52,10 @@ static void usage(void)
            "  --tip-rounds N  where the output still has flipped triangles (1 to 64, tips of\n"
            "                  thin parts), encode again up to N times with the original\n"
            "                  vertices near them kept in the base, 0 to 8 (default 3; 0: never)\n"
+           "  --lost-rounds N where original vertices stay farther than 1/256 of the\n"
+           "                  diagonal from the output (a thin part the base lost), encode\n"
+           "                  again up to N times with the farthest kept in the base, 0 to 8\n"
+           "                  (default 2; 0: never)\n"
            "  --no-border     one precinct per region: no border precincts (SPEC 10.3), so\n"
            "                  a region decode takes whole neighbouring regions\n"
            "  --regional-coarse  levels 1 and 2 by region as well (default: coded whole,\n"
@@ -105,7 +110,7 @@ static int write_atomic(const char *path, const uint8_t *bytes, size_t len, char
 int main(int argc, char **argv)
 {
     const char *in = NULL, *out = NULL;
-    long base_faces = 0, levels = -1, bits = -1, base_shift = -1, tip_rounds = -1;
+    long base_faces = 0, levels = -1, bits = -1, base_shift = -1, tip_rounds = -1, lost_rounds = -1;
     double quant = -1.0;
     int json = 0, verbose = 0, by_rate = 0, schedule_by_rate = 0;
     WssWriteOptions wo;
@@ -126,7 +131,7 @@ int main(int argc, char **argv)
                    !strcmp(a, "--regions") || !strcmp(a, "--level-shift") ||
                    !strcmp(a, "--tangent-shift") || !strcmp(a, "--stream-version") ||
                    !strcmp(a, "--base-shift") || !strcmp(a, "--base-layer-offset") ||
-                   !strcmp(a, "--tip-rounds")) {
+                   !strcmp(a, "--tip-rounds") || !strcmp(a, "--lost-rounds")) {
             if (i + 1 >= argc)
                 wss_tool_usage_error(tool, "%s needs a value", a);
             const char *v = argv[++i];
@@ -158,6 +163,9 @@ int main(int argc, char **argv)
             } else if (!strcmp(a, "--tip-rounds")) {
                 if (wss_tool_parse_long(v, 0, 8, &tip_rounds))
                     wss_tool_usage_error(tool, "--tip-rounds must be 0 to 8");
+            } else if (!strcmp(a, "--lost-rounds")) {
+                if (wss_tool_parse_long(v, 0, 8, &lost_rounds))
+                    wss_tool_usage_error(tool, "--lost-rounds must be 0 to 8");
             } else if (!strcmp(a, "--base-layer-offset")) {
                 if (wss_tool_parse_long(v, -16, 16, &x))
                     wss_tool_usage_error(tool, "--base-layer-offset must be -16 to 16");
@@ -222,6 +230,8 @@ int main(int argc, char **argv)
         s.base_shift = (int)base_shift;
     if (tip_rounds >= 0)
         s.tip_rounds = (int)tip_rounds;
+    if (lost_rounds >= 0)
+        s.lost_rounds = (int)lost_rounds;
     /* Version 0 and level-major order have no place for the base's planes. */
     if (wo.version == 0 || wo.order == WSS_ORDER_LEVEL)
         s.base_shift = 0;

@@ -14,7 +14,7 @@ codec_unit_tests = {
   'decimate': files('test_decimate.c'),
   'metric': files('test_metric.c'),
   'encoder': files('test_encoder.c'),
-  'tipfloor': files('test_tipfloor.c'),
+  'floors': files('test_floors.c'),
   'unflip_last': files('test_unflip_last.c'),
   'remesh': files('test_remesh.c'),
   'entropy': files('test_entropy.c'),

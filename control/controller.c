@@ -245,6 +245,18 @@ static void totals(const WssOptionList *lists, int n, const int *choice, double 
         }
 }
 
+/* The qualities of two choices summed over the objects where they differ. */
+static void changed_quality(const WssOptionList *lists, int n, const int *a, const int *b, double *qa,
+                            double *qb)
+{
+    *qa = 0, *qb = 0;
+    for (int i = 0; i < n; i++)
+        if (a[i] != b[i]) {
+            *qa += a[i] >= 0 ? lists[i].opt[a[i]].quality : 0;
+            *qb += b[i] >= 0 ? lists[i].opt[b[i]].quality : 0;
+        }
+}
+
 /* The safety margin (a factor >= 1 on the prediction): the margin_quantile
  * of the last margin_frames ratios measured / predicted, once 8 frames are
  * known. The controller then fills budget / margin, so that a frame the model
@@ -332,8 +344,15 @@ int wss_controller_choose(WssController *c, WssOptionsFn options, void *user,
              * to spare, so that a cost hovering at the budget does not toggle a
              * level every frame */
             double h = c->s.hysteresis;
-            double gq = wss_knapsack_greedy(c->lists, c->nobj, ci.capacity_ms * (1 - h), c->alt);
-            if (gq >= (1 + h) * pq && gq > pq) {
+            wss_knapsack_greedy(c->lists, c->nobj, ci.capacity_ms * (1 - h), c->alt);
+            /* the gain is judged on the objects whose choice changes: on the
+             * frame's total, one object of a large on-screen quality (house:
+             * two walls at 5e5, thirteen objects at 1e2-1e3) would hide every
+             * other object's gain inside the band and hold them at their
+             * cheapest for hundreds of frames */
+            double qold = 0, qnew = 0;
+            changed_quality(c->lists, c->nobj, c->prev_idx, c->alt, &qold, &qnew);
+            if (qnew >= (1 + h) * qold && qnew > qold) {
                 memcpy(choice, c->alt, (size_t)c->nobj * sizeof *choice);
             } else {
                 memcpy(choice, c->prev_idx, (size_t)c->nobj * sizeof *choice);

@@ -161,7 +161,8 @@ typedef struct WssControlSettings {
                                 wss_controller_open); default NULL: fixed_level for all */
     double hysteresis;       /* predictive: keep last frame's choice while it fits and the
                                 new one's quality is less than (1 + hysteresis) times
-                                its quality; default 0.05 */
+                                its quality, both summed over the objects whose choice
+                                changes; default 0.05 */
     double react_down;       /* reactive: one level down when the last frame took more
                                 than react_down x budget; default 1.0 */
     double react_up;         /* reactive: one level up when the last react_hold frames

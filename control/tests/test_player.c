@@ -441,6 +441,43 @@ static void test_hysteresis(void)
     }
 }
 
+/* Object 0 of a quality far above object 1's (a wall filling the screen
+ * beside a small object): (cost, quality) (1, 0), (2, 1e6); object 1: (1, 0),
+ * (5, 100), (8, 200), its costs times the scale. */
+static int dominant_options(void *user, int i, WssOption *opt, int max)
+{
+    const Synth *s = user;
+    static const double cost[2][3] = { { 1, 2, 0 }, { 1, 5, 8 } }, qual[2][3] = { { 0, 1e6, 0 }, { 0, 100, 200 } };
+    const int n = (i ? 3 : 2) < max ? (i ? 3 : 2) : max;
+    for (int j = 0; j < n; j++)
+        opt[j] = (WssOption){ j, 1.0, cost[i][j] * (i ? s->scale : 1.0), qual[i][j], 100 * pow(4.0, j) };
+    return n;
+}
+
+/* The hysteresis band judges the objects whose choice changes: a gain on a
+ * small object is taken although the frame's total, held up by the large
+ * one, grows by 1e-4 only. */
+static void test_hysteresis_changed(void)
+{
+    WssControlSettings s;
+    wss_control_default_settings(&s);
+    s.budget_ms = 7; /* capacity 6 with tfixed 1 */
+    WssController *c = NULL;
+    CHECK(wss_controller_open(&c, &s, 2) == 0);
+    Synth sy = { 1.0, 0 };
+    int ch[2], present[2] = { 1, 1 };
+    WssChoice ci;
+    CHECK(wss_controller_choose(c, dominant_options, &sy, present, 1.0, 0.0, ch, &ci) == 0);
+    CHECK(ch[0] == 1 && ch[1] == 0); /* (2 + 5) does not fit in 6 */
+    sy.scale = 0.5; /* object 1's second option now costs 2.5: (2 + 2.5) fits in 0.95 x 6 */
+    CHECK(wss_controller_choose(c, dominant_options, &sy, present, 1.0, 0.0, ch, &ci) == 0);
+    CHECK(ch[0] == 1 && ch[1] == 1 && !ci.kept);
+    /* and a choice that changes nothing stays */
+    CHECK(wss_controller_choose(c, dominant_options, &sy, present, 1.0, 0.0, ch, &ci) == 0);
+    CHECK(ch[0] == 1 && ch[1] == 1 && ci.kept);
+    wss_controller_close(c);
+}
+
 /* One object: (level, eps_t) = (3, 0), (0, 1), (2, 0.5), (2, 1), (2, 1),
  * (3, 1), cheapest first. */
 static int mixed_options(void *user, int i, WssOption *opt, int max)
@@ -603,6 +640,7 @@ int main(void)
     test_knapsack();
     test_knapsack_reference();
     test_hysteresis();
+    test_hysteresis_changed();
     test_margin();
     test_reactive_fixed();
     if (failures)

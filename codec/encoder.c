@@ -488,8 +488,9 @@ static int encode_once(const WssMesh *in, const WssEncodeSettings *s, const uint
          * original vertex farther than the bound from the base (a thin part
          * lost: cow's ear, the thin bones), as for the default base. */
         const int32_t ceiling = default_base_ceiling(in);
-        rc = wss_decimate_bounded(in, want, want > ceiling ? want : ceiling, WSS_BASE_MAX_DIST, keep, &base,
-                                  &held, err, errlen);
+        const double bound = s->base_bound > 0.0 ? s->base_bound : WSS_BASE_MAX_DIST;
+        rc = wss_decimate_bounded(in, want, want > ceiling ? want : ceiling, bound, keep, &base, &held, err,
+                                  errlen);
         if (rc != 0)
             goto done;
     } else if ((rc = wss_mesh_copy(&base, in)) != 0 || (rc = wss_mesh_compact(&base)) != 0) {
@@ -962,10 +963,12 @@ done:
     return rc;
 }
 
-/* The bytes of the shortest prefix of c's default stream, among prefixes
- * growing by 1/8 from the base's end, whose decode reaches `target` dB
- * against the original (the project's metric, 10^5 samples a side);
- * INFINITY when none does, negative on an error. */
+/* The bytes at which c's default stream reaches `target` dB against the
+ * original (the project's metric, 10^5 samples a side): prefixes growing by
+ * 1/8 from the base's end are decoded until one reaches it, and the bytes
+ * are interpolated, log-linear in PSNR, between it and the prefix before
+ * (the steps alone would tie candidates within 12%); INFINITY when none
+ * does, negative on an error. */
 #define RATE_SAMPLES 100000
 static double bytes_at_psnr(const WssMesh *in, const WssCoded *c, double target)
 {
@@ -976,7 +979,7 @@ static double bytes_at_psnr(const WssMesh *in, const WssCoded *c, double target)
         free(b);
         return -1.0;
     }
-    double found = INFINITY;
+    double found = INFINITY, prev_bytes = 0.0, prev_psnr = 0.0;
     double n = (double)(info.header_bytes + info.part_bytes[0] + 4);
     for (int done = 0; !done; n *= 1.125) {
         const size_t k = n >= (double)len ? len : (size_t)n;
@@ -1003,8 +1006,13 @@ static double bytes_at_psnr(const WssMesh *in, const WssCoded *c, double target)
         }
         if (!rc && dist.psnr >= target) {
             found = (double)k;
+            if (prev_bytes > 0.0 && prev_psnr < target && dist.psnr > prev_psnr)
+                found = exp(log(prev_bytes) + (target - prev_psnr) / (dist.psnr - prev_psnr) *
+                                                  (log((double)k) - log(prev_bytes)));
             break;
         }
+        if (!rc)
+            prev_bytes = (double)k, prev_psnr = dist.psnr;
     }
     free(b);
     return found;
@@ -1012,8 +1020,13 @@ static double bytes_at_psnr(const WssMesh *in, const WssCoded *c, double target)
 
 /* The base chosen by rate (SPEC section 9): the bounded base, whose 1/64
  * fidelity bound can still drop a part that the remesh then never finds
- * (man: 73 dB at most), against the ceiling's larger base; the one with
- * fewer bytes at WSS_RATE_TARGET_DB wins (ties: the bounded one). */
+ * (man: 73 dB at most without the lost-part floor), against the bases of
+ * tighter bounds and of the ceiling; the one with the fewest bytes at
+ * WSS_RATE_TARGET_DB wins (ties: the earlier). The bytes do not move with
+ * the base's size alike on every mesh (bytes_at_psnr, at 1/64, 1/96, 1/128
+ * and the ceiling): homer 3,596 / 2,964 / 2,809 / 2,757 (684 to 2,000
+ * faces), mushroom 1,102 / 1,054 / 1,596 / 1,666 (259 to 1,152); RESULTS.md,
+ * "The base by rate among four". */
 #define WSS_RATE_TARGET_DB 60.0
 
 int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, WssEncodeStats *st,
@@ -1023,35 +1036,52 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
         return WSS_ERR_INVAL;
     if (!s->base_by_rate || s->base_faces > 0 || in->nf <= WSS_BASE_MIN_FACES)
         return encode_floored(in, s, out, st, err, errlen);
-    WssEncodeStats st2;
-    WssCoded alt;
+    WssEncodeStats local;
+    if (!st)
+        st = &local;
     int rc = encode_floored(in, s, out, st, err, errlen);
     if (rc)
         return rc;
-    WssEncodeSettings s2 = *s;
-    s2.base_faces = default_base_ceiling(in);
-    if (s2.base_faces <= out->nbf)
-        return 0; /* the bounded walk kept the ceiling's base */
-    if (encode_floored(in, &s2, &alt, &st2, NULL, 0) != 0)
-        return 0;
-    const double a = bytes_at_psnr(in, out, WSS_RATE_TARGET_DB);
-    const double b = bytes_at_psnr(in, &alt, WSS_RATE_TARGET_DB);
+    double best = bytes_at_psnr(in, out, WSS_RATE_TARGET_DB);
+    double secs = st->seconds, cpu = st->cpu_seconds;
     if (s->verbose)
-        fprintf(stderr, "encode: bytes at %.0f dB: %.0f with %d base faces, %.0f with %d\n",
-                WSS_RATE_TARGET_DB, a, out->nbf, b, alt.nbf);
-    if (a >= 0.0 && b >= 0.0 && b < a) {
-        const double secs = (st ? st->seconds : 0.0) + st2.seconds;
-        const double cpu = (st ? st->cpu_seconds : 0.0) + st2.cpu_seconds;
-        wss_coded_free(out);
-        *out = alt;
-        if (st)
+        fprintf(stderr, "encode: bytes at %.0f dB: %.0f with %d base faces\n", WSS_RATE_TARGET_DB, best,
+                out->nbf);
+    static const double bounds[] = {1.0 / 96.0, 1.0 / 128.0, 0.0};
+    int32_t tried[4] = {out->nbf, 0, 0, 0};
+    int ntried = 1;
+    for (int k = 0; k < 3 && best >= 0.0; k++) {
+        WssEncodeSettings s2 = *s;
+        if (bounds[k] > 0.0)
+            s2.base_bound = bounds[k];
+        else
+            s2.base_faces = default_base_ceiling(in); /* the ceiling's base */
+        WssCoded alt;
+        WssEncodeStats st2;
+        if (encode_floored(in, &s2, &alt, &st2, NULL, 0) != 0)
+            continue;
+        secs += st2.seconds, cpu += st2.cpu_seconds;
+        int seen = 0;
+        for (int i = 0; i < ntried; i++)
+            seen |= tried[i] == alt.nbf;
+        if (seen) { /* the same base size as a candidate before: the same walk's stop */
+            wss_coded_free(&alt);
+            continue;
+        }
+        tried[ntried++] = alt.nbf;
+        const double b = bytes_at_psnr(in, &alt, WSS_RATE_TARGET_DB);
+        if (s->verbose)
+            fprintf(stderr, "encode: bytes at %.0f dB: %.0f with %d base faces\n", WSS_RATE_TARGET_DB, b,
+                    alt.nbf);
+        if (b >= 0.0 && b < best) {
+            wss_coded_free(out);
+            *out = alt;
             *st = st2;
-        memset(&alt, 0, sizeof alt);
-        if (st)
-            st->seconds = secs, st->cpu_seconds = cpu;
-    } else if (st) {
-        st->seconds += st2.seconds, st->cpu_seconds += st2.cpu_seconds;
+            best = b;
+        } else {
+            wss_coded_free(&alt);
+        }
     }
-    wss_coded_free(&alt);
+    st->seconds = secs, st->cpu_seconds = cpu;
     return 0;
 }

@@ -327,10 +327,14 @@ typedef struct WssEncodeSettings {
     int base_shift;      /* low bits of the base coordinates sent as refinement planes of a
                             version-1 stream (SPEC 10.9), 0..15; fewer where the coarse base
                             would put two vertices on one point; default 9 */
-    int base_by_rate;    /* 1: with the default base size, also encode the base of the size
-                            ceiling (a quarter of the faces within 200..2000) and keep the
-                            stream with fewer bytes at 60 dB (SPEC section 9; about twice
-                            the encoding time); default 0 */
+    int base_by_rate;    /* 1: with the default base size, also encode the bases of the
+                            bounds 1/96 and 1/128 and of the size ceiling (a quarter of the
+                            faces within 200..2000) and keep the stream with the fewest
+                            bytes at 60 dB (SPEC section 9; about four times the encoding
+                            time and a measurement of each); default 0 */
+    double base_bound;   /* the base's fidelity bound: every original vertex within this
+                            share of the diagonal of the base (SPEC section 9); 0: the
+                            default, 1/64 */
     int tip_rounds;      /* re-encodes at most this many times with the original vertices
                             near the output's flipped triangles kept in the base (thin
                             parts' tips, SPEC section 9); 0: never; default 3 */

@@ -217,10 +217,10 @@ static void test_prefixes(void)
     wss_coded_free(&c);
 }
 
-/* The base chosen by rate: one of the two candidates (the bounded base and
- * the ceiling's, a quarter of the faces), and the first when the second is
- * the same size; either way a stream that decodes to the encoder's
- * reconstruction. */
+/* The base chosen by rate: one of the four candidates (the bounded base,
+ * those of the bounds 1/96 and 1/128, and the ceiling's, a quarter of the
+ * faces), each encoded here on its own; either way a stream that decodes to
+ * the encoder's reconstruction. */
 static void test_by_rate(void)
 {
     WssMesh m = {0};
@@ -231,12 +231,24 @@ static void test_by_rate(void)
     WssCoded a, b;
     WssEncodeStats sa, sb;
     char err[256] = "";
+    int32_t cand[4] = {0, 0, 0, 0};
+    for (int k = 0; k < 4; k++) {
+        WssEncodeSettings s2 = s;
+        if (k == 1 || k == 2)
+            s2.base_bound = k == 1 ? 1.0 / 96.0 : 1.0 / 128.0;
+        else if (k == 3)
+            s2.base_faces = m.nf / 4 < 200 ? 200 : m.nf / 4 > 2000 ? 2000 : m.nf / 4;
+        CHECK(wss_encode(&m, &s2, &a, &sa, err, sizeof err) == 0, "%s", err);
+        cand[k] = a.nbf;
+        wss_coded_free(&a);
+    }
+    CHECK(cand[1] >= cand[0] && cand[2] >= cand[1], "tighter bounds keep at least as many faces: %d %d %d",
+          cand[0], cand[1], cand[2]);
     CHECK(wss_encode(&m, &s, &a, &sa, err, sizeof err) == 0, "%s", err);
     s.base_by_rate = 1;
     CHECK(wss_encode(&m, &s, &b, &sb, err, sizeof err) == 0, "%s", err);
-    const int32_t ceiling = m.nf / 4 < 200 ? 200 : m.nf / 4 > 2000 ? 2000 : m.nf / 4;
-    CHECK(b.nbf == a.nbf || (b.nbf >= ceiling - 2 && b.nbf <= ceiling + 2),
-          "%d base faces by rate, %d bounded, ceiling %d", b.nbf, a.nbf, ceiling);
+    CHECK(b.nbf == cand[0] || b.nbf == cand[1] || b.nbf == cand[2] || b.nbf == cand[3],
+          "%d base faces by rate, candidates %d %d %d %d", b.nbf, cand[0], cand[1], cand[2], cand[3]);
     uint8_t *bytes = NULL;
     size_t len = 0;
     CHECK(wss_stream_write(&b, &bytes, &len, err, sizeof err) == 0, "%s", err);

@@ -1054,8 +1054,8 @@ int wss_encode(const WssMesh *in, const WssEncodeSettings *s, WssCoded *out, Wss
         WssEncodeSettings s2 = *s;
         if (bounds[k] > 0.0)
             s2.base_bound = bounds[k];
-        else
-            s2.base_faces = default_base_ceiling(in); /* the ceiling's base */
+        else if ((s2.base_faces = default_base_ceiling(in)) <= tried[0])
+            continue; /* the bounded walk kept the ceiling's base */
         WssCoded alt;
         WssEncodeStats st2;
         if (encode_floored(in, &s2, &alt, &st2, NULL, 0) != 0)

@@ -327,6 +327,7 @@ typedef struct TipReport {
     double *far;   /* in->nv, caller-owned, may be NULL: each original vertex's distance to
                       the output, as a share of the diagonal (measure_far) */
     int64_t lost;  /* with far: how many are farther than LOST_DIST */
+    double farthest, diag; /* with far: the largest, and the diagonal (world units) */
 } TipReport;
 
 /* The lost-part floor (SPEC section 9): the bounded base keeps every
@@ -349,11 +350,12 @@ typedef struct TipReport {
 #define LOST_MAX_KEPT 64
 
 /* Each original vertex's distance to the output (the level's triangles
- * at pos), as a share of the diagonal, into far; returns how many are
- * farther than LOST_DIST, or a negative error. One closest-point query a
- * vertex on a search structure over the output. */
+ * at pos), as a share of the diagonal, into far, the largest into
+ * *farthest; returns how many are farther than LOST_DIST, or a negative
+ * error. One closest-point query a vertex on a search structure over the
+ * output. */
 static int64_t measure_far(const WssMesh *in, const WssSurface *surf, const WssSemiRegular *sr, int j,
-                           const double *pos, double *far)
+                           const double *pos, double *far, double *farthest)
 {
     WssMesh m = {0};
     WssSurface *out = NULL;
@@ -366,11 +368,13 @@ static int64_t measure_far(const WssMesh *in, const WssSurface *surf, const WssS
         rc = wss_surface_create(&m, &out);
     int64_t n = 0;
     const double diag = wss_surface_diag(surf);
+    *farthest = 0.0;
     for (int32_t v = 0; !rc && v < in->nv; v++) {
         WssSurfaceHit h;
         const int hit = wss_surface_closest(out, in->pos + 3 * (int64_t)v, INFINITY, NULL, &h) == 1;
         far[v] = hit ? h.dist / diag : 0.0;
         n += far[v] > LOST_DIST;
+        *farthest = far[v] > *farthest ? far[v] : *farthest;
     }
     wss_surface_free(out);
     wss_mesh_free(&m);
@@ -783,10 +787,11 @@ static int encode_once(const WssMesh *in, const WssEncodeSettings *s, const uint
     }
     /* The original vertices far from the output, for the lost-part floor. */
     if (tips && tips->far) {
-        const int64_t n = measure_far(in, surf, sr, L, pred, tips->far);
+        const int64_t n = measure_far(in, surf, sr, L, pred, tips->far, &tips->farthest);
         if (n < 0)
             FAIL((int)n, "cannot measure the output against the original: %s", wss_strerror((int)n));
         tips->lost = n;
+        tips->diag = wss_surface_diag(surf);
     }
 done:
     st->seconds = now_s() - t_start;
@@ -801,27 +806,6 @@ done:
     if (rc)
         wss_coded_free(out);
     return rc;
-}
-
-static double mesh_diagonal(const WssMesh *m)
-{
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (int32_t v = 0; v < m->nv; v++)
-        for (int k = 0; k < 3; k++) {
-            lo[k] = fmin(lo[k], m->pos[3 * (int64_t)v + k]);
-            hi[k] = fmax(hi[k], m->pos[3 * (int64_t)v + k]);
-        }
-    return m->nv ? sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                        (hi[2] - lo[2]) * (hi[2] - lo[2]))
-                 : 0.0;
-}
-
-static double max_of(const double *x, int32_t n)
-{
-    double m = 0.0;
-    for (int32_t i = 0; i < n; i++)
-        m = x[i] > m ? x[i] : m;
-    return m;
 }
 
 /* encode_once, then the tip floor's rounds and the lost-part floor's
@@ -848,7 +832,7 @@ static int encode_floored(const WssMesh *in, const WssEncodeSettings *s, WssCode
         rc = WSS_ERR_NOMEM;
         goto done;
     }
-    TipReport tips = {0, 0, keep, TIP_RADIUS, 0, far, 0};
+    TipReport tips = {0, 0, keep, TIP_RADIUS, 0, far, 0, 0, 0};
     rc = encode_once(in, s, NULL, out, st, rounds > 0 || lost_rounds > 0 ? &tips : NULL, err, errlen);
     double secs = st->seconds, cpu = st->cpu_seconds;
     int64_t best = tips.flipped;
@@ -882,7 +866,7 @@ static int encode_floored(const WssMesh *in, const WssEncodeSettings *s, WssCode
         s2.base_faces = floor > INT32_MAX ? INT32_MAX : (int32_t)floor;
         WssCoded alt;
         WssEncodeStats st2;
-        TipReport t2 = {0, 0, keep, TIP_RADIUS, 0, far2, 0};
+        TipReport t2 = {0, 0, keep, TIP_RADIUS, 0, far2, 0, 0, 0};
         for (int k = 0; k <= r; k++)
             t2.radius *= TIP_GROWTH;
         /* The next round's marks are added to this round's (a round not
@@ -910,7 +894,7 @@ static int encode_floored(const WssMesh *in, const WssEncodeSettings *s, WssCode
             memcpy(used, snapshot, (size_t)in->nv);
             double *t = far;
             far = far2, far2 = t;
-            tips.lost = t2.lost;
+            tips.lost = t2.lost, tips.farthest = t2.farthest, tips.diag = t2.diag;
         }
     }
     /* The lost-part floor: the chosen output's kept vertices and the
@@ -920,7 +904,7 @@ static int encode_floored(const WssMesh *in, const WssEncodeSettings *s, WssCode
         if (r > 0 && (encodes + 1) * (int64_t)in->nf > TIP_FACE_BUDGET)
             break;
         memcpy(snapshot, used, (size_t)in->nv);
-        const int32_t added = pick_lost(in, far, mesh_diagonal(in), snapshot);
+        const int32_t added = pick_lost(in, far, tips.diag, snapshot);
         if (added < 0) {
             rc = added;
             break;
@@ -928,13 +912,13 @@ static int encode_floored(const WssMesh *in, const WssEncodeSettings *s, WssCode
         if (s->verbose)
             fprintf(stderr, "encode: %lld original vertices farther than 1/%.0f of the diagonal from the "
                     "output (the farthest %.3g%%): again with %d more kept in the base\n",
-                    (long long)tips.lost, 1.0 / LOST_DIST, 100 * max_of(far, in->nv), added);
+                    (long long)tips.lost, 1.0 / LOST_DIST, 100 * tips.farthest, added);
         WssEncodeSettings s2 = *s;
         const int64_t floor = (int64_t)st->base_faces + 2 * (int64_t)added;
         s2.base_faces = floor > INT32_MAX ? INT32_MAX : (int32_t)floor;
         WssCoded alt;
         WssEncodeStats st2;
-        TipReport t2 = {0, 0, NULL, TIP_RADIUS, 0, far2, 0};
+        TipReport t2 = {0, 0, NULL, TIP_RADIUS, 0, far2, 0, 0, 0};
         encodes++;
         if (encode_once(in, &s2, snapshot, &alt, &st2, &t2, NULL, 0) != 0)
             break;
@@ -952,7 +936,7 @@ static int encode_floored(const WssMesh *in, const WssEncodeSettings *s, WssCode
         *out = alt;
         *st = st2;
         best = t2.flipped;
-        tips.lost = t2.lost;
+        tips.lost = t2.lost, tips.farthest = t2.farthest;
         memcpy(used, snapshot, (size_t)in->nv);
         double *t = far;
         far = far2, far2 = t;

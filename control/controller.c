@@ -237,11 +237,14 @@ static int option_at_level(const WssOptionList *l, int level)
 static void totals(const WssOptionList *lists, int n, const int *choice, double *cost,
                    double *quality)
 {
-    *cost = 0, *quality = 0;
+    *cost = 0;
+    if (quality)
+        *quality = 0;
     for (int i = 0; i < n; i++)
         if (choice[i] >= 0) {
             *cost += lists[i].opt[choice[i]].cost_ms;
-            *quality += lists[i].opt[choice[i]].quality;
+            if (quality)
+                *quality += lists[i].opt[choice[i]].quality;
         }
 }
 
@@ -337,8 +340,8 @@ int wss_controller_choose(WssController *c, WssOptionsFn options, void *user,
                     have_prev = 1;
                 }
         }
-        double pcost = 0, pq = 0;
-        totals(c->lists, c->nobj, c->prev_idx, &pcost, &pq);
+        double pcost = 0;
+        totals(c->lists, c->nobj, c->prev_idx, &pcost, NULL);
         if (have_prev && pcost <= ci.capacity_ms) {
             /* it still fits: leave it only for a clear gain that fits with room
              * to spare, so that a cost hovering at the budget does not toggle a
